@@ -1,0 +1,70 @@
+"""The ``tribodem`` command line: ``main(argv) -> int``.
+
+Each subcommand lives in its own module ``tribodem.cli.<name>`` that defines
+``add_parser(subparsers)``; the parser it adds sets ``func`` to a handler
+``handler(args) -> int``. To add a subcommand, write the module and append its
+name to :data:`COMMANDS`. Heavy imports (numpy, trimesh, matplotlib) stay inside
+handlers so ``tribodem --help`` is fast.
+
+Only this module catches :class:`tribodem.errors.TribodemError`: it prints the
+one-line message to stderr and returns the error's exit code (no traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+import warnings
+from collections.abc import Sequence
+
+from tribodem import __version__
+from tribodem.errors import TribodemError
+
+COMMANDS: list[str] = [
+    "describe",
+    "shape",
+    "drum",
+]
+"""Subcommand modules, in the order ``--help`` lists them."""
+
+
+def _format_warning(message, category, filename, lineno, line=None):  # noqa: ANN001
+    return f"tribodem: warning: {message}\n"
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Return the top-level parser with every subcommand in :data:`COMMANDS` added."""
+    parser = argparse.ArgumentParser(
+        prog="tribodem",
+        description="Contact electrification of non-spherical particles in DEM "
+        "(LIGGGHTS 3.8 + fix tribocharge). SI units throughout.",
+    )
+    parser.add_argument("--version", action="version", version=f"tribodem {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in COMMANDS:
+        module = importlib.import_module(f"tribodem.cli.{name}")
+        module.add_parser(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the CLI; return the process exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 1
+    warnings.formatwarning = _format_warning
+    try:
+        return int(args.func(args) or 0)
+    except TribodemError as exc:
+        print(f"tribodem {args.command}: error: {exc}", file=sys.stderr)
+        return exc.exit_code
+    except KeyboardInterrupt:
+        print(f"tribodem {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

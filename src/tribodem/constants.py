@@ -1,0 +1,14 @@
+"""Physical constants and the paper's reference numbers (SI units).
+
+Sources: CODATA 2018 for ε0; Pei, Wu & Adams (2015), Powder Technol. 285:110-122,
+Tables 1-5, restated in ``shared/SPEC.md``.
+"""
+
+EPSILON_0 = 8.8541878128e-12
+"""Vacuum permittivity ε0 [F/m] (CODATA 2018)."""
+
+GRAVITY = 9.81
+"""Standard gravity [m/s²], acting along -z in every deck."""
+
+DEFAULT_DENSITY = 1500.0
+"""Particle density of the paper [kg/m³] (Table 3)."""
