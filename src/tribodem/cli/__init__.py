@@ -23,7 +23,6 @@ from tribodem.errors import TribodemError
 
 COMMANDS: list[str] = [
     "describe",
-    "shape",
     "drum",
 ]
 """Subcommand modules, in the order ``--help`` lists them."""

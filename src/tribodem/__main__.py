@@ -1,0 +1,7 @@
+"""``python -m tribodem``."""
+
+import sys
+
+from tribodem.cli import main
+
+sys.exit(main())

@@ -1,0 +1,1 @@
+"""Particle and wall geometry: mesh input, mass properties, descriptors, shapes, drum."""

@@ -1,0 +1,1 @@
+"""Closed-form contact mechanics and the condenser charge model (SI units)."""
