@@ -1,0 +1,321 @@
+"""Streaming reader for LIGGGHTS ``dump custom`` text files.
+
+A frame is the block a LIGGGHTS ``dump custom`` writes at one step::
+
+    ITEM: TIMESTEP
+    <step>
+    ITEM: NUMBER OF ATOMS
+    <n>
+    ITEM: BOX BOUNDS <flags>
+    <lo> <hi>   (x3)
+    ITEM: ATOMS <name> <name> ...
+    <n rows of numbers>
+
+Files may hold one frame (LIGGGHTS' ``dump.*.txt``: one file per dumped step) or many,
+plain or gzip-compressed (``.gz``). Columns are found by the names in the ``ITEM: ATOMS``
+header. Frames are yielded one at a time, so memory is bounded by the largest frame.
+The atom block is read as one byte block and parsed by pandas' C tokenizer (see
+``benchmarks/bench_dump_parser.py`` for the throughput). Values are returned as written
+(LIGGGHTS ``units si``: SI).
+
+A truncated last frame (a run killed while writing, or a file still being written) is
+skipped with a :class:`DumpWarning`; anything else malformed raises
+:class:`tribodem.errors.DumpError` naming the file and line.
+"""
+
+from __future__ import annotations
+
+import gzip
+import io
+import itertools
+import re
+import warnings
+from collections.abc import Iterable, Iterator, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import BinaryIO
+
+import numpy as np
+import pandas as pd
+
+from tribodem.errors import DumpError
+
+__all__ = ["DumpFrame", "DumpWarning", "iter_dump_frames", "read_dump", "sorted_dump_paths"]
+
+
+class DumpWarning(UserWarning):
+    """A dump or log problem that was worked around (e.g. a truncated last frame skipped)."""
+
+
+@dataclass(frozen=True)
+class DumpFrame:
+    """One dumped step.
+
+    Attributes
+    ----------
+    step : int
+        LIGGGHTS timestep number.
+    columns : tuple of str
+        Column names from the ``ITEM: ATOMS`` header, in file order.
+    data : (n, len(columns)) float64 ndarray
+        The atom rows, as written (SI units in a ``units si`` deck).
+    box : (3, 2) float64 ndarray
+        Box bounds [m]: rows x, y, z; columns lo, hi (first two numbers of each line).
+    source : str
+        File the frame came from.
+    line : int
+        1-based line of the frame's ``ITEM: TIMESTEP`` in ``source``.
+    """
+
+    step: int
+    columns: tuple[str, ...]
+    data: np.ndarray
+    box: np.ndarray
+    source: str
+    line: int
+    _index: dict[str, int] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_index", {c: i for i, c in enumerate(self.columns)})
+
+    @property
+    def natoms(self) -> int:
+        """Number of atom rows."""
+        return int(self.data.shape[0])
+
+    def has(self, name: str) -> bool:
+        """Whether the frame has column ``name``."""
+        return name in self._index
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        """Column ``name`` as a (n,) float64 view; raises DumpError if absent."""
+        try:
+            return self.data[:, self._index[name]]
+        except KeyError:
+            raise DumpError(
+                f"{self.source} line {self.line}: dump has no column {name!r} "
+                f"(columns: {' '.join(self.columns)}); add it to the deck's dump custom line"
+            ) from None
+
+    def ints(self, name: str) -> np.ndarray:
+        """Column ``name`` as (n,) int64 (ids, mol, type)."""
+        return np.rint(self[name]).astype(np.int64)
+
+
+_STEP_RE = re.compile(r"(\d+)")
+
+
+def sorted_dump_paths(paths: Iterable[str | Path]) -> list[Path]:
+    """Sort dump files by the last integer in their name (``dump.1000.txt`` before ``dump.10000.txt``).
+
+    Files whose names hold no integer sort first, by name.
+    """
+
+    def key(p: Path) -> tuple[int, int, str]:
+        nums = _STEP_RE.findall(p.name)
+        return (1, int(nums[-1]), p.name) if nums else (0, 0, p.name)
+
+    return sorted((Path(p) for p in paths), key=key)
+
+
+def _open(path: Path) -> BinaryIO:
+    with path.open("rb") as fh:
+        magic = fh.read(2)
+    if magic == b"\x1f\x8b":
+        return gzip.open(path, "rb")  # type: ignore[return-value]
+    return path.open("rb", buffering=1 << 20)
+
+
+class _Truncated(Exception):
+    """The file ended inside a frame."""
+
+
+class _LineReader:
+    """Line reader that counts lines, for error messages."""
+
+    def __init__(self, fh: BinaryIO, source: str) -> None:
+        self.fh = fh
+        self.source = source
+        self.lineno = 0
+
+    def header(self, expect: str | None = None) -> bytes:
+        raw = self.fh.readline()
+        if not raw or not raw.endswith(b"\n"):
+            raise _Truncated
+        self.lineno += 1
+        line = raw.strip()
+        if expect is not None and not line.startswith(expect.encode()):
+            self.fail(f"expected {expect!r}, found {line[:60].decode(errors='replace')!r}")
+        return line
+
+    def fail(self, what: str, lineno: int | None = None) -> None:
+        raise DumpError(
+            f"{self.source} line {lineno or self.lineno}: malformed LIGGGHTS dump: {what}; "
+            "re-run or delete the damaged file"
+        )
+
+    def number(self, kind: type) -> int | float:
+        line = self.header()
+        try:
+            return kind(line.decode())
+        except ValueError:
+            self.fail(f"expected one {kind.__name__}, found {line[:60].decode(errors='replace')!r}")
+            raise  # unreachable; keeps type checkers happy
+
+
+def _parse_block(block: bytes, nrows: int, ncol: int, reader: _LineReader, first: int) -> np.ndarray:
+    """Parse ``nrows`` rows of ``ncol`` numbers; locate the bad line on failure."""
+    if nrows == 0:
+        return np.empty((0, ncol))
+    try:
+        arr = pd.read_csv(
+            io.BytesIO(block), sep=r"\s+", header=None, names=range(ncol),
+            dtype=np.float64, engine="c", skip_blank_lines=False,
+        ).to_numpy()
+        ok = arr.shape == (nrows, ncol) and not np.isnan(arr).any()
+    except (ValueError, pd.errors.ParserError):
+        ok = False
+    if not ok:
+        # Slow path: find the offending line (or accept genuine 'nan' values).
+        rows = []
+        for i, raw in enumerate(block.splitlines()):
+            toks = raw.split()
+            if len(toks) != ncol:
+                reader.fail(f"atom row has {len(toks)} values, header names {ncol}", first + i)
+            try:
+                rows.append([float(t) for t in toks])
+            except ValueError:
+                reader.fail(f"non-numeric value in atom row {raw[:60].decode(errors='replace')!r}",
+                            first + i)
+        arr = np.asarray(rows, dtype=np.float64).reshape(-1, ncol)
+    return arr
+
+
+def _read_frame(reader: _LineReader) -> DumpFrame | None:
+    """Read one frame; None at a clean end of file; _Truncated inside a frame."""
+    raw = reader.fh.readline()
+    if not raw.strip():
+        if not raw:
+            return None
+        # blank line(s) between frames or at the end
+        reader.lineno += 1
+        while raw and not raw.strip():
+            raw = reader.fh.readline()
+            if raw and not raw.strip():
+                reader.lineno += 1
+        if not raw:
+            return None
+    if not raw.endswith(b"\n"):
+        raise _Truncated
+    reader.lineno += 1
+    start = reader.lineno
+    if not raw.strip().startswith(b"ITEM: TIMESTEP"):
+        reader.fail(f"expected 'ITEM: TIMESTEP', found {raw.strip()[:60].decode(errors='replace')!r}")
+    step = int(reader.number(int))
+    reader.header("ITEM: NUMBER OF ATOMS")
+    natoms = int(reader.number(int))
+    if natoms < 0:
+        reader.fail(f"negative atom count {natoms}")
+    box_head = reader.header("ITEM: BOX BOUNDS")
+    box = np.empty((3, 2))
+    for k in range(3):
+        toks = reader.header().split()
+        try:
+            box[k] = [float(toks[0]), float(toks[1])]
+        except (ValueError, IndexError):
+            reader.fail(f"box bounds line needs two numbers (header {box_head.decode()!r})")
+    atoms = reader.header("ITEM: ATOMS").decode()
+    columns = tuple(atoms.split()[2:])
+    if not columns or len(set(columns)) != len(columns):
+        reader.fail(f"'ITEM: ATOMS' header must name distinct columns, got {atoms!r}")
+    first = reader.lineno + 1
+    lines = list(itertools.islice(reader.fh, natoms))
+    if len(lines) < natoms or (natoms and not lines[-1].endswith(b"\n")):
+        raise _Truncated
+    reader.lineno += natoms
+    data = _parse_block(b"".join(lines), natoms, len(columns), reader, first)
+    return DumpFrame(step=step, columns=columns, data=data, box=box,
+                     source=reader.source, line=start)
+
+
+def iter_dump_frames(paths: str | Path | Sequence[str | Path]) -> Iterator[DumpFrame]:
+    """Yield the frames of one or more dump files, in the order given.
+
+    Parameters
+    ----------
+    paths : path or sequence of paths
+        Dump files (plain or gzip, detected by content), read in this order. Use
+        :func:`sorted_dump_paths` to order ``dump.<step>.txt`` files by step.
+
+    Yields
+    ------
+    DumpFrame
+        One frame at a time (memory bounded by one frame).
+
+    Raises
+    ------
+    DumpError
+        A missing file, a malformed frame (message gives file and line), an empty or
+        truncated file that is not the last one.
+
+    Warns
+    -----
+    DumpWarning
+        When the last file ends inside a frame, or is empty: that frame is skipped.
+    """
+    plist = [Path(paths)] if isinstance(paths, (str, Path)) else [Path(p) for p in paths]
+    for k, path in enumerate(plist):
+        last = k == len(plist) - 1
+        if not path.is_file():
+            raise DumpError(f"{path}: dump file not found; check the run's dump_glob")
+        with _open(path) as fh:
+            reader = _LineReader(fh, str(path))
+            nframes = 0
+            try:
+                while (frame := _read_frame(reader)) is not None:
+                    nframes += 1
+                    yield frame
+            except (_Truncated, EOFError, gzip.BadGzipFile) as exc:
+                what = f"{path}: file ends inside a frame after line {reader.lineno}"
+                if isinstance(exc, (EOFError, gzip.BadGzipFile)):
+                    what = f"{path}: damaged gzip stream after line {reader.lineno} ({exc})"
+                if not last:
+                    raise DumpError(f"{what}, and it is not the last dump file; "
+                                    "delete or regenerate it") from None
+                warnings.warn(f"{what}; skipping that (last) frame", DumpWarning, stacklevel=2)
+                continue
+        if nframes == 0:
+            if not last:
+                raise DumpError(f"{path}: dump file holds no frame; delete or regenerate it")
+            warnings.warn(f"{path}: empty dump file skipped (last file)", DumpWarning, stacklevel=2)
+
+
+def read_dump(paths: str | Path | Sequence[str | Path]) -> pd.DataFrame:
+    """Read whole dump files into one tidy DataFrame (one row per atom per step).
+
+    Convenience for small dumps: unlike :func:`iter_dump_frames` this holds everything
+    in memory. Columns: ``step`` then the dump's own columns (ids, mol and type as int64).
+
+    Raises
+    ------
+    DumpError
+        As :func:`iter_dump_frames`, or when frames disagree on their columns.
+    """
+    parts = []
+    columns: tuple[str, ...] | None = None
+    for frame in iter_dump_frames(paths):
+        if columns is None:
+            columns = frame.columns
+        elif frame.columns != columns:
+            raise DumpError(f"{frame.source} line {frame.line}: columns {frame.columns} differ "
+                            f"from the first frame's {columns}; dump one layout per run")
+        df = pd.DataFrame(frame.data, columns=list(frame.columns))
+        df.insert(0, "step", frame.step)
+        parts.append(df)
+    if not parts:
+        return pd.DataFrame({"step": pd.Series(dtype=np.int64)})
+    out = pd.concat(parts, ignore_index=True)
+    for name in ("id", "mol", "type"):
+        if name in out:
+            out[name] = np.rint(out[name]).astype(np.int64)
+    return out

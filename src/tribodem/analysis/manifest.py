@@ -1,0 +1,140 @@
+"""The ``run.json`` manifest of a run directory, as the analysis needs it.
+
+See the shared contract (run directory layout): ``dump_glob``, ``log``, ``timestep``
+[s], ``charge_start_step``, ``thermo_columns``, ``dump_columns`` and
+``particle_types`` (atom type -> ``area`` A_p [m²], ``mass`` [kg], ``nspheres`` ...).
+Analysis time is t = (step − charge_start_step) · timestep [s].
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from tribodem.errors import CaseError
+
+__all__ = ["ParticleType", "RunManifest", "load_manifest"]
+
+DEFAULT_THERMO_COLUMNS = {"time": "time", "wall_charge": "f_tribo[1]",
+                          "particle_charge": "f_tribo[2]"}
+DEFAULT_DUMP_COLUMNS = {"charge": "f_tribo[1]", "wall_collisions": "f_tribo[2]",
+                        "pair_collisions": "f_tribo[3]"}
+
+
+@dataclass(frozen=True)
+class ParticleType:
+    """One particle type of ``run.json`` ``particle_types`` (SI units)."""
+
+    atom_type: int
+    name: str
+    area: float
+    """Surface area A_p of one particle [m²]."""
+    mass: float
+    """Mass of one particle [kg]."""
+    nspheres: int
+    raw: dict[str, Any]
+    """The whole entry (``d32``, ``sphericity``, ``work_function`` ... when present)."""
+
+    def get(self, key: str, default: float = math.nan) -> float:
+        """A numeric field of the entry, or ``default``."""
+        value = self.raw.get(key, default)
+        return float(value) if isinstance(value, (int, float)) else default
+
+
+@dataclass(frozen=True)
+class RunManifest:
+    """Validated view of ``RUN/run.json``."""
+
+    run_dir: Path
+    raw: dict[str, Any]
+    case_name: str
+    dump_glob: str
+    log: str
+    timestep: float
+    charge_start_step: int
+    thermo_columns: dict[str, str]
+    dump_columns: dict[str, str]
+    particle_types: dict[int, ParticleType]
+
+    def time(self, step: np.ndarray | int) -> np.ndarray | float:
+        """Analysis time t = (step − charge_start_step) · timestep [s]."""
+        return (np.asarray(step, dtype=np.float64) - self.charge_start_step) * self.timestep
+
+    def dump_paths(self) -> list[Path]:
+        """Dump files matching ``dump_glob``, sorted by step number."""
+        from tribodem.analysis.dump import sorted_dump_paths
+
+        return sorted_dump_paths(self.run_dir.glob(self.dump_glob))
+
+    def section(self, name: str) -> dict[str, Any]:
+        """A sub-dictionary such as ``drum`` or ``charge`` (empty if absent)."""
+        value = self.raw.get(name, {})
+        return value if isinstance(value, dict) else {}
+
+
+def _need(obj: dict[str, Any], key: str, where: str, kind: type | tuple[type, ...]) -> Any:
+    if key not in obj:
+        raise CaseError(f"{where}: missing key {key!r}; regenerate run.json with tribodem run")
+    value = obj[key]
+    if not isinstance(value, kind) or isinstance(value, bool):
+        raise CaseError(f"{where}: {key!r} = {value!r} has the wrong type; "
+                        f"expected {getattr(kind, '__name__', kind)}")
+    return value
+
+
+def load_manifest(run_dir: str | Path) -> RunManifest:
+    """Load and validate ``run_dir/run.json``.
+
+    Raises
+    ------
+    CaseError
+        If the file is missing, not JSON, or lacks a key the analysis needs.
+    """
+    run_dir = Path(run_dir)
+    path = run_dir / "run.json"
+    if not path.is_file():
+        raise CaseError(f"{path}: no run.json; point tribodem at a run directory")
+    try:
+        raw = json.loads(path.read_text())
+    except json.JSONDecodeError as exc:
+        raise CaseError(f"{path}: not valid JSON ({exc}); regenerate it") from None
+    where = str(path)
+    timestep = float(_need(raw, "timestep", where, (int, float)))
+    if not timestep > 0:
+        raise CaseError(f"{where}: 'timestep' = {timestep} must be > 0 s")
+    ptypes_raw = _need(raw, "particle_types", where, dict)
+    if not ptypes_raw:
+        raise CaseError(f"{where}: 'particle_types' is empty; it must describe each atom type")
+    ptypes = {}
+    for key, entry in ptypes_raw.items():
+        w = f"{where} particle_types[{key!r}]"
+        try:
+            atom_type = int(key)
+        except ValueError:
+            raise CaseError(f"{w}: key must be an atom type number") from None
+        if not isinstance(entry, dict):
+            raise CaseError(f"{w}: must be an object")
+        area = float(_need(entry, "area", w, (int, float)))
+        mass = float(_need(entry, "mass", w, (int, float)))
+        if not (area > 0 and mass > 0):
+            raise CaseError(f"{w}: area = {area} m², mass = {mass} kg must both be > 0")
+        nsph = int(entry.get("nspheres", 1))
+        ptypes[atom_type] = ParticleType(atom_type, str(entry.get("name", key)), area, mass,
+                                         nsph, entry)
+    return RunManifest(
+        run_dir=run_dir,
+        raw=raw,
+        case_name=str(raw.get("case_name", run_dir.name)),
+        dump_glob=str(raw.get("dump_glob", "post/dump.*.txt")),
+        log=str(raw.get("log", "log.liggghts")),
+        timestep=timestep,
+        charge_start_step=int(raw.get("charge_start_step", 0)),
+        thermo_columns={**DEFAULT_THERMO_COLUMNS, **raw.get("thermo_columns", {})},
+        dump_columns={**DEFAULT_DUMP_COLUMNS, **raw.get("dump_columns", {})},
+        particle_types=ptypes,
+    )

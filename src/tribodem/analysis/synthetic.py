@@ -1,0 +1,203 @@
+"""Synthetic run directories with known answers, for tests and benchmarks.
+
+Writes ``run.json``, ``log.liggghts`` and LIGGGHTS-format ``dump custom`` text whose
+mean surface charge density follows Pei et al. (2015) eq. 9 with chosen k_c, σ_0, σ_∞
+(plus optional Gaussian noise). Nothing here runs LIGGGHTS.
+"""
+
+from __future__ import annotations
+
+import gzip as _gzip
+import io
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from tribodem.analysis.fit import charging_curve
+
+__all__ = ["DUMP_COLUMNS", "SyntheticRun", "format_frame", "write_synthetic_run"]
+
+DUMP_COLUMNS = ("id", "mol", "type", "x", "y", "z", "vx", "vy", "vz", "radius",
+                "f_tribo[1]", "f_tribo[2]", "f_tribo[3]")
+"""Column layout of the decks' dumps (run directory contract)."""
+
+
+def format_frame(step: int, data: np.ndarray, columns: tuple[str, ...] = DUMP_COLUMNS,
+                 box: float = 2e-3) -> bytes:
+    """One LIGGGHTS ``dump custom`` frame as bytes (ids, mol, type written as integers)."""
+    out = io.StringIO()
+    out.write(f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{data.shape[0]}\n"
+              f"ITEM: BOX BOUNDS ff ff ff\n" + f"{-box:g} {box:g}\n" * 3 +
+              f"ITEM: ATOMS {' '.join(columns)} \n")
+    nint = sum(c in ("id", "mol", "type") for c in columns[:3])
+    fmt = " ".join(["%d"] * nint + ["%.9g"] * (len(columns) - nint)) + " "
+    if data.shape[0]:
+        np.savetxt(out, data, fmt=fmt)
+    return out.getvalue().encode()
+
+
+@dataclass(frozen=True)
+class SyntheticRun:
+    """What :func:`write_synthetic_run` wrote, for checking an analysis against it.
+
+    Attributes
+    ----------
+    run_dir : Path
+    times : (n_frames,) float
+        Analysis times t [s] of the dumped frames.
+    steps : (n_frames,) int
+    sigma : (n_frames,) float
+        Σq / (n_particles A_p) written into each frame [C/m²].
+    charges : (n_frames, n_particles, nspheres) float
+        Sphere charges [C].
+    positions : (n_particles, nspheres, 3) float
+        Sphere centres [m] (fixed in time).
+    area, mass : float
+        A_p [m²] and mass [kg] of one particle.
+    wall_charge : (n_log,) float and log_steps : (n_log,) int
+        What the thermo log holds.
+    """
+
+    run_dir: Path
+    times: np.ndarray
+    steps: np.ndarray
+    sigma: np.ndarray
+    charges: np.ndarray
+    positions: np.ndarray
+    area: float
+    mass: float
+    log_steps: np.ndarray
+    wall_charge: np.ndarray
+
+
+def write_synthetic_run(
+    run_dir: str | Path,
+    rng: np.random.Generator,
+    *,
+    n_particles: int = 40,
+    nspheres: int = 8,
+    n_frames: int = 60,
+    t_end: float = 5.0,
+    k_c: float = 0.8,
+    sigma_0: float = 0.0,
+    sigma_inf: float = 6.13e-6,
+    noise: float = 0.0,
+    index_bias: np.ndarray | None = None,
+    compress: bool = False,
+    single_file: bool = False,
+    timestep: float = 1e-5,
+    charge_start_step: int = 5000,
+    drum_radius: float = 1.5e-3,
+    settle_frames: int = 2,
+) -> SyntheticRun:
+    """Write a synthetic run directory.
+
+    Sphere charges are q = σ(t) A_p w_ij, with weights w_ij > 0 that sum to 1 over each
+    particle's spheres (scaled by ``index_bias`` per sphere index), so Σq = σ(t) N A_p.
+    ``settle_frames`` uncharged frames are dumped before ``charge_start_step``.
+
+    Parameters
+    ----------
+    noise : float
+        Standard deviation of Gaussian noise added to σ(t) [C/m²].
+    index_bias : (nspheres,) float, optional
+        Relative charge weight of each primary-sphere index (default: random).
+    compress, single_file : bool
+        Write ``.gz`` dumps; write all frames to one ``post/dump.all.txt``.
+    """
+    run_dir = Path(run_dir)
+    (run_dir / "post").mkdir(parents=True, exist_ok=True)
+    area, mass = 3.63e-7, 1.84e-11 * 1500.0
+    stride = max(1, round(t_end / max(n_frames - 1, 1) / timestep))
+    steps = charge_start_step + stride * np.arange(n_frames)
+    times = (steps - charge_start_step) * timestep
+    sigma = charging_curve(times, k_c, sigma_0, sigma_inf) + noise * rng.standard_normal(n_frames)
+    # sphere centres inside 0.95 R, at random x along the 5 mm drum
+    r = drum_radius * 0.95 * np.sqrt(rng.random((n_particles, nspheres)))
+    th = rng.random((n_particles, nspheres)) * 2 * np.pi
+    pos = np.stack([rng.uniform(-2.5e-3, 2.5e-3, (n_particles, nspheres)),
+                    r * np.cos(th), r * np.sin(th)], axis=-1)
+    bias = rng.uniform(0.5, 1.5, nspheres) if index_bias is None else np.asarray(index_bias)
+    w = rng.uniform(0.8, 1.2, (n_particles, nspheres)) * bias
+    w /= w.sum(axis=1, keepdims=True)
+    charges = sigma[:, None, None] * area * w[None]
+    n_atoms = n_particles * nspheres
+    ids = np.arange(1, n_atoms + 1)
+    # shuffle row order: the parser must not rely on sorted ids
+    perm = rng.permutation(n_atoms)
+    base = np.zeros((n_atoms, len(DUMP_COLUMNS)))
+    base[:, 0] = ids
+    base[:, 1] = (ids - 1) // nspheres + 1
+    base[:, 2] = 1
+    base[:, 3:6] = pos.reshape(-1, 3)
+    base[:, 9] = 5e-5
+    frames = [(int(s), np.zeros(n_atoms)) for s in
+              charge_start_step - stride * np.arange(settle_frames, 0, -1)]
+    frames += [(int(s), charges[k].ravel()) for k, s in enumerate(steps)]
+    suffix = ".gz" if compress else ""
+    opener = _gzip.open if compress else open
+    big = opener(run_dir / f"post/dump.all.txt{suffix}", "wb") if single_file else None
+    try:
+        for s, q in frames:
+            data = base.copy()
+            data[:, 10] = q
+            data[:, 6:9] = rng.normal(0, 1e-2, (n_atoms, 3))
+            text = format_frame(s, data[perm])
+            if big is not None:
+                big.write(text)
+            else:
+                with opener(run_dir / f"post/dump.{s}.txt{suffix}", "wb") as fh:
+                    fh.write(text)
+    finally:
+        if big is not None:
+            big.close()
+    log_steps, wall = _write_log(run_dir / "log.liggghts", steps, charge_start_step, stride,
+                                 timestep, sigma * area * n_particles, n_atoms)
+    manifest = {
+        "case_name": "synthetic",
+        "engine": "reference",
+        "dump_glob": f"post/dump.*.txt{suffix}",
+        "log": "log.liggghts",
+        "timestep": timestep,
+        "charge_start_step": charge_start_step,
+        "thermo_columns": {"time": "time", "wall_charge": "f_tribo[1]",
+                           "particle_charge": "f_tribo[2]"},
+        "dump_columns": {"charge": "f_tribo[1]", "wall_collisions": "f_tribo[2]",
+                         "pair_collisions": "f_tribo[3]"},
+        "particle_types": {"1": {"name": "synthetic", "shape": "pei2015-dmax-III",
+                                 "count": n_particles, "nspheres": nspheres, "area": area,
+                                 "volume": 1.84e-11, "mass": mass, "d32": 3.04e-4,
+                                 "sphericity": 0.928, "d_max": 4e-4, "dv": 3.27e-4,
+                                 "a_sp": area / nspheres, "work_function": 4.52}},
+        "drum": {"diameter": 2 * drum_radius, "length": 5e-3, "triangles": 504, "rpm": 30.0,
+                 "work_function": 4.70},
+        "charge": {"k_s": 0.02, "gap_wall": 130e-9, "gap_particle": 260e-9, "image_factor": 2.0},
+    }
+    (run_dir / "run.json").write_text(json.dumps(manifest, indent=2))
+    return SyntheticRun(run_dir, times, steps, sigma, charges, pos, area, mass, log_steps, wall)
+
+
+def _write_log(path: Path, steps: np.ndarray, start: int, stride: int, dt: float,
+               particle_q: np.ndarray, natoms: int) -> tuple[np.ndarray, np.ndarray]:
+    """A LIGGGHTS-like log: a settling run, then the charging run sampled at half stride."""
+    lines = ["LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0)", "units si",
+             "Setting up run ...", "Memory usage per processor = 5.9 Mbytes",
+             "    Step    Atoms         KinEng            1 ",
+             f"       0        0             -0            0 ",
+             f"{start:8d} {natoms:8d}  1.2e-10 0 ",
+             "Loop time of 3.1 on 1 procs for 5000 steps with 320 atoms", "",
+             "Setting up run ...",
+             "    Step     Time    Atoms   f_tribo[1]   f_tribo[2] "]
+    half = max(1, stride // 2)
+    log_steps = np.arange(start, steps[-1] + 1, half)
+    pq = np.interp(log_steps, steps, particle_q)
+    wall = -pq
+    for k, (s, w, p) in enumerate(zip(log_steps, wall, pq, strict=True)):
+        lines.append(f"{s:8d} {s * dt:10.6g} {natoms:8d} {w:.9g} {p:.9g} ")
+        if k == 2:
+            lines.append("WARNING: fix tribocharge: transfer gain g = 1.2 > 1 (overshoot)")
+    lines.append(f"Loop time of 12.0 on 1 procs for {steps[-1] - start} steps with {natoms} atoms")
+    path.write_text("\n".join(lines) + "\n")
+    return log_steps, wall
