@@ -36,8 +36,19 @@ def test_describe_json_keys_and_values(tmp_path, capsys):
     trimesh.creation.box((a, b, c)).export(path)
     assert main(["describe", str(path), "--json", "--density", "2000"]) == 0
     rec = json.loads(capsys.readouterr().out)
-    for key in ("volume", "area", "d_max", "d32", "sphericity", "dv", "mass",
-                "center_of_mass", "inertia", "principal_moments", "principal_axes"):
+    for key in (
+        "volume",
+        "area",
+        "d_max",
+        "d32",
+        "sphericity",
+        "dv",
+        "mass",
+        "center_of_mass",
+        "inertia",
+        "principal_moments",
+        "principal_axes",
+    ):
         assert key in rec
     assert rec["mass"] == pytest.approx(2000 * a * b * c, rel=1e-6)
     assert rec["inertia"][0][0] == pytest.approx(rec["mass"] / 12 * (b * b + c * c), rel=1e-6)
@@ -47,8 +58,11 @@ def test_describe_json_keys_and_values(tmp_path, capsys):
 def test_describe_bad_mesh_is_one_line_error(tmp_path):
     path = tmp_path / "empty.stl"
     path.write_bytes(b"")
-    proc = subprocess.run([sys.executable, "-m", "tribodem.cli", "describe", str(path)],
-                          capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, "-m", "tribodem.cli", "describe", str(path)],
+        capture_output=True,
+        text=True,
+    )
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr
     assert str(path) in proc.stderr and "empty" in proc.stderr

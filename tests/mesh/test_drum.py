@@ -47,7 +47,7 @@ def test_every_layout_is_exact(triangles):
 
 
 def test_impossible_count_lists_alternatives():
-    with pytest.raises(MeshError, match="nearby possible counts: .*504"):
+    with pytest.raises(MeshError, match=r"nearby possible counts: .*504"):
         make_drum(3e-3, 5e-3, 503)
 
 

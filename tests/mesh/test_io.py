@@ -55,7 +55,7 @@ def test_empty_file(tmp_path):
 
 def test_unreadable_file(tmp_path):
     (tmp_path / "g.ply").write_bytes(b"ply\nformat garbage\n\x00\x01\x02")
-    with pytest.raises(MeshError, match="cannot be read|no triangles"):
+    with pytest.raises(MeshError, match=r"cannot be read|no triangles"):
         load_mesh(tmp_path / "g.ply")
 
 

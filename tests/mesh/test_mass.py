@@ -70,7 +70,9 @@ def test_against_trimesh_rotated_and_off_origin(shape, offset, rng):
     base = {
         "box": trimesh.creation.box((1e-4, 2e-4, 3e-4)),
         # built at unit size: trimesh merges vertices closer than 1e-8 (absolute)
-        "cylinder": trimesh.creation.cylinder(radius=1.0, height=3.0, sections=48).apply_scale(1e-4),
+        "cylinder": trimesh.creation.cylinder(radius=1.0, height=3.0, sections=48).apply_scale(
+            1e-4
+        ),
         "hull": trimesh.convex.convex_hull(rng.normal(size=(60, 3)) * 1e-4),
     }[shape]
     mesh = _rotated(base, rng, offset)

@@ -40,7 +40,8 @@ import pandas as pd
 
 from tribodem.errors import DumpError
 
-__all__ = ["DumpFrame", "DumpWarning", "iter_dump_frames", "read_dump", "sorted_dump_paths"]
+__all__ = ["DumpFrame", "DumpWarning", "iter_dump_frames", "read_dump", "sorted_dump_paths",
+           "step_from_name"]
 
 
 class DumpWarning(UserWarning):
@@ -103,6 +104,12 @@ class DumpFrame:
 
 
 _STEP_RE = re.compile(r"(\d+)")
+
+
+def step_from_name(path: str | Path) -> int | None:
+    """The last integer in a dump file's name (its step for ``dump.<step>.txt``), or None."""
+    nums = _STEP_RE.findall(Path(path).name)
+    return int(nums[-1]) if nums else None
 
 
 def sorted_dump_paths(paths: Iterable[str | Path]) -> list[Path]:

@@ -28,7 +28,7 @@ COMMANDS: list[str] = [
 """Subcommand modules, in the order ``--help`` lists them."""
 
 
-def _format_warning(message, category, filename, lineno, line=None):  # noqa: ANN001
+def _format_warning(message, category, filename, lineno, line=None):
     return f"tribodem: warning: {message}\n"
 
 

@@ -8,14 +8,25 @@ from tribodem.constants import DEFAULT_DENSITY
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("describe", help="shape descriptors and mass properties of a particle mesh",
-                       description="Volume, area, D_max, D_32, sphericity, D_v (SPEC §1) and the "
-                       "Mirtich mass properties of a closed particle mesh. SI units.")
+    p = sub.add_parser(
+        "describe",
+        help="shape descriptors and mass properties of a particle mesh",
+        description="Volume, area, D_max, D_32, sphericity, D_v (SPEC §1) and the "
+        "Mirtich mass properties of a closed particle mesh. SI units.",
+    )
     p.add_argument("mesh", help="particle mesh (STL, OBJ or PLY), in metres unless --scale")
-    p.add_argument("--density", type=float, default=DEFAULT_DENSITY,
-                   help=f"density [kg/m³] (default {DEFAULT_DENSITY:g})")
-    p.add_argument("--scale", type=float, default=1.0,
-                   help="factor applied to the coordinates, e.g. 1e-3 for a file in mm")
+    p.add_argument(
+        "--density",
+        type=float,
+        default=DEFAULT_DENSITY,
+        help=f"density [kg/m³] (default {DEFAULT_DENSITY:g})",
+    )
+    p.add_argument(
+        "--scale",
+        type=float,
+        default=1.0,
+        help="factor applied to the coordinates, e.g. 1e-3 for a file in mm",
+    )
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.set_defaults(func=handler)
 
@@ -28,10 +39,17 @@ def describe(mesh, density: float) -> dict:
     d = descriptors(mesh)
     mp = mass_properties(mesh.vertices, mesh.faces, density)
     return {
-        "volume": d.volume, "area": d.area, "d_max": d.d_max, "d32": d.d32,
-        "sphericity": d.sphericity, "dv": d.dv, "mass": mp.mass,
-        "center_of_mass": mp.center_of_mass, "inertia": mp.inertia,
-        "principal_moments": mp.principal_moments, "principal_axes": mp.principal_axes,
+        "volume": d.volume,
+        "area": d.area,
+        "d_max": d.d_max,
+        "d32": d.d32,
+        "sphericity": d.sphericity,
+        "dv": d.dv,
+        "mass": mp.mass,
+        "center_of_mass": mp.center_of_mass,
+        "inertia": mp.inertia,
+        "principal_moments": mp.principal_moments,
+        "principal_axes": mp.principal_axes,
         "triangles": len(mesh.faces),
     }
 
@@ -48,8 +66,15 @@ def handler(args: argparse.Namespace) -> int:
     if args.json:
         print(dump_json(rec))
         return 0
-    units = {"volume": "m³", "area": "m²", "d_max": "m", "d32": "m", "sphericity": "-",
-             "dv": "m", "mass": "kg"}
+    units = {
+        "volume": "m³",
+        "area": "m²",
+        "d_max": "m",
+        "d32": "m",
+        "sphericity": "-",
+        "dv": "m",
+        "mass": "kg",
+    }
     print(f"{args.mesh}  ({rec['triangles']} triangles, density {args.density:g} kg/m³)")
     for key, unit in units.items():
         print(f"  {key:<18} {rec[key]:.6g} {unit}")

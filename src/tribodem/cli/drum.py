@@ -3,17 +3,25 @@
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("drum", help="write the drum (closed cylinder about x) as ASCII STL",
-                       description="Closed polygonal cylinder about the x axis centred at the "
-                       "origin, exactly --triangles triangles (2·n·(k+1)), ASCII STL. SI units.")
+    p = sub.add_parser(
+        "drum",
+        help="write the drum (closed cylinder about x) as ASCII STL",
+        description="Closed polygonal cylinder about the x axis centred at the "
+        "origin, exactly --triangles triangles (2·n·(k+1)), ASCII STL. SI units.",
+    )
     p.add_argument("--diameter", type=float, default=3e-3, help="inner diameter [m] (3e-3)")
     p.add_argument("--length", type=float, default=5e-3, help="axial length [m] (5e-3)")
     p.add_argument("--triangles", type=int, default=504, help="triangle count (504)")
-    p.add_argument("--segments", type=int, default=None,
-                   help="polygon sides n (default: the most the count allows)")
+    p.add_argument(
+        "--segments",
+        type=int,
+        default=None,
+        help="polygon sides n (default: the most the count allows)",
+    )
     p.add_argument("-o", "--output", required=True, help="output .stl file")
     p.add_argument("--force", action="store_true", help="overwrite an existing file")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
@@ -26,23 +34,32 @@ def handler(args: argparse.Namespace) -> int:
     from tribodem.mesh.drum import make_drum, write_ascii_stl
 
     if args.diameter > 0.5 or args.length > 0.5:
-        raise TribodemError(f"--diameter {args.diameter} / --length {args.length}: values are in "
-                            "metres (3 mm is 3e-3); check the units")
+        raise TribodemError(
+            f"--diameter {args.diameter} / --length {args.length}: values are in "
+            "metres (3 mm is 3e-3); check the units"
+        )
     out = check_output(args.output, args.force)
     drum = make_drum(args.diameter, args.length, args.triangles, args.segments)
     write_ascii_stl(drum.mesh, out)
-    rec = {
-        "output": str(out), "triangles": len(drum.mesh.faces), "segments": drum.segments,
-        "rings": drum.rings, "volume": drum.volume, "cylinder_volume": drum.cylinder_volume,
+    rec: dict[str, Any] = {
+        "output": str(out),
+        "triangles": len(drum.mesh.faces),
+        "segments": drum.segments,
+        "rings": drum.rings,
+        "volume": drum.volume,
+        "cylinder_volume": drum.cylinder_volume,
         "volume_deficit": 1.0 - drum.volume / drum.cylinder_volume,
-        "max_radial_gap": drum.max_radial_gap, "area_deficit": drum.area_deficit,
+        "max_radial_gap": drum.max_radial_gap,
+        "area_deficit": drum.area_deficit,
         "watertight": bool(drum.mesh.is_watertight),
     }
     if args.json:
         print(dump_json(rec))
     else:
-        print(f"wrote {out}: {rec['triangles']} triangles ({drum.segments} sides × "
-              f"{drum.rings} rings + 2 caps), volume {drum.volume:.6g} m³ "
-              f"({100 * rec['volume_deficit']:.3f} % below the true cylinder), "
-              f"largest radial gap to the circle {drum.max_radial_gap:.3g} m")
+        print(
+            f"wrote {out}: {rec['triangles']} triangles ({drum.segments} sides × "
+            f"{drum.rings} rings + 2 caps), volume {drum.volume:.6g} m³ "
+            f"({100 * rec['volume_deficit']:.3f} % below the true cylinder), "
+            f"largest radial gap to the circle {drum.max_radial_gap:.3g} m"
+        )
     return 0

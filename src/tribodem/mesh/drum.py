@@ -57,20 +57,25 @@ def drum_layouts(triangles: int) -> list[tuple[int, int]]:
     if triangles % 2:
         return []
     half = triangles // 2
-    return [(n, half // n - 1) for n in range(MIN_SEGMENTS, half // 2 + 1)
-            if half % n == 0 and half // n >= 2]
+    return [
+        (n, half // n - 1)
+        for n in range(MIN_SEGMENTS, half // 2 + 1)
+        if half % n == 0 and half // n >= 2
+    ]
 
 
 def _possible_near(triangles: int) -> str:
-    nearby = [t for t in range(max(4 * MIN_SEGMENTS, triangles - 40), triangles + 41)
-              if drum_layouts(t)]
+    nearby = [
+        t for t in range(max(4 * MIN_SEGMENTS, triangles - 40), triangles + 41) if drum_layouts(t)
+    ]
     below = [t for t in nearby if t < triangles][-3:]
     above = [t for t in nearby if t > triangles][:3]
     return ", ".join(str(t) for t in below + above)
 
 
-def make_drum(diameter: float, length: float, triangles: int = 504,
-              segments: int | None = None) -> DrumMesh:
+def make_drum(
+    diameter: float, length: float, triangles: int = 504, segments: int | None = None
+) -> DrumMesh:
     """Build the drum mesh.
 
     Parameters
@@ -95,9 +100,11 @@ def make_drum(diameter: float, length: float, triangles: int = 504,
         layouts = [lay for lay in layouts if lay[0] == segments]
     if not layouts:
         extra = f" with {segments} segments" if segments is not None else ""
-        raise MeshError(f"drum: {triangles} triangles is not possible{extra}: a drum has "
-                        f"2·n·(k+1) triangles (n ≥ {MIN_SEGMENTS} sides, k ≥ 1 rings); "
-                        f"nearby possible counts: {_possible_near(triangles)}")
+        raise MeshError(
+            f"drum: {triangles} triangles is not possible{extra}: a drum has "
+            f"2·n·(k+1) triangles (n ≥ {MIN_SEGMENTS} sides, k ≥ 1 rings); "
+            f"nearby possible counts: {_possible_near(triangles)}"
+        )
     n, k = max(layouts)
     r = diameter / 2.0
     theta = 2.0 * math.pi * np.arange(n) / n

@@ -63,18 +63,23 @@ def load_mesh(path: str | Path, scale: float = 1.0, check_size: bool = True) -> 
             warnings.simplefilter("ignore")
             loaded = trimesh.load(path, force="mesh", process=False)
     except Exception as exc:  # trimesh raises many kinds for corrupt files
-        raise MeshError(f"{path}: cannot be read as {path.suffix[1:].upper()} ({exc}); "
-                        "re-export it as STL, OBJ or PLY") from None
+        raise MeshError(
+            f"{path}: cannot be read as {path.suffix[1:].upper()} ({exc}); "
+            "re-export it as STL, OBJ or PLY"
+        ) from None
     if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
         raise MeshError(f"{path}: holds no triangles; re-export the mesh with its faces")
     mesh = trimesh.Trimesh(
         vertices=np.asarray(loaded.vertices, dtype=np.float64) * scale,
-        faces=np.asarray(loaded.faces), process=False,
+        faces=np.asarray(loaded.faces),
+        process=False,
     )
     return validate_mesh(mesh, name=str(path), check_size=check_size)
 
 
-def validate_mesh(mesh: trimesh.Trimesh, name: str = "mesh", check_size: bool = True) -> trimesh.Trimesh:
+def validate_mesh(
+    mesh: trimesh.Trimesh, name: str = "mesh", check_size: bool = True
+) -> trimesh.Trimesh:
     """Check a mesh is a usable closed solid; return it merged and outward-wound.
 
     See :func:`load_mesh` for the checks; ``name`` labels the messages.
@@ -82,8 +87,10 @@ def validate_mesh(mesh: trimesh.Trimesh, name: str = "mesh", check_size: bool = 
     v = np.asarray(mesh.vertices)
     if not np.all(np.isfinite(v)):
         bad = int(np.sum(~np.isfinite(v).all(axis=1)))
-        raise MeshError(f"{name}: {bad} vertices have NaN or infinite coordinates; "
-                        "fix the exporter or remove those vertices")
+        raise MeshError(
+            f"{name}: {bad} vertices have NaN or infinite coordinates; "
+            "fix the exporter or remove those vertices"
+        )
     diag = float(np.linalg.norm(np.ptp(v, axis=0)))
     if diag == 0.0:
         raise MeshError(f"{name}: all vertices coincide; the mesh has no extent")
@@ -95,14 +102,20 @@ def validate_mesh(mesh: trimesh.Trimesh, name: str = "mesh", check_size: bool = 
     areas = mesh.area_faces
     degenerate = int(np.sum(areas <= AREA_TOL * diag * diag))
     if degenerate:
-        raise MeshError(f"{name}: {degenerate} degenerate (zero-area) faces; remove them "
-                        "(e.g. in MeshLab: Cleaning > Remove Zero Area Faces) and re-export")
+        raise MeshError(
+            f"{name}: {degenerate} degenerate (zero-area) faces; remove them "
+            "(e.g. in MeshLab: Cleaning > Remove Zero Area Faces) and re-export"
+        )
     if not mesh.is_winding_consistent:
-        raise MeshError(f"{name}: inconsistent face winding (neighbouring triangles face opposite "
-                        "ways); re-orient the faces consistently and re-export")
+        raise MeshError(
+            f"{name}: inconsistent face winding (neighbouring triangles face opposite "
+            "ways); re-orient the faces consistently and re-export"
+        )
     if not mesh.is_watertight:
-        raise MeshError(f"{name}: the surface is not closed (not watertight); a particle must be a "
-                        "closed solid: fill the holes and re-export")
+        raise MeshError(
+            f"{name}: the surface is not closed (not watertight); a particle must be a "
+            "closed solid: fill the holes and re-export"
+        )
     if mesh.volume < 0.0:
         warnings.warn(f"{name}: faces point inwards (inside-out); reversed them", stacklevel=2)
         mesh.invert()
@@ -110,7 +123,9 @@ def validate_mesh(mesh: trimesh.Trimesh, name: str = "mesh", check_size: bool = 
         size = diag
         lo, hi = SIZE_RANGE
         if size > hi or size < lo:
-            warnings.warn(f"{name}: particle size {size:.3g} m is implausible for SI metres "
-                          f"(expected {lo:g}-{hi:g} m); if the file is in mm use --scale 1e-3",
-                          stacklevel=2)
+            warnings.warn(
+                f"{name}: particle size {size:.3g} m is implausible for SI metres "
+                f"(expected {lo:g}-{hi:g} m); if the file is in mm use --scale 1e-3",
+                stacklevel=2,
+            )
     return mesh

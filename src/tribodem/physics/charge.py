@@ -52,7 +52,9 @@ def pair_gain(k_s: float, area: ArrayLike, gap: float, a_i: ArrayLike, a_j: Arra
 
     g = k_s S_m z/ε0 (1/A_i + 1/A_j), from the sphere-sphere ΔV of SPEC §4.
     """
-    return k_s * np.asarray(area) * gap / EPSILON_0 * (1.0 / np.asarray(a_i) + 1.0 / np.asarray(a_j))
+    return (
+        k_s * np.asarray(area) * gap / EPSILON_0 * (1.0 / np.asarray(a_i) + 1.0 / np.asarray(a_j))
+    )
 
 
 def wall_transfer(q, a_sp, area, k_s: float, dphi: float, gap: float, image_factor: float = 2.0):
@@ -88,5 +90,7 @@ def area_correction(area, e_sim: float, e_real: float, mode: CorrectionMode = "i
     try:
         n = _CORRECTION_EXPONENT[mode]
     except KeyError:
-        raise ValueError(f"mode must be one of {sorted(_CORRECTION_EXPONENT)}, got {mode!r}") from None
+        raise ValueError(
+            f"mode must be one of {sorted(_CORRECTION_EXPONENT)}, got {mode!r}"
+        ) from None
     return np.asarray(area) * (e_sim / e_real) ** n
