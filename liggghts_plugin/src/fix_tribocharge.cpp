@@ -1,0 +1,843 @@
+/* ----------------------------------------------------------------------
+   tribodem: fix tribocharge for Debian's LIGGGHTS 3.8 (units si).
+
+   Per collision (first touch to separation) of a primary sphere with a
+   primary sphere of another body, or with a wall mesh, the largest Hertz
+   contact area S_m is tracked and the charge
+       dq = k_s S_m dV                         (shared/SPEC.md section 4)
+   moves once, at separation.  The law itself is in tribocharge_kernel.h;
+   this file only moves data.
+
+   Parallel scheme (newton off is required): a pair with a ghost partner
+   appears in the neighbour lists of both owning ranks, so each rank tracks
+   the collision for its own sphere and applies only its own increment.  The
+   pair transfer is exactly antisymmetric (tribocharge_kernel.h), so no
+   increments need to be sent back; charges are forward-communicated every
+   step before they are read.
+
+   Per-atom row layout of state_ (ncol_ doubles, migrated and restarted):
+     0 q [C] | 1 wall collisions | 2 pair collisions |
+     3 S_m of the last finished wall collision [m^2] | 4 its largest overlap [m] |
+     col_wall_area_ + m: largest area of the running collision with mesh m [m^2] |
+     col_wall_overlap_ + m: its largest overlap [m] |
+     col_npartner_: number of running sphere-sphere collisions |
+     col_partner_ + 2k, +2k+1: partner tag, largest area so far [m^2]
+------------------------------------------------------------------------- */
+
+#include "fix_tribocharge.h"
+
+#include <mpi.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+#include "atom.h"
+#include "comm.h"
+#include "error.h"
+#include "fix_contact_history_mesh.h"
+#include "fix_mesh_surface.h"
+#include "fix_multisphere.h"
+#include "fix_neighlist_mesh.h"
+#include "fix_property_global.h"
+#include "force.h"
+#include "memory.h"
+#include "modify.h"
+#include "neigh_list.h"
+#include "pair.h"
+#include "tri_mesh.h"
+#include "update.h"
+
+#include "tribocharge_kernel.h"
+
+using namespace LAMMPS_NS;
+namespace tk = tribodem::kernel;
+
+namespace {
+const int COL_Q = 0;
+const int COL_NWALL = 1;
+const int COL_NPAIR = 2;
+const int COL_LAST_AREA = 3;
+const int COL_LAST_OVERLAP = 4;
+const int N_OUTPUT_COLS = 5;
+const int N_GLOBAL_FIXED = 6;
+const double RESTART_VERSION = 1.0;
+// paper values (Pei et al. 2015, Table 3 / SPEC 4), used when a keyword is omitted
+const double DEFAULT_GAP_WALL = 130e-9;      // [m]
+const double DEFAULT_GAP_PARTICLE = 260e-9;  // [m]
+const double DEFAULT_IMAGE_FACTOR = 2.0;     // conductive wall [1]
+}  // namespace
+
+/* ---------------------------------------------------------------------- */
+
+FixTribocharge::FixTribocharge(LAMMPS *lmp, int narg, char **arg) :
+  Fix(lmp, narg, arg),
+  k_s_(-1.0), gap_wall_(DEFAULT_GAP_WALL), gap_pair_(DEFAULT_GAP_PARTICLE),
+  image_factor_(DEFAULT_IMAGE_FACTOR), gain_cap_(0.0), stiffness_mode_(STIFF_NONE),
+  ntypes_(0), nmesh_(0), fix_ms_(NULL), warned_no_history_(false),
+  ncol_(0), col_wall_area_(0), col_wall_overlap_(0), col_npartner_(0), col_partner_(0),
+  state_(NULL),
+  n_wall_base_(0.0), n_wall_part_(0.0), n_pair_base_(0.0), n_pair_part_(0.0),
+  gmax_base_(0.0), gmax_part_(0.0), n_over_base_(0.0), n_over_part_(0.0),
+  reduced_valid_(false), n_over_warned_(0)
+{
+  if (!atom->radius_flag)
+    error->fix_error(FLERR, this, "requires per-atom radius (atom_style granular)");
+  ntypes_ = atom->ntypes;
+  parse_args(narg, arg);
+
+  col_wall_area_ = N_OUTPUT_COLS;
+  col_wall_overlap_ = col_wall_area_ + nmesh_;
+  col_npartner_ = col_wall_overlap_ + nmesh_;
+  col_partner_ = col_npartner_ + 1;
+  ncol_ = col_partner_ + 2 * MAXPARTNER;
+
+  wall_charge_base_.assign(nmesh_, 0.0);
+  wall_charge_part_.assign(nmesh_, 0.0);
+
+  restart_global = 1;
+  restart_peratom = 1;
+  create_attribute = 1;
+  comm_forward = 1;
+  vector_flag = 1;
+  size_vector = N_GLOBAL_FIXED + nmesh_;
+  global_freq = 1;
+  extvector = 0;
+  peratom_flag = 1;
+  size_peratom_cols = N_OUTPUT_COLS;
+  peratom_freq = 1;
+
+  grow_arrays(atom->nmax);
+  atom->add_callback(0);
+  atom->add_callback(1);
+  for (int i = 0; i < atom->nlocal; i++) set_arrays(i);
+}
+
+/* ---------------------------------------------------------------------- */
+
+FixTribocharge::~FixTribocharge()
+{
+  atom->delete_callback(id, 0);
+  atom->delete_callback(id, 1);
+  memory->destroy(state_);
+}
+
+/* ----------------------------------------------------------------------
+   read one numeric value of a keyword, with a message naming keyword and unit
+------------------------------------------------------------------------- */
+
+double FixTribocharge::parse_double(char **arg, int iarg, int narg, const char *keyword,
+                                    const char *unit, bool positive)
+{
+  char msg[512];
+  if (iarg >= narg) {
+    std::snprintf(msg, sizeof(msg), "keyword '%s' is missing a value (%s)", keyword, unit);
+    error->fix_error(FLERR, this, msg);
+  }
+  char *end = NULL;
+  errno = 0;
+  const double value = std::strtod(arg[iarg], &end);
+  if (end == arg[iarg] || *end != '\0' || errno == ERANGE || !std::isfinite(value)) {
+    std::snprintf(msg, sizeof(msg), "keyword '%s' expects a number (%s), got '%s'", keyword,
+                  unit, arg[iarg]);
+    error->fix_error(FLERR, this, msg);
+  }
+  if (positive && !(value > 0.0)) {
+    std::snprintf(msg, sizeof(msg), "keyword '%s' must be > 0 (%s), got %s", keyword, unit,
+                  arg[iarg]);
+    error->fix_error(FLERR, this, msg);
+  }
+  return value;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixTribocharge::parse_args(int narg, char **arg)
+{
+  char msg[512];
+  bool have_phi = false, have_asp = false, have_meshes = false, have_phi_mesh = false;
+  bool have_e_real = false;
+  phi_type_.assign(ntypes_ + 1, 0.0);
+  a_sp_.assign(ntypes_ + 1, 0.0);
+  e_real_.assign(ntypes_ + 1, 0.0);
+
+  int iarg = 3;
+  while (iarg < narg) {
+    const char *kw = arg[iarg];
+    if (std::strcmp(kw, "k_s") == 0) {
+      k_s_ = parse_double(arg, iarg + 1, narg, kw, "C m^-2 V^-1", true);
+      iarg += 2;
+    } else if (std::strcmp(kw, "gap_wall") == 0) {
+      gap_wall_ = parse_double(arg, iarg + 1, narg, kw, "m", true);
+      iarg += 2;
+    } else if (std::strcmp(kw, "gap_particle") == 0) {
+      gap_pair_ = parse_double(arg, iarg + 1, narg, kw, "m", true);
+      iarg += 2;
+    } else if (std::strcmp(kw, "image_factor") == 0) {
+      image_factor_ = parse_double(arg, iarg + 1, narg, kw, "dimensionless", true);
+      iarg += 2;
+    } else if (std::strcmp(kw, "work_function") == 0 || std::strcmp(kw, "a_sp") == 0 ||
+               std::strcmp(kw, "youngs_real") == 0) {
+      const bool is_phi = kw[0] == 'w', is_asp = kw[0] == 'a';
+      const char *unit = is_phi ? "V" : (is_asp ? "m^2" : "Pa");
+      if (iarg + ntypes_ >= narg) {
+        std::snprintf(msg, sizeof(msg),
+                      "keyword '%s' expects %d values (%s), one per atom type", kw, ntypes_,
+                      unit);
+        error->fix_error(FLERR, this, msg);
+      }
+      for (int t = 1; t <= ntypes_; t++) {
+        const double v = parse_double(arg, iarg + t, narg, kw, unit, !is_phi);
+        if (is_phi) phi_type_[t] = v;
+        else if (is_asp) a_sp_[t] = v;
+        else e_real_[t] = v;
+      }
+      if (is_phi) have_phi = true;
+      else if (is_asp) have_asp = true;
+      else have_e_real = true;
+      iarg += 1 + ntypes_;
+    } else if (std::strcmp(kw, "n_meshes") == 0) {
+      const double v = parse_double(arg, iarg + 1, narg, kw, "count", false);
+      if (v < 0 || v != std::floor(v))
+        error->fix_error(FLERR, this, "keyword 'n_meshes' expects a whole number >= 0");
+      nmesh_ = static_cast<int>(v);
+      iarg += 2;
+    } else if (std::strcmp(kw, "meshes") == 0) {
+      if (iarg + nmesh_ >= narg || nmesh_ == 0)
+        error->fix_error(FLERR, this,
+                         "keyword 'meshes' expects the IDs of 'n_meshes' fix mesh/surface; "
+                         "give 'n_meshes N' first");
+      mesh_ids_.clear();
+      for (int m = 0; m < nmesh_; m++) mesh_ids_.push_back(arg[iarg + 1 + m]);
+      have_meshes = true;
+      iarg += 1 + nmesh_;
+    } else if (std::strcmp(kw, "wall_work_function") == 0) {
+      if (iarg + nmesh_ >= narg || nmesh_ == 0)
+        error->fix_error(FLERR, this,
+                         "keyword 'wall_work_function' expects one value (V) per mesh; "
+                         "give 'n_meshes N' first");
+      phi_mesh_.clear();
+      for (int m = 0; m < nmesh_; m++)
+        phi_mesh_.push_back(parse_double(arg, iarg + 1 + m, narg, kw, "V", false));
+      have_phi_mesh = true;
+      iarg += 1 + nmesh_;
+    } else if (std::strcmp(kw, "stiffness_correction") == 0) {
+      if (iarg + 1 >= narg)
+        error->fix_error(FLERR, this,
+                         "keyword 'stiffness_correction' expects 'none', 'impact' or "
+                         "'quasistatic'");
+      const char *v = arg[iarg + 1];
+      if (std::strcmp(v, "none") == 0) stiffness_mode_ = STIFF_NONE;
+      else if (std::strcmp(v, "impact") == 0) stiffness_mode_ = STIFF_IMPACT;
+      else if (std::strcmp(v, "quasistatic") == 0) stiffness_mode_ = STIFF_QUASISTATIC;
+      else {
+        std::snprintf(msg, sizeof(msg),
+                      "keyword 'stiffness_correction' expects 'none', 'impact' or "
+                      "'quasistatic', got '%s'", v);
+        error->fix_error(FLERR, this, msg);
+      }
+      iarg += 2;
+    } else if (std::strcmp(kw, "gain_cap") == 0) {
+      if (iarg + 1 < narg && std::strcmp(arg[iarg + 1], "none") == 0) gain_cap_ = 0.0;
+      else gain_cap_ = parse_double(arg, iarg + 1, narg, kw, "dimensionless, or 'none'", true);
+      iarg += 2;
+    } else {
+      std::snprintf(msg, sizeof(msg),
+                    "unknown keyword '%s' (allowed: k_s work_function a_sp gap_wall "
+                    "gap_particle image_factor n_meshes meshes wall_work_function "
+                    "stiffness_correction youngs_real gain_cap)", kw);
+      error->fix_error(FLERR, this, msg);
+    }
+  }
+
+  if (k_s_ <= 0.0) error->fix_error(FLERR, this, "keyword 'k_s' (C m^-2 V^-1) is required");
+  if (!have_phi)
+    error->fix_error(FLERR, this,
+                     "keyword 'work_function' (V, one value per atom type) is required");
+  if (!have_asp)
+    error->fix_error(FLERR, this, "keyword 'a_sp' (m^2, one value per atom type) is required");
+  if (nmesh_ > 0 && !have_meshes)
+    error->fix_error(FLERR, this, "'n_meshes' > 0 needs 'meshes ID ...'");
+  if (nmesh_ > 0 && !have_phi_mesh)
+    error->fix_error(FLERR, this,
+                     "'n_meshes' > 0 needs 'wall_work_function' (V, one value per mesh)");
+  if (stiffness_mode_ != STIFF_NONE && !have_e_real)
+    error->fix_error(FLERR, this,
+                     "'stiffness_correction impact|quasistatic' needs 'youngs_real' (Pa, one "
+                     "value per atom type)");
+  if (stiffness_mode_ == STIFF_NONE && have_e_real)
+    error->fix_error(FLERR, this,
+                     "'youngs_real' is given but 'stiffness_correction' is 'none'; add "
+                     "'stiffness_correction impact' or 'quasistatic'");
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixTribocharge::setmask()
+{
+  int mask = 0;
+  mask |= FixConst::POST_FORCE;
+  return mask;
+}
+
+/* ---------------------------------------------------------------------- */
+
+double FixTribocharge::estar_sim(int ti, int tj)
+{
+  const int n = ntypes_;
+  FixPropertyGlobal *ym = static_cast<FixPropertyGlobal *>(
+    modify->find_fix_property("youngsModulus", "property/global", "peratomtype", n, 0, style));
+  FixPropertyGlobal *pr = static_cast<FixPropertyGlobal *>(
+    modify->find_fix_property("poissonsRatio", "property/global", "peratomtype", n, 0, style));
+  const double *y = ym->get_values(), *nu = pr->get_values();
+  return tk::effective_modulus(y[ti - 1], nu[ti - 1], y[tj - 1], nu[tj - 1]);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixTribocharge::init()
+{
+  char msg[512];
+  if (force->newton_pair)
+    error->fix_error(FLERR, this, "requires 'newton off' (each rank updates its own spheres)");
+  if (force->pair == NULL || force->pair_match("gran", 0) == NULL)
+    error->fix_error(FLERR, this, "requires a granular pair style (pair_style gran ...)");
+  if (atom->map_style == 0)
+    error->fix_error(FLERR, this, "requires 'atom_modify map array' (partners are found by tag)");
+  if (atom->ntypes != ntypes_)
+    error->fix_error(FLERR, this, "number of atom types changed since the fix was defined");
+
+  // exactly one fix multisphere, if any: it gives the body of local and ghost atoms
+  fix_ms_ = NULL;
+  for (int ifix = 0; ifix < modify->nfix; ifix++)
+    if (std::strncmp(modify->fix[ifix]->style, "multisphere", 11) == 0) {
+      if (fix_ms_)
+        error->fix_error(FLERR, this, "found more than one fix multisphere; use exactly one");
+      fix_ms_ = static_cast<FixMultisphere *>(modify->fix[ifix]);
+    }
+
+  // wall meshes: must be fix mesh/surface, and fix wall/gran must run before this fix
+  meshes_.assign(nmesh_, NULL);
+  const int me_index = modify->find_fix(id);
+  for (int m = 0; m < nmesh_; m++) {
+    const int ifix = modify->find_fix(mesh_ids_[m].c_str());
+    if (ifix < 0) {
+      std::snprintf(msg, sizeof(msg), "mesh '%s' in 'meshes' is not a defined fix",
+                    mesh_ids_[m].c_str());
+      error->fix_error(FLERR, this, msg);
+    }
+    if (std::strncmp(modify->fix[ifix]->style, "mesh/surface", 12) != 0) {
+      std::snprintf(msg, sizeof(msg), "fix '%s' in 'meshes' is a '%s', not a fix mesh/surface",
+                    mesh_ids_[m].c_str(), modify->fix[ifix]->style);
+      error->fix_error(FLERR, this, msg);
+    }
+    meshes_[m] = static_cast<FixMeshSurface *>(modify->fix[ifix]);
+    if (!meshes_[m]->hasNeighList()) {
+      std::snprintf(msg, sizeof(msg),
+                    "mesh '%s' is not used by any fix wall/gran; define 'fix wall/gran ... "
+                    "meshes %s' before this fix", mesh_ids_[m].c_str(), mesh_ids_[m].c_str());
+      error->fix_error(FLERR, this, msg);
+    }
+  }
+  int last_wall = -1;
+  for (int ifix = 0; ifix < modify->nfix; ifix++)
+    if (std::strncmp(modify->fix[ifix]->style, "wall/gran", 9) == 0) last_wall = ifix;
+  if (nmesh_ > 0 && last_wall > me_index)
+    error->fix_error(FLERR, this,
+                     "must be defined after every fix wall/gran (it reads their contacts of "
+                     "the same step)");
+  for (int m = 0; m < nmesh_; m++)
+    if (meshes_[m]->contactHistory() == NULL && !warned_no_history_ && comm->me == 0) {
+      error->warning(FLERR, "fix tribocharge: a wall mesh has no contact history (fix "
+                            "wall/gran without 'tangential history'); falling back to a loop "
+                            "over all mesh triangles, which is slower");
+      warned_no_history_ = true;
+    }
+
+  // contact-area correction for reduced stiffness (SPEC 4, last bullet)
+  const int n1 = ntypes_ + 1;
+  pair_factor_.assign(n1 * n1, 1.0);
+  wall_factor_.assign(nmesh_ * n1, 1.0);
+  if (stiffness_mode_ != STIFF_NONE) {
+    const double p = stiffness_mode_ == STIFF_IMPACT ? tk::AREA_EXPONENT_IMPACT
+                                                      : tk::AREA_EXPONENT_QUASISTATIC;
+    FixPropertyGlobal *pr = static_cast<FixPropertyGlobal *>(modify->find_fix_property(
+      "poissonsRatio", "property/global", "peratomtype", ntypes_, 0, style));
+    const double *nu = pr->get_values();
+    for (int ti = 1; ti <= ntypes_; ti++)
+      for (int tj = ti; tj <= ntypes_; tj++) {
+        const double real = tk::effective_modulus(e_real_[ti], nu[ti - 1], e_real_[tj],
+                                                  nu[tj - 1]);
+        const double f = tk::area_correction(real, estar_sim(ti, tj), p);
+        pair_factor_[ti * n1 + tj] = f;
+        pair_factor_[tj * n1 + ti] = f;
+      }
+    for (int m = 0; m < nmesh_; m++) {
+      const int tw = meshes_[m]->atomTypeWall();
+      for (int t = 1; t <= ntypes_; t++) wall_factor_[m * n1 + t] = pair_factor_[t * n1 + tw];
+    }
+  }
+  reduced_valid_ = false;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixTribocharge::setup(int)
+{
+  comm->forward_comm_fix(this);
+  reduced_valid_ = false;
+}
+
+/* ----------------------------------------------------------------------
+   the one hook: runs after pair and wall forces of this step, so the wall
+   contact histories hold exactly the triangles touched now
+------------------------------------------------------------------------- */
+
+void FixTribocharge::post_force(int)
+{
+  const int nlocal = atom->nlocal;
+  comm->forward_comm_fix(this);  // ghost charges as of the start of this step
+  if (static_cast<int>(dq_.size()) < nlocal) dq_.resize(atom->nmax);
+  std::fill(dq_.begin(), dq_.begin() + nlocal, 0.0);
+
+  pair_contacts();
+  end_pair_collisions();
+  for (int m = 0; m < nmesh_; m++) wall_contacts(m);
+
+  for (int i = 0; i < nlocal; i++) state_[i][COL_Q] += dq_[i];
+  reduced_valid_ = false;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixTribocharge::tally_gain(double g, bool count_overshoot)
+{
+  if (g > gmax_part_) gmax_part_ = g;
+  if (count_overshoot && g > 1.0) n_over_part_ += 1.0;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixTribocharge::record_partner(int i, double tag_j, double area)
+{
+  double *row = state_[i];
+  const int np = static_cast<int>(row[col_npartner_]);
+  for (int k = 0; k < np; k++)
+    if (row[col_partner_ + 2 * k] == tag_j) {
+      if (area > row[col_partner_ + 2 * k + 1]) row[col_partner_ + 2 * k + 1] = area;
+      touched_[static_cast<size_t>(i) * MAXPARTNER + k] = 1;
+      return;
+    }
+  if (np >= MAXPARTNER) {
+    char msg[256];
+    std::snprintf(msg, sizeof(msg),
+                  "fix tribocharge: atom %d touches more than %d spheres at once",
+                  atom->tag[i], MAXPARTNER);
+    error->one(FLERR, msg);
+  }
+  row[col_partner_ + 2 * np] = tag_j;
+  row[col_partner_ + 2 * np + 1] = area;
+  touched_[static_cast<size_t>(i) * MAXPARTNER + np] = 1;
+  row[col_npartner_] = np + 1;
+}
+
+/* ----------------------------------------------------------------------
+   sphere-sphere contacts between different bodies, from pair gran's list
+------------------------------------------------------------------------- */
+
+void FixTribocharge::pair_contacts()
+{
+  const int nlocal = atom->nlocal;
+  touched_.assign(static_cast<size_t>(nlocal) * MAXPARTNER, 0);
+
+  NeighList *list = force->pair->list;
+  if (list == NULL) return;
+  double **x = atom->x;
+  double *radius = atom->radius;
+  int *type = atom->type;
+  int *mask = atom->mask;
+  int *tag = atom->tag;
+  const int n1 = ntypes_ + 1;
+
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    if (!(mask[i] & groupbit)) continue;
+    const int *jlist = list->firstneigh[i];
+    const int jnum = list->numneigh[i];
+    const int body_i = fix_ms_ ? fix_ms_->belongs_to(i) : -1;
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      if (!(mask[j] & groupbit)) continue;
+      const double dx = x[i][0] - x[j][0];
+      const double dy = x[i][1] - x[j][1];
+      const double dz = x[i][2] - x[j][2];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      const double radsum = radius[i] + radius[j];
+      if (rsq >= radsum * radsum) continue;
+      // primary spheres of one body never exchange charge
+      if (fix_ms_ && body_i >= 0 && fix_ms_->belongs_to(j) == body_i) continue;
+      const double overlap = radsum - std::sqrt(rsq);
+      const double area = tk::hertz_area(tk::effective_radius(radius[i], radius[j]), overlap) *
+                          pair_factor_[type[i] * n1 + type[j]];
+      if (i < nlocal) record_partner(i, static_cast<double>(tag[j]), area);
+      if (j < nlocal) record_partner(j, static_cast<double>(tag[i]), area);
+    }
+  }
+}
+
+/* ----------------------------------------------------------------------
+   collisions not seen this step have separated: transfer once
+------------------------------------------------------------------------- */
+
+void FixTribocharge::end_pair_collisions()
+{
+  const int nlocal = atom->nlocal;
+  int *type = atom->type;
+  int *mask = atom->mask;
+  int *tag = atom->tag;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    double *row = state_[i];
+    int np = static_cast<int>(row[col_npartner_]);
+    for (int k = np - 1; k >= 0; k--) {
+      if (touched_[static_cast<size_t>(i) * MAXPARTNER + k]) continue;
+      const double tag_j = row[col_partner_ + 2 * k];
+      const double area = row[col_partner_ + 2 * k + 1];
+      const int j = atom->map(static_cast<int>(tag_j));
+      if (j < 0) {
+        char msg[256];
+        std::snprintf(msg, sizeof(msg),
+                      "fix tribocharge: partner %d of atom %d left the ghost region at "
+                      "separation; increase the neighbour skin", static_cast<int>(tag_j),
+                      tag[i]);
+        error->one(FLERR, msg);
+      }
+      const int ti = type[i], tj = type[j];
+      const double g = tk::pair_gain(k_s_, area, gap_pair_, a_sp_[ti], a_sp_[tj]);
+      const double dq = tk::pair_transfer(row[COL_Q], a_sp_[ti], phi_type_[ti],
+                                          state_[j][COL_Q], a_sp_[tj], phi_type_[tj], area,
+                                          k_s_, gap_pair_) *
+                        tk::gain_cap_scale(g, gain_cap_);
+      dq_[i] += dq;
+      row[COL_NPAIR] += 1.0;
+      n_pair_part_ += 1.0;
+      tally_gain(g, tag[i] < static_cast<int>(tag_j));  // count each pair once
+      // remove slot k: move the last slot into it
+      const int last = np - 1;
+      row[col_partner_ + 2 * k] = row[col_partner_ + 2 * last];
+      row[col_partner_ + 2 * k + 1] = row[col_partner_ + 2 * last + 1];
+      touched_[static_cast<size_t>(i) * MAXPARTNER + k] =
+        touched_[static_cast<size_t>(i) * MAXPARTNER + last];
+      row[col_partner_ + 2 * last] = 0.0;
+      row[col_partner_ + 2 * last + 1] = 0.0;
+      np = last;
+    }
+    row[col_npartner_] = np;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   sphere-wall collisions with mesh m: one collision state per sphere and
+   mesh, largest area over touched facets and over time
+------------------------------------------------------------------------- */
+
+void FixTribocharge::wall_contacts(int m)
+{
+  const int nlocal = atom->nlocal;
+  double **x = atom->x;
+  double *radius = atom->radius;
+  int *type = atom->type;
+  int *mask = atom->mask;
+  TriMesh *mesh = meshes_[m]->triMesh();
+  FixContactHistoryMesh *hist = meshes_[m]->contactHistory();
+  const int n1 = ntypes_ + 1;
+  double delta[3], bary[3];
+  int barysign = 0;
+
+  if (hist == NULL) {
+    // no contact history: visit every triangle's neighbour atoms
+    wall_overlap_.assign(nlocal, 0.0);
+    FixNeighlistMesh *nl = meshes_[m]->meshNeighlist();
+    const int ntri = mesh->sizeLocal() + mesh->sizeGhost();
+    for (int itri = 0; itri < ntri; itri++) {
+      const std::vector<int> &cl = nl->get_contact_list(itri);
+      for (size_t c = 0; c < cl.size(); c++) {
+        const int i = cl[c];
+        if (i >= nlocal || !(mask[i] & groupbit)) continue;
+        const double dn = mesh->resolveTriSphereContactBary(i, itri, radius[i], x[i], delta,
+                                                             bary, barysign, true);
+        if (dn < 0.0 && -dn > wall_overlap_[i]) wall_overlap_[i] = -dn;
+      }
+    }
+  }
+
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    double overlap = 0.0;
+    if (hist) {
+      // only the triangles this sphere already touches (fix wall/gran ran before us)
+      if (hist->n_partner(i) > 0) {
+        const int nn = hist->nneighs(i);
+        for (int k = 0; k < nn; k++) {
+          const int id_tri = hist->partner(i, k);
+          if (id_tri < 0) continue;
+          const int itri = mesh->map(id_tri, 0);
+          if (itri < 0) continue;
+          const double dn = mesh->resolveTriSphereContactBary(i, itri, radius[i], x[i], delta,
+                                                               bary, barysign, true);
+          if (dn < 0.0 && -dn > overlap) overlap = -dn;
+        }
+      }
+    } else {
+      overlap = wall_overlap_[i];
+    }
+
+    double *row = state_[i];
+    if (overlap > 0.0) {
+      const double area = tk::hertz_area(radius[i], overlap) * wall_factor_[m * n1 + type[i]];
+      if (area > row[col_wall_area_ + m]) row[col_wall_area_ + m] = area;
+      if (overlap > row[col_wall_overlap_ + m]) row[col_wall_overlap_ + m] = overlap;
+    } else if (row[col_wall_area_ + m] > 0.0) {
+      const double area = row[col_wall_area_ + m];
+      const int ti = type[i];
+      const double g = tk::wall_gain(k_s_, area, gap_wall_, image_factor_, a_sp_[ti]);
+      const double dq = tk::wall_transfer(row[COL_Q], a_sp_[ti], area, k_s_,
+                                          phi_mesh_[m] - phi_type_[ti], gap_wall_,
+                                          image_factor_) *
+                        tk::gain_cap_scale(g, gain_cap_);
+      dq_[i] += dq;
+      wall_charge_part_[m] -= dq;
+      row[COL_NWALL] += 1.0;
+      row[COL_LAST_AREA] = area;
+      row[COL_LAST_OVERLAP] = row[col_wall_overlap_ + m];
+      row[col_wall_area_ + m] = 0.0;
+      row[col_wall_overlap_ + m] = 0.0;
+      n_wall_part_ += 1.0;
+      tally_gain(g, true);
+    }
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixTribocharge::reduce_globals()
+{
+  if (reduced_valid_) return;
+  const int n = nmesh_ + 4;
+  std::vector<double> part(n, 0.0);
+  for (int m = 0; m < nmesh_; m++) part[m] = wall_charge_part_[m];
+  double qsum = 0.0;
+  for (int i = 0; i < atom->nlocal; i++)
+    if (atom->mask[i] & groupbit) qsum += state_[i][COL_Q];
+  part[nmesh_] = qsum;
+  part[nmesh_ + 1] = n_wall_part_;
+  part[nmesh_ + 2] = n_pair_part_;
+  part[nmesh_ + 3] = n_over_part_;
+  reduced_.assign(n + 1, 0.0);
+  MPI_Allreduce(&part[0], &reduced_[0], n, MPI_DOUBLE, MPI_SUM, world);
+  MPI_Allreduce(&gmax_part_, &reduced_[n], 1, MPI_DOUBLE, MPI_MAX, world);
+  for (int m = 0; m < nmesh_; m++) reduced_[m] += wall_charge_base_[m];
+  reduced_[nmesh_ + 1] += n_wall_base_;
+  reduced_[nmesh_ + 2] = n_pair_base_ + 0.5 * reduced_[nmesh_ + 2];
+  reduced_[nmesh_ + 3] += n_over_base_;
+  reduced_[n] = std::max(reduced_[n], gmax_base_);
+  reduced_valid_ = true;
+}
+
+/* ----------------------------------------------------------------------
+   [1] wall charge [C], [2] particle charge [C], [3] wall collisions,
+   [4] pair collisions, [5] largest gain, [6] transfers with g > 1,
+   [6+m] charge of mesh m [C]
+------------------------------------------------------------------------- */
+
+double FixTribocharge::compute_vector(int n)
+{
+  reduce_globals();
+  switch (n) {
+    case 0: {
+      double s = 0.0;
+      for (int m = 0; m < nmesh_; m++) s += reduced_[m];
+      return s;
+    }
+    case 1: return reduced_[nmesh_];
+    case 2: return reduced_[nmesh_ + 1];
+    case 3: return reduced_[nmesh_ + 2];
+    case 4: return reduced_[nmesh_ + 4];
+    case 5: return reduced_[nmesh_ + 3];
+    default: return reduced_[n - N_GLOBAL_FIXED];
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixTribocharge::post_run()
+{
+  reduced_valid_ = false;
+  reduce_globals();
+  const bigint nover = static_cast<bigint>(reduced_[nmesh_ + 3]);
+  if (nover > n_over_warned_ && comm->me == 0) {
+    char msg[512];
+    std::snprintf(msg, sizeof(msg),
+                  "fix tribocharge: %.0f transfers had gain g > 1 (largest g = %.4g): the "
+                  "charge overshoots equilibrium (g > 2 diverges); reduce k_s, use "
+                  "'stiffness_correction', or set 'gain_cap'",
+                  reduced_[nmesh_ + 3], reduced_[nmesh_ + 4]);
+    error->warning(FLERR, msg);
+  }
+  n_over_warned_ = nover;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixTribocharge::grow_arrays(int nmax)
+{
+  const int old = state_ ? atom->nmax : 0;  // atom->nmax is updated after this call
+  memory->grow(state_, nmax, ncol_, "fix_tribocharge:state");
+  array_atom = state_;
+  for (int i = std::min(old, nmax); i < nmax; i++)
+    std::fill(state_[i], state_[i] + ncol_, 0.0);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixTribocharge::copy_arrays(int i, int j, int)
+{
+  std::memcpy(state_[j], state_[i], sizeof(double) * ncol_);
+}
+
+/* ----------------------------------------------------------------------
+   a new atom (insertion) starts uncharged, with no running collisions
+------------------------------------------------------------------------- */
+
+void FixTribocharge::set_arrays(int i)
+{
+  std::fill(state_[i], state_[i] + ncol_, 0.0);
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixTribocharge::pack_exchange(int i, double *buf)
+{
+  std::memcpy(buf, state_[i], sizeof(double) * ncol_);
+  return ncol_;
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixTribocharge::unpack_exchange(int nlocal, double *buf)
+{
+  std::memcpy(state_[nlocal], buf, sizeof(double) * ncol_);
+  return ncol_;
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixTribocharge::pack_restart(int i, double *buf)
+{
+  buf[0] = ncol_ + 1;
+  std::memcpy(buf + 1, state_[i], sizeof(double) * ncol_);
+  return ncol_ + 1;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixTribocharge::unpack_restart(int nlocal, int nth)
+{
+  double **extra = atom->extra;
+  int m = 0;
+  for (int k = 0; k < nth; k++) m += static_cast<int>(extra[nlocal][m]);
+  const int n = static_cast<int>(extra[nlocal][m]) - 1;
+  if (n != ncol_)
+    error->fix_error(FLERR, this,
+                     "restart file holds per-atom data for a different number of meshes; "
+                     "re-declare the fix with the same 'n_meshes'");
+  std::memcpy(state_[nlocal], &extra[nlocal][m + 1], sizeof(double) * ncol_);
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixTribocharge::size_restart(int)
+{
+  return ncol_ + 1;
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixTribocharge::maxsize_restart()
+{
+  return ncol_ + 1;
+}
+
+/* ----------------------------------------------------------------------
+   global state: version, nmesh, wall charge per mesh, counts, gain record
+------------------------------------------------------------------------- */
+
+void FixTribocharge::write_restart(FILE *fp)
+{
+  reduced_valid_ = false;
+  reduce_globals();  // collective: Modify::write_restart calls every rank
+  std::vector<double> list;
+  list.push_back(RESTART_VERSION);
+  list.push_back(nmesh_);
+  for (int m = 0; m < nmesh_; m++) list.push_back(reduced_[m]);
+  list.push_back(reduced_[nmesh_ + 1]);
+  list.push_back(reduced_[nmesh_ + 2]);
+  list.push_back(reduced_[nmesh_ + 4]);
+  list.push_back(reduced_[nmesh_ + 3]);
+  if (comm->me == 0) {
+    const int size = static_cast<int>(list.size() * sizeof(double));
+    std::fwrite(&size, sizeof(int), 1, fp);
+    std::fwrite(&list[0], sizeof(double), list.size(), fp);
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixTribocharge::restart(char *buf)
+{
+  double *list = reinterpret_cast<double *>(buf);
+  if (list[0] != RESTART_VERSION)
+    error->fix_error(FLERR, this, "restart data written by an incompatible version");
+  if (static_cast<int>(list[1]) != nmesh_)
+    error->fix_error(FLERR, this,
+                     "restart file holds wall charges for a different number of meshes; "
+                     "re-declare the fix with the same 'n_meshes'");
+  int k = 2;
+  for (int m = 0; m < nmesh_; m++) {
+    wall_charge_base_[m] = list[k++];
+    wall_charge_part_[m] = 0.0;
+  }
+  n_wall_base_ = list[k++];
+  n_pair_base_ = list[k++];
+  gmax_base_ = list[k++];
+  n_over_base_ = list[k++];
+  n_wall_part_ = n_pair_part_ = gmax_part_ = n_over_part_ = 0.0;
+  n_over_warned_ = static_cast<bigint>(n_over_base_);
+  reduced_valid_ = false;
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixTribocharge::pack_comm(int n, int *list, double *buf, int, int *)
+{
+  for (int k = 0; k < n; k++) buf[k] = state_[list[k]][COL_Q];
+  return 1;  // LIGGGHTS 3.8: values per atom, not the total
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixTribocharge::unpack_comm(int n, int first, double *buf)
+{
+  for (int k = 0; k < n; k++) state_[first + k][COL_Q] = buf[k];
+}
+
+/* ---------------------------------------------------------------------- */
+
+double FixTribocharge::memory_usage()
+{
+  return static_cast<double>(atom->nmax) * ncol_ * sizeof(double) +
+         dq_.capacity() * sizeof(double) + touched_.capacity();
+}

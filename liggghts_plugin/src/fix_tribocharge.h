@@ -1,0 +1,114 @@
+/* ----------------------------------------------------------------------
+   tribodem: fix tribocharge for Debian's LIGGGHTS 3.8 (units si).
+
+   Condenser model of contact electrification per primary sphere
+   (shared/SPEC.md section 4; docs/fix_tribocharge.md).  Registered at run
+   time by tribo_register.cpp (Debian's library cannot be rebuilt, so the
+   FixStyle line below only documents the style name).
+------------------------------------------------------------------------- */
+
+#ifdef FIX_CLASS
+FixStyle(tribocharge,FixTribocharge)
+#else
+
+#ifndef LMP_FIX_TRIBOCHARGE_H
+#define LMP_FIX_TRIBOCHARGE_H
+
+#include <string>
+#include <vector>
+
+#include "fix.h"
+
+namespace LAMMPS_NS {
+
+class FixTribocharge : public Fix {
+ public:
+  FixTribocharge(class LAMMPS *, int, char **);
+  ~FixTribocharge();
+  int setmask();
+  void init();
+  void setup(int);
+  void post_force(int);
+  void post_run();
+
+  double compute_vector(int);
+
+  void grow_arrays(int);
+  void copy_arrays(int, int, int);
+  void set_arrays(int);
+  int pack_exchange(int, double *);
+  int unpack_exchange(int, double *);
+  int pack_restart(int, double *);
+  void unpack_restart(int, int);
+  int size_restart(int);
+  int maxsize_restart();
+  void write_restart(FILE *);
+  void restart(char *);
+
+  int pack_comm(int, int *, double *, int, int *);
+  void unpack_comm(int, int, double *);
+
+  double memory_usage();
+
+  // largest number of simultaneous sphere-sphere contacts per sphere
+  static const int MAXPARTNER = 24;
+
+ private:
+  enum StiffnessMode { STIFF_NONE = 0, STIFF_IMPACT, STIFF_QUASISTATIC };
+
+  // parameters (units si)
+  double k_s_;          // charge transfer coefficient [C m^-2 V^-1]
+  double gap_wall_;     // cut-off gap z, sphere-wall [m]
+  double gap_pair_;     // cut-off gap z, sphere-sphere [m]
+  double image_factor_; // xi for sphere-wall [1]
+  double gain_cap_;     // largest gain applied, <= 0: no cap [1]
+  int stiffness_mode_;
+  int ntypes_;
+  std::vector<double> phi_type_;   // work function per atom type [V], index 1..ntypes
+  std::vector<double> a_sp_;       // charged area per primary sphere per type [m^2]
+  std::vector<double> e_real_;     // real Young's modulus per type [Pa]
+  int nmesh_;
+  std::vector<std::string> mesh_ids_;
+  std::vector<double> phi_mesh_;   // work function per wall mesh [V]
+
+  // derived in init()
+  std::vector<class FixMeshSurface *> meshes_;
+  class FixMultisphere *fix_ms_;
+  std::vector<double> pair_factor_;   // area correction, (ntypes+1)^2, symmetric
+  std::vector<double> wall_factor_;   // area correction, nmesh x (ntypes+1)
+  bool warned_no_history_;
+
+  // per-atom state: one row of ncol_ doubles per atom (see .cpp for layout)
+  int ncol_;
+  int col_wall_area_, col_wall_overlap_, col_npartner_, col_partner_;
+  double **state_;
+  std::vector<double> dq_;            // charge increments of local atoms this step [C]
+  std::vector<unsigned char> touched_;// partner slots seen in contact this step
+  std::vector<double> wall_overlap_;  // current largest overlap per local atom, no-history path
+
+  // global accumulators: values restored from a restart plus this run's partial sums
+  std::vector<double> wall_charge_base_, wall_charge_part_;  // [C]
+  double n_wall_base_, n_wall_part_;
+  double n_pair_base_, n_pair_part_;     // part counts each collision twice (both spheres)
+  double gmax_base_, gmax_part_;
+  double n_over_base_, n_over_part_;
+  bool reduced_valid_;
+  std::vector<double> reduced_;
+  bigint n_over_warned_;
+
+  void parse_args(int narg, char **arg);
+  double parse_double(char **arg, int iarg, int narg, const char *keyword, const char *unit,
+                      bool positive);
+  double estar_sim(int ti, int tj);
+  void pair_contacts();
+  void wall_contacts(int imesh);
+  void record_partner(int i, double tag_j, double area);
+  void end_pair_collisions();
+  void tally_gain(double g, bool count_overshoot);
+  void reduce_globals();
+};
+
+}  // namespace LAMMPS_NS
+
+#endif
+#endif
