@@ -94,8 +94,10 @@ def write_synthetic_run(
 ) -> SyntheticRun:
     """Write a synthetic run directory.
 
-    Sphere charges are q = σ(t) A_p w_ij, with weights w_ij > 0 that sum to 1 over each
-    particle's spheres (scaled by ``index_bias`` per sphere index), so Σq = σ(t) N A_p.
+    Particles are clusters of spheres in a bed at the bottom of the drum. Sphere charges
+    are q = σ(t) N A_p w_ij(t), with weights w_ij > 0 summing to 1 over all spheres
+    (scaled by ``index_bias`` per sphere index, larger near the wall early on), so
+    Σq = σ(t) N A_p exactly.
     ``settle_frames`` uncharged frames are dumped before ``charge_start_step``.
 
     Parameters
@@ -114,15 +116,16 @@ def write_synthetic_run(
     steps = charge_start_step + stride * np.arange(n_frames)
     times = (steps - charge_start_step) * timestep
     sigma = charging_curve(times, k_c, sigma_0, sigma_inf) + noise * rng.standard_normal(n_frames)
-    # sphere centres inside 0.95 R, at random x along the 5 mm drum
-    r = drum_radius * 0.95 * np.sqrt(rng.random((n_particles, nspheres)))
-    th = rng.random((n_particles, nspheres)) * 2 * np.pi
-    pos = np.stack([rng.uniform(-2.5e-3, 2.5e-3, (n_particles, nspheres)),
-                    r * np.cos(th), r * np.sin(th)], axis=-1)
+    pos = _bed_positions(rng, n_particles, nspheres, drum_radius)
     bias = rng.uniform(0.5, 1.5, nspheres) if index_bias is None else np.asarray(index_bias)
-    w = rng.uniform(0.8, 1.2, (n_particles, nspheres)) * bias
-    w /= w.sum(axis=1, keepdims=True)
-    charges = sigma[:, None, None] * area * w[None]
+    w0 = rng.uniform(0.8, 1.2, (n_particles, nspheres)) * bias
+    # charge starts at the drum wall and spreads inwards (Pei et al. 2015 Figs 8, 11):
+    # weight exp(-(R - r)/λ(t)) with λ growing in time; normalised so Σq = σ N A_p
+    depth = drum_radius - np.hypot(pos[..., 1], pos[..., 2])
+    lam = drum_radius * (0.05 + 0.6 * times / max(t_end, 1e-12))
+    w = w0[None] * np.exp(-depth[None] / lam[:, None, None])
+    w /= w.sum(axis=(1, 2), keepdims=True)
+    charges = sigma[:, None, None] * area * n_particles * w
     n_atoms = n_particles * nspheres
     ids = np.arange(1, n_atoms + 1)
     # shuffle row order: the parser must not rely on sorted ids
@@ -177,6 +180,23 @@ def write_synthetic_run(
     }
     (run_dir / "run.json").write_text(json.dumps(manifest, indent=2))
     return SyntheticRun(run_dir, times, steps, sigma, charges, pos, area, mass, log_steps, wall)
+
+
+def _bed_positions(rng: np.random.Generator, n: int, nsph: int, radius: float) -> np.ndarray:
+    """(n, nsph, 3) sphere centres: particles in the lower part of the drum, under a bed
+    surface tilted by ~30°, spheres within 0.15 mm of their particle centre."""
+    centres = []
+    while len(centres) < n:
+        y, z = rng.uniform(-radius, radius, 2) * 0.85
+        if np.hypot(y, z) < 0.85 * radius and z < -0.1 * radius + 0.55 * y:
+            centres.append((rng.uniform(-2.3e-3, 2.3e-3), y, z))
+    c = np.asarray(centres)[:, None, :]
+    pos = c + rng.uniform(-1.5e-4, 1.5e-4, (n, nsph, 3))
+    r = np.hypot(pos[..., 1], pos[..., 2])
+    shrink = np.minimum(1.0, 0.97 * radius / r)
+    pos[..., 1] *= shrink
+    pos[..., 2] *= shrink
+    return pos
 
 
 def _write_log(path: Path, steps: np.ndarray, start: int, stride: int, dt: float,

@@ -24,6 +24,8 @@ from tribodem.errors import TribodemError
 COMMANDS: list[str] = [
     "describe",
     "drum",
+    "analyse",
+    "compare",
 ]
 """Subcommand modules, in the order ``--help`` lists them."""
 

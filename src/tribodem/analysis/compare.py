@@ -1,0 +1,124 @@
+"""Compare analysed runs: σ_p(t) overlay and the Table 4/5 layout (Pei et al. 2015)."""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any, TextIO
+
+import numpy as np
+import pandas as pd
+
+from tribodem.analysis.fit import ChargingFit
+from tribodem.analysis.manifest import load_manifest
+from tribodem.analysis.paper import PAPER_SIGMA_INF, PaperCase, paper_case
+from tribodem.errors import DumpError
+
+__all__ = ["RunSummary", "comparison_table", "format_table", "load_run_summary"]
+
+
+@dataclass(frozen=True)
+class RunSummary:
+    """One analysed run, as ``compare`` needs it."""
+
+    run_dir: Path
+    case_name: str
+    d32: float
+    sphericity: float
+    fit: ChargingFit
+    time: np.ndarray
+    sigma: np.ndarray
+    paper_key: str | None
+    paper: PaperCase | None
+
+
+def _fit_from_json(rec: dict[str, Any]) -> ChargingFit:
+    """Rebuild a ChargingFit from fit.json (None back to NaN)."""
+    kw: dict[str, Any] = {}
+    for f in fields(ChargingFit):
+        v = rec.get(f.name)
+        if f.name in ("extrapolated", "sigma_inf_fixed", "ok"):
+            kw[f.name] = bool(v)
+        elif f.name == "n_points":
+            kw[f.name] = int(v or 0)
+        elif f.name == "message":
+            kw[f.name] = str(v or "")
+        else:
+            kw[f.name] = math.nan if v is None else float(v)
+    return ChargingFit(**kw)
+
+
+def load_run_summary(run_dir: str | Path, reanalyse: bool = False,
+                     progress: TextIO | None = None) -> RunSummary:
+    """Read ``RUN/analysis/{fit.json,timeseries.csv}``, running the analysis (tables only)
+    first when they are missing or ``reanalyse`` is set.
+
+    Raises
+    ------
+    CaseError, DumpError
+        As :func:`tribodem.analysis.analyse_run`, or an unreadable ``fit.json``.
+    """
+    run_dir = Path(run_dir)
+    m = load_manifest(run_dir)
+    fit_path, ts_path = run_dir / "analysis/fit.json", run_dir / "analysis/timeseries.csv"
+    if reanalyse or not (fit_path.is_file() and ts_path.is_file()):
+        from tribodem.analysis.pipeline import analyse_run
+
+        analyse_run(run_dir, figures=False, progress=progress)
+    try:
+        rec = json.loads(fit_path.read_text())
+    except json.JSONDecodeError as exc:
+        raise DumpError(f"{fit_path}: not valid JSON ({exc}); re-run tribodem analyse") from None
+    ts = pd.read_csv(ts_path)
+    first = m.particle_types[min(m.particle_types)]
+    match = paper_case(m.case_name)
+    return RunSummary(run_dir, m.case_name, first.get("d32"), first.get("sphericity"),
+                      _fit_from_json(rec), ts["time"].to_numpy(), ts["sigma_mean"].to_numpy(),
+                      match[0] if match else None, match[1] if match else None)
+
+
+def comparison_table(runs: list[RunSummary]) -> pd.DataFrame:
+    """One row per run: D_32 [m], ζ, k_c ± stderr [1/s], σ_∞ ± stderr [C/m²], R², and the
+    paper's D_32, ζ, k_c (Tables 4-5) where the case is one of the paper's."""
+    rows = []
+    for r in runs:
+        p = r.paper
+        rows.append({
+            "case": r.case_name, "d32": r.d32, "sphericity": r.sphericity,
+            "k_c": r.fit.k_c, "k_c_stderr": r.fit.k_c_stderr,
+            "sigma_inf": r.fit.sigma_inf, "sigma_inf_stderr": r.fit.sigma_inf_stderr,
+            "r2": r.fit.r2, "t_span": r.fit.t_span, "extrapolated": bool(r.fit.extrapolated),
+            "paper_table": p.table if p else None, "paper_d32": p.d32 if p else math.nan,
+            "paper_sphericity": p.sphericity if p else math.nan,
+            "paper_k_c": p.k_c if p else math.nan,
+            "paper_sigma_inf": PAPER_SIGMA_INF if p else math.nan,
+        })
+    return pd.DataFrame(rows)
+
+
+def _f(x: float, fmt: str) -> str:
+    return "—" if x is None or (isinstance(x, float) and not math.isfinite(x)) else format(x, fmt)
+
+
+def format_table(table: pd.DataFrame) -> str:
+    """Text table in the layout of Pei et al. (2015) Tables 4-5, paper values beside."""
+    head = (f"{'case':<22} {'D32 (1e-4 m)':>12} {'zeta':>6} {'k_c (1/s)':>16} "
+            f"{'sigma_inf (uC/m2)':>19} {'R2':>6} | {'paper D32':>9} {'zeta':>6} {'k_c':>5}")
+    lines = [head, "-" * len(head)]
+    for _, r in table.iterrows():
+        kc = f"{_f(r.k_c, '.3f')} ± {_f(r.k_c_stderr, '.3f')}"
+        si = f"{_f(r.sigma_inf * 1e6, '.3f')} ± {_f(r.sigma_inf_stderr * 1e6, '.3f')}"
+        mark = "*" if r.extrapolated else " "
+        lines.append(
+            f"{r.case:<22} {_f(r.d32 * 1e4, '.3f'):>12} {_f(r.sphericity, '.3f'):>6} "
+            f"{kc:>15}{mark} {si:>19} {_f(r.r2, '.3f'):>6} | "
+            f"{_f(r.paper_d32 * 1e4, '.2f'):>9} {_f(r.paper_sphericity, '.3f'):>6} "
+            f"{_f(r.paper_k_c, '.2f'):>5}")
+    if table["extrapolated"].any():
+        lines.append("* series shorter than 3/k_c: k_c and sigma_inf are extrapolated")
+    if table["paper_k_c"].notna().any():
+        lines.append(f"paper: Pei, Wu & Adams (2015) Tables 4 (same D_max) and 5 (same D_v); "
+                     f"analytic sigma_inf = {PAPER_SIGMA_INF * 1e6:.2f} uC/m2")
+    return "\n".join(lines)

@@ -1,0 +1,281 @@
+"""``tribodem analyse``: turn a finished run directory into tables, fits and figures.
+
+Writes to ``RUN/analysis/``:
+
+- ``timeseries.csv``: ``time, particle_charge, wall_charge, sigma_mean, charge_to_mass, tau``
+  (then ``step, particle_charge_log, n_particles``) [s, C, C, C/m², C/kg, -];
+- ``fit.json``: eq. 9 fit of σ_p(t) (``k_c, k_c_stderr, sigma_0, sigma_inf,
+  sigma_inf_stderr, r2, t_span`` ...), the fit with σ_∞ fixed at ε0 ΔW/(ξ z) under
+  ``fixed_sigma_inf``, and run-level checks;
+- ``polar_maps.csv`` (every frame × cell), ``radial_profile.csv``, ``charge_by_index.csv``
+  (q̄_si per frame), ``particle_charges.csv`` (charge per particle per frame);
+- PNG figures ``charge_maps.png``, ``sphere_maps.png``, ``charging.png``, ``tau.png``,
+  ``primary_charge.png``, ``radial_profile.png``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, TextIO
+
+import numpy as np
+import pandas as pd
+
+from tribodem.analysis.base import RunData, run_analyses
+from tribodem.analysis.fit import ChargingFit, fit_charging
+from tribodem.analysis.maps import PolarChargeMaps, default_grid
+from tribodem.analysis.polar import PolarGrid
+from tribodem.analysis.snapshots import ChargeSnapshots
+from tribodem.analysis.timeseries import ChargeTimeSeries
+
+__all__ = ["PAPER_MAP_TIMES", "AnalysisSummary", "analyse_run", "analytic_sigma_inf",
+           "choose_map_times"]
+
+PAPER_MAP_TIMES = (0.33, 1.6, 3.0, 5.0)
+"""Times of the paper's charge maps, Figs 8 and 11 [s]."""
+
+FIG17_TIME = 1.66
+"""Time of the paper's intra-particle charge plot, Fig. 17 [s]."""
+
+
+@dataclass
+class AnalysisSummary:
+    """What :func:`analyse_run` computed and where it wrote it."""
+
+    out_dir: Path
+    fit: ChargingFit
+    fit_fixed: ChargingFit | None
+    record: dict[str, Any]
+    files: list[Path]
+    timeseries: ChargeTimeSeries
+    maps: PolarChargeMaps
+
+
+def analytic_sigma_inf(run: RunData) -> float | None:
+    """Equilibrium σ_∞ = ε0 ΔW/(ξ z) from run.json (SPEC §4) [C/m²], or None if incomplete.
+
+    ΔW = drum ``work_function`` − particle ``work_function`` (first particle type),
+    ξ = ``charge.image_factor``, z = ``charge.gap_wall``.
+    """
+    from tribodem.physics.charge import equilibrium_charge_density
+
+    m = run.manifest
+    w_drum = m.section("drum").get("work_function")
+    first = m.particle_types[min(m.particle_types)]
+    w_part = first.raw.get("work_function")
+    charge = m.section("charge")
+    gap, xi = charge.get("gap_wall"), charge.get("image_factor")
+    if not all(isinstance(v, (int, float)) for v in (w_drum, w_part, gap, xi)):
+        return None
+    return float(equilibrium_charge_density(float(w_drum) - float(w_part), float(gap),
+                                            float(xi)))
+
+
+def choose_map_times(t: np.ndarray, requested: Sequence[float] | None = None) -> list[float]:
+    """Times for the charge maps: ``requested``, else the paper's times within the run
+    (Figs 8, 11), else four evenly spaced times."""
+    if requested:
+        return [float(x) for x in requested]
+    if t.size == 0:
+        return list(PAPER_MAP_TIMES)
+    t_max = float(np.max(t))
+    paper = [x for x in PAPER_MAP_TIMES if x <= t_max * 1.001]
+    if len(paper) >= 3:
+        return paper
+    return [float(x) for x in np.linspace(0.0, t_max, 5)[1:]]
+
+
+def _clean(value: Any) -> Any:
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, np.generic):
+        return _clean(value.item())
+    if isinstance(value, dict):
+        return {k: _clean(v) for k, v in value.items()}
+    return value
+
+
+def _estimated_times(run: RunData) -> np.ndarray:
+    """Frame times [s] guessed without parsing: steps in file names, or first/last step of
+    a single plain dump file (its tail); empty if unknown (e.g. one gzip file)."""
+    from tribodem.analysis.dump import step_from_name
+
+    m = run.manifest
+    if len(run.paths) > 1:
+        steps = [s for p in run.paths if (s := step_from_name(p)) is not None]
+    else:
+        last = last_step_of(run.paths[0])
+        steps = [] if last is None else [m.charge_start_step, last]
+    t = np.asarray(m.time(np.asarray(steps, dtype=np.float64)), dtype=np.float64)
+    return t[t >= 0]
+
+
+def last_step_of(path: Path) -> int | None:
+    """The step of the last ``ITEM: TIMESTEP`` in the final MB of a plain dump file."""
+    with path.open("rb") as fh:
+        if fh.read(2) == b"\x1f\x8b":
+            return None
+        fh.seek(0, 2)
+        size = fh.tell()
+        fh.seek(max(0, size - (1 << 20)))
+        tail = fh.read()
+    key = b"ITEM: TIMESTEP\n"
+    pos = tail.rfind(key)
+    if pos < 0:
+        return None
+    try:
+        return int(tail[pos + len(key):].split(b"\n", 1)[0])
+    except ValueError:
+        return None
+
+
+def _nearest(t: np.ndarray, times: Sequence[float]) -> np.ndarray:
+    return np.array([int(np.argmin(np.abs(t - x))) for x in times], dtype=np.int64)
+
+
+def analyse_run(
+    run_dir: str | Path,
+    *,
+    map_times: Sequence[float] | None = None,
+    grid: PolarGrid | None = None,
+    figures: bool = True,
+    progress: TextIO | None = None,
+    seed: int = 0,
+) -> AnalysisSummary:
+    """Analyse a run directory and write ``RUN/analysis/`` (see module docstring).
+
+    Parameters
+    ----------
+    run_dir : path
+    map_times : sequence of float, optional
+        Times [s] of the charge-map figures (default :func:`choose_map_times`).
+    grid : PolarGrid, optional
+        Polar grid (default 5 × 20 cells over the drum radius).
+    figures : bool
+        Write the PNG figures.
+    progress : text stream, optional
+        Where to print frame progress (e.g. ``sys.stderr``).
+    seed : int
+        Seed of the random choice of particles drawn in ``primary_charge.png``.
+
+    Raises
+    ------
+    CaseError, DumpError
+        Bad run.json, missing or malformed dumps.
+    """
+    run = RunData(run_dir)
+    ts = ChargeTimeSeries(run)
+    maps = PolarChargeMaps(run, grid if grid is not None else default_grid(run))
+    # Snapshot frames are kept during the single pass, so their times are chosen from
+    # the steps in the dump file names (or the tail of a single plain dump) beforehand.
+    times = choose_map_times(_estimated_times(run), map_times)
+    snaps = ChargeSnapshots(run, [*times, FIG17_TIME])
+    run_analyses(run, [ts, maps, snaps], progress)
+    r = ts.results
+    t = r.time
+    out = run.run_dir / "analysis"
+    out.mkdir(exist_ok=True)
+    files: list[Path] = []
+
+    def save_csv(df: pd.DataFrame, name: str) -> None:
+        df.to_csv(out / name, index=False, float_format="%.9g")
+        files.append(out / name)
+
+    save_csv(r.table, "timeseries.csv")
+    save_csv(maps.cells_table(), "polar_maps.csv")
+    save_csv(maps.radial_table(), "radial_profile.csv")
+    by_index = pd.DataFrame(r.q_by_index, columns=[f"q_index_{i}" for i in
+                                                  range(r.q_by_index.shape[1])])
+    by_index.insert(0, "time", t)
+    save_csv(by_index, "charge_by_index.csv")
+    nf, npart = r.particle_charges.shape
+    save_csv(pd.DataFrame({"time": np.repeat(t, npart), "particle": np.tile(r.particle_labels, nf),
+                           "charge": r.particle_charges.ravel()}).dropna(), "particle_charges.csv")
+
+    fit = fit_charging(t, r.sigma_mean)
+    s_inf = analytic_sigma_inf(run)
+    fit_fixed = fit_charging(t, r.sigma_mean, sigma_inf=s_inf) if s_inf is not None else None
+    record = _fit_record(run, ts, fit, fit_fixed, s_inf)
+    (out / "fit.json").write_text(json.dumps(_clean(record), indent=2) + "\n")
+    files.append(out / "fit.json")
+
+    if figures and t.size:
+        files += _write_figures(run, out, ts, maps, snaps, fit, fit_fixed, map_times, seed)
+    return AnalysisSummary(out, fit, fit_fixed, record, files, ts, maps)
+
+
+def _fit_record(run: RunData, ts: ChargeTimeSeries, fit: ChargingFit,
+                fit_fixed: ChargingFit | None, s_inf: float | None) -> dict[str, Any]:
+    r, m = ts.results, run.manifest
+    first = m.particle_types[min(m.particle_types)]
+    rec: dict[str, Any] = {k: v for k, v in fit.to_dict().items()}
+    rec["case_name"] = m.case_name
+    rec["model"] = "sigma_p(t) = sigma_0 exp(-k_c t) + sigma_inf (1 - exp(-k_c t))"
+    rec["units"] = {"k_c": "1/s", "sigma": "C/m^2", "t_span": "s", "charge": "C"}
+    rec["fixed_sigma_inf"] = (dict(fit_fixed.to_dict(), sigma_inf_analytic=s_inf)
+                              if fit_fixed is not None else None)
+    rec["d32"] = first.get("d32")
+    rec["sphericity"] = first.get("sphericity")
+    rec["n_frames"] = int(r.time.size)
+    rec["n_particles"] = int(r.n_particles[-1]) if r.n_particles.size else 0
+    if r.time.size:
+        rec["sigma_final"] = float(r.sigma_mean[-1])
+        rec["charge_to_mass_final"] = float(r.charge_to_mass[-1])
+        tau = r.tau
+        rec["tau_max"] = float(np.nanmax(tau)) if np.isfinite(tau).any() else None
+        rec["tau_final"] = float(tau[-1])
+        peak = int(np.nanargmax(tau)) if np.isfinite(tau).any() else 0
+        below = np.nonzero(tau[peak:] < 0.05)[0]
+        rec["t_tau_below_5pct"] = float(r.time[peak + below[0]]) if below.size else None
+        wall, part = r.wall_charge, r.particle_charge
+        scale = float(np.nanmax(np.abs(part))) if np.any(part) else 0.0
+        if np.isfinite(wall).any() and scale > 0:
+            # SPEC §4: charge is conserved, drum charge + particle charge = 0
+            rec["charge_conservation_error"] = float(np.nanmax(np.abs(wall + part)) / scale)
+        log_q = r.particle_charge_log
+        if np.isfinite(log_q).any() and scale > 0:
+            rec["dump_vs_log_charge_error"] = float(np.nanmax(np.abs(log_q - part)) / scale)
+    return rec
+
+
+def _write_figures(run: RunData, out: Path, ts: ChargeTimeSeries, maps: PolarChargeMaps,
+                   snaps: ChargeSnapshots, fit: ChargingFit, fit_fixed: ChargingFit | None,
+                   map_times: Sequence[float] | None, seed: int) -> list[Path]:
+    from tribodem.analysis import plot
+
+    r, mr = ts.results, maps.results
+    t, name = r.time, run.manifest.case_name
+    times = [float(x) for x in snaps.results.requested[:-1]]
+    idx = _nearest(t, times)
+    files = []
+
+    def save(fig, fname: str) -> None:
+        fig.savefig(out / fname, dpi=130)
+        files.append(out / fname)
+
+    save(plot.figure_charge_maps(mr.grid, t[idx], mr.sigma[idx],
+                                 title=f"{name}: charge density σ_g (view along x)"),
+         "charge_maps.png")
+    frames = [f for f in snaps.results.frames if f is not None]
+    picks = frames[:-1]
+    if picks:
+        save(plot.figure_sphere_maps(picks, mr.grid.radius,
+                                     title=f"{name}: primary-sphere charge (view along x)"),
+             "sphere_maps.png")
+    save(plot.figure_charging(r.table, fit, fit_fixed, title=name), "charging.png")
+    save(plot.figure_tau(t, r.tau, title=f"{name}: intra-particle charge deviation τ (Fig. 18)"),
+         "tau.png")
+    f17 = frames[-1]
+    save(plot.figure_primary_charge(f17, rng=np.random.default_rng(seed),
+                                    title=f"{name}: charge per primary sphere, "
+                                          f"t = {f17.time:.2f} s (Fig. 17)"),
+         "primary_charge.png")
+    save(plot.figure_radial_profile(mr.grid, t[idx], mr.radial_sigma[idx],
+                                    mr.radial_mean_charge[idx],
+                                    title=f"{name}: radial charge profile (wall vs centre)"),
+         "radial_profile.png")
+    return files
