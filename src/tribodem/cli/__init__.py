@@ -26,6 +26,8 @@ COMMANDS: list[str] = [
     "drum",
     "analyse",
     "compare",
+    "build_plugin",
+    "impact",
 ]
 """Subcommand modules, in the order ``--help`` lists them."""
 
