@@ -91,6 +91,7 @@ def write_synthetic_run(
     charge_start_step: int = 5000,
     drum_radius: float = 1.5e-3,
     settle_frames: int = 2,
+    case_name: str = "synthetic",
 ) -> SyntheticRun:
     """Write a synthetic run directory.
 
@@ -159,7 +160,7 @@ def write_synthetic_run(
     log_steps, wall = _write_log(run_dir / "log.liggghts", steps, charge_start_step, stride,
                                  timestep, sigma * area * n_particles, n_atoms)
     manifest = {
-        "case_name": "synthetic",
+        "case_name": case_name,
         "engine": "reference",
         "dump_glob": f"post/dump.*.txt{suffix}",
         "log": "log.liggghts",

@@ -1,0 +1,56 @@
+"""The LIGGGHTS log thermo parser: several runs, interleaved warnings, case-insensitive names."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tribodem.analysis import read_thermo
+from tribodem.errors import DumpError
+
+LOG = """LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0, compiled 2020)
+units si
+thermo_style custom step atoms ke
+Setting up run ...
+Memory usage per processor = 5.9 Mbytes
+Step Atoms KinEng
+       0        0            0
+     100      320    1.5e-09
+INFO: Particle insertion ins: inserted 40 particle templates (mass 1.1e-06) at step 101
+     200      320    2.5e-09
+Loop time of 0.5 on 1 procs for 200 steps with 320 atoms
+
+Step Time Atoms f_tribo[1] f_tribo[2]
+     200   0.002  320   -0    0
+     300   0.003  320   -1e-12 1e-12
+WARNING: fix tribocharge (id tribo): transfer gain 1.2 > 1 (overshoot)
+     400   0.004  320   -3e-12 3e-12
+Loop time of 1.0 on 1 procs for 200 steps with 320 atoms
+Step Time Atoms F_TRIBO[1] f_tribo[2]
+     400   0.004  320   -3e-12 3e-12
+     500   0.005  320   -4e-12 4e-12
+     600   0.006  32
+"""
+
+
+def test_blocks_rows_and_series(tmp_path):
+    path = tmp_path / "log.liggghts"
+    path.write_text(LOG)
+    log = read_thermo(path)
+    assert [b.columns[0] for b in log.blocks] == ["Step"] * 3
+    assert [b.data.shape for b in log.blocks] == [(3, 3), (3, 5), (2, 5)]
+    assert log.blocks[1].line == 13
+    # case-insensitive, duplicated boundary step 400 kept once, truncated last row dropped
+    steps, wall = log.series("f_tribo[1]")
+    np.testing.assert_array_equal(steps, [200, 300, 400, 500])
+    np.testing.assert_array_equal(wall, [0, -1e-12, -3e-12, -4e-12])
+    steps, ke = log.series("kineng")
+    np.testing.assert_array_equal(ke, [0, 1.5e-9, 2.5e-9])
+    assert log.has("TIME") and not log.has("f_tribo[3]")
+    with pytest.raises(DumpError, match=r"no thermo column 'f_tribo\[3\]'"):
+        log.series("f_tribo[3]")
+
+
+def test_missing_log(tmp_path):
+    with pytest.raises(DumpError, match="log not found"):
+        read_thermo(tmp_path / "log.liggghts")
