@@ -1,0 +1,247 @@
+"""The frozen :class:`Case` dataclass: one validated case file, SI units.
+
+A :class:`Case` holds exactly what the TOML file says (with defaults from
+:mod:`tribodem.case.schema` filled in and ``--set`` overrides applied). Quantities
+that need no geometry are properties here (drum angular velocity, the timestep when
+given in seconds); those that need the particle meshes and sphere trees (the timestep
+as a fraction of the Rayleigh time, fill ratio, masses) come from
+:func:`tribodem.case.resolve.resolve_case`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+__all__ = ["Case", "ChargeModel", "Drum", "ParticleKind", "RunControl"]
+
+
+@dataclass(frozen=True)
+class ParticleKind:
+    """One ``[[particles]]`` entry: one atom type of the deck.
+
+    Attributes
+    ----------
+    name : str
+        Kind name (``p1``, ``p2`` ... unless given).
+    shape : str
+        Preset of :mod:`tribodem.mesh.shapes` or an absolute mesh path.
+    scale : float
+        Coordinate factor applied to a mesh file [-].
+    count : int
+        Number of particles.
+    spheres : int
+        Primary spheres per particle n_p (1: a true sphere).
+    sphere_fit : str
+        ``"volume"`` or ``"cover"`` (see :func:`tribodem.spheretree.build_sphere_tree`).
+    sphere_seeds : int
+        Surface seeds of the sphere-tree fit.
+    density : float
+        ρ [kg/m³].
+    youngs_modulus : float
+        Real Young's modulus E [Pa] (the DEM uses E × ``run.stiffness_scale``).
+    poisson_ratio, restitution, friction : float
+        ν, e and μ [-].
+    work_function : float
+        φ [V].
+    """
+
+    name: str
+    shape: str
+    scale: float
+    count: int
+    spheres: int
+    sphere_fit: str
+    sphere_seeds: int
+    density: float
+    youngs_modulus: float
+    poisson_ratio: float
+    restitution: float
+    friction: float
+    work_function: float
+
+    @property
+    def is_preset(self) -> bool:
+        """Whether ``shape`` names a generator preset rather than a mesh file."""
+        return not any(self.shape.lower().endswith(ext) for ext in (".stl", ".obj", ".ply",
+                                                                   ".off", ".glb"))
+
+
+@dataclass(frozen=True)
+class Drum:
+    """The ``[drum]`` table: a closed cylinder about x rotating at ``rpm`` (SPEC §3).
+
+    Attributes
+    ----------
+    diameter, length : float
+        Inner diameter and axial length [m].
+    triangles : int
+        Triangle count of the wall mesh.
+    rpm : float
+        Rotation speed [1/min] about +x.
+    youngs_modulus, poisson_ratio, density : float
+        Real wall material [Pa], [-], [kg/m³].
+    work_function : float
+        φ_wall [V].
+    restitution, friction : float
+        Particle-wall e and μ [-].
+    """
+
+    diameter: float
+    length: float
+    triangles: int
+    rpm: float
+    youngs_modulus: float
+    poisson_ratio: float
+    density: float
+    work_function: float
+    restitution: float
+    friction: float
+
+    @property
+    def radius(self) -> float:
+        """Inner radius D/2 [m]."""
+        return 0.5 * self.diameter
+
+    @property
+    def omega(self) -> float:
+        """Angular velocity 2π rpm / 60 [rad/s]."""
+        return 2.0 * math.pi * self.rpm / 60.0
+
+    @property
+    def wall_speed(self) -> float:
+        """Tangential wall speed ω D/2 [m/s]."""
+        return self.omega * self.radius
+
+    @property
+    def cylinder_volume(self) -> float:
+        """π D² L / 4 of the ideal cylinder [m³]."""
+        return math.pi * self.radius**2 * self.length
+
+
+@dataclass(frozen=True)
+class ChargeModel:
+    """The ``[charge]`` table (SPEC §4).
+
+    Attributes
+    ----------
+    k_s : float
+        Charge transfer coefficient [C m⁻² V⁻¹].
+    gap_wall, gap_particle : float
+        Cut-off gaps z [m].
+    image_factor : float
+        ξ of wall contacts [-].
+    stiffness_correction : str
+        ``"impact"``, ``"quasistatic"`` or ``"none"``; applied only when the DEM
+        modulus is reduced (see :attr:`Case.area_correction`).
+    gain_cap : float
+        Largest gain applied per transfer (0: no cap) [-].
+    """
+
+    k_s: float
+    gap_wall: float
+    gap_particle: float
+    image_factor: float
+    stiffness_correction: str
+    gain_cap: float
+
+
+@dataclass(frozen=True)
+class RunControl:
+    """The ``[run]`` table: settling, duration, timestep and output cadence.
+
+    Attributes
+    ----------
+    settle_velocity : float
+        Settling criterion on the largest sphere speed [m/s].
+    settle_min_time, settle_max_time, settle_check_interval : float
+        Earliest end (-1: free fall time), give-up time and check period of settling [s].
+    duration : float
+        Simulated time of the rotation phase [s].
+    timestep_seconds : float or None
+        The timestep when given in seconds [s].
+    timestep_rayleigh : float or None
+        The timestep when given as a fraction of the Rayleigh time [-].
+    force_timestep : bool
+        Accept a timestep above the stable limit.
+    stiffness_scale : float
+        DEM modulus / real modulus [-].
+    dump_interval, restart_interval, thermo_interval : float
+        Output periods [s] (thermo 0: a tenth of the dump period).
+    vtk : bool
+        Also write VTK dumps.
+    """
+
+    settle_velocity: float
+    settle_min_time: float
+    settle_max_time: float
+    settle_check_interval: float
+    duration: float
+    timestep_seconds: float | None
+    timestep_rayleigh: float | None
+    force_timestep: bool
+    stiffness_scale: float
+    dump_interval: float
+    restart_interval: float
+    thermo_interval: float
+    vtk: bool
+
+    @property
+    def timestep_spec(self) -> str | float:
+        """The timestep as the case file writes it (seconds or ``"<f> rayleigh"``)."""
+        if self.timestep_seconds is not None:
+            return self.timestep_seconds
+        return f"{self.timestep_rayleigh!r} rayleigh"
+
+
+@dataclass(frozen=True)
+class Case:
+    """A validated case: every parameter of one simulation (SI units).
+
+    Attributes
+    ----------
+    name : str
+        Case name.
+    seed : int
+        Master random seed; kind k's shape uses ``seed + k - 1``.
+    description : str
+        Free text.
+    particles : tuple of ParticleKind
+        Kinds in atom-type order (kind k is atom type k; the drum is type len + 1).
+    drum : Drum
+    charge : ChargeModel
+    run : RunControl
+    source : str
+        The case file it was read from ("" if built in code).
+    overrides : tuple of str
+        The ``table.key=value`` overrides applied, in order.
+    """
+
+    name: str
+    seed: int
+    description: str
+    particles: tuple[ParticleKind, ...]
+    drum: Drum
+    charge: ChargeModel
+    run: RunControl
+    source: str = ""
+    overrides: tuple[str, ...] = ()
+
+    @property
+    def n_types(self) -> int:
+        """Atom types of the deck: one per particle kind plus the drum wall."""
+        return len(self.particles) + 1
+
+    @property
+    def drum_type(self) -> int:
+        """Atom type of the drum wall (the last one)."""
+        return len(self.particles) + 1
+
+    @property
+    def area_correction(self) -> str:
+        """Stiffness correction the fix applies: ``"none"`` unless the modulus is reduced."""
+        return "none" if self.run.stiffness_scale == 1.0 else self.charge.stiffness_correction
+
+    def sim_modulus(self, real: float) -> float:
+        """Young's modulus used in the DEM for a real modulus ``real`` [Pa]."""
+        return real * self.run.stiffness_scale
