@@ -1,0 +1,420 @@
+"""The reference DEM engine: multi-sphere clumps, Hertz-Mindlin contacts, mesh walls,
+condenser charging; vectorised numpy (SI units).
+
+One :meth:`Simulation.step` follows LIGGGHTS 3.8's Verlet order with one
+``fix multisphere``:
+
+1. initial integrate: v_cm += dt/2 F/M, x_cm += dt v_cm, L += dt/2 T,
+   quaternion by Richardson iteration (:func:`tribodem.refdem.rigid.richardson`);
+   primary spheres are placed at x_cm + R e and moved with v_cm + ω × (R e);
+   rotating walls turn by ω_wall dt;
+2. sphere-sphere and sphere-wall forces (:mod:`tribodem.refdem.contact`) with
+   the half-step velocities, then the charge model (``post_force``);
+3. final integrate: forces and torques summed on the bodies (+ M g),
+   v_cm += dt/2 F/M, L += dt/2 T, ω from L.
+
+The charge and collision counters behave like ``fix tribocharge``
+(:mod:`tribodem.refdem.charging`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from tribodem.errors import EngineError
+from tribodem.refdem.charging import ChargeTracker
+from tribodem.refdem.contact import (
+    beta_from_restitution,
+    hertz_mindlin,
+    shear_modulus_eff,
+    youngs_modulus_eff,
+)
+from tribodem.refdem.neighbors import pair_candidates, wall_candidates
+from tribodem.refdem.rigid import angmom_to_omega, normalize, quat_to_matrix, richardson
+from tribodem.refdem.scene import Scene
+from tribodem.refdem.walls import closest_points, mesh_topology
+
+__all__ = ["Simulation"]
+
+Array = NDArray[np.float64]
+
+
+def _rotation(axis: Array, angle: float) -> Array:
+    """Rotation matrix about unit ``axis`` by ``angle`` [rad] (Rodrigues)."""
+    k = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+    kx = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return np.eye(3) + math.sin(angle) * kx + (1.0 - math.cos(angle)) * kx @ kx
+
+
+class _Walls:
+    """All wall meshes concatenated, with per-triangle mesh index and topology."""
+
+    def __init__(self, scene: Scene) -> None:
+        tris, mesh_of, active, group, bound, off = [], [], [], [], [], 0
+        for k, w in enumerate(scene.walls):
+            topo = mesh_topology(w.vertices, w.faces)
+            tris.append(np.asarray(w.vertices, dtype=float)[topo.faces])
+            mesh_of.append(np.full(topo.faces.shape[0], k))
+            active.append(topo.active)
+            group.append(topo.group + off)
+            off += int(topo.group.max()) + 1
+            bound.append(topo.bound_radius)
+        self.n = len(scene.walls)
+        self.walls = scene.walls
+        if self.n:
+            self.tri0 = np.concatenate(tris)
+            self.mesh = np.concatenate(mesh_of).astype(np.int64)
+            self.active = np.concatenate(active)
+            self.group = np.concatenate(group).astype(np.int64)
+            self.bound = np.concatenate(bound)
+        else:
+            self.tri0 = np.zeros((0, 3, 3))
+            self.mesh = np.zeros(0, dtype=np.int64)
+            self.active = np.zeros((0, 7), dtype=bool)
+            self.group = np.zeros(0, dtype=np.int64)
+            self.bound = np.zeros(0)
+        self.ngroups = off
+        self.tri = self.tri0.copy()
+        self.angle = np.zeros(self.n)
+        self.omega = np.array([w.angular_velocity for w in scene.walls], dtype=float)
+        self.axis = np.array([np.asarray(w.axis, float) / np.linalg.norm(w.axis)
+                              for w in scene.walls]).reshape(-1, 3)
+        self.origin = np.array([w.origin for w in scene.walls], dtype=float).reshape(-1, 3)
+        self.reach = np.array([np.linalg.norm(self.tri0[self.mesh == k] - self.origin[k], axis=2).max()
+                               for k in range(self.n)])
+
+    def advance(self, dt: float) -> float:
+        """Turn rotating meshes by ω dt; return the largest node displacement [m]."""
+        moved = 0.0
+        for k, w in enumerate(self.walls):
+            if self.omega[k] == 0.0:
+                continue
+            self.angle[k] += self.omega[k] * dt
+            if w.move_mesh:
+                sel = self.mesh == k
+                rot = _rotation(self.axis[k], self.angle[k])
+                self.tri[sel] = (self.tri0[sel] - self.origin[k]) @ rot.T + self.origin[k]
+                moved = max(moved, abs(self.omega[k] * dt) * self.reach[k])
+        return moved
+
+    def velocity(self, points: Array, tri_index: NDArray[np.int64]) -> Array:
+        """Wall velocity ω × (p - origin) at contact points (n, 3) [m/s]."""
+        k = self.mesh[tri_index]
+        w = self.omega[k][:, None] * self.axis[k]
+        return np.cross(w, points - self.origin[k])
+
+
+class Simulation:
+    """Integrates a :class:`~tribodem.refdem.scene.Scene`.
+
+    Parameters
+    ----------
+    scene : Scene
+        Bodies, materials, walls and charge model.
+    skin : float, optional
+        Neighbour-list skin [m]; default half the smallest sphere radius.
+    charging : bool
+        Track charge from the start (else call :meth:`start_charging`).
+    """
+
+    def __init__(self, scene: Scene, skin: float | None = None, charging: bool = True) -> None:
+        scene.validate()
+        self.scene = scene
+        self.dt = float(scene.timestep)
+        tpl = scene.templates
+        bt = np.asarray(scene.body_template, dtype=np.int64)
+        nsph = np.array([tpl[t].nspheres for t in bt], dtype=np.int64)
+        self.body = np.repeat(np.arange(bt.size), nsph)
+        self.disp = np.concatenate([tpl[t].offsets for t in bt]) if bt.size else np.zeros((0, 3))
+        self.radius = np.concatenate([tpl[t].radii for t in bt]) if bt.size else np.zeros(0)
+        self.atom_type = np.concatenate([np.full(tpl[t].nspheres, tpl[t].atom_type) for t in bt])
+        self.mass = np.array([tpl[t].mass for t in bt], dtype=float)
+        self.moments = np.array([tpl[t].principal_moments for t in bt], dtype=float)
+        self.body_type = bt
+        self.nspheres = int(self.radius.size)
+        self.skin = float(skin) if skin is not None else 0.5 * float(self.radius.min())
+        self.gravity = np.asarray(scene.gravity, dtype=float)
+
+        self.xcm = np.array(scene.position, dtype=float)
+        self.quat = normalize(np.array(scene.quaternion, dtype=float))
+        self.rot = quat_to_matrix(self.quat)
+        nb = bt.size
+        self.vcm = np.zeros((nb, 3)) if scene.velocity is None else np.array(scene.velocity, float)
+        omega0 = np.zeros((nb, 3)) if scene.omega is None else np.array(scene.omega, float)
+        # L = R diag(I) R^T ω
+        self.angmom = np.einsum("nik,nk->ni", self.rot,
+                                self.moments * np.einsum("nki,nk->ni", self.rot, omega0))
+        self.omega = angmom_to_omega(self.angmom, self.rot, self.moments)
+        self.fcm = np.zeros((nb, 3))
+        self.tcm = np.zeros((nb, 3))
+        self.step_count = 0
+        self.time = 0.0
+
+        self._build_type_tables()
+        self.walls = _Walls(scene)
+        self._set_x()
+        self.v = self.sphere_velocities()
+        self.pair_i = self.pair_j = np.zeros(0, dtype=np.int64)
+        self.pair_shear = np.zeros((0, 3))
+        self.wall_s = self.wall_t = np.zeros(0, dtype=np.int64)
+        self.wall_slot = np.zeros(0, dtype=np.int64)
+        self.wall_slot_keys = np.zeros(0, dtype=np.int64)
+        self.wall_shear = np.zeros((0, 3))
+        self.rebuilds = 0
+
+        ch = scene.charge
+        self.tracker: ChargeTracker | None = None
+        if ch is not None:
+            a_sp = np.concatenate([np.full(tpl[t].nspheres, tpl[t].a_sp) for t in bt])
+            phi = np.concatenate([np.full(tpl[t].nspheres, tpl[t].work_function) for t in bt])
+            wall_phi = np.array([w.work_function for w in scene.walls], dtype=float)
+            self.tracker = ChargeTracker(ch, a_sp, phi, wall_phi, scene.charge_initial)
+        self.charging = bool(charging) and self.tracker is not None
+        self._rebuild()
+        self._forces(update_history=False)
+
+    # ------------------------------------------------------------------ setup
+    def _build_type_tables(self) -> None:
+        sc = self.scene
+        nt = max(sc.materials) + 1
+        self.y_eff = np.zeros((nt, nt))
+        self.g_eff = np.zeros((nt, nt))
+        self.beta = np.zeros((nt, nt))
+        self.mu = np.zeros((nt, nt))
+        self.area_factor = np.ones((nt, nt))
+        ch = sc.charge
+        exponent = {"none": 0.0, "impact": 0.4, "quasistatic": 2.0 / 3.0}
+        for a, ma in sc.materials.items():
+            for b, mb in sc.materials.items():
+                e_, n_ = (ma.youngs_modulus, ma.poisson_ratio), (mb.youngs_modulus, mb.poisson_ratio)
+                self.y_eff[a, b] = youngs_modulus_eff(*e_, *n_)
+                self.g_eff[a, b] = shear_modulus_eff(*e_, *n_)
+                rest = sc.restitution.get((a, b), sc.restitution.get((b, a)))
+                fric = sc.friction.get((a, b), sc.friction.get((b, a)))
+                if rest is None or fric is None:
+                    continue
+                if not 0.0 < rest <= 1.0:
+                    raise EngineError(f"reference scene: restitution {rest} for types ({a}, {b}) "
+                                      "must be in (0, 1]")
+                self.beta[a, b] = beta_from_restitution(rest)
+                self.mu[a, b] = fric
+                if ch is not None and ch.stiffness_correction != "none":
+                    if ch.youngs_real is None or a not in ch.youngs_real or b not in ch.youngs_real:
+                        raise EngineError("reference scene: stiffness_correction needs "
+                                          "'youngs_real' for every atom type, walls included")
+                    real = youngs_modulus_eff(ch.youngs_real[a], ma.poisson_ratio,
+                                              ch.youngs_real[b], mb.poisson_ratio)
+                    p = exponent[ch.stiffness_correction]
+                    self.area_factor[a, b] = (real / self.y_eff[a, b]) ** (-p)
+
+    def start_charging(self) -> None:
+        """Begin tracking collisions and moving charge from the next step on."""
+        if self.tracker is None:
+            raise EngineError("reference scene has no charge model; set Scene.charge")
+        self.charging = True
+
+    def set_wall_rotation(self, angular_velocity: float, mesh: int = 0) -> None:
+        """Set the rotation rate of wall ``mesh`` [rad/s]."""
+        self.walls.omega[mesh] = float(angular_velocity)
+
+    # ------------------------------------------------------------------ state
+    def _set_x(self) -> None:
+        rot_b = self.rot[self.body]
+        self.rdisp = np.einsum("nij,nj->ni", rot_b, self.disp)
+        self.x = self.xcm[self.body] + self.rdisp
+
+    def sphere_velocities(self) -> Array:
+        """Primary-sphere velocities v_cm + ω × (R e) (n, 3) [m/s]."""
+        return self.vcm[self.body] + np.cross(self.omega[self.body], self.rdisp)
+
+    # ------------------------------------------------------------------ lists
+    def _rebuild(self) -> None:
+        self.rebuilds += 1
+        n = self.nspheres
+        pi, pj = pair_candidates(self.x, self.radius, self.body, self.skin)
+        keys = pi * n + pj
+        shear = np.zeros((pi.size, 3))
+        old = self.pair_i * n + self.pair_j
+        if old.size and keys.size:
+            pos = np.minimum(np.searchsorted(old, keys), old.size - 1)
+            hit = old[pos] == keys
+            shear[hit] = self.pair_shear[pos[hit]]
+        self.pair_i, self.pair_j, self.pair_shear = pi, pj, shear
+        self.pair_rsum = self.radius[pi] + self.radius[pj]
+        ti, tj = self.atom_type[pi], self.atom_type[pj]
+        mi, mj = self.mass[self.body[pi]], self.mass[self.body[pj]]
+        self.pair_par = (self.y_eff[ti, tj], self.g_eff[ti, tj], self.beta[ti, tj], self.mu[ti, tj],
+                         mi * mj / (mi + mj), self.area_factor[ti, tj])
+        if self.tracker is not None:
+            self.tracker.remap_pairs(keys)
+
+        wl = self.walls
+        ws, wt = wall_candidates(self.x, self.radius, wl.tri, wl.bound, wl.group, self.skin)
+        skeys = ws * max(wl.ngroups, 1) + wl.group[wt]
+        ukeys, slot = np.unique(skeys, return_inverse=True)
+        wshear = np.zeros((ukeys.size, 3))
+        if self.wall_slot_keys.size and ukeys.size:
+            pos = np.minimum(np.searchsorted(self.wall_slot_keys, ukeys), self.wall_slot_keys.size - 1)
+            hit = self.wall_slot_keys[pos] == ukeys
+            wshear[hit] = self.wall_shear[pos[hit]]
+        self.wall_s, self.wall_t, self.wall_slot = ws, wt, slot.astype(np.int64)
+        self.wall_slot_keys, self.wall_shear = ukeys, wshear
+        tw = np.array([w.atom_type for w in wl.walls], dtype=np.int64)[wl.mesh[wt]] if wt.size \
+            else np.zeros(0, dtype=np.int64)
+        ts = self.atom_type[ws]
+        self.wall_par = (self.y_eff[ts, tw], self.g_eff[ts, tw], self.beta[ts, tw], self.mu[ts, tw],
+                         self.mass[self.body[ws]], self.area_factor[ts, tw])
+        self.x_build = self.x.copy()
+        self.wall_moved = 0.0
+
+    def _check_lists(self, wall_moved: float) -> None:
+        self.wall_moved += wall_moved
+        d = self.x - self.x_build
+        dmax = math.sqrt(float(np.einsum("ij,ij->i", d, d).max())) if d.size else 0.0
+        if 2.0 * dmax > self.skin or dmax + self.wall_moved > self.skin:
+            self._rebuild()
+
+    # ------------------------------------------------------------------ forces
+    def _forces(self, update_history: bool = True) -> None:
+        x, v, dt = self.x, self.v, self.dt
+        omega_s = self.omega[self.body]
+        ends_s, ends_f, ends_t = [], [], []
+        track = self.charging and update_history
+        tracker = self.tracker
+        if track:
+            tracker.begin_step()
+
+        # sphere-sphere
+        pi, pj = self.pair_i, self.pair_j
+        d = x[pi] - x[pj]
+        r2 = np.einsum("ij,ij->i", d, d)
+        touch = r2 < self.pair_rsum * self.pair_rsum
+        idx = np.flatnonzero(touch)
+        new_shear = np.zeros_like(self.pair_shear)
+        if idx.size:
+            ii, jj = pi[idx], pj[idx]
+            r = np.sqrt(r2[idx])
+            en = d[idx] / r[:, None]
+            deltan = self.pair_rsum[idx] - r
+            y, g, b, mu, meff, af = (p[idx] for p in self.pair_par)
+            res = hertz_mindlin(en, deltan, v[ii] - v[jj], omega_s[ii], omega_s[jj],
+                                self.radius[ii], self.radius[jj], meff, y, g, b, mu,
+                                self.pair_shear[idx], dt, update_history)
+            new_shear[idx] = res.shear
+            ends_s += [ii, jj]
+            ends_f += [res.force_i, -res.force_i]
+            ends_t += [res.torque_i, res.torque_j]
+            if track:
+                ri, rj = self.radius[ii], self.radius[jj]
+                area = math.pi * (ri * rj / (ri + rj)) * deltan * af
+        self.pair_shear = new_shear
+        if track:
+            tracker.pairs(pi, pj, touch, idx, area if idx.size else np.zeros(0))
+
+        # sphere-wall
+        ws, wt = self.wall_s, self.wall_t
+        new_wshear = np.zeros_like(self.wall_shear)
+        walls_done = False
+        if ws.size:
+            wl = self.walls
+            tri = wl.tri[wt]
+            p = x[ws]
+            cp, region = closest_points(p, tri[:, 0], tri[:, 1], tri[:, 2])
+            dv = p - cp
+            dist2 = np.einsum("ij,ij->i", dv, dv)
+            rad = self.radius[ws]
+            ok = (dist2 < rad * rad) & wl.active[wt, region]
+            idx = np.flatnonzero(ok)
+            if idx.size:
+                slot = self.wall_slot[idx]
+                first = np.ones(idx.size, dtype=bool)
+                first[1:] = slot[1:] != slot[:-1]
+                idx, slot = idx[first], slot[first]
+                s = ws[idx]
+                dist = np.sqrt(dist2[idx])
+                en = dv[idx] / dist[:, None]
+                deltan = rad[idx] - dist
+                y, g, b, mu, meff, af = (q[idx] for q in self.wall_par)
+                vw = wl.velocity(cp[idx], wt[idx])
+                res = hertz_mindlin(en, deltan, v[s] - vw, omega_s[s], None, self.radius[s], None,
+                                    meff, y, g, b, mu, self.wall_shear[slot], dt, update_history)
+                new_wshear[slot] = res.shear
+                ends_s.append(s)
+                ends_f.append(res.force_i)
+                ends_t.append(res.torque_i)
+                if track:
+                    self._wall_charging(s, wl.mesh[wt[idx]], deltan, af)
+                    walls_done = True
+        self.wall_shear = new_wshear
+        if track:
+            if not walls_done:
+                for k in range(self.walls.n):
+                    tracker.walls(k, np.zeros(0, dtype=np.int64), np.zeros(0))
+            tracker.end_step()
+
+        # sum on bodies (gravity added in final integrate)
+        nb = self.mass.size
+        self.fcm = np.zeros((nb, 3))
+        self.tcm = np.zeros((nb, 3))
+        if ends_s:
+            s = np.concatenate(ends_s)
+            f = np.concatenate(ends_f)
+            t = np.concatenate(ends_t) + np.cross(self.rdisp[s], f)
+            bid = self.body[s]
+            for k in range(3):
+                self.fcm[:, k] = np.bincount(bid, f[:, k], minlength=nb)
+                self.tcm[:, k] = np.bincount(bid, t[:, k], minlength=nb)
+        self.fcm += self.mass[:, None] * self.gravity
+
+    def _wall_charging(self, s: NDArray[np.int64], mesh: NDArray[np.int64], deltan: Array,
+                       af: Array) -> None:
+        """Largest overlap per (sphere, mesh) this step -> tracker (contacts sorted by sphere)."""
+        for k in range(self.walls.n):
+            sel = mesh == k
+            sk, dk, ak = s[sel], deltan[sel], af[sel]
+            if sk.size:
+                start = np.flatnonzero(np.r_[True, sk[1:] != sk[:-1]])
+                dmax = np.maximum.reduceat(dk, start)
+                us = sk[start]
+                area = math.pi * self.radius[us] * dmax * ak[start]
+            else:
+                us, area = sk, dk
+            self.tracker.walls(k, us, area)
+
+    # ------------------------------------------------------------------ integrate
+    def step(self, n: int = 1) -> None:
+        """Advance ``n`` timesteps."""
+        dt, dtf = self.dt, 0.5 * self.dt
+        minv = 1.0 / self.mass[:, None]
+        for _ in range(n):
+            self.vcm += dtf * self.fcm * minv
+            self.xcm += dt * self.vcm
+            self.angmom += dtf * self.tcm
+            self.omega = angmom_to_omega(self.angmom, self.rot, self.moments)
+            self.quat, self.omega = richardson(self.quat, self.angmom, self.omega, self.moments, dt)
+            self.rot = quat_to_matrix(self.quat)
+            self._set_x()
+            self.v = self.sphere_velocities()
+            moved = self.walls.advance(dt)
+            self.step_count += 1
+            self.time += dt
+            self._check_lists(moved)
+            self._forces(update_history=True)
+            self.vcm += dtf * self.fcm * minv
+            self.angmom += dtf * self.tcm
+            self.omega = angmom_to_omega(self.angmom, self.rot, self.moments)
+        self.v = self.sphere_velocities()
+
+    # ------------------------------------------------------------------ observables
+    def kinetic_energy(self) -> tuple[float, float]:
+        """Translational and rotational kinetic energy of all bodies [J]."""
+        trans = 0.5 * float(np.sum(self.mass * np.einsum("ij,ij->i", self.vcm, self.vcm)))
+        rot = 0.5 * float(np.sum(np.einsum("ij,ij->i", self.angmom, self.omega)))
+        return trans, rot
+
+    def charges(self) -> Array:
+        """Primary-sphere charges (n,) [C] (zeros without a charge model)."""
+        return np.zeros(self.nspheres) if self.tracker is None else self.tracker.q.copy()
