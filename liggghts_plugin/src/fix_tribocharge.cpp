@@ -44,12 +44,14 @@
 #include "fix_neighlist_mesh.h"
 #include "fix_property_global.h"
 #include "force.h"
+#include "input.h"
 #include "memory.h"
 #include "modify.h"
 #include "neigh_list.h"
 #include "pair.h"
 #include "tri_mesh.h"
 #include "update.h"
+#include "variable.h"
 
 #include "tribocharge_kernel.h"
 
@@ -77,7 +79,7 @@ FixTribocharge::FixTribocharge(LAMMPS *lmp, int narg, char **arg) :
   Fix(lmp, narg, arg),
   k_s_(-1.0), gap_wall_(DEFAULT_GAP_WALL), gap_pair_(DEFAULT_GAP_PARTICLE),
   image_factor_(DEFAULT_IMAGE_FACTOR), gain_cap_(0.0), stiffness_mode_(STIFF_NONE),
-  ntypes_(0), nmesh_(0), fix_ms_(NULL), warned_no_history_(false),
+  ntypes_(0), nmesh_(0), init_charge_pending_(false), fix_ms_(NULL), warned_no_history_(false),
   ncol_(0), col_wall_area_(0), col_wall_overlap_(0), col_npartner_(0), col_partner_(0),
   state_(NULL),
   n_wall_base_(0.0), n_wall_part_(0.0), n_pair_base_(0.0), n_pair_part_(0.0),
@@ -240,6 +242,14 @@ void FixTribocharge::parse_args(int narg, char **arg)
         error->fix_error(FLERR, this, msg);
       }
       iarg += 2;
+    } else if (std::strcmp(kw, "initial_charge") == 0) {
+      if (iarg + 1 >= narg || std::strncmp(arg[iarg + 1], "v_", 2) != 0)
+        error->fix_error(FLERR, this,
+                         "keyword 'initial_charge' expects v_NAME, an atom-style variable of "
+                         "initial charges (C)");
+      init_charge_name_ = arg[iarg + 1] + 2;
+      init_charge_pending_ = true;
+      iarg += 2;
     } else if (std::strcmp(kw, "gain_cap") == 0) {
       if (iarg + 1 < narg && std::strcmp(arg[iarg + 1], "none") == 0) gain_cap_ = 0.0;
       else gain_cap_ = parse_double(arg, iarg + 1, narg, kw, "dimensionless, or 'none'", true);
@@ -248,7 +258,7 @@ void FixTribocharge::parse_args(int narg, char **arg)
       std::snprintf(msg, sizeof(msg),
                     "unknown keyword '%s' (allowed: k_s work_function a_sp gap_wall "
                     "gap_particle image_factor n_meshes meshes wall_work_function "
-                    "stiffness_correction youngs_real gain_cap)", kw);
+                    "stiffness_correction youngs_real gain_cap initial_charge)", kw);
       error->fix_error(FLERR, this, msg);
     }
   }
@@ -387,6 +397,25 @@ void FixTribocharge::init()
 
 void FixTribocharge::setup(int)
 {
+  if (init_charge_pending_) {
+    // initial charges [C], once, from an atom-style variable (not after a restart)
+    std::vector<char> name(init_charge_name_.begin(), init_charge_name_.end());
+    name.push_back('\0');
+    const int ivar = input->variable->find(&name[0]);
+    if (ivar < 0 || !input->variable->atomstyle(ivar)) {
+      char msg[512];
+      std::snprintf(msg, sizeof(msg),
+                    "'initial_charge v_%s': no atom-style variable '%s'; define e.g. "
+                    "'variable %s atom (id==1)*1e-13'", init_charge_name_.c_str(),
+                    init_charge_name_.c_str(), init_charge_name_.c_str());
+      error->fix_error(FLERR, this, msg);
+    }
+    std::vector<double> q0(atom->nlocal > 0 ? atom->nlocal : 1, 0.0);
+    input->variable->compute_atom(ivar, igroup, &q0[0], 1, 0);
+    for (int i = 0; i < atom->nlocal; i++)
+      if (atom->mask[i] & groupbit) state_[i][COL_Q] = q0[i];
+    init_charge_pending_ = false;
+  }
   comm->forward_comm_fix(this);
   reduced_valid_ = false;
 }
@@ -816,6 +845,7 @@ void FixTribocharge::restart(char *buf)
   n_over_base_ = list[k++];
   n_wall_part_ = n_pair_part_ = gmax_part_ = n_over_part_ = 0.0;
   n_over_warned_ = static_cast<bigint>(n_over_base_);
+  init_charge_pending_ = false;  // charges come from the restart file
   reduced_valid_ = false;
 }
 

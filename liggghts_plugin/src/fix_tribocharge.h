@@ -70,6 +70,8 @@ class FixTribocharge : public Fix {
   int nmesh_;
   std::vector<std::string> mesh_ids_;
   std::vector<double> phi_mesh_;   // work function per wall mesh [V]
+  std::string init_charge_name_;   // atom-style variable of initial charges [C], or empty
+  bool init_charge_pending_;       // apply it at the next setup (not after a restart)
 
   // derived in init()
   std::vector<class FixMeshSurface *> meshes_;

@@ -27,17 +27,19 @@ from tribodem.physics import hertz
 
 __all__ = [
     "ImpactParameters",
+    "ImpactRun",
     "analytic_first_impact",
     "impact_experiment",
     "parse_overrides",
     "q_infinity",
     "render_impact_deck",
+    "run_impacts",
 ]
 
 TEMPLATE_DIR = Path(__file__).resolve().parents[2] / "templates"
 """Deck templates of the source tree (``templates/``)."""
 
-_IMPACT_RE = re.compile(r"^TRIBODEM_IMPACT\s+(\d+)\s+(\S+)\s+(\S+)\s+(\S+)\s+(\S+)\s+(\S+)", re.M)
+_IMPACT_RE = re.compile(r"^TRIBODEM_IMPACT((?:\s+\S+){7})\s*$", re.M)
 
 
 @dataclass(frozen=True)
@@ -251,6 +253,85 @@ def _deck_context(diameter: float, velocity: float, impacts: int, restitution: f
     }
 
 
+@dataclass(frozen=True)
+class ImpactRun:
+    """Raw outcome of :func:`run_impacts`.
+
+    Attributes
+    ----------
+    rows : list of dict
+        Per impact: ``charge`` [C] after it, ``max_overlap`` [m], ``max_area`` [m²],
+        ``wall_collisions`` (cumulative), ``gain`` (largest g so far) and
+        ``overshoots`` (cumulative transfers with g > 1).
+    stdout : str
+        LIGGGHTS output (warnings included).
+    """
+
+    rows: list[dict[str, float]]
+    stdout: str
+
+
+def run_impacts(
+    diameter: float,
+    velocity: float,
+    impacts: int = 1,
+    restitution: float = 1.0,
+    params: ImpactParameters | None = None,
+    workdir: str | Path | None = None,
+    nprocs: int = 1,
+) -> ImpactRun:
+    """Run N impacts under liggghts-tribo and return the per-impact fix outputs.
+
+    Parameters are those of :func:`impact_experiment`.
+
+    Raises
+    ------
+    CaseError
+        For bad arguments. EngineError if LIGGGHTS fails or an impact did not finish.
+    """
+    from tribodem.engine import run_deck
+
+    if not diameter > 0:
+        raise CaseError(f"--diameter {diameter}: must be > 0 (m)")
+    if not velocity > 0:
+        raise CaseError(f"--velocity {velocity}: must be > 0 (m/s)")
+    if impacts < 1:
+        raise CaseError(f"--impacts {impacts}: must be >= 1")
+    if not 0.0 < restitution <= 1.0:
+        raise CaseError(f"--restitution {restitution}: must be in (0, 1]")
+    params = params or ImpactParameters()
+    context = _deck_context(diameter, velocity, impacts, restitution, params)
+
+    with tempfile.TemporaryDirectory(prefix="tribodem-impact-") as tmp:
+        run_dir = Path(workdir) if workdir else Path(tmp)
+        run_dir.mkdir(parents=True, exist_ok=True)
+        (run_dir / "plate.stl").write_text(_plate_stl(context["_plate_half"]), encoding="ascii")
+        deck = run_dir / "in.impact"
+        deck.write_text(render_impact_deck(context), encoding="utf-8")
+        result = run_deck(deck, workdir=run_dir, nprocs=nprocs)
+    lines = [m.split() for m in _IMPACT_RE.findall(result.stdout)]
+    if len(lines) != impacts:
+        raise EngineError(f"impact run printed {len(lines)} of {impacts} impact lines")
+    rows = []
+    for index, q, area, overlap, nwall, gmax, nover in lines:
+        if round(float(nwall)) != int(index):
+            raise EngineError(
+                f"impact {index}: {float(nwall):.0f} wall collisions finished instead of {index}; "
+                "the sphere did not separate within the run"
+            )
+        rows.append(
+            {
+                "charge": float(q),
+                "max_overlap": float(overlap),
+                "max_area": float(area),
+                "wall_collisions": float(nwall),
+                "gain": float(gmax),
+                "overshoots": float(nover),
+            }
+        )
+    return ImpactRun(rows=rows, stdout=result.stdout)
+
+
 def impact_experiment(
     diameter: float,
     velocity: float,
@@ -294,42 +375,13 @@ def impact_experiment(
     CaseError
         For bad arguments. EngineError if LIGGGHTS fails or an impact did not finish.
     """
-    from tribodem.engine import run_deck
-
-    if not diameter > 0:
-        raise CaseError(f"--diameter {diameter}: must be > 0 (m)")
-    if not velocity > 0:
-        raise CaseError(f"--velocity {velocity}: must be > 0 (m/s)")
-    if impacts < 1:
-        raise CaseError(f"--impacts {impacts}: must be >= 1")
-    if not 0.0 < restitution <= 1.0:
-        raise CaseError(f"--restitution {restitution}: must be in (0, 1]")
     if engine != "liggghts":
         raise CaseError(f"--engine {engine}: only 'liggghts' is available")
     params = params or ImpactParameters()
-    context = _deck_context(diameter, velocity, impacts, restitution, params)
-
-    with tempfile.TemporaryDirectory(prefix="tribodem-impact-") as tmp:
-        run_dir = Path(workdir) if workdir else Path(tmp)
-        run_dir.mkdir(parents=True, exist_ok=True)
-        (run_dir / "plate.stl").write_text(_plate_stl(context["_plate_half"]), encoding="ascii")
-        deck = run_dir / "in.impact"
-        deck.write_text(render_impact_deck(context), encoding="utf-8")
-        result = run_deck(deck, workdir=run_dir, nprocs=nprocs)
-        rows = _IMPACT_RE.findall(result.stdout)
-
-    if len(rows) != impacts:
-        raise EngineError(f"impact run printed {len(rows)} of {impacts} impact lines")
-    out = []
-    for index, q, area, overlap, nwall, _gmax in rows:
-        if round(float(nwall)) != int(index):
-            raise EngineError(
-                f"impact {index}: {float(nwall):.0f} wall collisions finished instead of {index}; "
-                "the sphere did not separate within the run (lower --restitution needs more steps)"
-            )
-        out.append({"charge": float(q), "max_overlap": float(overlap), "max_area": float(area)})
+    run = run_impacts(diameter, velocity, impacts, restitution, params, workdir, nprocs)
+    keys = ("charge", "max_overlap", "max_area")
     return {
-        "impacts": out,
+        "impacts": [{k: row[k] for k in keys} for row in run.rows],
         "analytic": analytic_first_impact(diameter, velocity, params),
         "q_inf": q_infinity(diameter, params),
     }

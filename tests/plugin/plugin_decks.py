@@ -1,0 +1,286 @@
+"""Small LIGGGHTS decks for the plugin tests (SI units), written as plain strings.
+
+Every deck uses the conventions of docs/fix_tribocharge.md: ``newton off``,
+``atom_modify map array``, fix ID ``tribo`` after every ``fix wall/gran``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+HEADER = """atom_style granular
+atom_modify map array
+boundary f f f
+newton off
+communicate single vel yes
+units si
+"""
+
+
+DUMP = (
+    "dump d all custom {every} post/dump.*.txt id mol type x y z radius f_tribo[1] f_tribo[2] f_tribo[3]\n"
+    'dump_modify d first yes format "%d %d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g"\n'
+)
+"""Per-atom dump with full precision (charge in column f_tribo[1])."""
+
+
+def num(x: float) -> str:
+    """Round-tripping number text."""
+    return repr(float(x))
+
+
+def materials(youngs: tuple[float, float], restitution: float, friction: float) -> str:
+    """property/global tables for type 1 (particles) and 2 (walls)."""
+    e, f = num(restitution), num(friction)
+    return (
+        f"fix m1 all property/global youngsModulus peratomtype {num(youngs[0])} {num(youngs[1])}\n"
+        "fix m2 all property/global poissonsRatio peratomtype 0.3 0.3\n"
+        f"fix m3 all property/global coefficientRestitution peratomtypepair 2 {e} {e} {e} {e}\n"
+        f"fix m4 all property/global coefficientFriction peratomtypepair 2 {f} {f} {f} {f}\n"
+    )
+
+
+def write_stl(path: Path, triangles: list[tuple[tuple[float, float, float], ...]]) -> None:
+    """ASCII STL (LIGGGHTS reads only ASCII); normals are recomputed by LIGGGHTS."""
+    lines = ["solid walls"]
+    for tri in triangles:
+        lines += ["facet normal 0 0 0", "outer loop"]
+        lines += [f"vertex {num(p[0])} {num(p[1])} {num(p[2])}" for p in tri]
+        lines += ["endloop", "endfacet"]
+    lines.append("endsolid walls")
+    path.write_text("\n".join(lines) + "\n", encoding="ascii")
+
+
+def square_x(x: float, half: float) -> list[tuple[tuple[float, float, float], ...]]:
+    """Two triangles of the square plane at ``x``, |y|, |z| <= half [m]."""
+    a, b, c, d = (x, -half, -half), (x, half, -half), (x, half, half), (x, -half, half)
+    return [(a, b, c), (a, c, d)]
+
+
+def box_triangles(lo: tuple[float, float, float], hi: tuple[float, float, float]):
+    """12 triangles of an axis-aligned box [m]."""
+    x0, y0, z0 = lo
+    x1, y1, z1 = hi
+    v = [
+        (x0, y0, z0), (x1, y0, z0), (x1, y1, z0), (x0, y1, z0),
+        (x0, y0, z1), (x1, y0, z1), (x1, y1, z1), (x0, y1, z1),
+    ]
+    quads = [(0, 3, 2, 1), (4, 5, 6, 7), (0, 1, 5, 4), (2, 3, 7, 6), (1, 2, 6, 5), (0, 4, 7, 3)]
+    tris = []
+    for a, b, c, d in quads:
+        tris += [(v[a], v[b], v[c]), (v[a], v[c], v[d])]
+    return tris
+
+
+def write_spheres(path: Path, spheres: list[tuple[float, float, float, float]]) -> None:
+    """Multisphere template file: one ``x y z r`` line per sphere [m], about the COM."""
+    path.write_text(
+        "\n".join(" ".join(num(v) for v in s) for s in spheres) + "\n", encoding="ascii"
+    )
+
+
+def template_fix(name: str, spheres_file: str, nspheres: int, mass: float, inertia, seed: int) -> str:
+    """particletemplate/multisphere with explicit mass and inertia (use_density)."""
+    ixx, iyy, izz = inertia
+    return (
+        f"fix {name} all particletemplate/multisphere {seed} atom_type 1 density constant 1500 "
+        f"nspheres {nspheres} ntry 1000000 spheres file {spheres_file} scale 1.0 type 1 "
+        f"mass {num(mass)} inertia_tensor {num(ixx)} 0 0 {num(iyy)} 0 {num(izz)} use_density\n"
+    )
+
+
+def two_body_deck(
+    workdir: Path,
+    radius: float,
+    velocity: float,
+    q_front: float,
+    k_s: float,
+    a_sp: float,
+    steps: int,
+    gap: float,
+    timestep: float,
+    youngs: float = 8.7e9,
+) -> dict:
+    """Two 2-sphere bodies on the x axis colliding head-on, bouncing between two
+    non-charging plates, so they meet again and again (no gravity, restitution 1).
+
+    Template: sphere 1 at +0.6 r, sphere 2 at -0.6 r (x). Body A (atoms 1, 2) sits at
+    -x and moves +x, body B (atoms 3, 4) at +x moves -x: atoms 1 and 4 collide, atoms
+    2 and 3 face the plates. Atom 1 starts with charge ``q_front`` [C].
+    """
+    half_len = 1.6 * radius
+    xa = -(half_len + 0.5 * gap)
+    wall = 2.0 * half_len + 1.5 * gap
+    mass = 1500.0 * 2.0 * 4.0 / 3.0 * 3.141592653589793 * radius**3
+    inertia = (0.4 * mass * radius**2, 0.4 * mass * radius**2 + mass * (0.6 * radius) ** 2,
+               0.4 * mass * radius**2 + mass * (0.6 * radius) ** 2)
+    write_spheres(workdir / "spheres.txt", [(0.6 * radius, 0, 0, radius), (-0.6 * radius, 0, 0, radius)])
+    write_stl(workdir / "plates.stl", square_x(-wall, 4 * radius) + square_x(wall, 4 * radius))
+    box = 1.2 * wall
+    eps = 1e-3 * radius  # insertion regions: tiny boxes around the body centres
+    deck = (
+        HEADER
+        + f"region domain block {num(-box)} {num(box)} {num(-box)} {num(box)} {num(-box)} {num(box)} units box\n"
+        + "create_box 2 domain\n"
+        + f"neighbor {num(0.3 * radius)} bin\nneigh_modify delay 0\nhard_particles yes\n"
+        + materials((youngs, 2.1e11), 1.0, 0.0)
+        + "pair_style gran model hertz tangential history\npair_coeff * *\n"
+        + f"timestep {num(timestep)}\n"
+        + "fix plates all mesh/surface file plates.stl type 2\n"
+        + "fix wall all wall/gran model hertz tangential history mesh n_meshes 1 meshes plates\n"
+        + template_fix("pts", "spheres.txt", 2, mass, inertia, 15485863)
+        + "fix pdd all particledistribution/discrete 32452843 1 pts 1.0\n"
+        + f"region ra block {num(xa - eps)} {num(xa + eps)} {num(-eps)} {num(eps)} {num(-eps)} {num(eps)} units box volume_limit 1e-30\n"
+        + f"region rb block {num(-xa - eps)} {num(-xa + eps)} {num(-eps)} {num(eps)} {num(-eps)} {num(eps)} units box volume_limit 1e-30\n"
+        + "fix insa all insert/pack seed 49979687 distributiontemplate pdd insert_every once "
+        + f"overlapcheck no vel constant {num(velocity)} 0 0 orientation constant 1 0 0 0 region ra particles_in_region 1\n"
+        + "fix insb all insert/pack seed 67867967 distributiontemplate pdd insert_every once "
+        + f"overlapcheck no vel constant {num(-velocity)} 0 0 orientation constant 1 0 0 0 region rb particles_in_region 1\n"
+        + "fix ms all multisphere\n"
+        + "run 1\n"
+        + f"variable qinit atom (id==1)*{num(q_front)}\n"
+        + f"fix tribo all tribocharge k_s {num(k_s)} work_function 4.52 4.70 a_sp {num(a_sp)} {num(a_sp)} "
+        + "gap_particle 260e-9 initial_charge v_qinit\n"
+        + "compute q all property/atom id\n"
+        + "thermo_style custom step atoms f_tribo[2] f_tribo[4] f_tribo[5]\n"
+        + "thermo_modify format float %.15g\nthermo 1000\n"
+        + DUMP.format(every=steps)
+        + f"run {steps}\n"
+    )
+    (workdir / "post").mkdir(exist_ok=True)
+    path = workdir / "in.twobody"
+    path.write_text(deck, encoding="ascii")
+    return {"deck": path, "mass": mass}
+
+
+CUBE_RADIUS = 1e-4
+"""Primary-sphere radius of the 8-sphere cube-corner test body [m]."""
+
+
+def cube_spheres(radius: float = CUBE_RADIUS) -> list[tuple[float, float, float, float]]:
+    """8 spheres of radius r at the corners (±0.6 r)³ of a cube, about the centre."""
+    a = 0.6 * radius
+    return [(sx * a, sy * a, sz * a, radius) for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]
+
+
+def box_deck(
+    workdir: Path,
+    stage: str,
+    nbodies: int = 40,
+    steps_before: int = 3000,
+    steps_after: int = 3000,
+    k_s: float = 0.005,
+    processors: str = "* * *",
+) -> Path:
+    """Bodies of 8 spheres bouncing in a closed box (gravity, random start velocities),
+    charging against the box walls and each other, at E = 8.7e6 Pa with the impact
+    stiffness correction to the paper's 8.7e9 Pa.
+
+    ``stage="init"``: insert, run ``steps_before`` steps, write ``restart/r1``, run
+    ``steps_after`` more (the continuous run). ``stage="restart"``: read ``restart/r1``
+    and run ``steps_after`` steps. Both dump every atom at the end.
+    """
+    r = CUBE_RADIUS
+    half = 12.0 * r
+    mass = 1500.0 * (2.2 * r) ** 3
+    inertia = (mass * (2.2 * r) ** 2 / 6.0,) * 3
+    (workdir / "post").mkdir(exist_ok=True)
+    (workdir / "restart").mkdir(exist_ok=True)
+    common = (
+        f"neighbor {num(0.3 * r)} bin\nneigh_modify delay 0\nhard_particles yes\n"
+        + materials((8.7e6, 2.1e8), 0.8, 0.5)
+        + "pair_style gran model hertz tangential history\npair_coeff * *\n"
+        + "timestep 1e-6\n"
+        + "fix box all mesh/surface file box.stl type 2\n"
+        + "fix wall all wall/gran model hertz tangential history mesh n_meshes 1 meshes box\n"
+    )
+    physics = (
+        "fix ms all multisphere\n"
+        "fix grav all gravity 9.81 vector 0 0 -1\n"
+        f"fix tribo all tribocharge k_s {num(k_s)} work_function 4.52 4.70 a_sp 6e-8 6e-8 "
+        "gap_wall 130e-9 gap_particle 260e-9 image_factor 2 n_meshes 1 meshes box "
+        "wall_work_function 4.70 stiffness_correction impact youngs_real 8.7e9 2.1e11\n"
+        "thermo_style custom step atoms f_tribo[1] f_tribo[2] f_tribo[3] f_tribo[4] f_tribo[5] f_tribo[6]\n"
+        "thermo_modify format float %.17g\nthermo 1000\n"
+    )
+    if stage == "init":
+        write_stl(workdir / "box.stl", box_triangles((-half,) * 3, (half,) * 3))
+        write_spheres(workdir / "cube.txt", cube_spheres(r))
+        ins = 0.8 * half
+        deck = (
+            HEADER
+            + f"processors {processors}\n"
+            + f"region domain block {num(-1.1 * half)} {num(1.1 * half)} {num(-1.1 * half)} {num(1.1 * half)} {num(-1.1 * half)} {num(1.1 * half)} units box\n"
+            + "create_box 2 domain\n"
+            + common
+            + template_fix("pts", "cube.txt", 8, mass, inertia, 15485863)
+            + "fix pdd all particledistribution/discrete 32452843 1 pts 1.0\n"
+            + f"region ins block {num(-ins)} {num(ins)} {num(-ins)} {num(ins)} {num(-ins)} {num(ins)} units box\n"
+            + "fix ins all insert/pack seed 49979687 distributiontemplate pdd insert_every once "
+            + "overlapcheck yes all_in yes vel uniform 0 0 0 1.0 1.0 1.0 orientation random "
+            + f"region ins particles_in_region {nbodies} ntry_mc 10000\n"
+            + physics
+            + f"run {steps_before}\n"
+            + "write_restart restart/r1\n"
+            + DUMP.format(every=steps_after)
+            + f"run {steps_after}\n"
+        )
+        path = workdir / "in.box_init"
+    else:
+        deck = (
+            "atom_modify map array\nread_restart restart/r1\n"
+            + "newton off\ncommunicate single vel yes\n"
+            + f"processors {processors}\n" * 0
+            + common
+            + physics
+            + DUMP.format(every=steps_after)
+            + f"run {steps_after}\n"
+        )
+        path = workdir / "in.box_restart"
+    path.write_text(deck, encoding="ascii")
+    return path
+
+
+def last_dump(post: Path) -> Path:
+    """The ``dump.STEP.txt`` of ``post`` with the largest STEP."""
+    return max(post.glob("dump.*.txt"), key=lambda p: int(p.name.split(".")[1]))
+
+
+def read_last_dump(path: Path) -> dict[int, dict[str, float]]:
+    """Atoms of the last ``dump custom`` file by id: {id: {column: value}}.
+
+    ``path`` is a dump file or a directory of ``dump.STEP.txt`` files.
+    """
+    if path.is_dir():
+        path = last_dump(path)
+    text = path.read_text(encoding="ascii")
+    header, _, body = text.partition("ITEM: ATOMS")
+    lines = body.strip().splitlines()
+    columns = lines[0].split()
+    atoms = {}
+    for line in lines[1:]:
+        values = [float(v) for v in line.split()]
+        row = dict(zip(columns, values, strict=True))
+        atoms[int(row["id"])] = row
+    return atoms
+
+
+def thermo_rows(text: str, first_column: str = "Step") -> list[dict[str, float]]:
+    """Every numeric thermo row of LIGGGHTS output, keyed by the header names."""
+    rows: list[dict[str, float]] = []
+    header: list[str] | None = None
+    for line in text.splitlines():
+        parts = line.split()
+        if parts and parts[0] == first_column:
+            header = parts
+            continue
+        if header and len(parts) == len(header):
+            try:
+                values = [float(p) for p in parts]
+            except ValueError:
+                header = None
+                continue
+            rows.append(dict(zip(header, values, strict=True)))
+        elif header and parts and not parts[0].lstrip("-").replace(".", "").isdigit():
+            header = None
+    return rows
