@@ -69,7 +69,9 @@ def test_fit_json(analysed):
 
 def test_polar_maps_sum_to_total_charge(analysed):
     out = analysed.run_dir / "analysis"
-    cells = pd.read_csv(out / "polar_maps.csv")
+    grid = pd.read_csv(out / "polar_grid.csv")
+    assert len(grid) == 5 * 20
+    cells = pd.read_csv(out / "polar_maps.csv").merge(grid, on=["ring", "sector"])
     ts = pd.read_csv(out / "timeseries.csv")
     per_time = cells.groupby("time")["charge"].sum().to_numpy()
     np.testing.assert_allclose(per_time, ts["particle_charge"], rtol=1e-6, atol=1e-24)

@@ -26,7 +26,7 @@ Step Time Atoms f_tribo[1] f_tribo[2]
 WARNING: fix tribocharge (id tribo): transfer gain 1.2 > 1 (overshoot)
      400   0.004  320   -3e-12 3e-12
 Loop time of 1.0 on 1 procs for 200 steps with 320 atoms
-Step Time Atoms F_TRIBO[1] f_tribo[2]
+Step Time Atoms TRIBO[1] tribo[2]
      400   0.004  320   -3e-12 3e-12
      500   0.005  320   -4e-12 4e-12
      600   0.006  32
@@ -47,6 +47,10 @@ def test_blocks_rows_and_series(tmp_path):
     steps, ke = log.series("kineng")
     np.testing.assert_array_equal(ke, [0, 1.5e-9, 2.5e-9])
     assert log.has("TIME") and not log.has("f_tribo[3]")
+    # LIGGGHTS prints f_tribo[1] as tribo[1]: both spellings find it; a bare name does
+    # not pick up a prefixed header
+    assert log.blocks[2].index("f_tribo[1]") == log.blocks[2].index("TRIBO[1]") == 3
+    assert log.blocks[1].index("tribo[1]") is None
     with pytest.raises(DumpError, match=r"no thermo column 'f_tribo\[3\]'"):
         log.series("f_tribo[3]")
 

@@ -170,48 +170,100 @@ class _LineReader:
             raise  # unreachable; keeps type checkers happy
 
 
-def _parse_block(block: bytes, nrows: int, ncol: int, reader: _LineReader, first: int) -> np.ndarray:
-    """Parse ``nrows`` rows of ``ncol`` numbers; locate the bad line on failure."""
-    if nrows == 0:
-        return np.empty((0, ncol))
+BATCH_BYTES = 8 << 20
+"""Atom text parsed per pandas call [bytes]: several frames at once amortise its overhead."""
+
+
+@dataclass(frozen=True)
+class _RawFrame:
+    """A frame read but not yet parsed."""
+
+    step: int
+    natoms: int
+    columns: tuple[str, ...]
+    box: np.ndarray
+    block: bytes
+    source: str
+    line: int
+    first_row_line: int
+
+
+def _locate_error(raw: _RawFrame) -> np.ndarray:
+    """Slow path: parse row by row, raising DumpError at the first bad row (file, line);
+    returns the rows when they are all valid (genuine 'nan' values)."""
+    ncol = len(raw.columns)
+    rows = []
+    for i, line in enumerate(raw.block.splitlines()):
+        toks = line.split()
+        where = f"{raw.source} line {raw.first_row_line + i}: malformed LIGGGHTS dump"
+        if len(toks) != ncol:
+            raise DumpError(f"{where}: atom row has {len(toks)} values, header names {ncol}; "
+                            "re-run or delete the damaged file")
+        try:
+            rows.append([float(t) for t in toks])
+        except ValueError:
+            raise DumpError(f"{where}: non-numeric value in atom row "
+                            f"{line[:60].decode(errors='replace')!r}; re-run or delete the "
+                            "damaged file") from None
+    if len(rows) != raw.natoms:
+        raise DumpError(f"{raw.source} line {raw.first_row_line}: malformed LIGGGHTS dump: "
+                        f"{len(rows)} atom rows, NUMBER OF ATOMS says {raw.natoms}")
+    return np.asarray(rows, dtype=np.float64).reshape(-1, ncol)
+
+
+def _csv_layout(block: bytes, ncol: int) -> tuple[str, int]:
+    """Separator and field count for pandas: single spaces (LIGGGHTS writes 'a b c ') take
+    pandas' fast single-character path; anything else the whitespace regex."""
+    row = block[: block.find(b"\n")]
+    parts = row.split(b" ")
+    if all(parts[:ncol]) and (len(parts) == ncol or (len(parts) == ncol + 1 and not parts[-1])):
+        return " ", len(parts)
+    return r"\s+", ncol
+
+
+def _parse_rows(block: bytes, nrows: int, ncol: int) -> np.ndarray | None:
+    """Fast parse of ``nrows`` × ``ncol`` numbers, or None if anything looks wrong."""
+    sep, nfield = _csv_layout(block, ncol)
     try:
-        arr = pd.read_csv(
-            io.BytesIO(block), sep=r"\s+", header=None, names=range(ncol),
-            dtype=np.float64, engine="c", skip_blank_lines=False,
-        ).to_numpy()
-        ok = arr.shape == (nrows, ncol) and not np.isnan(arr).any()
+        arr = pd.read_csv(io.BytesIO(block), sep=sep, header=None, names=range(nfield),
+                          dtype=np.float64, engine="c", skip_blank_lines=False,
+                          index_col=False).to_numpy()[:, :ncol]
     except (ValueError, pd.errors.ParserError):
-        ok = False
-    if not ok:
-        # Slow path: find the offending line (or accept genuine 'nan' values).
-        rows = []
-        for i, raw in enumerate(block.splitlines()):
-            toks = raw.split()
-            if len(toks) != ncol:
-                reader.fail(f"atom row has {len(toks)} values, header names {ncol}", first + i)
-            try:
-                rows.append([float(t) for t in toks])
-            except ValueError:
-                reader.fail(f"non-numeric value in atom row {raw[:60].decode(errors='replace')!r}",
-                            first + i)
-        arr = np.asarray(rows, dtype=np.float64).reshape(-1, ncol)
+        return None
+    if arr.shape != (nrows, ncol) or np.isnan(arr).any():
+        return None
     return arr
 
 
-def _read_frame(reader: _LineReader) -> DumpFrame | None:
-    """Read one frame; None at a clean end of file; _Truncated inside a frame."""
+def _parse_batch(batch: list[_RawFrame]) -> list[DumpFrame]:
+    """Parse frames with one pandas call; fall back frame by frame to find errors."""
+    ncol = len(batch[0].columns)
+    sizes = [r.natoms for r in batch]
+    total = sum(sizes)
+    arr = _parse_rows(b"".join(r.block for r in batch), total, ncol) if total else None
+    out = []
+    if arr is not None or total == 0:
+        parts = np.split(arr, np.cumsum(sizes)[:-1]) if arr is not None else [
+            np.empty((0, ncol)) for _ in batch]
+    else:
+        parts = []
+        for r in batch:
+            one = _parse_rows(r.block, r.natoms, ncol) if r.natoms else np.empty((0, ncol))
+            parts.append(one if one is not None else _locate_error(r))
+    for r, data in zip(batch, parts, strict=True):
+        out.append(DumpFrame(step=r.step, columns=r.columns, data=np.ascontiguousarray(data),
+                             box=r.box, source=r.source, line=r.line))
+    return out
+
+
+def _read_frame(reader: _LineReader) -> _RawFrame | None:
+    """Read one frame's text; None at a clean end of file; _Truncated inside a frame."""
     raw = reader.fh.readline()
-    if not raw.strip():
-        if not raw:
-            return None
-        # blank line(s) between frames or at the end
+    while raw and not raw.strip():  # blank line(s) between frames or at the end
         reader.lineno += 1
-        while raw and not raw.strip():
-            raw = reader.fh.readline()
-            if raw and not raw.strip():
-                reader.lineno += 1
-        if not raw:
-            return None
+        raw = reader.fh.readline()
+    if not raw:
+        return None
     if not raw.endswith(b"\n"):
         raise _Truncated
     reader.lineno += 1
@@ -240,37 +292,11 @@ def _read_frame(reader: _LineReader) -> DumpFrame | None:
     if len(lines) < natoms or (natoms and not lines[-1].endswith(b"\n")):
         raise _Truncated
     reader.lineno += natoms
-    data = _parse_block(b"".join(lines), natoms, len(columns), reader, first)
-    return DumpFrame(step=step, columns=columns, data=data, box=box,
-                     source=reader.source, line=start)
+    return _RawFrame(step, natoms, columns, box, b"".join(lines), reader.source, start, first)
 
 
-def iter_dump_frames(paths: str | Path | Sequence[str | Path]) -> Iterator[DumpFrame]:
-    """Yield the frames of one or more dump files, in the order given.
-
-    Parameters
-    ----------
-    paths : path or sequence of paths
-        Dump files (plain or gzip, detected by content), read in this order. Use
-        :func:`sorted_dump_paths` to order ``dump.<step>.txt`` files by step.
-
-    Yields
-    ------
-    DumpFrame
-        One frame at a time (memory bounded by one frame).
-
-    Raises
-    ------
-    DumpError
-        A missing file, a malformed frame (message gives file and line), an empty or
-        truncated file that is not the last one.
-
-    Warns
-    -----
-    DumpWarning
-        When the last file ends inside a frame, or is empty: that frame is skipped.
-    """
-    plist = [Path(paths)] if isinstance(paths, (str, Path)) else [Path(p) for p in paths]
+def _iter_raw(plist: list[Path]) -> Iterator[_RawFrame]:
+    """Unparsed frames of the files in order, with the truncation and empty-file rules."""
     for k, path in enumerate(plist):
         last = k == len(plist) - 1
         if not path.is_file():
@@ -289,12 +315,52 @@ def iter_dump_frames(paths: str | Path | Sequence[str | Path]) -> Iterator[DumpF
                 if not last:
                     raise DumpError(f"{what}, and it is not the last dump file; "
                                     "delete or regenerate it") from None
-                warnings.warn(f"{what}; skipping that (last) frame", DumpWarning, stacklevel=2)
+                warnings.warn(f"{what}; skipping that (last) frame", DumpWarning, stacklevel=3)
                 continue
         if nframes == 0:
             if not last:
                 raise DumpError(f"{path}: dump file holds no frame; delete or regenerate it")
-            warnings.warn(f"{path}: empty dump file skipped (last file)", DumpWarning, stacklevel=2)
+            warnings.warn(f"{path}: empty dump file skipped (last file)", DumpWarning, stacklevel=3)
+
+
+def iter_dump_frames(paths: str | Path | Sequence[str | Path]) -> Iterator[DumpFrame]:
+    """Yield the frames of one or more dump files, in the order given.
+
+    Frames are read as text and parsed a batch of up to :data:`BATCH_BYTES` at a time.
+
+    Parameters
+    ----------
+    paths : path or sequence of paths
+        Dump files (plain or gzip, detected by content), read in this order. Use
+        :func:`sorted_dump_paths` to order ``dump.<step>.txt`` files by step.
+
+    Yields
+    ------
+    DumpFrame
+        One frame at a time (memory bounded by one batch of frames).
+
+    Raises
+    ------
+    DumpError
+        A missing file, a malformed frame (message gives file and line), an empty or
+        truncated file that is not the last one.
+
+    Warns
+    -----
+    DumpWarning
+        When the last file ends inside a frame, or is empty: that frame is skipped.
+    """
+    plist = [Path(paths)] if isinstance(paths, (str, Path)) else [Path(p) for p in paths]
+    batch: list[_RawFrame] = []
+    size = 0
+    for raw in _iter_raw(plist):
+        if batch and (raw.columns != batch[0].columns or size + len(raw.block) > BATCH_BYTES):
+            yield from _parse_batch(batch)
+            batch, size = [], 0
+        batch.append(raw)
+        size += len(raw.block)
+    if batch:
+        yield from _parse_batch(batch)
 
 
 def read_dump(paths: str | Path | Sequence[str | Path]) -> pd.DataFrame:

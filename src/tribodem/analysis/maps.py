@@ -76,21 +76,27 @@ class PolarChargeMaps(AnalysisBase):
             r.radial_mean_charge = np.where(n > 0, r.charge.sum(axis=2) / np.maximum(n, 1), np.nan)
         r.charge_outside = np.array([m.charge_outside for m in self._maps])
 
-    def cells_table(self) -> pd.DataFrame:
-        """Long table, one row per frame and cell (``polar_maps.csv``)."""
-        r, g = self.results, self.grid
-        nf = r.time.size
-        ir, it = np.meshgrid(np.arange(g.n_radial), np.arange(g.n_angular), indexing="ij")
-        rep = (nf, 1)
+    def grid_table(self) -> pd.DataFrame:
+        """One row per cell: ring, sector, radii [m], angles [rad], area [m²] (``polar_grid.csv``)."""
+        g = self.grid
+        ir, it = (a.ravel() for a in np.meshgrid(np.arange(g.n_radial), np.arange(g.n_angular),
+                                                 indexing="ij"))
         return pd.DataFrame({
-            "time": np.repeat(r.time, g.n_radial * g.n_angular),
-            "step": np.repeat(r.step, g.n_radial * g.n_angular),
-            "ring": np.tile(ir.ravel(), nf), "sector": np.tile(it.ravel(), nf),
-            "r_inner": np.tile(g.r_edges[ir].ravel(), nf),
-            "r_outer": np.tile(g.r_edges[ir + 1].ravel(), nf),
-            "theta_start": np.tile(g.theta_edges[it].ravel(), nf),
-            "theta_end": np.tile(g.theta_edges[it + 1].ravel(), nf),
-            "area": np.tile(g.cell_areas.ravel(), rep).ravel(),
+            "ring": ir, "sector": it, "r_inner": g.r_edges[ir], "r_outer": g.r_edges[ir + 1],
+            "theta_start": g.theta_edges[it], "theta_end": g.theta_edges[it + 1],
+            "area": g.cell_areas.ravel(),
+        })
+
+    def cells_table(self) -> pd.DataFrame:
+        """Long table, one row per frame and cell (``polar_maps.csv``); the cell geometry
+        is in :meth:`grid_table`."""
+        r, g = self.results, self.grid
+        nf, ncell = r.time.size, g.n_radial * g.n_angular
+        ir, it = (a.ravel() for a in np.meshgrid(np.arange(g.n_radial), np.arange(g.n_angular),
+                                                 indexing="ij"))
+        return pd.DataFrame({
+            "time": np.repeat(r.time, ncell), "step": np.repeat(r.step, ncell),
+            "ring": np.tile(ir, nf), "sector": np.tile(it, nf),
             "count": r.count.reshape(nf, -1).ravel(),
             "charge": r.charge.reshape(nf, -1).ravel(),
             "sigma_g": r.sigma.reshape(nf, -1).ravel(),

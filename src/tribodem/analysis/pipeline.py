@@ -7,7 +7,8 @@ Writes to ``RUN/analysis/``:
 - ``fit.json``: eq. 9 fit of σ_p(t) (``k_c, k_c_stderr, sigma_0, sigma_inf,
   sigma_inf_stderr, r2, t_span`` ...), the fit with σ_∞ fixed at ε0 ΔW/(ξ z) under
   ``fixed_sigma_inf``, and run-level checks;
-- ``polar_maps.csv`` (every frame × cell), ``radial_profile.csv``, ``charge_by_index.csv``
+- ``polar_grid.csv`` (cell geometry), ``polar_maps.csv`` (every frame × cell: count,
+  charge, σ_g), ``radial_profile.csv``, ``charge_by_index.csv``
   (q̄_si per frame), ``particle_charges.csv`` (charge per particle per frame);
 - PNG figures ``charge_maps.png``, ``sphere_maps.png``, ``charging.png``, ``tau.png``,
   ``primary_charge.png``, ``radial_profile.png``.
@@ -186,6 +187,7 @@ def analyse_run(
         files.append(out / name)
 
     save_csv(r.table, "timeseries.csv")
+    save_csv(maps.grid_table(), "polar_grid.csv")
     save_csv(maps.cells_table(), "polar_maps.csv")
     save_csv(maps.radial_table(), "radial_profile.csv")
     by_index = pd.DataFrame(r.q_by_index, columns=[f"q_index_{i}" for i in

@@ -143,6 +143,8 @@ def intra_particle_deviation(q: np.ndarray, index: np.ndarray) -> tuple[float, n
     with np.errstate(invalid="ignore", divide="ignore"):
         q_i = np.where(counts > 0, sums / np.maximum(counts, 1), np.nan)
     present = counts > 0
+    if present.sum() == 1:  # single-sphere particles: q̄_s0 is q̄_s by definition
+        return 0.0, q_i
     q_s = float(q.mean())
     dev = float(np.sqrt(np.mean((q_i[present] - q_s) ** 2)))
     if dev == 0.0:

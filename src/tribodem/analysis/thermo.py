@@ -3,11 +3,14 @@
 Each ``run`` prints a header line starting with ``Step`` (e.g. ``Step Time Atoms
 f_tribo[1] f_tribo[2]``) followed by one numeric row per thermo output, until ``Loop
 time of ...``. LIGGGHTS may print warnings or insertion messages between rows; such
-lines are skipped. Column names are matched case-insensitively.
+lines are skipped. Column names are matched case-insensitively, and with or without the
+``c_``/``v_``/``f_`` prefix that LIGGGHTS 3.8 drops from thermo headers (checked on this
+machine: ``thermo_style custom ... c_qsum f_avg[1]`` prints ``qsum avg[1]``).
 """
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -17,6 +20,8 @@ import numpy as np
 from tribodem.errors import DumpError
 
 __all__ = ["ThermoBlock", "ThermoLog", "read_thermo"]
+
+_PREFIX = re.compile(r"^[cvf]_")
 
 
 @dataclass(frozen=True)
@@ -38,9 +43,18 @@ class ThermoBlock:
     line: int
 
     def index(self, name: str) -> int | None:
-        """Column position of ``name`` (case-insensitive), or None."""
+        """Column position of ``name`` (case-insensitive), or None.
+
+        LIGGGHTS 3.8 prints thermo headers without the ``c_``/``v_``/``f_`` prefix
+        (``f_tribo[1]`` appears as ``tribo[1]``), so a prefixed name that is not found
+        as written is looked up without its prefix.
+        """
         low = [c.lower() for c in self.columns]
-        return low.index(name.lower()) if name.lower() in low else None
+        key = name.lower()
+        if key in low:
+            return low.index(key)
+        bare = _PREFIX.sub("", key)
+        return low.index(bare) if bare != key and bare in low else None
 
 
 @dataclass(frozen=True)

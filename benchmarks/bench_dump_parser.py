@@ -1,0 +1,122 @@
+"""Throughput of the LIGGGHTS dump parser (tribodem.analysis.iter_dump_frames).
+
+Writes a synthetic dump in the decks' column layout (2,400 primary spheres per frame,
+the paper's 300 eight-sphere particles) into a temporary directory, as one file with
+many frames and as one file per step, times a full parse of each and prints MB/s of
+dump text. Optionally also times a gzip file and the whole ``tribodem analyse`` table
+pipeline (no figures).
+
+    python benchmarks/bench_dump_parser.py [--mb 300] [--atoms 2400] [--gzip] [--analyse]
+"""
+
+from __future__ import annotations
+
+import argparse
+import gzip
+import json
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from tribodem.analysis import iter_dump_frames
+from tribodem.analysis.synthetic import format_frame
+
+
+def _blocks(rng: np.random.Generator, n_atoms: int, n_distinct: int = 6) -> list[bytes]:
+    """A few distinct atom blocks (text after the header), reused frame after frame."""
+    out = []
+    for _ in range(n_distinct):
+        d = np.empty((n_atoms, 13))
+        d[:, 0] = rng.permutation(n_atoms) + 1
+        d[:, 1] = (d[:, 0] - 1) // 8 + 1
+        d[:, 2] = 1
+        d[:, 3:6] = rng.uniform(-1.5e-3, 1.5e-3, (n_atoms, 3))
+        d[:, 6:9] = rng.normal(0, 1e-2, (n_atoms, 3))
+        d[:, 9] = 5.56e-5
+        d[:, 10] = rng.normal(1e-15, 5e-16, n_atoms)
+        d[:, 11:13] = rng.integers(0, 500, (n_atoms, 2))
+        text = format_frame(0, d)
+        out.append(text[text.index(b"ITEM: ATOMS"):])
+    return out
+
+
+def _header(step: int, n_atoms: int) -> bytes:
+    return (f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{n_atoms}\n"
+            "ITEM: BOX BOUNDS ff ff ff\n" + "-0.0025 0.0025\n-0.0015 0.0015\n" * 1 +
+            "-0.0015 0.0015\n").encode()
+
+
+def write_dumps(root: Path, mb: float, n_atoms: int, rng: np.random.Generator) -> tuple[int, int]:
+    """Write ``all.txt`` (many frames) and ``post/dump.<step>.txt``; return (frames, bytes)."""
+    blocks = _blocks(rng, n_atoms)
+    (root / "post").mkdir()
+    n_frames = max(1, int(mb * 1e6 / (len(blocks[0]) + 120)))
+    size = 0
+    with (root / "all.txt").open("wb") as big:
+        for k in range(n_frames):
+            step = 1000 * k
+            text = _header(step, n_atoms) + blocks[k % len(blocks)]
+            big.write(text)
+            (root / f"post/dump.{step}.txt").write_bytes(text)
+            size += len(text)
+    return n_frames, size
+
+
+def time_parse(paths, label: str, nbytes: int) -> float:
+    t0 = time.perf_counter()
+    n = checksum = 0
+    for frame in iter_dump_frames(paths):
+        n += 1
+        checksum += frame.data[0, 0]
+    dt = time.perf_counter() - t0
+    rate = nbytes / 1e6 / dt
+    print(f"{label:<34} {n:6d} frames {nbytes / 1e6:8.1f} MB {dt:7.2f} s {rate:8.1f} MB/s")
+    return rate
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--mb", type=float, default=300.0, help="dump size in MB (default 300)")
+    ap.add_argument("--atoms", type=int, default=2400, help="atoms per frame (default 2400)")
+    ap.add_argument("--gzip", action="store_true", help="also time a gzip copy")
+    ap.add_argument("--analyse", action="store_true", help="also time analyse_run (tables)")
+    args = ap.parse_args()
+    rng = np.random.default_rng(2015)
+    with tempfile.TemporaryDirectory(prefix="bench_dump_") as tmp:
+        root = Path(tmp)
+        t0 = time.perf_counter()
+        n_frames, size = write_dumps(root, args.mb, args.atoms, rng)
+        print(f"wrote {n_frames} frames x {args.atoms} atoms ({size / 1e6:.1f} MB per layout) "
+              f"in {time.perf_counter() - t0:.1f} s")
+        time_parse(root / "all.txt", "one file, many frames", size)
+        steps = sorted(root.glob("post/dump.*.txt"), key=lambda p: int(p.name.split(".")[1]))
+        time_parse(steps, "one file per step", size)
+        if args.gzip:
+            with (root / "all.txt").open("rb") as src, gzip.open(root / "all.txt.gz", "wb",
+                                                                 compresslevel=1) as dst:
+                while chunk := src.read(1 << 24):
+                    dst.write(chunk)
+            time_parse(root / "all.txt.gz", "gzip, many frames (MB of text)", size)
+        if args.analyse:
+            from tribodem.analysis.pipeline import analyse_run
+
+            manifest = {"case_name": "bench", "dump_glob": "post/dump.*.txt", "timestep": 1e-6,
+                        "charge_start_step": 0, "log": "log.liggghts",
+                        "particle_types": {"1": {"area": 3.63e-7, "mass": 2.76e-8,
+                                                 "nspheres": 8}}}
+            (root / "run.json").write_text(json.dumps(manifest))
+            import warnings
+
+            t0 = time.perf_counter()
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # no log in this synthetic run
+                analyse_run(root, figures=False)
+            dt = time.perf_counter() - t0
+            print(f"{'analyse_run (tables, no figures)':<34} {n_frames:6d} frames "
+                  f"{size / 1e6:8.1f} MB {dt:7.2f} s {size / 1e6 / dt:8.1f} MB/s")
+
+
+if __name__ == "__main__":
+    main()
