@@ -284,3 +284,40 @@ def thermo_rows(text: str, first_column: str = "Step") -> list[dict[str, float]]
         elif header and parts and not parts[0].lstrip("-").replace(".", "").isdigit():
             header = None
     return rows
+
+
+GOOD_TRIBO = (
+    "fix tribo all tribocharge k_s 0.02 work_function 4.52 4.70 a_sp 5e-7 5e-7 "
+    "n_meshes 1 meshes plate wall_work_function 4.70"
+)
+"""A valid fix line for :func:`plate_deck`."""
+
+
+def plate_deck(workdir: Path, tribo: str = GOOD_TRIBO, newton: str = "off",
+               tribo_first: bool = False, steps: int = 10, tangential: str = "history",
+               xy: tuple[float, float] = (0.0, 0.0), z0: float = 3e-4, velocity: float = 0.0) -> Path:
+    """One sphere above a plate; ``tribo`` is the fix tribocharge line under test."""
+    write_stl(workdir / "plate.stl", [((-1e-3, -1e-3, 0), (1e-3, -1e-3, 0), (1e-3, 1e-3, 0)),
+                                      ((-1e-3, -1e-3, 0), (1e-3, 1e-3, 0), (-1e-3, 1e-3, 0))])
+    wall = (
+        "fix plate all mesh/surface file plate.stl type 2\n"
+        f"fix wall all wall/gran model hertz tangential {tangential} mesh n_meshes 1 meshes plate\n"
+    )
+    deck = (
+        HEADER.replace("newton off", f"newton {newton}")
+        + "region domain block -1e-3 1e-3 -1e-3 1e-3 -2e-4 1e-3 units box\ncreate_box 2 domain\n"
+        + "neighbor 5e-5 bin\nneigh_modify delay 0\nhard_particles yes\n"
+        + materials((8.7e9, 2.1e11), 0.9, 0.5)
+        + f"pair_style gran model hertz tangential {tangential}\npair_coeff * *\ntimestep 1e-8\n"
+        + (tribo + "\n" + wall if tribo_first else wall + tribo + "\n")
+        + f"create_atoms 1 single {num(xy[0])} {num(xy[1])} {num(z0)} units box\n"
+        + "set atom 1 diameter 4e-4 density 1500\n"
+        + f"velocity all set 0 0 {num(-velocity)}\n"
+        + "fix integr all nve/sphere\n"
+        + "thermo_style custom step f_tribo[1] f_tribo[2] f_tribo[3] f_tribo[5]\n"
+        + f"thermo_modify format float %.17g\nthermo {steps}\n"
+        + f"run {steps}\n"
+    )
+    path = workdir / "in.plate"
+    path.write_text(deck, encoding="ascii")
+    return path
