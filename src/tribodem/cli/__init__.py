@@ -28,6 +28,9 @@ COMMANDS: list[str] = [
     "compare",
     "build_plugin",
     "impact",
+    "deck",
+    "simulate",
+    "run",
 ]
 """Subcommand modules, in the order ``--help`` lists them."""
 

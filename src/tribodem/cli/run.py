@@ -1,0 +1,44 @@
+"""``tribodem run CASE [-o RUN]``: deck, simulate and analyse in one command."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    from tribodem.cli.deck import add_case_arguments
+
+    p = sub.add_parser("run", help="render, simulate and analyse a case in one go",
+                       description="`tribodem deck CASE -o RUN`, then `tribodem simulate RUN`, "
+                       "then `tribodem analyse RUN` (when available). SI units.")
+    add_case_arguments(p)
+    p.add_argument("-o", "--output", default=None, metavar="RUN",
+                   help="run directory (default: runs/<case name>)")
+    p.add_argument("--np", type=int, default=1, dest="nprocs", metavar="N", help="MPI ranks (1)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.set_defaults(func=handler)
+
+
+def handler(args: argparse.Namespace) -> int:
+    import importlib.util
+    from pathlib import Path
+
+    from tribodem.cli.deck import render_case
+    from tribodem.cli.simulate import run_simulation
+
+    if args.output is None:
+        from tribodem.case import load_case
+
+        name = load_case(args.case, overrides=args.overrides).name
+        Path("runs").mkdir(exist_ok=True)
+        args.output = str(Path("runs") / name)
+    render_case(args, args.output, max(args.nprocs, 1))
+    run_simulation(args.output, args.nprocs, resume=False, quiet=args.quiet)
+    if importlib.util.find_spec("tribodem.cli.analyse") is None:
+        print(f"tribodem run: analysis not available; the run is in {args.output}")
+        return 0
+    from tribodem.cli import build_parser
+
+    argv = ["analyse", args.output] + (["--quiet"] if args.quiet else [])
+    sub = build_parser().parse_args(argv)
+    return int(sub.func(sub) or 0)

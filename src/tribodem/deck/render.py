@@ -1,0 +1,150 @@
+"""Render the drum deck ``templates/drum.j2`` from a :class:`~tribodem.case.ResolvedCase`.
+
+All arithmetic and unit handling happen here; the template only substitutes. Every
+number passes through :func:`num` (the template's ``num`` filter): floats in
+shortest round-trip form (``repr``), integers as integers, sequences space-separated.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import jinja2
+import numpy as np
+
+from tribodem import __version__
+from tribodem.case.resolve import ResolvedCase
+from tribodem.constants import GRAVITY
+
+__all__ = ["DECK_NAME", "TEMPLATE_DIR", "deck_context", "inertia_six", "num", "prime_seeds",
+           "render_deck"]
+
+TEMPLATE_DIR = Path(__file__).resolve().parents[3] / "templates"
+"""Deck templates of the source tree (``templates/``)."""
+DECK_NAME = "in.tribodem"
+"""File name of the rendered deck in a run directory."""
+DRUM_STL = "drum.stl"
+"""File name of the drum wall mesh in a run directory."""
+NTRY = 100000
+"""Monte-Carlo samples of ``particletemplate/multisphere`` (bounding volume only: mass and
+inertia are given)."""
+INSERT_TIME = 0.01
+"""Simulated time between insertion attempts [s]."""
+INSERT_MAX_TIME = 0.5
+"""Insertion gives up (deck error) after this simulated time [s]."""
+SKIN_FACTOR = 0.5
+"""Neighbour skin as a fraction of the largest primary-sphere radius [-]."""
+BOX_MARGIN = 0.05
+"""Simulation box margin around the drum as a fraction of its diameter [-]."""
+
+
+def num(value: Any) -> str:
+    """Format a number (or a sequence of numbers) for a LIGGGHTS deck."""
+    if isinstance(value, (str, bytes)):
+        raise TypeError(f"num: expected a number, got the string {value!r}")
+    if isinstance(value, (Sequence, np.ndarray)):
+        return " ".join(num(v) for v in value)
+    if isinstance(value, (bool, np.bool_)):
+        raise TypeError("num: booleans are not deck numbers")
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    x = float(value)
+    if not math.isfinite(x):
+        raise ValueError(f"num: {x} cannot go into a deck")
+    return repr(x)
+
+
+def prime_seeds(seed: int, count: int) -> list[int]:
+    """``count`` distinct primes > 10000 derived from ``seed`` (LIGGGHTS wants prime seeds)."""
+    out: list[int] = []
+    n = 10007 + 7919 * (seed % 100000)
+    while len(out) < count:
+        n += 1
+        if n > 2 and all(n % p for p in range(2, math.isqrt(n) + 1)):
+            out.append(n)
+    return out
+
+
+def inertia_six(inertia: np.ndarray) -> list[float]:
+    """``Ixx Ixy Ixz Iyy Iyz Izz`` of a (3, 3) tensor for ``inertia_tensor`` [kg m²].
+
+    The tensor is the standard one (products I_xy = −∫ ρ x y dV), as
+    :func:`tribodem.mesh.mass.mass_properties` returns it.
+    """
+    i = np.asarray(inertia, dtype=float)
+    return [float(i[0, 0]), float(i[0, 1]), float(i[0, 2]), float(i[1, 1]), float(i[1, 2]),
+            float(i[2, 2])]
+
+
+def _pair_matrix(values: Sequence[float], wall: float) -> list[float]:
+    """Row-major n×n table over the kinds and the drum (last type): the mean of two kinds
+    [choice: the paper gives no mixed-kind values], ``wall`` for any pair with the drum."""
+    n = len(values) + 1
+    return [wall if n - 1 in (a, b) else 0.5 * (values[a] + values[b])
+            for a in range(n) for b in range(n)]
+
+
+def deck_context(res: ResolvedCase, spheres_files: Sequence[str], log_file: str = "log.liggghts"
+                 ) -> dict[str, Any]:
+    """Every value ``templates/drum.j2`` substitutes, computed from ``res`` (SI units)."""
+    c, drum = res.case, res.case.drum
+    seeds = prime_seeds(c.seed, 3 * len(res.kinds))
+    kinds, cum_p, cum_a = [], 0, 0
+    for i, (k, sfile) in enumerate(zip(res.kinds, spheres_files, strict=True)):
+        cum_p += k.kind.count
+        cum_a += k.natoms
+        kinds.append({
+            "name": k.kind.name, "atom_type": k.atom_type, "count": k.kind.count,
+            "nspheres": k.geometry.nspheres, "density": k.kind.density, "mass": k.mass,
+            "inertia": inertia_six(k.inertia), "spheres_file": sfile,
+            "seed_template": seeds[3 * i], "seed_distribution": seeds[3 * i + 1],
+            "seed_insert": seeds[3 * i + 2], "cum_particles": cum_p, "cum_atoms": cum_a,
+        })
+    r_max = max(float(k.geometry.spheres[:, 3].max()) for k in res.kinds)
+    margin = BOX_MARGIN * drum.diameter
+    hx, hr = 0.5 * drum.length + margin, drum.radius + margin
+    half_len = 0.5 * drum.length * 0.99
+    gain_cap = num(c.charge.gain_cap) if c.charge.gain_cap > 0 else "none"
+    wall_a_sp = min(k.geometry.a_sp for k in res.kinds)  # unused by the fix for a wall type
+    return {
+        "version": __version__, "case_name": c.name, "n_types": c.n_types,
+        "drum_type": c.drum_type,
+        "type_names": " ".join([k.kind.name for k in res.kinds] + ["drum"]),
+        "stiffness_scale": c.run.stiffness_scale,
+        "youngs_sim": [c.sim_modulus(k.kind.youngs_modulus) for k in res.kinds]
+        + [c.sim_modulus(drum.youngs_modulus)],
+        "youngs_real": [k.kind.youngs_modulus for k in res.kinds] + [drum.youngs_modulus],
+        "poisson": [k.kind.poisson_ratio for k in res.kinds] + [drum.poisson_ratio],
+        "restitution": _pair_matrix([k.kind.restitution for k in res.kinds], drum.restitution),
+        "friction": _pair_matrix([k.kind.friction for k in res.kinds], drum.friction),
+        "skin": SKIN_FACTOR * r_max, "timestep": res.timestep, "gravity": GRAVITY,
+        "box": [-hx, hx, -hr, hr, -hr, hr], "drum_stl": DRUM_STL, "omega": drum.omega,
+        "rpm": drum.rpm, "kinds": kinds, "ntry": NTRY,
+        "insert_radius": res.insert_radius, "insert_x": [-half_len, half_len],
+        "insert_steps": res.steps(INSERT_TIME), "insert_max_time": INSERT_MAX_TIME,
+        "thermo_steps": res.thermo_steps, "settle_check_steps": res.settle_check_steps,
+        "settle_velocity": c.run.settle_velocity, "settle_min_time": res.settle_min_time,
+        "settle_max_time": c.run.settle_max_time, "log_file": log_file,
+        "k_s": c.charge.k_s,
+        "work_functions": [k.kind.work_function for k in res.kinds] + [drum.work_function],
+        "a_sp": [k.geometry.a_sp for k in res.kinds] + [wall_a_sp],
+        "gap_wall": c.charge.gap_wall, "gap_particle": c.charge.gap_particle,
+        "image_factor": c.charge.image_factor, "wall_work_function": drum.work_function,
+        "stiffness_correction": c.area_correction, "gain_cap": gain_cap,
+        "dump_steps": res.dump_steps, "restart_steps": res.restart_steps,
+        "rotate_steps": res.rotate_steps, "duration": c.run.duration, "vtk": c.run.vtk,
+        "dump_format": " ".join(["%d"] * 3 + ["%.10g"] * 10),
+    }
+
+
+def render_deck(context: dict[str, Any], template: str = "drum.j2",
+                template_dir: Path = TEMPLATE_DIR) -> str:
+    """Render ``template`` with ``context`` (StrictUndefined: a missing value is an error)."""
+    env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(template_dir)),
+                             undefined=jinja2.StrictUndefined, keep_trailing_newline=True,
+                             autoescape=False)
+    env.filters["num"] = num
+    return env.get_template(template).render(**context)
