@@ -15,7 +15,8 @@ from tribodem.analysis.synthetic import DUMP_COLUMNS, format_frame
 from tribodem.errors import DumpError
 
 
-def _data(rng, n, ncol=len(DUMP_COLUMNS)):
+def _data(rng, n, ncol=None):
+    ncol = ncol or len(DUMP_COLUMNS)
     d = rng.normal(size=(n, ncol)) * 1e-3
     d[:, 0] = rng.permutation(n) + 1
     d[:, 1] = (d[:, 0] - 1) // 4 + 1
@@ -164,7 +165,8 @@ def test_genuine_nan_values_are_kept(tmp_path, rng):
     path = tmp_path / "nan.txt"
     path.write_bytes(format_frame(0, d))
     (frame,) = list(iter_dump_frames(path))
-    assert np.isnan(frame.data[2, 5]) and np.isfinite(np.delete(frame.data.ravel(), 2 * 13 + 5)).all()
+    assert np.isnan(frame.data[2, 5])
+    assert np.isfinite(np.delete(frame.data.ravel(), 2 * 13 + 5)).all()
 
 
 def test_missing_file_and_natural_sort(tmp_path):

@@ -7,7 +7,12 @@ import math
 import numpy as np
 import pytest
 
-from tribodem.analysis import intra_particle_deviation, particle_labels, particle_sums, primary_index
+from tribodem.analysis import (
+    intra_particle_deviation,
+    particle_labels,
+    particle_sums,
+    primary_index,
+)
 from tribodem.analysis.manifest import ParticleType
 from tribodem.analysis.reductions import particle_totals
 from tribodem.errors import DumpError
@@ -42,7 +47,7 @@ def test_particle_sums_and_totals():
     assert n == 3
     assert area == pytest.approx(2 * 2e-7 + 5e-7)  # particles 2, 3 of type 1; particle 1 type 2
     assert mass == pytest.approx(2 * 3e-8 + 7e-8)
-    with pytest.raises(DumpError, match="atom type 2 is not in run.json"):
+    with pytest.raises(DumpError, match=r"atom type 2 is not in run\.json"):
         particle_totals(labels, types, {1: pt[1]})
 
 
@@ -64,7 +69,8 @@ def test_tau_hand_built():
 def test_tau_sign_and_degenerate_cases():
     idx = np.array([0, 1, 0, 1])
     q = np.array([1.0, 3.0, 1.0, 3.0])
-    assert intra_particle_deviation(-q, idx)[0] == pytest.approx(intra_particle_deviation(q, idx)[0])
+    tau_pos = intra_particle_deviation(q, idx)[0]
+    assert intra_particle_deviation(-q, idx)[0] == pytest.approx(tau_pos)
     assert intra_particle_deviation(q, idx)[0] == pytest.approx(1.0 / 2.0)
     assert intra_particle_deviation(np.zeros(4), idx)[0] == 0.0
     assert math.isnan(intra_particle_deviation(np.array([1.0, -1.0]), np.array([0, 1]))[0])

@@ -20,6 +20,7 @@ from tribodem.analysis.dump import DumpFrame, DumpWarning, iter_dump_frames, rea
 from tribodem.analysis.fit import ChargingFit, charging_curve, fit_charging
 from tribodem.analysis.manifest import RunManifest, load_manifest
 from tribodem.analysis.maps import PolarChargeMaps
+from tribodem.analysis.pipeline import AnalysisSummary, analyse_run
 from tribodem.analysis.polar import PolarGrid, PolarMap, polar_charge_map
 from tribodem.analysis.reductions import (
     intra_particle_deviation,
@@ -33,6 +34,7 @@ from tribodem.analysis.timeseries import ChargeTimeSeries
 
 __all__ = [
     "AnalysisBase",
+    "AnalysisSummary",
     "ChargeSnapshots",
     "ChargeTimeSeries",
     "ChargingFit",
@@ -46,6 +48,7 @@ __all__ = [
     "RunManifest",
     "SphereFrame",
     "ThermoLog",
+    "analyse_run",
     "charging_curve",
     "fit_charging",
     "intra_particle_deviation",
@@ -57,4 +60,5 @@ __all__ = [
     "primary_index",
     "read_dump",
     "read_thermo",
+    "run_analyses",
 ]

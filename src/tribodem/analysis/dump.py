@@ -113,7 +113,9 @@ def step_from_name(path: str | Path) -> int | None:
 
 
 def sorted_dump_paths(paths: Iterable[str | Path]) -> list[Path]:
-    """Sort dump files by the last integer in their name (``dump.1000.txt`` before ``dump.10000.txt``).
+    """Sort dump files by the last integer in their name.
+
+    ``dump.1000.txt`` comes before ``dump.10000.txt``.
 
     Files whose names hold no integer sort first, by name.
     """
@@ -269,7 +271,8 @@ def _read_frame(reader: _LineReader) -> _RawFrame | None:
     reader.lineno += 1
     start = reader.lineno
     if not raw.strip().startswith(b"ITEM: TIMESTEP"):
-        reader.fail(f"expected 'ITEM: TIMESTEP', found {raw.strip()[:60].decode(errors='replace')!r}")
+        found = raw.strip()[:60].decode(errors="replace")
+        reader.fail(f"expected 'ITEM: TIMESTEP', found {found!r}")
     step = int(reader.number(int))
     reader.header("ITEM: NUMBER OF ATOMS")
     natoms = int(reader.number(int))

@@ -77,7 +77,10 @@ class PolarChargeMaps(AnalysisBase):
         r.charge_outside = np.array([m.charge_outside for m in self._maps])
 
     def grid_table(self) -> pd.DataFrame:
-        """One row per cell: ring, sector, radii [m], angles [rad], area [m²] (``polar_grid.csv``)."""
+        """One row per cell: ring, sector, radii [m], angles [rad], area [m²].
+
+        Written as ``polar_grid.csv``.
+        """
         g = self.grid
         ir, it = (a.ravel() for a in np.meshgrid(np.arange(g.n_radial), np.arange(g.n_angular),
                                                  indexing="ij"))

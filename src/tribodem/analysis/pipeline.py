@@ -65,15 +65,14 @@ def analytic_sigma_inf(run: RunData) -> float | None:
     from tribodem.physics.charge import equilibrium_charge_density
 
     m = run.manifest
-    w_drum = m.section("drum").get("work_function")
     first = m.particle_types[min(m.particle_types)]
-    w_part = first.raw.get("work_function")
     charge = m.section("charge")
-    gap, xi = charge.get("gap_wall"), charge.get("image_factor")
-    if not all(isinstance(v, (int, float)) for v in (w_drum, w_part, gap, xi)):
+    raw = (m.section("drum").get("work_function"), first.raw.get("work_function"),
+           charge.get("gap_wall"), charge.get("image_factor"))
+    if not all(isinstance(v, (int, float)) for v in raw):
         return None
-    return float(equilibrium_charge_density(float(w_drum) - float(w_part), float(gap),
-                                            float(xi)))
+    w_drum, w_part, gap, xi = (float(v) for v in raw)  # type: ignore[arg-type]
+    return float(equilibrium_charge_density(w_drum - w_part, gap, xi))
 
 
 def choose_map_times(t: np.ndarray, requested: Sequence[float] | None = None) -> list[float]:

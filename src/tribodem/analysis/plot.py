@@ -13,14 +13,14 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-import numpy as np  # noqa: E402
-from matplotlib.axes import Axes  # noqa: E402
-from matplotlib.colors import Normalize, TwoSlopeNorm  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.colors import Normalize, TwoSlopeNorm
+from matplotlib.figure import Figure
 
-from tribodem.analysis.base import SphereFrame  # noqa: E402
-from tribodem.analysis.fit import ChargingFit  # noqa: E402
-from tribodem.analysis.polar import PolarGrid  # noqa: E402
+from tribodem.analysis.base import SphereFrame
+from tribodem.analysis.fit import ChargingFit
+from tribodem.analysis.polar import PolarGrid
 
 __all__ = [
     "figure_charge_maps",
@@ -230,7 +230,8 @@ def figure_charging(table, fit: ChargingFit | None, fit_fixed: ChargingFit | Non
         tt = np.linspace(0.0, float(t.max()), 300)
         axs[2].plot(tt, fit_fixed.predict(tt) * MICRO, "--", color="0.35", lw=1.2,
                     label=_fit_label(fit_fixed, fixed=True))
-        axs[2].axhline(fit_fixed.sigma_inf * MICRO, color="0.6", ls=":", lw=1)
+        axs[2].axhline(fit_fixed.sigma_inf * MICRO, color="0.6", ls=":", lw=1,
+                       label="ε0 ΔW/(ξ z)")
     axs[2].legend(fontsize=8, loc="lower right")
     axs[2].set_title("mean surface charge density (Fig. 15)", fontsize=10)
     if title:

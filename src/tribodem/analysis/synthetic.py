@@ -186,7 +186,7 @@ def write_synthetic_run(
 def _bed_positions(rng: np.random.Generator, n: int, nsph: int, radius: float) -> np.ndarray:
     """(n, nsph, 3) sphere centres: particles in the lower part of the drum, under a bed
     surface tilted by ~30°, spheres within 0.15 mm of their particle centre."""
-    centres = []
+    centres: list[tuple[float, float, float]] = []
     while len(centres) < n:
         y, z = rng.uniform(-radius, radius, 2) * 0.85
         if np.hypot(y, z) < 0.85 * radius and z < -0.1 * radius + 0.55 * y:
@@ -206,7 +206,7 @@ def _write_log(path: Path, steps: np.ndarray, start: int, stride: int, dt: float
     lines = ["LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0)", "units si",
              "Setting up run ...", "Memory usage per processor = 5.9 Mbytes",
              "    Step    Atoms         KinEng            1 ",
-             f"       0        0             -0            0 ",
+             "       0        0             -0            0 ",
              f"{start:8d} {natoms:8d}  1.2e-10 0 ",
              "Loop time of 3.1 on 1 procs for 5000 steps with 320 atoms", "",
              "Setting up run ...",
