@@ -147,7 +147,13 @@ def _resolve(name_or_targets: str | ShapeTarget | Mapping[str, float]) -> tuple[
             raise ShapeError(
                 f"shape targets {sorted(keys)}: need exactly the keys dmax, volume, area"
             )
-        return "custom", ShapeTarget(**{k: float(v) for k, v in name_or_targets.items()})
+        try:
+            values = {k: float(name_or_targets[k]) for k in ("dmax", "volume", "area")}
+        except (TypeError, ValueError) as exc:
+            raise ShapeError(
+                f"shape targets {dict(name_or_targets)}: not numbers ({exc})"
+            ) from None
+        return "custom", ShapeTarget(values["dmax"], values["volume"], values["area"])
     raise ShapeError(
         f"shape {name_or_targets!r}: pass a preset name, a ShapeTarget or a dict "
         "with dmax, volume, area"
@@ -269,7 +275,10 @@ def _finish(
     vertices = _exact_size(vertices, faces, target)
     mesh = trimesh.Trimesh(vertices=vertices, faces=np.array(faces), process=False)
     got = descriptors(mesh)
-    for name, have, want in (("volume", got.volume, target.volume), ("dmax", got.d_max, target.dmax)):
+    for name, have, want in (
+        ("volume", got.volume, target.volume),
+        ("dmax", got.d_max, target.dmax),
+    ):
         if abs(have / want - 1.0) > EXACT_RTOL:
             raise ShapeError(
                 f"shape {label} seed {seed}: {name} came out {have:.9g}, target {want:.9g} "
