@@ -23,6 +23,7 @@ from tribodem.errors import TribodemError
 
 COMMANDS: list[str] = [
     "describe",
+    "shape",
     "drum",
     "analyse",
     "compare",
