@@ -64,16 +64,24 @@ def write_dumps(root: Path, mb: float, n_atoms: int, rng: np.random.Generator) -
     return n_frames, size
 
 
-def time_parse(paths, label: str, nbytes: int) -> float:
-    t0 = time.perf_counter()
+ANALYSIS_COLUMNS = ["id", "mol", "type", "x", "y", "z", "f_tribo[1]"]
+"""The columns ``tribodem analyse`` parses."""
+
+
+def time_parse(paths, label: str, nbytes: int, columns=None) -> float:
+    t0, c0 = time.perf_counter(), time.process_time()
     n = checksum = 0
-    for frame in iter_dump_frames(paths):
+    for frame in iter_dump_frames(paths, columns=columns):
         n += 1
         checksum += frame.data[0, 0]
-    dt = time.perf_counter() - t0
-    rate = nbytes / 1e6 / dt
-    print(f"{label:<34} {n:6d} frames {nbytes / 1e6:8.1f} MB {dt:7.2f} s {rate:8.1f} MB/s")
-    return rate
+    _report(label, n, nbytes, time.perf_counter() - t0, time.process_time() - c0)
+    return nbytes / 1e6 / (time.perf_counter() - t0)
+
+
+def _report(label: str, n: int, nbytes: int, wall: float, cpu: float) -> None:
+    """One line: wall-clock MB/s, and MB per CPU second (less sensitive to a busy machine)."""
+    print(f"{label:<34} {n:6d} frames {nbytes / 1e6:8.1f} MB {wall:7.2f} s "
+          f"{nbytes / 1e6 / wall:8.1f} MB/s wall {nbytes / 1e6 / cpu:8.1f} MB/s CPU")
 
 
 def main() -> None:
@@ -93,6 +101,8 @@ def main() -> None:
         time_parse(root / "all.txt", "one file, many frames", size)
         steps = sorted(root.glob("post/dump.*.txt"), key=lambda p: int(p.name.split(".")[1]))
         time_parse(steps, "one file per step", size)
+        time_parse(root / "all.txt", "many frames, 7 analysis columns", size, ANALYSIS_COLUMNS)
+        time_parse(steps, "per step, 7 analysis columns", size, ANALYSIS_COLUMNS)
         if args.gzip:
             with (root / "all.txt").open("rb") as src, gzip.open(root / "all.txt.gz", "wb",
                                                                  compresslevel=1) as dst:
@@ -109,13 +119,12 @@ def main() -> None:
             (root / "run.json").write_text(json.dumps(manifest))
             import warnings
 
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")  # no log in this synthetic run
                 analyse_run(root, figures=False)
-            dt = time.perf_counter() - t0
-            print(f"{'analyse_run (tables, no figures)':<34} {n_frames:6d} frames "
-                  f"{size / 1e6:8.1f} MB {dt:7.2f} s {size / 1e6 / dt:8.1f} MB/s")
+            _report("analyse_run (tables, no figures)", n_frames, size,
+                    time.perf_counter() - t0, time.process_time() - c0)
 
 
 if __name__ == "__main__":

@@ -185,3 +185,40 @@ def test_read_dump_tidy_frame(tmp_path, rng):
     assert len(df) == 10 and df["id"].dtype == np.int64
     assert (df["step"].to_numpy() == [0] * 4 + [5] * 6).all()
     _close(df.loc[df.step == 5, "x"].to_numpy(), d1[:, 3])
+
+
+def test_column_selection(tmp_path, rng):
+    d = _data(rng, 50)
+    path = tmp_path / "sel.txt"
+    path.write_bytes(format_frame(0, d) + format_frame(1, d[:7]))
+    got = list(iter_dump_frames(path, columns=["f_tribo[1]", "id", "x"], optional=["mol", "q"]))
+    assert got[0].columns == ("id", "mol", "x", "f_tribo[1]")  # file order
+    _close(got[0].data, d[:, [0, 1, 3, 10]])
+    _close(got[1]["x"], d[:7, 3])
+    with pytest.raises(DumpError, match=r"line 1: dump has no column q\b"):
+        list(iter_dump_frames(path, columns=["id", "q"]))
+
+
+def test_short_row_in_an_unselected_column_is_still_caught(tmp_path, rng):
+    d = _data(rng, 9)
+    lines = format_frame(0, d).split(b"\n")
+    lines[14] = b" ".join(lines[14].split()[:-1]) + b" "  # drop f_tribo[3] of one row
+    path = tmp_path / "short.txt"
+    path.write_bytes(b"\n".join(lines))
+    with pytest.raises(DumpError, match=r"line 15: .*12 values, header names 13"):
+        list(iter_dump_frames(path, columns=["id", "x"]))
+
+
+def test_padded_columns_take_the_whitespace_path(tmp_path, rng):
+    # a `dump_modify format` with field widths pads with several spaces
+    d = _data(rng, 12)
+    head, rows = format_frame(3, d[:0]), []
+    for row in d:
+        rows.append(" ".join(f"{v:>16.9g}" for v in row))
+    path = tmp_path / "pad.txt"
+    path.write_bytes(head.replace(b"NUMBER OF ATOMS\n0", b"NUMBER OF ATOMS\n12")
+                     + "\n".join(rows).encode() + b"\n")
+    (frame,) = list(iter_dump_frames(path, columns=["id", "z"]))
+    _close(frame.data, d[:, [0, 5]])
+    (frame,) = list(iter_dump_frames(path))
+    _close(frame.data, d)

@@ -143,7 +143,8 @@ class RunData:
         """Sphere frames from the charge start on, in step order, without repeated steps."""
         prog = _Progress(progress, len(self.paths))
         last = None
-        for frame in iter_dump_frames(self.paths):
+        cols = ["id", "type", "x", "y", "z", self.manifest.dump_columns["charge"]]
+        for frame in iter_dump_frames(self.paths, columns=cols, optional=["mol"]):
             prog.tick(frame)
             if frame.step < self.manifest.charge_start_step or (last is not None
                                                                and frame.step <= last):

@@ -223,39 +223,65 @@ def _csv_layout(block: bytes, ncol: int) -> tuple[str, int]:
     return r"\s+", ncol
 
 
-def _parse_rows(block: bytes, nrows: int, ncol: int) -> np.ndarray | None:
-    """Fast parse of ``nrows`` × ``ncol`` numbers, or None if anything looks wrong."""
+def _parse_rows(block: bytes, nrows: int, ncol: int, use: list[int]) -> np.ndarray | None:
+    """Fast parse of the columns ``use`` (sorted) of ``nrows`` × ``ncol`` numbers, or None
+    if anything looks wrong (the caller then locates the error)."""
     sep, nfield = _csv_layout(block, ncol)
+    if sep == " ":
+        # every row of the single-space layout has nfield-1 separators; checking the
+        # counts catches short or long rows in columns that usecols would not look at
+        if block.count(b" ") != nrows * (nfield - 1) or block.count(b"\n") != nrows:
+            return None
+        cols: list[int] | None = use
+    else:
+        cols = None
     try:
         arr = pd.read_csv(io.BytesIO(block), sep=sep, header=None, names=range(nfield),
-                          dtype=np.float64, engine="c", skip_blank_lines=False,
-                          index_col=False).to_numpy()[:, :ncol]
+                          usecols=cols, dtype=np.float64, engine="c", skip_blank_lines=False,
+                          index_col=False).to_numpy()
     except (ValueError, pd.errors.ParserError):
         return None
-    if arr.shape != (nrows, ncol) or np.isnan(arr).any():
+    if cols is None:
+        arr = arr[:, :ncol][:, use] if arr.ndim == 2 and arr.shape[1] >= ncol else arr
+    if arr.shape != (nrows, len(use)) or np.isnan(arr).any():
         return None
     return arr
 
 
-def _parse_batch(batch: list[_RawFrame]) -> list[DumpFrame]:
+def _selection(raw: _RawFrame, wanted: Sequence[str] | None,
+               optional: Sequence[str]) -> list[int]:
+    """Positions (sorted) of the wanted columns in this frame; DumpError if one is missing."""
+    if wanted is None:
+        return list(range(len(raw.columns)))
+    index = {c: i for i, c in enumerate(raw.columns)}
+    missing = [c for c in wanted if c not in index]
+    if missing:
+        raise DumpError(f"{raw.source} line {raw.line}: dump has no column "
+                        f"{' '.join(missing)} (columns: {' '.join(raw.columns)}); add it to "
+                        "the deck's dump custom line or fix run.json dump_columns")
+    return sorted({index[c] for c in [*wanted, *optional] if c in index})
+
+
+def _parse_batch(batch: list[_RawFrame], use: list[int]) -> list[DumpFrame]:
     """Parse frames with one pandas call; fall back frame by frame to find errors."""
     ncol = len(batch[0].columns)
     sizes = [r.natoms for r in batch]
     total = sum(sizes)
-    arr = _parse_rows(b"".join(r.block for r in batch), total, ncol) if total else None
-    out = []
-    if arr is not None or total == 0:
-        parts = np.split(arr, np.cumsum(sizes)[:-1]) if arr is not None else [
-            np.empty((0, ncol)) for _ in batch]
+    empty = np.empty((0, len(use)))
+    arr = _parse_rows(b"".join(r.block for r in batch), total, ncol, use) if total else None
+    if total == 0:
+        parts = [empty for _ in batch]
+    elif arr is not None:
+        parts = np.split(arr, np.cumsum(sizes)[:-1])
     else:
         parts = []
         for r in batch:
-            one = _parse_rows(r.block, r.natoms, ncol) if r.natoms else np.empty((0, ncol))
-            parts.append(one if one is not None else _locate_error(r))
-    for r, data in zip(batch, parts, strict=True):
-        out.append(DumpFrame(step=r.step, columns=r.columns, data=np.ascontiguousarray(data),
-                             box=r.box, source=r.source, line=r.line))
-    return out
+            one = _parse_rows(r.block, r.natoms, ncol, use) if r.natoms else empty
+            parts.append(one if one is not None else _locate_error(r)[:, use])
+    names = tuple(batch[0].columns[i] for i in use)
+    return [DumpFrame(step=r.step, columns=names, data=np.ascontiguousarray(data), box=r.box,
+                      source=r.source, line=r.line)
+            for r, data in zip(batch, parts, strict=True)]
 
 
 def _read_frame(reader: _LineReader) -> _RawFrame | None:
@@ -326,7 +352,11 @@ def _iter_raw(plist: list[Path]) -> Iterator[_RawFrame]:
             warnings.warn(f"{path}: empty dump file skipped (last file)", DumpWarning, stacklevel=3)
 
 
-def iter_dump_frames(paths: str | Path | Sequence[str | Path]) -> Iterator[DumpFrame]:
+def iter_dump_frames(
+    paths: str | Path | Sequence[str | Path],
+    columns: Sequence[str] | None = None,
+    optional: Sequence[str] = (),
+) -> Iterator[DumpFrame]:
     """Yield the frames of one or more dump files, in the order given.
 
     Frames are read as text and parsed a batch of up to :data:`BATCH_BYTES` at a time.
@@ -336,6 +366,11 @@ def iter_dump_frames(paths: str | Path | Sequence[str | Path]) -> Iterator[DumpF
     paths : path or sequence of paths
         Dump files (plain or gzip, detected by content), read in this order. Use
         :func:`sorted_dump_paths` to order ``dump.<step>.txt`` files by step.
+    columns : sequence of str, optional
+        Parse only these columns (faster); all when None. Rows are still checked for
+        the field count the header names.
+    optional : sequence of str
+        With ``columns``: further columns parsed when the dump has them (e.g. ``mol``).
 
     Yields
     ------
@@ -355,15 +390,18 @@ def iter_dump_frames(paths: str | Path | Sequence[str | Path]) -> Iterator[DumpF
     """
     plist = [Path(paths)] if isinstance(paths, (str, Path)) else [Path(p) for p in paths]
     batch: list[_RawFrame] = []
+    use: list[int] = []
     size = 0
     for raw in _iter_raw(plist):
         if batch and (raw.columns != batch[0].columns or size + len(raw.block) > BATCH_BYTES):
-            yield from _parse_batch(batch)
+            yield from _parse_batch(batch, use)
             batch, size = [], 0
+        if not batch:
+            use = _selection(raw, columns, optional)
         batch.append(raw)
         size += len(raw.block)
     if batch:
-        yield from _parse_batch(batch)
+        yield from _parse_batch(batch, use)
 
 
 def read_dump(paths: str | Path | Sequence[str | Path]) -> pd.DataFrame:
