@@ -32,6 +32,7 @@ COMMANDS: list[str] = [
     "deck",
     "simulate",
     "run",
+    "spheres",
 ]
 """Subcommand modules, in the order ``--help`` lists them."""
 

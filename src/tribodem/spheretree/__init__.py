@@ -10,6 +10,29 @@ See docs/spheretree.md.
 """
 
 from tribodem.spheretree.build import DEFAULT_FIT, DEFAULT_SEEDS, FITS, N_MAX, build_sphere_tree
+from tribodem.spheretree.export import (
+    LiggghtsTemplate,
+    inertia6,
+    tree_to_dict,
+    write_json,
+    write_liggghts_template,
+)
+from tribodem.spheretree.report import FitReport, fit_report, sphere_union_volume
 from tribodem.spheretree.tree import SphereTree
 
-__all__ = ["DEFAULT_FIT", "DEFAULT_SEEDS", "FITS", "N_MAX", "SphereTree", "build_sphere_tree"]
+__all__ = [
+    "DEFAULT_FIT",
+    "DEFAULT_SEEDS",
+    "FITS",
+    "N_MAX",
+    "FitReport",
+    "LiggghtsTemplate",
+    "SphereTree",
+    "build_sphere_tree",
+    "fit_report",
+    "inertia6",
+    "sphere_union_volume",
+    "tree_to_dict",
+    "write_json",
+    "write_liggghts_template",
+]

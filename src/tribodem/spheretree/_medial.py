@@ -26,6 +26,10 @@ DEDUP_TOL = 1e-9
 """Seeds closer than DEDUP_TOL · D_v are merged (duplicate seeds break Qhull) [-]."""
 
 
+CELL_FACTOR = 1.5
+"""Medial-sphere candidates are thinned to one per cell of CELL_FACTOR · r_floor [-]."""
+
+
 def surface_seeds(tri: NDArray, n_samples: int, rng: np.random.Generator,
                   faces: NDArray | None = None) -> tuple[NDArray, NDArray]:
     """Seeds on the surface: the triangle corners plus area-weighted samples.
@@ -115,7 +119,10 @@ def medial_spheres(seeds: NDArray, tri: NDArray, r_floor: float) -> tuple[NDArra
         raise SphereTreeError("no Voronoi vertex of the surface seeds lies inside the mesh "
                               f"with radius ≥ {r_floor:g}·D_v; raise --seeds (the particle may be "
                               "too thin for its sampling)")
-    # near-identical vertices (degenerate, cospherical seeds) carry no information
-    key = np.round(v / (0.25 * r_floor)).astype(np.int64)
+    # thin out: the largest sphere per cell of a CELL_FACTOR·r_floor grid (near-identical
+    # vertices, e.g. of cospherical seeds, carry no extra information)
+    order = np.argsort(-r, kind="stable")
+    v, r = v[order], r[order]
+    key = np.floor(v / (CELL_FACTOR * r_floor)).astype(np.int64)
     _, first = np.unique(key, axis=0, return_index=True)
     return v[first], r[first]

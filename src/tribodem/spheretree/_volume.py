@@ -31,12 +31,12 @@ from scipy.spatial import cKDTree
 
 from tribodem.spheretree._geometry import inside_mesh
 
-__all__ = ["VolumeSamples", "objective_samples", "refine_volume", "volume_samples"]
+__all__ = ["VolumeSamples", "kmeans_spheres", "match_volume", "objective_samples", "refine_volume", "volume_samples"]
 
 PROTRUSION_WEIGHT = 30.0
 """Extra weight of samples beyond the surface tolerance (a soft constraint) [-]."""
-VOLUME_WEIGHT = 30.0
-"""κ of the volume term [-]: 1 % volume error costs 0.3 % of V_P."""
+VOLUME_WEIGHT = 200.0
+"""κ of the volume term [-]: 1 % volume error costs 2 % of V_P."""
 TAU_SCHEDULE = (0.04, 0.015, 0.006)
 """Smoothing lengths τ of the union's indicator, annealed [D_v]."""
 INTERIOR_THIN = 8
@@ -102,6 +102,62 @@ def objective_samples(samples: VolumeSamples, surface_tol: float, band: float,
     return samples.subset(keep, weight)
 
 
+def kmeans_spheres(samples: VolumeSamples, seeds: NDArray, n: int, rng: np.random.Generator,
+                   iterations: int = 25) -> tuple[NDArray, NDArray]:
+    """Starting spheres from k-means of the inside samples (Lloyd's algorithm).
+
+    Centres are the cluster means (moved inside if needed); each radius is the
+    distance from its centre to the nearest surface seed (the inscribed sphere).
+    """
+    pts = samples.points[samples.inside]
+    if len(pts) < n:
+        pts = np.vstack([pts, seeds])
+    # k-means++ seeding
+    centers = [pts[rng.integers(len(pts))]]
+    d2 = ((pts - centers[0]) ** 2).sum(axis=1)
+    for _ in range(1, n):
+        centers.append(pts[rng.choice(len(pts), p=d2 / d2.sum())] if d2.sum() > 0
+                       else pts[rng.integers(len(pts))])
+        d2 = np.minimum(d2, ((pts - centers[-1]) ** 2).sum(axis=1))
+    c = np.array(centers)
+    for _ in range(iterations):
+        _, lab = cKDTree(c).query(pts)
+        counts = np.bincount(lab, minlength=n)
+        sums = np.stack([np.bincount(lab, weights=pts[:, k], minlength=n) for k in range(3)], 1)
+        filled = counts > 0
+        c[filled] = sums[filled] / counts[filled, None]
+    # a mean can fall outside a non-convex cluster: snap it to its nearest member
+    _, idx = cKDTree(pts).query(c)
+    c = pts[idx]
+    r, _ = cKDTree(seeds).query(c)
+    return c, np.maximum(r, R_MIN)
+
+
+def match_volume(centers: NDArray, radii: NDArray, samples: VolumeSamples, v_target: float,
+                 r_max: float) -> NDArray:
+    """Offset all radii by one δ so the sampled (hard) union volume equals v_target.
+
+    The smoothed objective pins a smoothed volume; this last step removes the
+    smoothing bias. V_U(δ) is monotone in δ, so bisection finds it; radii stay in
+    [R_MIN, r_max].
+    """
+    x = samples.points
+    d = np.sqrt(((x[:, 0, None] - centers[None, :, 0]) ** 2 + (x[:, 1, None] - centers[None, :, 1]) ** 2
+                 + (x[:, 2, None] - centers[None, :, 2]) ** 2))
+
+    def vol(delta: float) -> float:
+        r = np.clip(radii + delta, R_MIN, r_max)
+        return samples.cell_volume * float((samples.weight * ((r[None] - d).max(axis=1) >= 0)).sum())
+
+    lo, hi = -float(radii.max()), 0.2
+    if not vol(lo) <= v_target <= vol(hi):
+        return radii
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if vol(mid) < v_target else (lo, mid)
+    return np.clip(radii + 0.5 * (lo + hi), R_MIN, r_max)
+
+
 def _objective(params: NDArray, x: NDArray, sign: NDArray, weight: NDArray, tau: float,
                cell: float, v_target: float) -> tuple[float, NDArray]:
     """Smoothed |U Δ P| + volume term and its gradient; params = [c (n,3), r (n)].
@@ -133,14 +189,18 @@ def _objective(params: NDArray, x: NDArray, sign: NDArray, weight: NDArray, tau:
     return value, np.concatenate([grad_c.ravel(), grad_r])
 
 
-def refine_volume(centers: NDArray, radii: NDArray, samples: VolumeSamples, v_target: float,
-                  surface_tol: float, r_max: float, max_iter: int = 200) -> tuple[NDArray, NDArray]:
-    """Minimise the smoothed symmetric difference from a starting sphere set.
+def refine_volume(centers: list[NDArray], radii: list[NDArray], samples: VolumeSamples,
+                  v_target: float, surface_tol: float, r_max: float, max_iter: int = 150
+                  ) -> tuple[NDArray, NDArray]:
+    """Minimise the smoothed symmetric difference from one or more starting sets.
+
+    Every start is optimised at the coarsest τ; the best is carried through the
+    rest of the schedule.
 
     Parameters
     ----------
-    centers, radii : (n, 3), (n,) float
-        Starting spheres (e.g. the merged covering spheres).
+    centers, radii : lists of (n, 3), (n,) float
+        Starting sphere sets (e.g. the merged covering spheres, k-means spheres).
     samples : VolumeSamples
     v_target : float
         Polyhedron volume V_P.
@@ -158,14 +218,26 @@ def refine_volume(centers: NDArray, radii: NDArray, samples: VolumeSamples, v_ta
     far = (~samples.inside) & (samples.distance > surface_tol)
     sign = np.where(samples.inside, 1.0, -1.0) - PROTRUSION_WEIGHT * far
     weight = samples.weight
-    n = len(radii)
+    n = len(radii[0])
     lo, hi = x.min(axis=0), x.max(axis=0)
     bounds = ([(lo[k], hi[k]) for _ in range(n) for k in range(3)] + [(R_MIN, r_max)] * n)
-    p = np.concatenate([np.clip(centers, lo, hi).ravel(), np.clip(radii, R_MIN, r_max)])
-    for tau in TAU_SCHEDULE:
-        res = minimize(_objective, p, args=(x, sign, weight, tau, samples.cell_volume, v_target),
-                       jac=True, method="L-BFGS-B", bounds=bounds,
-                       options={"maxiter": max_iter, "ftol": 1e-10, "gtol": 1e-9})
-        if np.all(np.isfinite(res.x)):
-            p = res.x
+    starts = [np.concatenate([np.clip(ci, lo, hi).ravel(), np.clip(ri, R_MIN, r_max)])
+              for ci, ri in zip(centers, radii, strict=True)]
+    best = None
+    for k, tau in enumerate(TAU_SCHEDULE):
+        results = []
+        for p in starts:
+            res = minimize(_objective, p, args=(x, sign, weight, tau, samples.cell_volume, v_target),
+                           jac=True, method="L-BFGS-B", bounds=bounds,
+                           options={"maxiter": max_iter if k == 0 else max_iter // 2,
+                                    "ftol": 1e-9, "gtol": 1e-8})
+            ok = np.all(np.isfinite(res.x)) and np.isfinite(res.fun)
+            results.append((res.fun if ok else np.inf, res.x if ok else p))
+        if k == 0:  # keep the better start after the coarsest stage
+            results.sort(key=lambda t: t[0])
+            starts = [results[0][1]]
+        else:
+            starts = [results[0][1]]
+        best = starts[0]
+    p = best
     return p[:3 * n].reshape(n, 3).copy(), p[3 * n:].copy()

@@ -18,9 +18,16 @@ from numpy.typing import NDArray
 
 from tribodem.errors import SphereTreeError
 from tribodem.mesh.mass import mass_properties
+from tribodem.spheretree._blas import single_thread_blas
 from tribodem.spheretree._cover import covered_seeds, greedy_cover, merge_to
 from tribodem.spheretree._medial import medial_spheres, surface_seeds, unique_points
-from tribodem.spheretree._volume import objective_samples, refine_volume, volume_samples
+from tribodem.spheretree._volume import (
+    kmeans_spheres,
+    match_volume,
+    objective_samples,
+    refine_volume,
+    volume_samples,
+)
 from tribodem.spheretree.tree import SphereTree
 
 __all__ = ["DEFAULT_FIT", "DEFAULT_SEEDS", "FITS", "N_MAX", "build_sphere_tree"]
@@ -35,7 +42,7 @@ COVER_TARGET = 0.995
 """Fraction of seeds the greedy selection must cover before merging [-]."""
 R_FLOOR = 0.02
 """Smallest medial sphere kept [D_v]."""
-SURFACE_TOL = 0.04
+SURFACE_TOL = 0.05
 """Protrusion beyond the surface tolerated by the volume fit [D_v]."""
 VOLUME_SAMPLES = 40000
 """Jittered-grid samples over the padded bounding box [-]."""
@@ -78,7 +85,7 @@ def build_sphere_tree(mesh: trimesh.Trimesh, n: int, fit: str = DEFAULT_FIT,
         ``n`` outside 1..64, unknown ``fit``, too few seeds, an open or
         zero-volume mesh, or a mesh whose medial axis cannot be sampled.
     """
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     if not isinstance(n, (int, np.integer)) or not 1 <= n <= N_MAX:
         raise SphereTreeError(f"-n/--nspheres: got {n!r}; must be an integer from 1 to {N_MAX}")
     if fit not in FITS:
@@ -99,8 +106,9 @@ def build_sphere_tree(mesh: trimesh.Trimesh, n: int, fit: str = DEFAULT_FIT,
                               "point outwards (load_mesh fixes inside-out meshes)")
     scale = float(np.cbrt(6.0 * mp.volume / np.pi))  # D_v [m]
     tri = (vertices[faces] - mp.center_of_mass) / scale
-    centers, radii, n_seeds = _fit_normalised(tri, n, fit, seeds, rng, surface_tol,
-                                              volume_samples_count)
+    with single_thread_blas():
+        centers, radii, n_seeds = _fit_normalised(tri, n, fit, seeds, rng, surface_tol,
+                                                  volume_samples_count)
     if not (np.all(np.isfinite(centers)) and np.all(np.isfinite(radii)) and np.all(radii > 0)):
         raise SphereTreeError("internal: the fit produced non-finite or non-positive radii; "
                               "report this mesh (try another --seeds meanwhile)")
@@ -111,7 +119,8 @@ def build_sphere_tree(mesh: trimesh.Trimesh, n: int, fit: str = DEFAULT_FIT,
         inertia_per_density=np.asarray(mp.inertia, dtype=np.float64), fit=fit,
         n_seeds=n_seeds, time_s=time.perf_counter() - t0,
         params={"seeds": int(seeds), "surface_tol": float(surface_tol),
-                "volume_samples": int(volume_samples_count), "d_v": scale},
+                "volume_samples": int(volume_samples_count), "d_v": scale,
+                "cpu_s": time.process_time() - c0},
     )
 
 
@@ -127,8 +136,8 @@ def _fit_normalised(tri: NDArray, n: int, fit: str, n_samples: int, rng: np.rand
         r_cov = r_med + delta
         cover = covered_seeds(seeds, c_med, r_cov)
         chosen, covered = greedy_cover(cover, COVER_TARGET, max_sel)
-        if covered.mean() >= COVER_TARGET or refinement == 1:
-            break
+        if covered.mean() >= COVER_TARGET or len(chosen) >= max_sel or refinement == 1:
+            break  # refine only where the medial candidates ran out, not at the cap
         # adaptive refinement: densify the seeds on the faces left uncovered
         bad_faces = np.unique(face_of[~covered])
         extra, extra_f = surface_seeds(tri, min(n_samples, 8 * int((~covered).sum())), rng,
@@ -147,9 +156,12 @@ def _fit_normalised(tri: NDArray, n: int, fit: str, n_samples: int, rng: np.rand
         centers, radii = _split(centers, radii, n)
     if fit == "volume":
         v_target = np.pi / 6.0  # V_P in units of D_v³, by definition of D_v
+        r_max = float(np.ptp(tri.reshape(-1, 3), axis=0).max())
         obj = objective_samples(samples, surface_tol, BAND, rng)
-        centers, radii = refine_volume(centers, radii, obj, v_target, surface_tol,
-                                       r_max=float(np.ptp(tri.reshape(-1, 3), axis=0).max()))
+        kc, kr = kmeans_spheres(samples, seeds, n, rng)
+        centers, radii = refine_volume([centers, kc], [radii, kr], obj, v_target, surface_tol,
+                                       r_max=r_max)
+        radii = match_volume(centers, radii, samples, v_target, r_max)
     return centers, radii, len(seeds)
 
 
