@@ -21,7 +21,8 @@
      col_wall_area_ + m: largest area of the running collision with mesh m [m^2] |
      col_wall_overlap_ + m: its largest overlap [m] |
      col_npartner_: number of running sphere-sphere collisions |
-     col_partner_ + 2k, +2k+1: partner tag, largest area so far [m^2]
+     col_partner_ + 3k, +3k+1, +3k+2: partner tag, largest area so far [m^2],
+       last step the pair was seen in contact
 ------------------------------------------------------------------------- */
 
 #include "fix_tribocharge.h"
@@ -81,7 +82,7 @@ FixTribocharge::FixTribocharge(LAMMPS *lmp, int narg, char **arg) :
   image_factor_(DEFAULT_IMAGE_FACTOR), gain_cap_(0.0), stiffness_mode_(STIFF_NONE),
   ntypes_(0), nmesh_(0), init_charge_pending_(false), fix_ms_(NULL), warned_no_history_(false),
   ncol_(0), col_wall_area_(0), col_wall_overlap_(0), col_npartner_(0), col_partner_(0),
-  state_(NULL),
+  state_(NULL), flags_(NULL),
   n_wall_base_(0.0), n_wall_part_(0.0), n_pair_base_(0.0), n_pair_part_(0.0),
   gmax_base_(0.0), gmax_part_(0.0), n_over_base_(0.0), n_over_part_(0.0),
   reduced_valid_(false), n_over_warned_(0)
@@ -95,7 +96,7 @@ FixTribocharge::FixTribocharge(LAMMPS *lmp, int narg, char **arg) :
   col_wall_overlap_ = col_wall_area_ + nmesh_;
   col_npartner_ = col_wall_overlap_ + nmesh_;
   col_partner_ = col_npartner_ + 1;
-  ncol_ = col_partner_ + 2 * MAXPARTNER;
+  ncol_ = col_partner_ + 3 * MAXPARTNER;
 
   wall_charge_base_.assign(nmesh_, 0.0);
   wall_charge_part_.assign(nmesh_, 0.0);
@@ -125,6 +126,7 @@ FixTribocharge::~FixTribocharge()
   atom->delete_callback(id, 0);
   atom->delete_callback(id, 1);
   memory->destroy(state_);
+  memory->destroy(flags_);
 }
 
 /* ----------------------------------------------------------------------
@@ -206,6 +208,11 @@ void FixTribocharge::parse_args(int narg, char **arg)
       if (v < 0 || v != std::floor(v))
         error->fix_error(FLERR, this, "keyword 'n_meshes' expects a whole number >= 0");
       nmesh_ = static_cast<int>(v);
+      if (nmesh_ > MAXMESH) {
+        std::snprintf(msg, sizeof(msg), "keyword 'n_meshes' allows at most %d meshes, got %d",
+                      MAXMESH, nmesh_);
+        error->fix_error(FLERR, this, msg);
+      }
       iarg += 2;
     } else if (std::strcmp(kw, "meshes") == 0) {
       if (iarg + nmesh_ >= narg || nmesh_ == 0)
@@ -427,16 +434,16 @@ void FixTribocharge::setup(int)
 
 void FixTribocharge::post_force(int)
 {
-  const int nlocal = atom->nlocal;
   comm->forward_comm_fix(this);  // ghost charges as of the start of this step
-  if (static_cast<int>(dq_.size()) < nlocal) dq_.resize(atom->nmax);
-  std::fill(dq_.begin(), dq_.begin() + nlocal, 0.0);
+  transfers_.clear();
 
   pair_contacts();
   end_pair_collisions();
   for (int m = 0; m < nmesh_; m++) wall_contacts(m);
 
-  for (int i = 0; i < nlocal; i++) state_[i][COL_Q] += dq_[i];
+  // every transfer of this step used the charges of its start; apply them now
+  for (size_t k = 0; k < transfers_.size(); k++)
+    state_[transfers_[k].first][COL_Q] += transfers_[k].second;
   reduced_valid_ = false;
 }
 
@@ -450,14 +457,15 @@ void FixTribocharge::tally_gain(double g, bool count_overshoot)
 
 /* ---------------------------------------------------------------------- */
 
-void FixTribocharge::record_partner(int i, double tag_j, double area)
+void FixTribocharge::record_partner(int i, double tag_j, double area, double stamp)
 {
   double *row = state_[i];
-  const int np = static_cast<int>(row[col_npartner_]);
-  for (int k = 0; k < np; k++)
-    if (row[col_partner_ + 2 * k] == tag_j) {
-      if (area > row[col_partner_ + 2 * k + 1]) row[col_partner_ + 2 * k + 1] = area;
-      touched_[static_cast<size_t>(i) * MAXPARTNER + k] = 1;
+  const int np = flags_[i] & 0xff;
+  double *slot = row + col_partner_;
+  for (int k = 0; k < np; k++, slot += 3)
+    if (slot[0] == tag_j) {
+      if (area > slot[1]) slot[1] = area;
+      slot[2] = stamp;
       return;
     }
   if (np >= MAXPARTNER) {
@@ -467,10 +475,23 @@ void FixTribocharge::record_partner(int i, double tag_j, double area)
                   atom->tag[i], MAXPARTNER);
     error->one(FLERR, msg);
   }
-  row[col_partner_ + 2 * np] = tag_j;
-  row[col_partner_ + 2 * np + 1] = area;
-  touched_[static_cast<size_t>(i) * MAXPARTNER + np] = 1;
+  slot[0] = tag_j;
+  slot[1] = area;
+  slot[2] = stamp;
   row[col_npartner_] = np + 1;
+  flags_[i] = (flags_[i] & ~0xff) | (np + 1);
+}
+
+/* ----------------------------------------------------------------------
+   flags_ entry of atom i rebuilt from its state row
+------------------------------------------------------------------------- */
+
+int FixTribocharge::flags_from_row(int i) const
+{
+  int f = static_cast<int>(state_[i][col_npartner_]) & 0xff;
+  for (int m = 0; m < nmesh_; m++)
+    if (state_[i][col_wall_area_ + m] > 0.0) f |= 1 << (8 + m);
+  return f;
 }
 
 /* ----------------------------------------------------------------------
@@ -480,7 +501,8 @@ void FixTribocharge::record_partner(int i, double tag_j, double area)
 void FixTribocharge::pair_contacts()
 {
   const int nlocal = atom->nlocal;
-  touched_.assign(static_cast<size_t>(nlocal) * MAXPARTNER, 0);
+  const double stamp = static_cast<double>(update->ntimestep);
+  const bool all = igroup == 0;  // group all: skip the mask look-ups
 
   NeighList *list = force->pair->list;
   if (list == NULL) return;
@@ -493,13 +515,13 @@ void FixTribocharge::pair_contacts()
 
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
-    if (!(mask[i] & groupbit)) continue;
+    if (!all && !(mask[i] & groupbit)) continue;
     const int *jlist = list->firstneigh[i];
     const int jnum = list->numneigh[i];
     const int body_i = fix_ms_ ? fix_ms_->belongs_to(i) : -1;
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
-      if (!(mask[j] & groupbit)) continue;
+      if (!all && !(mask[j] & groupbit)) continue;
       const double dx = x[i][0] - x[j][0];
       const double dy = x[i][1] - x[j][1];
       const double dz = x[i][2] - x[j][2];
@@ -511,8 +533,8 @@ void FixTribocharge::pair_contacts()
       const double overlap = radsum - std::sqrt(rsq);
       const double area = tk::hertz_area(tk::effective_radius(radius[i], radius[j]), overlap) *
                           pair_factor_[type[i] * n1 + type[j]];
-      if (i < nlocal) record_partner(i, static_cast<double>(tag[j]), area);
-      if (j < nlocal) record_partner(j, static_cast<double>(tag[i]), area);
+      if (i < nlocal) record_partner(i, static_cast<double>(tag[j]), area, stamp);
+      if (j < nlocal) record_partner(j, static_cast<double>(tag[i]), area, stamp);
     }
   }
 }
@@ -524,17 +546,18 @@ void FixTribocharge::pair_contacts()
 void FixTribocharge::end_pair_collisions()
 {
   const int nlocal = atom->nlocal;
+  const double stamp = static_cast<double>(update->ntimestep);
   int *type = atom->type;
-  int *mask = atom->mask;
   int *tag = atom->tag;
   for (int i = 0; i < nlocal; i++) {
-    if (!(mask[i] & groupbit)) continue;
+    int np = flags_[i] & 0xff;
+    if (np == 0) continue;
     double *row = state_[i];
-    int np = static_cast<int>(row[col_npartner_]);
     for (int k = np - 1; k >= 0; k--) {
-      if (touched_[static_cast<size_t>(i) * MAXPARTNER + k]) continue;
-      const double tag_j = row[col_partner_ + 2 * k];
-      const double area = row[col_partner_ + 2 * k + 1];
+      double *slot = row + col_partner_ + 3 * k;
+      if (slot[2] == stamp) continue;  // still in contact
+      const double tag_j = slot[0];
+      const double area = slot[1];
       const int j = atom->map(static_cast<int>(tag_j));
       if (j < 0) {
         char msg[256];
@@ -550,21 +573,20 @@ void FixTribocharge::end_pair_collisions()
                                           state_[j][COL_Q], a_sp_[tj], phi_type_[tj], area,
                                           k_s_, gap_pair_) *
                         tk::gain_cap_scale(g, gain_cap_);
-      dq_[i] += dq;
+      transfers_.push_back(std::make_pair(i, dq));
       row[COL_NPAIR] += 1.0;
       n_pair_part_ += 1.0;
       tally_gain(g, tag[i] < static_cast<int>(tag_j));  // count each pair once
       // remove slot k: move the last slot into it
-      const int last = np - 1;
-      row[col_partner_ + 2 * k] = row[col_partner_ + 2 * last];
-      row[col_partner_ + 2 * k + 1] = row[col_partner_ + 2 * last + 1];
-      touched_[static_cast<size_t>(i) * MAXPARTNER + k] =
-        touched_[static_cast<size_t>(i) * MAXPARTNER + last];
-      row[col_partner_ + 2 * last] = 0.0;
-      row[col_partner_ + 2 * last + 1] = 0.0;
-      np = last;
+      double *last = row + col_partner_ + 3 * (np - 1);
+      slot[0] = last[0];
+      slot[1] = last[1];
+      slot[2] = last[2];
+      last[0] = last[1] = last[2] = 0.0;
+      np--;
     }
     row[col_npartner_] = np;
+    flags_[i] = (flags_[i] & ~0xff) | np;
   }
 }
 
@@ -603,10 +625,13 @@ void FixTribocharge::wall_contacts(int m)
     }
   }
 
+  const int bit = 1 << (8 + m);
+  const bool all = igroup == 0;
   for (int i = 0; i < nlocal; i++) {
-    if (!(mask[i] & groupbit)) continue;
     double overlap = 0.0;
     if (hist) {
+      if (hist->n_partner(i) == 0 && !(flags_[i] & bit)) continue;  // the common case
+      if (!all && !(mask[i] & groupbit)) continue;
       // only the triangles this sphere already touches (fix wall/gran ran before us)
       if (hist->n_partner(i) > 0) {
         const int nn = hist->nneighs(i);
@@ -621,11 +646,13 @@ void FixTribocharge::wall_contacts(int m)
         }
       }
     } else {
+      if (!all && !(mask[i] & groupbit)) continue;
       overlap = wall_overlap_[i];
     }
 
     double *row = state_[i];
     if (overlap > 0.0) {
+      flags_[i] |= bit;
       const double area = tk::hertz_area(radius[i], overlap) * wall_factor_[m * n1 + type[i]];
       if (area > row[col_wall_area_ + m]) row[col_wall_area_ + m] = area;
       if (overlap > row[col_wall_overlap_ + m]) row[col_wall_overlap_ + m] = overlap;
@@ -637,13 +664,14 @@ void FixTribocharge::wall_contacts(int m)
                                           phi_mesh_[m] - phi_type_[ti], gap_wall_,
                                           image_factor_) *
                         tk::gain_cap_scale(g, gain_cap_);
-      dq_[i] += dq;
+      transfers_.push_back(std::make_pair(i, dq));
       wall_charge_part_[m] -= dq;
       row[COL_NWALL] += 1.0;
       row[COL_LAST_AREA] = area;
       row[COL_LAST_OVERLAP] = row[col_wall_overlap_ + m];
       row[col_wall_area_ + m] = 0.0;
       row[col_wall_overlap_ + m] = 0.0;
+      flags_[i] &= ~bit;
       n_wall_part_ += 1.0;
       tally_gain(g, true);
     }
@@ -725,9 +753,12 @@ void FixTribocharge::grow_arrays(int nmax)
 {
   const int old = state_ ? atom->nmax : 0;  // atom->nmax is updated after this call
   memory->grow(state_, nmax, ncol_, "fix_tribocharge:state");
+  memory->grow(flags_, nmax, "fix_tribocharge:flags");
   array_atom = state_;
-  for (int i = std::min(old, nmax); i < nmax; i++)
+  for (int i = std::min(old, nmax); i < nmax; i++) {
     std::fill(state_[i], state_[i] + ncol_, 0.0);
+    flags_[i] = 0;
+  }
 }
 
 /* ---------------------------------------------------------------------- */
@@ -735,6 +766,7 @@ void FixTribocharge::grow_arrays(int nmax)
 void FixTribocharge::copy_arrays(int i, int j, int)
 {
   std::memcpy(state_[j], state_[i], sizeof(double) * ncol_);
+  flags_[j] = flags_[i];
 }
 
 /* ----------------------------------------------------------------------
@@ -744,6 +776,7 @@ void FixTribocharge::copy_arrays(int i, int j, int)
 void FixTribocharge::set_arrays(int i)
 {
   std::fill(state_[i], state_[i] + ncol_, 0.0);
+  flags_[i] = 0;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -759,6 +792,7 @@ int FixTribocharge::pack_exchange(int i, double *buf)
 int FixTribocharge::unpack_exchange(int nlocal, double *buf)
 {
   std::memcpy(state_[nlocal], buf, sizeof(double) * ncol_);
+  flags_[nlocal] = flags_from_row(nlocal);
   return ncol_;
 }
 
@@ -784,6 +818,7 @@ void FixTribocharge::unpack_restart(int nlocal, int nth)
                      "restart file holds per-atom data for a different number of meshes; "
                      "re-declare the fix with the same 'n_meshes'");
   std::memcpy(state_[nlocal], &extra[nlocal][m + 1], sizeof(double) * ncol_);
+  flags_[nlocal] = flags_from_row(nlocal);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -868,6 +903,6 @@ void FixTribocharge::unpack_comm(int n, int first, double *buf)
 
 double FixTribocharge::memory_usage()
 {
-  return static_cast<double>(atom->nmax) * ncol_ * sizeof(double) +
-         dq_.capacity() * sizeof(double) + touched_.capacity();
+  return static_cast<double>(atom->nmax) * (ncol_ * sizeof(double) + sizeof(int)) +
+         transfers_.capacity() * sizeof(std::pair<int, double>);
 }

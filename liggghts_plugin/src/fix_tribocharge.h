@@ -15,6 +15,7 @@ FixStyle(tribocharge,FixTribocharge)
 #define LMP_FIX_TRIBOCHARGE_H
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "fix.h"
@@ -52,6 +53,8 @@ class FixTribocharge : public Fix {
 
   // largest number of simultaneous sphere-sphere contacts per sphere
   static const int MAXPARTNER = 24;
+  // largest number of wall meshes (one flag bit each)
+  static const int MAXMESH = 16;
 
  private:
   enum StiffnessMode { STIFF_NONE = 0, STIFF_IMPACT, STIFF_QUASISTATIC };
@@ -84,8 +87,9 @@ class FixTribocharge : public Fix {
   int ncol_;
   int col_wall_area_, col_wall_overlap_, col_npartner_, col_partner_;
   double **state_;
-  std::vector<double> dq_;            // charge increments of local atoms this step [C]
-  std::vector<unsigned char> touched_;// partner slots seen in contact this step
+  int *flags_;  // compact per-atom mirror of the row: bits 0-7 running pair collisions,
+                // bit 8+m running wall collision with mesh m (rebuilt from rows on arrival)
+  std::vector<std::pair<int, double> > transfers_;  // (local atom, dq [C]) of this step
   std::vector<double> wall_overlap_;  // current largest overlap per local atom, no-history path
 
   // global accumulators: values restored from a restart plus this run's partial sums
@@ -104,7 +108,8 @@ class FixTribocharge : public Fix {
   double estar_sim(int ti, int tj);
   void pair_contacts();
   void wall_contacts(int imesh);
-  void record_partner(int i, double tag_j, double area);
+  void record_partner(int i, double tag_j, double area, double stamp);
+  int flags_from_row(int i) const;
   void end_pair_collisions();
   void tally_gain(double g, bool count_overshoot);
   void reduce_globals();

@@ -98,7 +98,9 @@ class ImpactParameters:
             raise CaseError(f"--set gain_cap={self.gain_cap}: must be 'none' or > 0")
 
 
-def parse_overrides(pairs: list[str] | None, base: ImpactParameters | None = None) -> ImpactParameters:
+def parse_overrides(
+    pairs: list[str] | None, base: ImpactParameters | None = None
+) -> ImpactParameters:
     """Apply ``KEY=VALUE`` strings (``--set``) to ``base``.
 
     Raises
@@ -147,7 +149,10 @@ def _area_factor(params: ImpactParameters) -> float:
         params.youngs_real_wall or params.youngs_wall,
         params.poisson_wall,
     )
-    return float(charge_law.area_correction(1.0, e_sim, e_real, params.stiffness_correction))
+    mode: charge_law.CorrectionMode = (
+        "impact" if params.stiffness_correction == "impact" else "quasistatic"
+    )
+    return float(charge_law.area_correction(1.0, e_sim, e_real, mode))
 
 
 def q_infinity(diameter: float, params: ImpactParameters) -> float:
@@ -168,7 +173,9 @@ def analytic_first_impact(diameter: float, velocity: float, params: ImpactParame
     e_eff = hertz.effective_modulus(
         params.youngs_particle, params.poisson_particle, params.youngs_wall, params.poisson_wall
     )
-    overlap = hertz.hertz_max_overlap(_sphere_mass(diameter, params.density), velocity, e_eff, radius)
+    overlap = hertz.hertz_max_overlap(
+        _sphere_mass(diameter, params.density), velocity, e_eff, radius
+    )
     area = hertz.hertz_contact_area(radius, overlap) * _area_factor(params)
     dq = charge_law.wall_transfer(
         0.0,
@@ -214,8 +221,9 @@ def render_impact_deck(context: Mapping[str, Any]) -> str:
     return env.get_template("impact.in.j2").render(**context)
 
 
-def _deck_context(diameter: float, velocity: float, impacts: int, restitution: float,
-                  params: ImpactParameters) -> dict[str, Any]:
+def _deck_context(
+    diameter: float, velocity: float, impacts: int, restitution: float, params: ImpactParameters
+) -> dict[str, Any]:
     radius = 0.5 * diameter
     e_eff = hertz.effective_modulus(
         params.youngs_particle, params.poisson_particle, params.youngs_wall, params.poisson_wall
@@ -231,8 +239,14 @@ def _deck_context(diameter: float, velocity: float, impacts: int, restitution: f
     steps = math.ceil((gap0 / velocity + 2.0 * t_contact) / dt) + 10
     half = 5.0 * diameter
     return {
-        "box": {"xlo": -half, "xhi": half, "ylo": -half, "yhi": half,
-                "zlo": -diameter, "zhi": 4.0 * diameter},
+        "box": {
+            "xlo": -half,
+            "xhi": half,
+            "ylo": -half,
+            "yhi": half,
+            "zlo": -diameter,
+            "zhi": 4.0 * diameter,
+        },
         "skin": 0.5 * radius,
         "timestep": dt,
         "plate_file": "plate.stl",

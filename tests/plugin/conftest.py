@@ -19,5 +19,7 @@ def driver() -> Path:
     except EngineError:
         pass
     if shutil.which("liggghts") is None and not Path("/usr/include/liggghts/lammps.h").is_file():
-        pytest.skip("Debian's LIGGGHTS 3.8 is not installed (apt-get install liggghts libliggghts-dev)")
+        pytest.skip(
+            "Debian's LIGGGHTS 3.8 is not installed (apt-get install liggghts libliggghts-dev)"
+        )
     return build_plugin()

@@ -18,7 +18,8 @@ units si
 
 
 DUMP = (
-    "dump d all custom {every} post/dump.*.txt id mol type x y z radius f_tribo[1] f_tribo[2] f_tribo[3]\n"
+    "dump d all custom {every} post/dump.*.txt id mol type x y z radius "
+    "f_tribo[1] f_tribo[2] f_tribo[3]\n"
     'dump_modify d first yes format "%d %d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g"\n'
 )
 """Per-atom dump with full precision (charge in column f_tribo[1])."""
@@ -27,6 +28,14 @@ DUMP = (
 def num(x: float) -> str:
     """Round-tripping number text."""
     return repr(float(x))
+
+
+def block(
+    name: str, lo: tuple[float, float, float], hi: tuple[float, float, float], extra: str = ""
+) -> str:
+    """``region NAME block ... units box`` line [m]."""
+    bounds = " ".join(f"{num(a)} {num(b)}" for a, b in zip(lo, hi, strict=True))
+    return f"region {name} block {bounds} units box{extra}\n"
 
 
 def materials(youngs: tuple[float, float], restitution: float, friction: float) -> str:
@@ -62,8 +71,14 @@ def box_triangles(lo: tuple[float, float, float], hi: tuple[float, float, float]
     x0, y0, z0 = lo
     x1, y1, z1 = hi
     v = [
-        (x0, y0, z0), (x1, y0, z0), (x1, y1, z0), (x0, y1, z0),
-        (x0, y0, z1), (x1, y0, z1), (x1, y1, z1), (x0, y1, z1),
+        (x0, y0, z0),
+        (x1, y0, z0),
+        (x1, y1, z0),
+        (x0, y1, z0),
+        (x0, y0, z1),
+        (x1, y0, z1),
+        (x1, y1, z1),
+        (x0, y1, z1),
     ]
     quads = [(0, 3, 2, 1), (4, 5, 6, 7), (0, 1, 5, 4), (2, 3, 7, 6), (1, 2, 6, 5), (0, 4, 7, 3)]
     tris = []
@@ -79,7 +94,9 @@ def write_spheres(path: Path, spheres: list[tuple[float, float, float, float]]) 
     )
 
 
-def template_fix(name: str, spheres_file: str, nspheres: int, mass: float, inertia, seed: int) -> str:
+def template_fix(
+    name: str, spheres_file: str, nspheres: int, mass: float, inertia, seed: int
+) -> str:
     """particletemplate/multisphere with explicit mass and inertia (use_density)."""
     ixx, iyy, izz = inertia
     return (
@@ -112,15 +129,20 @@ def two_body_deck(
     xa = -(half_len + 0.5 * gap)
     wall = 2.0 * half_len + 1.5 * gap
     mass = 1500.0 * 2.0 * 4.0 / 3.0 * 3.141592653589793 * radius**3
-    inertia = (0.4 * mass * radius**2, 0.4 * mass * radius**2 + mass * (0.6 * radius) ** 2,
-               0.4 * mass * radius**2 + mass * (0.6 * radius) ** 2)
-    write_spheres(workdir / "spheres.txt", [(0.6 * radius, 0, 0, radius), (-0.6 * radius, 0, 0, radius)])
+    inertia = (
+        0.4 * mass * radius**2,
+        0.4 * mass * radius**2 + mass * (0.6 * radius) ** 2,
+        0.4 * mass * radius**2 + mass * (0.6 * radius) ** 2,
+    )
+    write_spheres(
+        workdir / "spheres.txt", [(0.6 * radius, 0, 0, radius), (-0.6 * radius, 0, 0, radius)]
+    )
     write_stl(workdir / "plates.stl", square_x(-wall, 4 * radius) + square_x(wall, 4 * radius))
     box = 1.2 * wall
     eps = 1e-3 * radius  # insertion regions: tiny boxes around the body centres
     deck = (
         HEADER
-        + f"region domain block {num(-box)} {num(box)} {num(-box)} {num(box)} {num(-box)} {num(box)} units box\n"
+        + block("domain", (-box,) * 3, (box,) * 3)
         + "create_box 2 domain\n"
         + f"neighbor {num(0.3 * radius)} bin\nneigh_modify delay 0\nhard_particles yes\n"
         + materials((youngs, 2.1e11), 1.0, 0.0)
@@ -130,16 +152,19 @@ def two_body_deck(
         + "fix wall all wall/gran model hertz tangential history mesh n_meshes 1 meshes plates\n"
         + template_fix("pts", "spheres.txt", 2, mass, inertia, 15485863)
         + "fix pdd all particledistribution/discrete 32452843 1 pts 1.0\n"
-        + f"region ra block {num(xa - eps)} {num(xa + eps)} {num(-eps)} {num(eps)} {num(-eps)} {num(eps)} units box volume_limit 1e-30\n"
-        + f"region rb block {num(-xa - eps)} {num(-xa + eps)} {num(-eps)} {num(eps)} {num(-eps)} {num(eps)} units box volume_limit 1e-30\n"
+        + block("ra", (xa - eps, -eps, -eps), (xa + eps, eps, eps), " volume_limit 1e-30")
+        + block("rb", (-xa - eps, -eps, -eps), (-xa + eps, eps, eps), " volume_limit 1e-30")
         + "fix insa all insert/pack seed 49979687 distributiontemplate pdd insert_every once "
-        + f"overlapcheck no vel constant {num(velocity)} 0 0 orientation constant 1 0 0 0 region ra particles_in_region 1\n"
+        + f"overlapcheck no vel constant {num(velocity)} 0 0 orientation constant 1 0 0 0 "
+        + "region ra particles_in_region 1\n"
         + "fix insb all insert/pack seed 67867967 distributiontemplate pdd insert_every once "
-        + f"overlapcheck no vel constant {num(-velocity)} 0 0 orientation constant 1 0 0 0 region rb particles_in_region 1\n"
+        + f"overlapcheck no vel constant {num(-velocity)} 0 0 orientation constant 1 0 0 0 "
+        + "region rb particles_in_region 1\n"
         + "fix ms all multisphere\n"
         + "run 1\n"
         + f"variable qinit atom (id==1)*{num(q_front)}\n"
-        + f"fix tribo all tribocharge k_s {num(k_s)} work_function 4.52 4.70 a_sp {num(a_sp)} {num(a_sp)} "
+        + f"fix tribo all tribocharge k_s {num(k_s)} work_function 4.52 4.70 "
+        + f"a_sp {num(a_sp)} {num(a_sp)} "
         + "gap_particle 260e-9 initial_charge v_qinit\n"
         + "compute q all property/atom id\n"
         + "thermo_style custom step atoms f_tribo[2] f_tribo[4] f_tribo[5]\n"
@@ -200,7 +225,8 @@ def box_deck(
         f"fix tribo all tribocharge k_s {num(k_s)} work_function 4.52 4.70 a_sp 6e-8 6e-8 "
         "gap_wall 130e-9 gap_particle 260e-9 image_factor 2 n_meshes 1 meshes box "
         "wall_work_function 4.70 stiffness_correction impact youngs_real 8.7e9 2.1e11\n"
-        "thermo_style custom step atoms f_tribo[1] f_tribo[2] f_tribo[3] f_tribo[4] f_tribo[5] f_tribo[6]\n"
+        "thermo_style custom step atoms f_tribo[1] f_tribo[2] f_tribo[3] f_tribo[4] "
+        "f_tribo[5] f_tribo[6]\n"
         "thermo_modify format float %.17g\nthermo 1000\n"
     )
     if stage == "init":
@@ -210,12 +236,12 @@ def box_deck(
         deck = (
             HEADER
             + f"processors {processors}\n"
-            + f"region domain block {num(-1.1 * half)} {num(1.1 * half)} {num(-1.1 * half)} {num(1.1 * half)} {num(-1.1 * half)} {num(1.1 * half)} units box\n"
+            + block("domain", (-1.1 * half,) * 3, (1.1 * half,) * 3)
             + "create_box 2 domain\n"
             + common
             + template_fix("pts", "cube.txt", 8, mass, inertia, 15485863)
             + "fix pdd all particledistribution/discrete 32452843 1 pts 1.0\n"
-            + f"region ins block {num(-ins)} {num(ins)} {num(-ins)} {num(ins)} {num(-ins)} {num(ins)} units box\n"
+            + block("ins", (-ins,) * 3, (ins,) * 3)
             + "fix ins all insert/pack seed 49979687 distributiontemplate pdd insert_every once "
             + "overlapcheck yes all_in yes vel uniform 0 0 0 1.0 1.0 1.0 orientation random "
             + f"region ins particles_in_region {nbodies} ntry_mc 10000\n"
@@ -254,7 +280,7 @@ def read_last_dump(path: Path) -> dict[int, dict[str, float]]:
     if path.is_dir():
         path = last_dump(path)
     text = path.read_text(encoding="ascii")
-    header, _, body = text.partition("ITEM: ATOMS")
+    _, _, body = text.partition("ITEM: ATOMS")
     lines = body.strip().splitlines()
     columns = lines[0].split()
     atoms = {}
@@ -293,12 +319,25 @@ GOOD_TRIBO = (
 """A valid fix line for :func:`plate_deck`."""
 
 
-def plate_deck(workdir: Path, tribo: str = GOOD_TRIBO, newton: str = "off",
-               tribo_first: bool = False, steps: int = 10, tangential: str = "history",
-               xy: tuple[float, float] = (0.0, 0.0), z0: float = 3e-4, velocity: float = 0.0) -> Path:
+def plate_deck(
+    workdir: Path,
+    tribo: str = GOOD_TRIBO,
+    newton: str = "off",
+    tribo_first: bool = False,
+    steps: int = 10,
+    tangential: str = "history",
+    xy: tuple[float, float] = (0.0, 0.0),
+    z0: float = 3e-4,
+    velocity: float = 0.0,
+) -> Path:
     """One sphere above a plate; ``tribo`` is the fix tribocharge line under test."""
-    write_stl(workdir / "plate.stl", [((-1e-3, -1e-3, 0), (1e-3, -1e-3, 0), (1e-3, 1e-3, 0)),
-                                      ((-1e-3, -1e-3, 0), (1e-3, 1e-3, 0), (-1e-3, 1e-3, 0))])
+    write_stl(
+        workdir / "plate.stl",
+        [
+            ((-1e-3, -1e-3, 0), (1e-3, -1e-3, 0), (1e-3, 1e-3, 0)),
+            ((-1e-3, -1e-3, 0), (1e-3, 1e-3, 0), (-1e-3, 1e-3, 0)),
+        ],
+    )
     wall = (
         "fix plate all mesh/surface file plate.stl type 2\n"
         f"fix wall all wall/gran model hertz tangential {tangential} mesh n_meshes 1 meshes plate\n"

@@ -18,12 +18,29 @@ CASES = [
     (GOOD_TRIBO.replace("k_s 0.02 ", ""), {}, "keyword 'k_s' (C m^-2 V^-1) is required"),
     (GOOD_TRIBO.replace("k_s 0.02", "k_s -1"), {}, "keyword 'k_s' must be > 0"),
     (GOOD_TRIBO.replace("k_s 0.02", "k_s abc"), {}, "keyword 'k_s' expects a number"),
-    (GOOD_TRIBO.replace("4.52 4.70 a_sp", "4.52 a_sp"), {}, "keyword 'work_function' expects a number (V), got 'a_sp'"),
+    (
+        GOOD_TRIBO.replace("4.52 4.70 a_sp", "4.52 a_sp"),
+        {},
+        "keyword 'work_function' expects a number (V), got 'a_sp'",
+    ),
     (GOOD_TRIBO.replace("a_sp 5e-7 5e-7", "a_sp 5e-7 0"), {}, "keyword 'a_sp' must be > 0"),
-    (GOOD_TRIBO.replace("meshes plate", "meshes nosuch"), {}, "mesh 'nosuch' in 'meshes' is not a defined fix"),
-    (GOOD_TRIBO.replace("n_meshes 1 meshes plate wall_work_function 4.70", "n_meshes 1 meshes plate"), {},
-     "needs 'wall_work_function'"),
-    (GOOD_TRIBO + " stiffness_correction sometimes", {}, "expects 'none', 'impact' or 'quasistatic', got 'sometimes'"),
+    (
+        GOOD_TRIBO.replace("meshes plate", "meshes nosuch"),
+        {},
+        "mesh 'nosuch' in 'meshes' is not a defined fix",
+    ),
+    (
+        GOOD_TRIBO.replace(
+            "n_meshes 1 meshes plate wall_work_function 4.70", "n_meshes 1 meshes plate"
+        ),
+        {},
+        "needs 'wall_work_function'",
+    ),
+    (
+        GOOD_TRIBO + " stiffness_correction sometimes",
+        {},
+        "expects 'none', 'impact' or 'quasistatic', got 'sometimes'",
+    ),
     (GOOD_TRIBO + " stiffness_correction impact", {}, "needs 'youngs_real'"),
     (GOOD_TRIBO + " gain_cap 0", {}, "keyword 'gain_cap' must be > 0"),
     (GOOD_TRIBO + " initial_charge q0", {}, "expects v_NAME"),

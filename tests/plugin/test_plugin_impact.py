@@ -24,7 +24,9 @@ VELOCITY = 1.0  # [m/s]
 
 def _wall_gain(params: ImpactParameters, area: float) -> float:
     a_sp = math.pi * DIAMETER**2
-    return float(charge_law.transfer_gain(params.k_s, area, params.gap_wall, params.image_factor, a_sp))
+    return float(
+        charge_law.transfer_gain(params.k_s, area, params.gap_wall, params.image_factor, a_sp)
+    )
 
 
 def test_single_impact_matches_hertz(driver):
@@ -52,11 +54,20 @@ def test_repeated_impacts_approach_q_inf_geometrically(driver):
         ratio = (q_inf - row["charge"]) / (q_inf - q_prev)
         # independent recursion with the area of this impact: the fix's arithmetic
         q_rec = q_prev + float(
-            charge_law.wall_transfer(q_prev, math.pi * DIAMETER**2, row["max_area"], params.k_s,
-                                     0.18, params.gap_wall, params.image_factor)
+            charge_law.wall_transfer(
+                q_prev,
+                math.pi * DIAMETER**2,
+                row["max_area"],
+                params.k_s,
+                0.18,
+                params.gap_wall,
+                params.image_factor,
+            )
         )
-        print(f"impact {k}: q = {row['charge']:.9e}  (q_inf-q_k)/(q_inf-q_k-1) = {ratio:.6f}"
-              f"  1-g = {1 - g:.6f}  recursion {q_rec:.9e}")
+        print(
+            f"impact {k}: q = {row['charge']:.9e}  (q_inf-q_k)/(q_inf-q_k-1) = {ratio:.6f}"
+            f"  1-g = {1 - g:.6f}  recursion {q_rec:.9e}"
+        )
         assert ratio == pytest.approx(1.0 - g, rel=5e-3)
         assert row["charge"] == pytest.approx(q_rec, rel=1e-10)
         q_prev = row["charge"]
@@ -70,7 +81,9 @@ def test_damped_impacts_charge_with_their_own_area(driver):
     print(f"e = 0.5: overlap {first['max_overlap']:.6e} m vs undamped {ana['max_overlap']:.6e} m")
     # damping dissipates energy on loading: smaller overlap than the undamped Hertz one
     assert first["max_overlap"] < ana["max_overlap"]
-    assert first["max_area"] == pytest.approx(math.pi * 0.5 * DIAMETER * first["max_overlap"], rel=1e-12)
+    assert first["max_area"] == pytest.approx(
+        math.pi * 0.5 * DIAMETER * first["max_overlap"], rel=1e-12
+    )
     assert first["charge"] == pytest.approx(0.02 * first["max_area"] * 0.18, rel=1e-12)
 
 
@@ -88,8 +101,10 @@ def test_stiffness_correction_recovers_real_modulus_area(driver):
     real = analytic_first_impact(DIAMETER, VELOCITY, ImpactParameters())
     soft = analytic_first_impact(DIAMETER, VELOCITY, replace_params(reduced))
     row = run.rows[0]
-    print(f"E/1000 with impact correction: dq {row['charge']:.6e} C, full-stiffness Hertz "
-          f"{real['charge']:.6e} C, uncorrected {soft['charge']:.6e} C")
+    print(
+        f"E/1000 with impact correction: dq {row['charge']:.6e} C, full-stiffness Hertz "
+        f"{real['charge']:.6e} C, uncorrected {soft['charge']:.6e} C"
+    )
     assert row["charge"] == pytest.approx(real["charge"], rel=5e-3)
     assert row["max_overlap"] == pytest.approx(soft["max_overlap"], rel=5e-3)
 
@@ -104,15 +119,19 @@ def test_gain_guard_counts_overshoot_and_caps(driver):
     g = _wall_gain(params, analytic_first_impact(DIAMETER, VELOCITY, params)["max_area"])
     run = run_impacts(DIAMETER, VELOCITY, impacts=3, params=params)
     last = run.rows[-1]
-    print(f"k_s = 0.06: analytic g = {g:.4f}, fix reports g_max = {last['gain']:.4f}, "
-          f"overshoots = {last['overshoots']:.0f}")
+    print(
+        f"k_s = 0.06: analytic g = {g:.4f}, fix reports g_max = {last['gain']:.4f}, "
+        f"overshoots = {last['overshoots']:.0f}"
+    )
     assert g > 1.0
     assert last["gain"] == pytest.approx(g, rel=5e-3)
     assert last["overshoots"] == 3
     assert "transfers had gain g > 1" in run.stdout
     q_inf = q_infinity(DIAMETER, params)
     assert run.rows[0]["charge"] > q_inf  # overshoot
-    capped = run_impacts(DIAMETER, VELOCITY, impacts=2, params=parse_overrides(["gain_cap=1"], params))
+    capped = run_impacts(
+        DIAMETER, VELOCITY, impacts=2, params=parse_overrides(["gain_cap=1"], params)
+    )
     print(f"gain_cap 1: q1 = {capped.rows[0]['charge']:.12e}, q_inf = {q_inf:.12e}")
     assert capped.rows[0]["charge"] == pytest.approx(q_inf, rel=1e-9)
     assert capped.rows[1]["charge"] == pytest.approx(q_inf, rel=1e-9)

@@ -28,8 +28,9 @@ def test_two_bodies_equalise_and_own_spheres_never_exchange(tmp_path, driver):
     area = hertz.hertz_contact_area(r_eff, overlap)
     g = float(charge_law.pair_gain(K_S, area, 260e-9, A_SP, A_SP))
     dt = 0.05 * hertz.rayleigh_time(RADIUS, 1500.0, 8.7e9, 0.3)
-    case = two_body_deck(tmp_path, RADIUS, VELOCITY, Q0, K_S, A_SP, steps=6000, gap=2 * overlap,
-                         timestep=dt)
+    case = two_body_deck(
+        tmp_path, RADIUS, VELOCITY, Q0, K_S, A_SP, steps=6000, gap=2 * overlap, timestep=dt
+    )
     run_deck(case["deck"], nprocs=1, driver=driver)
     atoms = read_last_dump(tmp_path / "post")
     q = {i: atoms[i]["f_tribo[1]"] for i in atoms}

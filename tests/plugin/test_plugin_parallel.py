@@ -56,9 +56,11 @@ def test_charge_is_conserved(box_runs, run):
         if total > 0:
             worst = max(worst, abs(r[key_p] + r[key_w]) / total)
     q = _array(atoms, "f_tribo[1]")
-    print(f"{run}: {len(rows)} thermo rows, particle charge {rows[-1][key_p]:.6e} C, "
-          f"wall {rows[-1][key_w]:.6e} C, worst |wall+particles|/(|wall|+|particles|) = {worst:.2e}; "
-          f"dump sum {q.sum():.6e} C")
+    print(
+        f"{run}: {len(rows)} thermo rows, particle charge {rows[-1][key_p]:.6e} C, "
+        f"wall {rows[-1][key_w]:.6e} C, worst |wall+particles|/(|wall|+|particles|) = {worst:.2e}; "
+        f"dump sum {q.sum():.6e} C"
+    )
     assert rows[-1][key_p] > 0  # the drum (higher work function) charges particles positive
     assert worst <= 1e-12
     assert q.sum() == pytest.approx(rows[-1][key_p], rel=1e-12)
@@ -80,8 +82,10 @@ def test_restart_and_ranks_reproduce_the_continuous_run(box_runs, other):
     q_ref, q = _array(ref, "f_tribo[1]"), _array(atoms, "f_tribo[1]")
     scale = np.abs(q_ref).max()
     dq = np.abs(q - q_ref).max() / scale
-    print(f"{other} vs continuous: max |dq|/max|q| = {dq:.2e}, max |dx| = "
-          f"{np.abs(_array(atoms, 'x') - _array(ref, 'x')).max():.2e} m")
+    print(
+        f"{other} vs continuous: max |dq|/max|q| = {dq:.2e}, max |dx| = "
+        f"{np.abs(_array(atoms, 'x') - _array(ref, 'x')).max():.2e} m"
+    )
     for column in ("f_tribo[2]", "f_tribo[3]"):
         assert np.array_equal(_array(atoms, column), _array(ref, column))
     # LIGGGHTS reproduces the trajectory bit for bit here (measured 0); allow rounding

@@ -20,7 +20,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--velocity", type=float, required=True, help="impact speed [m/s]")
     p.add_argument("--impacts", type=int, default=1, help="number of impacts N (default 1)")
     p.add_argument(
-        "--restitution", type=float, default=1.0, help="restitution coefficient (default 1: undamped)"
+        "--restitution",
+        type=float,
+        default=1.0,
+        help="restitution coefficient (default 1: undamped)",
     )
     p.add_argument("--engine", choices=["liggghts"], default="liggghts", help="DEM engine")
     p.add_argument(
@@ -60,7 +63,9 @@ def handler(args: argparse.Namespace) -> int:
     a = result["analytic"]
     print(f"{'impact':>6} {'charge [C]':>14} {'max_overlap [m]':>16} {'max_area [m2]':>14}")
     for k, row in enumerate(result["impacts"], start=1):
-        print(f"{k:>6d} {row['charge']:>14.6e} {row['max_overlap']:>16.6e} {row['max_area']:>14.6e}")
+        print(
+            f"{k:>6d} {row['charge']:>14.6e} {row['max_overlap']:>16.6e} {row['max_area']:>14.6e}"
+        )
     print(f"{'Hertz':>6} {a['charge']:>14.6e} {a['max_overlap']:>16.6e} {a['max_area']:>14.6e}")
     print(f"q_inf = {result['q_inf']:.6e} C")
     return 0

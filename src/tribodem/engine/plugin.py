@@ -25,7 +25,9 @@ __all__ = ["DRIVER_NAME", "build_plugin", "default_build_dir", "find_driver", "p
 DRIVER_NAME = "liggghts-tribo"
 """File name of the driver executable."""
 
-_BUILD_HINT = "build it with `tribodem build-plugin` (needs cmake, g++, libliggghts-dev, libopenmpi-dev)"
+_BUILD_HINT = (
+    "build it with `tribodem build-plugin` (needs cmake, g++, libliggghts-dev, libopenmpi-dev)"
+)
 
 
 def plugin_source_dir() -> Path | None:
@@ -143,5 +145,7 @@ def build_plugin(
             )
     driver = build / DRIVER_NAME
     if not _is_executable(driver):
-        raise EngineError(f"plugin build finished but {driver} is missing; remove {build} and retry")
+        raise EngineError(
+            f"plugin build finished but {driver} is missing; remove {build} and retry"
+        )
     return driver

@@ -137,7 +137,9 @@ def run_deck(
                 check=False,
             )
     except subprocess.TimeoutExpired as exc:
-        raise EngineError(f"deck {deck}: LIGGGHTS run exceeded {timeout} s; see {stdout_file}") from exc
+        raise EngineError(
+            f"deck {deck}: LIGGGHTS run exceeded {timeout} s; see {stdout_file}"
+        ) from exc
     text = stdout_file.read_text(encoding="utf-8", errors="replace")
     errors = liggghts_errors(text)
     if proc.returncode != 0 or errors:
