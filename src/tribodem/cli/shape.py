@@ -122,7 +122,8 @@ def handler(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     mesh = make_shape(spec, seed=args.seed)
     seconds = time.perf_counter() - start
-    mesh.export(out)
+    # OBJ is text with 8 decimals by default: 1e-8 m is 5e-5 of a 0.2 mm radius.
+    mesh.export(out, **({"digits": 17} if out.suffix.lower() == ".obj" else {}))
     target = PRESETS[spec] if isinstance(spec, str) else spec
     rec = _record(label, args.seed, target, mesh, str(out))
     if args.json:
@@ -141,5 +142,5 @@ def handler(args: argparse.Namespace) -> int:
     paper = rec["paper"]
     if paper["d32"] is not None:
         zeta = "" if paper["sphericity"] is None else f", ζ {paper['sphericity']:g}"
-        print(f"  paper: D_32 {paper['d32']:.3g} m{zeta} ({paper['source']})")
+        print(f"  paper: D_32 {paper['d32']:.3e} m{zeta} ({paper['source']})")
     return 0

@@ -223,8 +223,9 @@ def make_shape(
             fit = fit_family(family, target.dmax / target.dv, target.implied_sphericity)
         except Unreachable as exc:
             failures.append(exc)
-            if exc.kind in ("elongated", "smooth") and attempt >= 1:
-                break  # structural limits of the family: more draws rarely help
+            far = exc.kind == "rough" and exc.bound - target.implied_sphericity > 0.01
+            if attempt >= 1 and (exc.kind in ("elongated", "smooth") or far):
+                break  # well outside the family's reach: more draws will not help
             continue
         if abs(fit.psi / target.implied_sphericity - 1.0) <= AREA_ACCEPT:
             vertices = family.vertices(fit.roughness, fit.elongation)
