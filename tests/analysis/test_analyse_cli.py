@@ -140,3 +140,24 @@ def test_compare_prints_paper_values(analysed, tmp_path, capsys):
     recs = json.loads(capsys.readouterr().out)
     assert [r["paper_k_c"] for r in recs] == [0.43, 1.28]
     assert recs[1]["k_c"] == pytest.approx(1.3, rel=1e-4)
+
+
+def test_manifest_errors(tmp_path):
+    from tribodem.analysis import load_manifest
+    from tribodem.errors import CaseError
+
+    run = write_synthetic_run(tmp_path / "m", np.random.default_rng(0), n_particles=2,
+                              n_frames=3)
+    rec = json.loads((run.run_dir / "run.json").read_text())
+    for change, what in [({"charge_start_step": None}, "charge_start_step"),
+                         ({"timestep": -1.0}, "timestep"),
+                         ({"particle_types": {"1": {"area": 1e-7}}}, "mass")]:
+        bad = {**rec, **change}
+        if change.get("charge_start_step", 0) is None:
+            del bad["charge_start_step"]
+        (run.run_dir / "run.json").write_text(json.dumps(bad))
+        with pytest.raises(CaseError, match=what):
+            load_manifest(run.run_dir)
+    (run.run_dir / "run.json").write_text("{")
+    with pytest.raises(CaseError, match="not valid JSON"):
+        load_manifest(run.run_dir)

@@ -77,3 +77,17 @@ def test_degenerate_inputs_do_not_raise():
     assert fit.n_points == 10 and fit.k_c == pytest.approx(2.0, rel=1e-4)
     d = fit_charging([0.0, 1.0], [0.0, 1e-6]).to_dict()
     assert d["k_c"] is None and d["ok"] is False
+
+
+def test_linear_early_series_is_reported_undetermined():
+    # 0.16 s of a k_c = 0.4 /s curve: σ is a straight line, only the slope is known
+    rng = np.random.default_rng(0)
+    t = np.linspace(0.0, 0.1, 6)
+    y = charging_curve(t, 0.4, 0.0, SIGMA_INF) * (1 + 0.05 * rng.standard_normal(6))
+    fit = fit_charging(t, y)
+    assert fit.extrapolated and not fit.ok
+    assert fit.k_c * fit.t_span < 0.1
+    assert math.isnan(fit.k_c_stderr) and "not determined" in fit.message
+    fixed = fit_charging(t, y, sigma_inf=SIGMA_INF)
+    assert fixed.ok and math.isfinite(fixed.k_c_stderr)
+    assert abs(fixed.k_c - 0.4) < 4 * fixed.k_c_stderr

@@ -139,6 +139,17 @@ class RunData:
         out[(steps < st[0]) | (steps > st[-1])] = np.nan
         return out
 
+    def thermo_series(self, key: str) -> tuple[np.ndarray, np.ndarray] | None:
+        """``(steps, values)`` of thermo column ``thermo_columns[key]`` from the charge start
+        on, or None when the log or column is missing."""
+        log = self.thermo
+        name = self.manifest.thermo_columns.get(key, key)
+        if log is None or not log.has(name):
+            return None
+        st, val = log.series(name)
+        keep = st >= self.manifest.charge_start_step
+        return st[keep], val[keep]
+
     def frames(self, progress: TextIO | None = None) -> Iterator[SphereFrame]:
         """Sphere frames from the charge start on, in step order, without repeated steps."""
         prog = _Progress(progress, len(self.paths))

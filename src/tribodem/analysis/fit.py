@@ -21,6 +21,10 @@ __all__ = ["EXTRAPOLATION_TIME_CONSTANTS", "ChargingFit", "charging_curve", "fit
 EXTRAPOLATION_TIME_CONSTANTS = 3.0
 """A series shorter than this many time constants 1/k_c gives an extrapolated k_c."""
 
+IDENTIFIABLE_TIME_CONSTANTS = 0.1
+"""Below this many time constants σ_p(t) is a straight line: k_c and σ_∞ are not
+separately determined (only their product, the initial slope)."""
+
 
 def charging_curve(t: np.ndarray, k_c: float, sigma_0: float, sigma_inf: float) -> np.ndarray:
     """σ_p(t) of Pei et al. (2015) eq. 9 [C/m²] at times ``t`` [s] for k_c [1/s]."""
@@ -167,6 +171,12 @@ def fit_charging(
     extrapolated = not (k > 0 and t_span >= EXTRAPOLATION_TIME_CONSTANTS / k)
     msg = (f"series covers {t_span * k:.2f} time constants (< {EXTRAPOLATION_TIME_CONSTANTS:g}): "
            "k_c and sigma_inf are extrapolated" if extrapolated else "")
+    if not fixed and k * t_span < IDENTIFIABLE_TIME_CONSTANTS:
+        # the covariance of a straight-line fit in (k_c, σ_∞) is meaningless
+        k_err = s0_err = si_err = float("nan")
+        msg = (f"series covers only {t_span * k:.3f} time constants: sigma_p(t) is still "
+               "linear, k_c and sigma_inf are not determined separately; use the fit with "
+               "sigma_inf fixed")
     return ChargingFit(
         k_c=k, k_c_stderr=k_err,
         sigma_0=float(s0) * scale, sigma_0_stderr=float(s0_err) * scale,

@@ -105,6 +105,10 @@ def load_manifest(run_dir: str | Path) -> RunManifest:
         raise CaseError(f"{path}: not valid JSON ({exc}); regenerate it") from None
     where = str(path)
     timestep = float(_need(raw, "timestep", where, (int, float)))
+    if "charge_start_step" not in raw:
+        raise CaseError(f"{where}: no 'charge_start_step' yet; the run has not reached the "
+                        "charge phase (tribodem simulate records it when rotation starts)")
+    charge_start = _need(raw, "charge_start_step", where, int)
     if not timestep > 0:
         raise CaseError(f"{where}: 'timestep' = {timestep} must be > 0 s")
     ptypes_raw = _need(raw, "particle_types", where, dict)
@@ -133,7 +137,7 @@ def load_manifest(run_dir: str | Path) -> RunManifest:
         dump_glob=str(raw.get("dump_glob", "post/dump.*.txt")),
         log=str(raw.get("log", "log.liggghts")),
         timestep=timestep,
-        charge_start_step=int(raw.get("charge_start_step", 0)),
+        charge_start_step=int(charge_start),
         thermo_columns={**DEFAULT_THERMO_COLUMNS, **raw.get("thermo_columns", {})},
         dump_columns={**DEFAULT_DUMP_COLUMNS, **raw.get("dump_columns", {})},
         particle_types=ptypes,

@@ -232,15 +232,38 @@ def _fit_record(run: RunData, ts: ChargeTimeSeries, fit: ChargingFit,
         peak = int(np.nanargmax(tau)) if np.isfinite(tau).any() else 0
         below = np.nonzero(tau[peak:] < 0.05)[0]
         rec["t_tau_below_5pct"] = float(r.time[peak + below[0]]) if below.size else None
-        wall, part = r.wall_charge, r.particle_charge
-        scale = float(np.nanmax(np.abs(part))) if np.any(part) else 0.0
-        if np.isfinite(wall).any() and scale > 0:
-            # SPEC §4: charge is conserved, drum charge + particle charge = 0
-            rec["charge_conservation_error"] = float(np.nanmax(np.abs(wall + part)) / scale)
-        log_q = r.particle_charge_log
-        if np.isfinite(log_q).any() and scale > 0:
-            rec["dump_vs_log_charge_error"] = float(np.nanmax(np.abs(log_q - part)) / scale)
+        rec.update(_charge_checks(run, r.step, r.particle_charge))
     return rec
+
+
+def _charge_checks(run: RunData, steps: np.ndarray, dump_q: np.ndarray) -> dict[str, Any]:
+    """Charge bookkeeping, relative to the largest particle charge.
+
+    ``charge_conservation_error``: max |Q_wall + Q_particles| over the thermo rows (SPEC §4,
+    the drum loses what the particles gain); ``dump_vs_log_charge_error``: max |Σq(dump) −
+    Q_particles(log)| over dump steps that are also thermo steps (no interpolation).
+    """
+    out: dict[str, Any] = {}
+    wall = run.thermo_series("wall_charge")
+    part = run.thermo_series("particle_charge")
+    if part is None:
+        return out
+    p_steps, p_q = part
+    scale = max(float(np.max(np.abs(p_q), initial=0.0)),
+                float(np.max(np.abs(dump_q), initial=0.0)))
+    if scale == 0:
+        return out
+    if wall is not None:
+        common, iw, ip = np.intersect1d(wall[0], p_steps, return_indices=True)
+        if common.size:
+            out["charge_conservation_error"] = float(
+                np.max(np.abs(wall[1][iw] + p_q[ip])) / scale)
+    common, idump, ilog = np.intersect1d(steps, p_steps, return_indices=True)
+    out["dump_steps_in_log"] = int(common.size)
+    if common.size:
+        out["dump_vs_log_charge_error"] = float(
+            np.max(np.abs(dump_q[idump] - p_q[ilog])) / scale)
+    return out
 
 
 def _write_figures(run: RunData, out: Path, ts: ChargeTimeSeries, maps: PolarChargeMaps,

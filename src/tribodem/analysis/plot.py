@@ -40,6 +40,20 @@ __all__ = [
 
 NANO, MICRO = 1e9, 1e6
 CMAP = "viridis"
+_PREFIXES = ((1e-15, "f"), (1e-12, "p"), (1e-9, "n"), (1e-6, "µ"), (1e-3, "m"), (1.0, ""))
+
+
+def si_scale(values: np.ndarray, unit: str) -> tuple[float, str]:
+    """Display factor and unit label with an SI prefix that keeps |values| in [1, 1000)."""
+    finite = np.abs(np.asarray(values, dtype=np.float64))
+    finite = finite[np.isfinite(finite)]
+    top = float(finite.max()) if finite.size else 0.0
+    factor, prefix = _PREFIXES[-1]
+    for f, p in _PREFIXES:
+        if top < f * 1000:
+            factor, prefix = f, p
+            break
+    return 1.0 / factor, prefix + unit
 
 
 def _norm(values: np.ndarray) -> Normalize:
@@ -212,16 +226,18 @@ def figure_charging(table, fit: ChargingFit | None, fit_fixed: ChargingFit | Non
     fig = Figure(figsize=(13, 4), layout="constrained")
     axs = fig.subplots(1, 3)
     t = table["time"].to_numpy()
-    plot_charging(axs[0], t, table["particle_charge"].to_numpy(), scale=NANO,
-                  ylabel="charge (nC)", label="particles (dump)")
+    q = table["particle_charge"].to_numpy()
+    qs, qunit = si_scale(q, "C")
+    plot_charging(axs[0], t, q, scale=qs, ylabel=f"charge ({qunit})", label="particles (dump)")
     wall = table["wall_charge"].to_numpy()
     if np.isfinite(wall).any():
-        plot_charging(axs[0], t, -wall, scale=NANO, ylabel="charge (nC)",
+        plot_charging(axs[0], t, -wall, scale=qs, ylabel=f"charge ({qunit})",
                       label="−drum (log)", style="-")
     axs[0].legend(fontsize=8)
     axs[0].set_title("charge accumulation (Fig. 13)", fontsize=10)
-    plot_charging(axs[1], t, table["charge_to_mass"].to_numpy(), scale=MICRO,
-                  ylabel="charge-to-mass ratio (µC/kg)")
+    qm = table["charge_to_mass"].to_numpy()
+    ms, munit = si_scale(qm, "C/kg")
+    plot_charging(axs[1], t, qm, scale=ms, ylabel=f"charge-to-mass ratio ({munit})")
     axs[1].set_title("charge-to-mass ratio (Fig. 14)", fontsize=10)
     plot_charging(axs[2], t, table["sigma_mean"].to_numpy(), scale=MICRO,
                   ylabel="σ_p (µC/m²)", label="σ_p", fit=fit,
@@ -232,7 +248,7 @@ def figure_charging(table, fit: ChargingFit | None, fit_fixed: ChargingFit | Non
                     label=_fit_label(fit_fixed, fixed=True))
         axs[2].axhline(fit_fixed.sigma_inf * MICRO, color="0.6", ls=":", lw=1,
                        label="ε0 ΔW/(ξ z)")
-    axs[2].legend(fontsize=8, loc="lower right")
+    axs[2].legend(fontsize=8, loc="best")
     axs[2].set_title("mean surface charge density (Fig. 15)", fontsize=10)
     if title:
         fig.suptitle(title)
