@@ -29,6 +29,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from tribodem.refdem._vector import cross
+
 __all__ = ["ContactForces", "beta_from_restitution", "hertz_mindlin", "shear_modulus_eff",
            "youngs_modulus_eff"]
 
@@ -110,7 +112,7 @@ def hertz_mindlin(en: Array, deltan: Array, vrel: Array, omega_i: Array, omega_j
         reff = rad_i * rad_j / (rad_i + rad_j)
         c_j = rad_j - 0.5 * deltan
         wr = c_i[:, None] * omega_i + c_j[:, None] * omega_j
-    vtr = vt - np.cross(wr, en)
+    vtr = vt - cross(wr, en)
 
     sqrtval = np.sqrt(reff * deltan)
     sn = 2.0 * y_eff * sqrtval
@@ -135,7 +137,7 @@ def hertz_mindlin(en: Array, deltan: Array, vrel: Array, omega_i: Array, omega_j
             shear = np.where(slide[:, None], -ft / kt[:, None], shear)
     else:
         ft = ft - gammat[:, None] * vtr
-    tor = np.cross(en, ft)
+    tor = cross(en, ft)
     torque_i = -c_i[:, None] * tor
     torque_j = np.zeros_like(tor) if c_j is None else -c_j[:, None] * tor
     return ContactForces(force_i=fn[:, None] * en + ft, torque_i=torque_i, torque_j=torque_j,

@@ -32,79 +32,15 @@ from tribodem.refdem.contact import (
     shear_modulus_eff,
     youngs_modulus_eff,
 )
-from tribodem.refdem.neighbors import pair_candidates, wall_candidates
+from tribodem.refdem.neighbors import pair_candidates
 from tribodem.refdem.rigid import angmom_to_omega, normalize, quat_to_matrix, richardson
 from tribodem.refdem.scene import Scene
-from tribodem.refdem.walls import closest_points, mesh_topology
+from tribodem.refdem._vector import cross
+from tribodem.refdem.wallset import WallSet
 
 __all__ = ["Simulation"]
 
 Array = NDArray[np.float64]
-
-
-def _rotation(axis: Array, angle: float) -> Array:
-    """Rotation matrix about unit ``axis`` by ``angle`` [rad] (Rodrigues)."""
-    k = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
-    kx = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
-    return np.eye(3) + math.sin(angle) * kx + (1.0 - math.cos(angle)) * kx @ kx
-
-
-class _Walls:
-    """All wall meshes concatenated, with per-triangle mesh index and topology."""
-
-    def __init__(self, scene: Scene) -> None:
-        tris, mesh_of, active, group, bound, off = [], [], [], [], [], 0
-        for k, w in enumerate(scene.walls):
-            topo = mesh_topology(w.vertices, w.faces)
-            tris.append(np.asarray(w.vertices, dtype=float)[topo.faces])
-            mesh_of.append(np.full(topo.faces.shape[0], k))
-            active.append(topo.active)
-            group.append(topo.group + off)
-            off += int(topo.group.max()) + 1
-            bound.append(topo.bound_radius)
-        self.n = len(scene.walls)
-        self.walls = scene.walls
-        if self.n:
-            self.tri0 = np.concatenate(tris)
-            self.mesh = np.concatenate(mesh_of).astype(np.int64)
-            self.active = np.concatenate(active)
-            self.group = np.concatenate(group).astype(np.int64)
-            self.bound = np.concatenate(bound)
-        else:
-            self.tri0 = np.zeros((0, 3, 3))
-            self.mesh = np.zeros(0, dtype=np.int64)
-            self.active = np.zeros((0, 7), dtype=bool)
-            self.group = np.zeros(0, dtype=np.int64)
-            self.bound = np.zeros(0)
-        self.ngroups = off
-        self.tri = self.tri0.copy()
-        self.angle = np.zeros(self.n)
-        self.omega = np.array([w.angular_velocity for w in scene.walls], dtype=float)
-        self.axis = np.array([np.asarray(w.axis, float) / np.linalg.norm(w.axis)
-                              for w in scene.walls]).reshape(-1, 3)
-        self.origin = np.array([w.origin for w in scene.walls], dtype=float).reshape(-1, 3)
-        self.reach = np.array([np.linalg.norm(self.tri0[self.mesh == k] - self.origin[k], axis=2).max()
-                               for k in range(self.n)])
-
-    def advance(self, dt: float) -> float:
-        """Turn rotating meshes by ω dt; return the largest node displacement [m]."""
-        moved = 0.0
-        for k, w in enumerate(self.walls):
-            if self.omega[k] == 0.0:
-                continue
-            self.angle[k] += self.omega[k] * dt
-            if w.move_mesh:
-                sel = self.mesh == k
-                rot = _rotation(self.axis[k], self.angle[k])
-                self.tri[sel] = (self.tri0[sel] - self.origin[k]) @ rot.T + self.origin[k]
-                moved = max(moved, abs(self.omega[k] * dt) * self.reach[k])
-        return moved
-
-    def velocity(self, points: Array, tri_index: NDArray[np.int64]) -> Array:
-        """Wall velocity ω × (p - origin) at contact points (n, 3) [m/s]."""
-        k = self.mesh[tri_index]
-        w = self.omega[k][:, None] * self.axis[k]
-        return np.cross(w, points - self.origin[k])
 
 
 class Simulation:
@@ -154,7 +90,7 @@ class Simulation:
         self.time = 0.0
 
         self._build_type_tables()
-        self.walls = _Walls(scene)
+        self.walls = WallSet(scene.walls)
         self._set_x()
         self.v = self.sphere_velocities()
         self.pair_i = self.pair_j = np.zeros(0, dtype=np.int64)
@@ -164,6 +100,7 @@ class Simulation:
         self.wall_slot_keys = np.zeros(0, dtype=np.int64)
         self.wall_shear = np.zeros((0, 3))
         self.rebuilds = 0
+        self.wall_rebuilds = 0
 
         ch = scene.charge
         self.tracker: ChargeTracker | None = None
@@ -173,7 +110,8 @@ class Simulation:
             wall_phi = np.array([w.work_function for w in scene.walls], dtype=float)
             self.tracker = ChargeTracker(ch, a_sp, phi, wall_phi, scene.charge_initial)
         self.charging = bool(charging) and self.tracker is not None
-        self._rebuild()
+        self._rebuild_pairs()
+        self._rebuild_walls()
         self._forces(update_history=False)
 
     # ------------------------------------------------------------------ setup
@@ -228,10 +166,10 @@ class Simulation:
 
     def sphere_velocities(self) -> Array:
         """Primary-sphere velocities v_cm + ω × (R e) (n, 3) [m/s]."""
-        return self.vcm[self.body] + np.cross(self.omega[self.body], self.rdisp)
+        return self.vcm[self.body] + cross(self.omega[self.body], self.rdisp)
 
     # ------------------------------------------------------------------ lists
-    def _rebuild(self) -> None:
+    def _rebuild_pairs(self) -> None:
         self.rebuilds += 1
         n = self.nspheres
         pi, pj = pair_candidates(self.x, self.radius, self.body, self.skin)
@@ -248,34 +186,41 @@ class Simulation:
         mi, mj = self.mass[self.body[pi]], self.mass[self.body[pj]]
         self.pair_par = (self.y_eff[ti, tj], self.g_eff[ti, tj], self.beta[ti, tj], self.mu[ti, tj],
                          mi * mj / (mi + mj), self.area_factor[ti, tj])
+        self.pair_rad = (self.radius[pi], self.radius[pj])
         if self.tracker is not None:
             self.tracker.remap_pairs(keys)
+        self.x_pairs = self.x.copy()
 
+    def _rebuild_walls(self) -> None:
         wl = self.walls
-        ws, wt = wall_candidates(self.x, self.radius, wl.tri, wl.bound, wl.group, self.skin)
-        skeys = ws * max(wl.ngroups, 1) + wl.group[wt]
-        ukeys, slot = np.unique(skeys, return_inverse=True)
+        self.wall_rebuilds += 1
+        ws, wt = wl.candidates(self.x, self.radius, self.skin)
+        ukeys, slot = np.unique(ws * wl.ngroups + wl.group[wt], return_inverse=True)
         wshear = np.zeros((ukeys.size, 3))
         if self.wall_slot_keys.size and ukeys.size:
             pos = np.minimum(np.searchsorted(self.wall_slot_keys, ukeys), self.wall_slot_keys.size - 1)
             hit = self.wall_slot_keys[pos] == ukeys
             wshear[hit] = self.wall_shear[pos[hit]]
-        self.wall_s, self.wall_t, self.wall_slot = ws, wt, slot.astype(np.int64)
+        self.wall_s, self.wall_t, self.wall_slot = ws, wt, slot.reshape(-1).astype(np.int64)
         self.wall_slot_keys, self.wall_shear = ukeys, wshear
-        tw = np.array([w.atom_type for w in wl.walls], dtype=np.int64)[wl.mesh[wt]] if wt.size \
-            else np.zeros(0, dtype=np.int64)
+        tw = np.array([w.atom_type for w in wl.walls], dtype=np.int64)[wl.mesh[wt]]
         ts = self.atom_type[ws]
         self.wall_par = (self.y_eff[ts, tw], self.g_eff[ts, tw], self.beta[ts, tw], self.mu[ts, tw],
                          self.mass[self.body[ws]], self.area_factor[ts, tw])
-        self.x_build = self.x.copy()
-        self.wall_moved = 0.0
+        self.x_walls = [wl.to_frame(self.x, k) for k in range(wl.n)]
 
-    def _check_lists(self, wall_moved: float) -> None:
-        self.wall_moved += wall_moved
-        d = self.x - self.x_build
-        dmax = math.sqrt(float(np.einsum("ij,ij->i", d, d).max())) if d.size else 0.0
-        if 2.0 * dmax > self.skin or dmax + self.wall_moved > self.skin:
-            self._rebuild()
+    @staticmethod
+    def _moved(a: Array, b: Array) -> float:
+        d = a - b
+        return math.sqrt(float(np.einsum("ij,ij->i", d, d).max())) if d.size else 0.0
+
+    def _check_lists(self) -> None:
+        if 2.0 * self._moved(self.x, self.x_pairs) > self.skin:
+            self._rebuild_pairs()
+        wl = self.walls
+        if any(self._moved(wl.to_frame(self.x, k), self.x_walls[k]) > self.skin
+               for k in range(wl.n)):
+            self._rebuild_walls()
 
     # ------------------------------------------------------------------ forces
     def _forces(self, update_history: bool = True) -> None:
@@ -293,62 +238,53 @@ class Simulation:
         r2 = np.einsum("ij,ij->i", d, d)
         touch = r2 < self.pair_rsum * self.pair_rsum
         idx = np.flatnonzero(touch)
-        new_shear = np.zeros_like(self.pair_shear)
+        area = np.zeros(0)
         if idx.size:
             ii, jj = pi[idx], pj[idx]
             r = np.sqrt(r2[idx])
             en = d[idx] / r[:, None]
             deltan = self.pair_rsum[idx] - r
             y, g, b, mu, meff, af = (p[idx] for p in self.pair_par)
-            res = hertz_mindlin(en, deltan, v[ii] - v[jj], omega_s[ii], omega_s[jj],
-                                self.radius[ii], self.radius[jj], meff, y, g, b, mu,
-                                self.pair_shear[idx], dt, update_history)
+            ri, rj = self.pair_rad[0][idx], self.pair_rad[1][idx]
+            res = hertz_mindlin(en, deltan, v[ii] - v[jj], omega_s[ii], omega_s[jj], ri, rj, meff,
+                                y, g, b, mu, self.pair_shear[idx], dt, update_history)
+            new_shear = np.zeros_like(self.pair_shear)
             new_shear[idx] = res.shear
+            self.pair_shear = new_shear
             ends_s += [ii, jj]
             ends_f += [res.force_i, -res.force_i]
             ends_t += [res.torque_i, res.torque_j]
             if track:
-                ri, rj = self.radius[ii], self.radius[jj]
                 area = math.pi * (ri * rj / (ri + rj)) * deltan * af
-        self.pair_shear = new_shear
+        elif self.pair_shear.size:
+            self.pair_shear = np.zeros_like(self.pair_shear)
         if track:
-            tracker.pairs(pi, pj, touch, idx, area if idx.size else np.zeros(0))
+            tracker.pairs(pi, pj, touch, idx, area)
 
         # sphere-wall
         ws, wt = self.wall_s, self.wall_t
-        new_wshear = np.zeros_like(self.wall_shear)
         walls_done = False
         if ws.size:
             wl = self.walls
-            tri = wl.tri[wt]
-            p = x[ws]
-            cp, region = closest_points(p, tri[:, 0], tri[:, 1], tri[:, 2])
-            dv = p - cp
-            dist2 = np.einsum("ij,ij->i", dv, dv)
-            rad = self.radius[ws]
-            ok = (dist2 < rad * rad) & wl.active[wt, region]
-            idx = np.flatnonzero(ok)
-            if idx.size:
-                slot = self.wall_slot[idx]
-                first = np.ones(idx.size, dtype=bool)
-                first[1:] = slot[1:] != slot[:-1]
-                idx, slot = idx[first], slot[first]
-                s = ws[idx]
-                dist = np.sqrt(dist2[idx])
-                en = dv[idx] / dist[:, None]
-                deltan = rad[idx] - dist
-                y, g, b, mu, meff, af = (q[idx] for q in self.wall_par)
-                vw = wl.velocity(cp[idx], wt[idx])
-                res = hertz_mindlin(en, deltan, v[s] - vw, omega_s[s], None, self.radius[s], None,
-                                    meff, y, g, b, mu, self.wall_shear[slot], dt, update_history)
+            wc = wl.contacts(x, self.radius, ws, wt)
+            new_wshear = np.zeros_like(self.wall_shear)
+            if wc.cand.size:
+                c = wc.cand
+                s = ws[c]
+                slot = self.wall_slot[c]
+                y, g, b, mu, meff, af = (q[c] for q in self.wall_par)
+                vw = wl.velocity(wc.point, wt[c])
+                res = hertz_mindlin(wc.en, wc.deltan, v[s] - vw, omega_s[s], None, self.radius[s],
+                                    None, meff, y, g, b, mu, self.wall_shear[slot], dt,
+                                    update_history)
                 new_wshear[slot] = res.shear
                 ends_s.append(s)
                 ends_f.append(res.force_i)
                 ends_t.append(res.torque_i)
                 if track:
-                    self._wall_charging(s, wl.mesh[wt[idx]], deltan, af)
+                    self._wall_charging(s, wl.mesh[wt[c]], wc.deltan, af)
                     walls_done = True
-        self.wall_shear = new_wshear
+            self.wall_shear = new_wshear
         if track:
             if not walls_done:
                 for k in range(self.walls.n):
@@ -362,7 +298,7 @@ class Simulation:
         if ends_s:
             s = np.concatenate(ends_s)
             f = np.concatenate(ends_f)
-            t = np.concatenate(ends_t) + np.cross(self.rdisp[s], f)
+            t = np.concatenate(ends_t) + cross(self.rdisp[s], f)
             bid = self.body[s]
             for k in range(3):
                 self.fcm[:, k] = np.bincount(bid, f[:, k], minlength=nb)
@@ -398,10 +334,10 @@ class Simulation:
             self.rot = quat_to_matrix(self.quat)
             self._set_x()
             self.v = self.sphere_velocities()
-            moved = self.walls.advance(dt)
+            self.walls.advance(dt)
             self.step_count += 1
             self.time += dt
-            self._check_lists(moved)
+            self._check_lists()
             self._forces(update_history=True)
             self.vcm += dtf * self.fcm * minv
             self.angmom += dtf * self.tcm
