@@ -18,7 +18,7 @@ from scipy.optimize import minimize
 from scipy.sparse import csr_matrix
 from scipy.spatial import cKDTree
 
-__all__ = ["covered_seeds", "greedy_cover", "merge_to"]
+__all__ = ["covered_seeds", "greedy_cover", "merge_to", "tighten"]
 
 TIE_WEIGHT = 1e-2
 """Weight of the parent's own volume in the merge cost, breaking ties between
@@ -161,3 +161,18 @@ def merge_to(n: int, centers: NDArray, radii: NDArray, seeds: NDArray,
     ids = sorted(spheres)
     return (np.array([spheres[k][0] for k in ids]).reshape(-1, 3),
             np.array([spheres[k][1] for k in ids]))
+
+
+def tighten(centers: NDArray, radii: NDArray, seeds: NDArray) -> tuple[NDArray, NDArray]:
+    """Shrink each sphere to the minimum enclosing ball of the seeds it covers.
+
+    Every seed covered before stays covered (by the same sphere); radii only
+    shrink. A sphere covering no seed is left as it is.
+    """
+    tree = cKDTree(seeds)
+    c_out, r_out = centers.copy(), radii.copy()
+    for i, (c, r) in enumerate(zip(centers, radii, strict=True)):
+        idx = tree.query_ball_point(c, r * (1 + 1e-9))
+        if idx:
+            c_out[i], r_out[i] = _min_enclosing(seeds[idx], c, r)
+    return c_out, r_out

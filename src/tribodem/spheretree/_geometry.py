@@ -21,8 +21,8 @@ from numpy.typing import NDArray
 __all__ = [
     "inside_mesh",
     "point_triangle_distance",
-    "surface_distance",
     "sphere_union_depth",
+    "surface_distance",
     "winding_number",
 ]
 
@@ -241,7 +241,7 @@ def _pair_sq(points: NDArray, tri: NDArray, pair_p: NDArray, pair_t: NDArray) ->
     return out
 
 
-def _closest_sq(p, A, B, C, ab, ac):  # noqa: ANN001, ANN202
+def _closest_sq(p, A, B, C, ab, ac):
     """Squared distance from p (m,1,3) to triangles (1,f,3), Ericson (2005) §5.1.5."""
     dot = lambda u, v: np.einsum("ijk,ijk->ij", *np.broadcast_arrays(u, v))  # noqa: E731
     ap = p - A

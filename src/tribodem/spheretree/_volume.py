@@ -142,8 +142,8 @@ def match_volume(centers: NDArray, radii: NDArray, samples: VolumeSamples, v_tar
     [R_MIN, r_max].
     """
     x = samples.points
-    d = np.sqrt(((x[:, 0, None] - centers[None, :, 0]) ** 2 + (x[:, 1, None] - centers[None, :, 1]) ** 2
-                 + (x[:, 2, None] - centers[None, :, 2]) ** 2))
+    d = np.sqrt((x[:, 0, None] - centers[None, :, 0]) ** 2 + (x[:, 1, None] - centers[None, :, 1]) ** 2
+                 + (x[:, 2, None] - centers[None, :, 2]) ** 2)
 
     def vol(delta: float) -> float:
         r = np.clip(radii + delta, R_MIN, r_max)

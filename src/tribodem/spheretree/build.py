@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 from tribodem.errors import SphereTreeError
 from tribodem.mesh.mass import mass_properties
 from tribodem.spheretree._blas import single_thread_blas
-from tribodem.spheretree._cover import covered_seeds, greedy_cover, merge_to
+from tribodem.spheretree._cover import covered_seeds, greedy_cover, merge_to, tighten
 from tribodem.spheretree._medial import medial_spheres, surface_seeds, unique_points
 from tribodem.spheretree._volume import (
     kmeans_spheres,
@@ -148,6 +148,8 @@ def _fit_normalised(tri: NDArray, n: int, fit: str, n_samples: int, rng: np.rand
     samples = volume_samples(tri, seeds, n_vol, pad=surface_tol + 0.05, rng=rng)
     centers, radii = merge_to(n, c_med[chosen], r_cov[chosen], seeds,
                               samples.points[~samples.inside], samples.cell_volume)
+    if fit == "cover":
+        centers, radii = tighten(centers, radii, seeds)
     if len(radii) < n:
         if fit == "cover":
             raise SphereTreeError(f"-n {n}: the medial axis sampled with {len(seeds)} seeds supports "

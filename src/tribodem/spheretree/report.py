@@ -12,7 +12,8 @@ ray-parity inside test) cross-checks volume and IoU with its standard error.
 Metrics (SPEC §2): volume error (V_U − V_P)/V_P; IoU = |U∩P| / |U∪P|;
 coverage = fraction of area-uniform surface samples of P inside U; max_out =
 largest distance from the union's boundary outside P to P's surface [m];
-max_in = largest distance from a surface point of P outside U to U [m];
+max_in = largest distance from a surface point of P outside U to U [m]
+(surface samples and the mesh vertices);
 inertia_error = ‖I_U − I_P‖_F / ‖I_P‖_F, both about P's centre of mass in the
 body frame at equal density.
 """
@@ -176,7 +177,8 @@ def fit_report(tree: SphereTree, mesh: trimesh.Trimesh, samples: int = 20000,
                                             seed=int(rng.integers(2**31)))
     depth = sphere_union_depth(surf, c, r)
     coverage = float((depth >= -1e-9).mean())
-    max_in = float(max(0.0, -depth.min()))
+    # the mesh vertices join the samples for the gap: corners are where it peaks
+    max_in = float(max(0.0, -depth.min(), -sphere_union_depth(v, c, r).min()))
     max_out = _max_outward(c, r, tri, samples, rng)
     i_p = mp.inertia
     inertia_error = float(np.linalg.norm(inertia_u - i_p) / np.linalg.norm(i_p))
