@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import math
 import re
+import resource
 import subprocess
 import sys
 import tempfile
@@ -164,13 +165,17 @@ def main(argv: list[str] | None = None) -> int:
             atoms = re.findall(r"with (\d+) atoms", settled.stdout)
             print(f"settled: {atoms[-1] if atoms else '?'} atoms after {args.settle_steps} steps")
         times: dict[str, float] = {"without": math.inf, "with": math.inf}
+        cpu: dict[str, float] = {"without": math.inf, "with": math.inf}
         fix_time, last = math.nan, []
         for _ in range(args.repeat):  # alternate, keep the fastest of each (shared machine)
             for with_fix in (False, True):
                 name = "with" if with_fix else "without"
                 deck = work / f"in.drum_{name}"
                 deck.write_text(_drum_deck(args.steps, with_fix), encoding="ascii")
+                before = resource.getrusage(resource.RUSAGE_CHILDREN)
                 res = run_deck(deck, nprocs=args.nprocs, log=f"log.{name}")
+                after = resource.getrusage(resource.RUSAGE_CHILDREN)
+                cpu[name] = min(cpu[name], after.ru_utime - before.ru_utime)
                 loop = _loop_time(res.stdout)
                 if loop < times[name]:
                     times[name] = loop
@@ -191,7 +196,12 @@ def main(argv: list[str] | None = None) -> int:
             f"fix tribocharge time:  {fix_time:.3f} s = {100 * share:.1f} % of the step "
             "(modify_timing)"
         )
-        print(f"slow-down with fix:    {100 * slowdown:+.1f} %")
+        print(f"slow-down with fix:    {100 * slowdown:+.1f} % (loop wall time)")
+        print(
+            f"user CPU time of the whole run: {cpu['without']:.3f} s without, {cpu['with']:.3f} s "
+            f"with the fix ({100 * (cpu['with'] / cpu['without'] - 1):+.1f} %, insensitive to "
+            "other load on the machine)"
+        )
         if last:
             print("last thermo row (step atoms q_wall q_particles n_wall n_pair g_max):")
             print(f"  {last[-1].strip()}")

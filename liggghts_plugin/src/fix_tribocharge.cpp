@@ -81,7 +81,7 @@ FixTribocharge::FixTribocharge(LAMMPS *lmp, int narg, char **arg) :
   k_s_(-1.0), gap_wall_(DEFAULT_GAP_WALL), gap_pair_(DEFAULT_GAP_PARTICLE),
   image_factor_(DEFAULT_IMAGE_FACTOR), gain_cap_(0.0), stiffness_mode_(STIFF_NONE),
   ntypes_(0), nmesh_(0), init_charge_pending_(false), fix_ms_(NULL), warned_no_history_(false),
-  ncol_(0), col_wall_area_(0), col_wall_overlap_(0), col_npartner_(0), col_partner_(0),
+  ncol_(0), nmax_(0), col_wall_area_(0), col_wall_overlap_(0), col_npartner_(0), col_partner_(0),
   state_(NULL), flags_(NULL),
   n_wall_base_(0.0), n_wall_part_(0.0), n_pair_base_(0.0), n_pair_part_(0.0),
   gmax_base_(0.0), gmax_part_(0.0), n_over_base_(0.0), n_over_part_(0.0),
@@ -751,7 +751,8 @@ void FixTribocharge::post_run()
 
 void FixTribocharge::grow_arrays(int nmax)
 {
-  const int old = state_ ? atom->nmax : 0;  // atom->nmax is updated after this call
+  // AtomVec::grow has already set atom->nmax, so the old size is tracked here
+  const int old = nmax_;
   memory->grow(state_, nmax, ncol_, "fix_tribocharge:state");
   memory->grow(flags_, nmax, "fix_tribocharge:flags");
   array_atom = state_;
@@ -759,6 +760,7 @@ void FixTribocharge::grow_arrays(int nmax)
     std::fill(state_[i], state_[i] + ncol_, 0.0);
     flags_[i] = 0;
   }
+  nmax_ = nmax;
 }
 
 /* ---------------------------------------------------------------------- */

@@ -85,6 +85,7 @@ class FixTribocharge : public Fix {
 
   // per-atom state: one row of ncol_ doubles per atom (see .cpp for layout)
   int ncol_;
+  int nmax_;    // rows allocated in state_ and flags_
   int col_wall_area_, col_wall_overlap_, col_npartner_, col_partner_;
   double **state_;
   int *flags_;  // compact per-atom mirror of the row: bits 0-7 running pair collisions,
