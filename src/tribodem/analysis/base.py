@@ -169,7 +169,7 @@ class _Progress:
     """Prints 'frame i/N' to a stream at most twice a second."""
 
     def __init__(self, stream: TextIO | None, nfiles: int) -> None:
-        self.stream, self.nfiles, self.n, self.t0, self.last = stream, nfiles, 0, 0.0, 0.0
+        self.stream, self.nfiles, self.n = stream, nfiles, 0
         self.files: set[str] = set()
         self.t0 = self.last = time.monotonic()
 

@@ -294,7 +294,8 @@ def _write_figures(run: RunData, out: Path, ts: ChargeTimeSeries, maps: PolarCha
     save(plot.figure_tau(t, r.tau, title=f"{name}: intra-particle charge deviation τ (Fig. 18)"),
          "tau.png")
     f17 = frames[-1]
-    save(plot.figure_primary_charge(f17, rng=np.random.default_rng(seed),
+    k17 = int(np.argmin(np.abs(t - f17.time)))
+    save(plot.figure_primary_charge(f17, r.q_by_index[k17], rng=np.random.default_rng(seed),
                                     title=f"{name}: charge per primary sphere, "
                                           f"t = {f17.time:.2f} s (Fig. 17)"),
          "primary_charge.png")

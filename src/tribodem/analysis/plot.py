@@ -139,12 +139,13 @@ def plot_tau(ax: Axes, t: np.ndarray, tau: np.ndarray, label: str | None = None)
     ax.grid(True, alpha=0.3)
 
 
-def plot_primary_charge(ax: Axes, frame: SphereFrame, n_particles: int = 6,
-                        rng: np.random.Generator | None = None) -> None:
+def plot_primary_charge(ax: Axes, frame: SphereFrame, mean_by_index: np.ndarray | None = None,
+                        n_particles: int = 6, rng: np.random.Generator | None = None) -> None:
     """Charge of each primary sphere vs its index for a few particles (Fig. 17), in fC.
 
-    Also draws q̄_si, the mean over all particles (thick line). Particles are drawn at
-    random with ``rng`` (default: the first ``n_particles`` labels).
+    ``mean_by_index`` (q̄_si of this frame [C], from ``ChargeTimeSeries``) is drawn as a
+    thick line. Particles are drawn at random with ``rng`` (default: the first
+    ``n_particles`` labels).
     """
     labels = np.unique(frame.labels)
     pick = (rng.choice(labels, min(n_particles, labels.size), replace=False)
@@ -154,13 +155,12 @@ def plot_primary_charge(ax: Axes, frame: SphereFrame, n_particles: int = 6,
         order = np.argsort(frame.index[sel])
         ax.plot(frame.index[sel][order] + 1, frame.q[sel][order] * 1e15, "o-", ms=3, lw=0.8,
                 alpha=0.8, label=f"particle {lab}")
-    n_sp = int(frame.index.max()) + 1 if frame.index.size else 0
-    mean = np.bincount(frame.index, frame.q, n_sp) / np.maximum(np.bincount(frame.index,
-                                                                            minlength=n_sp), 1)
-    ax.plot(np.arange(1, n_sp + 1), mean * 1e15, "k-", lw=2.5, label="mean q̄_si")
+    if mean_by_index is not None:
+        idx = np.arange(1, len(mean_by_index) + 1)
+        ax.plot(idx, np.asarray(mean_by_index) * 1e15, "k-", lw=2.5, label="mean q̄_si")
     ax.set_xlabel("primary-sphere index i")
     ax.set_ylabel("q_si (fC)")
-    ax.set_xticks(np.arange(1, n_sp + 1))
+    ax.set_xticks(np.arange(1, int(frame.index.max(initial=0)) + 2))
     ax.grid(True, alpha=0.3)
 
 
@@ -248,6 +248,9 @@ def figure_charging(table, fit: ChargingFit | None, fit_fixed: ChargingFit | Non
                     label=_fit_label(fit_fixed, fixed=True))
         axs[2].axhline(fit_fixed.sigma_inf * MICRO, color="0.6", ls=":", lw=1,
                        label="ε0 ΔW/(ξ z)")
+    if fit is not None and not fit.ok:
+        axs[2].text(0.03, 0.97, "free eq. 9 fit not determined\n(series too short or flat)",
+                    transform=axs[2].transAxes, va="top", fontsize=8, color="0.3")
     axs[2].legend(fontsize=8, loc="best")
     axs[2].set_title("mean surface charge density (Fig. 15)", fontsize=10)
     if title:
@@ -273,12 +276,12 @@ def figure_tau(t: np.ndarray, tau: np.ndarray, title: str = "") -> Figure:
     return fig
 
 
-def figure_primary_charge(frame: SphereFrame, rng: np.random.Generator | None = None,
-                          title: str = "") -> Figure:
+def figure_primary_charge(frame: SphereFrame, mean_by_index: np.ndarray | None = None,
+                          rng: np.random.Generator | None = None, title: str = "") -> Figure:
     """Charge per primary-sphere index for a few particles (Fig. 17)."""
     fig = Figure(figsize=(6.5, 4.2), layout="constrained")
     ax = fig.subplots()
-    plot_primary_charge(ax, frame, rng=rng)
+    plot_primary_charge(ax, frame, mean_by_index, rng=rng)
     ax.legend(fontsize=7, ncol=2)
     ax.set_title(title or f"intra-particle charge at t = {frame.time:.2f} s (Fig. 17)",
                  fontsize=10)
