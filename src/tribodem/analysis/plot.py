@@ -249,7 +249,7 @@ def figure_charging(table, fit: ChargingFit | None, fit_fixed: ChargingFit | Non
         axs[2].axhline(fit_fixed.sigma_inf * MICRO, color="0.6", ls=":", lw=1,
                        label="ε0 ΔW/(ξ z)")
     if fit is not None and not fit.ok:
-        axs[2].text(0.03, 0.97, "free eq. 9 fit not determined\n(series too short or flat)",
+        axs[2].text(0.03, 0.88, "free eq. 9 fit not determined\n(series too short or flat)",
                     transform=axs[2].transAxes, va="top", fontsize=8, color="0.3")
     axs[2].legend(fontsize=8, loc="best")
     axs[2].set_title("mean surface charge density (Fig. 15)", fontsize=10)
