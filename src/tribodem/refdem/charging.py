@@ -53,6 +53,9 @@ class ChargeTracker:
         self.n_wall = np.zeros(n)
         self.n_pair = np.zeros(n)
         self.wall_area = np.zeros((nmesh, n))
+        self.wall_overlap = np.zeros((nmesh, n))
+        self.last_area = np.zeros(n)
+        self.last_overlap = np.zeros(n)
         self.wall_charge = np.zeros(nmesh)
         self.pair_area = np.zeros(0)
         self.pair_keys = np.zeros(0, dtype=np.int64)
@@ -102,14 +105,16 @@ class ChargeTracker:
         self._tally(gain)
         self.pair_area[ended] = 0.0
 
-    def walls(self, mesh: int, spheres: IntArray, area_now: Array) -> None:
+    def walls(self, mesh: int, spheres: IntArray, area_now: Array, overlap_now: Array) -> None:
         """Update wall collisions with ``mesh``: ``spheres`` touching it this step
-        (unique) with their largest (corrected) contact areas [m²]."""
+        (unique) with their largest (corrected) contact areas [m²] and overlaps [m]."""
         running = self.wall_area[mesh]
+        deepest = self.wall_overlap[mesh]
         touching = np.zeros(running.shape[0], dtype=bool)
         if spheres.size:
             touching[spheres] = True
             running[spheres] = np.maximum(running[spheres], area_now)
+            deepest[spheres] = np.maximum(deepest[spheres], overlap_now)
         ended = np.flatnonzero((running > 0.0) & ~touching)
         if ended.size == 0:
             return
@@ -124,7 +129,10 @@ class ChargeTracker:
         self.n_wall[ended] += 1.0
         self.total_wall_collisions += int(ended.size)
         self._tally(gain)
+        self.last_area[ended] = area
+        self.last_overlap[ended] = deepest[ended]
         running[ended] = 0.0
+        deepest[ended] = 0.0
 
     def end_step(self) -> None:
         self.q += self._dq

@@ -154,6 +154,24 @@ class Simulation:
             raise EngineError("reference scene has no charge model; set Scene.charge")
         self.charging = True
 
+    def set_body_state(self, body: int, position: Array, velocity: Array,
+                       omega: Array | None = None) -> None:
+        """Reset one body's centre of mass, velocity and angular velocity (LIGGGHTS ``set``)."""
+        self.xcm[body] = position
+        self.vcm[body] = velocity
+        w = np.zeros(3) if omega is None else np.asarray(omega, dtype=float)
+        r = self.rot[body]
+        self.angmom[body] = r @ (self.moments[body] * (r.T @ w))
+        self.omega = angmom_to_omega(self.angmom, self.rot, self.moments)
+        self._set_x()
+        self.v = self.sphere_velocities()
+        self._check_lists()
+
+    def max_sphere_speed(self) -> float:
+        """Largest primary-sphere speed [m/s] (the settling criterion)."""
+        v = self.sphere_velocities()
+        return math.sqrt(float(np.einsum("ij,ij->i", v, v).max())) if v.size else 0.0
+
     def set_wall_rotation(self, angular_velocity: float, mesh: int = 0) -> None:
         """Set the rotation rate of wall ``mesh`` [rad/s]."""
         self.walls.omega[mesh] = float(angular_velocity)
@@ -288,7 +306,7 @@ class Simulation:
         if track:
             if not walls_done:
                 for k in range(self.walls.n):
-                    tracker.walls(k, np.zeros(0, dtype=np.int64), np.zeros(0))
+                    tracker.walls(k, np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0))
             tracker.end_step()
 
         # sum on bodies (gravity added in final integrate)
@@ -317,8 +335,8 @@ class Simulation:
                 us = sk[start]
                 area = math.pi * self.radius[us] * dmax * ak[start]
             else:
-                us, area = sk, dk
-            self.tracker.walls(k, us, area)
+                us, area, dmax = sk, dk, dk
+            self.tracker.walls(k, us, area, dmax)
 
     # ------------------------------------------------------------------ integrate
     def step(self, n: int = 1) -> None:

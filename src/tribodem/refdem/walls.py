@@ -167,25 +167,29 @@ def closest_points(p: NDArray[np.float64], a: NDArray[np.float64], b: NDArray[np
     vb = d5 * d2 - d1 * d6
     va = d3 * d6 - d5 * d4
 
-    in_a = (d1 <= 0.0) & (d2 <= 0.0)
-    in_b = (d3 >= 0.0) & (d4 <= d3)
-    in_ab = (vc <= 0.0) & (d1 >= 0.0) & (d3 <= 0.0)
-    in_c = (d6 >= 0.0) & (d5 <= d6)
-    in_ac = (vb <= 0.0) & (d2 >= 0.0) & (d6 <= 0.0)
-    in_bc = (va <= 0.0) & ((d4 - d3) >= 0.0) & ((d5 - d6) >= 0.0)
-    region = np.select([in_a, in_b, in_ab, in_c, in_ac, in_bc], [1, 2, 4, 3, 6, 5], default=0)
+    # region codes, lowest priority first so that Ericson's test order wins
+    region = np.zeros(p.shape[0], dtype=np.int64)
+    region[(va <= 0.0) & ((d4 - d3) >= 0.0) & ((d5 - d6) >= 0.0)] = 5
+    region[(vb <= 0.0) & (d2 >= 0.0) & (d6 <= 0.0)] = 6
+    region[(d6 >= 0.0) & (d5 <= d6)] = 3
+    region[(vc <= 0.0) & (d1 >= 0.0) & (d3 <= 0.0)] = 4
+    region[(d3 >= 0.0) & (d4 <= d3)] = 2
+    region[(d1 <= 0.0) & (d2 <= 0.0)] = 1
 
+    # barycentric weights s on b, t on c, per region
     with np.errstate(divide="ignore", invalid="ignore"):
         denom = 1.0 / (va + vb + vc)
-        s_face = vb * denom
-        t_face = vc * denom
-        t_ab = d1 / (d1 - d3)
-        t_ac = d2 / (d2 - d6)
-        t_bc = (d4 - d3) / ((d4 - d3) + (d5 - d6))
-    # barycentric weights (u on a, s on b, t on c) per region
-    s = np.select([region == 0, region == 2, region == 4, region == 5], [s_face, 1.0, t_ab, 1.0 - t_bc],
-                  default=0.0)
-    t = np.select([region == 0, region == 3, region == 6, region == 5], [t_face, 1.0, t_ac, t_bc],
-                  default=0.0)
+        s = vb * denom
+        t = vc * denom
+        e_ab = region == 4
+        s[e_ab], t[e_ab] = d1[e_ab] / (d1[e_ab] - d3[e_ab]), 0.0
+        e_ca = region == 6
+        s[e_ca], t[e_ca] = 0.0, d2[e_ca] / (d2[e_ca] - d6[e_ca])
+        e_bc = region == 5
+        w = (d4[e_bc] - d3[e_bc]) / ((d4[e_bc] - d3[e_bc]) + (d5[e_bc] - d6[e_bc]))
+        s[e_bc], t[e_bc] = 1.0 - w, w
+    corner = (region >= 1) & (region <= 3)
+    s[corner] = (region[corner] == 2).astype(float)
+    t[corner] = (region[corner] == 3).astype(float)
     q = a + s[:, None] * ab + t[:, None] * ac
-    return q, region.astype(np.int64)
+    return q, region

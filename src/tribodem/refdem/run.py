@@ -1,0 +1,159 @@
+"""Simulate a rendered run directory with the reference engine (``--engine reference``).
+
+Reads ``case.toml`` of the run directory (written by ``tribodem deck``), follows the
+deck's two phases, and writes what the LIGGGHTS engine writes:
+
+1. settle with the drum at rest until the largest sphere speed is below
+   ``run.settle_velocity`` (checked every ``settle_check_steps`` after
+   ``settle_min_time``; gives up at ``settle_max_time``);
+2. rotate at the case's rpm (surface velocity of the static mesh, as the deck's
+   ``surface_ang_vel``) with the charge model on, for ``rotate_steps``.
+
+Outputs: ``log.liggghts`` (thermo blocks; the rotation block has the deck's columns
+``Step Time Atoms KinEng c_vmax f_tribo[1..6] v_tcharge``), ``post/dump.<step>.txt``
+every ``dump_steps`` (absolute step multiples, plus the first rotation step, as
+``dump_modify first yes``), ``charge_start.txt``, ``done.txt`` and ``run.json`` with
+``engine = "reference"`` and ``charge_start_step``. KinEng is the bodies' kinetic
+energy (translational + rotational) [J].
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from tribodem.errors import CaseError
+from tribodem.refdem.case_scene import scene_from_case
+from tribodem.refdem.engine import Simulation
+from tribodem.refdem.output import ThermoLog, write_dump
+
+__all__ = ["ReferenceResult", "simulate_reference"]
+
+SKIN_FACTOR = 0.5
+"""Neighbour skin as a fraction of the largest primary-sphere radius (as the deck) [-]."""
+
+
+@dataclass(frozen=True)
+class ReferenceResult:
+    """Outcome of :func:`simulate_reference`."""
+
+    run_dir: Path
+    charge_start_step: int
+    end_step: int
+    wall_time: float
+    sphere_steps_per_second: float
+
+
+def _status(msg: str) -> None:
+    print(msg, file=sys.stderr, flush=True)
+
+
+def _thermo_row(sim: Simulation, charging: bool, charge_start: int) -> list[float]:
+    ke = sum(sim.kinetic_energy())
+    row = [float(sim.step_count), sim.time, float(sim.nspheres), ke, sim.max_sphere_speed()]
+    if charging and sim.tracker is not None:
+        row += sim.tracker.global_vector()
+        row.append((sim.step_count - charge_start) * sim.dt)
+    return row
+
+
+def simulate_reference(run_dir: str | Path, report: Callable[[str], None] | None = _status,
+                       report_every: float = 5.0) -> ReferenceResult:
+    """Run the case of ``run_dir`` with the reference engine; see the module docstring.
+
+    Raises
+    ------
+    CaseError
+        If ``run_dir`` holds no rendered case.
+    """
+    from tribodem.case import load_case, resolve_case
+    from tribodem.deck.render import BOX_MARGIN
+    from tribodem.deck.rundir import LOG_NAME, update_manifest
+
+    run_dir = Path(run_dir)
+    case_file = run_dir / "case.toml"
+    if not case_file.is_file():
+        raise CaseError(f"{run_dir}: no case.toml; render the run first with "
+                        f"`tribodem deck CASE -o {run_dir}`")
+    res = resolve_case(load_case(case_file), check=False)
+    c = res.case
+    r_max = max(float(k.geometry.spheres[:, 3].max()) for k in res.kinds)
+    sim = Simulation(scene_from_case(res), skin=SKIN_FACTOR * r_max, charging=False)
+    margin = BOX_MARGIN * c.drum.diameter
+    hx, hr = 0.5 * c.drum.length + margin, c.drum.radius + margin
+    box = np.array([[-hx, hx], [-hr, hr], [-hr, hr]])
+    update_manifest(run_dir, engine="reference", status="running", nprocs=1)
+    (run_dir / "post").mkdir(exist_ok=True)
+    thermo, check = res.thermo_steps, res.settle_check_steps
+    wall0 = time.monotonic()
+    last_report = wall0
+
+    with open(run_dir / LOG_NAME, "w", encoding="utf-8") as fh:
+        log = ThermoLog(fh)
+        log.line(f"tribodem reference DEM (pure numpy), case {c.name}, units si")
+        log.begin(["Step", "Time", "Atoms", "KinEng", "c_vmax"], 0)
+        log.row(_thermo_row(sim, False, 0))
+        t_phase = time.monotonic()
+        while True:
+            for _ in range(max(1, check // thermo)):
+                sim.step(thermo)
+                log.row(_thermo_row(sim, False, 0))
+            vmax = sim.max_sphere_speed()
+            log.line(f"tribodem settle: time {sim.time!r} s, largest speed {vmax!r} m/s")
+            if report and time.monotonic() - last_report > report_every:
+                report(f"settling: t = {sim.time:.4g} s, largest speed {vmax:.3g} m/s")
+                last_report = time.monotonic()
+            if sim.time >= res.settle_min_time and vmax < c.run.settle_velocity:
+                break
+            if sim.time > c.run.settle_max_time:
+                log.line(f"WARNING: tribodem: not settled after {c.run.settle_max_time!r} s "
+                         f"(largest speed {vmax!r} m/s); rotating anyway")
+                break
+        log.end(time.monotonic() - t_phase, sim.step_count, sim.nspheres)
+
+        start = sim.step_count
+        (run_dir / "charge_start.txt").write_text(f"{start}\n")
+        update_manifest(run_dir, charge_start_step=start)
+        log.line(f"tribodem: settled; charge starts at step {start}")
+        sim.set_wall_rotation(c.drum.omega)
+        sim.start_charging()
+        end = start + res.rotate_steps
+        log.line(f"tribodem: rotating from step {start} to {end} ({c.run.duration!r} s)")
+        cols = ["Step", "Time", "Atoms", "KinEng", "c_vmax"] + [f"f_tribo[{k}]" for k in
+                                                                range(1, 7)] + ["v_tcharge"]
+        log.begin(cols, start)
+        log.row(_thermo_row(sim, True, start))
+        write_dump(sim, run_dir / "post" / f"dump.{start}.txt", box)
+        t_phase = time.monotonic()
+        dump = res.dump_steps
+        while sim.step_count < end:
+            s = sim.step_count
+            nxt = min(end, (s // thermo + 1) * thermo, (s // dump + 1) * dump)
+            sim.step(nxt - s)
+            s = sim.step_count
+            if s % thermo == 0 or s == end:
+                log.row(_thermo_row(sim, True, start))
+            if s % dump == 0 or s == end:
+                write_dump(sim, run_dir / "post" / f"dump.{s}.txt", box)
+            if report and time.monotonic() - last_report > report_every:
+                frac = (s - start) / max(1, end - start)
+                rate = (s - start) / max(1e-9, time.monotonic() - t_phase)
+                report(f"rotating: {(s - start) * sim.dt:.4g} of {c.run.duration:.4g} s "
+                       f"({100 * frac:4.1f} %), {rate:,.0f} steps/s")
+                last_report = time.monotonic()
+        rot_time = time.monotonic() - t_phase
+        log.end(rot_time, sim.step_count, sim.nspheres)
+        log.line(f"tribodem: done at step {end}")
+    (run_dir / "done.txt").write_text(f"{end}\n")
+    wall = time.monotonic() - wall0
+    rate = sim.nspheres * (end - start) / rot_time if rot_time > 0 else float("nan")
+    update_manifest(run_dir, status="done", end_step=end,
+                    reference={"wall_time": wall, "sphere_steps_per_second": rate,
+                               "pair_rebuilds": sim.rebuilds, "wall_rebuilds": sim.wall_rebuilds})
+    return ReferenceResult(run_dir=run_dir, charge_start_step=start, end_step=end, wall_time=wall,
+                           sphere_steps_per_second=rate)
