@@ -16,6 +16,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="run directory (default: runs/<case name>)")
     p.add_argument("--np", type=int, default=1, dest="nprocs", metavar="N", help="MPI ranks (1)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument("--engine", choices=["liggghts", "reference"], default="liggghts",
+                   help="DEM engine: LIGGGHTS + fix tribocharge, or the pure-numpy reference "
+                   "(tribodem.refdem, one core)")
     p.set_defaults(func=handler)
 
 
@@ -33,7 +36,14 @@ def handler(args: argparse.Namespace) -> int:
         Path("runs").mkdir(exist_ok=True)
         args.output = str(Path("runs") / name)
     render_case(args, args.output, max(args.nprocs, 1))
-    run_simulation(args.output, args.nprocs, resume=False, quiet=args.quiet)
+    if getattr(args, "engine", "liggghts") == "reference":
+        from tribodem.refdem.run import simulate_reference
+
+        r = simulate_reference(args.output, report=None if args.quiet else print)
+        print(f"simulated {args.output} with the reference engine: charge from step "
+              f"{r.charge_start_step} to {r.end_step}, {r.wall_time:.1f} s wall time")
+    else:
+        run_simulation(args.output, args.nprocs, resume=False, quiet=args.quiet)
     if importlib.util.find_spec("tribodem.cli.analyse") is None:
         print(f"tribodem run: analysis not available; the run is in {args.output}")
         return 0
