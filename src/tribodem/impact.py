@@ -371,7 +371,7 @@ def impact_experiment(
     params : ImpactParameters, optional
         Materials and charge parameters (default: the paper's).
     engine : str
-        ``"liggghts"`` (the only engine so far).
+        ``"liggghts"`` or ``"reference"`` (:func:`tribodem.refdem.impact.reference_impacts`).
     workdir : path, optional
         Keep the run (deck, log, plate) here; default a temporary directory.
     nprocs : int
@@ -389,13 +389,18 @@ def impact_experiment(
     CaseError
         For bad arguments. EngineError if LIGGGHTS fails or an impact did not finish.
     """
-    if engine != "liggghts":
-        raise CaseError(f"--engine {engine}: only 'liggghts' is available")
+    if engine not in ("liggghts", "reference"):
+        raise CaseError(f"--engine {engine}: must be 'liggghts' or 'reference'")
     params = params or ImpactParameters()
-    run = run_impacts(diameter, velocity, impacts, restitution, params, workdir, nprocs)
+    if engine == "reference":
+        from tribodem.refdem.impact import reference_impacts
+
+        rows = reference_impacts(diameter, velocity, impacts, restitution, params)
+    else:
+        rows = run_impacts(diameter, velocity, impacts, restitution, params, workdir, nprocs).rows
     keys = ("charge", "max_overlap", "max_area")
     return {
-        "impacts": [{k: row[k] for k in keys} for row in run.rows],
+        "impacts": [{k: row[k] for k in keys} for row in rows],
         "analytic": analytic_first_impact(diameter, velocity, params),
         "q_inf": q_infinity(diameter, params),
     }

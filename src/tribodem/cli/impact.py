@@ -25,7 +25,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         default=1.0,
         help="restitution coefficient (default 1: undamped)",
     )
-    p.add_argument("--engine", choices=["liggghts"], default="liggghts", help="DEM engine")
+    p.add_argument("--engine", choices=["liggghts", "reference"], default="liggghts",
+                   help="DEM engine (reference: the pure-numpy tribodem.refdem)")
     p.add_argument(
         "--set",
         dest="overrides",
