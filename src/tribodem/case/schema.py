@@ -160,7 +160,8 @@ RUN = {
                           "rotation starts anyway) after this simulated time", low=0.0,
                           low_open=True, high=100.0),
     "settle_check_interval": _F("float", 2.0e-3, "s", "simulated time between two checks of "
-                                "the settling criterion", low=0.0, low_open=True, high=1.0),
+                                "the settling criterion (and between insertion attempts)",
+                                low=0.0, low_open=True, high=1.0),
     "duration": _F("float", 5.0, "s", "simulated time of the rotation (charging) phase",
                    low=0.0, low_open=True, high=1.0e4),
     "timestep": _F("timestep", "0.15 rayleigh", "s", "DEM timestep: seconds or a fraction "

@@ -24,6 +24,7 @@ FALLBACK_PRESETS = tuple([f"pei2015-dmax-{r}" for r in ("I", "II", "III", "IV")]
                          + [f"pei2015-dv-{r}" for r in ("I", "II", "III", "IV")] + ["sphere"])
 """Preset names of the shared contract, used when tribodem.mesh.shapes is not importable."""
 
+_NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 _TIMESTEP_RE = re.compile(r"^\s*([0-9.eE+-]+)\s*(rayleigh|t_?r)\s*$", re.IGNORECASE)
 
 
@@ -244,6 +245,9 @@ def build_case(doc: dict[str, Any], source: str = "", base_dir: str | Path = "."
         _resolve_shape(col, where, kind, base)
         if "name" in kind and not kind["name"]:
             kind["name"] = f"p{i + 1}"
+        elif kind.get("name") and not _NAME_RE.match(kind["name"]):
+            col.add(where, f"name = {kind['name']!r}: use letters, digits, '-', '_' or '.' only "
+                           "(it names files in the run directory)")
         kinds_raw.append(kind)
     names = [k.get("name") for k in kinds_raw]
     for name in {n for n in names if n and names.count(n) > 1}:

@@ -18,9 +18,9 @@ import numpy as np
 from tribodem import __version__
 from tribodem.case.resolve import ResolvedCase
 from tribodem.constants import GRAVITY
+from tribodem.spheretree.export import inertia6
 
-__all__ = ["DECK_NAME", "TEMPLATE_DIR", "deck_context", "inertia_six", "num", "prime_seeds",
-           "render_deck"]
+__all__ = ["DECK_NAME", "TEMPLATE_DIR", "deck_context", "num", "prime_seeds", "render_deck"]
 
 TEMPLATE_DIR = Path(__file__).resolve().parents[3] / "templates"
 """Deck templates of the source tree (``templates/``)."""
@@ -31,10 +31,12 @@ DRUM_STL = "drum.stl"
 NTRY = 100000
 """Monte-Carlo samples of ``particletemplate/multisphere`` (bounding volume only: mass and
 inertia are given)."""
-INSERT_TIME = 0.01
-"""Simulated time between insertion attempts [s]."""
 INSERT_MAX_TIME = 0.5
 """Insertion gives up (deck error) after this simulated time [s]."""
+HARD_MODULUS = 1e9
+"""Largest Young's modulus LIGGGHTS accepts in SI units without ``hard_particles yes`` [Pa]."""
+SOFT_MODULUS = 5e6
+"""Smallest Young's modulus LIGGGHTS accepts in SI units without ``soft_particles yes`` [Pa]."""
 SKIN_FACTOR = 0.5
 """Neighbour skin as a fraction of the largest primary-sphere radius [-]."""
 BOX_MARGIN = 0.05
@@ -68,17 +70,6 @@ def prime_seeds(seed: int, count: int) -> list[int]:
     return out
 
 
-def inertia_six(inertia: np.ndarray) -> list[float]:
-    """``Ixx Ixy Ixz Iyy Iyz Izz`` of a (3, 3) tensor for ``inertia_tensor`` [kg m²].
-
-    The tensor is the standard one (products I_xy = −∫ ρ x y dV), as
-    :func:`tribodem.mesh.mass.mass_properties` returns it.
-    """
-    i = np.asarray(inertia, dtype=float)
-    return [float(i[0, 0]), float(i[0, 1]), float(i[0, 2]), float(i[1, 1]), float(i[1, 2]),
-            float(i[2, 2])]
-
-
 def _pair_matrix(values: Sequence[float], wall: float) -> list[float]:
     """Row-major n×n table over the kinds and the drum (last type): the mean of two kinds
     [choice: the paper gives no mixed-kind values], ``wall`` for any pair with the drum."""
@@ -99,7 +90,7 @@ def deck_context(res: ResolvedCase, spheres_files: Sequence[str], log_file: str 
         kinds.append({
             "name": k.kind.name, "atom_type": k.atom_type, "count": k.kind.count,
             "nspheres": k.geometry.nspheres, "density": k.kind.density, "mass": k.mass,
-            "inertia": inertia_six(k.inertia), "spheres_file": sfile,
+            "inertia": inertia6(k.inertia), "spheres_file": sfile,
             "seed_template": seeds[3 * i], "seed_distribution": seeds[3 * i + 1],
             "seed_insert": seeds[3 * i + 2], "cum_particles": cum_p, "cum_atoms": cum_a,
         })
@@ -109,13 +100,17 @@ def deck_context(res: ResolvedCase, spheres_files: Sequence[str], log_file: str 
     half_len = 0.5 * drum.length * 0.99
     gain_cap = num(c.charge.gain_cap) if c.charge.gain_cap > 0 else "none"
     wall_a_sp = min(k.geometry.a_sp for k in res.kinds)  # unused by the fix for a wall type
+    youngs_sim = ([c.sim_modulus(k.kind.youngs_modulus) for k in res.kinds]
+                  + [c.sim_modulus(drum.youngs_modulus)])
     return {
-        "version": __version__, "case_name": c.name, "n_types": c.n_types,
+        "version": __version__,
+        # LIGGGHTS refuses E > 1e9 Pa unless hard_particles, E < 5e6 Pa unless soft_particles
+        "hard_particles": max(youngs_sim) > HARD_MODULUS,
+        "soft_particles": min(youngs_sim) < SOFT_MODULUS, "case_name": c.name, "n_types": c.n_types,
         "drum_type": c.drum_type,
         "type_names": " ".join([k.kind.name for k in res.kinds] + ["drum"]),
         "stiffness_scale": c.run.stiffness_scale,
-        "youngs_sim": [c.sim_modulus(k.kind.youngs_modulus) for k in res.kinds]
-        + [c.sim_modulus(drum.youngs_modulus)],
+        "youngs_sim": youngs_sim,
         "youngs_real": [k.kind.youngs_modulus for k in res.kinds] + [drum.youngs_modulus],
         "poisson": [k.kind.poisson_ratio for k in res.kinds] + [drum.poisson_ratio],
         "restitution": _pair_matrix([k.kind.restitution for k in res.kinds], drum.restitution),
@@ -124,7 +119,7 @@ def deck_context(res: ResolvedCase, spheres_files: Sequence[str], log_file: str 
         "box": [-hx, hx, -hr, hr, -hr, hr], "drum_stl": DRUM_STL, "omega": drum.omega,
         "rpm": drum.rpm, "kinds": kinds, "ntry": NTRY,
         "insert_radius": res.insert_radius, "insert_x": [-half_len, half_len],
-        "insert_steps": res.steps(INSERT_TIME), "insert_max_time": INSERT_MAX_TIME,
+        "insert_steps": res.settle_check_steps, "insert_max_time": INSERT_MAX_TIME,
         "thermo_steps": res.thermo_steps, "settle_check_steps": res.settle_check_steps,
         "settle_velocity": c.run.settle_velocity, "settle_min_time": res.settle_min_time,
         "settle_max_time": c.run.settle_max_time, "log_file": log_file,

@@ -1,0 +1,80 @@
+"""Derived quantities: timestep in seconds and its stable limit, fill, geometry, TOML round trip."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import trimesh
+
+from tribodem.case import case_to_toml, load_case, loads_case, resolve_case
+from tribodem.case.resolve import MAX_FILL, RAYLEIGH_LIMIT
+from tribodem.errors import CaseError
+from tribodem.physics.hertz import rayleigh_time
+
+
+def test_single_sphere_kind_uses_the_volume_equivalent_sphere(write_case, particle_stl,
+                                                              ellipsoid_axes):
+    res = resolve_case(load_case(write_case()))
+    g = res.kinds[0].geometry
+    mesh = trimesh.load(particle_stl)
+    assert g.descriptors.volume == pytest.approx(mesh.volume, rel=1e-9)
+    assert g.spheres.shape == (1, 4)
+    assert g.spheres[0, 3] == pytest.approx((6 * mesh.volume / math.pi) ** (1 / 3) / 2, rel=1e-9)
+    assert np.allclose(g.spheres[0, :3], 0.0)
+    assert g.a_sp == pytest.approx(mesh.area, rel=1e-9)  # A_sp = A_p for one sphere
+    assert res.kinds[0].mass == pytest.approx(1500.0 * mesh.volume, rel=1e-9)
+    # the polyhedron's inertia, here close to the solid ellipsoid's m (b² + c²)/5
+    _, b, c = ellipsoid_axes
+    ixx = res.kinds[0].mass * (b * b + c * c) / 5
+    assert res.kinds[0].inertia[0, 0] == pytest.approx(ixx, rel=0.05)
+
+
+def test_rayleigh_fraction_becomes_seconds(write_case):
+    res = resolve_case(load_case(write_case(extra='timestep = "0.12 rayleigh"\n')))
+    g = res.kinds[0].geometry
+    t_r = rayleigh_time(g.r_min, 1500.0, 8.7e9 * 1e-3, 0.3)
+    assert res.rayleigh_time == pytest.approx(t_r, rel=1e-12)
+    assert res.timestep == pytest.approx(0.12 * t_r, rel=1e-12)
+    assert res.dump_steps == round(0.05 / res.timestep)
+    assert res.settle_min_time == pytest.approx(math.sqrt(2 * 3e-3 / 9.81))
+
+
+def test_timestep_above_the_limit_is_refused_unless_forced(write_case):
+    res = resolve_case(load_case(write_case()))
+    too_big = 1.5 * RAYLEIGH_LIMIT * res.rayleigh_time
+    with pytest.raises(CaseError) as info:
+        resolve_case(load_case(write_case(extra=f"timestep = {too_big!r}\n")))
+    msg = str(info.value)
+    assert "above the stable limit" in msg and "--force" in msg and "[run] timestep" in msg
+    forced = resolve_case(load_case(write_case(extra=f"timestep = {too_big!r}\n"
+                                               "force_timestep = true\n")))
+    assert forced.timestep == too_big
+
+
+def test_a_fill_that_cannot_fit_is_refused(write_case):
+    res = resolve_case(load_case(write_case()))
+    per = res.kinds[0].geometry.descriptors.volume / res.drum_mesh.volume
+    count = math.ceil(MAX_FILL / per) + 1
+    with pytest.raises(CaseError, match=r"fill ratio 0\.5\d* .* cannot fit"):
+        resolve_case(load_case(write_case(), overrides=[f"particles.count={count}"]))
+
+
+def test_a_particle_larger_than_the_drum_is_refused(write_case):
+    with pytest.raises(CaseError, match="does not fit a drum"):
+        resolve_case(load_case(write_case(particles="scale = 10.0")))
+
+
+def test_impossible_triangle_count(write_case):
+    with pytest.raises(CaseError, match=r"\[drum\] triangles = 502: .*nearby possible counts"):
+        resolve_case(load_case(write_case(extra="\n[drum]\ntriangles = 502\n")))
+
+
+def test_resolved_toml_reloads_to_the_same_case(write_case, tmp_path):
+    case = load_case(write_case(), overrides=["drum.rpm=12.5", "run.timestep=2e-7"])
+    text = case_to_toml(case)
+    again = loads_case(text, source="resolved", base_dir=tmp_path)
+    assert again.particles == case.particles and again.drum == case.drum
+    assert again.charge == case.charge and again.run == case.run
+    assert "# override: --set drum.rpm=12.5" in text
