@@ -163,6 +163,7 @@ def test_custom_targets() -> None:
         # outside the family's reach: say which way to move
         ({"dmax": 4.415e-4, "volume": 1.84e-11, "area": 3.39e-7}, "raise area or lower dmax"),
         ({"dmax": 9.8e-4, "volume": 1.84e-11, "area": 4.8e-7}, "lower dmax"),
+        ({"dmax": 3.2762e-4, "volume": 1.84e-11, "area": 3.4e-7}, "raise dmax to at least"),
     ],
 )
 def test_impossible_targets(targets: dict, match: str) -> None:
@@ -187,6 +188,7 @@ def test_bad_names(bad: object) -> None:
 
 @pytest.mark.parametrize("seed", [-1, 1.5, True, "0"])
 def test_bad_seed(seed: object) -> None:
+    """Seeds must be non-negative integers (np.random.default_rng would accept some others)."""
     with pytest.raises(ShapeError, match="seed"):
         make_shape("pei2015-dmax-II", seed=seed)  # type: ignore[arg-type]
 

@@ -123,7 +123,10 @@ def handler(args: argparse.Namespace) -> int:
     mesh = make_shape(spec, seed=args.seed)
     seconds = time.perf_counter() - start
     # OBJ is text with 8 decimals by default: 1e-8 m is 5e-5 of a 0.2 mm radius.
-    mesh.export(out, **({"digits": 17} if out.suffix.lower() == ".obj" else {}))
+    if out.suffix.lower() == ".obj":
+        mesh.export(out, digits=17)
+    else:
+        mesh.export(out)
     target = PRESETS[spec] if isinstance(spec, str) else spec
     rec = _record(label, args.seed, target, mesh, str(out))
     if args.json:

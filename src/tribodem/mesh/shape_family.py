@@ -94,7 +94,7 @@ class RadialFamily:
         log_r = log_r + BUMP_AMPLITUDE * roughness * self.bumps
         r = np.exp(log_r)
         cosines = u @ self.facet_normals.T
-        support = (u * r[:, None] @ self.facet_normals.T).max(axis=0)
+        support = ((u * r[:, None]) @ self.facet_normals.T).max(axis=0)
         distance = (1.0 - FACET_DEPTH * roughness * self.facet_depths) * support
         facing = cosines > _COS_EPS
         plane_r = np.where(facing, distance / np.where(facing, cosines, 1.0), np.inf)

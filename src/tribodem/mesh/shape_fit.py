@@ -41,7 +41,8 @@ _T_XTOL = 1e-7
 class Unreachable(Exception):
     """The family cannot meet the target; ``kind`` says which way, ``bound`` how far.
 
-    kind: ``"elongated"`` (ρ too large even at s = ELONGATION_MAX),
+    kind: ``"compact"`` (ρ below that of the smooth sphere grid; ``bound`` is
+    that ρ), ``"elongated"`` (ρ too large even at s = ELONGATION_MAX),
     ``"smooth"`` (ψ above the smoothest member at this ρ; ``bound`` is that ψ),
     ``"rough"`` (ψ below the roughest member that still has ρ ≤ target;
     ``bound`` is its ψ), ``"unstable"`` (a jump in the inner solution).
@@ -130,7 +131,9 @@ def fit_family(family: RadialFamily, rho: float, psi: float) -> FamilyFit:
         return prob.ratios(t, s)[1] - psi
 
     s0 = prob.elongation(0.0, rho, None, xtol=1e-12)
-    if s0 is None or s0 == float("inf"):
+    if s0 is None:
+        raise Unreachable("compact", prob.ratios(0.0, 0.0)[0])
+    if s0 == float("inf"):
         raise Unreachable("elongated")
     psi0 = prob.ratios(0.0, s0)[1]
     if psi0 < psi:

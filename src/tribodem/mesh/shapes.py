@@ -14,14 +14,19 @@ the target, further families are drawn from the same generator.
 
 Reachable targets: besides the hard limits D_max > D_v (isodiametric
 inequality) and A > π^(1/3) (6 V)^(2/3) (isoperimetric inequality), the family
-needs some area excess per unit of elongation: roughly ψ below the prolate
-spheroid's sphericity for that ρ, and ρ − 1 ≳ 1.5 (1 − ψ). All eight paper
-targets lie well inside.
+covers a band in (ρ, ψ): it needs ρ − 1 ≳ 2 (1 − ψ) (rougher members
+overshoot D_max), and ψ below its smoothest member at that ρ (near the prolate
+spheroid's sphericity). Seed 0 reaches, e.g., ρ = 1.02 for ψ 0.995, 1.05 for
+0.99-0.995, 1.1 for 0.97-0.995, 1.2 for 0.90-0.97, 1.3 for 0.85-0.97, 1.5 for
+0.80-0.92 and 1.8 for 0.80-0.85. The paper's targets (ρ 1.06-1.35, ψ 0.91-0.99,
+ρ − 1 ≈ 3-5 (1 − ψ)) lie well inside: 100 seeds of each preset all fit with
+the first family drawn.
 """
 
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -164,7 +169,8 @@ def check_target(target: ShapeTarget) -> None:
     """Raise ShapeError if no closed surface can have these descriptors."""
     for field in ("dmax", "volume", "area"):
         value = getattr(target, field)
-        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+        real = isinstance(value, numbers.Real) and not isinstance(value, bool)
+        if not (real and math.isfinite(value) and value > 0):
             raise ShapeError(f"shape target {field} = {value!r}: must be a positive finite number")
     if target.dmax <= target.dv:
         raise ShapeError(
@@ -224,7 +230,7 @@ def make_shape(
         except Unreachable as exc:
             failures.append(exc)
             far = exc.kind == "rough" and exc.bound - target.implied_sphericity > 0.01
-            if attempt >= 1 and (exc.kind in ("elongated", "smooth") or far):
+            if attempt >= 1 and (exc.kind in ("compact", "elongated", "smooth") or far):
                 break  # well outside the family's reach: more draws will not help
             continue
         if abs(fit.psi / target.implied_sphericity - 1.0) <= AREA_ACCEPT:
@@ -241,6 +247,12 @@ def _unreachable_message(label: str, target: ShapeTarget, failures: list[Unreach
     kinds = {f.kind for f in failures}
     rho = target.dmax / target.dv
     a_ball = target.area * target.implied_sphericity
+    if "compact" in kinds:
+        least = min(f.bound for f in failures if f.kind == "compact")
+        return (
+            f"{what}: D_max/D_v = {rho:.5f} is below {least:.5f}, that of the generator's "
+            f"sphere grid; raise dmax to at least {least * target.dv:.6g} m"
+        )
     if "elongated" in kinds:
         return f"{what}: D_max/D_v = {rho:.3f} is beyond the generator's reach; lower dmax"
     if "smooth" in kinds:
