@@ -20,13 +20,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "shape",
         help="generate an irregular particle mesh with target D_max, volume and area",
         description="Generate a watertight irregular particle (4,500 triangles) whose D_max and "
-        "volume equal the targets and whose area is within 0.1 %% (SPEC §1). Targets: a "
+        "volume equal the targets and whose area is within 0.1 % (SPEC §1). Targets: a "
         "preset (--list) and/or --dmax, --volume, --area, which override the preset's values. "
         "Prints achieved descriptors next to the targets. SI units.",
     )
     p.add_argument("preset", nargs="?", help="preset name, e.g. pei2015-dmax-I (see --list)")
-    p.add_argument("-o", "--output", help="output mesh: .stl (binary), .obj or .ply")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("-o", "--output", metavar="OUT", help="output mesh: .stl (binary), .obj or .ply")
+    p.add_argument("--seed", type=int, default=0, metavar="S", help="random seed (default 0)")
     p.add_argument("--dmax", type=float, help="target largest vertex distance D_max [m]")
     p.add_argument("--volume", type=float, help="target volume [m³]")
     p.add_argument("--area", type=float, help="target surface area [m²]")
