@@ -107,6 +107,8 @@ def test_sphere_preset_is_the_ball_of_0_4_mm() -> None:
     # inscribed polyhedron with the ball's volume: slightly larger circumradius
     assert 0 < brute_dmax(mesh) / d - 1 < 1e-3
     assert mesh.area == pytest.approx(math.pi * d**2, rel=2e-3)
+    again = make_shape(PRESETS["sphere"], seed=5)  # the preset's target, any seed
+    assert np.array_equal(again.vertices, mesh.vertices)
 
 
 @pytest.mark.parametrize("name", IRREGULAR)

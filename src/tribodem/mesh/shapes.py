@@ -145,7 +145,8 @@ def _resolve(name_or_targets: str | ShapeTarget | Mapping[str, float]) -> tuple[
             raise ShapeError(f"shape {name_or_targets!r}: unknown preset; use one of {names}")
         return name_or_targets, PRESETS[name_or_targets]
     if isinstance(name_or_targets, ShapeTarget):
-        return "custom", name_or_targets
+        same = [name for name, t in PRESETS.items() if t == name_or_targets]
+        return (same[0] if same else "custom"), name_or_targets
     if isinstance(name_or_targets, Mapping):
         keys = set(name_or_targets)
         if keys != {"dmax", "volume", "area"}:
