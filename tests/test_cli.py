@@ -15,7 +15,8 @@ from tribodem.cli import COMMANDS, build_parser, main
 def test_every_subcommand_has_handler_and_help(capsys):
     parser = build_parser()
     sub = next(a for a in parser._actions if a.dest == "command")
-    assert set(sub.choices) == set(COMMANDS)
+    # module build_plugin registers the command build-plugin
+    assert set(sub.choices) == {name.replace("_", "-") for name in COMMANDS}
     for name, p in sub.choices.items():
         assert callable(p.get_default("func")), name
         with pytest.raises(SystemExit) as exc:
