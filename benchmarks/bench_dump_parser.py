@@ -7,6 +7,7 @@ dump text. Optionally also times a gzip file and the whole ``tribodem analyse`` 
 pipeline (no figures).
 
     python benchmarks/bench_dump_parser.py [--mb 300] [--atoms 2400] [--gzip] [--analyse]
+                                           [--repeat 3]
 """
 
 from __future__ import annotations
@@ -68,14 +69,19 @@ ANALYSIS_COLUMNS = ["id", "mol", "type", "x", "y", "z", "f_tribo[1]"]
 """The columns ``tribodem analyse`` parses."""
 
 
-def time_parse(paths, label: str, nbytes: int, columns=None) -> float:
-    t0, c0 = time.perf_counter(), time.process_time()
-    n = checksum = 0
-    for frame in iter_dump_frames(paths, columns=columns):
-        n += 1
-        checksum += frame.data[0, 0]
-    _report(label, n, nbytes, time.perf_counter() - t0, time.process_time() - c0)
-    return nbytes / 1e6 / (time.perf_counter() - t0)
+def time_parse(paths, label: str, nbytes: int, columns=None, repeat: int = 1) -> float:
+    """Parse everything ``repeat`` times; report the fastest pass (least disturbed)."""
+    best = (float("inf"), float("inf"))
+    n = 0
+    for _ in range(repeat):
+        t0, c0 = time.perf_counter(), time.process_time()
+        n = 0
+        for frame in iter_dump_frames(paths, columns=columns):
+            n += 1
+            assert frame.natoms > 0
+        best = min(best, (time.perf_counter() - t0, time.process_time() - c0))
+    _report(label, n, nbytes, *best)
+    return nbytes / 1e6 / best[0]
 
 
 def _report(label: str, n: int, nbytes: int, wall: float, cpu: float) -> None:
@@ -90,6 +96,7 @@ def main() -> None:
     ap.add_argument("--atoms", type=int, default=2400, help="atoms per frame (default 2400)")
     ap.add_argument("--gzip", action="store_true", help="also time a gzip copy")
     ap.add_argument("--analyse", action="store_true", help="also time analyse_run (tables)")
+    ap.add_argument("--repeat", type=int, default=3, help="passes per layout, best kept (3)")
     args = ap.parse_args()
     rng = np.random.default_rng(2015)
     with tempfile.TemporaryDirectory(prefix="bench_dump_") as tmp:
@@ -98,17 +105,19 @@ def main() -> None:
         n_frames, size = write_dumps(root, args.mb, args.atoms, rng)
         print(f"wrote {n_frames} frames x {args.atoms} atoms ({size / 1e6:.1f} MB per layout) "
               f"in {time.perf_counter() - t0:.1f} s")
-        time_parse(root / "all.txt", "one file, many frames", size)
+        rep = args.repeat
+        time_parse(root / "all.txt", "one file, many frames", size, repeat=rep)
         steps = sorted(root.glob("post/dump.*.txt"), key=lambda p: int(p.name.split(".")[1]))
-        time_parse(steps, "one file per step", size)
-        time_parse(root / "all.txt", "many frames, 7 analysis columns", size, ANALYSIS_COLUMNS)
-        time_parse(steps, "per step, 7 analysis columns", size, ANALYSIS_COLUMNS)
+        time_parse(steps, "one file per step", size, repeat=rep)
+        time_parse(root / "all.txt", "many frames, 7 analysis columns", size, ANALYSIS_COLUMNS,
+                   repeat=rep)
+        time_parse(steps, "per step, 7 analysis columns", size, ANALYSIS_COLUMNS, repeat=rep)
         if args.gzip:
             with (root / "all.txt").open("rb") as src, gzip.open(root / "all.txt.gz", "wb",
                                                                  compresslevel=1) as dst:
                 while chunk := src.read(1 << 24):
                     dst.write(chunk)
-            time_parse(root / "all.txt.gz", "gzip, many frames (MB of text)", size)
+            time_parse(root / "all.txt.gz", "gzip, many frames (MB of text)", size, repeat=rep)
         if args.analyse:
             from tribodem.analysis.pipeline import analyse_run
 
