@@ -161,3 +161,17 @@ def test_manifest_errors(tmp_path):
     (run.run_dir / "run.json").write_text("{")
     with pytest.raises(CaseError, match="not valid JSON"):
         load_manifest(run.run_dir)
+
+
+def test_run_without_log_warns_and_leaves_wall_charge_nan(tmp_path):
+    from tribodem.analysis import DumpWarning, analyse_run
+
+    run = write_synthetic_run(tmp_path / "nolog", np.random.default_rng(2), n_particles=5,
+                              n_frames=8)
+    (run.run_dir / "log.liggghts").unlink()
+    with pytest.warns(DumpWarning, match="no LIGGGHTS log"):
+        summary = analyse_run(run.run_dir, figures=False)
+    ts = pd.read_csv(run.run_dir / "analysis/timeseries.csv")
+    assert ts["wall_charge"].isna().all()
+    np.testing.assert_allclose(ts["sigma_mean"], run.sigma, rtol=1e-7, atol=1e-18)
+    assert "charge_conservation_error" not in summary.record

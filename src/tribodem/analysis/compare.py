@@ -31,6 +31,7 @@ class RunSummary:
     fit_fixed: ChargingFit | None
     time: np.ndarray
     sigma: np.ndarray
+    tau: np.ndarray
     paper_key: str | None
     paper: PaperCase | None
 
@@ -78,7 +79,7 @@ def load_run_summary(run_dir: str | Path, reanalyse: bool = False,
     fixed = rec.get("fixed_sigma_inf")
     return RunSummary(run_dir, m.case_name, first.get("d32"), first.get("sphericity"),
                       _fit_from_json(rec), _fit_from_json(fixed) if fixed else None,
-                      ts["time"].to_numpy(), ts["sigma_mean"].to_numpy(),
+                      ts["time"].to_numpy(), ts["sigma_mean"].to_numpy(), ts["tau"].to_numpy(),
                       match[0] if match else None, match[1] if match else None)
 
 

@@ -304,15 +304,31 @@ def figure_radial_profile(grid: PolarGrid, times: Sequence[float], radial_sigma:
 
 
 def figure_compare(series: Sequence[tuple[str, np.ndarray, np.ndarray, ChargingFit | None]],
-                   title: str = "") -> Figure:
-    """σ_p(t) of several runs with their fits (Figs 15-16)."""
-    fig = Figure(figsize=(7, 4.5), layout="constrained")
-    ax = fig.subplots()
+                   tau: Sequence[np.ndarray] | None = None, title: str = "") -> Figure:
+    """σ_p(t) of several runs with their fits (Figs 15-16) and, given ``tau`` (one array
+    per run, same times), their τ(t) beside it (Fig. 18)."""
+    fig = Figure(figsize=(13 if tau is not None else 7, 4.5), layout="constrained")
+    axs = fig.subplots(1, 2 if tau is not None else 1, squeeze=False)[0]
     markers = "osd^v<>ph*"
     for k, (label, t, sigma, fit) in enumerate(series):
         kc = f" (k_c = {fit.k_c:.3g} s⁻¹)" if fit is not None and fit.ok else ""
-        plot_charging(ax, t, sigma, scale=MICRO, ylabel="σ_p (µC/m²)", label=label + kc,
-                      fit=fit, fit_label="_nolegend_", style=markers[k % len(markers)])
-    ax.legend(fontsize=8, loc="lower right")
-    ax.set_title(title or "mean surface charge density, lines: eq. 9 fits", fontsize=10)
+        plot_charging(axs[0], t, sigma, scale=MICRO, ylabel="σ_p (µC/m²)", label=label + kc,
+                      fit=fit, fit_label="_nolegend_", style=markers[k % len(markers)],
+                      color=f"C{k % 10}")
+    axs[0].legend(fontsize=8, loc="lower right")
+    axs[0].set_title("mean surface charge density, lines: eq. 9 fits (Figs 15-16)",
+                     fontsize=10)
+    if tau is not None:
+        for k, ((label, t, _, _), tk) in enumerate(zip(series, tau, strict=True)):
+            axs[1].plot(t, np.asarray(tk) * 100, "-", lw=1.2, color=f"C{k % 10}", label=label)
+        axs[1].axhline(5, color="0.4", ls=":", lw=1, label="5 %")
+        axs[1].set_xlabel("t (s)")
+        axs[1].set_ylabel("τ (%)")
+        axs[1].set_xlim(left=0)
+        axs[1].set_ylim(bottom=0)
+        axs[1].grid(True, alpha=0.3)
+        axs[1].legend(fontsize=8)
+        axs[1].set_title("intra-particle charge deviation τ (Fig. 18)", fontsize=10)
+    if title:
+        fig.suptitle(title)
     return fig

@@ -32,7 +32,8 @@ def handler(args: argparse.Namespace) -> int:
     table = comparison_table(runs)
     from tribodem.analysis import plot
 
-    fig = plot.figure_compare([(r.case_name, r.time, r.sigma, r.fit) for r in runs])
+    fig = plot.figure_compare([(r.case_name, r.time, r.sigma, r.fit) for r in runs],
+                              tau=[r.tau for r in runs])
     fig.savefig(out, dpi=130)
     if args.json:
         print(dump_json(table.to_dict(orient="records")))
