@@ -21,8 +21,7 @@
      col_wall_area_ + m: largest area of the running collision with mesh m [m^2] |
      col_wall_overlap_ + m: its largest overlap [m] |
      col_npartner_: number of running sphere-sphere collisions |
-     col_partner_ + 3k, +3k+1, +3k+2: partner tag, largest area so far [m^2],
-       last step the pair was seen in contact
+     col_partner_ + 2k, +2k+1: partner tag, largest area so far [m^2]
 ------------------------------------------------------------------------- */
 
 #include "fix_tribocharge.h"
@@ -89,6 +88,7 @@ FixTribocharge::FixTribocharge(LAMMPS *lmp, int narg, char **arg) :
 {
   if (!atom->radius_flag)
     error->fix_error(FLERR, this, "requires per-atom radius (atom_style granular)");
+  n_lost_part_ = 0.0;
   ntypes_ = atom->ntypes;
   parse_args(narg, arg);
 
@@ -96,7 +96,7 @@ FixTribocharge::FixTribocharge(LAMMPS *lmp, int narg, char **arg) :
   col_wall_overlap_ = col_wall_area_ + nmesh_;
   col_npartner_ = col_wall_overlap_ + nmesh_;
   col_partner_ = col_npartner_ + 1;
-  ncol_ = col_partner_ + 3 * MAXPARTNER;
+  ncol_ = col_partner_ + 2 * MAXPARTNER;
 
   wall_charge_base_.assign(nmesh_, 0.0);
   wall_charge_part_.assign(nmesh_, 0.0);
@@ -457,15 +457,15 @@ void FixTribocharge::tally_gain(double g, bool count_overshoot)
 
 /* ---------------------------------------------------------------------- */
 
-void FixTribocharge::record_partner(int i, double tag_j, double area, double stamp)
+__attribute__((always_inline)) inline void FixTribocharge::record_partner(int i, double tag_j, double area)
 {
   double *row = state_[i];
   const int np = flags_[i] & 0xff;
   double *slot = row + col_partner_;
-  for (int k = 0; k < np; k++, slot += 3)
+  for (int k = 0; k < np; k++, slot += 2)
     if (slot[0] == tag_j) {
       if (area > slot[1]) slot[1] = area;
-      slot[2] = stamp;
+      seen_[i] |= 1u << k;
       return;
     }
   if (np >= MAXPARTNER) {
@@ -477,7 +477,7 @@ void FixTribocharge::record_partner(int i, double tag_j, double area, double sta
   }
   slot[0] = tag_j;
   slot[1] = area;
-  slot[2] = stamp;
+  seen_[i] |= 1u << np;
   row[col_npartner_] = np + 1;
   flags_[i] = (flags_[i] & ~0xff) | (np + 1);
 }
@@ -501,8 +501,8 @@ int FixTribocharge::flags_from_row(int i) const
 void FixTribocharge::pair_contacts()
 {
   const int nlocal = atom->nlocal;
-  const double stamp = static_cast<double>(update->ntimestep);
   const bool all = igroup == 0;  // group all: skip the mask look-ups
+  seen_.assign(nlocal, 0u);
 
   NeighList *list = force->pair->list;
   if (list == NULL) return;
@@ -533,8 +533,8 @@ void FixTribocharge::pair_contacts()
       const double overlap = radsum - std::sqrt(rsq);
       const double area = tk::hertz_area(tk::effective_radius(radius[i], radius[j]), overlap) *
                           pair_factor_[type[i] * n1 + type[j]];
-      if (i < nlocal) record_partner(i, static_cast<double>(tag[j]), area, stamp);
-      if (j < nlocal) record_partner(j, static_cast<double>(tag[i]), area, stamp);
+      if (i < nlocal) record_partner(i, static_cast<double>(tag[j]), area);
+      if (j < nlocal) record_partner(j, static_cast<double>(tag[i]), area);
     }
   }
 }
@@ -546,43 +546,42 @@ void FixTribocharge::pair_contacts()
 void FixTribocharge::end_pair_collisions()
 {
   const int nlocal = atom->nlocal;
-  const double stamp = static_cast<double>(update->ntimestep);
   int *type = atom->type;
   int *tag = atom->tag;
   for (int i = 0; i < nlocal; i++) {
     int np = flags_[i] & 0xff;
     if (np == 0) continue;
+    unsigned int seen = seen_[i];
+    if (seen == (1u << np) - 1u) continue;  // all still in contact
     double *row = state_[i];
     for (int k = np - 1; k >= 0; k--) {
-      double *slot = row + col_partner_ + 3 * k;
-      if (slot[2] == stamp) continue;  // still in contact
+      if ((seen >> k) & 1u) continue;  // still in contact
+      double *slot = row + col_partner_ + 2 * k;
       const double tag_j = slot[0];
       const double area = slot[1];
       const int j = atom->map(static_cast<int>(tag_j));
-      if (j < 0) {
-        char msg[256];
-        std::snprintf(msg, sizeof(msg),
-                      "fix tribocharge: partner %d of atom %d left the ghost region at "
-                      "separation; increase the neighbour skin", static_cast<int>(tag_j),
-                      tag[i]);
-        error->one(FLERR, msg);
+      if (j >= 0) {
+        const int ti = type[i], tj = type[j];
+        const double g = tk::pair_gain(k_s_, area, gap_pair_, a_sp_[ti], a_sp_[tj]);
+        const double dq = tk::pair_transfer(row[COL_Q], a_sp_[ti], phi_type_[ti],
+                                            state_[j][COL_Q], a_sp_[tj], phi_type_[tj], area,
+                                            k_s_, gap_pair_) *
+                          tk::gain_cap_scale(g, gain_cap_);
+        transfers_.push_back(std::make_pair(i, dq));
+        row[COL_NPAIR] += 1.0;
+        n_pair_part_ += 1.0;
+        tally_gain(g, tag[i] < static_cast<int>(tag_j));  // count each pair once
+      } else {
+        n_lost_part_ += 1.0;  // partner deleted or out of reach: no transfer
       }
-      const int ti = type[i], tj = type[j];
-      const double g = tk::pair_gain(k_s_, area, gap_pair_, a_sp_[ti], a_sp_[tj]);
-      const double dq = tk::pair_transfer(row[COL_Q], a_sp_[ti], phi_type_[ti],
-                                          state_[j][COL_Q], a_sp_[tj], phi_type_[tj], area,
-                                          k_s_, gap_pair_) *
-                        tk::gain_cap_scale(g, gain_cap_);
-      transfers_.push_back(std::make_pair(i, dq));
-      row[COL_NPAIR] += 1.0;
-      n_pair_part_ += 1.0;
-      tally_gain(g, tag[i] < static_cast<int>(tag_j));  // count each pair once
-      // remove slot k: move the last slot into it
-      double *last = row + col_partner_ + 3 * (np - 1);
+      // remove slot k: move the last slot (already examined) into it
+      double *last = row + col_partner_ + 2 * (np - 1);
       slot[0] = last[0];
       slot[1] = last[1];
-      slot[2] = last[2];
-      last[0] = last[1] = last[2] = 0.0;
+      last[0] = last[1] = 0.0;
+      if ((seen >> (np - 1)) & 1u) seen |= 1u << k;
+      else seen &= ~(1u << k);
+      seen &= ~(1u << (np - 1));
       np--;
     }
     row[col_npartner_] = np;
@@ -633,11 +632,13 @@ void FixTribocharge::wall_contacts(int m)
       if (hist->n_partner(i) == 0 && !(flags_[i] & bit)) continue;  // the common case
       if (!all && !(mask[i] & groupbit)) continue;
       // only the triangles this sphere already touches (fix wall/gran ran before us)
-      if (hist->n_partner(i) > 0) {
+      const int npart = hist->n_partner(i);
+      if (npart > 0) {
         const int nn = hist->nneighs(i);
-        for (int k = 0; k < nn; k++) {
+        for (int k = 0, found = 0; k < nn && found < npart; k++) {
           const int id_tri = hist->partner(i, k);
           if (id_tri < 0) continue;
+          found++;
           const int itri = mesh->map(id_tri, 0);
           if (itri < 0) continue;
           const double dn = mesh->resolveTriSphereContactBary(i, itri, radius[i], x[i], delta,
@@ -745,6 +746,16 @@ void FixTribocharge::post_run()
     error->warning(FLERR, msg);
   }
   n_over_warned_ = nover;
+  double lost = 0.0;
+  MPI_Allreduce(&n_lost_part_, &lost, 1, MPI_DOUBLE, MPI_SUM, world);
+  if (lost > 0.0 && comm->me == 0) {
+    char msg[256];
+    std::snprintf(msg, sizeof(msg),
+                  "fix tribocharge: %.0f sphere-sphere collisions ended without transfer because "
+                  "the partner was deleted or left the ghost region (increase the skin?)", lost);
+    error->warning(FLERR, msg);
+  }
+  n_lost_part_ = 0.0;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -906,5 +917,6 @@ void FixTribocharge::unpack_comm(int n, int first, double *buf)
 double FixTribocharge::memory_usage()
 {
   return static_cast<double>(atom->nmax) * (ncol_ * sizeof(double) + sizeof(int)) +
-         transfers_.capacity() * sizeof(std::pair<int, double>);
+         transfers_.capacity() * sizeof(std::pair<int, double>) +
+         seen_.capacity() * sizeof(unsigned int);
 }

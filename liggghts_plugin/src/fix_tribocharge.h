@@ -52,7 +52,7 @@ class FixTribocharge : public Fix {
   double memory_usage();
 
   // largest number of simultaneous sphere-sphere contacts per sphere
-  static const int MAXPARTNER = 24;
+  static const int MAXPARTNER = 16;
   // largest number of wall meshes (one flag bit each)
   static const int MAXMESH = 16;
 
@@ -91,6 +91,8 @@ class FixTribocharge : public Fix {
   int *flags_;  // compact per-atom mirror of the row: bits 0-7 running pair collisions,
                 // bit 8+m running wall collision with mesh m (rebuilt from rows on arrival)
   std::vector<std::pair<int, double> > transfers_;  // (local atom, dq [C]) of this step
+  std::vector<unsigned int> seen_;  // bit k: partner slot k of a local atom in contact now
+  double n_lost_part_;              // collisions dropped because the partner vanished
   std::vector<double> wall_overlap_;  // current largest overlap per local atom, no-history path
 
   // global accumulators: values restored from a restart plus this run's partial sums
@@ -109,7 +111,7 @@ class FixTribocharge : public Fix {
   double estar_sim(int ti, int tj);
   void pair_contacts();
   void wall_contacts(int imesh);
-  void record_partner(int i, double tag_j, double area, double stamp);
+  void record_partner(int i, double tag_j, double area);
   int flags_from_row(int i) const;
   void end_pair_collisions();
   void tally_gain(double g, bool count_overshoot);
