@@ -222,3 +222,20 @@ def test_padded_columns_take_the_whitespace_path(tmp_path, rng):
     _close(frame.data, d[:, [0, 5]])
     (frame,) = list(iter_dump_frames(path))
     _close(frame.data, d)
+
+
+@pytest.mark.parametrize("trailing", [True, False])
+@pytest.mark.parametrize("change", ["long", "short"])
+def test_row_length_checked_with_column_selection(tmp_path, rng, trailing, change):
+    d = _data(rng, 9)
+    lines = format_frame(0, d).split(b"\n")
+    if not trailing:
+        lines = [ln.rstrip() for ln in lines]
+    toks = lines[13].split()
+    toks = [*toks, b"7"] if change == "long" else toks[:-1]
+    lines[13] = b" ".join(toks) + (b" " if trailing else b"")
+    path = tmp_path / "len.txt"
+    path.write_bytes(b"\n".join(lines))
+    n = len(toks)
+    with pytest.raises(DumpError, match=rf"line 14: .*{n} values, header names 13"):
+        list(iter_dump_frames(path, columns=["id", "x"]))

@@ -226,26 +226,32 @@ def _csv_layout(block: bytes, ncol: int) -> tuple[str, int]:
 def _parse_rows(block: bytes, nrows: int, ncol: int, use: list[int]) -> np.ndarray | None:
     """Fast parse of the columns ``use`` (sorted) of ``nrows`` × ``ncol`` numbers, or None
     if anything looks wrong (the caller then locates the error)."""
-    sep, nfield = _csv_layout(block, ncol)
-    if sep == " ":
-        # every row of the single-space layout has nfield-1 separators; checking the
-        # counts catches short or long rows in columns that usecols would not look at
-        if block.count(b" ") != nrows * (nfield - 1) or block.count(b"\n") != nrows:
+    sep, _ = _csv_layout(block, ncol)
+    if sep != " ":
+        try:
+            arr = pd.read_csv(io.BytesIO(block), sep=sep, header=None, names=range(ncol),
+                              dtype=np.float64, engine="c", skip_blank_lines=False,
+                              index_col=False).to_numpy()
+        except (ValueError, pd.errors.ParserError):
             return None
-        cols: list[int] | None = use
-    else:
-        cols = None
+        ok = arr.shape == (nrows, ncol) and not np.isnan(arr).any()
+        return arr[:, use] if ok else None
+    # Single spaces: parse the wanted columns plus the last named one (a short row leaves
+    # it empty, NaN) and the one after it (empty, or absent, unless a row is too long),
+    # so every row's field count is checked even in columns that are not returned.
+    cols = sorted({*use, ncol - 1, ncol})
     try:
-        arr = pd.read_csv(io.BytesIO(block), sep=sep, header=None, names=range(nfield),
+        arr = pd.read_csv(io.BytesIO(block), sep=" ", header=None, names=range(ncol + 1),
                           usecols=cols, dtype=np.float64, engine="c", skip_blank_lines=False,
                           index_col=False).to_numpy()
     except (ValueError, pd.errors.ParserError):
         return None
-    if cols is None:
-        arr = arr[:, :ncol][:, use] if arr.ndim == 2 and arr.shape[1] >= ncol else arr
-    if arr.shape != (nrows, len(use)) or np.isnan(arr).any():
+    if arr.shape != (nrows, len(cols)) or not np.isnan(arr[:, -1]).all():
         return None
-    return arr
+    arr = arr[:, :-1]
+    if np.isnan(arr).any():
+        return None
+    return arr if len(cols) - 1 == len(use) else arr[:, [cols.index(i) for i in use]]
 
 
 def _selection(raw: _RawFrame, wanted: Sequence[str] | None,
