@@ -121,7 +121,8 @@ def test_hard_shapes_give_sound_result_and_honest_report(name, n):
                   rep.inertia_error):
         assert np.isfinite(value)
     assert 0.0 < rep.iou <= 1.0
-    assert abs(rep.volume_union_mc - rep.volume_union) < 6 * rep.volume_union_mc_stderr + 1e-3 * rep.volume_union
+    mc_tol = 6 * rep.volume_union_mc_stderr + 1e-3 * rep.volume_union
+    assert abs(rep.volume_union_mc - rep.volume_union) < mc_tol
 
 
 def test_dumbbell(dumbbell):
@@ -134,8 +135,11 @@ def test_dumbbell(dumbbell):
 
 
 def test_more_spheres_than_the_medial_axis_supports(ball):
-    # a ball's medial axis is one point: N = 64 still gives 64 sound spheres (volume fit)
+    # a ball's medial axis is one point: N = 64 still gives 64 sound spheres
     tree = build_sphere_tree(ball, 64, **FAST)
     assert_sound(tree, 64)
     rep = fit_report(tree, ball, samples=5000, mc_samples=20_000)
     assert rep.iou > 0.97 and abs(rep.volume_error) < 0.01
+    cover = build_sphere_tree(ball, 64, fit="cover", **FAST)
+    assert_sound(cover, 64)  # inner medial spheres fill up the count
+    assert cover.radii.max() == pytest.approx(1e-3, rel=2e-3)  # the covering one

@@ -49,7 +49,6 @@ def greedy_cover(cover: csr_matrix, target: float, max_spheres: int) -> tuple[ND
     """
     n_seeds = cover.shape[1]
     uncovered = np.ones(n_seeds)
-    cover_t = cover.T.tocsr()
     chosen: list[int] = []
     while len(chosen) < max_spheres:
         gain = cover @ uncovered
@@ -60,7 +59,6 @@ def greedy_cover(cover: csr_matrix, target: float, max_spheres: int) -> tuple[ND
         uncovered[cover[j].indices] = 0.0
         if 1.0 - uncovered.mean() >= target:
             break
-    del cover_t
     return np.asarray(chosen, dtype=np.int64), uncovered == 0.0
 
 
@@ -118,7 +116,8 @@ def merge_to(n: int, centers: NDArray, radii: NDArray, seeds: NDArray,
         return set(out_tree.query_ball_point(c, r)) if out_tree is not None else set()
 
     spheres = {i: (centers[i].copy(), float(radii[i])) for i in range(len(centers))}
-    seeds_of = {i: set(seed_tree.query_ball_point(c, r * (1 + 1e-9))) for i, (c, r) in spheres.items()}
+    seeds_of = {i: set(seed_tree.query_ball_point(c, r * (1 + 1e-9)))
+                for i, (c, r) in spheres.items()}
     out_of = {i: outside_set(c, r) for i, (c, r) in spheres.items()}
     costs: dict[tuple[int, int], float] = {}
     next_id = len(centers)

@@ -58,7 +58,8 @@ def surface_seeds(tri: NDArray, n_samples: int, rng: np.random.Generator,
     u, v = rng.random(n_samples), rng.random(n_samples)
     flip = u + v > 1.0
     u[flip], v[flip] = 1.0 - u[flip], 1.0 - v[flip]
-    pts = t[pick, 0] + u[:, None] * (t[pick, 1] - t[pick, 0]) + v[:, None] * (t[pick, 2] - t[pick, 0])
+    a = t[pick, 0]
+    pts = a + u[:, None] * (t[pick, 1] - a) + v[:, None] * (t[pick, 2] - a)
     fid = sub[pick]
     if faces is None:
         pts = np.vstack([t.reshape(-1, 3), pts])

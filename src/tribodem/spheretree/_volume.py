@@ -31,7 +31,8 @@ from scipy.spatial import cKDTree
 
 from tribodem.spheretree._geometry import inside_mesh
 
-__all__ = ["VolumeSamples", "kmeans_spheres", "match_volume", "objective_samples", "refine_volume", "volume_samples"]
+__all__ = ["VolumeSamples", "kmeans_spheres", "match_volume", "objective_samples",
+           "refine_volume", "volume_samples"]
 
 PROTRUSION_WEIGHT = 30.0
 """Extra weight of samples beyond the surface tolerance (a soft constraint) [-]."""
@@ -41,8 +42,8 @@ TAU_SCHEDULE = (0.04, 0.015, 0.006)
 """Smoothing lengths τ of the union's indicator, annealed [D_v]."""
 INTERIOR_THIN = 8
 """One deep-interior sample in INTERIOR_THIN is kept, weighted by it [-]."""
-R_MIN = 1e-3
-"""Smallest radius the refinement may set [D_v] (keeps radii positive)."""
+MIN_ACTIVE = 3
+"""A sphere shaping fewer boundary samples than this is re-seeded [-]."""
 
 
 @dataclass(frozen=True)
@@ -130,24 +131,26 @@ def kmeans_spheres(samples: VolumeSamples, seeds: NDArray, n: int, rng: np.rando
     _, idx = cKDTree(pts).query(c)
     c = pts[idx]
     r, _ = cKDTree(seeds).query(c)
-    return c, np.maximum(r, R_MIN)
+    return c, r
 
 
 def match_volume(centers: NDArray, radii: NDArray, samples: VolumeSamples, v_target: float,
-                 r_max: float) -> NDArray:
+                 r_min: float, r_max: float) -> NDArray:
     """Offset all radii by one δ so the sampled (hard) union volume equals v_target.
 
     The smoothed objective pins a smoothed volume; this last step removes the
     smoothing bias. V_U(δ) is monotone in δ, so bisection finds it; radii stay in
-    [R_MIN, r_max].
+    [r_min, r_max].
     """
     x = samples.points
-    d = np.sqrt((x[:, 0, None] - centers[None, :, 0]) ** 2 + (x[:, 1, None] - centers[None, :, 1]) ** 2
+    d = np.sqrt((x[:, 0, None] - centers[None, :, 0]) ** 2
+                + (x[:, 1, None] - centers[None, :, 1]) ** 2
                  + (x[:, 2, None] - centers[None, :, 2]) ** 2)
 
     def vol(delta: float) -> float:
-        r = np.clip(radii + delta, R_MIN, r_max)
-        return samples.cell_volume * float((samples.weight * ((r[None] - d).max(axis=1) >= 0)).sum())
+        r = np.clip(radii + delta, r_min, r_max)
+        inside = (r[None] - d).max(axis=1) >= 0
+        return samples.cell_volume * float((samples.weight * inside).sum())
 
     lo, hi = -float(radii.max()), 0.2
     if not vol(lo) <= v_target <= vol(hi):
@@ -155,7 +158,38 @@ def match_volume(centers: NDArray, radii: NDArray, samples: VolumeSamples, v_tar
     for _ in range(40):
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if vol(mid) < v_target else (lo, mid)
-    return np.clip(radii + 0.5 * (lo + hi), R_MIN, r_max)
+    return np.clip(radii + 0.5 * (lo + hi), r_min, r_max)
+
+
+def revive_hidden(params: NDArray, samples: VolumeSamples, tau: float, r_min: float) -> NDArray:
+    """Move spheres that no longer shape the union to where it misses most volume.
+
+    A sphere is *hidden* when it is the deepest sphere at fewer than
+    MIN_ACTIVE samples within 3τ of the union's boundary: its gradient is then
+    (nearly) zero and the optimiser cannot bring it back. Each hidden sphere is
+    re-seeded, one at a time, at the uncovered inside sample (inside P, outside
+    U) deepest inside P, with the radius of the ball inscribed there (its
+    distance to the surface seeds, at least ``r_min``). Spheres are never
+    dropped, so N stays exact.
+    """
+    n = params.size // 4
+    c = params[:3 * n].reshape(n, 3).copy()
+    r = params[3 * n:].copy()
+    x = samples.points
+    d = np.sqrt(((x[:, None, :] - c[None]) ** 2).sum(axis=2))
+    depth = r[None] - d
+    arg = np.argmax(depth, axis=1)
+    best = depth[np.arange(len(x)), arg]
+    near = np.abs(best) < 3.0 * tau
+    active = np.bincount(arg[near], minlength=n)
+    for i in np.nonzero(active < MIN_ACTIVE)[0]:
+        hole = samples.inside & (best < 0.0)  # inside P, outside U
+        if not np.any(hole):
+            break
+        k = int(np.argmax(np.where(hole, samples.distance, -np.inf)))
+        c[i], r[i] = x[k], max(r_min, float(samples.distance[k]))
+        best = np.maximum(best, r[i] - np.sqrt(((x - c[i]) ** 2).sum(axis=1)))
+    return np.concatenate([c.ravel(), r])
 
 
 def _objective(params: NDArray, x: NDArray, sign: NDArray, weight: NDArray, tau: float,
@@ -190,8 +224,8 @@ def _objective(params: NDArray, x: NDArray, sign: NDArray, weight: NDArray, tau:
 
 
 def refine_volume(centers: list[NDArray], radii: list[NDArray], samples: VolumeSamples,
-                  v_target: float, surface_tol: float, r_max: float, max_iter: int = 150
-                  ) -> tuple[NDArray, NDArray]:
+                  v_target: float, surface_tol: float, r_min: float, r_max: float,
+                  max_iter: int = 150) -> tuple[NDArray, NDArray]:
     """Minimise the smoothed symmetric difference from one or more starting sets.
 
     Every start is optimised at the coarsest τ; the best is carried through the
@@ -206,13 +240,13 @@ def refine_volume(centers: list[NDArray], radii: list[NDArray], samples: VolumeS
         Polyhedron volume V_P.
     surface_tol : float
         Protrusion allowed beyond the surface before the penalty applies.
-    r_max : float
-        Upper bound on any radius.
+    r_min, r_max : float
+        Bounds on every radius (r_min > 0 keeps the DEM time step sane).
 
     Returns
     -------
     centers, radii : (n, 3), (n,) float
-        Refined spheres; radii within [R_MIN, r_max], never NaN.
+        Refined spheres; radii within [r_min, r_max], never NaN.
     """
     x = samples.points
     far = (~samples.inside) & (samples.distance > surface_tol)
@@ -220,24 +254,31 @@ def refine_volume(centers: list[NDArray], radii: list[NDArray], samples: VolumeS
     weight = samples.weight
     n = len(radii[0])
     lo, hi = x.min(axis=0), x.max(axis=0)
-    bounds = ([(lo[k], hi[k]) for _ in range(n) for k in range(3)] + [(R_MIN, r_max)] * n)
-    starts = [np.concatenate([np.clip(ci, lo, hi).ravel(), np.clip(ri, R_MIN, r_max)])
+    bounds = ([(lo[k], hi[k]) for _ in range(n) for k in range(3)] + [(r_min, r_max)] * n)
+    starts = [np.concatenate([np.clip(ci, lo, hi).ravel(), np.clip(ri, r_min, r_max)])
               for ci, ri in zip(centers, radii, strict=True)]
     best = None
     for k, tau in enumerate(TAU_SCHEDULE):
         results = []
         for p in starts:
-            res = minimize(_objective, p, args=(x, sign, weight, tau, samples.cell_volume, v_target),
+            res = minimize(_objective, p,
+                           args=(x, sign, weight, tau, samples.cell_volume, v_target),
                            jac=True, method="L-BFGS-B", bounds=bounds,
                            options={"maxiter": max_iter if k == 0 else max_iter // 2,
                                     "ftol": 1e-9, "gtol": 1e-8})
             ok = np.all(np.isfinite(res.x)) and np.isfinite(res.fun)
             results.append((res.fun if ok else np.inf, res.x if ok else p))
-        if k == 0:  # keep the better start after the coarsest stage
-            results.sort(key=lambda t: t[0])
-            starts = [results[0][1]]
-        else:
-            starts = [results[0][1]]
-        best = starts[0]
+        results.sort(key=lambda t: t[0])  # after the coarsest stage keep the better start
+        best = results[0][1]
+        if k < len(TAU_SCHEDULE) - 1:
+            revived = revive_hidden(best, samples, tau, r_min)
+            if not np.array_equal(revived, best):  # re-optimise at this τ after moving
+                res = minimize(_objective, revived,
+                               args=(x, sign, weight, tau, samples.cell_volume, v_target),
+                               jac=True, method="L-BFGS-B", bounds=bounds,
+                               options={"maxiter": max_iter, "ftol": 1e-9, "gtol": 1e-8})
+                if np.all(np.isfinite(res.x)) and res.fun < results[0][0]:
+                    best = res.x
+        starts = [best]
     p = best
     return p[:3 * n].reshape(n, 3).copy(), p[3 * n:].copy()

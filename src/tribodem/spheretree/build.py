@@ -44,6 +44,8 @@ R_FLOOR = 0.02
 """Smallest medial sphere kept [D_v]."""
 SURFACE_TOL = 0.05
 """Protrusion beyond the surface tolerated by the volume fit [D_v]."""
+MIN_RADIUS = 0.05
+"""Smallest sphere of the volume fit [D_v]: 1/6 of the paper's primary spheres (0.17 D_v)."""
 VOLUME_SAMPLES = 40000
 """Jittered-grid samples over the padded bounding box [-]."""
 BAND = 0.12
@@ -53,7 +55,8 @@ BAND = 0.12
 def build_sphere_tree(mesh: trimesh.Trimesh, n: int, fit: str = DEFAULT_FIT,
                       seeds: int = DEFAULT_SEEDS, rng: np.random.Generator | int | None = 0,
                       surface_tol: float = SURFACE_TOL,
-                      volume_samples_count: int = VOLUME_SAMPLES) -> SphereTree:
+                      volume_samples_count: int = VOLUME_SAMPLES,
+                      min_radius: float = MIN_RADIUS) -> SphereTree:
     """Fit exactly ``n`` spheres to a closed triangle mesh.
 
     Parameters
@@ -74,6 +77,10 @@ def build_sphere_tree(mesh: trimesh.Trimesh, n: int, fit: str = DEFAULT_FIT,
         Protrusion tolerated by the volume fit, as a fraction of D_v [-].
     volume_samples_count : int
         Samples of the volume objective.
+    min_radius : float
+        Smallest radius the volume fit may use, as a fraction of D_v [-] (tiny
+        primary spheres would set a tiny DEM time step); capped at half the
+        particle's largest inscribed radius for thin particles.
 
     Returns
     -------
@@ -93,7 +100,11 @@ def build_sphere_tree(mesh: trimesh.Trimesh, n: int, fit: str = DEFAULT_FIT,
     if not isinstance(seeds, (int, np.integer)) or seeds < 100:
         raise SphereTreeError(f"--seeds: got {seeds!r}; use at least 100 surface samples")
     if not 0.0 < surface_tol < 1.0:
-        raise SphereTreeError(f"surface_tol: got {surface_tol!r}; must be in (0, 1) (fraction of D_v)")
+        raise SphereTreeError(f"surface_tol: got {surface_tol!r}; must be in (0, 1) "
+                              "(a fraction of D_v)")
+    if not 0.0 < min_radius < 0.5:
+        raise SphereTreeError(f"min_radius: got {min_radius!r}; must be in (0, 0.5) "
+                              "(a fraction of D_v)")
     rng = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
     vertices = np.asarray(mesh.vertices, dtype=np.float64)
     faces = np.asarray(mesh.faces, dtype=np.int64)
@@ -108,7 +119,7 @@ def build_sphere_tree(mesh: trimesh.Trimesh, n: int, fit: str = DEFAULT_FIT,
     tri = (vertices[faces] - mp.center_of_mass) / scale
     with single_thread_blas():
         centers, radii, n_seeds = _fit_normalised(tri, n, fit, seeds, rng, surface_tol,
-                                                  volume_samples_count)
+                                                  volume_samples_count, min_radius)
     if not (np.all(np.isfinite(centers)) and np.all(np.isfinite(radii)) and np.all(radii > 0)):
         raise SphereTreeError("internal: the fit produced non-finite or non-positive radii; "
                               "report this mesh (try another --seeds meanwhile)")
@@ -119,16 +130,19 @@ def build_sphere_tree(mesh: trimesh.Trimesh, n: int, fit: str = DEFAULT_FIT,
         inertia_per_density=np.asarray(mp.inertia, dtype=np.float64), fit=fit,
         n_seeds=n_seeds, time_s=time.perf_counter() - t0,
         params={"seeds": int(seeds), "surface_tol": float(surface_tol),
+                "min_radius": float(min_radius),
                 "volume_samples": int(volume_samples_count), "d_v": scale,
                 "cpu_s": time.process_time() - c0},
     )
 
 
 def _fit_normalised(tri: NDArray, n: int, fit: str, n_samples: int, rng: np.random.Generator,
-                    surface_tol: float, n_vol: int) -> tuple[NDArray, NDArray, int]:
+                    surface_tol: float, n_vol: int, min_radius: float
+                    ) -> tuple[NDArray, NDArray, int]:
     """The pipeline in units of D_v; returns centres, radii and the seed count."""
     seeds, face_of = surface_seeds(tri, n_samples, rng)
-    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1).sum()
+    cross = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    area = 0.5 * np.linalg.norm(cross, axis=1).sum()
     delta = 0.5 * np.sqrt(area / len(seeds))  # half the mean seed spacing
     max_sel = min(4 * N_MAX, max(3 * n, n + 24))
     for refinement in range(2):
@@ -142,7 +156,8 @@ def _fit_normalised(tri: NDArray, n: int, fit: str, n_samples: int, rng: np.rand
         bad_faces = np.unique(face_of[~covered])
         extra, extra_f = surface_seeds(tri, min(n_samples, 8 * int((~covered).sum())), rng,
                                        faces=bad_faces)
-        seeds, face_of = unique_points(np.vstack([seeds, extra]), np.concatenate([face_of, extra_f]))
+        seeds, face_of = unique_points(np.vstack([seeds, extra]),
+                                       np.concatenate([face_of, extra_f]))
         delta = 0.5 * np.sqrt(area / len(seeds))
     chosen = _fill(chosen, c_med, r_cov, n)
     samples = volume_samples(tri, seeds, n_vol, pad=surface_tol + 0.05, rng=rng)
@@ -152,7 +167,8 @@ def _fit_normalised(tri: NDArray, n: int, fit: str, n_samples: int, rng: np.rand
         centers, radii = tighten(centers, radii, seeds)
     if len(radii) < n:
         if fit == "cover":
-            raise SphereTreeError(f"-n {n}: the medial axis sampled with {len(seeds)} seeds supports "
+            raise SphereTreeError(f"-n {n}: the medial axis sampled with {len(seeds)} seeds "
+                                  "supports "
                                   f"only {len(radii)} distinct covering spheres; lower -n, raise "
                                   "--seeds or use --fit volume")
         centers, radii = _split(centers, radii, n)
@@ -161,9 +177,10 @@ def _fit_normalised(tri: NDArray, n: int, fit: str, n_samples: int, rng: np.rand
         r_max = float(np.ptp(tri.reshape(-1, 3), axis=0).max())
         obj = objective_samples(samples, surface_tol, BAND, rng)
         kc, kr = kmeans_spheres(samples, seeds, n, rng)
+        r_min = min(min_radius, 0.5 * float(samples.distance[samples.inside].max()))
         centers, radii = refine_volume([centers, kc], [radii, kr], obj, v_target, surface_tol,
-                                       r_max=r_max)
-        radii = match_volume(centers, radii, samples, v_target, r_max)
+                                       r_min=r_min, r_max=r_max)
+        radii = match_volume(centers, radii, samples, v_target, r_min, r_max)
     return centers, radii, len(seeds)
 
 
