@@ -5,10 +5,10 @@ atom type k for particle kind k and the drum as the last type; simulated Young's
 moduli E × ``run.stiffness_scale``; restitution and friction of two kinds the mean of
 the two, of a kind and the drum the drum's value; the polyhedron's mass and inertia
 with the primary spheres of the sphere tree; the drum STL of the case. The bed is
-inserted by random sequential addition of the particles' bounding spheres in the
-deck's insertion cylinder (LIGGGHTS' ``insert/pack ... all_in yes overlapcheck yes``
-does the same, with its own random numbers, so the two engines start from different
-but statistically equivalent beds).
+inserted by random sequential addition in the deck's insertion cylinder, checking
+the primary spheres for overlap (LIGGGHTS' ``insert/pack ... all_in yes overlapcheck
+yes`` does the same with its own random numbers, so the two engines start from
+different but statistically equivalent beds).
 """
 
 from __future__ import annotations
@@ -22,49 +22,65 @@ from tribodem.refdem.scene import ChargeModel, Material, Scene, WallMesh, body_t
 
 __all__ = ["insert_bodies", "scene_from_case"]
 
-MAX_TRIES = 200000
-"""Random positions tried before insertion gives up [-]."""
+MAX_TRIES = 20000
+"""Random positions tried per body before insertion gives up [-]."""
 
 
-def insert_bodies(bounding: np.ndarray, radius: float, half_length: float,
-                  rng: np.random.Generator) -> np.ndarray:
-    """Non-overlapping centres (n, 3) of spheres with radii ``bounding`` (n,) [m] inside
-    the cylinder about x of ``radius`` and half length ``half_length`` [m].
+def insert_bodies(spheres: list[np.ndarray], rotations: np.ndarray, radius: float,
+                  half_length: float, rng: np.random.Generator) -> np.ndarray:
+    """Centres (n, 3) [m] for n bodies whose primary spheres do not overlap.
+
+    ``spheres[k]`` (m_k, 4) holds body k's sphere centres about its centre of mass and
+    radii [m], ``rotations`` (n, 3, 3) its orientation. Every sphere must lie inside
+    the cylinder about x of ``radius`` and half length ``half_length`` [m]. Bodies are
+    placed one by one at uniform random positions, largest first, checking the
+    primary spheres themselves (as ``insert/pack ... overlapcheck yes all_in yes``).
 
     Raises
     ------
     EngineError
-        If the spheres cannot be placed in :data:`MAX_TRIES` attempts.
+        If a body finds no free place in :data:`MAX_TRIES` attempts.
     """
-    n = bounding.shape[0]
-    order = np.argsort(-bounding)  # big ones first
-    placed = np.zeros((n, 3))
-    rad = np.zeros(n)
-    count, tries = 0, 0
-    while count < n:
-        if tries > MAX_TRIES:
-            raise EngineError(f"reference insertion: placed only {count} of {n} particles in "
-                              f"{MAX_TRIES} tries; lower particles.count or enlarge the drum")
-        rb = bounding[order[count]]
-        rr, hl = radius - rb, half_length - rb
-        batch = 256
-        tries += batch
-        r = rr * np.sqrt(rng.random(batch))
-        phi = 2.0 * math.pi * rng.random(batch)
-        cand = np.column_stack([hl * (2.0 * rng.random(batch) - 1.0), r * np.cos(phi),
-                                r * np.sin(phi)])
-        if count:
-            d = np.linalg.norm(cand[:, None, :] - placed[None, :count], axis=2)
-            ok = np.all(d >= rad[None, :count] + rb, axis=1)
+    from scipy.spatial import cKDTree
+
+    n = len(spheres)
+    size = np.array([float(np.max(np.linalg.norm(s[:, :3], axis=1) + s[:, 3])) for s in spheres])
+    order = np.argsort(-size)
+    r_all = max(float(s[:, 3].max()) for s in spheres)
+    placed_x, placed_r = np.zeros((0, 3)), np.zeros(0)
+    tree = None
+    out = np.zeros((n, 3))
+    batch = 64
+    for count, k in enumerate(order):
+        local = spheres[k][:, :3] @ rotations[k].T
+        rad = spheres[k][:, 3]
+        for _attempt in range(MAX_TRIES // batch):
+            r = radius * np.sqrt(rng.random(batch))
+            phi = 2.0 * math.pi * rng.random(batch)
+            cand = np.column_stack([half_length * (2.0 * rng.random(batch) - 1.0),
+                                    r * np.cos(phi), r * np.sin(phi)])
+            found = None
+            for c in cand:
+                pts = c + local
+                if (np.any(np.hypot(pts[:, 1], pts[:, 2]) + rad > radius)
+                        or np.any(np.abs(pts[:, 0]) + rad > half_length)):
+                    continue
+                if tree is not None:
+                    hits = tree.query_ball_point(pts, rad + r_all)
+                    if any(np.any(np.linalg.norm(placed_x[h] - p, axis=1) < placed_r[h] + rp)
+                           for h, p, rp in zip(hits, pts, rad, strict=True) if h):
+                        continue
+                found = pts
+                out[k] = c
+                break
+            if found is not None:
+                placed_x = np.vstack([placed_x, found])
+                placed_r = np.concatenate([placed_r, rad])
+                tree = cKDTree(placed_x)
+                break
         else:
-            ok = np.ones(batch, dtype=bool)
-        if not ok.any():
-            continue
-        placed[count] = cand[np.flatnonzero(ok)[0]]
-        rad[count] = rb
-        count += 1
-    out = np.empty_like(placed)
-    out[order] = placed
+            raise EngineError(f"reference insertion: placed only {count} of {n} particles; "
+                              "lower particles.count or enlarge the drum")
     return out
 
 
@@ -106,17 +122,20 @@ def scene_from_case(res, seed: int | None = None, rotating: bool = False,
     restitution[(tdrum, tdrum)] = drum.restitution
     friction[(tdrum, tdrum)] = drum.friction
 
-    templates, body_tpl, bounding = [], [], []
+    templates, body_tpl, shapes = [], [], []
     for i, k in enumerate(res.kinds):
         g = k.geometry
         templates.append(body_template(g.spheres[:, :3], g.spheres[:, 3], k.mass, np.zeros(3),
                                        k.inertia, k.atom_type, a_sp=g.a_sp,
                                        work_function=k.kind.work_function, name=k.kind.name))
         body_tpl += [i] * k.kind.count
-        bounding += [g.bounding_radius] * k.kind.count
+        shapes += [np.column_stack([templates[-1].offsets, templates[-1].radii])] * k.kind.count
     bt = np.asarray(body_tpl, dtype=np.int64)
-    pos = insert_bodies(np.asarray(bounding), res.insert_radius, 0.5 * drum.length * 0.99, rng)
     quat = _random_quaternions(bt.size, rng)
+    from tribodem.refdem.rigid import quat_to_matrix
+
+    pos = insert_bodies(shapes, quat_to_matrix(quat), res.insert_radius,
+                        0.5 * drum.length * 0.99, rng)
 
     mesh = res.drum_mesh.mesh
     wall = WallMesh(vertices=np.asarray(mesh.vertices, dtype=float),

@@ -1,0 +1,99 @@
+"""Throughput of the two engines on the same small drum: sphere-steps per second.
+
+Renders one case twice (``tribodem deck``), runs it with LIGGGHTS (one rank) and with
+the reference engine (``tribodem.refdem``), and reads each run's rotation phase from
+its ``log.liggghts`` ("Loop time of T on 1 procs for N steps with M atoms"):
+throughput = N M / T. Settling is not timed (LIGGGHTS' ``insert/pack`` and the
+reference's random insertion start from different beds; both then settle).
+
+Usage::
+
+    python benchmarks/bench_engines.py [--particles 300] [--duration 0.005] [--keep DIR]
+
+Defaults follow shared/LIGGGHTS-NOTES.md's cost measurement: cases/quick.toml's
+pei2015-dmax-III particles, 8 spheres each, E × 1e-3, dt = 0.15 Rayleigh times.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import shutil
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+_LOOP = re.compile(r"^Loop time of (\S+) on (\d+) procs for (\d+) steps with (\d+) atoms", re.M)
+
+
+def rotation_throughput(run_dir: Path) -> tuple[float, int, int, float]:
+    """(seconds, steps, atoms, sphere-steps/s) of the last run block of ``log.liggghts``."""
+    loops = _LOOP.findall((run_dir / "log.liggghts").read_text(errors="replace"))
+    if not loops:
+        raise SystemExit(f"{run_dir}/log.liggghts: no 'Loop time' line")
+    t, _procs, steps, atoms = loops[-1]
+    return float(t), int(steps), int(atoms), int(steps) * int(atoms) / float(t)
+
+
+def render(run_dir: Path, args: argparse.Namespace) -> None:
+    from tribodem.cli import main
+
+    sets = [f"particles.count={args.particles}", f"run.stiffness_scale={args.stiffness}",
+            f"run.duration={args.duration}", f"run.dump_interval={args.duration}",
+            f"run.settle_velocity={args.settle_velocity}",
+            f"run.settle_max_time={args.settle_max_time}"]
+    argv = ["deck", str(ROOT / "cases" / "quick.toml"), "-o", str(run_dir), "--force"]
+    for s in sets:
+        argv += ["--set", s]
+    if main(argv) != 0:
+        raise SystemExit("tribodem deck failed")
+
+
+def main() -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--particles", type=int, default=300)
+    p.add_argument("--duration", type=float, default=0.005, help="rotation time [s]")
+    p.add_argument("--stiffness", type=float, default=1e-3, help="run.stiffness_scale")
+    p.add_argument("--settle-velocity", type=float, default=0.02, help="[m/s]")
+    p.add_argument("--settle-max-time", type=float, default=0.05, help="[s]")
+    p.add_argument("--keep", default=None, help="keep both run directories under DIR")
+    p.add_argument("--skip-liggghts", action="store_true")
+    args = p.parse_args()
+
+    base = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix="bench-engines-"))
+    base.mkdir(parents=True, exist_ok=True)
+    results = {}
+    try:
+        if not args.skip_liggghts:
+            from tribodem.deck.simulate import simulate
+
+            lig = base / "liggghts"
+            render(lig, args)
+            t0 = time.monotonic()
+            simulate(lig, nprocs=1, report=None)
+            print(f"liggghts: whole run {time.monotonic() - t0:.1f} s", file=sys.stderr)
+            results["liggghts"] = rotation_throughput(lig)
+        from tribodem.refdem.run import simulate_reference
+
+        ref = base / "reference"
+        render(ref, args)
+        t0 = time.monotonic()
+        simulate_reference(ref, report=None)
+        print(f"reference: whole run {time.monotonic() - t0:.1f} s", file=sys.stderr)
+        results["reference"] = rotation_throughput(ref)
+    finally:
+        if not args.keep:
+            shutil.rmtree(base, ignore_errors=True)
+    print(f"{'engine':<10} {'steps':>7} {'spheres':>8} {'seconds':>9} {'sphere-steps/s':>15}")
+    for name, (t, steps, atoms, rate) in results.items():
+        print(f"{name:<10} {steps:>7d} {atoms:>8d} {t:>9.2f} {rate:>15.3e}")
+    if len(results) == 2:
+        ratio = results["reference"][3] / results["liggghts"][3]
+        print(f"reference / liggghts = {ratio:.3f} (goal >= 0.2)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
