@@ -626,6 +626,19 @@ void FixTribocharge::wall_contacts(int m)
 
   const int bit = 1 << (8 + m);
   const bool all = igroup == 0;
+  if (hist) {
+    // triangle id -> local index, rebuilt every step (a moving or parallel mesh re-indexes);
+    // O(triangles), much cheaper than TrackingMesh::map's tree look-up per contact
+    const int ntri = mesh->sizeLocal() + mesh->sizeGhost();
+    std::fill(tri_index_.begin(), tri_index_.end(), -1);
+    for (int itri = 0; itri < ntri; itri++) {
+      const int id = mesh->id(itri);
+      if (id >= static_cast<int>(tri_index_.size())) tri_index_.resize(id + 1, -1);
+      if (id >= 0 && tri_index_[id] < 0) tri_index_[id] = itri;
+    }
+  }
+  const int ntri_ids = static_cast<int>(tri_index_.size());
+
   for (int i = 0; i < nlocal; i++) {
     double overlap = 0.0;
     if (hist) {
@@ -639,7 +652,7 @@ void FixTribocharge::wall_contacts(int m)
           const int id_tri = hist->partner(i, k);
           if (id_tri < 0) continue;
           found++;
-          const int itri = mesh->map(id_tri, 0);
+          const int itri = id_tri < ntri_ids ? tri_index_[id_tri] : -1;
           if (itri < 0) continue;
           const double dn = mesh->resolveTriSphereContactBary(i, itri, radius[i], x[i], delta,
                                                                bary, barysign, true);

@@ -94,6 +94,7 @@ class FixTribocharge : public Fix {
   std::vector<unsigned int> seen_;  // bit k: partner slot k of a local atom in contact now
   double n_lost_part_;              // collisions dropped because the partner vanished
   std::vector<double> wall_overlap_;  // current largest overlap per local atom, no-history path
+  std::vector<int> tri_index_;        // triangle id -> local index (owned or ghost), per step
 
   // global accumulators: values restored from a restart plus this run's partial sums
   std::vector<double> wall_charge_base_, wall_charge_part_;  // [C]
