@@ -89,6 +89,7 @@ def deck_context(res: ResolvedCase, spheres_files: Sequence[str], log_file: str 
         cum_a += k.natoms
         kinds.append({
             "name": k.kind.name, "atom_type": k.atom_type, "count": k.kind.count,
+            "single": k.geometry.nspheres == 1, "radius": float(k.geometry.spheres[0, 3]),
             "nspheres": k.geometry.nspheres, "density": k.kind.density, "mass": k.mass,
             "inertia": inertia6(k.inertia), "spheres_file": sfile,
             "seed_template": seeds[3 * i], "seed_distribution": seeds[3 * i + 1],
@@ -118,6 +119,7 @@ def deck_context(res: ResolvedCase, spheres_files: Sequence[str], log_file: str 
         "skin": SKIN_FACTOR * r_max, "timestep": res.timestep, "gravity": GRAVITY,
         "box": [-hx, hx, -hr, hr, -hr, hr], "drum_stl": DRUM_STL, "omega": drum.omega,
         "rpm": drum.rpm, "kinds": kinds, "ntry": NTRY,
+        "any_single": any(k["single"] for k in kinds),
         "insert_radius": res.insert_radius, "insert_x": [-half_len, half_len],
         "insert_steps": res.settle_check_steps, "insert_max_time": INSERT_MAX_TIME,
         "thermo_steps": res.thermo_steps, "settle_check_steps": res.settle_check_steps,

@@ -192,30 +192,29 @@ def simulate(run_dir: str | Path, nprocs: int = 1, resume: bool = False,
     mode = "a" if point is not None else "w"
     try:
         with open(run_dir / STDOUT_NAME, mode, encoding="utf-8") as out:
-            proc = subprocess.Popen(cmd, cwd=run_dir, stdout=subprocess.PIPE,
-                                    stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                    text=True, bufsize=1, errors="replace")
-            assert proc.stdout is not None
-            try:
-                for line in proc.stdout:
-                    out.write(line)
-                    line = line.strip()
-                    tail = (tail + [line])[-8:]
-                    _parse_line(line, progress, errors, run_dir)
-                    now = time.monotonic()
-                    if timeout is not None and now - progress.wall_start > timeout:
-                        proc.kill()
-                        raise EngineError(f"{run_dir}: stopped after the {timeout} s timeout; "
-                                          "continue with tribodem simulate --resume")
-                    if report is not None and now - last_report > report_every:
-                        report(progress)
-                        last_report = now
-                rc = proc.wait()
-            except BaseException:
-                proc.kill()
-                proc.wait()
-                update_manifest(run_dir, status="interrupted")
-                raise
+            with subprocess.Popen(cmd, cwd=run_dir, stdout=subprocess.PIPE,
+                                  stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, text=True,
+                                  bufsize=1, errors="replace") as proc:
+                assert proc.stdout is not None
+                try:
+                    for line in proc.stdout:
+                        out.write(line)
+                        line = line.strip()
+                        tail = (tail + [line])[-8:]
+                        _parse_line(line, progress, errors, run_dir)
+                        now = time.monotonic()
+                        if timeout is not None and now - progress.wall_start > timeout:
+                            raise EngineError(f"{run_dir}: stopped after the {timeout} s "
+                                              "timeout; continue with tribodem simulate --resume")
+                        if report is not None and now - last_report > report_every:
+                            report(progress)
+                            last_report = now
+                    rc = proc.wait()
+                except BaseException:
+                    proc.kill()
+                    proc.wait()
+                    update_manifest(run_dir, status="interrupted")
+                    raise
     except FileNotFoundError as exc:
         raise EngineError(f"{cmd[0]}: cannot start ({exc}); build the driver with "
                           "`tribodem build-plugin`") from None
