@@ -89,6 +89,7 @@ FixTribocharge::FixTribocharge(LAMMPS *lmp, int narg, char **arg) :
   if (!atom->radius_flag)
     error->fix_error(FLERR, this, "requires per-atom radius (atom_style granular)");
   n_lost_part_ = 0.0;
+  uniform_pair_factor_ = 1.0;
   ntypes_ = atom->ntypes;
   parse_args(narg, arg);
 
@@ -377,6 +378,7 @@ void FixTribocharge::init()
   // contact-area correction for reduced stiffness (SPEC 4, last bullet)
   const int n1 = ntypes_ + 1;
   pair_factor_.assign(n1 * n1, 1.0);
+  uniform_pair_factor_ = 1.0;
   wall_factor_.assign(nmesh_ * n1, 1.0);
   if (stiffness_mode_ != STIFF_NONE) {
     const double p = stiffness_mode_ == STIFF_IMPACT ? tk::AREA_EXPONENT_IMPACT
@@ -392,6 +394,10 @@ void FixTribocharge::init()
         pair_factor_[ti * n1 + tj] = f;
         pair_factor_[tj * n1 + ti] = f;
       }
+    uniform_pair_factor_ = pair_factor_[1 * n1 + 1];
+    for (int ti = 1; ti <= ntypes_; ti++)
+      for (int tj = 1; tj <= ntypes_; tj++)
+        if (pair_factor_[ti * n1 + tj] != uniform_pair_factor_) uniform_pair_factor_ = -1.0;
     for (int m = 0; m < nmesh_; m++) {
       const int tw = meshes_[m]->atomTypeWall();
       for (int t = 1; t <= ntypes_; t++) wall_factor_[m * n1 + t] = pair_factor_[t * n1 + tw];
@@ -531,8 +537,10 @@ void FixTribocharge::pair_contacts()
       // primary spheres of one body never exchange charge
       if (fix_ms_ && body_i >= 0 && fix_ms_->belongs_to(j) == body_i) continue;
       const double overlap = radsum - std::sqrt(rsq);
-      const double area = tk::hertz_area(tk::effective_radius(radius[i], radius[j]), overlap) *
-                          pair_factor_[type[i] * n1 + type[j]];
+      const double factor = uniform_pair_factor_ > 0.0 ? uniform_pair_factor_
+                                                       : pair_factor_[type[i] * n1 + type[j]];
+      const double area =
+        tk::hertz_area(tk::effective_radius(radius[i], radius[j]), overlap) * factor;
       if (i < nlocal) record_partner(i, static_cast<double>(tag[j]), area);
       if (j < nlocal) record_partner(j, static_cast<double>(tag[i]), area);
     }

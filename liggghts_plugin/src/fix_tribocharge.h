@@ -80,6 +80,7 @@ class FixTribocharge : public Fix {
   std::vector<class FixMeshSurface *> meshes_;
   class FixMultisphere *fix_ms_;
   std::vector<double> pair_factor_;   // area correction, (ntypes+1)^2, symmetric
+  double uniform_pair_factor_;        // the factor when it is the same for all pairs, else -1
   std::vector<double> wall_factor_;   // area correction, nmesh x (ntypes+1)
   bool warned_no_history_;
 
