@@ -202,9 +202,12 @@ class Simulation:
         self.pair_rsum = self.radius[pi] + self.radius[pj]
         ti, tj = self.atom_type[pi], self.atom_type[pj]
         mi, mj = self.mass[self.body[pi]], self.mass[self.body[pj]]
-        self.pair_par = (self.y_eff[ti, tj], self.g_eff[ti, tj], self.beta[ti, tj], self.mu[ti, tj],
-                         mi * mj / (mi + mj), self.area_factor[ti, tj])
-        self.pair_rad = (self.radius[pi], self.radius[pj])
+        self.pair_rsum2 = self.pair_rsum * self.pair_rsum
+        # per-candidate constants, gathered once per step for the touching ones
+        self.pair_par = np.column_stack([self.y_eff[ti, tj], self.g_eff[ti, tj],
+                                         self.beta[ti, tj], self.mu[ti, tj], mi * mj / (mi + mj),
+                                         self.area_factor[ti, tj], self.radius[pi],
+                                         self.radius[pj], self.pair_rsum])
         if self.tracker is not None:
             self.tracker.remap_pairs(keys)
         self.x_pairs = self.x.copy()
@@ -223,9 +226,10 @@ class Simulation:
         self.wall_slot_keys, self.wall_shear = ukeys, wshear
         tw = np.array([w.atom_type for w in wl.walls], dtype=np.int64)[wl.mesh[wt]]
         ts = self.atom_type[ws]
-        self.wall_par = (self.y_eff[ts, tw], self.g_eff[ts, tw], self.beta[ts, tw], self.mu[ts, tw],
-                         self.mass[self.body[ws]], self.area_factor[ts, tw])
-        self.x_walls = [wl.to_frame(self.x, k) for k in range(wl.n)]
+        self.wall_par = np.column_stack([self.y_eff[ts, tw], self.g_eff[ts, tw],
+                                         self.beta[ts, tw], self.mu[ts, tw],
+                                         self.mass[self.body[ws]], self.area_factor[ts, tw]])
+        self.x_walls = [wl.to_frame(self.x, k).copy() for k in range(wl.n)]
 
     @staticmethod
     def _moved(a: Array, b: Array) -> float:
@@ -252,18 +256,19 @@ class Simulation:
 
         # sphere-sphere
         pi, pj = self.pair_i, self.pair_j
-        d = x[pi] - x[pj]
+        d = x[pi]
+        d -= x[pj]
         r2 = np.einsum("ij,ij->i", d, d)
-        touch = r2 < self.pair_rsum * self.pair_rsum
+        touch = r2 < self.pair_rsum2
         idx = np.flatnonzero(touch)
         area = np.zeros(0)
         if idx.size:
             ii, jj = pi[idx], pj[idx]
             r = np.sqrt(r2[idx])
             en = d[idx] / r[:, None]
-            deltan = self.pair_rsum[idx] - r
-            y, g, b, mu, meff, af = (p[idx] for p in self.pair_par)
-            ri, rj = self.pair_rad[0][idx], self.pair_rad[1][idx]
+            par = self.pair_par[idx]
+            y, g, b, mu, meff, af, ri, rj = (par[:, k] for k in range(8))
+            deltan = par[:, 8] - r
             res = hertz_mindlin(en, deltan, v[ii] - v[jj], omega_s[ii], omega_s[jj], ri, rj, meff,
                                 y, g, b, mu, self.pair_shear[idx], dt, update_history)
             new_shear = np.zeros_like(self.pair_shear)
@@ -290,7 +295,8 @@ class Simulation:
                 c = wc.cand
                 s = ws[c]
                 slot = self.wall_slot[c]
-                y, g, b, mu, meff, af = (q[c] for q in self.wall_par)
+                par = self.wall_par[c]
+                y, g, b, mu, meff, af = (par[:, k] for k in range(6))
                 vw = wl.velocity(wc.point, wt[c])
                 res = hertz_mindlin(wc.en, wc.deltan, v[s] - vw, omega_s[s], None, self.radius[s],
                                     None, meff, y, g, b, mu, self.wall_shear[slot], dt,

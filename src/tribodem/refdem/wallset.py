@@ -14,7 +14,6 @@ import math
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial import cKDTree
 
 from tribodem.refdem._vector import cross
 from tribodem.refdem.scene import WallMesh
@@ -93,38 +92,40 @@ class WallSet:
 
     def to_frame(self, x: Array, k: int) -> Array:
         """Space positions (n, 3) into the frame of mesh k: R^T (x - o) + o."""
+        if self.angle[k] == 0.0:
+            return x
         o = self.origin[k]
         return (x - o) @ self.rot[k] + o
 
     # ------------------------------------------------------------------ lists
     def candidates(self, x: Array, radius: Array, skin: float) -> tuple[IntArray, IntArray]:
-        """(sphere, triangle) pairs with distance < r + skin, sorted by sphere, group, triangle."""
+        """(sphere, triangle) pairs with distance < r + skin, sorted by sphere, group, triangle.
+
+        Plane distances and centroid distances of all (sphere, triangle) pairs come
+        from two matrix products (dense, n × m); the survivors get the exact test.
+        """
         empty = np.zeros(0, dtype=np.int64)
         if self.n == 0 or x.shape[0] == 0:
             return empty, empty
         ss, ts = [], []
-        rmax = float(radius.max())
         for k in range(self.n):
             tri_k = np.flatnonzero(self.mesh == k)
             xf = self.to_frame(x, k)
-            tree = cKDTree(xf)
-            lists = tree.query_ball_point(self.centroid[tri_k], self.bound[tri_k] + rmax + skin)
-            counts = np.fromiter((len(c) for c in lists), dtype=np.int64, count=len(lists))
-            if counts.sum() == 0:
-                continue
-            t = np.repeat(tri_k, counts)
-            s = np.concatenate([np.asarray(c, dtype=np.int64) for c in lists if len(c)])
-            h = np.einsum("ij,ij->i", xf[s] - self.tri[t, 0], self.normal[t])
-            near = np.abs(h) < radius[s] + skin
-            s, t = s[near], t[near]
+            reach = radius + skin
+            nrm, a0 = self.normal[tri_k], self.tri[tri_k, 0]
+            h = xf @ nrm.T - np.einsum("ij,ij->i", a0, nrm)[None, :]
+            cen = self.centroid[tri_k]
+            d2 = (np.einsum("ij,ij->i", xf, xf)[:, None] + np.einsum("ij,ij->i", cen, cen)[None, :]
+                  - 2.0 * (xf @ cen.T))
+            lim = self.bound[tri_k][None, :] + reach[:, None]
+            s, j = np.nonzero((np.abs(h) < reach[:, None]) & (d2 < lim * lim))
+            t = tri_k[j]
             cp, _ = closest_points(xf[s], self.tri[t, 0], self.tri[t, 1], self.tri[t, 2])
             d = xf[s] - cp
             cut = radius[s] + skin
             keep = np.einsum("ij,ij->i", d, d) < cut * cut
             ss.append(s[keep])
             ts.append(t[keep])
-        if not ss:
-            return empty, empty
         s, t = np.concatenate(ss), np.concatenate(ts)
         order = np.lexsort((t, self.group[t], s))
         return s[order], t[order]
@@ -175,7 +176,9 @@ class WallSet:
         dist = np.sqrt(dist2[sel])
         en_f = dv[sel] / dist[:, None]
         cp_f = cp[sel]
-        if single:
+        if single and self.angle[0] == 0.0:
+            en, point = en_f, cp_f
+        elif single:
             rot = self.rot[0]
             en = en_f @ rot.T
             o = self.origin[0]
