@@ -70,6 +70,9 @@ def test_short_series_is_flagged_extrapolated():
 def test_degenerate_inputs_do_not_raise():
     fit = fit_charging([0.0, 1.0], [0.0, 1e-6])
     assert not fit.ok and math.isnan(fit.k_c)
+    fit = fit_charging([0.0, 1.0, 2.0], [0.0, 1e-6, 1.5e-6])  # 3 points, 3 parameters
+    assert not fit.ok and "need >= 4 points" in fit.message
+    assert fit_charging([0.0, 1.0, 2.0], [0.0, 1e-6, 1.5e-6], sigma_inf=2e-6).ok
     fit = fit_charging([1.0, 1.0, 1.0], [1.0, 2.0, 3.0])
     assert not fit.ok
     t = np.linspace(0, 1, 10)

@@ -53,7 +53,7 @@ class ChargingFit:
     sigma_inf_fixed : bool
         σ_∞ was held at a given value (the analytic cross-check).
     ok : bool
-        The fit converged.
+        The fit converged with finite standard errors.
     message : str
     """
 
@@ -122,9 +122,9 @@ def fit_charging(
     Returns
     -------
     ChargingFit
-        ``ok`` is False (values NaN) with fewer than 3 finite points, no time span,
-        or a fit that does not converge; ``extrapolated`` is True when
-        t_span < 3/k_c.
+        ``ok`` is False (values NaN) with fewer than 4 finite points (3 with σ_∞ fixed),
+        no time span, or a fit that does not converge or leaves its errors undetermined;
+        ``extrapolated`` is True when t_span < 3/k_c.
     """
     t = np.asarray(t, dtype=np.float64)
     y = np.asarray(sigma, dtype=np.float64)
@@ -133,8 +133,9 @@ def fit_charging(
     fixed = sigma_inf is not None
     n = int(t.size)
     t_span = float(t.max() - t.min()) if n else 0.0
-    if n < (2 if fixed else 3) or t_span <= 0:
-        return _failed(t_span, n, fixed, f"need >= 3 points over a time span, got {n}")
+    need = 3 if fixed else 4  # one more point than parameters, for the standard errors
+    if n < need or t_span <= 0:
+        return _failed(t_span, n, fixed, f"need >= {need} points over a time span, got {n}")
     scale = float(np.max(np.abs(y))) or 1.0
     ys = y / scale
     sinf_s = None if sigma_inf is None else sigma_inf / scale
@@ -182,5 +183,6 @@ def fit_charging(
         sigma_0=float(s0) * scale, sigma_0_stderr=float(s0_err) * scale,
         sigma_inf=float(si) * scale, sigma_inf_stderr=float(si_err) * scale,
         r2=r2, t_span=t_span, n_points=n, extrapolated=extrapolated,
-        sigma_inf_fixed=fixed, ok=bool(np.all(np.isfinite([k, k_err]))), message=msg,
+        sigma_inf_fixed=fixed, ok=bool(np.all(np.isfinite([k, k_err]))),
+        message=msg if np.isfinite(k_err) else f"standard errors undetermined; {msg}",
     )
