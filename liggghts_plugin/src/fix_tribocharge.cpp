@@ -849,8 +849,8 @@ void FixTribocharge::unpack_restart(int nlocal, int nth)
   const int n = static_cast<int>(extra[nlocal][m]) - 1;
   if (n != ncol_)
     error->fix_error(FLERR, this,
-                     "restart file holds per-atom data for a different number of meshes; "
-                     "re-declare the fix with the same 'n_meshes'");
+                     "restart file holds per-atom data of another layout (a different "
+                     "'n_meshes' or plugin version); re-declare the fix with the same 'n_meshes'");
   std::memcpy(state_[nlocal], &extra[nlocal][m + 1], sizeof(double) * ncol_);
   flags_[nlocal] = flags_from_row(nlocal);
 }
