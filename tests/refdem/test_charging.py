@@ -172,7 +172,8 @@ def test_charge_is_conserved_in_a_box_of_clumps():
     pos = np.array([[-2.2, -2.2, -2.2], [2.2, 2.2, -2.2], [-2.2, 2.2, 2.2], [2.2, -2.2, 2.2]]) * R
     q = rng.normal(size=(4, 4))
     sc = Scene(templates=[tpl], body_template=np.zeros(4, dtype=np.int64), position=pos,
-               quaternion=q / np.linalg.norm(q, axis=1)[:, None], velocity=rng.normal(0, 1.0, (4, 3)),
+               quaternion=q / np.linalg.norm(q, axis=1)[:, None],
+               velocity=rng.normal(0, 1.0, (4, 3)),
                omega=rng.normal(0, 100, (4, 3)), walls=[wall], timestep=1e-6,
                charge=ChargeModel(k_s=5e-4), **_tables(0.7, 0.3))
     sim = Simulation(sc)

@@ -32,7 +32,8 @@ def _scene(e: float, walls: bool, friction: float = 0.0, dt: float = 2e-7) -> Sc
                   friction=fr, timestep=dt, gravity=(0.0, 0.0, 0.0))
     if walls:
         return Scene(templates=[tpl], body_template=np.array([0]),
-                     position=np.array([[1e-4, 2e-4, R + 1e-7]]), quaternion=np.array([[1.0, 0, 0, 0]]),
+                     position=np.array([[1e-4, 2e-4, R + 1e-7]]),
+                     quaternion=np.array([[1.0, 0, 0, 0]]),
                      velocity=np.array([[0.0, 0.0, -V0]]), walls=[plane_wall(5e-3)], **common)
     return Scene(templates=[tpl], body_template=np.array([0, 0]),
                  position=np.array([[0.0, 0.0, 0.0], [2 * R + 1e-7, 0.0, 0.0]]),
@@ -63,7 +64,8 @@ def test_elastic_impact_matches_hertz(walls):
         m_eff, r_eff, e_eff = m, R, effective_modulus(E, NU, E, NU)
         def gap(s): return s.xcm[0, 2] - R
     else:
-        m_eff, r_eff, e_eff = effective_mass(m, m), effective_radius(R, R), effective_modulus(E, NU, E, NU)
+        m_eff, r_eff = effective_mass(m, m), effective_radius(R, R)
+        e_eff = effective_modulus(E, NU, E, NU)
         def gap(s): return s.xcm[1, 0] - s.xcm[0, 0] - 2 * R
     overlap, duration = _run_impact(sim, gap)
     # dt is ~1/1300 of the contact time: sampling and O(dt²) errors are < 1e-4

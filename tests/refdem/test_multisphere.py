@@ -59,7 +59,8 @@ def test_elastic_frictionless_clump_collision_conserves_energy_and_momenta():
     linear and angular momentum (about the origin) are conserved to round-off,
     kinetic energy to the O(dt²) error of velocity Verlet."""
     tpl = _clump([1.1e-12, 2.3e-12, 2.9e-12],
-                 [[-1.2 * R, 0.1 * R, 0.0], [0.3 * R, -0.4 * R, 0.2 * R], [1.0 * R, 0.5 * R, -0.3 * R]])
+                 [[-1.2 * R, 0.1 * R, 0.0], [0.3 * R, -0.4 * R, 0.2 * R],
+                  [1.0 * R, 0.5 * R, -0.3 * R]])
     q1 = np.array([1.0, 0.2, -0.3, 0.1])
     q2 = np.array([0.7, -0.1, 0.5, 0.4])
     q = np.array([q1 / np.linalg.norm(q1), q2 / np.linalg.norm(q2)])

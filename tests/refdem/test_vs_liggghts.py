@@ -14,8 +14,8 @@ import math
 
 import numpy as np
 import pytest
-
 from liggghts_scenes import Body, Setup, read_dumps, reference_scene, write_deck
+
 from tribodem.impact import ImpactParameters, impact_experiment
 from tribodem.refdem import Simulation
 
@@ -85,7 +85,8 @@ def test_two_clumps_oblique_collision(tmp_path, driver):
     for step, (x, v, q, _nwall, npair) in ref.items():
         lig = dumps[step]
         print(f"step {step}: |dx|/r = {np.abs(x - lig[:, 3:6]).max() / R:.2e}, |dv| = "
-              f"{np.abs(v - lig[:, 6:9]).max():.2e} m/s, |dq| = {np.abs(q - lig[:, 10]).max():.2e} C")
+              f"{np.abs(v - lig[:, 6:9]).max():.2e} m/s, "
+              f"|dq| = {np.abs(q - lig[:, 10]).max():.2e} C")
         assert np.abs(x - lig[:, 3:6]).max() < 1e-9 * R, step
         assert np.abs(v - lig[:, 6:9]).max() < 1e-7, step
         assert np.allclose(q, lig[:, 10], rtol=1e-7, atol=1e-7 * 1e-13), step

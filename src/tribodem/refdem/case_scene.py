@@ -90,7 +90,7 @@ def _random_quaternions(n: int, rng: np.random.Generator) -> np.ndarray:
 
 
 def scene_from_case(res, seed: int | None = None, rotating: bool = False,
-                    charge: bool = True) -> Scene:  # noqa: ANN001
+                    charge: bool = True) -> Scene:
     """The reference scene of a resolved case (``tribodem.case.resolve_case``).
 
     Parameters
@@ -149,7 +149,7 @@ def scene_from_case(res, seed: int | None = None, rotating: bool = False,
         youngs_real[tdrum] = drum.youngs_modulus
         model = ChargeModel(k_s=ch.k_s, gap_wall=ch.gap_wall, gap_particle=ch.gap_particle,
                             image_factor=ch.image_factor, gain_cap=ch.gain_cap,
-                            stiffness_correction=c.area_correction,  # type: ignore[arg-type]
+                            stiffness_correction=c.area_correction,
                             youngs_real=youngs_real)
     from tribodem.constants import GRAVITY
 

@@ -109,6 +109,7 @@ def hertz_mindlin(en: Array, deltan: Array, vrel: Array, omega_i: Array, omega_j
         wr = c_i[:, None] * omega_i
         c_j = None
     else:
+        assert omega_j is not None
         reff = rad_i * rad_j / (rad_i + rad_j)
         c_j = rad_j - 0.5 * deltan
         wr = c_i[:, None] * omega_i + c_j[:, None] * omega_j

@@ -25,6 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from tribodem.errors import EngineError
+from tribodem.refdem._vector import cross
 from tribodem.refdem.charging import ChargeTracker
 from tribodem.refdem.contact import (
     beta_from_restitution,
@@ -35,7 +36,6 @@ from tribodem.refdem.contact import (
 from tribodem.refdem.neighbors import pair_candidates
 from tribodem.refdem.rigid import angmom_to_omega, normalize, quat_to_matrix, richardson
 from tribodem.refdem.scene import Scene
-from tribodem.refdem._vector import cross
 from tribodem.refdem.wallset import WallSet
 
 __all__ = ["Simulation"]
@@ -127,7 +127,8 @@ class Simulation:
         exponent = {"none": 0.0, "impact": 0.4, "quasistatic": 2.0 / 3.0}
         for a, ma in sc.materials.items():
             for b, mb in sc.materials.items():
-                e_, n_ = (ma.youngs_modulus, ma.poisson_ratio), (mb.youngs_modulus, mb.poisson_ratio)
+                e_, n_ = (ma.youngs_modulus, ma.poisson_ratio), (mb.youngs_modulus,
+                                                                 mb.poisson_ratio)
                 self.y_eff[a, b] = youngs_modulus_eff(*e_, *n_)
                 self.g_eff[a, b] = shear_modulus_eff(*e_, *n_)
                 rest = sc.restitution.get((a, b), sc.restitution.get((b, a)))
@@ -219,7 +220,8 @@ class Simulation:
         ukeys, slot = np.unique(ws * wl.ngroups + wl.group[wt], return_inverse=True)
         wshear = np.zeros((ukeys.size, 3))
         if self.wall_slot_keys.size and ukeys.size:
-            pos = np.minimum(np.searchsorted(self.wall_slot_keys, ukeys), self.wall_slot_keys.size - 1)
+            old = self.wall_slot_keys
+            pos = np.minimum(np.searchsorted(old, ukeys), old.size - 1)
             hit = self.wall_slot_keys[pos] == ukeys
             wshear[hit] = self.wall_shear[pos[hit]]
         self.wall_s, self.wall_t, self.wall_slot = ws, wt, slot.reshape(-1).astype(np.int64)
@@ -249,9 +251,10 @@ class Simulation:
         x, v, dt = self.x, self.v, self.dt
         omega_s = self.omega[self.body]
         ends_s, ends_f, ends_t = [], [], []
-        track = self.charging and update_history
         tracker = self.tracker
+        track = self.charging and update_history and tracker is not None
         if track:
+            assert tracker is not None
             tracker.begin_step()
 
         # sphere-sphere
@@ -281,7 +284,7 @@ class Simulation:
                 area = math.pi * (ri * rj / (ri + rj)) * deltan * af
         elif self.pair_shear.size:
             self.pair_shear = np.zeros_like(self.pair_shear)
-        if track:
+        if tracker is not None and track:
             tracker.pairs(pi, pj, touch, idx, area)
 
         # sphere-wall
@@ -309,7 +312,7 @@ class Simulation:
                     self._wall_charging(s, wl.mesh[wt[c]], wc.deltan, af)
                     walls_done = True
             self.wall_shear = new_wshear
-        if track:
+        if tracker is not None and track:
             if not walls_done:
                 for k in range(self.walls.n):
                     tracker.walls(k, np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0))
@@ -342,6 +345,7 @@ class Simulation:
                 area = math.pi * self.radius[us] * dmax * ak[start]
             else:
                 us, area, dmax = sk, dk, dk
+            assert self.tracker is not None
             self.tracker.walls(k, us, area, dmax)
 
     # ------------------------------------------------------------------ integrate

@@ -59,6 +59,7 @@ def quat_from_matrix(m: NDArray[np.float64]) -> NDArray[np.float64]:
     """Unit quaternion (4,) of one proper rotation matrix (3, 3) (Shepperd's method)."""
     m = np.asarray(m, dtype=float)
     tr = np.trace(m)
+    q: list[float]
     if tr > 0.0:
         s = 2.0 * np.sqrt(1.0 + tr)
         q = [0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s]
@@ -71,8 +72,8 @@ def quat_from_matrix(m: NDArray[np.float64]) -> NDArray[np.float64]:
     else:
         s = 2.0 * np.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1])
         q = [(m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s]
-    q = np.asarray(q)
-    return q / np.linalg.norm(q)
+    qa = np.asarray(q, dtype=float)
+    return qa / np.linalg.norm(qa)
 
 
 def quat_multiply(a: Array, b: Array) -> Array:

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["MeshTopology", "REGION_FACE", "closest_points", "mesh_topology"]
+__all__ = ["REGION_FACE", "MeshTopology", "closest_points", "mesh_topology"]
 
 CURVATURE = 1.0 - 1.0e-5
 """|n_a·n_b| at or above which two triangles count as coplanar (LIGGGHTS default) [-]."""
