@@ -30,6 +30,7 @@ from tribodem.analysis.base import RunData, run_analyses
 from tribodem.analysis.fit import ChargingFit, fit_charging
 from tribodem.analysis.maps import PolarChargeMaps, default_grid
 from tribodem.analysis.polar import PolarGrid
+from tribodem.analysis.reductions import particle_sums
 from tribodem.analysis.snapshots import ChargeSnapshots
 from tribodem.analysis.timeseries import ChargeTimeSeries
 
@@ -266,6 +267,14 @@ def _charge_checks(run: RunData, steps: np.ndarray, dump_q: np.ndarray) -> dict[
     return out
 
 
+def _typical_particles(frame, seed: int, n: int = 6) -> list[int]:
+    """``n`` particles drawn at random among the charged ones (all if too few are)."""
+    labels, q = particle_sums(frame.labels, frame.q)
+    pool = labels[q != 0] if np.count_nonzero(q) >= n else labels
+    rng = np.random.default_rng(seed)
+    return sorted(int(x) for x in rng.choice(pool, min(n, pool.size), replace=False))
+
+
 def _write_figures(run: RunData, out: Path, ts: ChargeTimeSeries, maps: PolarChargeMaps,
                    snaps: ChargeSnapshots, fit: ChargingFit, fit_fixed: ChargingFit | None,
                    map_times: Sequence[float] | None, seed: int) -> list[Path]:
@@ -274,7 +283,7 @@ def _write_figures(run: RunData, out: Path, ts: ChargeTimeSeries, maps: PolarCha
     r, mr = ts.results, maps.results
     t, name = r.time, run.manifest.case_name
     times = [float(x) for x in snaps.results.requested[:-1]]
-    idx = _nearest(t, times)
+    idx = np.unique(_nearest(t, times))  # a short run may map two times to one frame
     files = []
 
     def save(fig, fname: str) -> None:
@@ -285,7 +294,7 @@ def _write_figures(run: RunData, out: Path, ts: ChargeTimeSeries, maps: PolarCha
                                  title=f"{name}: charge density σ_g (view along x)"),
          "charge_maps.png")
     frames = [f for f in snaps.results.frames if f is not None]
-    picks = frames[:-1]
+    picks = list({f.step: f for f in frames[:-1]}.values())
     if picks:
         save(plot.figure_sphere_maps(picks, mr.grid.radius,
                                      title=f"{name}: primary-sphere charge (view along x)"),
@@ -295,7 +304,7 @@ def _write_figures(run: RunData, out: Path, ts: ChargeTimeSeries, maps: PolarCha
          "tau.png")
     f17 = frames[-1]
     k17 = int(np.argmin(np.abs(t - f17.time)))
-    save(plot.figure_primary_charge(f17, r.q_by_index[k17], rng=np.random.default_rng(seed),
+    save(plot.figure_primary_charge(f17, r.q_by_index[k17], _typical_particles(f17, seed),
                                     title=f"{name}: charge per primary sphere, "
                                           f"t = {f17.time:.2f} s (Fig. 17)"),
          "primary_charge.png")

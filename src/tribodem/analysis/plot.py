@@ -140,16 +140,13 @@ def plot_tau(ax: Axes, t: np.ndarray, tau: np.ndarray, label: str | None = None)
 
 
 def plot_primary_charge(ax: Axes, frame: SphereFrame, mean_by_index: np.ndarray | None = None,
-                        n_particles: int = 6, rng: np.random.Generator | None = None) -> None:
-    """Charge of each primary sphere vs its index for a few particles (Fig. 17), in fC.
+                        labels: Sequence[int] | None = None) -> None:
+    """Charge of each primary sphere vs its index for some particles (Fig. 17), in fC.
 
-    ``mean_by_index`` (q̄_si of this frame [C], from ``ChargeTimeSeries``) is drawn as a
-    thick line. Particles are drawn at random with ``rng`` (default: the first
-    ``n_particles`` labels).
+    ``labels`` are the particles to draw (default: the first six); ``mean_by_index``
+    (q̄_si of this frame [C], from ``ChargeTimeSeries``) is drawn as a thick line.
     """
-    labels = np.unique(frame.labels)
-    pick = (rng.choice(labels, min(n_particles, labels.size), replace=False)
-            if rng is not None else labels[:n_particles])
+    pick = np.unique(frame.labels)[:6] if labels is None else labels
     for lab in pick:
         sel = frame.labels == lab
         order = np.argsort(frame.index[sel])
@@ -277,11 +274,11 @@ def figure_tau(t: np.ndarray, tau: np.ndarray, title: str = "") -> Figure:
 
 
 def figure_primary_charge(frame: SphereFrame, mean_by_index: np.ndarray | None = None,
-                          rng: np.random.Generator | None = None, title: str = "") -> Figure:
+                          labels: Sequence[int] | None = None, title: str = "") -> Figure:
     """Charge per primary-sphere index for a few particles (Fig. 17)."""
     fig = Figure(figsize=(6.5, 4.2), layout="constrained")
     ax = fig.subplots()
-    plot_primary_charge(ax, frame, mean_by_index, rng=rng)
+    plot_primary_charge(ax, frame, mean_by_index, labels)
     ax.legend(fontsize=7, ncol=2)
     ax.set_title(title or f"intra-particle charge at t = {frame.time:.2f} s (Fig. 17)",
                  fontsize=10)
