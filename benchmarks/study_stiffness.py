@@ -1,0 +1,188 @@
+"""Stiffness sweep: E × 1 … 1e-4, with and without the real-modulus area correction (issue 8).
+
+Scene (cases/quick.toml): 40 pei2015-dmax-III particles, 8 primary spheres, the paper's
+drum at 30 rpm, dt = 0.15 of the Rayleigh time at the DEM modulus (so the cost per
+simulated second grows as scale^(-1/2)). For each stiffness scale the bed is settled
+once (``stiffness_correction = impact``) and the other corrections restart from it
+(charging plays no part in settling). A bed settled soft cannot be restarted stiffer
+(LIGGGHTS-NOTES), so every scale settles its own bed.
+
+Corrections (docs/fix_tribocharge.md): ``none`` (the simulated contact area, inflated as
+scale^(-2/5) for an impact, scale^(-2/3) for an enduring contact), ``impact``
+(× scale^(2/5)) and ``quasistatic`` (× scale^(2/3)).
+
+Measured: k_c with σ_∞ fixed, over the full span and refitted over a common span
+(``--common-span``) so that the short stiff runs compare with the long soft ones; σ_p at
+the end; wall time per simulated second. A point fails when its k_c leaves ±5 % of the
+stiffest point with the same correction that ran (the converged value).
+
+    python benchmarks/study_stiffness.py --scales 1e-4,1e-3,1e-2 --duration 1.0
+    python benchmarks/study_stiffness.py --scales 1e-1 --duration 0.1   # short stiff point
+    python benchmarks/study_stiffness.py --plot-only
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from study_common import (
+    QUICK,
+    Point,
+    common_args,
+    finite,
+    machine_note,
+    refit,
+    run_points,
+    write_csv,
+)
+
+SCALES = (1e-4, 1e-3, 1e-2, 1e-1, 1.0)
+CORRECTIONS = ("impact", "none", "quasistatic")
+KC_TOLERANCE = 0.05
+COLUMNS = ["point", "status", "failure", "stiffness_scale", "correction", "duration",
+           "timestep", "k_c_fixed", "k_c_fixed_err", "k_c_common", "k_c_common_err",
+           "common_span", "k_c", "k_c_err", "sigma_inf", "sigma_inf_err", "sigma_final",
+           "max_gain", "overshoots", "wall_collisions", "pair_collisions", "rotate_steps",
+           "rotation_wall_s", "wall_per_sim_s", "sim_cpu_s", "machine.cpu", "machine.load1"]
+
+
+def points(scales: tuple[float, ...], duration: float,
+           corrections: tuple[str, ...] = CORRECTIONS,
+           durations: dict[float, float] | None = None) -> list[Point]:
+    """One settled bed per scale (impact); the other corrections restart from it."""
+    pts = []
+    for s in scales:
+        span = (durations or {}).get(s, duration)
+        base = f"s{s:g}_impact"
+        common = [f"run.stiffness_scale={s:g}", f"run.duration={span}",
+                  f"run.dump_interval={min(0.02, span / 10):g}", "run.restart_interval=100"]
+        for c in ("impact", *[c for c in corrections if c != "impact"]):
+            pts.append(Point(f"s{s:g}_{c}", QUICK, [*common, f"charge.stiffness_correction={c}"],
+                             {"stiffness_scale": s, "correction": c},
+                             settle_from=None if c == "impact" else base, timeout=7200))
+    return pts
+
+
+def add_common(recs: list[dict[str, Any]], runs: Path, span: float | None) -> float | None:
+    """Refit every finished point over the shortest span of them all (or ``span``)."""
+    ok = [r for r in recs if r.get("status") == "ok" and finite(r.get("t_span"))]
+    if not ok:
+        return None
+    common = span or min(r["t_span"] for r in ok)
+    for r in ok:
+        f = refit(runs / r["point"], common, r.get("sigma_inf_analytic"))
+        r["k_c_common"], r["k_c_common_err"], r["common_span"] = f["k_c"], f["k_c_err"], common
+    return common
+
+
+def judge(recs: list[dict[str, Any]]) -> dict[str, Any]:
+    """Per correction: reference (stiffest finished) k_c and the scales within ±5 % of it."""
+    out: dict[str, Any] = {}
+    for c in CORRECTIONS:
+        rows = sorted((r for r in recs if r.get("correction") == c and r.get("status") == "ok"
+                       and finite(r.get("k_c_common"))), key=lambda r: -r["stiffness_scale"])
+        if not rows:
+            continue
+        ref = rows[0]
+        good, bad = [], []
+        for r in rows:
+            dev = r["k_c_common"] / ref["k_c_common"] - 1
+            r["k_c_deviation"] = dev
+            (good if abs(dev) <= KC_TOLERANCE else bad).append(r["stiffness_scale"])
+            if abs(dev) > KC_TOLERANCE:
+                r["judgement"] = f"k_c {dev:+.0%} vs E×{ref['stiffness_scale']:g}"
+        out[c] = {"reference_scale": ref["stiffness_scale"], "k_c_reference": ref["k_c_common"],
+                  "within_5pct": sorted(good), "outside_5pct": sorted(bad)}
+    return out
+
+
+def plot(recs: list[dict[str, Any]], out: Path) -> None:
+    """k_c (common span), σ_p at the end and cost against the stiffness scale."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axs = plt.subplots(1, 3, figsize=(13, 4.2))
+    styles = {"impact": "o-", "none": "s--", "quasistatic": "^:"}
+    for c in CORRECTIONS:
+        rows = sorted((r for r in recs if r.get("correction") == c and r.get("status") == "ok"),
+                      key=lambda r: r["stiffness_scale"])
+        if not rows:
+            continue
+        x = [r["stiffness_scale"] for r in rows]
+        axs[0].errorbar(x, [r.get("k_c_common") for r in rows],
+                        yerr=[r.get("k_c_common_err") or 0 for r in rows], fmt=styles[c],
+                        label=f"correction {c}")
+        axs[1].plot(x, [r.get("sigma_final") for r in rows], styles[c], label=c)
+        if c == "impact":
+            axs[2].plot(x, [r.get("wall_per_sim_s") for r in rows], "o-",
+                        label="wall s per simulated s")
+            axs[2].plot(x, [r.get("max_gain") for r in rows], "s--", label="largest g")
+        for r in rows:
+            if r.get("judgement"):
+                axs[0].annotate("✗", (r["stiffness_scale"], r["k_c_common"]), color="tab:red",
+                                fontsize=12, ha="center", va="center")
+    span = next((r.get("common_span") for r in recs if r.get("common_span")), None)
+    axs[0].set(xscale="log", xlabel="stiffness scale E_DEM / E", ylabel="k_c [1/s]",
+               title=f"k_c, σ_∞ fixed, over the first {span:.3g} s" if span else "k_c")
+    axs[1].set(xscale="log", xlabel="stiffness scale", ylabel="σ_p at the end [C/m²]",
+               title="mean surface charge density")
+    axs[2].set(xscale="log", yscale="log", xlabel="stiffness scale", title="cost, gain")
+    for r in recs:
+        if r.get("status") != "ok":
+            for a in axs:
+                a.axvline(r["stiffness_scale"], color="tab:red", lw=0.8, ls=":")
+    for a in axs:
+        a.legend(fontsize=7)
+    m = (recs or [{}])[0].get("machine", machine_note())
+    fig.suptitle("stiffness sweep (40 × pei2015-dmax-III, 8 spheres, 30 rpm, dt = 0.15 t_R; ✗: "
+                 f"k_c off by > 5 % of the stiffest run); {m.get('cpu')}", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = common_args(__doc__.splitlines()[0])
+    p.add_argument("--scales", default="1e-4,1e-3,1e-2", help="stiffness scales, comma separated")
+    p.add_argument("--corrections", default=",".join(CORRECTIONS))
+    p.add_argument("--duration", type=float, default=1.0, help="rotation span [s] (1.0)")
+    p.add_argument("--common-span", type=float, default=None,
+                   help="span of the common refit [s] (default: shortest finished run)")
+    a = p.parse_args(argv)
+    scales = tuple(float(s) for s in a.scales.split(","))
+    corr = tuple(a.corrections.split(","))
+    pts = points(scales, a.duration, corr)
+    sweep = a.runs / "stiffness"
+    if a.dry_run:
+        for q in pts:
+            print(q.name, q.overrides, q.settle_from)
+        return 0
+    recs = [] if a.plot_only else run_points(pts, sweep, a.engine, a.jobs, a.force)
+    # every finished point of the sweep (other scales/durations from earlier calls too)
+    seen = {r["point"] for r in recs}
+    for d in sorted(sweep.glob("*/study.json")) if sweep.is_dir() else []:
+        r = json.loads(d.read_text())
+        if r["point"] not in seen:
+            recs.append(r)
+    recs.sort(key=lambda r: (r.get("correction", ""), r.get("stiffness_scale", 0)))
+    common = add_common(recs, sweep, a.common_span)
+    verdict = judge(recs)
+    a.out.mkdir(parents=True, exist_ok=True)
+    write_csv(recs, a.out / "stiffness.csv", COLUMNS)
+    (a.out / "stiffness.json").write_text(json.dumps(
+        {"scene": "cases/quick.toml", "common_span": common, "verdict": verdict,
+         "k_c_tolerance": KC_TOLERANCE, "machine": machine_note()}, indent=2) + "\n")
+    plot(recs, a.out / "stiffness.png")
+    print(f"wrote {a.out}/stiffness.csv, stiffness.png, stiffness.json: {verdict}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,108 @@
+"""Collect the study charts into the table ``tribodem advise`` reads (issue 8 item 3).
+
+Reads ``docs/results/{spheres,stiffness,timestep}.csv`` and ``gain.csv`` (whichever
+exist) and writes ``docs/results/advise_table.json`` in the layout documented in
+:mod:`tribodem.advise`. k_c is the fit with σ_∞ fixed (over the common span for the
+stiffness sweep). The gain calibration is the measured largest g of the k_s = 0.02
+point divided by g_Hertz of the same scene (:func:`tribodem.advise.settings_from_case`).
+
+    python benchmarks/study_summary.py
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from study_common import DEFAULT_OUT, QUICK, machine_note
+
+
+def _num(x: Any) -> float | None:
+    try:
+        v = float(x)
+    except (TypeError, ValueError):
+        return None
+    return v if math.isfinite(v) else None
+
+
+def _read(path: Path) -> pd.DataFrame | None:
+    return pd.read_csv(path) if path.is_file() else None
+
+
+def build(out: Path) -> dict[str, Any]:
+    """The advise table from the CSVs in ``out``."""
+    table: dict[str, Any] = {"tolerance": 0.05,
+                             "scene": "cases/quick.toml (40 pei2015-dmax-III particles, "
+                                      "drum 3 mm x 5 mm, 30 rpm)",
+                             "machine": machine_note()}
+    sp = _read(out / "spheres.csv")
+    if sp is not None:
+        table["spheres"] = [{"n": int(r.nspheres), "k_c": _num(r.k_c_fixed),
+                             "k_c_err": _num(r.k_c_fixed_err), "status": r.status,
+                             "failure": "" if pd.isna(r.failure) else r.failure,
+                             "wall_per_sim_s": _num(r.wall_per_sim_s),
+                             "volume_error": _num(r.volume_error)}
+                            for r in sp.itertuples()]
+    st = _read(out / "stiffness.csv")
+    if st is not None:
+        table["stiffness"] = {}
+        for c, g in st.groupby("correction"):
+            table["stiffness"][c] = [{"scale": float(r.stiffness_scale),
+                                      "k_c": _num(r.k_c_common), "k_c_err": _num(r.k_c_common_err),
+                                      "span": _num(r.common_span), "status": r.status,
+                                      "wall_per_sim_s": _num(r.wall_per_sim_s)}
+                                     for r in g.itertuples()]
+    ts = _read(out / "timestep.csv")
+    if ts is not None:
+        drum = ts[ts.scene == "drum"]
+        en = ts[ts.scene == "energy"]
+        table["timestep"] = {
+            "drum": [{"fraction": float(r.fraction), "k_c": _num(r.k_c_fixed),
+                      "k_c_err": _num(r.k_c_fixed_err), "status": r.status,
+                      "failure": "" if pd.isna(r.failure) else r.failure,
+                      "wall_per_sim_s": _num(r.wall_per_sim_s)} for r in drum.itertuples()],
+            "energy": [{"fraction": float(r.fraction), "drift_per_s": _num(r.energy_drift_per_s),
+                        "status": r.status, "failure": "" if pd.isna(r.failure) else r.failure}
+                       for r in en.itertuples()],
+            "drift_limit_per_s": 0.01}
+    gn = _read(out / "gain.csv")
+    if gn is not None:
+        from tribodem.advise import settings_from_case
+        from tribodem.case import load_case, resolve_case
+
+        base = gn[(gn.k_s_factor == 1.0) & (gn.status == "ok")]
+        if len(base):
+            k_s = float(base.k_s.iloc[0])
+            g_meas = float(base.max_gain.iloc[0])
+            res = resolve_case(load_case(QUICK, overrides=[f"charge.k_s={k_s}"]), check=False)
+            g_h = settings_from_case(res).wall_gain
+            table["gain"] = {"scene_k_s": k_s, "measured_max_gain": g_meas,
+                             "hertz_wall_gain": g_h, "calibration": g_meas / g_h,
+                             "points": [{"k_s": float(r.k_s), "max_gain": _num(r.max_gain),
+                                         "k_c": _num(r.k_c_fixed), "status": r.status}
+                                        for r in gn.itertuples()]}
+    return table
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--out", type=Path, default=DEFAULT_OUT)
+    a = p.parse_args(argv)
+    table = build(a.out)
+    path = a.out / "advise_table.json"
+    path.write_text(json.dumps(table, indent=1) + "\n")
+    parts = [k for k in ("spheres", "stiffness", "timestep", "gain") if k in table]
+    print(f"wrote {path}: {', '.join(parts)}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,299 @@
+"""Timestep sweep: dt = 0.05 … 0.5 of the Rayleigh time (issue 8).
+
+Two scenes, both cases/quick.toml (40 pei2015-dmax-III particles, 8 primary spheres,
+E × 1e-4, whose Rayleigh time of the smallest primary sphere sets dt):
+
+``energy``: a conservative bed to measure the integrator's energy error. Restitution 1
+(no Hertz damping), friction 0 (no tangential force), drum at rest, the particles
+falling and bouncing from their insertion for ``--energy-duration`` s. The total
+energy E = Σ ½ m v_c² + ½ ωᵀ I ω + m g z_c of the rigid bodies is reconstructed from
+the dumps (:func:`body_energies`: centre and orientation of every body from its
+primary spheres by a Kabsch fit to the template, v_c and ω by least squares from the
+sphere velocities, mass and inertia from run.json) and its drift
+(E(t_end) − E(t_0)) / (N m g D) per second is reported, D the drum diameter.
+
+``drum``: the charging scene itself (restitution 0.5, friction 0.5, 30 rpm,
+``--duration`` s, all points restart from one settled bed at 0.15 t_R): k_c with σ_∞
+fixed, the largest sphere speed, lost atoms (the deck aborts on a lost atom), wall
+time per simulated second.
+
+A point fails when LIGGGHTS stops (lost atoms), the energy drift exceeds
+:data:`DRIFT_LIMIT`, or k_c leaves ±5 % of the smallest-dt value.
+
+    python benchmarks/study_timestep.py            # both scenes, chart docs/results/timestep.png
+    python benchmarks/study_timestep.py --plot-only
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from study_common import (
+    QUICK,
+    Point,
+    collect,
+    common_args,
+    finite,
+    machine_note,
+    run_points,
+    write_csv,
+)
+
+FRACTIONS = (0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5)
+"""dt / t_Rayleigh of the points."""
+DRIFT_LIMIT = 0.01
+"""Largest accepted energy drift per simulated second, relative to N m g D [-]."""
+KC_TOLERANCE = 0.05
+"""Accepted relative deviation of k_c from the finest-dt point [-]."""
+GRAVITY = 9.81
+COLUMNS = ["point", "status", "failure", "scene", "fraction", "timestep", "dt_fraction",
+           "energy_drift_per_s", "energy_drift_max", "energy_scale", "k_c_fixed",
+           "k_c_fixed_err", "k_c", "sigma_final", "vmax_max", "atoms_final", "natoms",
+           "max_gain", "rotate_steps", "rotation_wall_s", "wall_per_sim_s", "sim_cpu_s",
+           "machine.cpu", "machine.load1"]
+
+
+def points(duration: float, energy_duration: float,
+           fractions: tuple[float, ...] = FRACTIONS) -> list[Point]:
+    """Energy-scene points (own insertion each) and drum points (shared settled bed)."""
+    pts = []
+    cons = ["particles.restitution=1.0", "particles.friction=0.0", "drum.restitution=1.0",
+            "drum.friction=0.0", "drum.rpm=0.0", "run.settle_min_time=0.0",
+            "run.settle_max_time=0.01", f"run.duration={energy_duration}",
+            "run.dump_interval=0.005", "run.restart_interval=10", "run.force_timestep=true"]
+    for f in fractions:
+        pts.append(Point(f"energy_f{f:g}", QUICK, [*cons, f"run.timestep={f} rayleigh"],
+                         {"scene": "energy", "fraction": f}, timeout=1800))
+    base = "drum_f0.15"
+    drum = [f"run.duration={duration}", "run.dump_interval=0.02", "run.restart_interval=10",
+            "run.force_timestep=true"]
+    for f in fractions:
+        name = f"drum_f{f:g}"
+        pts.append(Point(name, QUICK, [*drum, f"run.timestep={f} rayleigh"],
+                         {"scene": "drum", "fraction": f},
+                         settle_from=None if name == base else base, timeout=3600))
+    return pts
+
+
+def _kabsch(template: np.ndarray, pos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Rotation R and centre c with pos ≈ c + R template (least squares)."""
+    pb, qb = template.mean(axis=0), pos.mean(axis=0)
+    h = (template - pb).T @ (pos - qb)
+    u, _s, vt = np.linalg.svd(h)
+    d = np.sign(np.linalg.det(vt.T @ u.T))
+    rot = vt.T @ np.diag([1.0, 1.0, d]) @ u.T
+    return rot, qb - rot @ pb
+
+
+def body_energies(run_dir: Path) -> tuple[np.ndarray, np.ndarray, float]:
+    """Total mechanical energy of the rigid bodies per dump frame.
+
+    E = Σ_b [½ m v_c² + ½ ωᵀ (R I Rᵀ) ω + m g z_c]  [J], with gravity along −z.
+
+    Returns
+    -------
+    time : (n,) float
+        t = (step − charge_start_step) · timestep [s].
+    energy : (n,) float
+        Total energy [J].
+    scale : float
+        N m g D, the energy scale of the drift [J].
+    """
+    from tribodem.analysis.dump import iter_dump_frames, sorted_dump_paths
+
+    m = json.loads((run_dir / "run.json").read_text())
+    kinds = {}
+    for t, k in m["particle_types"].items():
+        sph = np.loadtxt(run_dir / k["spheres_file"], ndmin=2)
+        kinds[int(t)] = (float(k["mass"]), np.asarray(k["inertia"], dtype=float), sph[:, :3])
+    start, dt = int(m["charge_start_step"]), float(m["timestep"])
+    paths = sorted_dump_paths((run_dir / "post").glob("dump.*.txt"))
+    cols = ["id", "mol", "type", "x", "y", "z", "vx", "vy", "vz"]
+    times, energies = [], []
+    n_bodies = 0
+    mass_total = 0.0
+    for fr in iter_dump_frames(paths, columns=cols):
+        if fr.step < start:
+            continue
+        ids, mol, typ = fr.ints("id"), fr.ints("mol"), fr.ints("type")
+        x = np.column_stack([fr["x"], fr["y"], fr["z"]])
+        v = np.column_stack([fr["vx"], fr["vy"], fr["vz"]])
+        order = np.lexsort((ids, mol))
+        ids, mol, typ, x, v = ids[order], mol[order], typ[order], x[order], v[order]
+        bounds = np.flatnonzero(np.diff(mol)) + 1
+        e = 0.0
+        mt = 0.0
+        for sl in np.split(np.arange(mol.size), bounds):
+            mass, inertia, tmpl = kinds[int(typ[sl[0]])]
+            if len(sl) == 1:
+                vc, omega, rot, zc = v[sl[0]], np.zeros(3), np.eye(3), x[sl[0], 2]
+            else:
+                rot, c = _kabsch(tmpl, x[sl])
+                d = x[sl] - c
+                # v_i = v_c + ω × d_i = v_c − [d_i]× ω
+                a = np.zeros((3 * len(sl), 6))
+                for j, dj in enumerate(d):
+                    a[3 * j:3 * j + 3, :3] = np.eye(3)
+                    a[3 * j:3 * j + 3, 3:] = -np.array([[0, -dj[2], dj[1]], [dj[2], 0, -dj[0]],
+                                                        [-dj[1], dj[0], 0]])
+                sol, *_ = np.linalg.lstsq(a, v[sl].ravel(), rcond=None)
+                vc, omega, zc = sol[:3], sol[3:], c[2]
+            i_world = rot @ inertia @ rot.T
+            e += 0.5 * mass * vc @ vc + 0.5 * omega @ i_world @ omega + mass * GRAVITY * zc
+            mt += mass
+        times.append((fr.step - start) * dt)
+        energies.append(e)
+        n_bodies = len(bounds) + 1
+        mass_total = mt
+    diameter = float(m["drum"]["diameter"])
+    del n_bodies
+    return np.asarray(times), np.asarray(energies), mass_total * GRAVITY * diameter
+
+
+def add_energy(rec: dict[str, Any], run_dir: Path) -> None:
+    """Energy drift of an energy-scene point (in place)."""
+    if rec.get("status") != "ok" or rec.get("scene") != "energy":
+        return
+    try:
+        t, e, scale = body_energies(run_dir)
+    except Exception as exc:
+        rec["energy_error"] = str(exc)
+        return
+    if t.size < 2:
+        return
+    rel = (e - e[0]) / scale
+    rec["energy_scale"] = scale
+    rec["energy_drift_max"] = float(np.max(np.abs(rel)))
+    rec["energy_drift_per_s"] = float((rel[-1]) / (t[-1] - t[0]))
+    np.savetxt(run_dir / "energy.csv", np.column_stack([t, e, rel]), delimiter=",",
+               header="time,energy,relative_drift", comments="")
+
+
+def judge(recs: list[dict[str, Any]]) -> dict[str, Any]:
+    """Largest sound fraction of each criterion, and the first failing one."""
+    out: dict[str, Any] = {}
+    en = sorted((r for r in recs if r.get("scene") == "energy"), key=lambda r: r["fraction"])
+    bad_e = [r["fraction"] for r in en if r.get("status") != "ok"
+             or not finite(r.get("energy_drift_per_s"))
+             or abs(r["energy_drift_per_s"]) > DRIFT_LIMIT]
+    out["energy_first_failure"] = min(bad_e) if bad_e else None
+    dr = sorted((r for r in recs if r.get("scene") == "drum"), key=lambda r: r["fraction"])
+    ref = next((r for r in dr if r.get("status") == "ok" and finite(r.get("k_c_fixed"))), None)
+    bad_d = []
+    for r in dr:
+        if r.get("status") != "ok" or not finite(r.get("k_c_fixed")):
+            bad_d.append(r["fraction"])
+            r["judgement"] = r.get("failure") or "no k_c"
+        elif ref and abs(r["k_c_fixed"] / ref["k_c_fixed"] - 1) > KC_TOLERANCE:
+            bad_d.append(r["fraction"])
+            r["judgement"] = "k_c off by > 5 %"
+    out["drum_first_failure"] = min(bad_d) if bad_d else None
+    out["k_c_reference"] = ref["k_c_fixed"] if ref else None
+    out["k_c_reference_fraction"] = ref["fraction"] if ref else None
+    firsts = [x for x in (out["energy_first_failure"], out["drum_first_failure"]) if x]
+    sound = [f for f in FRACTIONS if not firsts or f < min(firsts)]
+    out["largest_sound_fraction"] = max(sound) if sound else None
+    return out
+
+
+def plot(recs: list[dict[str, Any]], out: Path) -> None:
+    """Energy drift, k_c and cost against dt / t_R, failures marked."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axs = plt.subplots(1, 3, figsize=(13, 4.2))
+    en = sorted((r for r in recs if r.get("scene") == "energy"), key=lambda r: r["fraction"])
+    dr = sorted((r for r in recs if r.get("scene") == "drum"), key=lambda r: r["fraction"])
+    ok_e = [r for r in en if finite(r.get("energy_drift_per_s"))]
+    ax = axs[0]
+    ax.plot([r["fraction"] for r in ok_e], [abs(r["energy_drift_per_s"]) for r in ok_e], "o-",
+            label="|ΔE| / (N m g D) per s")
+    ax.plot([r["fraction"] for r in ok_e], [r["energy_drift_max"] for r in ok_e], "s--",
+            label="max |E(t) − E(0)| / (N m g D)")
+    ax.axhline(DRIFT_LIMIT, color="tab:red", ls="--", lw=0.8, label=f"limit {DRIFT_LIMIT:g}/s")
+    ax.set(yscale="log", xlabel="dt / t_Rayleigh", ylabel="energy error [-]",
+           title="energy (e = 1, μ = 0, drum at rest)")
+    ok_d = [r for r in dr if r.get("status") == "ok" and finite(r.get("k_c_fixed"))]
+    ax = axs[1]
+    ax.errorbar([r["fraction"] for r in ok_d], [r["k_c_fixed"] for r in ok_d],
+                yerr=[r.get("k_c_fixed_err") or 0 for r in ok_d], fmt="o-",
+                label="k_c (σ_∞ fixed)")
+    if ok_d:
+        k0 = ok_d[0]["k_c_fixed"]
+        ax.axhspan(k0 * (1 - KC_TOLERANCE), k0 * (1 + KC_TOLERANCE), color="0.9",
+                   label="±5 % of finest dt")
+    ax.set(xlabel="dt / t_Rayleigh", ylabel="k_c [1/s]", title="charging drum, 30 rpm")
+    ax = axs[2]
+    ax.plot([r["fraction"] for r in ok_d], [r.get("wall_per_sim_s") for r in ok_d], "o-",
+            label="drum: wall s per simulated s")
+    ax.plot([r["fraction"] for r in ok_d], [r.get("vmax_max") for r in ok_d], "s--",
+            label="drum: largest sphere speed [m/s]")
+    ax.set(yscale="log", xlabel="dt / t_Rayleigh", title="cost and largest speed")
+    verdict = judge(recs)
+    for a in axs:
+        a.axvline(0.3, color="0.5", lw=0.8, ls="-.")
+        for r in en + dr:
+            if r.get("status") != "ok" or r.get("judgement"):
+                a.axvline(r["fraction"], color="tab:red", lw=0.8, ls=":")
+        a.legend(fontsize=7, loc="best")
+    for r in en + dr:
+        if r.get("status") != "ok" or r.get("judgement"):
+            axs[0 if r["scene"] == "energy" else 1].annotate(
+                f"✗ {r['scene']}: {r.get('failure') or r.get('judgement')}"[:40],
+                xy=(r["fraction"], 0.97), xycoords=("data", "axes fraction"), rotation=90,
+                fontsize=7, color="tab:red", ha="right", va="top")
+    m = (recs or [{}])[0].get("machine", machine_note())
+    fig.suptitle(f"timestep sweep (40 × pei2015-dmax-III, 8 spheres, E×1e-4; grey line: "
+                 f"tribodem's 0.3 limit); largest sound fraction "
+                 f"{verdict['largest_sound_fraction']}; {m.get('cpu')}", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = common_args(__doc__.splitlines()[0])
+    p.add_argument("--duration", type=float, default=1.0, help="drum scene span [s] (1.0)")
+    p.add_argument("--energy-duration", type=float, default=0.2,
+                   help="energy scene span [s] (0.2)")
+    p.add_argument("--scene", choices=["both", "energy", "drum"], default="both")
+    a = p.parse_args(argv)
+    pts = points(a.duration, a.energy_duration)
+    if a.scene != "both":
+        pts = [q for q in pts if q.values["scene"] == a.scene]
+    sweep = a.runs / "timestep"
+    if a.dry_run:
+        for q in pts:
+            print(q.name, q.overrides, q.settle_from)
+        return 0
+    recs = collect(pts, sweep) if a.plot_only else run_points(pts, sweep, a.engine, a.jobs,
+                                                              a.force)
+    if a.scene != "both":
+        others = [q for q in points(a.duration, a.energy_duration)
+                  if q.values["scene"] != a.scene]
+        recs += collect(others, sweep)
+    for r in recs:
+        add_energy(r, sweep / r["point"])
+    verdict = judge(recs)
+    a.out.mkdir(parents=True, exist_ok=True)
+    write_csv(sorted(recs, key=lambda r: (r["scene"], r["fraction"])), a.out / "timestep.csv",
+              COLUMNS)
+    (a.out / "timestep.json").write_text(json.dumps(
+        {"scene": "cases/quick.toml", **verdict, "drift_limit_per_s": DRIFT_LIMIT,
+         "k_c_tolerance": KC_TOLERANCE, "machine": machine_note()}, indent=2) + "\n")
+    plot(recs, a.out / "timestep.png")
+    print(f"wrote {a.out}/timestep.csv, timestep.png, timestep.json: {verdict}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,328 @@
+"""Model no more than a scene needs: pick N, stiffness scale and timestep from measured charts.
+
+The study (``benchmarks/study_*.py``, ``docs/results.md``) measured, for one small scene,
+how the charging rate k_c moves with each shortcut. Its results are a small JSON table
+(``docs/results/advise_table.json``, written by ``benchmarks/study_summary.py``):
+
+```
+{"tolerance": 0.05,
+ "spheres":   [{"n": 1, "k_c": ..., "status": "ok", "wall_per_sim_s": ...}, ...],
+ "stiffness": {"impact": [{"scale": 1e-4, "k_c": ..., "status": "ok"}, ...], "none": [...]},
+ "timestep":  {"drum":   [{"fraction": 0.05, "k_c": ..., "status": "ok"}, ...],
+               "energy": [{"fraction": 0.05, "drift_per_s": ..., "status": "ok"}, ...],
+               "drift_limit_per_s": 0.01},
+ "gain":      {"calibration": ..., "scene_k_s": 0.02}}
+```
+
+The rule (:func:`advise`), each part independent:
+
+- **spheres N**: the reference is the largest N that ran; walking down from it, N is
+  sound while every N from it up to the reference has |k_c / k_c,ref − 1| ≤ tolerance.
+  The advice is the smallest sound N.
+- **stiffness scale** (per area correction): the reference is the stiffest scale that
+  ran; the advice is the softest scale such that it and every stiffer measured scale keep
+  k_c within the tolerance.
+- **timestep fraction** dt / t_R: the reference is the smallest fraction; a fraction is
+  sound while every fraction up to it has k_c within the tolerance (drum scene) and an
+  energy drift ≤ ``drift_limit_per_s`` (conservative scene), and no run failed (lost
+  atoms). The advice is the largest sound fraction.
+- **gain**: the largest per-transfer gain of a case is predicted as
+  ``calibration × g_Hertz`` with g_Hertz = k_s S_m ξ z / (ε0 A_sp) (SPEC §4) for a wall
+  impact of the whole particle at the characteristic speed max(ω D/2, √(2 g D)) on its
+  largest primary sphere, S_m the Hertz area after the case's stiffness correction, and
+  ``calibration`` the measured largest g over g_Hertz of the study scene. g > 1
+  overshoots equilibrium, g > 2 diverges (Matsusaka et al. 2000).
+
+Warnings name every setting of the case that is past a failure point: N, scale or
+fraction outside the sound range, a fraction above the first failing one, a predicted
+g above 1 or 2. The charts come from a 40-particle scene; applying them to another
+scene is an extrapolation, which the advice says.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from tribodem.errors import CaseError
+
+__all__ = ["DEFAULT_TABLE", "Advice", "CaseSettings", "advise", "cheapest_spheres",
+           "largest_timestep", "load_table", "predicted_gain", "settings_from_case",
+           "softest_stiffness", "wall_gain_hertz"]
+
+DEFAULT_TABLE = Path(__file__).resolve().parents[2] / "docs" / "results" / "advise_table.json"
+"""The measured table of this checkout (written by ``benchmarks/study_summary.py``)."""
+GAIN_OVERSHOOT = 1.0
+"""Per-transfer gain above which a transfer overshoots equilibrium [-] (SPEC §4)."""
+GAIN_DIVERGE = 2.0
+"""Per-transfer gain above which repeated transfers diverge [-] (SPEC §4)."""
+
+
+@dataclass(frozen=True)
+class CaseSettings:
+    """What the rule needs to know about a case (SI units).
+
+    Attributes
+    ----------
+    name : str
+    nspheres : int
+        Primary spheres per particle (the smallest over kinds).
+    stiffness_scale : float
+        E_DEM / E.
+    correction : str
+        Area correction actually applied: ``impact``, ``quasistatic`` or ``none``.
+    dt_fraction : float
+        Timestep / Rayleigh time of the smallest primary sphere at the DEM modulus.
+    wall_gain : float
+        g_Hertz of :func:`wall_gain_hertz` (largest over kinds) [-].
+    """
+
+    name: str
+    nspheres: int
+    stiffness_scale: float
+    correction: str
+    dt_fraction: float
+    wall_gain: float
+
+
+@dataclass(frozen=True)
+class Advice:
+    """Cheapest sound settings and the warnings for a case (None: no measurement)."""
+
+    case: CaseSettings
+    nspheres: int | None
+    stiffness_scale: float | None
+    dt_fraction: float | None
+    predicted_gain: float | None
+    warnings: tuple[str, ...] = ()
+    notes: tuple[str, ...] = ()
+    detail: dict[str, Any] = field(default_factory=dict)
+
+    def overrides(self) -> list[str]:
+        """``--set`` strings applying the advice."""
+        out = []
+        if self.nspheres is not None and self.nspheres != self.case.nspheres:
+            out.append(f"particles.spheres={self.nspheres}")
+        if self.stiffness_scale is not None and not math.isclose(self.stiffness_scale,
+                                                                 self.case.stiffness_scale):
+            out.append(f"run.stiffness_scale={self.stiffness_scale:g}")
+        if self.dt_fraction is not None and not math.isclose(self.dt_fraction,
+                                                             self.case.dt_fraction, rel_tol=1e-3):
+            out.append(f"run.timestep={self.dt_fraction:g} rayleigh")
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready record."""
+        return {"case": self.case.__dict__, "nspheres": self.nspheres,
+                "stiffness_scale": self.stiffness_scale, "dt_fraction": self.dt_fraction,
+                "predicted_gain": self.predicted_gain, "warnings": list(self.warnings),
+                "notes": list(self.notes), "overrides": self.overrides(), **self.detail}
+
+
+def _ok(p: Mapping[str, Any], key: str = "k_c") -> bool:
+    v = p.get(key)
+    return p.get("status", "ok") == "ok" and isinstance(v, (int, float)) and math.isfinite(v)
+
+
+def _within(k: float, ref: float, tol: float) -> bool:
+    return ref != 0 and abs(k / ref - 1.0) <= tol
+
+
+def cheapest_spheres(points: Sequence[Mapping[str, Any]], tol: float
+                     ) -> tuple[int | None, int | None, list[int]]:
+    """Smallest N whose k_c, and that of every larger measured N, is within ``tol`` of
+    the largest N's.
+
+    Returns
+    -------
+    (n, n_reference, failing)
+        ``failing``: measured N outside the tolerance or failed runs.
+    """
+    ok = sorted((p for p in points if _ok(p)), key=lambda p: p["n"])
+    failing = sorted(int(p["n"]) for p in points if not _ok(p))
+    if not ok:
+        return None, None, failing
+    ref = ok[-1]
+    best = int(ref["n"])
+    for p in reversed(ok):
+        if not _within(p["k_c"], ref["k_c"], tol):
+            break
+        best = int(p["n"])
+    failing += [int(p["n"]) for p in ok if not _within(p["k_c"], ref["k_c"], tol)]
+    return best, int(ref["n"]), sorted(set(failing))
+
+
+def softest_stiffness(points: Sequence[Mapping[str, Any]], tol: float
+                      ) -> tuple[float | None, float | None, list[float]]:
+    """Softest scale whose k_c, and that of every stiffer measured scale, is within
+    ``tol`` of the stiffest scale's.
+
+    Returns
+    -------
+    (scale, scale_reference, failing)
+    """
+    ok = sorted((p for p in points if _ok(p)), key=lambda p: -p["scale"])
+    failing = [float(p["scale"]) for p in points if not _ok(p)]
+    if not ok:
+        return None, None, sorted(failing)
+    ref = ok[0]
+    best = float(ref["scale"])
+    for p in ok:
+        if not _within(p["k_c"], ref["k_c"], tol):
+            break
+        best = float(p["scale"])
+    failing += [float(p["scale"]) for p in ok if not _within(p["k_c"], ref["k_c"], tol)]
+    return best, float(ref["scale"]), sorted(set(failing))
+
+
+def largest_timestep(drum: Sequence[Mapping[str, Any]], energy: Sequence[Mapping[str, Any]],
+                     tol: float, drift_limit: float
+                     ) -> tuple[float | None, float | None, str]:
+    """Largest dt / t_R such that every measured fraction up to it is sound.
+
+    Sound: the run finished, k_c within ``tol`` of the smallest fraction's (drum scene),
+    |energy drift| per second ≤ ``drift_limit`` (energy scene).
+
+    Returns
+    -------
+    (fraction, first_failing_fraction, reason)
+    """
+    fr = sorted({float(p["fraction"]) for p in [*drum, *energy]})
+    dmap = {float(p["fraction"]): p for p in drum}
+    emap = {float(p["fraction"]): p for p in energy}
+    ref = next((dmap[f] for f in fr if f in dmap and _ok(dmap[f])), None)
+    best = None
+    for f in fr:
+        reason = ""
+        if f in dmap:
+            p = dmap[f]
+            if not _ok(p):
+                reason = f"drum run at {f:g} t_R: {p.get('failure') or 'no k_c'}"
+            elif ref is not None and not _within(p["k_c"], ref["k_c"], tol):
+                reason = (f"k_c at {f:g} t_R is {p['k_c'] / ref['k_c'] - 1:+.1%} off the "
+                          f"{float(ref['fraction']):g} t_R value")
+        if not reason and f in emap:
+            p = emap[f]
+            if not _ok(p, "drift_per_s"):
+                reason = f"energy run at {f:g} t_R: {p.get('failure') or 'no drift'}"
+            elif abs(p["drift_per_s"]) > drift_limit:
+                reason = (f"energy drift {p['drift_per_s']:.2g}/s at {f:g} t_R exceeds "
+                          f"{drift_limit:g}/s")
+        if reason:
+            return best, f, reason
+        best = f
+    return best, None, ""
+
+
+def wall_gain_hertz(k_s: float, a_sp: float, r_sphere: float, mass: float, speed: float,
+                    e_real: float, nu: float, e_wall_real: float, nu_wall: float,
+                    stiffness_scale: float, correction: str, gap: float,
+                    image_factor: float) -> float:
+    """Per-transfer gain g = k_s S_m ξ z / (ε0 A_sp) of one Hertz wall impact [-].
+
+    S_m = π R δ_max, δ_max = (15 m v² / (16 E* √R))^(2/5) (SPEC §4) at the DEM modulus
+    E × ``stiffness_scale``, then multiplied by the fix's area correction
+    (``impact``: (E*_sim/E*_real)^(2/5), ``quasistatic``: ^(2/3), ``none``: 1).
+    """
+    from tribodem.physics.charge import area_correction, transfer_gain
+    from tribodem.physics.hertz import effective_modulus, hertz_contact_area, hertz_max_overlap
+
+    e_sim = effective_modulus(e_real * stiffness_scale, nu, e_wall_real * stiffness_scale,
+                              nu_wall)
+    e_re = effective_modulus(e_real, nu, e_wall_real, nu_wall)
+    area = hertz_contact_area(r_sphere, hertz_max_overlap(mass, speed, e_sim, r_sphere))
+    if correction in ("impact", "quasistatic") and stiffness_scale != 1.0:
+        area = float(area_correction(area, e_sim, e_re, correction))  # type: ignore[arg-type]
+    return float(transfer_gain(k_s, area, gap, image_factor, a_sp))
+
+
+def settings_from_case(res: Any) -> CaseSettings:
+    """:class:`CaseSettings` of a :class:`tribodem.case.resolve.ResolvedCase`."""
+    c = res.case
+    g = 0.0
+    for k in res.kinds:
+        g = max(g, wall_gain_hertz(
+            c.charge.k_s, k.geometry.a_sp, float(k.geometry.spheres[:, 3].max()), k.mass,
+            res.impact_speed, k.kind.youngs_modulus, k.kind.poisson_ratio,
+            c.drum.youngs_modulus, c.drum.poisson_ratio, c.run.stiffness_scale,
+            c.area_correction, c.charge.gap_wall, c.charge.image_factor))
+    return CaseSettings(name=c.name, nspheres=min(k.geometry.nspheres for k in res.kinds),
+                        stiffness_scale=c.run.stiffness_scale, correction=c.area_correction,
+                        dt_fraction=res.timestep / res.rayleigh_time, wall_gain=g)
+
+
+def predicted_gain(case: CaseSettings, table: Mapping[str, Any]) -> float | None:
+    """Largest per-transfer gain expected: calibration × g_Hertz (None without a calibration)."""
+    cal = (table.get("gain") or {}).get("calibration")
+    if not isinstance(cal, (int, float)) or not math.isfinite(cal):
+        return None
+    return float(cal) * case.wall_gain
+
+
+def load_table(path: str | Path | None = None) -> dict[str, Any]:
+    """Read the measured table (default :data:`DEFAULT_TABLE`).
+
+    Raises
+    ------
+    CaseError
+        If the file is missing or not JSON.
+    """
+    p = Path(path) if path is not None else DEFAULT_TABLE
+    try:
+        return json.loads(p.read_text())
+    except FileNotFoundError:
+        raise CaseError(f"--table {p}: no such file; run benchmarks/study_summary.py to write it "
+                        "from the study results, or pass --table FILE") from None
+    except json.JSONDecodeError as exc:
+        raise CaseError(f"--table {p}: not valid JSON ({exc}); regenerate it with "
+                        "benchmarks/study_summary.py") from None
+
+
+def advise(case: CaseSettings, table: Mapping[str, Any]) -> Advice:
+    """Apply the rule of the module docstring to ``case``."""
+    tol = float(table.get("tolerance", 0.05))
+    warn: list[str] = []
+    notes: list[str] = [f"charts measured on {table.get('scene', 'the study scene')}; for "
+                        "another scene they are an extrapolation"]
+    detail: dict[str, Any] = {"tolerance": tol}
+
+    n, n_ref, n_fail = cheapest_spheres(table.get("spheres", []), tol)
+    detail.update(nspheres_reference=n_ref, nspheres_failing=n_fail)
+    if n is not None and case.nspheres < n:
+        warn.append(f"particles.spheres = {case.nspheres}: below N = {n}, the fewest spheres "
+                    f"whose k_c stays within {tol:.0%} of N = {n_ref}")
+
+    stiff = table.get("stiffness", {}).get(case.correction, [])
+    s, s_ref, s_fail = softest_stiffness(stiff, tol)
+    detail.update(stiffness_reference=s_ref, stiffness_failing=s_fail)
+    if s is None:
+        notes.append(f"no stiffness measurement with correction {case.correction!r}")
+    elif case.stiffness_scale < s * (1 - 1e-9):
+        warn.append(f"run.stiffness_scale = {case.stiffness_scale:g} with correction "
+                    f"{case.correction!r}: softer than {s:g}, the softest scale measured to keep "
+                    f"k_c within {tol:.0%} of E × {s_ref:g}")
+
+    ts = table.get("timestep", {})
+    f, f_fail, why = largest_timestep(ts.get("drum", []), ts.get("energy", []), tol,
+                                      float(ts.get("drift_limit_per_s", 0.01)))
+    detail.update(dt_first_failure=f_fail, dt_failure_reason=why)
+    if f_fail is not None and case.dt_fraction >= f_fail * (1 - 1e-9):
+        warn.append(f"run.timestep = {case.dt_fraction:.3g} t_R: at or past the failure point "
+                    f"{f_fail:g} t_R ({why})")
+    elif f is not None and case.dt_fraction > f * (1 + 1e-9):
+        warn.append(f"run.timestep = {case.dt_fraction:.3g} t_R: above {f:g} t_R, the largest "
+                    "measured sound fraction (untested in between)")
+
+    g = predicted_gain(case, table)
+    if g is not None and g > GAIN_DIVERGE:
+        warn.append(f"charge.k_s: predicted largest gain g ≈ {g:.2g} > 2: repeated transfers "
+                    "diverge; lower k_s or set charge.gain_cap")
+    elif g is not None and g > GAIN_OVERSHOOT:
+        warn.append(f"charge.k_s: predicted largest gain g ≈ {g:.2g} > 1: transfers overshoot "
+                    "the equilibrium; lower k_s or set charge.gain_cap = 1")
+    return Advice(case=case, nspheres=n, stiffness_scale=s, dt_fraction=f, predicted_gain=g,
+                  warnings=tuple(warn), notes=tuple(notes), detail=detail)

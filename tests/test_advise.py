@@ -1,0 +1,213 @@
+"""The rule of ``tribodem advise`` on synthetic charts with known answers (no LIGGGHTS)."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from tribodem.advise import (
+    CaseSettings,
+    advise,
+    cheapest_spheres,
+    largest_timestep,
+    load_table,
+    predicted_gain,
+    softest_stiffness,
+    wall_gain_hertz,
+)
+from tribodem.errors import CaseError
+
+EPS0 = 8.8541878128e-12
+NS = (1, 2, 4, 8, 16, 32)
+SCALES = (1e-4, 1e-3, 1e-2, 1e-1, 1.0)
+FRACTIONS = (0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5)
+
+
+def _brute_cheapest(values: dict, ref_key, tol: float, order) -> object:
+    """The cheapest key such that it and every key between it and ref are within tol."""
+    ref = values[ref_key]
+    best = ref_key
+    for key in order:  # from the reference towards the cheap end
+        if abs(values[key] / ref - 1) > tol:
+            break
+        best = key
+    return best
+
+
+def test_cheapest_spheres_matches_closed_form_convergence():
+    # k_c(N) = 0.4 (1 + 0.3 / N²): within 5 % of N = 32 from N = 4 on (0.3/16 = 1.9 %),
+    # not at N = 2 (7.5 %)
+    kc = {n: 0.4 * (1 + 0.3 / n**2) for n in NS}
+    pts = [{"n": n, "k_c": kc[n], "status": "ok"} for n in NS]
+    n, ref, failing = cheapest_spheres(pts, 0.05)
+    assert ref == 32
+    assert n == _brute_cheapest(kc, 32, 0.05, sorted(NS, reverse=True)) == 4
+    assert failing == [1, 2]
+
+
+def test_cheapest_spheres_needs_every_larger_n_within_tolerance():
+    # N = 2 happens to agree, N = 4 does not: the advice is 8, not 2
+    kc = {1: 0.30, 2: 0.40, 4: 0.50, 8: 0.41, 16: 0.40, 32: 0.40}
+    n, _ref, failing = cheapest_spheres([{"n": k, "k_c": v} for k, v in kc.items()], 0.05)
+    assert n == 8
+    assert 4 in failing and 1 in failing and 2 not in failing
+
+
+def test_cheapest_spheres_reference_is_largest_finished_run():
+    pts = [{"n": 8, "k_c": 0.40}, {"n": 16, "k_c": 0.41},
+           {"n": 32, "k_c": None, "status": "failed", "failure": "timeout"}]
+    n, ref, failing = cheapest_spheres(pts, 0.05)
+    assert (n, ref) == (8, 16)
+    assert failing == [32]
+
+
+def test_softest_stiffness_log_drift():
+    # k_c(s) = 0.4 (1 + 0.02 log10(1/s)): 2 % per decade, 4 % at 1e-2, 6 % at 1e-3
+    kc = {s: 0.4 * (1 + 0.02 * math.log10(1 / s)) for s in SCALES}
+    pts = [{"scale": s, "k_c": kc[s], "status": "ok"} for s in SCALES]
+    s, ref, failing = softest_stiffness(pts, 0.05)
+    assert ref == 1.0
+    assert s == _brute_cheapest(kc, 1.0, 0.05, sorted(SCALES, reverse=True)) == 1e-2
+    assert failing == [1e-4, 1e-3]
+
+
+def test_softest_stiffness_reference_is_stiffest_that_ran():
+    pts = [{"scale": 1e-4, "k_c": 0.50}, {"scale": 1e-3, "k_c": 0.41},
+           {"scale": 1e-2, "k_c": 0.40}]
+    s, ref, failing = softest_stiffness(pts, 0.05)
+    assert (s, ref, failing) == (1e-3, 1e-2, [1e-4])
+
+
+def test_largest_timestep_energy_drift_power_law():
+    # drift = 1e-3 (f / 0.1)^4 per s, limit 1e-2: sound up to f = 0.1 · 10^(1/4) = 0.178
+    energy = [{"fraction": f, "drift_per_s": 1e-3 * (f / 0.1) ** 4, "status": "ok"}
+              for f in FRACTIONS]
+    drum = [{"fraction": f, "k_c": 0.4, "status": "ok"} for f in FRACTIONS]
+    f, first, why = largest_timestep(drum, energy, 0.05, 1e-2)
+    limit = 0.1 * 10 ** 0.25
+    assert f == max(x for x in FRACTIONS if x <= limit) == 0.15
+    assert first == min(x for x in FRACTIONS if x > limit) == 0.2
+    assert "energy drift" in why
+
+
+def test_largest_timestep_lost_atoms_and_kc_shift():
+    drum = [{"fraction": 0.05, "k_c": 0.400}, {"fraction": 0.1, "k_c": 0.405},
+            {"fraction": 0.2, "k_c": 0.410},
+            {"fraction": 0.4, "k_c": None, "status": "failed", "failure": "lost atoms"}]
+    f, first, why = largest_timestep(drum, [], 0.05, 1e-2)
+    assert (f, first) == (0.2, 0.4) and "lost atoms" in why
+    drum[2]["k_c"] = 0.43  # +7.5 % at 0.2
+    f, first, why = largest_timestep(drum, [], 0.05, 1e-2)
+    assert (f, first) == (0.1, 0.2) and "k_c" in why
+
+
+def _gain_by_hand(k_s, a_sp, r, m, v, e, nu, ew, nuw, gap, xi):
+    e_star = 1.0 / ((1 - nu**2) / e + (1 - nuw**2) / ew)
+    delta = (15 * m * v**2 / (16 * e_star * math.sqrt(r))) ** 0.4
+    return k_s * math.pi * r * delta * xi * gap / (EPS0 * a_sp)
+
+
+def test_wall_gain_matches_hand_formula_and_impact_correction_restores_real_modulus():
+    args = dict(k_s=0.02, a_sp=4.5e-8, r_sphere=1e-4, mass=2.76e-8, speed=0.24, e_real=8.7e9,
+                nu=0.3, e_wall_real=2.1e11, nu_wall=0.3, gap=130e-9, image_factor=2.0)
+    g_real = wall_gain_hertz(**args, stiffness_scale=1.0, correction="none")
+    hand = _gain_by_hand(0.02, 4.5e-8, 1e-4, 2.76e-8, 0.24, 8.7e9, 0.3, 2.1e11, 0.3, 130e-9, 2)
+    assert g_real == pytest.approx(hand, rel=1e-12)
+    # impact correction: S_m (E × s) × s^(2/5) is the real-modulus area exactly
+    for s in (1e-4, 1e-2):
+        assert wall_gain_hertz(**args, stiffness_scale=s, correction="impact") == \
+            pytest.approx(g_real, rel=1e-12)
+        # uncorrected: the soft contact area is s^(-2/5) larger
+        assert wall_gain_hertz(**args, stiffness_scale=s, correction="none") == \
+            pytest.approx(g_real * s ** -0.4, rel=1e-12)
+        # quasistatic: s^(-2/5) · s^(2/3) = s^(4/15)
+        assert wall_gain_hertz(**args, stiffness_scale=s, correction="quasistatic") == \
+            pytest.approx(g_real * s ** (4 / 15), rel=1e-12)
+
+
+def _table(**gain):
+    return {
+        "tolerance": 0.05, "scene": "synthetic",
+        "spheres": [{"n": n, "k_c": 0.4 * (1 + 0.3 / n**2), "status": "ok"} for n in NS],
+        "stiffness": {"impact": [{"scale": s, "k_c": 0.4 * (1 + 0.02 * math.log10(1 / s))}
+                                 for s in SCALES]},
+        "timestep": {"drum": [{"fraction": f, "k_c": 0.4} for f in FRACTIONS],
+                     "energy": [{"fraction": f, "drift_per_s": 1e-3 * (f / 0.1) ** 4}
+                                for f in FRACTIONS],
+                     "drift_limit_per_s": 1e-2},
+        "gain": gain,
+    }
+
+
+def _case(**kw):
+    base = dict(name="c", nspheres=8, stiffness_scale=1e-2, correction="impact",
+                dt_fraction=0.15, wall_gain=1.0)
+    base.update(kw)
+    return CaseSettings(**base)
+
+
+def test_advise_sound_case_has_no_warnings_and_suggests_savings():
+    adv = advise(_case(), _table(calibration=0.2))
+    assert (adv.nspheres, adv.stiffness_scale, adv.dt_fraction) == (4, 1e-2, 0.15)
+    assert adv.predicted_gain == pytest.approx(0.2)
+    assert adv.warnings == ()
+    assert adv.overrides() == ["particles.spheres=4"]
+
+
+@pytest.mark.parametrize("kw, calibration, text", [
+    ({"nspheres": 2}, 0.2, "particles.spheres = 2"),
+    ({"stiffness_scale": 1e-4}, 0.2, "run.stiffness_scale = 0.0001"),
+    ({"dt_fraction": 0.3}, 0.2, "failure point 0.2"),
+    ({"wall_gain": 6.0}, 0.25, "overshoot"),     # g = 1.5
+    ({"wall_gain": 12.0}, 0.25, "diverge"),      # g = 3
+])
+def test_advise_warns_past_each_failure_point(kw, calibration, text):
+    adv = advise(_case(**kw), _table(calibration=calibration))
+    assert len(adv.warnings) == 1
+    assert text in adv.warnings[0]
+
+
+def test_advise_without_measurements_says_so():
+    adv = advise(_case(correction="none"), {"tolerance": 0.05})
+    assert adv.nspheres is None and adv.stiffness_scale is None and adv.dt_fraction is None
+    assert predicted_gain(_case(), {}) is None
+    assert any("correction 'none'" in n for n in adv.notes)
+
+
+def test_load_table_errors(tmp_path):
+    with pytest.raises(CaseError, match="no such file"):
+        load_table(tmp_path / "missing.json")
+    bad = tmp_path / "bad.json"
+    bad.write_text("{")
+    with pytest.raises(CaseError, match="not valid JSON"):
+        load_table(bad)
+    good = tmp_path / "t.json"
+    good.write_text(json.dumps(_table(calibration=0.2)))
+    assert load_table(good)["tolerance"] == 0.05
+
+
+def test_cli_advise_on_a_sphere_case(tmp_path, capsys):
+    import argparse
+
+    from tribodem.cli import advise as cli
+
+    table = tmp_path / "t.json"
+    table.write_text(json.dumps(_table(calibration=0.2)))
+    case = tmp_path / "c.toml"
+    case.write_text('[case]\nname = "one"\n[particles]\nshape = "sphere"\ncount = 5\n'
+                    'spheres = 1\n[run]\nstiffness_scale = 1e-3\ntimestep = "0.4 rayleigh"\n'
+                    'force_timestep = true\n')
+    parser = argparse.ArgumentParser()
+    cli.add_parser(parser.add_subparsers())
+    args = parser.parse_args(["advise", str(case), "--table", str(table), "--json"])
+    assert args.func(args) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert rec["case"]["nspheres"] == 1 and rec["case"]["dt_fraction"] == pytest.approx(0.4)
+    text = " ".join(rec["warnings"])
+    assert "particles.spheres = 1" in text and "failure point 0.2" in text
+    assert "run.stiffness_scale = 0.001" in text
+    assert "particles.spheres=4" in rec["overrides"]
+    args = parser.parse_args(["advise", str(case), "--table", str(table), "--strict"])
+    assert args.func(args) == 1
