@@ -33,6 +33,7 @@ COMMANDS: list[str] = [
     "simulate",
     "run",
     "spheres",
+    "advise",
 ]
 """Subcommand modules, in the order ``--help`` lists them."""
 
