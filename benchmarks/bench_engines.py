@@ -17,7 +17,10 @@ pei2015-dmax-III particles, 8 spheres each, E × 1e-3, dt = 0.15 Rayleigh times.
 from __future__ import annotations
 
 import argparse
+import json
+import os
 import re
+import resource
 import shutil
 import sys
 import tempfile
@@ -28,13 +31,15 @@ ROOT = Path(__file__).resolve().parents[1]
 _LOOP = re.compile(r"^Loop time of (\S+) on (\d+) procs for (\d+) steps with (\d+) atoms", re.M)
 
 
-def rotation_throughput(run_dir: Path) -> tuple[float, int, int, float]:
-    """(seconds, steps, atoms, sphere-steps/s) of the last run block of ``log.liggghts``."""
+def rotation_throughput(run_dir: Path) -> tuple[float, int, int, float, float]:
+    """(seconds, steps, atoms, sphere-steps/s, share of all loop time) of the last run
+    block of ``log.liggghts``."""
     loops = _LOOP.findall((run_dir / "log.liggghts").read_text(errors="replace"))
     if not loops:
         raise SystemExit(f"{run_dir}/log.liggghts: no 'Loop time' line")
     t, _procs, steps, atoms = loops[-1]
-    return float(t), int(steps), int(atoms), int(steps) * int(atoms) / float(t)
+    share = float(t) / sum(float(x[0]) for x in loops)
+    return float(t), int(steps), int(atoms), int(steps) * int(atoms) / float(t), share
 
 
 def render(run_dir: Path, args: argparse.Namespace) -> None:
@@ -72,9 +77,12 @@ def main() -> int:
             lig = base / "liggghts"
             render(lig, args)
             t0 = time.monotonic()
+            cpu0 = resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime
             simulate(lig, nprocs=1, report=None)
+            cpu = resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime - cpu0
             print(f"liggghts: whole run {time.monotonic() - t0:.1f} s", file=sys.stderr)
-            results["liggghts"] = rotation_throughput(lig)
+            t, steps, atoms, rate, share = rotation_throughput(lig)
+            results["liggghts"] = (t, steps, atoms, rate, steps * atoms / (cpu * share))
         from tribodem.refdem.run import simulate_reference
 
         ref = base / "reference"
@@ -82,16 +90,23 @@ def main() -> int:
         t0 = time.monotonic()
         simulate_reference(ref, report=None)
         print(f"reference: whole run {time.monotonic() - t0:.1f} s", file=sys.stderr)
-        results["reference"] = rotation_throughput(ref)
+        t, steps, atoms, rate, _share = rotation_throughput(ref)
+        info = json.loads((ref / "run.json").read_text())["reference"]
+        results["reference"] = (t, steps, atoms, rate,
+                                steps * atoms / info["rotation_cpu_seconds"])
     finally:
         if not args.keep:
             shutil.rmtree(base, ignore_errors=True)
-    print(f"{'engine':<10} {'steps':>7} {'spheres':>8} {'seconds':>9} {'sphere-steps/s':>15}")
-    for name, (t, steps, atoms, rate) in results.items():
-        print(f"{name:<10} {steps:>7d} {atoms:>8d} {t:>9.2f} {rate:>15.3e}")
+    print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores (wall-clock rates "
+          "suffer from other jobs; CPU rates less so)")
+    print(f"{'engine':<10} {'steps':>7} {'spheres':>8} {'seconds':>9} {'sphere-steps/s':>15} "
+          f"{'per CPU-s':>12}")
+    for name, (t, steps, atoms, rate, cpu_rate) in results.items():
+        print(f"{name:<10} {steps:>7d} {atoms:>8d} {t:>9.2f} {rate:>15.3e} {cpu_rate:>12.3e}")
     if len(results) == 2:
-        ratio = results["reference"][3] / results["liggghts"][3]
-        print(f"reference / liggghts = {ratio:.3f} (goal >= 0.2)")
+        wall = results["reference"][3] / results["liggghts"][3]
+        cpu = results["reference"][4] / results["liggghts"][4]
+        print(f"reference / liggghts = {wall:.3f} wall-clock, {cpu:.3f} CPU (goal >= 0.2)")
     return 0
 
 

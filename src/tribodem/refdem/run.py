@@ -130,6 +130,7 @@ def simulate_reference(run_dir: str | Path, report: Callable[[str], None] | None
         log.row(_thermo_row(sim, True, start))
         write_dump(sim, run_dir / "post" / f"dump.{start}.txt", box)
         t_phase = time.monotonic()
+        cpu_phase = time.process_time()
         dump = res.dump_steps
         while sim.step_count < end:
             s = sim.step_count
@@ -147,6 +148,7 @@ def simulate_reference(run_dir: str | Path, report: Callable[[str], None] | None
                        f"({100 * frac:4.1f} %), {rate:,.0f} steps/s")
                 last_report = time.monotonic()
         rot_time = time.monotonic() - t_phase
+        rot_cpu = time.process_time() - cpu_phase
         log.end(rot_time, sim.step_count, sim.nspheres)
         log.line(f"tribodem: done at step {end}")
     (run_dir / "done.txt").write_text(f"{end}\n")
@@ -154,6 +156,8 @@ def simulate_reference(run_dir: str | Path, report: Callable[[str], None] | None
     rate = sim.nspheres * (end - start) / rot_time if rot_time > 0 else float("nan")
     update_manifest(run_dir, status="done", end_step=end,
                     reference={"wall_time": wall, "sphere_steps_per_second": rate,
+                               "rotation_seconds": rot_time, "rotation_cpu_seconds": rot_cpu,
+                               "rotation_steps": end - start,
                                "pair_rebuilds": sim.rebuilds, "wall_rebuilds": sim.wall_rebuilds})
     return ReferenceResult(run_dir=run_dir, charge_start_step=start, end_step=end, wall_time=wall,
                            sphere_steps_per_second=rate)
