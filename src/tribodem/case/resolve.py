@@ -205,7 +205,8 @@ def check_resolved(res: ResolvedCase) -> None:
             f"{src} [run] timestep = {c.run.timestep_spec!r}: {res.timestep:.3g} s is above the "
             f"stable limit {res.timestep_limit:.3g} s ({which}; Rayleigh time "
             f"{res.rayleigh_time:.3g} s at E × {c.run.stiffness_scale:g}); lower it (e.g. "
-            f"'0.15 rayleigh') or pass --force / set run.force_timestep = true")
+            f"'0.15 rayleigh'), lower run.stiffness_scale, or pass --force / set "
+            "run.force_timestep = true")
     for k in res.kinds:
         bd = 2.0 * k.geometry.bounding_radius
         if bd >= 0.5 * min(c.drum.diameter, c.drum.length):

@@ -65,14 +65,23 @@ class Field:
             return "one of " + ", ".join(repr(c) for c in self.choices)
         if self.kind == "timestep":
             return "seconds (e.g. 6e-7) or a string '<fraction> rayleigh' (e.g. '0.15 rayleigh')"
+        if self.kind == "str":
+            return "text"
+        if self.kind == "bool":
+            return "true or false"
         parts = []
         if self.low is not None:
-            parts.append(f"{'>' if self.low_open else '≥'} {self.low:g}")
+            parts.append(f"{'>' if self.low_open else '≥'} {_number(self.low)}")
         if self.high is not None:
-            parts.append(f"≤ {self.high:g}")
+            parts.append(f"≤ {_number(self.high)}")
         rng = " and ".join(parts)
         unit = f" {self.unit}" if self.unit not in ("", "-") else ""
         return f"a{'n' if self.kind == 'int' else ''} {self.kind}{' ' + rng if rng else ''}{unit}"
+
+
+def _number(x: float) -> str:
+    """``x`` as an integer when it is one (up to 2**31), else in %g form."""
+    return str(int(x)) if float(x).is_integer() and abs(x) <= 2**31 else f"{x:g}"
 
 
 _F = Field

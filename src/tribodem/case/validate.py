@@ -234,6 +234,10 @@ def build_case(doc: dict[str, Any], source: str = "", base_dir: str | Path = "."
         col.add("[particles]", "missing table; add [particles] (or [[particles]] per kind) "
                                "with shape and count")
     case_t = _check_table(col, "case", "[case]", doc.get("case", {}))
+    if case_t.get("name") is not None and not _NAME_RE.match(case_t["name"]):
+        col.add("[case]", f"name = {case_t['name']!r}: use letters, digits, '-', '_' or '.' "
+                          "only (it names the run directory and the SLURM job)")
+        case_t.pop("name")
     raw_particles = doc.get("particles", [])
     if isinstance(raw_particles, dict):
         raw_particles = [raw_particles]

@@ -38,9 +38,10 @@ def render_case(args: argparse.Namespace, run_dir: str, nprocs: int) -> object:
 
     from tribodem.case import load_case, resolve_case
     from tribodem.deck.cost import estimate_seconds
-    from tribodem.deck.rundir import write_run_dir
+    from tribodem.deck.rundir import check_run_dir, write_run_dir
 
     case = load_case(args.case, overrides=args.overrides)
+    check_run_dir(run_dir, args.force)  # before the (slow) geometry
     if args.force and not case.run.force_timestep:
         case = dataclasses.replace(case, run=dataclasses.replace(case.run, force_timestep=True))
     print(f"tribodem: building the geometry of {case.name} ({len(case.particles)} particle "

@@ -22,7 +22,7 @@ from tribodem.deck.slurm import slurm_script
 from tribodem.errors import CaseError
 from tribodem.mesh.drum import write_ascii_stl
 
-__all__ = ["LOG_NAME", "MANIFEST", "RUN_OUTPUTS", "manifest", "read_manifest", "update_manifest",
+__all__ = ["LOG_NAME", "MANIFEST", "RUN_OUTPUTS", "check_run_dir", "manifest", "read_manifest", "update_manifest",
            "write_run_dir"]
 
 MANIFEST = "run.json"
@@ -113,13 +113,29 @@ def update_manifest(run_dir: str | Path, **changes: Any) -> dict[str, Any]:
     return data
 
 
-def _prepare_dir(run_dir: Path, force: bool) -> None:
+def check_run_dir(run_dir: str | Path, force: bool) -> list[str]:
+    """Refuse ``run_dir`` if it holds a run (unless ``force``); return what it holds.
+
+    Raises
+    ------
+    CaseError
+        If the directory holds a run and ``force`` is false, is a file, or its parent
+        does not exist.
+    """
+    run_dir = Path(run_dir)
+    if not run_dir.parent.exists():
+        raise CaseError(f"-o {run_dir}: parent directory {run_dir.parent} does not exist")
+    if run_dir.exists() and not run_dir.is_dir():
+        raise CaseError(f"-o {run_dir}: exists and is not a directory; choose another path")
     existing = [n for n in _RENDERED + RUN_OUTPUTS if (run_dir / n).exists()]
     if existing and not force:
         raise CaseError(f"-o {run_dir}: already holds a run ({', '.join(existing[:4])}); "
                         "pass --force to replace it, or choose another directory")
-    if run_dir.exists() and not run_dir.is_dir():
-        raise CaseError(f"-o {run_dir}: exists and is not a directory; choose another path")
+    return existing
+
+
+def _prepare_dir(run_dir: Path, force: bool) -> None:
+    existing = check_run_dir(run_dir, force)
     for name in existing:
         p = run_dir / name
         if p.is_dir():
@@ -148,8 +164,6 @@ def write_run_dir(res: ResolvedCase, run_dir: str | Path, force: bool = False,
         If ``run_dir`` already holds a run and ``force`` is false.
     """
     run_dir = Path(run_dir)
-    if not run_dir.parent.exists():
-        raise CaseError(f"-o {run_dir}: parent directory {run_dir.parent} does not exist")
     _prepare_dir(run_dir, force)
     for sub in ("post", "restart", "particles"):
         (run_dir / sub).mkdir(parents=True, exist_ok=True)
