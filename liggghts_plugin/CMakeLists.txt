@@ -67,8 +67,9 @@ if(NOT TRIBO_SKIP_ABI_CHECK)
       "${_abi_run_out}\nUse Debian 12's liggghts 3.8.0 packages, or set -DTRIBO_SKIP_ABI_CHECK=ON "
       "at your own risk.")
   endif()
-  string(STRIP "${_abi_run_out}" _abi_run_out)
-  message(STATUS "LIGGGHTS ABI check passed: ${_abi_run_out}")
+  string(REGEX MATCH "TRIBO_ABI_OK[^\n]*" _abi_summary "${_abi_run_out}")
+  string(REPLACE "TRIBO_ABI_OK " "" _abi_summary "${_abi_summary}")
+  message(STATUS "LIGGGHTS ABI check passed: ${_abi_summary}")
 endif()
 
 set(TRIBO_WARN -Wall -Wextra)
