@@ -32,21 +32,23 @@ def test_an_override_is_validated_like_the_file(write_case):
 def test_kinds_by_number_or_name():
     doc = {"particles": [{"name": "a", "count": 1}, {"name": "b", "count": 2}]}
     out = apply_overrides(doc, ["particles.2.count=5", "particles.a.spheres=4"])
-    assert out["particles"] == [{"name": "a", "count": 1, "spheres": 4},
-                                {"name": "b", "count": 5}]
+    assert out["particles"] == [{"name": "a", "count": 1, "spheres": 4}, {"name": "b", "count": 5}]
     assert doc["particles"][1]["count"] == 2  # the input is not modified
     every = apply_overrides(doc, ["particles.count=9"])
     assert [k["count"] for k in every["particles"]] == [9, 9]
 
 
-@pytest.mark.parametrize(("opt", "match"), [
-    ("drum.rpm", "expected table.key=value"),
-    ("drums.rpm=2", "unknown table 'drums' \\(did you mean 'drum'\\?\\)"),
-    ("drum.rmp=2", "unknown key 'rmp' in \\[drum\\] \\(did you mean 'rpm'\\?\\)"),
-    ("particles.3.count=2", "particle kind #3 does not exist"),
-    ("particles.c.count=2", "no particle kind named 'c'"),
-    ("drum.1.rpm=2", "only particles takes an index"),
-])
+@pytest.mark.parametrize(
+    ("opt", "match"),
+    [
+        ("drum.rpm", "expected table.key=value"),
+        ("drums.rpm=2", "unknown table 'drums' \\(did you mean 'drum'\\?\\)"),
+        ("drum.rmp=2", "unknown key 'rmp' in \\[drum\\] \\(did you mean 'rpm'\\?\\)"),
+        ("particles.3.count=2", "particle kind #3 does not exist"),
+        ("particles.c.count=2", "no particle kind named 'c'"),
+        ("drum.1.rpm=2", "only particles takes an index"),
+    ],
+)
 def test_bad_overrides(opt, match):
     doc = {"particles": [{"name": "a"}, {"name": "b"}], "drum": {}}
     with pytest.raises(CaseError, match=match):

@@ -14,8 +14,9 @@ from tribodem.errors import CaseError
 from tribodem.physics.hertz import rayleigh_time
 
 
-def test_single_sphere_kind_uses_the_volume_equivalent_sphere(write_case, particle_stl,
-                                                              ellipsoid_axes):
+def test_single_sphere_kind_uses_the_volume_equivalent_sphere(
+    write_case, particle_stl, ellipsoid_axes
+):
     res = resolve_case(load_case(write_case()))
     g = res.kinds[0].geometry
     mesh = trimesh.load(particle_stl)
@@ -48,8 +49,9 @@ def test_timestep_above_the_limit_is_refused_unless_forced(write_case):
         resolve_case(load_case(write_case(extra=f"timestep = {too_big!r}\n")))
     msg = str(info.value)
     assert "above the stable limit" in msg and "--force" in msg and "[run] timestep" in msg
-    forced = resolve_case(load_case(write_case(extra=f"timestep = {too_big!r}\n"
-                                               "force_timestep = true\n")))
+    forced = resolve_case(
+        load_case(write_case(extra=f"timestep = {too_big!r}\nforce_timestep = true\n"))
+    )
     assert forced.timestep == too_big
 
 

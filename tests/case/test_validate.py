@@ -44,7 +44,7 @@ def test_unknown_table_names_the_nearest(write_case):
 
 def test_wrong_type_string_for_number(write_case):
     msg = _error(write_case(extra='\n[drum]\ndiameter = "3e-3"\n'))
-    assert "diameter = \"3e-3\"" in msg and "remove the quotes" in msg
+    assert 'diameter = "3e-3"' in msg and "remove the quotes" in msg
 
 
 def test_wrong_type_fraction_for_integer(write_case):
@@ -62,11 +62,14 @@ def test_out_of_range(write_case):
     assert "restitution = 1.3" in msg and "out of range" in msg and "≤ 1" in msg
 
 
-@pytest.mark.parametrize(("table", "key", "value", "hint"), [
-    ("drum", "diameter", 3, "in metres it is 0.003"),
-    ("particles", "youngs_modulus", 8.7, "in Pa it is 8.7e+09"),
-    ("particles", "density", 1.5, "in kg/m³ it is 1500"),
-])
+@pytest.mark.parametrize(
+    ("table", "key", "value", "hint"),
+    [
+        ("drum", "diameter", 3, "in metres it is 0.003"),
+        ("particles", "youngs_modulus", 8.7, "in Pa it is 8.7e+09"),
+        ("particles", "density", 1.5, "in kg/m³ it is 1500"),
+    ],
+)
 def test_implausible_units(write_case, table, key, value, hint):
     if table == "particles":
         path = write_case(particles=f"{key} = {value}")
@@ -94,7 +97,7 @@ def test_timestep_fraction_above_one(write_case):
 
 def test_bad_choice_names_the_nearest(write_case):
     msg = _error(write_case(particles='sphere_fit = "volum"'))
-    assert "sphere_fit = \"volum\"" in msg and "did you mean 'volume'?" in msg
+    assert 'sphere_fit = "volum"' in msg and "did you mean 'volume'?" in msg
 
 
 def test_missing_mesh_file(write_case):

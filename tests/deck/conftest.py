@@ -20,8 +20,11 @@ def particle_stl(tmp_path):
 
 def case_text(stl, kinds=(("a", 12, 1),), run: str = "") -> str:
     """Case TOML with one [[particles]] per (name, count, spheres) and fast settings."""
-    parts = "".join(f'[[particles]]\nname = "{n}"\nshape = "{stl}"\ncount = {c}\nspheres = {s}\n'
-                    f'sphere_fit = "cover"\nsphere_seeds = 300\n' for n, c, s in kinds)
+    parts = "".join(
+        f'[[particles]]\nname = "{n}"\nshape = "{stl}"\ncount = {c}\nspheres = {s}\n'
+        f'sphere_fit = "cover"\nsphere_seeds = 300\n'
+        for n, c, s in kinds
+    )
     return f"""[case]
 name = "deck-test"
 seed = 3
@@ -40,8 +43,12 @@ def make_resolved(particle_stl, tmp_path):
     """Resolve a case built by :func:`case_text` (sphere trees use a per-test cache)."""
 
     def _make(kinds=(("a", 12, 1),), run: str = "", overrides=()):
-        case = loads_case(case_text(particle_stl, kinds, run), source="deck-test.toml",
-                          base_dir=tmp_path, overrides=overrides)
+        case = loads_case(
+            case_text(particle_stl, kinds, run),
+            source="deck-test.toml",
+            base_dir=tmp_path,
+            overrides=overrides,
+        )
         return resolve_case(case)
 
     return _make

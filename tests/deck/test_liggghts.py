@@ -60,9 +60,11 @@ def _settle_lines(run: Path) -> list[tuple[float, float]]:
 
 def test_settles_on_the_criterion_then_charges(make_resolved, tmp_path):
     threshold = 1e-2
-    res = make_resolved(kinds=(("a", 12, 4),), run=f"settle_velocity = {threshold}\n"
-                        "settle_check_interval = 5e-4\nsettle_max_time = 0.3\n",
-                        overrides=["run.duration=2e-3", "run.dump_interval=1e-3"])
+    res = make_resolved(
+        kinds=(("a", 12, 4),),
+        run=f"settle_velocity = {threshold}\nsettle_check_interval = 5e-4\nsettle_max_time = 0.3\n",
+        overrides=["run.duration=2e-3", "run.dump_interval=1e-3"],
+    )
     run = tmp_path / "run"
     write_run_dir(res, run)
     out = simulate(run, report=None)
@@ -87,15 +89,19 @@ def test_settles_on_the_criterion_then_charges(make_resolved, tmp_path):
     assert rows and max(abs(r["tribo[1]"] + r["tribo[2]"]) for r in rows) <= 1e-25
     assert rows[-1]["tribo[3]"] > 0  # the bed touches the wall: collisions were counted
     _, _, last = _dump(dumps[-1])
-    assert last[:, 10].sum() == pytest.approx(rows[-1]["tribo[2]"], rel=1e-6, abs=1e-24) \
+    assert (
+        last[:, 10].sum() == pytest.approx(rows[-1]["tribo[2]"], rel=1e-6, abs=1e-24)
         or int(dumps[-1].name.split(".")[1]) != rows[-1]["Step"]
+    )
 
 
 def test_two_kinds_of_multisphere_particles_run(make_resolved, tmp_path):
-    res = make_resolved(kinds=(("big", 6, 4), ("small", 5, 1)),
-                        run="settle_velocity = 1e-9\nsettle_min_time = 0.0\n"
-                        "settle_check_interval = 2e-4\nsettle_max_time = 5e-4\n",
-                        overrides=["run.duration=3e-4", "run.dump_interval=3e-4"])
+    res = make_resolved(
+        kinds=(("big", 6, 4), ("small", 5, 1)),
+        run="settle_velocity = 1e-9\nsettle_min_time = 0.0\n"
+        "settle_check_interval = 2e-4\nsettle_max_time = 5e-4\n",
+        overrides=["run.duration=3e-4", "run.dump_interval=3e-4"],
+    )
     run = tmp_path / "run"
     write_run_dir(res, run)
     simulate(run, report=None)
@@ -104,19 +110,20 @@ def test_two_kinds_of_multisphere_particles_run(make_resolved, tmp_path):
     dumps = sorted((run / "post").glob("dump.*.txt"), key=lambda p: int(p.name.split(".")[1]))
     assert len(dumps) >= 2
     _, _, first = _dump(dumps[0])
-    _, cols, data = _dump(dumps[-1])
+    _, _, data = _dump(dumps[-1])
     types = data[:, 2].astype(int)
     assert (types == 1).sum() == 6 * 4 and (types == 2).sum() == 5 * 1
     ids, mols = data[:, 0].astype(int), data[:, 1].astype(int)
     for mol in np.unique(mols):  # atom ids of one body are consecutive (shared contract)
         mine = np.sort(ids[mols == mol])
         assert np.all(np.diff(mine) == 1)
+
     # bodies stay rigid (nve/sphere integrates only the lone spheres) while they move
     def shape(d, mol):
         x = d[d[:, 1] == mol][:, 3:6]
         return np.linalg.norm(x[:, None] - x[None], axis=2)
 
-    moved = max(np.abs(first[:, 3:6] - data[:, 3:6]).max() for _ in [0])
+    moved = np.abs(first[:, 3:6] - data[:, 3:6]).max()
     assert moved > 1e-7
     for mol in np.unique(mols[mols > 0]):
         assert np.allclose(shape(first, mol), shape(data, mol), atol=1e-9)
@@ -126,17 +133,23 @@ def test_two_kinds_of_multisphere_particles_run(make_resolved, tmp_path):
 
 
 def test_a_killed_run_resumes_from_its_last_restart(make_resolved, tmp_path):
-    res = make_resolved(kinds=(("a", 12, 1),), run="settle_velocity = 1e-9\n"
-                        "settle_min_time = 0.0\nsettle_check_interval = 2e-4\n"
-                        "settle_max_time = 3e-4\n",
-                        overrides=["run.duration=0.03", "run.restart_interval=1e-3",
-                                   "run.dump_interval=1e-3"])
+    res = make_resolved(
+        kinds=(("a", 12, 1),),
+        run="settle_velocity = 1e-9\n"
+        "settle_min_time = 0.0\nsettle_check_interval = 2e-4\n"
+        "settle_max_time = 3e-4\n",
+        overrides=["run.duration=0.03", "run.restart_interval=1e-3", "run.dump_interval=1e-3"],
+    )
     run = tmp_path / "run"
     write_run_dir(res, run)
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
-    proc = subprocess.Popen([sys.executable, "-m", "tribodem", "simulate", str(run), "--quiet"],
-                            env=env, start_new_session=True, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "tribodem", "simulate", str(run), "--quiet"],
+        env=env,
+        start_new_session=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     deadline = time.monotonic() + 120
     while len(list((run / "restart").glob("tribodem.*.restart"))) < 2:
         assert proc.poll() is None, "the run ended before it could be killed"
@@ -145,19 +158,20 @@ def test_a_killed_run_resumes_from_its_last_restart(make_resolved, tmp_path):
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     assert not (run / "done.txt").exists()
-    with pytest.raises(EngineError, match="already started.*--resume"):
+    with pytest.raises(EngineError, match=r"already started.*--resume"):
         simulate(run, report=None)
     restarts = sorted(int(p.name.split(".")[1]) for p in (run / "restart").glob("tribodem.*"))
     before = _thermo(run / "log.liggghts")
     out = simulate(run, resume=True, report=None)
     assert out.resumed_from == f"tribodem.{restarts[-1]}.restart"
     assert out.end_step == out.charge_start_step + res.rotate_steps
-    rows = _thermo(run / "log.liggghts")[len(before):]
+    rows = _thermo(run / "log.liggghts")[len(before) :]
     first = rows[0]
     assert first["Step"] == restarts[-1]
     # continued, not restarted: time since charge start and the collision count carry over
-    assert first["tcharge"] == pytest.approx((restarts[-1] - out.charge_start_step)
-                                               * res.timestep, rel=1e-6)  # 8-digit thermo
+    assert first["tcharge"] == pytest.approx(
+        (restarts[-1] - out.charge_start_step) * res.timestep, rel=1e-6
+    )  # 8-digit thermo
     earlier = [r for r in before if "tribo[3]" in r and r["Step"] <= restarts[-1]]
     later = [r for r in before if "tribo[3]" in r and r["Step"] >= restarts[-1]]
     assert earlier[-1]["tribo[3]"] <= first["tribo[3]"]
@@ -171,16 +185,27 @@ def test_liggghts_errors_are_surfaced(make_resolved, tmp_path):
     run = tmp_path / "run"
     write_run_dir(make_resolved(), run)
     deck = run / "in.tribodem"
-    deck.write_text(deck.read_text().replace("fix ms all multisphere", "fix ms all multisphere\n"
-                                             "fix broken all no_such_style", 1))
+    deck.write_text(
+        deck.read_text().replace(
+            "fix ms all multisphere", "fix ms all multisphere\nfix broken all no_such_style", 1
+        )
+    )
     with pytest.raises(EngineError, match=r"exit [1-9].*ERROR: Invalid fix style"):
         simulate(run, report=None)
     assert json.loads((run / "run.json").read_text())["status"] == "failed"
 
 
-PAPER_CASES = ["pei2015-dmax-I", "pei2015-dmax-II", "pei2015-dmax-III", "pei2015-dmax-IV",
-               "pei2015-sphere", "pei2015-dv-I", "pei2015-dv-II", "pei2015-dv-III",
-               "pei2015-dv-IV"]
+PAPER_CASES = [
+    "pei2015-dmax-I",
+    "pei2015-dmax-II",
+    "pei2015-dmax-III",
+    "pei2015-dmax-IV",
+    "pei2015-sphere",
+    "pei2015-dv-I",
+    "pei2015-dv-II",
+    "pei2015-dv-III",
+    "pei2015-dv-IV",
+]
 
 
 @pytest.mark.parametrize("name", PAPER_CASES)
@@ -198,10 +223,20 @@ def test_paper_cases_render_and_start(name, tmp_path):
     assert shipped.particles[0].count == 300 and shipped.drum.rpm == 30.0
     assert shipped.charge.k_s == 0.02 and shipped.drum.triangles == 504
     assert shipped.particles[0].spheres == (1 if name.endswith("sphere") else 8)
-    case = load_case(path, overrides=[
-        "particles.count=100", "particles.sphere_fit=cover", "particles.sphere_seeds=300",
-        "run.settle_min_time=0.0", "run.settle_velocity=1e-9", "run.settle_check_interval=1e-4",
-        "run.settle_max_time=1.5e-4", "run.duration=2e-4", "run.dump_interval=2e-4"])
+    case = load_case(
+        path,
+        overrides=[
+            "particles.count=100",
+            "particles.sphere_fit=cover",
+            "particles.sphere_seeds=300",
+            "run.settle_min_time=0.0",
+            "run.settle_velocity=1e-9",
+            "run.settle_check_interval=1e-4",
+            "run.settle_max_time=1.5e-4",
+            "run.duration=2e-4",
+            "run.dump_interval=2e-4",
+        ],
+    )
     res = resolve_case(case)
     run = tmp_path / name
     write_run_dir(res, run)

@@ -43,8 +43,10 @@ def test_missing_value_is_an_error(make_resolved):
 
 
 def test_deck_carries_the_case_values(make_resolved):
-    res = make_resolved(kinds=(("a", 12, 1), ("b", 5, 1)),
-                        overrides=["particles.b.restitution=0.9", "particles.b.work_function=4.6"])
+    res = make_resolved(
+        kinds=(("a", 12, 1), ("b", 5, 1)),
+        overrides=["particles.b.restitution=0.9", "particles.b.work_function=4.6"],
+    )
     deck = render_deck(deck_context(res, ["particles/a.spheres", "particles/b.spheres"]))
     assert "create_box 3 domain" in deck
     # youngsModulus: real × 1e-3 for both kinds and the drum
@@ -58,13 +60,17 @@ def test_deck_carries_the_case_values(make_resolved):
     tribo = re.search(r"^fix tribo all tribocharge (.*?)gain_cap none$", deck, re.M | re.S).group(1)
     assert "work_function 4.52 4.6 4.7 " in tribo
     assert f"a_sp {num(g.a_sp)} {num(res.kinds[1].geometry.a_sp)} " in tribo
-    assert "stiffness_correction impact youngs_real 8700000000.0 8700000000.0 210000000000.0" in tribo
+    assert (
+        "stiffness_correction impact youngs_real 8700000000.0 8700000000.0 210000000000.0"
+    ) in tribo
     assert "particles_in_region 12 region ins" in deck and "particles_in_region 17 region" in deck
     assert '"${natoms} >= 17"' in deck  # second kind inserted until all 17 spheres exist
     omega = float(re.search(r"surface_ang_vel origin 0 0 0 axis 1 0 0 omega (\S+)", deck).group(1))
     assert omega == pytest.approx(2 * math.pi * 30 / 60)
-    assert ("dump dmp all custom {} post/dump.*.txt id mol type x y z vx vy vz radius "
-            "f_tribo[1] f_tribo[2] f_tribo[3]".format(res.dump_steps)) in deck
+    assert (
+        f"dump dmp all custom {res.dump_steps} post/dump.*.txt id mol type x y z vx vy vz "
+        "radius f_tribo[1] f_tribo[2] f_tribo[3]"
+    ) in deck
     assert "soft_particles" not in deck and "hard_particles yes" not in deck  # 8.7e6 .. 2.1e8 Pa
 
 
@@ -78,26 +84,49 @@ def test_run_directory_contents_and_manifest(make_resolved, tmp_path):
     res = make_resolved()
     run = tmp_path / "run"
     write_run_dir(res, run)
-    for name in ("in.tribodem", "case.toml", "run.json", "drum.stl", "job.slurm",
-                 "particles/a.spheres", "particles/a.stl"):
+    for name in (
+        "in.tribodem",
+        "case.toml",
+        "run.json",
+        "drum.stl",
+        "job.slurm",
+        "particles/a.spheres",
+        "particles/a.stl",
+    ):
         assert (run / name).is_file(), name
     assert (run / "post").is_dir() and (run / "restart").is_dir()
     m = json.loads((run / "run.json").read_text())
-    for key in ("case_name", "engine", "dump_glob", "log", "timestep", "thermo_columns",
-                "dump_columns", "particle_types", "drum", "charge"):
+    for key in (
+        "case_name",
+        "engine",
+        "dump_glob",
+        "log",
+        "timestep",
+        "thermo_columns",
+        "dump_columns",
+        "particle_types",
+        "drum",
+        "charge",
+    ):
         assert key in m
     assert "charge_start_step" not in m  # known only once settling ends
     assert m["engine"] == "liggghts" and m["dump_glob"] == "post/dump.*.txt"
     assert m["thermo_columns"]["wall_charge"] == "f_tribo[1]"
-    assert m["dump_columns"] == {"charge": "f_tribo[1]", "wall_collisions": "f_tribo[2]",
-                                 "pair_collisions": "f_tribo[3]"}
+    assert m["dump_columns"] == {
+        "charge": "f_tribo[1]",
+        "wall_collisions": "f_tribo[2]",
+        "pair_collisions": "f_tribo[3]",
+    }
     p = m["particle_types"]["1"]
     d = res.kinds[0].geometry.descriptors
     assert p["area"] == d.area and p["nspheres"] == 1 and p["count"] == 12
     assert p["a_sp"] == d.area and p["mass"] == pytest.approx(1500 * d.volume)
     assert m["drum"]["triangles"] == 504 and m["charge"]["k_s"] == 0.02
-    lines = [ln for ln in (run / "particles/a.spheres").read_text().splitlines()
-             if not ln.startswith("#")]
+    lines = [
+        ln
+        for ln in (run / "particles/a.spheres").read_text().splitlines()
+        if not ln.startswith("#")
+    ]
     assert np.allclose(np.array([ln.split() for ln in lines], float), res.kinds[0].geometry.spheres)
     stl = (run / "drum.stl").read_text()
     assert stl.startswith("solid drum") and stl.count("facet normal") == 504
@@ -108,7 +137,7 @@ def test_never_overwrites_without_force(make_resolved, tmp_path):
     run = tmp_path / "run"
     write_run_dir(res, run)
     (run / "log.liggghts").write_text("old")
-    with pytest.raises(CaseError, match="already holds a run.*--force"):
+    with pytest.raises(CaseError, match=r"already holds a run.*--force"):
         write_run_dir(res, run)
     write_run_dir(res, run, force=True)
     assert not (run / "log.liggghts").exists()  # the old run's outputs are gone
@@ -123,8 +152,12 @@ def test_slurm_script_is_well_formed(make_resolved, tmp_path):
     sb = dict(re.findall(r"^#SBATCH --([a-z-]+)=(\S+)$", script, re.M))
     assert sb["ntasks"] == "8" and sb["job-name"] == "tribodem-deck-test"
     assert re.fullmatch(r"\d\d:\d\d:00", sb["time"])
-    assert re.search(r'^mpirun -np "\$\{SLURM_NTASKS:-8\}" "\$DRIVER" -in in.tribodem '
-                     r"-log log.liggghts", script, re.M)
+    assert re.search(
+        r'^mpirun -np "\$\{SLURM_NTASKS:-8\}" "\$DRIVER" -in in.tribodem '
+        r"-log log.liggghts",
+        script,
+        re.M,
+    )
     assert f"cd {run.resolve()}" in script
     if shutil.which("shellcheck"):
         assert subprocess.run(["shellcheck", str(run / "job.slurm")]).returncode == 0

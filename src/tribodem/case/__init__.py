@@ -16,6 +16,19 @@ from tribodem.case.resolve import ResolvedCase, ResolvedKind, check_resolved, re
 from tribodem.case.schema import SCHEMA
 from tribodem.case.to_toml import case_to_toml
 
-__all__ = ["SCHEMA", "Case", "ChargeModel", "Drum", "ParticleKind", "ResolvedCase",
-           "ResolvedKind", "RunControl", "apply_overrides", "case_to_toml", "check_resolved",
-           "load_case", "loads_case", "resolve_case"]
+__all__ = [
+    "SCHEMA",
+    "Case",
+    "ChargeModel",
+    "Drum",
+    "ParticleKind",
+    "ResolvedCase",
+    "ResolvedKind",
+    "RunControl",
+    "apply_overrides",
+    "case_to_toml",
+    "check_resolved",
+    "load_case",
+    "loads_case",
+    "resolve_case",
+]

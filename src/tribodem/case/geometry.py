@@ -105,9 +105,11 @@ def particle_mesh(kind: ParticleKind, seed: int) -> trimesh.Trimesh:
     try:
         from tribodem.mesh.shapes import make_shape
     except ImportError:
-        raise CaseError(f"[particles] shape = {kind.shape!r}: the shape generator "
-                        "tribodem.mesh.shapes is not installed in this checkout; give a mesh "
-                        "file path instead") from None
+        raise CaseError(
+            f"[particles] shape = {kind.shape!r}: the shape generator "
+            "tribodem.mesh.shapes is not installed in this checkout; give a mesh "
+            "file path instead"
+        ) from None
     mesh = make_shape(kind.shape, seed=seed)
     if kind.scale != 1.0:
         mesh = mesh.copy()
@@ -119,21 +121,22 @@ def _fit_key(mesh: trimesh.Trimesh, kind: ParticleKind, seed: int) -> str:
     h = hashlib.sha256()
     h.update(np.ascontiguousarray(mesh.vertices, dtype=np.float64).tobytes())
     h.update(np.ascontiguousarray(mesh.faces, dtype=np.int64).tobytes())
-    h.update(f"{CACHE_VERSION}|{kind.spheres}|{kind.sphere_fit}|{kind.sphere_seeds}|{seed}"
-             .encode())
+    h.update(
+        f"{CACHE_VERSION}|{kind.spheres}|{kind.sphere_fit}|{kind.sphere_seeds}|{seed}".encode()
+    )
     return h.hexdigest()[:32]
 
 
-def _fit_spheres(mesh: trimesh.Trimesh, kind: ParticleKind, seed: int,
-                 use_cache: bool) -> NDArray:
+def _fit_spheres(mesh: trimesh.Trimesh, kind: ParticleKind, seed: int, use_cache: bool) -> NDArray:
     """(n, 4) primary spheres in the frame of the polyhedron's centre of mass [m]."""
     from tribodem.spheretree import build_sphere_tree
 
     path = cache_dir() / f"{_fit_key(mesh, kind, seed)}.npy"
     if use_cache and path.is_file():
         return np.load(path)
-    tree = build_sphere_tree(mesh, kind.spheres, fit=kind.sphere_fit, seeds=kind.sphere_seeds,
-                             rng=seed)
+    tree = build_sphere_tree(
+        mesh, kind.spheres, fit=kind.sphere_fit, seeds=kind.sphere_seeds, rng=seed
+    )
     spheres = np.asarray(tree.spheres, dtype=np.float64)
     if use_cache:
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -165,9 +168,16 @@ def kind_geometry(kind: ParticleKind, seed: int, use_cache: bool = True) -> Kind
         # the fit returns centres about the centre of mass of the mesh it was given
         spheres = _fit_spheres(centred, kind, seed, use_cache)
     inertia = np.asarray(mp.inertia, dtype=np.float64)
-    if not (np.all(np.isfinite(spheres)) and np.all(spheres[:, 3] > 0)
-            and math.isfinite(desc.volume) and desc.volume > 0):
-        raise CaseError(f"[particles] {kind.name}: shape {kind.shape!r} gave no valid spheres "
-                        "or volume; check the mesh with tribodem describe")
-    return KindGeometry(mesh=centred, descriptors=desc, inertia_per_density=inertia,
-                        spheres=spheres)
+    if not (
+        np.all(np.isfinite(spheres))
+        and np.all(spheres[:, 3] > 0)
+        and math.isfinite(desc.volume)
+        and desc.volume > 0
+    ):
+        raise CaseError(
+            f"[particles] {kind.name}: shape {kind.shape!r} gave no valid spheres "
+            "or volume; check the mesh with tribodem describe"
+        )
+    return KindGeometry(
+        mesh=centred, descriptors=desc, inertia_per_density=inertia, spheres=spheres
+    )

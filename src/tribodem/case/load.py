@@ -14,14 +14,16 @@ from tribodem.errors import CaseError
 __all__ = ["load_case", "loads_case"]
 
 
-def loads_case(text: str, source: str = "<string>", base_dir: str | Path = ".",
-               overrides: Sequence[str] = ()) -> Case:
+def loads_case(
+    text: str, source: str = "<string>", base_dir: str | Path = ".", overrides: Sequence[str] = ()
+) -> Case:
     """Parse TOML ``text``, apply ``overrides`` and validate it (see :func:`load_case`)."""
     try:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise CaseError(f"{source}: not valid TOML ({exc}); check quotes, = signs and "
-                        "[table] headers") from None
+        raise CaseError(
+            f"{source}: not valid TOML ({exc}); check quotes, = signs and [table] headers"
+        ) from None
     doc = apply_overrides(doc, overrides)
     return build_case(doc, source=source, base_dir=base_dir, overrides=tuple(overrides))
 
@@ -49,5 +51,6 @@ def load_case(path: str | Path, overrides: Sequence[str] = ()) -> Case:
     if not path.is_file():
         hint = " (cases/ has the shipped ones)" if not path.exists() else ""
         raise CaseError(f"{path}: no such case file{hint}; give the path of a .toml case")
-    return loads_case(path.read_text(), source=str(path), base_dir=path.parent.resolve(),
-                      overrides=overrides)
+    return loads_case(
+        path.read_text(), source=str(path), base_dir=path.parent.resolve(), overrides=overrides
+    )

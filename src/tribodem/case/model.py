@@ -63,8 +63,9 @@ class ParticleKind:
     @property
     def is_preset(self) -> bool:
         """Whether ``shape`` names a generator preset rather than a mesh file."""
-        return not any(self.shape.lower().endswith(ext) for ext in (".stl", ".obj", ".ply",
-                                                                   ".off", ".glb"))
+        return not any(
+            self.shape.lower().endswith(ext) for ext in (".stl", ".obj", ".ply", ".off", ".glb")
+        )
 
 
 @dataclass(frozen=True)

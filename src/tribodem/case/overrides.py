@@ -40,14 +40,20 @@ def _select_kinds(opt: str, kinds: list[dict[str, Any]], selector: str) -> list[
     if selector.isdigit():
         i = int(selector)
         if not 1 <= i <= len(kinds):
-            raise CaseError(f"--set {opt}: particle kind #{i} does not exist; the case has "
-                            f"{len(kinds)} (numbered from 1)")
+            raise CaseError(
+                f"--set {opt}: particle kind #{i} does not exist; the case has "
+                f"{len(kinds)} (numbered from 1)"
+            )
         return [kinds[i - 1]]
     named = [k for k in kinds if k.get("name") == selector]
     if not named:
         names = [str(k.get("name")) for k in kinds if k.get("name")]
-        raise CaseError(f"--set {opt}: no particle kind named {selector!r}{suggest(selector, names)}"
-                        f"; use particles.<number>.key or one of: {', '.join(names) or '(none named)'}")
+        listed = ", ".join(names) or "(none named)"
+        raise CaseError(
+            f"--set {opt}: no particle kind named {selector!r}"
+            f"{suggest(selector, names)}; use particles.<number>.key or one of: "
+            f"{listed}"
+        )
     return named
 
 
@@ -67,15 +73,22 @@ def apply_overrides(doc: dict[str, Any], overrides: Sequence[str]) -> dict[str, 
         lhs, text = opt.split("=", 1)
         path = lhs.strip().split(".")
         if len(path) not in (2, 3) or not all(path):
-            raise CaseError(f"--set {opt!r}: expected table.key=value (or particles.N.key=value),"
-                            " e.g. --set run.duration=1.0")
+            raise CaseError(
+                f"--set {opt!r}: expected table.key=value (or particles.N.key=value),"
+                " e.g. --set run.duration=1.0"
+            )
         table, key = path[0], path[-1]
         if table not in SCHEMA:
-            raise CaseError(f"--set {opt}: unknown table {table!r}{suggest(table, TABLES)}; "
-                            f"tables: {', '.join(TABLES)}")
+            raise CaseError(
+                f"--set {opt}: unknown table {table!r}{suggest(table, TABLES)}; "
+                f"tables: {', '.join(TABLES)}"
+            )
         if key not in SCHEMA[table]:
-            raise CaseError(f"--set {opt}: unknown key {key!r} in [{table}]"
-                            f"{suggest(key, list(SCHEMA[table]))}; keys: {', '.join(SCHEMA[table])}")
+            raise CaseError(
+                f"--set {opt}: unknown key {key!r} in [{table}]"
+                f"{suggest(key, list(SCHEMA[table]))}; keys: "
+                f"{', '.join(SCHEMA[table])}"
+            )
         value = parse_value(text)
         if table == "particles":
             kinds = _kinds(doc)
@@ -86,7 +99,9 @@ def apply_overrides(doc: dict[str, Any], overrides: Sequence[str]) -> dict[str, 
                 kind[key] = value
         else:
             if len(path) == 3:
-                raise CaseError(f"--set {opt}: only particles takes an index; write {table}.{key}=...")
+                raise CaseError(
+                    f"--set {opt}: only particles takes an index; write {table}.{key}=..."
+                )
             tbl = doc.setdefault(table, {})
             if not isinstance(tbl, dict):
                 raise CaseError(f"--set {opt}: [{table}] is not a table in the case file")

@@ -32,8 +32,14 @@ from tribodem.physics.hertz import (
     rayleigh_time,
 )
 
-__all__ = ["HERTZ_MIN_STEPS", "MAX_FILL", "RAYLEIGH_LIMIT", "ResolvedCase", "ResolvedKind",
-           "resolve_case"]
+__all__ = [
+    "HERTZ_MIN_STEPS",
+    "MAX_FILL",
+    "RAYLEIGH_LIMIT",
+    "ResolvedCase",
+    "ResolvedKind",
+    "resolve_case",
+]
 
 RAYLEIGH_LIMIT = 0.3
 """Largest stable timestep as a fraction of the Rayleigh time [-] (0.1-0.3 is usual in DEM)."""
@@ -87,9 +93,15 @@ class ResolvedCase:
     @cached_property
     def rayleigh_time(self) -> float:
         """Rayleigh time of the smallest primary sphere at the DEM modulus [s]."""
-        return min(rayleigh_time(k.geometry.r_min, k.kind.density,
-                                 self.case.sim_modulus(k.kind.youngs_modulus),
-                                 k.kind.poisson_ratio) for k in self.kinds)
+        return min(
+            rayleigh_time(
+                k.geometry.r_min,
+                k.kind.density,
+                self.case.sim_modulus(k.kind.youngs_modulus),
+                k.kind.poisson_ratio,
+            )
+            for k in self.kinds
+        )
 
     @cached_property
     def impact_speed(self) -> float:
@@ -104,15 +116,15 @@ class ResolvedCase:
         times = []
         for a in self.kinds:
             ea, r = c.sim_modulus(a.kind.youngs_modulus), a.geometry.r_min
-            e_wall = effective_modulus(ea, a.kind.poisson_ratio,
-                                       c.sim_modulus(drum.youngs_modulus), drum.poisson_ratio)
+            e_wall = effective_modulus(
+                ea, a.kind.poisson_ratio, c.sim_modulus(drum.youngs_modulus), drum.poisson_ratio
+            )
             times.append(hertz_contact_time(a.mass, v, e_wall, r))
             for b in self.kinds:
                 eb = c.sim_modulus(b.kind.youngs_modulus)
                 e_pair = effective_modulus(ea, a.kind.poisson_ratio, eb, b.kind.poisson_ratio)
                 r_pair = r * b.geometry.r_min / (r + b.geometry.r_min)
-                times.append(hertz_contact_time(effective_mass(a.mass, b.mass), v, e_pair,
-                                                r_pair))
+                times.append(hertz_contact_time(effective_mass(a.mass, b.mass), v, e_pair, r_pair))
         return min(times)
 
     @cached_property
@@ -199,26 +211,35 @@ def check_resolved(res: ResolvedCase) -> None:
     src = c.source or "<case>"
     problems = []
     if res.timestep > res.timestep_limit and not c.run.force_timestep:
-        which = ("0.3 × the Rayleigh time" if res.timestep_limit == RAYLEIGH_LIMIT *
-                 res.rayleigh_time else f"1/{HERTZ_MIN_STEPS} of the Hertz impact time")
+        which = (
+            "0.3 × the Rayleigh time"
+            if res.timestep_limit == RAYLEIGH_LIMIT * res.rayleigh_time
+            else f"1/{HERTZ_MIN_STEPS} of the Hertz impact time"
+        )
         problems.append(
             f"{src} [run] timestep = {c.run.timestep_spec!r}: {res.timestep:.3g} s is above the "
             f"stable limit {res.timestep_limit:.3g} s ({which}; Rayleigh time "
             f"{res.rayleigh_time:.3g} s at E × {c.run.stiffness_scale:g}); lower it (e.g. "
             f"'0.15 rayleigh'), lower run.stiffness_scale, or pass --force / set "
-            "run.force_timestep = true")
+            "run.force_timestep = true"
+        )
     for k in res.kinds:
         bd = 2.0 * k.geometry.bounding_radius
         if bd >= 0.5 * min(c.drum.diameter, c.drum.length):
-            problems.append(f"{src} [particles] {k.kind.name}: a particle {bd:.3g} m across does "
-                            f"not fit a drum {c.drum.diameter:g} m × {c.drum.length:g} m (needs "
-                            "< half the smaller one); check particles.scale and drum.diameter")
+            problems.append(
+                f"{src} [particles] {k.kind.name}: a particle {bd:.3g} m across does "
+                f"not fit a drum {c.drum.diameter:g} m × {c.drum.length:g} m (needs "
+                "< half the smaller one); check particles.scale and drum.diameter"
+            )
     if res.fill_ratio > MAX_FILL:
-        counts = " + ".join(f"{k.kind.count} × {k.geometry.descriptors.volume:.3g} m³"
-                            for k in res.kinds)
-        problems.append(f"{src} [particles] count: fill ratio {res.fill_ratio:.3f} ({counts} in a "
-                        f"drum of {res.drum_mesh.volume:.3g} m³) cannot fit: at most {MAX_FILL} "
-                        "can be inserted and packed; lower count or enlarge the drum")
+        counts = " + ".join(
+            f"{k.kind.count} × {k.geometry.descriptors.volume:.3g} m³" for k in res.kinds
+        )
+        problems.append(
+            f"{src} [particles] count: fill ratio {res.fill_ratio:.3f} ({counts} in a "
+            f"drum of {res.drum_mesh.volume:.3g} m³) cannot fit: at most {MAX_FILL} "
+            "can be inserted and packed; lower count or enlarge the drum"
+        )
     if problems:
         raise CaseError("\n  ".join(problems))
 
@@ -244,11 +265,15 @@ def resolve_case(case: Case, check: bool = True, use_cache: bool = True) -> Reso
     try:
         drum_mesh = make_drum(case.drum.diameter, case.drum.length, case.drum.triangles)
     except MeshError as exc:
-        raise CaseError(f"{case.source or '<case>'} [drum] triangles = {case.drum.triangles}: "
-                        f"{exc}") from None
-    kinds = tuple(ResolvedKind(kind=k, atom_type=i + 1,
-                               geometry=kind_geometry(k, case.seed + i, use_cache=use_cache))
-                  for i, k in enumerate(case.particles))
+        raise CaseError(
+            f"{case.source or '<case>'} [drum] triangles = {case.drum.triangles}: {exc}"
+        ) from None
+    kinds = tuple(
+        ResolvedKind(
+            kind=k, atom_type=i + 1, geometry=kind_geometry(k, case.seed + i, use_cache=use_cache)
+        )
+        for i, k in enumerate(case.particles)
+    )
     res = ResolvedCase(case=case, kinds=kinds, drum_mesh=drum_mesh)
     if check:
         check_resolved(res)

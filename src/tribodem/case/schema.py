@@ -88,108 +88,276 @@ _F = Field
 
 CASE = {
     "name": _F("str", REQUIRED, "-", "case name; names the run in run.json and plots"),
-    "seed": _F("int", 1, "", "master random seed (shapes, sphere trees, insertion)", low=1,
-               high=2**31 - 1),
+    "seed": _F(
+        "int", 1, "", "master random seed (shapes, sphere trees, insertion)", low=1, high=2**31 - 1
+    ),
     "description": _F("str", "", "-", "free text, copied to run.json"),
 }
 
 PARTICLES = {
     "name": _F("str", "", "-", "name of this particle kind (default: p1, p2, ...)"),
-    "shape": _F("str", REQUIRED, "-",
-                "a preset of tribodem.mesh.shapes (pei2015-dmax-I..IV, pei2015-dv-I..IV, "
-                "sphere) or a mesh file path, relative to the case file"),
-    "scale": _F("float", 1.0, "", "factor applied to a mesh file's coordinates (1e-3 for mm)",
-                low=0.0, low_open=True),
+    "shape": _F(
+        "str",
+        REQUIRED,
+        "-",
+        "a preset of tribodem.mesh.shapes (pei2015-dmax-I..IV, pei2015-dv-I..IV, "
+        "sphere) or a mesh file path, relative to the case file",
+    ),
+    "scale": _F(
+        "float",
+        1.0,
+        "",
+        "factor applied to a mesh file's coordinates (1e-3 for mm)",
+        low=0.0,
+        low_open=True,
+    ),
     "count": _F("int", REQUIRED, "", "number of particles of this kind", low=1, high=10**6),
-    "spheres": _F("int", 8, "", "primary spheres per particle (1: a true sphere)", low=1,
-                  high=64),
-    "sphere_fit": _F("str", "volume", "-", "sphere-tree fit of tribodem.spheretree",
-                     choices=("volume", "cover")),
-    "sphere_seeds": _F("int", 3000, "", "surface seeds of the sphere-tree fit", low=100,
-                       high=10**6),
-    "density": _F("float", 1500.0, "kg/m³", "particle density ρ", low=0.0, low_open=True,
-                  plausible=(100.0, 3.0e4)),
-    "youngs_modulus": _F("float", 8.7e9, "Pa", "real Young's modulus E (the DEM uses "
-                         "E × run.stiffness_scale)", low=0.0, low_open=True,
-                         plausible=(1.0e5, 1.0e13)),
+    "spheres": _F("int", 8, "", "primary spheres per particle (1: a true sphere)", low=1, high=64),
+    "sphere_fit": _F(
+        "str", "volume", "-", "sphere-tree fit of tribodem.spheretree", choices=("volume", "cover")
+    ),
+    "sphere_seeds": _F(
+        "int", 3000, "", "surface seeds of the sphere-tree fit", low=100, high=10**6
+    ),
+    "density": _F(
+        "float",
+        1500.0,
+        "kg/m³",
+        "particle density ρ",
+        low=0.0,
+        low_open=True,
+        plausible=(100.0, 3.0e4),
+    ),
+    "youngs_modulus": _F(
+        "float",
+        8.7e9,
+        "Pa",
+        "real Young's modulus E (the DEM uses E × run.stiffness_scale)",
+        low=0.0,
+        low_open=True,
+        plausible=(1.0e5, 1.0e13),
+    ),
     "poisson_ratio": _F("float", 0.3, "", "Poisson's ratio ν", low=0.0, high=0.5),
-    "restitution": _F("float", 0.5, "", "coefficient of restitution with particles of "
-                      "this kind (pairs of kinds use the mean)", low=0.0, low_open=True,
-                      high=1.0),
-    "friction": _F("float", 0.5, "", "Coulomb friction coefficient with particles of this "
-                   "kind (pairs of kinds use the mean)", low=0.0, high=10.0),
-    "work_function": _F("float", 4.52, "V", "work function φ", low=0.0, low_open=True,
-                        plausible=(1.0, 10.0)),
+    "restitution": _F(
+        "float",
+        0.5,
+        "",
+        "coefficient of restitution with particles of this kind (pairs of kinds use the mean)",
+        low=0.0,
+        low_open=True,
+        high=1.0,
+    ),
+    "friction": _F(
+        "float",
+        0.5,
+        "",
+        "Coulomb friction coefficient with particles of this kind (pairs of kinds use the mean)",
+        low=0.0,
+        high=10.0,
+    ),
+    "work_function": _F(
+        "float", 4.52, "V", "work function φ", low=0.0, low_open=True, plausible=(1.0, 10.0)
+    ),
 }
 
 DRUM = {
-    "diameter": _F("float", 3.0e-3, "m", "inner diameter", low=0.0, low_open=True,
-                   plausible=(1.0e-4, 2.0)),
-    "length": _F("float", 5.0e-3, "m", "axial length (axis x)", low=0.0, low_open=True,
-                 plausible=(1.0e-4, 5.0)),
-    "triangles": _F("int", 504, "", "triangle count of the drum mesh, 2·n·(k+1)", low=48,
-                    high=10**6),
+    "diameter": _F(
+        "float", 3.0e-3, "m", "inner diameter", low=0.0, low_open=True, plausible=(1.0e-4, 2.0)
+    ),
+    "length": _F(
+        "float",
+        5.0e-3,
+        "m",
+        "axial length (axis x)",
+        low=0.0,
+        low_open=True,
+        plausible=(1.0e-4, 5.0),
+    ),
+    "triangles": _F(
+        "int", 504, "", "triangle count of the drum mesh, 2·n·(k+1)", low=48, high=10**6
+    ),
     "rpm": _F("float", 30.0, "1/min", "rotation speed about +x", low=0.0, high=1.0e4),
-    "youngs_modulus": _F("float", 2.1e11, "Pa", "real Young's modulus of the wall", low=0.0,
-                         low_open=True, plausible=(1.0e5, 1.0e13)),
+    "youngs_modulus": _F(
+        "float",
+        2.1e11,
+        "Pa",
+        "real Young's modulus of the wall",
+        low=0.0,
+        low_open=True,
+        plausible=(1.0e5, 1.0e13),
+    ),
     "poisson_ratio": _F("float", 0.3, "", "Poisson's ratio of the wall", low=0.0, high=0.5),
-    "density": _F("float", 7900.0, "kg/m³", "wall density (recorded; the wall is rigid)",
-                  low=0.0, low_open=True, plausible=(100.0, 3.0e4)),
-    "work_function": _F("float", 4.70, "V", "work function of the wall", low=0.0,
-                        low_open=True, plausible=(1.0, 10.0)),
-    "restitution": _F("float", 0.5, "", "particle-wall coefficient of restitution", low=0.0,
-                      low_open=True, high=1.0),
+    "density": _F(
+        "float",
+        7900.0,
+        "kg/m³",
+        "wall density (recorded; the wall is rigid)",
+        low=0.0,
+        low_open=True,
+        plausible=(100.0, 3.0e4),
+    ),
+    "work_function": _F(
+        "float",
+        4.70,
+        "V",
+        "work function of the wall",
+        low=0.0,
+        low_open=True,
+        plausible=(1.0, 10.0),
+    ),
+    "restitution": _F(
+        "float",
+        0.5,
+        "",
+        "particle-wall coefficient of restitution",
+        low=0.0,
+        low_open=True,
+        high=1.0,
+    ),
     "friction": _F("float", 0.5, "", "particle-wall friction coefficient", low=0.0, high=10.0),
 }
 
 CHARGE = {
-    "k_s": _F("float", 0.02, "C/(m² V)", "charge transfer coefficient", low=0.0,
-              low_open=True, plausible=(1.0e-8, 10.0)),
-    "gap_wall": _F("float", 130e-9, "m", "cut-off gap z of sphere-wall contacts", low=0.0,
-                   low_open=True, plausible=(1.0e-10, 1.0e-5)),
-    "gap_particle": _F("float", 260e-9, "m", "cut-off gap z of sphere-sphere contacts",
-                       low=0.0, low_open=True, plausible=(1.0e-10, 1.0e-5)),
-    "image_factor": _F("float", 2.0, "", "image-charge factor ξ of wall contacts", low=0.0,
-                       low_open=True, high=10.0),
-    "stiffness_correction": _F("str", "impact", "-",
-                               "contact area of the real modulus when stiffness_scale < 1 "
-                               "(fix tribocharge stiffness_correction)",
-                               choices=("impact", "quasistatic", "none")),
-    "gain_cap": _F("float", 0.0, "", "largest gain per transfer applied by the fix "
-                   "(0: no cap)", low=0.0, high=2.0),
+    "k_s": _F(
+        "float",
+        0.02,
+        "C/(m² V)",
+        "charge transfer coefficient",
+        low=0.0,
+        low_open=True,
+        plausible=(1.0e-8, 10.0),
+    ),
+    "gap_wall": _F(
+        "float",
+        130e-9,
+        "m",
+        "cut-off gap z of sphere-wall contacts",
+        low=0.0,
+        low_open=True,
+        plausible=(1.0e-10, 1.0e-5),
+    ),
+    "gap_particle": _F(
+        "float",
+        260e-9,
+        "m",
+        "cut-off gap z of sphere-sphere contacts",
+        low=0.0,
+        low_open=True,
+        plausible=(1.0e-10, 1.0e-5),
+    ),
+    "image_factor": _F(
+        "float",
+        2.0,
+        "",
+        "image-charge factor ξ of wall contacts",
+        low=0.0,
+        low_open=True,
+        high=10.0,
+    ),
+    "stiffness_correction": _F(
+        "str",
+        "impact",
+        "-",
+        "contact area of the real modulus when stiffness_scale < 1 "
+        "(fix tribocharge stiffness_correction)",
+        choices=("impact", "quasistatic", "none"),
+    ),
+    "gain_cap": _F(
+        "float",
+        0.0,
+        "",
+        "largest gain per transfer applied by the fix (0: no cap)",
+        low=0.0,
+        high=2.0,
+    ),
 }
 
 RUN = {
-    "settle_velocity": _F("float", 1.0e-6, "m/s", "settling ends when the largest sphere "
-                          "speed is below this", low=0.0, low_open=True,
-                          plausible=(1.0e-9, 1.0)),
-    "settle_min_time": _F("float", -1.0, "s", "earliest end of settling (-1: the free-fall "
-                          "time across the drum, √(2D/g))", low=-1.0, high=100.0),
-    "settle_max_time": _F("float", 2.0, "s", "settling gives up (warning in the log, "
-                          "rotation starts anyway) after this simulated time", low=0.0,
-                          low_open=True, high=100.0),
-    "settle_check_interval": _F("float", 2.0e-3, "s", "simulated time between two checks of "
-                                "the settling criterion (and between insertion attempts)",
-                                low=0.0, low_open=True, high=1.0),
-    "duration": _F("float", 5.0, "s", "simulated time of the rotation (charging) phase",
-                   low=0.0, low_open=True, high=1.0e4),
-    "timestep": _F("timestep", "0.15 rayleigh", "s", "DEM timestep: seconds or a fraction "
-                   "of the Rayleigh time of the smallest primary sphere at the DEM modulus"),
+    "settle_velocity": _F(
+        "float",
+        1.0e-6,
+        "m/s",
+        "settling ends when the largest sphere speed is below this",
+        low=0.0,
+        low_open=True,
+        plausible=(1.0e-9, 1.0),
+    ),
+    "settle_min_time": _F(
+        "float",
+        -1.0,
+        "s",
+        "earliest end of settling (-1: the free-fall time across the drum, √(2D/g))",
+        low=-1.0,
+        high=100.0,
+    ),
+    "settle_max_time": _F(
+        "float",
+        2.0,
+        "s",
+        "settling gives up (warning in the log, rotation starts anyway) after this simulated time",
+        low=0.0,
+        low_open=True,
+        high=100.0,
+    ),
+    "settle_check_interval": _F(
+        "float",
+        2.0e-3,
+        "s",
+        "simulated time between two checks of "
+        "the settling criterion (and between insertion attempts)",
+        low=0.0,
+        low_open=True,
+        high=1.0,
+    ),
+    "duration": _F(
+        "float",
+        5.0,
+        "s",
+        "simulated time of the rotation (charging) phase",
+        low=0.0,
+        low_open=True,
+        high=1.0e4,
+    ),
+    "timestep": _F(
+        "timestep",
+        "0.15 rayleigh",
+        "s",
+        "DEM timestep: seconds or a fraction "
+        "of the Rayleigh time of the smallest primary sphere at the DEM modulus",
+    ),
     "force_timestep": _F("bool", False, "-", "accept a timestep above the stable limit"),
-    "stiffness_scale": _F("float", 1.0, "", "E used in the DEM = real E × this (particles "
-                          "and drum); the charge model corrects the contact area",
-                          low=0.0, low_open=True, high=1.0),
-    "dump_interval": _F("float", 0.05, "s", "simulated time between particle dumps", low=0.0,
-                        low_open=True),
-    "restart_interval": _F("float", 0.5, "s", "simulated time between restart files",
-                           low=0.0, low_open=True),
-    "thermo_interval": _F("float", 0.0, "s", "simulated time between thermo rows (0: a "
-                          "tenth of dump_interval)", low=0.0),
+    "stiffness_scale": _F(
+        "float",
+        1.0,
+        "",
+        "E used in the DEM = real E × this (particles "
+        "and drum); the charge model corrects the contact area",
+        low=0.0,
+        low_open=True,
+        high=1.0,
+    ),
+    "dump_interval": _F(
+        "float", 0.05, "s", "simulated time between particle dumps", low=0.0, low_open=True
+    ),
+    "restart_interval": _F(
+        "float", 0.5, "s", "simulated time between restart files", low=0.0, low_open=True
+    ),
+    "thermo_interval": _F(
+        "float",
+        0.0,
+        "s",
+        "simulated time between thermo rows (0: a tenth of dump_interval)",
+        low=0.0,
+    ),
     "vtk": _F("bool", False, "-", "also write VTK dumps (post/vtk/) for ParaView"),
 }
 
 SCHEMA: dict[str, dict[str, Field]] = {
-    "case": CASE, "particles": PARTICLES, "drum": DRUM, "charge": CHARGE, "run": RUN,
+    "case": CASE,
+    "particles": PARTICLES,
+    "drum": DRUM,
+    "charge": CHARGE,
+    "run": RUN,
 }
 """Table name -> key name -> :class:`Field`."""
 

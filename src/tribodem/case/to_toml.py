@@ -40,13 +40,12 @@ def case_to_toml(case: Case, header: str = "") -> str:
     for opt in case.overrides:
         lines.append(f"# override: --set {opt}")
     lines += ["", "[case]"]
-    lines += _table({"name": case.name, "seed": case.seed, "description": case.description},
-                    "case")
+    lines += _table({"name": case.name, "seed": case.seed, "description": case.description}, "case")
     for kind in case.particles:
-        lines += ["", "[[particles]]"] + _table(asdict(kind), "particles")
-    lines += ["", "[drum]"] + _table(asdict(case.drum), "drum")
-    lines += ["", "[charge]"] + _table(asdict(case.charge), "charge")
+        lines += ["", "[[particles]]", *_table(asdict(kind), "particles")]
+    lines += ["", "[drum]", *_table(asdict(case.drum), "drum")]
+    lines += ["", "[charge]", *_table(asdict(case.charge), "charge")]
     run = asdict(case.run)
     run["timestep"] = case.run.timestep_spec
-    lines += ["", "[run]"] + _table(run, "run")
+    lines += ["", "[run]", *_table(run, "run")]
     return "\n".join(lines) + "\n"

@@ -20,8 +20,11 @@ from tribodem.errors import CaseError
 
 __all__ = ["FALLBACK_PRESETS", "build_case", "known_presets", "parse_timestep", "suggest"]
 
-FALLBACK_PRESETS = tuple([f"pei2015-dmax-{r}" for r in ("I", "II", "III", "IV")]
-                         + [f"pei2015-dv-{r}" for r in ("I", "II", "III", "IV")] + ["sphere"])
+FALLBACK_PRESETS = tuple(
+    [f"pei2015-dmax-{r}" for r in ("I", "II", "III", "IV")]
+    + [f"pei2015-dv-{r}" for r in ("I", "II", "III", "IV")]
+    + ["sphere"]
+)
 """Preset names of the shared contract, used when tribodem.mesh.shapes is not importable."""
 
 _NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
@@ -66,8 +69,9 @@ class _Collector:
 
     def raise_if_any(self) -> None:
         if self.problems:
-            head = (f"{len(self.problems)} problems in the case:\n  " if len(self.problems) > 1
-                    else "")
+            head = (
+                f"{len(self.problems)} problems in the case:\n  " if len(self.problems) > 1 else ""
+            )
             raise CaseError(head + "\n  ".join(self.problems))
 
 
@@ -94,12 +98,18 @@ def _check_value(col: _Collector, where: str, key: str, value: Any, field: Field
             col.add(where, f"{shown}: must be > 0; give {field.allowed()}")
             return None
         if frac is not None and frac > 1.0:
-            col.add(where, f"{shown}: a fraction of the Rayleigh time must be ≤ 1 "
-                           "(0.1-0.2 is usual); write e.g. '0.15 rayleigh'")
+            col.add(
+                where,
+                f"{shown}: a fraction of the Rayleigh time must be ≤ 1 "
+                "(0.1-0.2 is usual); write e.g. '0.15 rayleigh'",
+            )
             return None
         if sec is not None and sec > 1e-3:
-            col.add(where, f"{shown}: {sec:g} s is far above any DEM timestep; write seconds "
-                           "(e.g. 6e-7) or a Rayleigh fraction as a string: '0.15 rayleigh'")
+            col.add(
+                where,
+                f"{shown}: {sec:g} s is far above any DEM timestep; write seconds "
+                "(e.g. 6e-7) or a Rayleigh fraction as a string: '0.15 rayleigh'",
+            )
             return None
         return value
     if field.kind == "bool":
@@ -146,8 +156,10 @@ def _check_value(col: _Collector, where: str, key: str, value: Any, field: Field
             hint = f"this looks like MPa; in Pa it is {x * 1e6:g}"
         elif field.unit == "kg/m³" and lo <= x * 1e3 <= hi:
             hint = f"this looks like g/cm³; in kg/m³ it is {x * 1e3:g}"
-        col.add(where, f"{shown} {field.unit}: implausible, expected {lo:g} to {hi:g} "
-                       f"{field.unit}; {hint}")
+        col.add(
+            where,
+            f"{shown} {field.unit}: implausible, expected {lo:g} to {hi:g} {field.unit}; {hint}",
+        )
         return None
     return x if field.kind == "float" else int(value)
 
@@ -161,8 +173,10 @@ def _check_table(col: _Collector, table: str, where: str, raw: Any) -> dict[str,
         return out
     for key, value in raw.items():
         if key not in schema:
-            col.add(where, f"unknown key {key!r}{suggest(key, list(schema))}; known keys: "
-                           f"{', '.join(schema)}")
+            col.add(
+                where,
+                f"unknown key {key!r}{suggest(key, list(schema))}; known keys: {', '.join(schema)}",
+            )
             continue
         checked = _check_value(col, where, key, value, schema[key])
         if checked is not None:
@@ -170,8 +184,11 @@ def _check_table(col: _Collector, table: str, where: str, raw: Any) -> dict[str,
     for key, field in schema.items():
         if key not in raw:
             if field.required:
-                col.add(where, f"missing required key {key!r} ({field.doc}); add "
-                               f"`{key} = ...` ({field.allowed()})")
+                col.add(
+                    where,
+                    f"missing required key {key!r} ({field.doc}); add "
+                    f"`{key} = ...` ({field.allowed()})",
+                )
             else:
                 out[key] = field.default
     return out
@@ -185,15 +202,21 @@ def _resolve_shape(col: _Collector, where: str, kind: dict[str, Any], base_dir: 
     if probe.is_preset:
         presets = known_presets()
         if shape not in presets:
-            col.add(where, f"shape = {shape!r}: not a preset{suggest(shape, presets)} nor a mesh "
-                           f"file (.stl/.obj/.ply/.off); presets: {', '.join(presets)}")
+            col.add(
+                where,
+                f"shape = {shape!r}: not a preset{suggest(shape, presets)} nor a mesh "
+                f"file (.stl/.obj/.ply/.off); presets: {', '.join(presets)}",
+            )
         return
     path = Path(shape).expanduser()
     if not path.is_absolute():
         path = (base_dir / path).resolve()
     if not path.is_file():
-        col.add(where, f"shape = {shape!r}: mesh file {path} does not exist; give a path "
-                       "relative to the case file or a preset name")
+        col.add(
+            where,
+            f"shape = {shape!r}: mesh file {path} does not exist; give a path "
+            "relative to the case file or a preset name",
+        )
         return
     kind["shape"] = str(path)
 
@@ -202,8 +225,12 @@ def _dummy_kind() -> dict[str, Any]:
     return {f: None for f in ParticleKind.__dataclass_fields__}
 
 
-def build_case(doc: dict[str, Any], source: str = "", base_dir: str | Path = ".",
-               overrides: tuple[str, ...] = ()) -> Case:
+def build_case(
+    doc: dict[str, Any],
+    source: str = "",
+    base_dir: str | Path = ".",
+    overrides: tuple[str, ...] = (),
+) -> Case:
     """Validate a parsed case document and return the :class:`Case`.
 
     Parameters
@@ -226,17 +253,25 @@ def build_case(doc: dict[str, Any], source: str = "", base_dir: str | Path = "."
     base = Path(base_dir)
     for table in doc:
         if table not in SCHEMA:
-            col.add(f"[{table}]", f"unknown table{suggest(table, TABLES)}; known tables: "
-                                  f"{', '.join(f'[{t}]' for t in TABLES)}")
+            col.add(
+                f"[{table}]",
+                f"unknown table{suggest(table, TABLES)}; known tables: "
+                f"{', '.join(f'[{t}]' for t in TABLES)}",
+            )
     if "case" not in doc:
-        col.add("[case]", "missing table; add [case] with at least name = \"...\"")
+        col.add("[case]", 'missing table; add [case] with at least name = "..."')
     if "particles" not in doc:
-        col.add("[particles]", "missing table; add [particles] (or [[particles]] per kind) "
-                               "with shape and count")
+        col.add(
+            "[particles]",
+            "missing table; add [particles] (or [[particles]] per kind) with shape and count",
+        )
     case_t = _check_table(col, "case", "[case]", doc.get("case", {}))
     if case_t.get("name") is not None and not _NAME_RE.match(case_t["name"]):
-        col.add("[case]", f"name = {case_t['name']!r}: use letters, digits, '-', '_' or '.' "
-                          "only (it names the run directory and the SLURM job)")
+        col.add(
+            "[case]",
+            f"name = {case_t['name']!r}: use letters, digits, '-', '_' or '.' "
+            "only (it names the run directory and the SLURM job)",
+        )
         case_t.pop("name")
     raw_particles = doc.get("particles", [])
     if isinstance(raw_particles, dict):
@@ -250,30 +285,45 @@ def build_case(doc: dict[str, Any], source: str = "", base_dir: str | Path = "."
         if "name" in kind and not kind["name"]:
             kind["name"] = f"p{i + 1}"
         elif kind.get("name") and not _NAME_RE.match(kind["name"]):
-            col.add(where, f"name = {kind['name']!r}: use letters, digits, '-', '_' or '.' only "
-                           "(it names files in the run directory)")
+            col.add(
+                where,
+                f"name = {kind['name']!r}: use letters, digits, '-', '_' or '.' only "
+                "(it names files in the run directory)",
+            )
         kinds_raw.append(kind)
     names = [k.get("name") for k in kinds_raw]
     for name in {n for n in names if n and names.count(n) > 1}:
-        col.add("[[particles]]", f"name = {name!r} is used by more than one kind; give each a "
-                                 "different name")
+        col.add(
+            "[[particles]]",
+            f"name = {name!r} is used by more than one kind; give each a different name",
+        )
     drum_t = _check_table(col, "drum", "[drum]", doc.get("drum", {}))
     charge_t = _check_table(col, "charge", "[charge]", doc.get("charge", {}))
     run_t = _check_table(col, "run", "[run]", doc.get("run", {}))
-    if {"settle_min_time", "settle_max_time"} <= run_t.keys() and \
-            run_t["settle_min_time"] >= run_t["settle_max_time"]:
-        col.add("[run]", f"settle_min_time = {run_t['settle_min_time']} s must be below "
-                         f"settle_max_time = {run_t['settle_max_time']} s; raise settle_max_time")
-    if {"dump_interval", "duration"} <= run_t.keys() and \
-            run_t["dump_interval"] > run_t["duration"]:
-        col.add("[run]", f"dump_interval = {run_t['dump_interval']} s exceeds duration = "
-                         f"{run_t['duration']} s: no dump would be written; lower dump_interval")
+    if {"settle_min_time", "settle_max_time"} <= run_t.keys() and run_t["settle_min_time"] >= run_t[
+        "settle_max_time"
+    ]:
+        col.add(
+            "[run]",
+            f"settle_min_time = {run_t['settle_min_time']} s must be below "
+            f"settle_max_time = {run_t['settle_max_time']} s; raise settle_max_time",
+        )
+    if {"dump_interval", "duration"} <= run_t.keys() and run_t["dump_interval"] > run_t["duration"]:
+        col.add(
+            "[run]",
+            f"dump_interval = {run_t['dump_interval']} s exceeds duration = "
+            f"{run_t['duration']} s: no dump would be written; lower dump_interval",
+        )
     col.raise_if_any()
     sec, frac = parse_timestep(run_t.pop("timestep"))
     return Case(
-        name=case_t["name"], seed=case_t["seed"], description=case_t["description"],
+        name=case_t["name"],
+        seed=case_t["seed"],
+        description=case_t["description"],
         particles=tuple(ParticleKind(**k) for k in kinds_raw),
-        drum=Drum(**drum_t), charge=ChargeModel(**charge_t),
+        drum=Drum(**drum_t),
+        charge=ChargeModel(**charge_t),
         run=RunControl(timestep_seconds=sec, timestep_rayleigh=frac, **run_t),
-        source=source, overrides=tuple(overrides),
+        source=source,
+        overrides=tuple(overrides),
     )

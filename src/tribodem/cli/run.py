@@ -8,17 +8,29 @@ import argparse
 def add_parser(sub: argparse._SubParsersAction) -> None:
     from tribodem.cli.deck import add_case_arguments
 
-    p = sub.add_parser("run", help="render, simulate and analyse a case in one go",
-                       description="`tribodem deck CASE -o RUN`, then `tribodem simulate RUN`, "
-                       "then `tribodem analyse RUN` (when available). SI units.")
+    p = sub.add_parser(
+        "run",
+        help="render, simulate and analyse a case in one go",
+        description="`tribodem deck CASE -o RUN`, then `tribodem simulate RUN`, "
+        "then `tribodem analyse RUN` (when available). SI units.",
+    )
     add_case_arguments(p)
-    p.add_argument("-o", "--output", default=None, metavar="RUN",
-                   help="run directory (default: runs/<case name>)")
+    p.add_argument(
+        "-o",
+        "--output",
+        default=None,
+        metavar="RUN",
+        help="run directory (default: runs/<case name>)",
+    )
     p.add_argument("--np", type=int, default=1, dest="nprocs", metavar="N", help="MPI ranks (1)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
-    p.add_argument("--engine", choices=["liggghts", "reference"], default="liggghts",
-                   help="DEM engine: LIGGGHTS + fix tribocharge, or the pure-numpy reference "
-                   "(tribodem.refdem, one core)")
+    p.add_argument(
+        "--engine",
+        choices=["liggghts", "reference"],
+        default="liggghts",
+        help="DEM engine: LIGGGHTS + fix tribocharge, or the pure-numpy reference "
+        "(tribodem.refdem, one core)",
+    )
     p.set_defaults(func=handler)
 
 
@@ -40,8 +52,10 @@ def handler(args: argparse.Namespace) -> int:
         from tribodem.refdem.run import simulate_reference
 
         r = simulate_reference(args.output, report=None if args.quiet else print)
-        print(f"simulated {args.output} with the reference engine: charge from step "
-              f"{r.charge_start_step} to {r.end_step}, {r.wall_time:.1f} s wall time")
+        print(
+            f"simulated {args.output} with the reference engine: charge from step "
+            f"{r.charge_start_step} to {r.end_step}, {r.wall_time:.1f} s wall time"
+        )
     else:
         run_simulation(args.output, args.nprocs, resume=False, quiet=args.quiet)
     if importlib.util.find_spec("tribodem.cli.analyse") is None:

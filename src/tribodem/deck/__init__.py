@@ -11,5 +11,12 @@ See ``cases/README.md`` for the run directory layout.
 from tribodem.deck.render import deck_context, num, render_deck
 from tribodem.deck.rundir import manifest, read_manifest, update_manifest, write_run_dir
 
-__all__ = ["deck_context", "manifest", "num", "read_manifest", "render_deck", "update_manifest",
-           "write_run_dir"]
+__all__ = [
+    "deck_context",
+    "manifest",
+    "num",
+    "read_manifest",
+    "render_deck",
+    "update_manifest",
+    "write_run_dir",
+]

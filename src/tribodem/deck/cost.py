@@ -14,8 +14,7 @@ from __future__ import annotations
 
 from tribodem.case.resolve import ResolvedCase
 
-__all__ = ["ATOM_COST", "PARALLEL_EFFICIENCY", "SETTLE_GUESS", "STEP_OVERHEAD",
-           "estimate_seconds"]
+__all__ = ["ATOM_COST", "PARALLEL_EFFICIENCY", "SETTLE_GUESS", "STEP_OVERHEAD", "estimate_seconds"]
 
 STEP_OVERHEAD = 1.5e-4
 """Fixed cost of one step on one rank [s] (504-triangle drum, fix multisphere)."""

@@ -74,12 +74,16 @@ def _pair_matrix(values: Sequence[float], wall: float) -> list[float]:
     """Row-major n×n table over the kinds and the drum (last type): the mean of two kinds
     [choice: the paper gives no mixed-kind values], ``wall`` for any pair with the drum."""
     n = len(values) + 1
-    return [wall if n - 1 in (a, b) else 0.5 * (values[a] + values[b])
-            for a in range(n) for b in range(n)]
+    return [
+        wall if n - 1 in (a, b) else 0.5 * (values[a] + values[b])
+        for a in range(n)
+        for b in range(n)
+    ]
 
 
-def deck_context(res: ResolvedCase, spheres_files: Sequence[str], log_file: str = "log.liggghts"
-                 ) -> dict[str, Any]:
+def deck_context(
+    res: ResolvedCase, spheres_files: Sequence[str], log_file: str = "log.liggghts"
+) -> dict[str, Any]:
     """Every value ``templates/drum.j2`` substitutes, computed from ``res`` (SI units)."""
     c, drum = res.case, res.case.drum
     seeds = prime_seeds(c.seed, 3 * len(res.kinds))
@@ -87,27 +91,41 @@ def deck_context(res: ResolvedCase, spheres_files: Sequence[str], log_file: str 
     for i, (k, sfile) in enumerate(zip(res.kinds, spheres_files, strict=True)):
         cum_p += k.kind.count
         cum_a += k.natoms
-        kinds.append({
-            "name": k.kind.name, "atom_type": k.atom_type, "count": k.kind.count,
-            "single": k.geometry.nspheres == 1, "radius": float(k.geometry.spheres[0, 3]),
-            "nspheres": k.geometry.nspheres, "density": k.kind.density, "mass": k.mass,
-            "inertia": inertia6(k.inertia), "spheres_file": sfile,
-            "seed_template": seeds[3 * i], "seed_distribution": seeds[3 * i + 1],
-            "seed_insert": seeds[3 * i + 2], "cum_particles": cum_p, "cum_atoms": cum_a,
-        })
+        kinds.append(
+            {
+                "name": k.kind.name,
+                "atom_type": k.atom_type,
+                "count": k.kind.count,
+                "single": k.geometry.nspheres == 1,
+                "radius": float(k.geometry.spheres[0, 3]),
+                "nspheres": k.geometry.nspheres,
+                "density": k.kind.density,
+                "mass": k.mass,
+                "inertia": inertia6(k.inertia),
+                "spheres_file": sfile,
+                "seed_template": seeds[3 * i],
+                "seed_distribution": seeds[3 * i + 1],
+                "seed_insert": seeds[3 * i + 2],
+                "cum_particles": cum_p,
+                "cum_atoms": cum_a,
+            }
+        )
     r_max = max(float(k.geometry.spheres[:, 3].max()) for k in res.kinds)
     margin = BOX_MARGIN * drum.diameter
     hx, hr = 0.5 * drum.length + margin, drum.radius + margin
     half_len = 0.5 * drum.length * 0.99
     gain_cap = num(c.charge.gain_cap) if c.charge.gain_cap > 0 else "none"
     wall_a_sp = min(k.geometry.a_sp for k in res.kinds)  # unused by the fix for a wall type
-    youngs_sim = ([c.sim_modulus(k.kind.youngs_modulus) for k in res.kinds]
-                  + [c.sim_modulus(drum.youngs_modulus)])
+    youngs_sim = [c.sim_modulus(k.kind.youngs_modulus) for k in res.kinds] + [
+        c.sim_modulus(drum.youngs_modulus)
+    ]
     return {
         "version": __version__,
         # LIGGGHTS refuses E > 1e9 Pa unless hard_particles, E < 5e6 Pa unless soft_particles
         "hard_particles": max(youngs_sim) > HARD_MODULUS,
-        "soft_particles": min(youngs_sim) < SOFT_MODULUS, "case_name": c.name, "n_types": c.n_types,
+        "soft_particles": min(youngs_sim) < SOFT_MODULUS,
+        "case_name": c.name,
+        "n_types": c.n_types,
         "drum_type": c.drum_type,
         "type_names": " ".join([k.kind.name for k in res.kinds] + ["drum"]),
         "stiffness_scale": c.run.stiffness_scale,
@@ -116,32 +134,53 @@ def deck_context(res: ResolvedCase, spheres_files: Sequence[str], log_file: str 
         "poisson": [k.kind.poisson_ratio for k in res.kinds] + [drum.poisson_ratio],
         "restitution": _pair_matrix([k.kind.restitution for k in res.kinds], drum.restitution),
         "friction": _pair_matrix([k.kind.friction for k in res.kinds], drum.friction),
-        "skin": SKIN_FACTOR * r_max, "timestep": res.timestep, "gravity": GRAVITY,
-        "box": [-hx, hx, -hr, hr, -hr, hr], "drum_stl": DRUM_STL, "omega": drum.omega,
-        "rpm": drum.rpm, "kinds": kinds, "ntry": NTRY,
+        "skin": SKIN_FACTOR * r_max,
+        "timestep": res.timestep,
+        "gravity": GRAVITY,
+        "box": [-hx, hx, -hr, hr, -hr, hr],
+        "drum_stl": DRUM_STL,
+        "omega": drum.omega,
+        "rpm": drum.rpm,
+        "kinds": kinds,
+        "ntry": NTRY,
         "any_single": any(k["single"] for k in kinds),
-        "insert_radius": res.insert_radius, "insert_x": [-half_len, half_len],
-        "insert_steps": res.settle_check_steps, "insert_max_time": INSERT_MAX_TIME,
-        "thermo_steps": res.thermo_steps, "settle_check_steps": res.settle_check_steps,
-        "settle_velocity": c.run.settle_velocity, "settle_min_time": res.settle_min_time,
-        "settle_max_time": c.run.settle_max_time, "log_file": log_file,
+        "insert_radius": res.insert_radius,
+        "insert_x": [-half_len, half_len],
+        "insert_steps": res.settle_check_steps,
+        "insert_max_time": INSERT_MAX_TIME,
+        "thermo_steps": res.thermo_steps,
+        "settle_check_steps": res.settle_check_steps,
+        "settle_velocity": c.run.settle_velocity,
+        "settle_min_time": res.settle_min_time,
+        "settle_max_time": c.run.settle_max_time,
+        "log_file": log_file,
         "k_s": c.charge.k_s,
         "work_functions": [k.kind.work_function for k in res.kinds] + [drum.work_function],
         "a_sp": [k.geometry.a_sp for k in res.kinds] + [wall_a_sp],
-        "gap_wall": c.charge.gap_wall, "gap_particle": c.charge.gap_particle,
-        "image_factor": c.charge.image_factor, "wall_work_function": drum.work_function,
-        "stiffness_correction": c.area_correction, "gain_cap": gain_cap,
-        "dump_steps": res.dump_steps, "restart_steps": res.restart_steps,
-        "rotate_steps": res.rotate_steps, "duration": c.run.duration, "vtk": c.run.vtk,
+        "gap_wall": c.charge.gap_wall,
+        "gap_particle": c.charge.gap_particle,
+        "image_factor": c.charge.image_factor,
+        "wall_work_function": drum.work_function,
+        "stiffness_correction": c.area_correction,
+        "gain_cap": gain_cap,
+        "dump_steps": res.dump_steps,
+        "restart_steps": res.restart_steps,
+        "rotate_steps": res.rotate_steps,
+        "duration": c.run.duration,
+        "vtk": c.run.vtk,
         "dump_format": " ".join(["%d"] * 3 + ["%.10g"] * 10),
     }
 
 
-def render_deck(context: dict[str, Any], template: str = "drum.j2",
-                template_dir: Path = TEMPLATE_DIR) -> str:
+def render_deck(
+    context: dict[str, Any], template: str = "drum.j2", template_dir: Path = TEMPLATE_DIR
+) -> str:
     """Render ``template`` with ``context`` (StrictUndefined: a missing value is an error)."""
-    env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(template_dir)),
-                             undefined=jinja2.StrictUndefined, keep_trailing_newline=True,
-                             autoescape=False)
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(str(template_dir)),
+        undefined=jinja2.StrictUndefined,
+        keep_trailing_newline=True,
+        autoescape=False,
+    )
     env.filters["num"] = num
     return env.get_template(template).render(**context)

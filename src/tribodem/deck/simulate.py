@@ -62,23 +62,26 @@ class Progress:
     def text(self) -> str:
         """One status line: simulated time of total, steps/s, ETA."""
         if self.phase == "settling":
-            return (f"settling: t = {self.settle_time:.4g} s, largest speed "
-                    f"{self.settle_speed:.3g} m/s")
+            return (
+                f"settling: t = {self.settle_time:.4g} s, largest speed {self.settle_speed:.3g} m/s"
+            )
         if self.phase == "rotating" and self.charge_start is not None and self.end_step:
             total = (self.end_step - self.charge_start) * self.timestep
             done = max(0, self.step - self.charge_start) * self.timestep
             rate = self.steps_per_second()
             eta = (self.end_step - self.step) / rate if rate > 0 else float("nan")
             pct = 100.0 * done / total if total > 0 else 100.0
-            return (f"rotating: {done:.4g} of {total:.4g} s ({pct:4.1f} %), {rate:,.0f} steps/s, "
-                    f"ETA {_hms(eta)}")
+            return (
+                f"rotating: {done:.4g} of {total:.4g} s ({pct:4.1f} %), {rate:,.0f} steps/s, "
+                f"ETA {_hms(eta)}"
+            )
         return f"{self.phase}: step {self.step}"
 
 
 def _hms(seconds: float) -> str:
     if seconds != seconds:
         return "--:--"
-    s = int(round(seconds))
+    s = round(seconds)
     return f"{s // 3600:d}:{s // 60 % 60:02d}:{s % 60:02d}"
 
 
@@ -133,8 +136,20 @@ def _command(run_dir: Path, nprocs: int, resume: tuple[Path, int, int] | None) -
     if resume is None:
         return [*cmd, "-log", LOG_NAME]
     restart, _step, charge_start = resume
-    return [*cmd, "-log", "none", "-var", "resume", "1", "-var", "restart_file",
-            str(restart.relative_to(run_dir)), "-var", "charge_start", str(charge_start)]
+    return [
+        *cmd,
+        "-log",
+        "none",
+        "-var",
+        "resume",
+        "1",
+        "-var",
+        "restart_file",
+        str(restart.relative_to(run_dir)),
+        "-var",
+        "charge_start",
+        str(charge_start),
+    ]
 
 
 def print_progress(progress: Progress, final: bool = False) -> None:
@@ -143,9 +158,14 @@ def print_progress(progress: Progress, final: bool = False) -> None:
     print(f"{prefix}{progress.text()}", end=end, file=sys.stderr, flush=True)
 
 
-def simulate(run_dir: str | Path, nprocs: int = 1, resume: bool = False,
-             report: Callable[..., None] | None = print_progress,
-             report_every: float = 2.0, timeout: float | None = None) -> SimulationResult:
+def simulate(
+    run_dir: str | Path,
+    nprocs: int = 1,
+    resume: bool = False,
+    report: Callable[..., None] | None = print_progress,
+    report_every: float = 2.0,
+    timeout: float | None = None,
+) -> SimulationResult:
     """Run ``run_dir/in.tribodem`` and record the charge start in ``run.json``.
 
     Parameters
@@ -169,12 +189,16 @@ def simulate(run_dir: str | Path, nprocs: int = 1, resume: bool = False,
     run_dir = Path(run_dir).resolve()
     info = read_manifest(run_dir)
     if (run_dir / "done.txt").is_file():
-        raise EngineError(f"{run_dir}: this run is complete (done.txt); analyse it with "
-                          f"`tribodem analyse {run_dir}` or re-render with `tribodem deck --force`")
+        raise EngineError(
+            f"{run_dir}: this run is complete (done.txt); analyse it with "
+            f"`tribodem analyse {run_dir}` or re-render with `tribodem deck --force`"
+        )
     started = (run_dir / LOG_NAME).exists()
     if started and not resume:
-        raise EngineError(f"{run_dir}: already started ({LOG_NAME} exists); continue it with "
-                          "--resume, or re-render with `tribodem deck CASE -o RUN --force`")
+        raise EngineError(
+            f"{run_dir}: already started ({LOG_NAME} exists); continue it with "
+            "--resume, or re-render with `tribodem deck CASE -o RUN --force`"
+        )
     point = None
     if resume:
         found = latest_restart(run_dir)
@@ -192,20 +216,29 @@ def simulate(run_dir: str | Path, nprocs: int = 1, resume: bool = False,
     mode = "a" if point is not None else "w"
     try:
         with open(run_dir / STDOUT_NAME, mode, encoding="utf-8") as out:
-            with subprocess.Popen(cmd, cwd=run_dir, stdout=subprocess.PIPE,
-                                  stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, text=True,
-                                  bufsize=1, errors="replace") as proc:
+            with subprocess.Popen(
+                cmd,
+                cwd=run_dir,
+                stdout=subprocess.PIPE,
+                stderr=subprocess.STDOUT,
+                stdin=subprocess.DEVNULL,
+                text=True,
+                bufsize=1,
+                errors="replace",
+            ) as proc:
                 assert proc.stdout is not None
                 try:
                     for line in proc.stdout:
                         out.write(line)
                         line = line.strip()
-                        tail = (tail + [line])[-8:]
+                        tail = [*tail, line][-8:]
                         _parse_line(line, progress, errors, run_dir)
                         now = time.monotonic()
                         if timeout is not None and now - progress.wall_start > timeout:
-                            raise EngineError(f"{run_dir}: stopped after the {timeout} s "
-                                              "timeout; continue with tribodem simulate --resume")
+                            raise EngineError(
+                                f"{run_dir}: stopped after the {timeout} s "
+                                "timeout; continue with tribodem simulate --resume"
+                            )
                         if report is not None and now - last_report > report_every:
                             report(progress)
                             last_report = now
@@ -216,27 +249,38 @@ def simulate(run_dir: str | Path, nprocs: int = 1, resume: bool = False,
                     update_manifest(run_dir, status="interrupted")
                     raise
     except FileNotFoundError as exc:
-        raise EngineError(f"{cmd[0]}: cannot start ({exc}); build the driver with "
-                          "`tribodem build-plugin`") from None
+        raise EngineError(
+            f"{cmd[0]}: cannot start ({exc}); build the driver with `tribodem build-plugin`"
+        ) from None
     wall = time.monotonic() - progress.wall_start
     if rc != 0 or errors:
         update_manifest(run_dir, status="failed")
         detail = "; ".join(errors) if errors else " | ".join(tail[-4:])
-        raise EngineError(f"{run_dir}: LIGGGHTS failed (exit {rc}): {detail}; full output in "
-                          f"{run_dir / STDOUT_NAME}")
+        raise EngineError(
+            f"{run_dir}: LIGGGHTS failed (exit {rc}): {detail}; full output in "
+            f"{run_dir / STDOUT_NAME}"
+        )
     start = _read_int(run_dir / "charge_start.txt")
     end = progress.end_step if progress.phase == "done" else None
     if start is None or end is None:
         update_manifest(run_dir, status="failed")
-        raise EngineError(f"{run_dir}: LIGGGHTS exited without reaching the end of the deck "
-                          f"(last output: {' | '.join(tail[-3:])})")
+        raise EngineError(
+            f"{run_dir}: LIGGGHTS exited without reaching the end of the deck "
+            f"(last output: {' | '.join(tail[-3:])})"
+        )
     if report is not None:
         report(progress, final=True)
-    update_manifest(run_dir, status="complete", charge_start_step=start, end_step=end,
-                    wall_time=wall)
-    return SimulationResult(run_dir=run_dir, command=cmd, charge_start_step=start,
-                            end_step=end, wall_time=wall,
-                            resumed_from=str(point[0].name) if point else None)
+    update_manifest(
+        run_dir, status="complete", charge_start_step=start, end_step=end, wall_time=wall
+    )
+    return SimulationResult(
+        run_dir=run_dir,
+        command=cmd,
+        charge_start_step=start,
+        end_step=end,
+        wall_time=wall,
+        resumed_from=str(point[0].name) if point else None,
+    )
 
 
 def _parse_line(line: str, progress: Progress, errors: list[str], run_dir: Path) -> None:
@@ -260,8 +304,9 @@ def _parse_line(line: str, progress: Progress, errors: list[str], run_dir: Path)
     elif m := _ROTATE_RE.match(line):
         progress.phase = "rotating"
         progress.charge_start, progress.end_step = int(m.group(1)), int(m.group(2))
-        update_manifest(run_dir, charge_start_step=progress.charge_start,
-                        end_step=progress.end_step)
+        update_manifest(
+            run_dir, charge_start_step=progress.charge_start, end_step=progress.end_step
+        )
     elif m := _DONE_RE.match(line):
         progress.phase = "done"
         progress.end_step = int(m.group(1))

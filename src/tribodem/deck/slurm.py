@@ -26,8 +26,7 @@ def slurm_script(res: ResolvedCase, run_dir: Path, nprocs: int = 4) -> str:
     The driver is ``$TRIBODEM_DRIVER`` or ``liggghts-tribo`` on the PATH.
     """
     limit = slurm_time(2.0 * estimate_seconds(res, nprocs) + 1800.0)
-    name = "tribodem-" + "".join(ch if ch.isalnum() or ch in "-_." else "_"
-                                 for ch in res.case.name)
+    name = "tribodem-" + "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in res.case.name)
     rd = shlex.quote(str(run_dir))
     return f"""#!/bin/bash
 #SBATCH --job-name={name}
