@@ -100,7 +100,7 @@ def test_two_kinds_of_multisphere_particles_run(make_resolved, tmp_path):
         kinds=(("big", 6, 4), ("small", 5, 1)),
         run="settle_velocity = 1e-9\nsettle_min_time = 0.0\n"
         "settle_check_interval = 2e-4\nsettle_max_time = 5e-4\n",
-        overrides=["run.duration=3e-4", "run.dump_interval=3e-4"],
+        overrides=["run.duration=3e-4", "run.dump_interval=3e-4", "run.vtk=true"],
     )
     run = tmp_path / "run"
     write_run_dir(res, run)
@@ -128,6 +128,8 @@ def test_two_kinds_of_multisphere_particles_run(make_resolved, tmp_path):
     for mol in np.unique(mols[mols > 0]):
         assert np.allclose(shape(first, mol), shape(data, mol), atol=1e-9)
     assert np.all(mols[types == 2] <= 0)  # lone spheres have no body
+    vtk = sorted((run / "post" / "vtk").glob("particles_[0-9]*.vtk"))
+    assert len(vtk) == len(dumps) and "tribo" in vtk[-1].read_text(errors="replace")
     radii = np.sort(np.unique(np.round(data[types == 1, 9], 12)))
     assert np.allclose(radii, np.sort(np.unique(np.round(res.kinds[0].geometry.spheres[:, 3], 12))))
 

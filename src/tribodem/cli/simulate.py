@@ -25,12 +25,16 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run_simulation(run: str, nprocs: int, resume: bool, quiet: bool) -> int:
     """Simulate and print a summary (shared by ``simulate`` and ``run``)."""
+    import sys
+
     from tribodem.deck.simulate import print_progress, simulate
     from tribodem.errors import TribodemError
 
     if nprocs < 1:
         raise TribodemError(f"--np {nprocs}: must be >= 1")
-    res = simulate(run, nprocs=nprocs, resume=resume, report=None if quiet else print_progress)
+    every = 1.0 if sys.stderr.isatty() else 15.0  # a redirected log gets fewer lines
+    res = simulate(run, nprocs=nprocs, resume=resume, report=None if quiet else print_progress,
+                   report_every=every)
     how = f" (resumed from {res.resumed_from})" if res.resumed_from else ""
     print(
         f"simulated {run}{how}: charge from step {res.charge_start_step} to {res.end_step}, "
