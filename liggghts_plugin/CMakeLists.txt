@@ -50,13 +50,15 @@ set(TRIBO_LIGGGHTS_DEFS LAMMPS_SMALLBIG OMPI_SKIP_MPICXX)
 # ---------------------------------------------------------------------------
 if(NOT TRIBO_SKIP_ABI_CHECK)
   set(_abi_dir "${CMAKE_BINARY_DIR}/abi_check")
+  file(MAKE_DIRECTORY "${_abi_dir}/scratch")
   try_run(TRIBO_ABI_RUN TRIBO_ABI_COMPILE
     "${_abi_dir}" "${CMAKE_CURRENT_SOURCE_DIR}/cmake/abi_check.cpp"
     CMAKE_FLAGS "-DINCLUDE_DIRECTORIES=${LIGGGHTS_INCLUDE_DIR}\;${MPI_CXX_INCLUDE_DIRS}"
     COMPILE_DEFINITIONS -DLAMMPS_SMALLBIG -DOMPI_SKIP_MPICXX -I${CMAKE_CURRENT_SOURCE_DIR}/src
     LINK_LIBRARIES ${LIGGGHTS_LIBRARY} MPI::MPI_CXX
     COMPILE_OUTPUT_VARIABLE _abi_compile_out
-    RUN_OUTPUT_VARIABLE _abi_run_out)
+    RUN_OUTPUT_VARIABLE _abi_run_out
+    ARGS "${_abi_dir}/scratch")
   if(NOT TRIBO_ABI_COMPILE)
     message(FATAL_ERROR "ABI check: cannot compile against LIGGGHTS headers in "
       "'${LIGGGHTS_INCLUDE_DIR}':\n${_abi_compile_out}")

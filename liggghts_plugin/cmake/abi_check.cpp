@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <cstring>
 
+#include <unistd.h>
+
 #include "atom.h"
 #include "fix.h"
 #include "fix_contact_history_mesh.h"
@@ -100,7 +102,10 @@ static int check_mesh_and_multisphere(LAMMPS *lmp)
 
 int main(int argc, char **argv)
 {
+  std::setvbuf(stdout, NULL, _IOLBF, 0);  // Error::one aborts without flushing
   MPI_Init(&argc, &argv);
+  // argv[1]: scratch directory inside the build tree (CMake runs us from its own cwd)
+  if (argc > 1 && chdir(argv[1]) != 0) return fail("cannot enter the scratch directory");
   // screen output stays on stdout (CMake shows it if the check fails; -screen none would
   // crash once a mesh exists)
   char arg0[] = "abi_check", a1[] = "-log", a2[] = "none", a3[] = "-echo", a4[] = "none";

@@ -25,8 +25,12 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         default=1.0,
         help="restitution coefficient (default 1: undamped)",
     )
-    p.add_argument("--engine", choices=["liggghts", "reference"], default="liggghts",
-                   help="DEM engine (reference: the pure-numpy tribodem.refdem)")
+    p.add_argument(
+        "--engine",
+        choices=["liggghts", "reference"],
+        default="liggghts",
+        help="DEM engine (reference: the pure-numpy tribodem.refdem)",
+    )
     p.add_argument(
         "--set",
         dest="overrides",
