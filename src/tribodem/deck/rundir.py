@@ -182,12 +182,9 @@ def check_run_dir(run_dir: str | Path, force: bool) -> list[str]:
     Raises
     ------
     CaseError
-        If the directory holds a run and ``force`` is false, is a file, or its parent
-        does not exist.
+        If the directory holds a run and ``force`` is false, or is a file.
     """
     run_dir = Path(run_dir)
-    if not run_dir.parent.exists():
-        raise CaseError(f"-o {run_dir}: parent directory {run_dir.parent} does not exist")
     if run_dir.exists() and not run_dir.is_dir():
         raise CaseError(f"-o {run_dir}: exists and is not a directory; choose another path")
     existing = [n for n in _RENDERED + RUN_OUTPUTS if (run_dir / n).exists()]
@@ -218,7 +215,7 @@ def write_run_dir(
     ----------
     res : ResolvedCase
     run_dir : path
-        Created if missing (its parent must exist).
+        Created with its parents if missing.
     force : bool
         Replace an existing run (its outputs are deleted).
     nprocs : int
