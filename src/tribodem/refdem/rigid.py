@@ -38,21 +38,33 @@ def normalize(q: Array) -> Array:
     return q / np.sqrt(np.einsum("ij,ij->i", q, q))[:, None]
 
 
+def _rotation_tensor() -> Array:
+    """C (16, 9) with R(q).ravel() = (q ⊗ q).ravel() @ C for unit q = (w, x, y, z)."""
+    c = np.zeros((4, 4, 3, 3))
+    w, x, y, z = range(4)
+    for i, sign in ((w, 1), (x, 1), (y, -1), (z, -1)):
+        c[i, i, 0, 0] = sign
+    for i, sign in ((w, 1), (x, -1), (y, 1), (z, -1)):
+        c[i, i, 1, 1] = sign
+    for i, sign in ((w, 1), (x, -1), (y, -1), (z, 1)):
+        c[i, i, 2, 2] = sign
+    for (a, b, row, col, sign) in ((x, y, 1, 0, 1), (w, z, 1, 0, 1), (x, z, 2, 0, 1),
+                                   (w, y, 2, 0, -1), (x, y, 0, 1, 1), (w, z, 0, 1, -1),
+                                   (y, z, 2, 1, 1), (w, x, 2, 1, 1), (x, z, 0, 2, 1),
+                                   (w, y, 0, 2, 1), (y, z, 1, 2, 1), (w, x, 1, 2, -1)):
+        c[a, b, row, col] += sign  # 2 (q_a q_b) split over (a, b) and (b, a)
+        c[b, a, row, col] += sign
+    return c.reshape(16, 9)
+
+
+_ROT = _rotation_tensor()
+
+
 def quat_to_matrix(q: Array) -> Array:
     """Rotation matrices (n, 3, 3) of unit quaternions (n, 4); columns are the
     body axes e_x, e_y, e_z in the space frame."""
-    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
-    r = np.empty((q.shape[0], 3, 3))
-    r[:, 0, 0] = w * w + x * x - y * y - z * z
-    r[:, 1, 0] = 2.0 * (x * y + w * z)
-    r[:, 2, 0] = 2.0 * (x * z - w * y)
-    r[:, 0, 1] = 2.0 * (x * y - w * z)
-    r[:, 1, 1] = w * w - x * x + y * y - z * z
-    r[:, 2, 1] = 2.0 * (y * z + w * x)
-    r[:, 0, 2] = 2.0 * (x * z + w * y)
-    r[:, 1, 2] = 2.0 * (y * z - w * x)
-    r[:, 2, 2] = w * w - x * x - y * y + z * z
-    return r
+    qq = (q[:, :, None] * q[:, None, :]).reshape(-1, 16)
+    return (qq @ _ROT).reshape(-1, 3, 3)
 
 
 def quat_from_matrix(m: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -88,14 +100,24 @@ def quat_multiply(a: Array, b: Array) -> Array:
     ], axis=-1)
 
 
+def _vec_quat_tensor() -> Array:
+    """D (12, 4) with ((0, w) q).ravel() = (w ⊗ q).ravel() @ D."""
+    d = np.zeros((3, 4, 4))
+    for k in range(3):
+        d[k, k + 1, 0] = -1.0      # -w·q_v
+        d[k, 0, k + 1] = 1.0       # q_0 w
+    for (i, j, k) in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
+        d[i, j + 1, k + 1] = 1.0   # (w × q_v)_k = w_i q_j - w_j q_i
+        d[j, i + 1, k + 1] = -1.0
+    return d.reshape(12, 4)
+
+
+_VQ = _vec_quat_tensor()
+
+
 def vec_quat(w: Array, q: Array) -> Array:
     """Product (0, w) q of pure quaternions (n, 3) with quaternions (n, 4)."""
-    out = np.empty_like(q)
-    out[:, 0] = -(w[:, 0] * q[:, 1] + w[:, 1] * q[:, 2] + w[:, 2] * q[:, 3])
-    out[:, 1] = q[:, 0] * w[:, 0] + w[:, 1] * q[:, 3] - w[:, 2] * q[:, 2]
-    out[:, 2] = q[:, 0] * w[:, 1] + w[:, 2] * q[:, 1] - w[:, 0] * q[:, 3]
-    out[:, 3] = q[:, 0] * w[:, 2] + w[:, 0] * q[:, 2] - w[:, 1] * q[:, 1]
-    return out
+    return (w[:, :, None] * q[:, None, :]).reshape(-1, 12) @ _VQ
 
 
 def angmom_to_omega(angmom: Array, rot: Array, moments: Array) -> Array:
@@ -106,9 +128,14 @@ def angmom_to_omega(angmom: Array, rot: Array, moments: Array) -> Array:
     rotation about that axis (as LAMMPS' ``angmom_to_omega``).
     """
     body = np.einsum("nki,nk->ni", rot, angmom)  # L in the body frame
-    with np.errstate(divide="ignore", invalid="ignore"):
-        wb = np.where(moments > 0.0, body / moments, 0.0)
-    return np.einsum("nik,nk->ni", rot, wb)
+    return np.einsum("nik,nk->ni", rot, body * inverse_moments(moments))
+
+
+def inverse_moments(moments: Array) -> Array:
+    """1/I_k, and 0 where I_k = 0 (no rotation about that axis)."""
+    out = np.zeros_like(moments)
+    np.divide(1.0, moments, out=out, where=moments > 0.0)
+    return out
 
 
 def richardson(q: Array, angmom: Array, omega: Array, moments: Array,

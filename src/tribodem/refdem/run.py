@@ -34,8 +34,10 @@ from tribodem.refdem.output import ThermoLog, write_dump
 
 __all__ = ["ReferenceResult", "simulate_reference"]
 
-SKIN_FACTOR = 0.5
-"""Neighbour skin as a fraction of the largest primary-sphere radius (as the deck) [-]."""
+SKIN_FACTOR = 0.25
+"""Neighbour skin as a fraction of the smallest primary-sphere radius [-]: the lists are
+checked every step, so the skin only trades rebuild frequency against candidate count
+(the deck's LIGGGHTS skin, 0.5 r_max, made the reference ~1.5x slower in a rotating bed)."""
 
 
 @dataclass(frozen=True)
@@ -82,8 +84,8 @@ def simulate_reference(run_dir: str | Path, report: Callable[[str], None] | None
                         f"`tribodem deck CASE -o {run_dir}`")
     res = resolve_case(load_case(case_file), check=False)
     c = res.case
-    r_max = max(float(k.geometry.spheres[:, 3].max()) for k in res.kinds)
-    sim = Simulation(scene_from_case(res), skin=SKIN_FACTOR * r_max, charging=False)
+    r_min = min(float(k.geometry.spheres[:, 3].min()) for k in res.kinds)
+    sim = Simulation(scene_from_case(res), skin=SKIN_FACTOR * r_min, charging=False)
     margin = BOX_MARGIN * c.drum.diameter
     hx, hr = 0.5 * c.drum.length + margin, c.drum.radius + margin
     box = np.array([[-hx, hx], [-hr, hr], [-hr, hr]])
