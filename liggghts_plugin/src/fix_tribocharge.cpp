@@ -466,12 +466,12 @@ void FixTribocharge::tally_gain(double g, bool count_overshoot)
 __attribute__((always_inline)) inline void FixTribocharge::record_partner(int i, double tag_j, double area)
 {
   double *row = state_[i];
-  const int np = flags_[i] & 0xff;
+  const int np = flags_[i][0] & 0xff;
   double *slot = row + col_partner_;
   for (int k = 0; k < np; k++, slot += 2)
     if (slot[0] == tag_j) {
       if (area > slot[1]) slot[1] = area;
-      seen_[i] |= 1u << k;
+      flags_[i][1] |= 1 << k;
       return;
     }
   if (np >= MAXPARTNER) {
@@ -483,9 +483,9 @@ __attribute__((always_inline)) inline void FixTribocharge::record_partner(int i,
   }
   slot[0] = tag_j;
   slot[1] = area;
-  seen_[i] |= 1u << np;
+  flags_[i][1] |= 1 << np;
   row[col_npartner_] = np + 1;
-  flags_[i] = (flags_[i] & ~0xff) | (np + 1);
+  flags_[i][0] = (flags_[i][0] & ~0xff) | (np + 1);
 }
 
 /* ----------------------------------------------------------------------
@@ -508,7 +508,7 @@ void FixTribocharge::pair_contacts()
 {
   const int nlocal = atom->nlocal;
   const bool all = igroup == 0;  // group all: skip the mask look-ups
-  seen_.assign(nlocal, 0u);
+  for (int i = 0; i < nlocal; i++) flags_[i][1] = 0;
 
   NeighList *list = force->pair->list;
   if (list == NULL) return;
@@ -557,9 +557,9 @@ void FixTribocharge::end_pair_collisions()
   int *type = atom->type;
   int *tag = atom->tag;
   for (int i = 0; i < nlocal; i++) {
-    int np = flags_[i] & 0xff;
+    int np = flags_[i][0] & 0xff;
     if (np == 0) continue;
-    unsigned int seen = seen_[i];
+    unsigned int seen = static_cast<unsigned int>(flags_[i][1]);
     if (seen == (1u << np) - 1u) continue;  // all still in contact
     double *row = state_[i];
     for (int k = np - 1; k >= 0; k--) {
@@ -593,7 +593,7 @@ void FixTribocharge::end_pair_collisions()
       np--;
     }
     row[col_npartner_] = np;
-    flags_[i] = (flags_[i] & ~0xff) | np;
+    flags_[i][0] = (flags_[i][0] & ~0xff) | np;
   }
 }
 
@@ -650,7 +650,7 @@ void FixTribocharge::wall_contacts(int m)
   for (int i = 0; i < nlocal; i++) {
     double overlap = 0.0;
     if (hist) {
-      if (hist->n_partner(i) == 0 && !(flags_[i] & bit)) continue;  // the common case
+      if (hist->n_partner(i) == 0 && !(flags_[i][0] & bit)) continue;  // the common case
       if (!all && !(mask[i] & groupbit)) continue;
       // only the triangles this sphere already touches (fix wall/gran ran before us)
       const int npart = hist->n_partner(i);
@@ -674,7 +674,7 @@ void FixTribocharge::wall_contacts(int m)
 
     double *row = state_[i];
     if (overlap > 0.0) {
-      flags_[i] |= bit;
+      flags_[i][0] |= bit;
       const double area = tk::hertz_area(radius[i], overlap) * wall_factor_[m * n1 + type[i]];
       if (area > row[col_wall_area_ + m]) row[col_wall_area_ + m] = area;
       if (overlap > row[col_wall_overlap_ + m]) row[col_wall_overlap_ + m] = overlap;
@@ -693,7 +693,7 @@ void FixTribocharge::wall_contacts(int m)
       row[COL_LAST_OVERLAP] = row[col_wall_overlap_ + m];
       row[col_wall_area_ + m] = 0.0;
       row[col_wall_overlap_ + m] = 0.0;
-      flags_[i] &= ~bit;
+      flags_[i][0] &= ~bit;
       n_wall_part_ += 1.0;
       tally_gain(g, true);
     }
@@ -786,11 +786,11 @@ void FixTribocharge::grow_arrays(int nmax)
   // AtomVec::grow has already set atom->nmax, so the old size is tracked here
   const int old = nmax_;
   memory->grow(state_, nmax, ncol_, "fix_tribocharge:state");
-  memory->grow(flags_, nmax, "fix_tribocharge:flags");
+  memory->grow(flags_, nmax, 2, "fix_tribocharge:flags");
   array_atom = state_;
   for (int i = std::min(old, nmax); i < nmax; i++) {
     std::fill(state_[i], state_[i] + ncol_, 0.0);
-    flags_[i] = 0;
+    flags_[i][0] = flags_[i][1] = 0;
   }
   nmax_ = nmax;
 }
@@ -800,7 +800,8 @@ void FixTribocharge::grow_arrays(int nmax)
 void FixTribocharge::copy_arrays(int i, int j, int)
 {
   std::memcpy(state_[j], state_[i], sizeof(double) * ncol_);
-  flags_[j] = flags_[i];
+  flags_[j][0] = flags_[i][0];
+  flags_[j][1] = flags_[i][1];
 }
 
 /* ----------------------------------------------------------------------
@@ -810,7 +811,7 @@ void FixTribocharge::copy_arrays(int i, int j, int)
 void FixTribocharge::set_arrays(int i)
 {
   std::fill(state_[i], state_[i] + ncol_, 0.0);
-  flags_[i] = 0;
+  flags_[i][0] = flags_[i][1] = 0;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -826,7 +827,8 @@ int FixTribocharge::pack_exchange(int i, double *buf)
 int FixTribocharge::unpack_exchange(int nlocal, double *buf)
 {
   std::memcpy(state_[nlocal], buf, sizeof(double) * ncol_);
-  flags_[nlocal] = flags_from_row(nlocal);
+  flags_[nlocal][0] = flags_from_row(nlocal);
+  flags_[nlocal][1] = 0;
   return ncol_;
 }
 
@@ -852,7 +854,8 @@ void FixTribocharge::unpack_restart(int nlocal, int nth)
                      "restart file holds per-atom data of another layout (a different "
                      "'n_meshes' or plugin version); re-declare the fix with the same 'n_meshes'");
   std::memcpy(state_[nlocal], &extra[nlocal][m + 1], sizeof(double) * ncol_);
-  flags_[nlocal] = flags_from_row(nlocal);
+  flags_[nlocal][0] = flags_from_row(nlocal);
+  flags_[nlocal][1] = 0;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -937,7 +940,7 @@ void FixTribocharge::unpack_comm(int n, int first, double *buf)
 
 double FixTribocharge::memory_usage()
 {
-  return static_cast<double>(atom->nmax) * (ncol_ * sizeof(double) + sizeof(int)) +
+  return static_cast<double>(atom->nmax) * (ncol_ * sizeof(double) + 2 * sizeof(int)) +
          transfers_.capacity() * sizeof(std::pair<int, double>) +
-         seen_.capacity() * sizeof(unsigned int);
+         0.0;
 }

@@ -89,10 +89,11 @@ class FixTribocharge : public Fix {
   int nmax_;    // rows allocated in state_ and flags_
   int col_wall_area_, col_wall_overlap_, col_npartner_, col_partner_;
   double **state_;
-  int *flags_;  // compact per-atom mirror of the row: bits 0-7 running pair collisions,
-                // bit 8+m running wall collision with mesh m (rebuilt from rows on arrival)
+  // compact per-atom state next to each other: [0] mirror of the row, bits 0-7 running pair
+  // collisions, bit 8+m running wall collision with mesh m (rebuilt from rows on arrival);
+  // [1] bit k: partner slot k in contact this step
+  int **flags_;
   std::vector<std::pair<int, double> > transfers_;  // (local atom, dq [C]) of this step
-  std::vector<unsigned int> seen_;  // bit k: partner slot k of a local atom in contact now
   double n_lost_part_;              // collisions dropped because the partner vanished
   std::vector<double> wall_overlap_;  // current largest overlap per local atom, no-history path
   std::vector<int> tri_index_;        // triangle id -> local index (owned or ghost), per step
