@@ -109,9 +109,15 @@ def main() -> None:
     ap.add_argument("--presets", default=",".join(p for p in PRESETS if p != "pei2015-dv-III"))
     ap.add_argument("--n", default="1,2,4,8,16,32")
     ap.add_argument("--no-peers", action="store_true")
+    ap.add_argument("--from-csv", help="only redraw the charts and print the tables of this CSV")
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    if args.from_csv:
+        rows = read_csv(Path(args.from_csv))
+        plot(rows, out)
+        print(tables(rows))
+        return
     ns = [int(v) for v in args.n.split(",")]
     rng = np.random.default_rng(7)
     rows = []
@@ -158,7 +164,41 @@ def main() -> None:
                 w.writerows({k: (f"{v:.6g}" if isinstance(v, float) else v)
                              for k, v in r.items()} for r in rows)
     plot(rows, out)
+    print(tables(rows))
     print(f"wrote {csv_path}")
+
+
+def read_csv(path: Path) -> list[dict]:
+    """Rows of a CSV this script wrote, numbers as numbers."""
+    with path.open() as fh:
+        rows = list(csv.DictReader(fh))
+    for r in rows:
+        for k in FIELDS[2:]:
+            r[k] = float(r[k]) if k not in ("n_requested", "n") else int(r[k])
+    return rows
+
+
+def tables(rows: list[dict]) -> str:
+    """Markdown tables: per preset at N = 8 and N = 32, and means over presets per (method, N)."""
+    lines = ["| preset | method | N | IoU | volume error | inertia error | max_out/D_v | "
+             "max_in/D_v | CPU s |", "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        if r["n"] in (8, 32) or r["method"].startswith("clump-FM"):
+            lines.append(f"| {r['preset']} | {r['method']} | {r['n']} | {r['iou']:.3f} | "
+                         f"{r['volume_error']:+.3f} | {r['inertia_error']:.3f} | "
+                         f"{r['max_out_rel']:.3f} | {r['max_in_rel']:.3f} | {r['cpu_s']:.2f} |")
+    lines += ["", "| method | N | presets | mean IoU | min IoU | mean abs volume error | "
+              "mean inertia error | mean CPU s |", "|---|---|---|---|---|---|---|---|"]
+    for m in sorted({r["method"] for r in rows}):
+        for n in sorted({r["n"] for r in rows if r["method"] == m}):
+            sel = [r for r in rows if r["method"] == m and r["n"] == n]
+            lines.append(
+                f"| {m} | {n} | {len(sel)} | {np.mean([r['iou'] for r in sel]):.3f} | "
+                f"{min(r['iou'] for r in sel):.3f} | "
+                f"{np.mean([abs(r['volume_error']) for r in sel]):.3f} | "
+                f"{np.mean([r['inertia_error'] for r in sel]):.3f} | "
+                f"{np.mean([r['cpu_s'] for r in sel]):.2f} |")
+    return "\n".join(lines)
 
 
 def plot(rows, out: Path) -> None:

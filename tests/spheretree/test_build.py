@@ -22,7 +22,8 @@ def assert_sound(tree, n):
 
 @pytest.mark.parametrize("fit", ["cover", "volume"])
 def test_ball_at_n1_is_the_ball(ball, fit):
-    tree = build_sphere_tree(ball, 1, fit=fit, **FAST)
+    # the volume fit is as exact as its sampled volume: default sample count here
+    tree = build_sphere_tree(ball, 1, fit=fit, seeds=600)
     assert_sound(tree, 1)
     r_mesh = 1e-3  # circumradius; the tessellation's inradius is 0.9963 mm
     # the volume fit sees the ball through ~12k jittered samples: centre noise ≲ 0.5 %

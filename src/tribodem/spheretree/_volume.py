@@ -134,18 +134,21 @@ def kmeans_spheres(samples: VolumeSamples, seeds: NDArray, n: int, rng: np.rando
     return c, r
 
 
-def match_volume(centers: NDArray, radii: NDArray, samples: VolumeSamples, v_target: float,
+def match_volume(centers: NDArray, radii: NDArray, samples: VolumeSamples,
                  r_min: float, r_max: float) -> NDArray:
-    """Offset all radii by one δ so the sampled (hard) union volume equals v_target.
+    """Offset all radii by one δ so the sampled union volume equals the sampled V_P.
 
     The smoothed objective pins a smoothed volume; this last step removes the
-    smoothing bias. V_U(δ) is monotone in δ, so bisection finds it; radii stay in
-    [r_min, r_max].
+    smoothing bias. Both volumes are counted on the *same* samples, so their
+    sampling errors cancel as U approaches P (matching the exact V_P instead
+    would leave the full sampling error of V_U). V_U(δ) is monotone in δ, so
+    bisection finds it; radii stay in [r_min, r_max].
     """
     x = samples.points
     d = np.sqrt((x[:, 0, None] - centers[None, :, 0]) ** 2
                 + (x[:, 1, None] - centers[None, :, 1]) ** 2
-                 + (x[:, 2, None] - centers[None, :, 2]) ** 2)
+                + (x[:, 2, None] - centers[None, :, 2]) ** 2)
+    v_target = samples.cell_volume * float((samples.weight * samples.inside).sum())
 
     def vol(delta: float) -> float:
         r = np.clip(radii + delta, r_min, r_max)
@@ -253,11 +256,12 @@ def refine_volume(centers: list[NDArray], radii: list[NDArray], samples: VolumeS
     sign = np.where(samples.inside, 1.0, -1.0) - PROTRUSION_WEIGHT * far
     weight = samples.weight
     n = len(radii[0])
-    lo, hi = x.min(axis=0), x.max(axis=0)
+    inner = x[samples.inside]  # centres stay within the polyhedron's box
+    lo, hi = inner.min(axis=0), inner.max(axis=0)
     bounds = ([(lo[k], hi[k]) for _ in range(n) for k in range(3)] + [(r_min, r_max)] * n)
     starts = [np.concatenate([np.clip(ci, lo, hi).ravel(), np.clip(ri, r_min, r_max)])
               for ci, ri in zip(centers, radii, strict=True)]
-    best = None
+    best = starts[0]
     for k, tau in enumerate(TAU_SCHEDULE):
         results = []
         for p in starts:
@@ -267,8 +271,11 @@ def refine_volume(centers: list[NDArray], radii: list[NDArray], samples: VolumeS
                            options={"maxiter": max_iter if k == 0 else max_iter // 2,
                                     "ftol": 1e-9, "gtol": 1e-8})
             ok = np.all(np.isfinite(res.x)) and np.isfinite(res.fun)
-            results.append((res.fun if ok else np.inf, res.x if ok else p))
-        results.sort(key=lambda t: t[0])  # after the coarsest stage keep the better start
+            # rank the starts by the sharp objective (finest τ): the smooth one misleads
+            sharp = _objective(res.x, x, sign, weight, TAU_SCHEDULE[-1], samples.cell_volume,
+                               v_target)[0] if ok else np.inf
+            results.append((sharp, res.x if ok else p))
+        results.sort(key=lambda t: t[0])  # after the coarsest stage keep the best start
         best = results[0][1]
         if k < len(TAU_SCHEDULE) - 1:
             revived = revive_hidden(best, samples, tau, r_min)
@@ -277,7 +284,9 @@ def refine_volume(centers: list[NDArray], radii: list[NDArray], samples: VolumeS
                                args=(x, sign, weight, tau, samples.cell_volume, v_target),
                                jac=True, method="L-BFGS-B", bounds=bounds,
                                options={"maxiter": max_iter, "ftol": 1e-9, "gtol": 1e-8})
-                if np.all(np.isfinite(res.x)) and res.fun < results[0][0]:
+                sharp = _objective(res.x, x, sign, weight, TAU_SCHEDULE[-1],
+                                   samples.cell_volume, v_target)[0]
+                if np.all(np.isfinite(res.x)) and sharp < results[0][0]:
                     best = res.x
         starts = [best]
     p = best

@@ -20,8 +20,10 @@ from tribodem.errors import SphereTreeError
 from tribodem.mesh.mass import mass_properties
 from tribodem.spheretree._blas import single_thread_blas
 from tribodem.spheretree._cover import covered_seeds, greedy_cover, merge_to, tighten
+from tribodem.spheretree._geometry import surface_distance
 from tribodem.spheretree._medial import medial_spheres, surface_seeds, unique_points
 from tribodem.spheretree._volume import (
+    VolumeSamples,
     kmeans_spheres,
     match_volume,
     objective_samples,
@@ -48,6 +50,10 @@ MIN_RADIUS = 0.05
 """Smallest sphere of the volume fit [D_v]: 1/6 of the paper's primary spheres (0.17 D_v)."""
 VOLUME_SAMPLES = 40000
 """Jittered-grid samples over the padded bounding box [-]."""
+KMEANS_STARTS = 2
+"""k-means starts of the volume fit, beside the merged spheres (basins differ) [-]."""
+REACH = 0.1
+"""r_max = largest inscribed radius + 2·surface_tol + REACH [D_v]."""
 BAND = 0.12
 """Half-width of the surface band sampled in full by the volume objective [D_v]."""
 
@@ -160,7 +166,10 @@ def _fit_normalised(tri: NDArray, n: int, fit: str, n_samples: int, rng: np.rand
                                        np.concatenate([face_of, extra_f]))
         delta = 0.5 * np.sqrt(area / len(seeds))
     chosen = _fill(chosen, c_med, r_cov, n)
-    samples = volume_samples(tri, seeds, n_vol, pad=surface_tol + 0.05, rng=rng)
+    # a volume-fit sphere stays within r_max = (largest inscribed radius) + reach, so its
+    # boundary never leaves the sampled box (there it would have no gradient at all)
+    reach = 2.0 * surface_tol + REACH
+    samples = volume_samples(tri, seeds, n_vol, pad=reach + 0.02, rng=rng)
     centers, radii = merge_to(n, c_med[chosen], r_cov[chosen], seeds,
                               samples.points[~samples.inside], samples.cell_volume)
     if fit == "cover":
@@ -174,14 +183,27 @@ def _fit_normalised(tri: NDArray, n: int, fit: str, n_samples: int, rng: np.rand
         centers, radii = _split(centers, radii, n)
     if fit == "volume":
         v_target = np.pi / 6.0  # V_P in units of D_v³, by definition of D_v
-        r_max = float(np.ptp(tri.reshape(-1, 3), axis=0).max())
-        obj = objective_samples(samples, surface_tol, BAND, rng)
-        kc, kr = kmeans_spheres(samples, seeds, n, rng)
-        r_min = min(min_radius, 0.5 * float(samples.distance[samples.inside].max()))
-        centers, radii = refine_volume([centers, kc], [radii, kr], obj, v_target, surface_tol,
-                                       r_min=r_min, r_max=r_max)
-        radii = match_volume(centers, radii, samples, v_target, r_min, r_max)
+        r_inscribed = _inscribed_radius(samples, tri)
+        r_max = r_inscribed + reach
+        obj = objective_samples(samples, surface_tol, max(BAND, reach + 0.02 - surface_tol), rng)
+        starts = [kmeans_spheres(samples, seeds, n, rng) for _ in range(KMEANS_STARTS)]
+        r_min = min(min_radius, 0.5 * r_inscribed)
+        centers, radii = refine_volume([centers] + [c for c, _ in starts],
+                                       [radii] + [r for _, r in starts], obj, v_target,
+                                       surface_tol, r_min=r_min, r_max=r_max)
+        radii = match_volume(centers, radii, samples, r_min, r_max)
     return centers, radii, len(seeds)
+
+
+def _inscribed_radius(samples: VolumeSamples, tri: NDArray, top: int = 400) -> float:
+    """Largest inscribed-ball radius: exact surface distance of the deepest inside samples.
+
+    The seed distance over-estimates depth where seeds are sparse (thin plates), so
+    the ``top`` deepest samples by seed distance are re-measured exactly.
+    """
+    inside = np.nonzero(samples.inside)[0]
+    deep = inside[np.argsort(-samples.distance[inside])[:top]]
+    return float(surface_distance(samples.points[deep], tri).max())
 
 
 def _fill(chosen: NDArray, centers: NDArray, radii: NDArray, n: int) -> NDArray:
@@ -202,14 +224,14 @@ def _fill(chosen: NDArray, centers: NDArray, radii: NDArray, n: int) -> NDArray:
 
 def _split(centers: NDArray, radii: NDArray, n: int) -> tuple[NDArray, NDArray]:
     """Split the largest sphere into two overlapping halves until there are n."""
-    centers, radii = list(centers), list(radii)
+    cs, rs = list(centers), list(radii)
     axes = np.eye(3)
     k = 0
-    while len(radii) < n:
-        i = int(np.argmax(radii))
-        c, r = centers.pop(i), radii.pop(i)
+    while len(rs) < n:
+        i = int(np.argmax(rs))
+        c, r = cs.pop(i), rs.pop(i)
         a = axes[k % 3]
         k += 1
-        centers += [c + 0.3 * r * a, c - 0.3 * r * a]
-        radii += [0.75 * r, 0.75 * r]
-    return np.array(centers), np.array(radii)
+        cs += [c + 0.3 * r * a, c - 0.3 * r * a]
+        rs += [0.75 * r, 0.75 * r]
+    return np.array(cs), np.array(rs)

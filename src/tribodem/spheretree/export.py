@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from tribodem.errors import SphereTreeError
+from tribodem.spheretree.report import FitReport
 from tribodem.spheretree.tree import SphereTree
 
 __all__ = ["LiggghtsTemplate", "inertia6", "tree_to_dict", "write_json", "write_liggghts_template"]
@@ -111,7 +112,7 @@ def write_liggghts_template(tree: SphereTree, path: str | Path, density: float) 
         a_sp=tree.a_sp)
 
 
-def tree_to_dict(tree: SphereTree, report: object | None = None) -> dict:
+def tree_to_dict(tree: SphereTree, report: FitReport | None = None) -> dict:
     """JSON-ready dict: ``spheres``, ``metrics`` (if a report is given), ``time_s`` and more.
 
     Inertia is given per unit density (``inertia_per_density``, [m⁵], LIGGGHTS
@@ -135,7 +136,7 @@ def tree_to_dict(tree: SphereTree, report: object | None = None) -> dict:
     return out
 
 
-def write_json(tree: SphereTree, path: str | Path, report: object | None = None) -> Path:
+def write_json(tree: SphereTree, path: str | Path, report: FitReport | None = None) -> Path:
     """Write :func:`tree_to_dict` to ``path`` (floats round-trip exactly)."""
     path = Path(path)
     path.write_text(json.dumps(tree_to_dict(tree, report), indent=1) + "\n")
