@@ -36,7 +36,7 @@ def _driver():
 def _thermo(log: Path) -> list[dict[str, float]]:
     """Thermo rows by column; LIGGGHTS prints f_tribo[1] as tribo[1] and v_tcharge as tcharge."""
     rows, header = [], None
-    for line in log.read_text().splitlines():
+    for line in log.read_text(errors="replace").splitlines():
         toks = line.split()
         if toks[:1] == ["Step"]:
             header = toks
@@ -163,19 +163,25 @@ def test_a_killed_run_resumes_from_its_last_restart(make_resolved, tmp_path):
     with pytest.raises(EngineError, match=r"already started.*--resume"):
         simulate(run, report=None)
     restarts = sorted(int(p.name.split(".")[1]) for p in (run / "restart").glob("tribodem.*"))
+    # as if the kill came while the newest restart was written: cut it short
+    newest = run / "restart" / f"tribodem.{restarts[-1]}.restart"
+    newest.write_bytes(newest.read_bytes()[: newest.stat().st_size // 2])
     before = _thermo(run / "log.liggghts")
     out = simulate(run, resume=True, report=None)
-    assert out.resumed_from == f"tribodem.{restarts[-1]}.restart"
+    # the truncated newest restart is set aside and the one before is used
+    assert out.resumed_from == f"tribodem.{restarts[-2]}.restart"
+    assert (run / "restart" / f"{newest.name}.unreadable").is_file()
+    resumed = restarts[-2]
     assert out.end_step == out.charge_start_step + res.rotate_steps
     rows = _thermo(run / "log.liggghts")[len(before) :]
     first = rows[0]
-    assert first["Step"] == restarts[-1]
+    assert first["Step"] == resumed
     # continued, not restarted: time since charge start and the collision count carry over
     assert first["tcharge"] == pytest.approx(
-        (restarts[-1] - out.charge_start_step) * res.timestep, rel=1e-6
+        (resumed - out.charge_start_step) * res.timestep, rel=1e-6
     )  # 8-digit thermo
-    earlier = [r for r in before if "tribo[3]" in r and r["Step"] <= restarts[-1]]
-    later = [r for r in before if "tribo[3]" in r and r["Step"] >= restarts[-1]]
+    earlier = [r for r in before if "tribo[3]" in r and r["Step"] <= resumed]
+    later = [r for r in before if "tribo[3]" in r and r["Step"] >= resumed]
     assert earlier[-1]["tribo[3]"] <= first["tribo[3]"]
     if later:
         assert first["tribo[3]"] <= later[0]["tribo[3]"]

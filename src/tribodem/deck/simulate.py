@@ -27,7 +27,14 @@ from tribodem.deck.render import DECK_NAME
 from tribodem.deck.rundir import LOG_NAME, read_manifest, update_manifest
 from tribodem.errors import EngineError
 
-__all__ = ["Progress", "SimulationResult", "latest_restart", "print_progress", "simulate"]
+__all__ = [
+    "Progress",
+    "SimulationResult",
+    "latest_restart",
+    "print_progress",
+    "restart_points",
+    "simulate",
+]
 
 _SETTLE_RE = re.compile(r"^tribodem settle: time (\S+) s, largest speed (\S+) m/s")
 _SETTLED_RE = re.compile(r"^tribodem: settled; charge starts at step (\d+)")
@@ -97,18 +104,24 @@ class SimulationResult:
     resumed_from: str | None
 
 
-def latest_restart(run_dir: Path) -> tuple[Path, int] | None:
-    """The periodic restart with the highest step, or ``settled.restart``, or None."""
-    best = None
+def restart_points(run_dir: Path) -> list[tuple[Path, int]]:
+    """Restart files to resume from, newest first: periodic ones, then ``settled.restart``."""
+    points = []
     for p in (run_dir / "restart").glob("tribodem.*.restart"):
         m = _RESTART_RE.match(p.name)
-        if m and (best is None or int(m.group(1)) > best[1]):
-            best = (p, int(m.group(1)))
-    if best is None and (run_dir / "restart" / "settled.restart").is_file():
-        start = _read_int(run_dir / "charge_start.txt")
-        if start is not None:
-            best = (run_dir / "restart" / "settled.restart", start)
-    return best
+        if m:
+            points.append((p, int(m.group(1))))
+    points.sort(key=lambda pt: -pt[1])
+    start = _read_int(run_dir / "charge_start.txt")
+    if (run_dir / "restart" / "settled.restart").is_file() and start is not None:
+        points.append((run_dir / "restart" / "settled.restart", start))
+    return points
+
+
+def latest_restart(run_dir: Path) -> tuple[Path, int] | None:
+    """The newest restart to resume from (see :func:`restart_points`), or None."""
+    points = restart_points(run_dir)
+    return points[0] if points else None
 
 
 def _read_int(path: Path) -> int | None:
@@ -158,6 +171,67 @@ def print_progress(progress: Progress, final: bool = False) -> None:
     print(f"{prefix}{progress.text()}", end=end, file=sys.stderr, flush=True)
 
 
+def _unreadable_restart(errors: list[str]) -> bool:
+    """Whether LIGGGHTS' errors say the restart file could not be read."""
+    return any("restart" in e.lower() for e in errors)
+
+
+def _launch(
+    cmd: list[str],
+    run_dir: Path,
+    mode: str,
+    progress: Progress,
+    report: Callable[..., None] | None,
+    report_every: float,
+    timeout: float | None,
+) -> tuple[int, list[str], list[str]]:
+    """Run ``cmd`` in ``run_dir``, tee stdout to log.stdout, parse it; (exit code, errors, tail)."""
+    errors: list[str] = []
+    tail: list[str] = []
+    last_report = 0.0
+    try:
+        with (
+            open(run_dir / STDOUT_NAME, mode, encoding="utf-8") as out,
+            subprocess.Popen(
+                cmd,
+                cwd=run_dir,
+                stdout=subprocess.PIPE,
+                stderr=subprocess.STDOUT,
+                stdin=subprocess.DEVNULL,
+                text=True,
+                bufsize=1,
+                errors="replace",
+            ) as proc,
+        ):
+            assert proc.stdout is not None
+            try:
+                for line in proc.stdout:
+                    out.write(line)
+                    line = line.strip()
+                    tail = [*tail, line][-8:]
+                    _parse_line(line, progress, errors, run_dir)
+                    now = time.monotonic()
+                    if timeout is not None and now - progress.wall_start > timeout:
+                        raise EngineError(
+                            f"{run_dir}: stopped after the {timeout} s timeout; "
+                            "continue with tribodem simulate --resume"
+                        )
+                    if report is not None and now - last_report > report_every:
+                        report(progress)
+                        last_report = now
+                rc = proc.wait()
+            except BaseException:
+                proc.kill()
+                proc.wait()
+                update_manifest(run_dir, status="interrupted")
+                raise
+    except FileNotFoundError as exc:
+        raise EngineError(
+            f"{cmd[0]}: cannot start ({exc}); build the driver with `tribodem build-plugin`"
+        ) from None
+    return rc, errors, tail
+
+
 def simulate(
     run_dir: str | Path,
     nprocs: int = 1,
@@ -199,59 +273,30 @@ def simulate(
             f"{run_dir}: already started ({LOG_NAME} exists); continue it with "
             "--resume, or re-render with `tribodem deck CASE -o RUN --force`"
         )
-    point = None
-    if resume:
-        found = latest_restart(run_dir)
-        start = _read_int(run_dir / "charge_start.txt")
-        if found is not None and start is not None:
-            point = (found[0], found[1], start)
+    start = _read_int(run_dir / "charge_start.txt")
+    points = restart_points(run_dir) if resume and start is not None else []
     progress = Progress(timestep=float(info["timestep"]), wall_start=time.monotonic())
-    if point is not None:
-        progress.charge_start, progress.phase = point[2], "rotating"
-    cmd = _command(run_dir, nprocs, point)
-    update_manifest(run_dir, status="running", nprocs=nprocs)
-    errors: list[str] = []
-    tail: list[str] = []
-    last_report = 0.0
-    mode = "a" if point is not None else "w"
-    try:
-        with open(run_dir / STDOUT_NAME, mode, encoding="utf-8") as out:
-            with subprocess.Popen(
-                cmd,
-                cwd=run_dir,
-                stdout=subprocess.PIPE,
-                stderr=subprocess.STDOUT,
-                stdin=subprocess.DEVNULL,
-                text=True,
-                bufsize=1,
-                errors="replace",
-            ) as proc:
-                assert proc.stdout is not None
-                try:
-                    for line in proc.stdout:
-                        out.write(line)
-                        line = line.strip()
-                        tail = [*tail, line][-8:]
-                        _parse_line(line, progress, errors, run_dir)
-                        now = time.monotonic()
-                        if timeout is not None and now - progress.wall_start > timeout:
-                            raise EngineError(
-                                f"{run_dir}: stopped after the {timeout} s "
-                                "timeout; continue with tribodem simulate --resume"
-                            )
-                        if report is not None and now - last_report > report_every:
-                            report(progress)
-                            last_report = now
-                    rc = proc.wait()
-                except BaseException:
-                    proc.kill()
-                    proc.wait()
-                    update_manifest(run_dir, status="interrupted")
-                    raise
-    except FileNotFoundError as exc:
-        raise EngineError(
-            f"{cmd[0]}: cannot start ({exc}); build the driver with `tribodem build-plugin`"
-        ) from None
+    while True:
+        point = (points[0][0], points[0][1], start) if points and start is not None else None
+        if point is not None:
+            progress.charge_start, progress.phase = point[2], "rotating"
+        cmd = _command(run_dir, nprocs, point)
+        update_manifest(run_dir, status="running", nprocs=nprocs)
+        rc, errors, tail = _launch(
+            cmd, run_dir, "a" if point is not None else "w", progress, report, report_every, timeout
+        )
+        if point is not None and rc != 0 and len(points) > 1 and _unreadable_restart(errors):
+            # a run killed while writing a restart leaves it truncated: fall back to the one before
+            bad = point[0]
+            bad.rename(bad.with_name(bad.name + ".unreadable"))
+            print(
+                f"tribodem: {bad.name} is unreadable ({errors[0]}); resuming from "
+                f"{points[1][0].name}",
+                file=sys.stderr,
+            )
+            points.pop(0)
+            continue
+        break
     wall = time.monotonic() - progress.wall_start
     if rc != 0 or errors:
         update_manifest(run_dir, status="failed")
