@@ -265,7 +265,8 @@ def simulate(
     if (run_dir / "done.txt").is_file():
         raise EngineError(
             f"{run_dir}: this run is complete (done.txt); analyse it with "
-            f"`tribodem analyse {run_dir}` or re-render with `tribodem deck --force`"
+            f"`tribodem analyse {run_dir}` or re-render with "
+            f"`tribodem deck CASE -o {run_dir} --force`"
         )
     started = (run_dir / LOG_NAME).exists()
     if started and not resume:
