@@ -15,7 +15,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "body frame: origin at the polyhedron's centre of mass, metres. See docs/spheretree.md.",
     )
     p.add_argument("mesh", help="particle mesh (STL, OBJ or PLY), in metres unless --scale")
-    p.add_argument("-n", "--nspheres", type=int, default=8, help="number of spheres, 1-64 (default 8)")
+    p.add_argument("-n", "--nspheres", type=int, default=8,
+                   help="number of spheres, 1-64 (default 8)")
     p.add_argument("--fit", choices=("cover", "volume"), default=None,
                    help="cover: covering spheres (conservative); volume: volume-matched "
                    "(default volume)")
