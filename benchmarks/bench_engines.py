@@ -42,11 +42,33 @@ def rotation_throughput(run_dir: Path) -> tuple[float, int, int, float, float]:
     return float(t), int(steps), int(atoms), int(steps) * int(atoms) / float(t), share
 
 
+def compare_rotation(lig: Path, ref: Path) -> None:
+    """Print the last common dump of two runs that started from the same bed."""
+    import numpy as np
+
+    from tribodem.analysis.dump import iter_dump_frames, sorted_dump_paths
+
+    frames = {}
+    for name, run in (("liggghts", lig), ("reference", ref)):
+        frames[name] = {f.step: f for f in iter_dump_frames(sorted_dump_paths(
+            run.glob("post/dump.*.txt")))}
+    steps = sorted(set(frames["liggghts"]) & set(frames["reference"]))
+    print(f"{'step':>8} {'engine':<10} {'sum q [C]':>12} {'wall coll.':>10} {'pair coll.':>10} "
+          f"{'mean |dx| [m]':>14}")
+    for step in steps:
+        a, b = frames["liggghts"][step], frames["reference"][step]
+        dx = np.sqrt((a["x"] - b["x"]) ** 2 + (a["y"] - b["y"]) ** 2 + (a["z"] - b["z"]) ** 2)
+        for name, f in (("liggghts", a), ("reference", b)):
+            print(f"{step:>8d} {name:<10} {f['f_tribo[1]'].sum():>12.4e} "
+                  f"{f['f_tribo[2]'].sum():>10.0f} {f['f_tribo[3]'].sum() / 2:>10.0f} "
+                  f"{dx.mean():>14.3e}")
+
+
 def render(run_dir: Path, args: argparse.Namespace) -> None:
     from tribodem.cli import main
 
     sets = [f"particles.count={args.particles}", f"run.stiffness_scale={args.stiffness}",
-            f"run.duration={args.duration}", f"run.dump_interval={args.duration}",
+            f"run.duration={args.duration}", f"run.dump_interval={args.duration / args.dumps}",
             f"run.settle_velocity={args.settle_velocity}",
             f"run.settle_max_time={args.settle_max_time}"]
     argv = ["deck", str(ROOT / "cases" / "quick.toml"), "-o", str(run_dir), "--force"]
@@ -64,7 +86,11 @@ def main() -> int:
     p.add_argument("--settle-velocity", type=float, default=0.02, help="[m/s]")
     p.add_argument("--settle-max-time", type=float, default=0.05, help="[s]")
     p.add_argument("--keep", default=None, help="keep both run directories under DIR")
+    p.add_argument("--dumps", type=int, default=1, help="dumps during the rotation")
     p.add_argument("--skip-liggghts", action="store_true")
+    p.add_argument("--same-bed", action="store_true",
+                   help="start the reference from LIGGGHTS' settled bed (its charge-start dump) "
+                   "and print how the two rotation phases compare")
     args = p.parse_args()
 
     base = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix="bench-engines-"))
@@ -88,7 +114,8 @@ def main() -> int:
         ref = base / "reference"
         render(ref, args)
         t0 = time.monotonic()
-        simulate_reference(ref, report=None)
+        start_from = base / "liggghts" if args.same_bed and not args.skip_liggghts else None
+        simulate_reference(ref, report=None, start_from=start_from)
         print(f"reference: whole run {time.monotonic() - t0:.1f} s", file=sys.stderr)
         t, steps, atoms, rate, _share = rotation_throughput(ref)
         info = json.loads((ref / "run.json").read_text())["reference"]
@@ -107,6 +134,8 @@ def main() -> int:
         wall = results["reference"][3] / results["liggghts"][3]
         cpu = results["reference"][4] / results["liggghts"][4]
         print(f"reference / liggghts = {wall:.3f} wall-clock, {cpu:.3f} CPU (goal >= 0.2)")
+    if args.same_bed and len(results) == 2 and args.keep:
+        compare_rotation(base / "liggghts", base / "reference")
     return 0
 
 

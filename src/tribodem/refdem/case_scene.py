@@ -13,6 +13,7 @@ different but statistically equivalent beds).
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -20,7 +21,7 @@ import numpy as np
 from tribodem.errors import EngineError
 from tribodem.refdem.scene import ChargeModel, Material, Scene, WallMesh, body_template
 
-__all__ = ["insert_bodies", "scene_from_case"]
+__all__ = ["bodies_from_spheres", "insert_bodies", "scene_from_case", "scene_from_dump"]
 
 MAX_TRIES = 20000
 """Random positions tried per body before insertion gives up [-]."""
@@ -156,3 +157,71 @@ def scene_from_case(res, seed: int | None = None, rotating: bool = False,
     return Scene(templates=templates, body_template=bt, position=pos, quaternion=quat,
                  materials=materials, restitution=restitution, friction=friction,
                  timestep=res.timestep, walls=[wall], gravity=(0.0, 0.0, -GRAVITY), charge=model)
+
+
+def bodies_from_spheres(offsets: np.ndarray, x: np.ndarray, v: np.ndarray
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Pose and velocity of one rigid body from its primary spheres.
+
+    ``offsets`` (n, 3) are the sphere centres in the principal frame, ``x`` and ``v``
+    (n, 3) their positions [m] and velocities [m/s] in space. Returns the centre of
+    mass, the quaternion of the principal frame (Kabsch 1976 fit of the rotation),
+    v_cm and ω (least squares of v = v_cm + ω × (x - x_cm); for one sphere ω = 0, for
+    two the component along their axis is left at zero).
+    """
+    from tribodem.refdem.rigid import quat_from_matrix
+
+    n = offsets.shape[0]
+    if n == 1:
+        return x[0], np.array([1.0, 0.0, 0.0, 0.0]), v[0], np.zeros(3)
+    cx, cd = x.mean(axis=0), offsets.mean(axis=0)
+    h = (offsets - cd).T @ (x - cx)
+    u, _, vt = np.linalg.svd(h)
+    dfix = np.diag([1.0, 1.0, np.sign(np.linalg.det(vt.T @ u.T))])
+    rot = vt.T @ dfix @ u.T
+    xcm = cx - rot @ cd
+    rel = x - xcm
+    # v_k = v_cm + ω × rel_k = v_cm - [rel_k]_× ω
+    a = np.zeros((3 * n, 6))
+    for k in range(n):
+        rx, ry, rz = rel[k]
+        a[3 * k:3 * k + 3, :3] = np.eye(3)
+        a[3 * k:3 * k + 3, 3:] = -np.array([[0.0, -rz, ry], [rz, 0.0, -rx], [-ry, rx, 0.0]])
+    sol = np.linalg.lstsq(a, v.reshape(-1), rcond=None)[0]
+    return xcm, quat_from_matrix(rot), sol[:3], sol[3:]
+
+
+def scene_from_dump(res, frame, charge: bool = True) -> Scene:
+    """The scene of a resolved case with the bed of a LIGGGHTS dump frame.
+
+    ``frame`` is a :class:`tribodem.analysis.dump.DumpFrame` with ``id mol type x y z
+    vx vy vz``; atom ids are consecutive within a body in template order (run-directory
+    contract). Tangential contact histories are not in a dump: they restart at zero.
+    The drum turns at the case's rpm (the frame is the charge start).
+    """
+    base = scene_from_case(res, rotating=True, charge=charge)
+    ids, mol, typ = frame.ints("id"), frame.ints("mol"), frame.ints("type")
+    xyz = np.column_stack([frame["x"], frame["y"], frame["z"]])
+    vel = np.column_stack([frame["vx"], frame["vy"], frame["vz"]])
+    order = np.lexsort((ids, mol))
+    by_type = {t.atom_type: k for k, t in enumerate(base.templates)}
+    bodies = np.unique(mol[order], return_index=True)[1]
+    bt, pos, quat, v_cm, omega = [], [], [], [], []
+    bounds = [*list(bodies), order.size]
+    for b0, b1 in itertools.pairwise(bounds):
+        sel = order[b0:b1]
+        k = by_type[int(typ[sel[0]])]
+        tpl = base.templates[k]
+        if tpl.nspheres != sel.size:
+            raise EngineError(f"dump {frame.source}: body mol {int(mol[sel[0]])} has {sel.size} "
+                              f"spheres, its template {tpl.name!r} has {tpl.nspheres}")
+        xc, q, vc, w = bodies_from_spheres(tpl.offsets, xyz[sel], vel[sel])
+        bt.append(k)
+        pos.append(xc)
+        quat.append(q)
+        v_cm.append(vc)
+        omega.append(w)
+    base.body_template = np.asarray(bt, dtype=np.int64)
+    base.position, base.quaternion = np.array(pos), np.array(quat)
+    base.velocity, base.omega = np.array(v_cm), np.array(omega)
+    return base

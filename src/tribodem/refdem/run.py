@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from tribodem.errors import CaseError
-from tribodem.refdem.case_scene import scene_from_case
+from tribodem.refdem.case_scene import scene_from_case, scene_from_dump
 from tribodem.refdem.engine import Simulation
 from tribodem.refdem.output import ThermoLog, write_dump
 
@@ -64,9 +64,31 @@ def _thermo_row(sim: Simulation, charging: bool, charge_start: int) -> list[floa
     return row
 
 
+def _first_rotation_frame(run: Path):
+    """The dump frame of another run at its charge start (its settled bed)."""
+    from tribodem.analysis.dump import iter_dump_frames, sorted_dump_paths
+    from tribodem.deck.rundir import read_manifest
+
+    man = read_manifest(run)
+    if "charge_start_step" not in man:
+        raise CaseError(f"--start-from {run}: run.json has no charge_start_step; the run has "
+                        "not settled yet")
+    start = int(man["charge_start_step"])
+    for frame in iter_dump_frames(sorted_dump_paths(run.glob(man["dump_glob"]))):
+        if frame.step == start:
+            return frame
+    raise CaseError(f"--start-from {run}: no dump at its charge start step {start}")
+
+
 def simulate_reference(run_dir: str | Path, report: Callable[[str], None] | None = _status,
-                       report_every: float = 5.0) -> ReferenceResult:
+                       report_every: float = 5.0,
+                       start_from: str | Path | None = None) -> ReferenceResult:
     """Run the case of ``run_dir`` with the reference engine; see the module docstring.
+
+    With ``start_from`` (another run directory of the same case, e.g. a LIGGGHTS run)
+    the settling phase is skipped: the bed of that run's charge-start dump is taken
+    (poses and velocities fitted to its primary spheres, tangential histories zero)
+    and the rotation starts at the same step number, so the two runs' dumps pair up.
 
     Raises
     ------
@@ -85,7 +107,12 @@ def simulate_reference(run_dir: str | Path, report: Callable[[str], None] | None
     res = resolve_case(load_case(case_file), check=False)
     c = res.case
     r_min = min(float(k.geometry.spheres[:, 3].min()) for k in res.kinds)
-    sim = Simulation(scene_from_case(res), skin=SKIN_FACTOR * r_min, charging=False)
+    if start_from is not None:
+        frame = _first_rotation_frame(Path(start_from))
+        sim = Simulation(scene_from_dump(res, frame), skin=SKIN_FACTOR * r_min, charging=False)
+        sim.step_count, sim.time = frame.step, frame.step * sim.dt
+    else:
+        sim = Simulation(scene_from_case(res), skin=SKIN_FACTOR * r_min, charging=False)
     margin = BOX_MARGIN * c.drum.diameter
     hx, hr = 0.5 * c.drum.length + margin, c.drum.radius + margin
     box = np.array([[-hx, hx], [-hr, hr], [-hr, hr]])
@@ -98,10 +125,12 @@ def simulate_reference(run_dir: str | Path, report: Callable[[str], None] | None
     with open(run_dir / LOG_NAME, "w", encoding="utf-8") as fh:
         log = ThermoLog(fh)
         log.line(f"tribodem reference DEM (pure numpy), case {c.name}, units si")
-        log.begin(["Step", "Time", "Atoms", "KinEng", "c_vmax"], 0)
+        if start_from is not None:
+            log.line(f"tribodem: bed taken from {start_from} at step {sim.step_count}")
+        log.begin(["Step", "Time", "Atoms", "KinEng", "c_vmax"], sim.step_count)
         log.row(_thermo_row(sim, False, 0))
         t_phase = time.monotonic()
-        while True:
+        while start_from is None:
             for _ in range(max(1, check // thermo)):
                 sim.step(thermo)
                 log.row(_thermo_row(sim, False, 0))
