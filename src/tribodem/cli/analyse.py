@@ -10,8 +10,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "analyse", help="analyse a run directory: σ_p(t), k_c fit, charge maps, τ, figures",
         description="Read RUN/run.json, the dumps and the LIGGGHTS log; write "
         "RUN/analysis/{timeseries.csv, fit.json, polar_maps.csv, radial_profile.csv, "
-        "charge_by_index.csv, particle_charges.csv, polar_grid.csv} and PNG figures (Pei et al. 2015 "
-        "Figs 8, 11-18). SI units.")
+        "charge_by_index.csv, particle_charges.csv, polar_grid.csv} and PNG figures "
+        "(Pei et al. 2015 Figs 8, 11-18). SI units.")
     p.add_argument("run", help="run directory (holds run.json)")
     p.add_argument("--json", action="store_true", help="print fit.json to stdout")
     p.add_argument("--times", type=float, nargs="+", metavar="T",
