@@ -33,7 +33,7 @@ import warnings
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import BinaryIO
+from typing import BinaryIO, NoReturn
 
 import numpy as np
 import pandas as pd
@@ -157,7 +157,7 @@ class _LineReader:
             self.fail(f"expected {expect!r}, found {line[:60].decode(errors='replace')!r}")
         return line
 
-    def fail(self, what: str, lineno: int | None = None) -> None:
+    def fail(self, what: str, lineno: int | None = None) -> NoReturn:
         raise DumpError(
             f"{self.source} line {lineno or self.lineno}: malformed LIGGGHTS dump: {what}; "
             "re-run or delete the damaged file"
@@ -168,8 +168,8 @@ class _LineReader:
         try:
             return kind(line.decode())
         except ValueError:
-            self.fail(f"expected one {kind.__name__}, found {line[:60].decode(errors='replace')!r}")
-            raise  # unreachable; keeps type checkers happy
+            found = line[:60].decode(errors="replace")
+            self.fail(f"expected one {kind.__name__}, found {found!r}")
 
 
 BATCH_BYTES = 8 << 20
