@@ -1,0 +1,69 @@
+"""A small drum in both engines from the same settled bed: statistical agreement.
+
+LIGGGHTS settles 40 eight-sphere particles (cases/quick.toml, E × 1e-4) and rotates them
+for 0.04 s; the reference starts from LIGGGHTS' charge-start dump. Contact chaos and the
+tangential histories the dump does not hold decorrelate the trajectories within
+milliseconds, so only statistics can agree: the cumulative wall- and pair-collision
+counts N (~100-150 by the end) and the total particle charge. Two independent runs
+would differ by ~√N (Poisson, ~9 % at N ≈ 130); the band is 20 % (≈ 2.3 σ), one run
+pair having shown 1-4 %.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tribodem.analysis.dump import iter_dump_frames, sorted_dump_paths
+from tribodem.cli import main
+
+pytestmark = [pytest.mark.liggghts, pytest.mark.slow]
+
+ROOT = Path(__file__).resolve().parents[2]
+SETS = ["particles.count=40", "run.duration=0.04", "run.dump_interval=0.01",
+        "run.settle_velocity=0.01", "run.settle_max_time=0.1"]
+BAND = 0.20
+
+
+def _frames(run: Path) -> dict:
+    return {f.step: f for f in iter_dump_frames(sorted_dump_paths(run.glob("post/dump.*.txt")))}
+
+
+def test_small_drum_statistics_agree(tmp_path, capsys):
+    from tribodem.deck.simulate import simulate
+    from tribodem.engine import find_driver
+    from tribodem.errors import EngineError
+    from tribodem.refdem.run import simulate_reference
+
+    try:
+        find_driver()
+    except EngineError as exc:
+        pytest.skip(f"liggghts-tribo not built: {exc}")
+    runs = {}
+    for name in ("liggghts", "reference"):
+        runs[name] = tmp_path / name
+        argv = ["deck", str(ROOT / "cases" / "quick.toml"), "-o", str(runs[name])]
+        for s in SETS:
+            argv += ["--set", s]
+        assert main(argv) == 0
+    simulate(runs["liggghts"], nprocs=1, report=None)
+    simulate_reference(runs["reference"], report=None, start_from=runs["liggghts"])
+    lig, ref = _frames(runs["liggghts"]), _frames(runs["reference"])
+    steps = sorted(set(lig) & set(ref))
+    assert len(steps) >= 4
+    with capsys.disabled():
+        for step in steps:
+            a, b = lig[step], ref[step]
+            print(f"step {step}: sum q {a['f_tribo[1]'].sum():.4e} / {b['f_tribo[1]'].sum():.4e} C,"
+                  f" wall {a['f_tribo[2]'].sum():.0f} / {b['f_tribo[2]'].sum():.0f}, "
+                  f"pair {a['f_tribo[3]'].sum() / 2:.0f} / {b['f_tribo[3]'].sum() / 2:.0f}")
+    first, last = lig[steps[0]], ref[steps[0]]
+    assert np.allclose([first["x"], first["y"], first["z"]], [last["x"], last["y"], last["z"]],
+                       rtol=0, atol=1e-12)  # the same bed
+    a, b = lig[steps[-1]], ref[steps[-1]]
+    for col in ("f_tribo[1]", "f_tribo[2]", "f_tribo[3]"):
+        sa, sb = a[col].sum(), b[col].sum()
+        assert sa > 0.0
+        assert abs(sb - sa) <= BAND * sa, col
