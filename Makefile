@@ -37,11 +37,7 @@ plugin: venv
 	@if [ -f liggghts_plugin/CMakeLists.txt ]; then $(VENV)/bin/tribodem build-plugin; fi
 
 demo: setup
-	@mkdir -p $(DEMO_RUN)
-	$(VENV)/bin/tribodem drum --diameter 3e-3 --length 5e-3 --triangles 504 -o $(DEMO_RUN)/drum.stl --force
-	@if $(VENV)/bin/tribodem shape --help >/dev/null 2>&1; then \
-	  $(VENV)/bin/tribodem shape pei2015-dmax-III --seed 1 -o $(DEMO_RUN)/particle.stl --force && \
-	  $(VENV)/bin/tribodem describe $(DEMO_RUN)/particle.stl; fi
+	$(VENV)/bin/tribodem run cases/quick.toml -o $(DEMO_RUN) --force
 
 test: setup
 	$(VENV)/bin/pytest -q
