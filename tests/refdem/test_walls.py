@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 import trimesh
 
 from tribodem.mesh.drum import make_drum
@@ -52,3 +53,36 @@ def test_drum_lateral_strips_are_coplanar_groups():
     # vertices on the side lie on straight axial lines: their corners are inactive;
     # only the rim vertices (cap-side junction) can have an active corner
     assert topo.active[:, 1:4].sum() <= 2 * drum.segments
+
+
+def test_ball_on_a_rotating_turntable_circles_at_two_sevenths():
+    """A solid ball rolling without slipping on a turntable turning at ω (a moving
+    mesh, ``move_mesh``) moves on a circle at Ω = 2ω/7 = ω I/(I + m r²): this checks
+    the wall velocity at the contact, the rolling kinematics and the tangential
+    history across moving triangles."""
+    import math
+
+    from tribodem.refdem import Material, Scene, Simulation, WallMesh
+    from tribodem.refdem.builders import plane_wall, sphere_template
+
+    r, omega = 1e-3, 50.0
+    plate = plane_wall(20e-3, divisions=2)
+    wall = WallMesh(vertices=plate.vertices, faces=plate.faces, atom_type=2,
+                    angular_velocity=omega, axis=(0.0, 0.0, 1.0), move_mesh=True)
+    tables = {(1, 1): 0.5, (1, 2): 0.5, (2, 2): 0.5}
+    friction = {(1, 1): 1.0, (1, 2): 1.0, (2, 2): 1.0}
+    sim = Simulation(Scene(templates=[sphere_template(r, 2500.0)], body_template=np.array([0]),
+                           position=np.array([[2e-3, 0.0, r - 1e-7]]),
+                           quaternion=np.array([[1.0, 0, 0, 0]]),
+                           materials={1: Material(1e7, 0.3), 2: Material(1e7, 0.3)},
+                           restitution=tables, friction=friction, timestep=1e-5, walls=[wall]))
+    t, angle = [], []
+    for _ in range(240):
+        sim.step(50)
+        t.append(sim.time)
+        angle.append(math.atan2(sim.vcm[0, 1], sim.vcm[0, 0]))
+    t, angle = np.array(t), np.unwrap(angle)
+    late = t > 0.02  # after the initial slip
+    rate = np.polyfit(t[late], angle[late], 1)[0]
+    assert rate == pytest.approx(2.0 * omega / 7.0, rel=5e-3)
+    assert sim.walls.angle[0] == pytest.approx(omega * sim.time, rel=1e-12)
