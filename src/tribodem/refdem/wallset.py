@@ -72,6 +72,12 @@ class WallSet:
         self.normal = nrm
         self.dual0 = (g11[:, None] * e0 - g01[:, None] * e1) / det[:, None]
         self.dual1 = (g00[:, None] * e1 - g01[:, None] * e0) / det[:, None]
+        # heights over the edges opposite vertices a, b, c: a barycentric coordinate
+        # -λ_k times h_k is the in-plane distance outside that edge
+        area2 = np.sqrt(det)
+        self.heights = np.column_stack([area2 / np.linalg.norm(c - b, axis=1),
+                                        area2 / np.linalg.norm(c - a, axis=1),
+                                        area2 / np.linalg.norm(b - a, axis=1)])
         self.centroid = self.tri.mean(axis=1)
         self.bound = np.linalg.norm(self.tri - self.centroid[:, None, :], axis=2).max(axis=1)
         self.omega = np.array([w.angular_velocity for w in self.walls], dtype=float)
@@ -157,6 +163,13 @@ class WallSet:
         cp = pn - hn[:, None] * nrm[near]
         ok = face.copy()
         other = np.flatnonzero(~face)
+        if other.size:
+            # lower bound of the distance: plane distance and distance outside an edge
+            to = t[other]
+            lam = np.column_stack([1.0 - s0[other] - s1[other], s0[other], s1[other]])
+            outside = np.max(-lam * self.heights[to], axis=1)
+            rr = rad[near][other]
+            other = other[hn[other] ** 2 + outside**2 < rr * rr]
         if other.size:
             to = t[other]
             q, region = closest_points(pn[other], self.tri[to, 0], self.tri[to, 1], self.tri[to, 2])
