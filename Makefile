@@ -46,6 +46,8 @@ lint: venv
 	$(VENV)/bin/ruff check src tests benchmarks
 	$(VENV)/bin/ruff format --check src tests benchmarks
 	$(VENV)/bin/mypy
+	cmake -S liggghts_plugin -B build/lint-plugin -DTRIBO_WERROR=ON -DCMAKE_BUILD_TYPE=Release >/dev/null
+	cmake --build build/lint-plugin -j 2
 
 clean:
 	rm -rf $(VENV) liggghts_plugin/build build

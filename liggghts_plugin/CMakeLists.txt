@@ -74,7 +74,11 @@ if(NOT TRIBO_SKIP_ABI_CHECK)
   message(STATUS "LIGGGHTS ABI check passed: ${_abi_summary}")
 endif()
 
+option(TRIBO_WERROR "Treat warnings in tribodem's own code as errors (make lint)" OFF)
 set(TRIBO_WARN -Wall -Wextra)
+if(TRIBO_WERROR)
+  list(APPEND TRIBO_WARN -Werror)
+endif()
 
 add_library(liggghts_tribo SHARED
   src/fix_tribocharge.cpp
