@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import filecmp
 import json
 import math
 import os
@@ -181,6 +182,17 @@ def _classify(text: str) -> str:
     return "engine error"
 
 
+def _same_bed(sweep_dir: Path, a: str | None, b: str | None) -> bool:
+    """Whether two points' settled beds are the same: same name, or byte-identical
+    ``restart/settled.restart`` files (LIGGGHTS on one rank is deterministic)."""
+    if a == b:
+        return True
+    if a is None or b is None:
+        return False
+    fa, fb = (sweep_dir / x / "restart" / "settled.restart" for x in (a, b))
+    return fa.is_file() and fb.is_file() and filecmp.cmp(fa, fb, shallow=False)
+
+
 def run_point(p: Point, sweep_dir: Path, engine: str = "liggghts", nprocs: int = 1,
               force: bool = False) -> dict[str, Any]:
     """Render, run and analyse one point; return (and store) its record."""
@@ -188,9 +200,17 @@ def run_point(p: Point, sweep_dir: Path, engine: str = "liggghts", nprocs: int =
     rec_path = run_dir / "study.json"
     if rec_path.is_file() and not force:
         rec = json.loads(rec_path.read_text())
-        if rec.get("overrides") == p.overrides and rec.get("engine") == engine:
+        ran = rec.get("status") == "ok" or "sim_wall_s" in rec  # a real result, not a skip
+        if (ran and sorted(rec.get("overrides", [])) == sorted(p.overrides)
+                and rec.get("engine") == engine
+                and _same_bed(sweep_dir, rec.get("settle_from"), p.settle_from)):
             return rec
     sweep_dir.mkdir(parents=True, exist_ok=True)
+    if p.settle_from and not (sweep_dir / p.settle_from / "restart" / "settled.restart").is_file():
+        # checked before rendering: `deck --force` would wipe this point's earlier results
+        print(f"{p.name}: skipped, no settled bed in {sweep_dir / p.settle_from}", flush=True)
+        return {"point": p.name, **p.values, "status": "failed",
+                "failure": f"no settled bed (point {p.settle_from} failed)"}
     log = sweep_dir / f"{p.name}.log"
     log.write_text("")
     rec: dict[str, Any] = {"point": p.name, "case": str(p.case), "overrides": p.overrides,

@@ -47,31 +47,40 @@ COLUMNS = ["point", "status", "failure", "k_s_factor", "k_s", "max_gain", "overs
 
 
 def points(duration: float, factors: tuple[float, ...] = FACTORS) -> list[Point]:
-    """The sweep points; the k_s = 0.02 point settles the bed the others restart from."""
-    base = f"ks{1.0:g}"
-    common = [f"run.duration={duration}", "run.dump_interval=0.02", "run.restart_interval=10"]
-    pts = [Point(base, QUICK, [*common, f"charge.k_s={K_S_PAPER}"],
-                 {"k_s_factor": 1.0}, timeout=3600)]
+    """A settling point (20 ms of rotation, not charted), then one point per k_s factor,
+    each restarted from that settled bed so that every point sees the same bed."""
+    common = ["run.dump_interval=0.02", "run.restart_interval=10"]
+    pts = [Point("settle", QUICK, [*common, "run.duration=0.02"], {"role": "settle"},
+                 timeout=3600)]
     for f in factors:
-        if f == 1.0:
-            continue
-        pts.append(Point(f"ks{f:g}", QUICK, [*common, f"charge.k_s={K_S_PAPER * f:.6g}"],
-                         {"k_s_factor": f}, settle_from=base, timeout=3600))
-    return sorted(pts, key=lambda p: p.values["k_s_factor"])
+        pts.append(Point(f"ks{f:g}", QUICK, [*common, f"run.duration={duration}",
+                                              f"charge.k_s={K_S_PAPER * f:.6g}"],
+                         {"k_s_factor": f}, settle_from="settle", timeout=3600))
+    return pts
 
 
 def failure_points(recs: list[dict]) -> dict[str, float | None]:
-    """Smallest k_s factor with g_max > 1, with g_max > 2, and with σ_final off by > 5 %."""
+    """Smallest k_s factor where each criterion fails.
+
+    ``gain_above_1`` / ``gain_above_2``: largest g over 1 (overshoot) / 2 (divergence);
+    ``not_proportional``: k_c (σ_∞ fixed) / k_s more than 5 % below that of the smallest
+    k_s (the linear regime g ≪ 1); ``bed_overshoot``: σ_p at the end more than 5 % above
+    the analytic σ_∞.
+    """
     ok = sorted((r for r in recs if r.get("status") == "ok"), key=lambda r: r["k_s_factor"])
 
     def first(pred) -> float | None:
         return next((r["k_s_factor"] for r in ok if pred(r)), None)
 
+    lin = next((r for r in ok if finite(r.get("k_c_fixed"))), None)
+    slope = lin["k_c_fixed"] / lin["k_s"] if lin else None
     return {
         "gain_above_1": first(lambda r: finite(r.get("max_gain")) and r["max_gain"] > 1),
         "gain_above_2": first(lambda r: finite(r.get("max_gain")) and r["max_gain"] > 2),
-        "sigma_off_5pct": first(lambda r: finite(r.get("sigma_inf")) and r.get("fit_ok")
-                                and abs(r["sigma_inf"] / r["sigma_inf_analytic"] - 1) > 0.05),
+        "not_proportional": first(lambda r: slope is not None and finite(r.get("k_c_fixed"))
+                                  and r["k_c_fixed"] / (slope * r["k_s"]) < 0.95),
+        "bed_overshoot": first(lambda r: finite(r.get("sigma_final"))
+                               and r["sigma_final"] > 1.05 * r["sigma_inf_analytic"]),
     }
 
 
@@ -84,6 +93,9 @@ def plot(recs: list[dict], out: Path) -> None:
 
     ok = sorted((r for r in recs if r.get("status") == "ok"), key=lambda r: r["k_s"])
     bad = [r for r in recs if r.get("status") != "ok"]
+    if not ok:
+        print("gain: no finished point to plot")
+        return
     fig, axs = plt.subplots(1, 3, figsize=(13, 4.2))
     ks = [r["k_s"] for r in ok]
     base = next((r for r in ok if r["k_s_factor"] == 1.0), None)
@@ -94,10 +106,12 @@ def plot(recs: list[dict], out: Path) -> None:
     free = [r for r in ok if r.get("fit_ok") and finite(r.get("k_c"))]
     ax.errorbar([r["k_s"] for r in free], [r["k_c"] for r in free],
                 yerr=[r.get("k_c_err") or 0 for r in free], fmt="s--", label="k_c, free fit")
-    if base and finite(base.get("k_c_fixed")):
+    lin = next((r for r in ok if finite(r.get("k_c_fixed"))), None)
+    if lin:
         xs = [min(ks), max(ks)]
-        ax.plot(xs, [base["k_c_fixed"] * x / base["k_s"] for x in xs], "k:", lw=1,
-                label="k_c ∝ k_s (from k_s = 0.02)")
+        ax.plot(xs, [lin["k_c_fixed"] * x / lin["k_s"] for x in xs], "k:", lw=1,
+                label=f"k_c ∝ k_s (through k_s = {lin['k_s']:g})")
+    del base
     ax.set(xscale="log", yscale="log", xlabel="k_s [C m⁻² V⁻¹]", ylabel="k_c [1/s]",
            title="charging rate")
     ax = axs[1]
@@ -125,7 +139,8 @@ def plot(recs: list[dict], out: Path) -> None:
     fails = failure_points(recs)
     for a in axs:
         for key, color, txt in (("gain_above_1", "tab:orange", "g>1"),
-                                ("gain_above_2", "tab:red", "g>2")):
+                                ("gain_above_2", "tab:red", "g>2"),
+                                ("not_proportional", "tab:green", "k_c ∝ k_s −5 %")):
             f = fails.get(key)
             if f is not None:
                 a.axvline(K_S_PAPER * f, color=color, lw=0.8, ls=":")
@@ -160,6 +175,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     recs = collect(pts, sweep) if a.plot_only else run_points(pts, sweep, a.engine, a.jobs,
                                                               a.force)
+    recs = [r for r in recs if r.get("role") != "settle"]
     a.out.mkdir(parents=True, exist_ok=True)
     write_csv(recs, a.out / "gain.csv", COLUMNS)
     fails = failure_points(recs)

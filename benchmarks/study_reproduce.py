@@ -24,6 +24,7 @@ of each rendered case on one rank.
 
 from __future__ import annotations
 
+import itertools
 import json
 import shutil
 import subprocess
@@ -101,6 +102,66 @@ def row(case: str, rec: dict[str, Any] | None, run_dir: Path, settings: str,
     if fit.is_file():
         r["t_tau_below_5pct"] = json.loads(fit.read_text()).get("t_tau_below_5pct")
     return r
+
+
+def wall_to_bed(run_dir: Path, t: float = 0.33) -> float | None:
+    """Mean primary-sphere charge of the outermost occupied ring over that of the inner
+    occupied rings, at the dump frame nearest ``t`` [-] (> 1: charge sits at the wall)."""
+    import pandas as pd
+
+    f = run_dir / "analysis" / "radial_profile.csv"
+    if not f.is_file():
+        return None
+    rp = pd.read_csv(f)
+    tt = rp["time"].unique()
+    near = tt[abs(tt - t).argmin()]
+    fr = rp[(rp["time"] == near) & (rp["count"] > 0)].sort_values("ring")
+    if len(fr) < 2:
+        return None
+    outer = fr.iloc[-1]
+    inner = fr.iloc[:-1]
+    q_in = inner["charge"].sum() / inner["count"].sum()
+    return float(outer["charge"] / outer["count"] / q_in) if q_in > 0 else None
+
+
+def findings(rows: list[dict[str, Any]], sweep: Path, name: Any) -> list[str]:
+    """The paper's qualitative findings, evaluated on the finished rows (numbers only)."""
+    ok = {r["case"]: r for r in rows if r.get("status") == "ok"}
+    kc = {c: r.get("k_c_fixed") for c, r in ok.items() if finite(r.get("k_c_fixed"))}
+    out = []
+    ratios = {c: wall_to_bed(sweep / name(c)) for c in ok}
+    ratios = {c: v for c, v in ratios.items() if v is not None}
+    if ratios:
+        out.append("charge starts at the wall: mean sphere charge of the outer ring / inner "
+                   "rings at t ≈ 0.33 s = " + ", ".join(f"{c} {v:.2f}" for c, v in ratios.items()))
+    dmax = [c for c in CASES[:4] if c in kc]
+    if len(dmax) >= 2:
+        seq = ", ".join(f"{c.split('-')[-1]} (D_32 {ok[c]['d32'] * 1e4:.2f}) {kc[c]:.3f}"
+                        for c in dmax)
+        mono = all(kc[a] < kc[b] for a, b in itertools.pairwise(dmax))
+        out.append(f"smaller D_32 at equal D_max charges faster: k_c (σ_∞ fixed, 1/s) {seq}: "
+                   f"{'monotonic' if mono else 'NOT monotonic'} in D_32")
+    dv = [c for c in CASES[5:] if c in kc]
+    if len(dv) >= 2:
+        vals = [kc[c] for c in dv]
+        out.append(f"equal D_v gives similar k_c: spread (max − min)/mean = "
+                   f"{(max(vals) - min(vals)) / (sum(vals) / len(vals)):.1%} over {len(dv)} cases "
+                   f"(paper: {(0.50 - 0.43) / 0.475:.1%})")
+    sig = {c: (r.get("sigma_inf"), r.get("sigma_inf_err")) for c, r in ok.items()
+           if finite(r.get("sigma_inf"))}
+    if sig:
+        out.append("same σ_∞ (free fit, µC/m²; analytic 6.13): " + ", ".join(
+            f"{c} {v * 1e6:.2f} ± {e * 1e6 if finite(e) else float('nan'):.2f}"
+            for c, (v, e) in sig.items()))
+    tau = {c: r.get("t_tau_below_5pct") for c, r in ok.items()}
+    if tau:
+        out.append("τ below 5 % within 1 s: first time after the peak with τ < 5 %: " + ", ".join(
+            f"{c} {v:.2f} s" if finite(v) else f"{c} not reached" for c, v in tau.items()))
+    if "pei2015-sphere" in kc and "pei2015-dmax-I" in kc:
+        out.append(f"single sphere faster than particle I: k_c {kc['pei2015-sphere']:.3f} vs "
+                   f"{kc['pei2015-dmax-I']:.3f} 1/s, ratio "
+                   f"{kc['pei2015-sphere'] / kc['pei2015-dmax-I']:.2f} (paper 1.28/0.29 = 4.41)")
+    return out
 
 
 def _fmt(x: Any, scale: float = 1.0, fmt: str = ".3f") -> str:
@@ -210,8 +271,10 @@ def main(argv: list[str] | None = None) -> int:
     suffix = f"_{a.tag}" if a.tag else ""
     write_csv(rows, a.out / f"reproduction{suffix}.csv", COLUMNS)
     title = f"Reproduction ({settings}{', ' + a.tag if a.tag else ''}); {machine_note()['cpu']}"
-    (a.out / f"reproduction{suffix}.md").write_text(markdown(rows, title) + "\n")
-    print(markdown(rows, title))
+    found = findings(rows, sweep, name)
+    text = markdown(rows, title) + "\n" + "\n".join(f"- {x}" for x in found) + "\n"
+    (a.out / f"reproduction{suffix}.md").write_text(text)
+    print(text)
     return 0
 
 

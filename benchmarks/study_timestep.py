@@ -46,8 +46,8 @@ from study_common import (
     write_csv,
 )
 
-FRACTIONS = (0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5)
-"""dt / t_Rayleigh of the points."""
+FRACTIONS = (0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.7, 1.0)
+"""dt / t_Rayleigh of the points (the issue asks 0.05-0.5; 0.7 and 1.0 find the break)."""
 DRIFT_LIMIT = 0.01
 """Largest accepted energy drift per simulated second, relative to N m g D [-]."""
 KC_TOLERANCE = 0.05
@@ -71,14 +71,16 @@ def points(duration: float, energy_duration: float,
     for f in fractions:
         pts.append(Point(f"energy_f{f:g}", QUICK, [*cons, f"run.timestep={f} rayleigh"],
                          {"scene": "energy", "fraction": f}, timeout=1800))
-    base = "drum_f0.15"
-    drum = [f"run.duration={duration}", "run.dump_interval=0.02", "run.restart_interval=10",
-            "run.force_timestep=true"]
+    # the drum points restart from one bed settled at 0.15 t_R (20 ms of rotation, not charted)
+    drum = ["run.dump_interval=0.02", "run.restart_interval=10", "run.force_timestep=true"]
+    pts.append(Point("drum_settle", QUICK, [*drum, "run.duration=0.02",
+                                            "run.timestep=0.15 rayleigh"],
+                     {"scene": "settle", "fraction": 0.15}, timeout=3600))
     for f in fractions:
-        name = f"drum_f{f:g}"
-        pts.append(Point(name, QUICK, [*drum, f"run.timestep={f} rayleigh"],
-                         {"scene": "drum", "fraction": f},
-                         settle_from=None if name == base else base, timeout=3600))
+        pts.append(Point(f"drum_f{f:g}", QUICK, [*drum, f"run.duration={duration}",
+                                                  f"run.timestep={f} rayleigh"],
+                         {"scene": "drum", "fraction": f}, settle_from="drum_settle",
+                         timeout=3600))
     return pts
 
 
@@ -92,10 +94,65 @@ def _kabsch(template: np.ndarray, pos: np.ndarray) -> tuple[np.ndarray, np.ndarr
     return rot, qb - rot @ pb
 
 
+def _moduli(m: dict[str, Any]) -> tuple[float, float]:
+    """Effective DEM moduli E* of sphere-sphere and sphere-wall contacts [Pa] (one kind)."""
+    k = m["particle_types"]["1"]
+    s = float(m.get("stiffness_scale", 1.0))
+    e, nu = float(k["youngs_modulus"]) * s, float(k["poisson_ratio"])
+    ew = float(m["drum"].get("youngs_modulus", 2.1e11)) * s
+    nuw = float(m["drum"].get("poisson_ratio", 0.3))
+    return 1.0 / (2 * (1 - nu**2) / e), 1.0 / ((1 - nu**2) / e + (1 - nuw**2) / ew)
+
+
+def elastic_energy(x: np.ndarray, r: np.ndarray, mol: np.ndarray, moduli: tuple[float, float],
+                   drum: tuple[np.ndarray, np.ndarray]) -> float:
+    """Hertz elastic energy Σ (8/15) E* √R* δ^(5/2) of all contacts [J].
+
+    Pairs of spheres of different bodies, and each sphere with each facet plane of the
+    (convex) drum, ``drum`` = (normals, offsets) of :func:`drum_planes`. LIGGGHTS'
+    ``hertz`` force is (4/3) E* √R* δ^(3/2), whose potential this is.
+    """
+    from scipy.spatial import cKDTree
+
+    e_pair, e_wall = moduli
+    tree = cKDTree(x)
+    pairs = tree.query_pairs(2.0 * float(r.max()), output_type="ndarray")
+    energy = 0.0
+    if len(pairs):
+        i, j = pairs[:, 0], pairs[:, 1]
+        keep = mol[i] != mol[j]
+        i, j = i[keep], j[keep]
+        d = np.linalg.norm(x[i] - x[j], axis=1)
+        delta = r[i] + r[j] - d
+        c = delta > 0
+        rs = r[i][c] * r[j][c] / (r[i][c] + r[j][c])
+        energy += float(np.sum(8.0 / 15.0 * e_pair * np.sqrt(rs) * delta[c] ** 2.5))
+    normals, offsets = drum
+    # the drum is convex and the centres are inside it: distance to each facet plane
+    delta = r[:, None] - (offsets[None, :] - x @ normals.T)
+    c = delta > 0
+    rr = np.broadcast_to(r[:, None], delta.shape)
+    energy += float(np.sum(8.0 / 15.0 * e_wall * np.sqrt(rr[c]) * delta[c] ** 2.5))
+    return energy
+
+
+def drum_planes(stl: Path) -> tuple[np.ndarray, np.ndarray]:
+    """Distinct outward facet planes (unit normals n, offsets d = n·v) of the drum mesh."""
+    import trimesh
+
+    mesh = trimesh.load_mesh(stl, process=True)
+    n = np.asarray(mesh.face_normals)
+    d = np.einsum("ij,ij->i", n, mesh.triangles[:, 0, :])
+    key = np.round(np.column_stack([n, d / mesh.scale]), 9)
+    _u, idx = np.unique(key, axis=0, return_index=True)
+    return n[idx], d[idx]
+
+
 def body_energies(run_dir: Path) -> tuple[np.ndarray, np.ndarray, float]:
     """Total mechanical energy of the rigid bodies per dump frame.
 
-    E = Σ_b [½ m v_c² + ½ ωᵀ (R I Rᵀ) ω + m g z_c]  [J], with gravity along −z.
+    E = Σ_b [½ m v_c² + ½ ωᵀ (R I Rᵀ) ω + m g z_c] + Σ_contacts (8/15) E* √R* δ^(5/2)
+    [J], with gravity along −z (:func:`elastic_energy` for the contacts).
 
     Returns
     -------
@@ -115,7 +172,9 @@ def body_energies(run_dir: Path) -> tuple[np.ndarray, np.ndarray, float]:
         kinds[int(t)] = (float(k["mass"]), np.asarray(k["inertia"], dtype=float), sph[:, :3])
     start, dt = int(m["charge_start_step"]), float(m["timestep"])
     paths = sorted_dump_paths((run_dir / "post").glob("dump.*.txt"))
-    cols = ["id", "mol", "type", "x", "y", "z", "vx", "vy", "vz"]
+    cols = ["id", "mol", "type", "x", "y", "z", "vx", "vy", "vz", "radius"]
+    mat = _moduli(m)
+    drum = drum_planes(run_dir / "drum.stl")
     times, energies = [], []
     n_bodies = 0
     mass_total = 0.0
@@ -127,6 +186,7 @@ def body_energies(run_dir: Path) -> tuple[np.ndarray, np.ndarray, float]:
         v = np.column_stack([fr["vx"], fr["vy"], fr["vz"]])
         order = np.lexsort((ids, mol))
         ids, mol, typ, x, v = ids[order], mol[order], typ[order], x[order], v[order]
+        fr_radius = np.asarray(fr["radius"])[order]
         bounds = np.flatnonzero(np.diff(mol)) + 1
         e = 0.0
         mt = 0.0
@@ -148,6 +208,7 @@ def body_energies(run_dir: Path) -> tuple[np.ndarray, np.ndarray, float]:
             i_world = rot @ inertia @ rot.T
             e += 0.5 * mass * vc @ vc + 0.5 * omega @ i_world @ omega + mass * GRAVITY * zc
             mt += mass
+        e += elastic_energy(x, fr_radius, mol, mat, drum)
         times.append((fr.step - start) * dt)
         energies.append(e)
         n_bodies = len(bounds) + 1
@@ -281,6 +342,7 @@ def main(argv: list[str] | None = None) -> int:
         others = [q for q in points(a.duration, a.energy_duration)
                   if q.values["scene"] != a.scene]
         recs += collect(others, sweep)
+    recs = [r for r in recs if r.get("scene") != "settle"]
     for r in recs:
         add_energy(r, sweep / r["point"])
     verdict = judge(recs)
