@@ -1,13 +1,16 @@
 """Rough wall-time estimate of a run, from costs measured on this (shared, 2-core) machine.
 
 One rank, fix tribocharge on, a step costs about ``STEP_OVERHEAD + ATOM_COST · N`` seconds
-for N primary spheres: the fixed part is mesh and multisphere bookkeeping. Measured:
-320 spheres (cases/quick.toml, E/1e4): 20,000 steps in 3.83 s on one rank, i.e.
-1.9e-4 s/step, while the machine was shared; LIGGGHTS-NOTES: 2,400 spheres, 3.3 s per 10k
-steps without the fix, +41 % with the first fix prototype, i.e. 4.65e-4 s/step. Two ranks
-were slower than one at 320 spheres and 1.4× faster at 2,400, so extra ranks only divide
-the per-sphere part, with the measured efficiency. Settling is not known in advance: its
-simulated time is taken as :data:`SETTLE_GUESS` (at most ``run.settle_max_time``).
+for N primary spheres (the fixed part is mesh and multisphere bookkeeping). Measured here
+while other jobs shared the machine (load 5-8 on 2 cores): 2,400 spheres of
+pei2015-dmax-I, 10,000 rotation steps from the settled bed, 1.08 ms/step (CPU time);
+cases/quick.toml, 320 spheres, 637,774 steps in 200 s, 0.31 ms/step. On a quiet machine
+LIGGGHTS-NOTES has 0.47 ms/step at 2,400 spheres (with the first fix prototype), about
+half. A dense bed of large spheres (pei2015-sphere) ran at 0.54 ms/step for 300 spheres,
+twice the model. Two ranks were 1.4× faster at 2,400 spheres on a quiet machine
+(LIGGGHTS-NOTES) but slower than one on the shared machine, so extra ranks only divide the
+per-sphere part, with that efficiency. Settling is not known in advance: its simulated time
+is taken as :data:`SETTLE_GUESS` (at most ``run.settle_max_time``).
 """
 
 from __future__ import annotations
@@ -18,7 +21,7 @@ __all__ = ["ATOM_COST", "PARALLEL_EFFICIENCY", "SETTLE_GUESS", "STEP_OVERHEAD", 
 
 STEP_OVERHEAD = 1.5e-4
 """Fixed cost of one step on one rank [s] (504-triangle drum, fix multisphere)."""
-ATOM_COST = 1.3e-7
+ATOM_COST = 3.9e-7
 """Cost per primary sphere per step on one rank [s]."""
 PARALLEL_EFFICIENCY = 0.7
 """Speed-up of the per-sphere part per rank relative to ideal (1.4× at two ranks) [-]."""
