@@ -6,12 +6,14 @@ sphere union; the primary spheres come from :func:`tribodem.spheretree.build_sph
 sphere of the volume-equivalent diameter D_v at the centre of mass.
 
 Sphere-tree fits take seconds to tens of seconds, so each fit is cached on disk under
-``$TRIBODEM_CACHE`` (default ``~/.cache/tribodem``), keyed by a hash of the mesh and
-every fit parameter: a cached fit is the same fit, not an approximation.
+``$TRIBODEM_CACHE`` (default ``~/.cache/tribodem``), keyed by a hash of the mesh, every
+fit parameter and the sphere-tree source code: a cached fit is the same fit, not an
+approximation, and a change to the fitting code invalidates it.
 """
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import math
 import os
@@ -117,8 +119,21 @@ def particle_mesh(kind: ParticleKind, seed: int) -> trimesh.Trimesh:
     return mesh
 
 
+@functools.cache
+def _spheretree_code_hash() -> str:
+    """Hash of the sphere-tree sources: a changed fitting code invalidates the cache."""
+    import tribodem.spheretree
+
+    h = hashlib.sha256()
+    for path in sorted(Path(tribodem.spheretree.__file__).parent.glob("*.py")):
+        h.update(path.name.encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()
+
+
 def _fit_key(mesh: trimesh.Trimesh, kind: ParticleKind, seed: int) -> str:
     h = hashlib.sha256()
+    h.update(_spheretree_code_hash().encode())
     h.update(np.ascontiguousarray(mesh.vertices, dtype=np.float64).tobytes())
     h.update(np.ascontiguousarray(mesh.faces, dtype=np.int64).tobytes())
     h.update(
