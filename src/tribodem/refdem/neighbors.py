@@ -1,11 +1,10 @@
-"""Verlet-style candidate lists for sphere-sphere and sphere-triangle contacts.
+"""Verlet-style candidate list of sphere-sphere contacts.
 
-Candidates are built with a k-d tree (``scipy.spatial.cKDTree``) and a skin:
-a pair (i, j) of spheres of *different* bodies is a candidate if
-|x_i - x_j| < r_i + r_j + skin; a (sphere, triangle) pair if the sphere's
-distance to the triangle is below r + skin. Lists stay valid while no sphere
-has moved more than skin/2 (and, for walls, sphere plus wall motion stays
-below the skin); the engine checks that and rebuilds.
+Candidates are built with a k-d tree (``scipy.spatial.cKDTree``) and a skin: a pair
+(i, j) of spheres of *different* bodies is a candidate if |x_i - x_j| < r_i + r_j +
+skin. The list stays valid while no sphere has moved more than skin/2; the engine
+checks that every step and rebuilds. Sphere-triangle candidates are built by
+:meth:`tribodem.refdem.wallset.WallSet.candidates`.
 """
 
 from __future__ import annotations
@@ -14,9 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
-from tribodem.refdem.walls import closest_points
-
-__all__ = ["pair_candidates", "wall_candidates"]
+__all__ = ["pair_candidates"]
 
 IntArray = NDArray[np.int64]
 
@@ -43,31 +40,3 @@ def pair_candidates(x: NDArray[np.float64], radius: NDArray[np.float64], body: I
     i, j = i[keep], j[keep]
     order = np.lexsort((j, i))
     return i[order], j[order]
-
-
-def wall_candidates(x: NDArray[np.float64], radius: NDArray[np.float64],
-                    tri: NDArray[np.float64], bound: NDArray[np.float64],
-                    group: IntArray, skin: float) -> tuple[IntArray, IntArray]:
-    """Candidate (sphere, triangle) pairs sorted by sphere, coplanar group, triangle.
-
-    ``tri`` (m, 3, 3) current triangle vertices [m], ``bound`` (m,) bounding
-    radii about the centroids [m], ``group`` (m,) coplanar group ids.
-    """
-    empty = np.zeros(0, dtype=np.int64)
-    if x.shape[0] == 0 or tri.shape[0] == 0:
-        return empty, empty
-    tree = cKDTree(x)
-    centroid = tri.mean(axis=1)
-    lists = tree.query_ball_point(centroid, bound + float(radius.max()) + skin)
-    counts = np.fromiter((len(c) for c in lists), dtype=np.int64, count=len(lists))
-    if counts.sum() == 0:
-        return empty, empty
-    t = np.repeat(np.arange(tri.shape[0], dtype=np.int64), counts)
-    s = np.concatenate([np.asarray(c, dtype=np.int64) for c in lists if len(c)])
-    cp, _ = closest_points(x[s], tri[t, 0], tri[t, 1], tri[t, 2])
-    d = x[s] - cp
-    cut = radius[s] + skin
-    keep = np.einsum("ij,ij->i", d, d) < cut * cut
-    s, t = s[keep], t[keep]
-    order = np.lexsort((t, group[t], s))
-    return s[order], t[order]
