@@ -86,14 +86,14 @@ def test_sphere_tree_fits_are_cached_exactly(write_case, tmp_path, monkeypatch):
     from tribodem.case.geometry import cache_dir
 
     monkeypatch.setenv("TRIBODEM_CACHE", str(tmp_path / "cache"))
-    fit = 'spheres = 4\nsphere_fit = "cover"\nsphere_seeds = 300'
-    first = resolve_case(load_case(write_case(particles=fit)))
+    fit = ["particles.spheres=4", "particles.sphere_fit=cover", "particles.sphere_seeds=300"]
+    first = resolve_case(load_case(write_case(), overrides=fit))
     files = list(cache_dir().glob("*.npy"))
     assert len(files) == 1
-    again = resolve_case(load_case(write_case(particles=fit)))
+    again = resolve_case(load_case(write_case(), overrides=fit))
     assert np.array_equal(first.kinds[0].geometry.spheres, again.kinds[0].geometry.spheres)
     assert first.kinds[0].geometry.spheres.shape == (4, 4)
-    fresh = resolve_case(load_case(write_case(particles=fit)), use_cache=False)
+    fresh = resolve_case(load_case(write_case(), overrides=fit), use_cache=False)
     assert np.array_equal(first.kinds[0].geometry.spheres, fresh.kinds[0].geometry.spheres)
-    resolve_case(load_case(write_case(particles=fit.replace("300", "400"))))
+    resolve_case(load_case(write_case(), overrides=[*fit, "particles.sphere_seeds=400"]))
     assert len(list(cache_dir().glob("*.npy"))) == 2  # another parameter, another fit
