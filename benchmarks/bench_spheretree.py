@@ -179,26 +179,33 @@ def read_csv(path: Path) -> list[dict]:
 
 
 def tables(rows: list[dict]) -> str:
-    """Markdown tables: per preset at N = 8 and N = 32, and means over presets per (method, N)."""
-    lines = ["| preset | method | N | IoU | volume error | inertia error | max_out/D_v | "
+    """Markdown tables: per preset at N = 8 asked, and means over presets per (method, N asked)."""
+    lines = ["| preset | method | N obtained | IoU | volume error | inertia error | max_out/D_v | "
              "max_in/D_v | CPU s |", "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        if r["n"] in (8, 32) or r["method"].startswith("clump-FM"):
+        if r["n_requested"] == 8:
             lines.append(f"| {r['preset']} | {r['method']} | {r['n']} | {r['iou']:.3f} | "
                          f"{r['volume_error']:+.3f} | {r['inertia_error']:.3f} | "
                          f"{r['max_out_rel']:.3f} | {r['max_in_rel']:.3f} | {r['cpu_s']:.2f} |")
-    lines += ["", "| method | N | presets | mean IoU | min IoU | mean abs volume error | "
-              "mean inertia error | mean CPU s |", "|---|---|---|---|---|---|---|---|"]
+    lines += ["", "| method | N asked | runs | mean N obtained | mean IoU | min IoU | "
+              "mean abs volume error | mean inertia error | mean CPU s |",
+              "|---|---|---|---|---|---|---|---|---|"]
     for m in sorted({r["method"] for r in rows}):
-        for n in sorted({r["n"] for r in rows if r["method"] == m}):
-            sel = [r for r in rows if r["method"] == m and r["n"] == n]
+        for n in sorted({_n(r) for r in rows if r["method"] == m}):
+            sel = [r for r in rows if r["method"] == m and _n(r) == n]
             lines.append(
-                f"| {m} | {n} | {len(sel)} | {np.mean([r['iou'] for r in sel]):.3f} | "
+                f"| {m} | {n} | {len(sel)} | {np.mean([r['n'] for r in sel]):.1f} | "
+                f"{np.mean([r['iou'] for r in sel]):.3f} | "
                 f"{min(r['iou'] for r in sel):.3f} | "
                 f"{np.mean([abs(r['volume_error']) for r in sel]):.3f} | "
                 f"{np.mean([r['inertia_error'] for r in sel]):.3f} | "
                 f"{np.mean([r['cpu_s'] for r in sel]):.2f} |")
     return "\n".join(lines)
+
+
+def _n(r: dict) -> int:
+    """N asked for (FM takes none: the N it produced)."""
+    return int(r["n_requested"]) or int(r["n"])
 
 
 def plot(rows, out: Path) -> None:
@@ -211,13 +218,14 @@ def plot(rows, out: Path) -> None:
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
     for m in methods:
         sel = [r for r in rows if r["method"] == m]
-        ns = sorted({r["n"] for r in sel})
-        iou = [np.mean([r["iou"] for r in sel if r["n"] == n]) for n in ns]
-        t = [np.mean([r["cpu_s"] for r in sel if r["n"] == n]) for n in ns]
+        ns = sorted({_n(r) for r in sel})
+        iou = [np.mean([r["iou"] for r in sel if _n(r) == n]) for n in ns]
+        t = [np.mean([r["cpu_s"] for r in sel if _n(r) == n]) for n in ns]
         style = "-o" if m.startswith("tribodem") else "--s"
         axes[0].plot(ns, iou, style, label=m, ms=4)
         axes[1].plot(t, iou, style, label=m, ms=4)
-    axes[0].set(xscale="log", xlabel="number of spheres N", ylabel="IoU (mean over presets)",
+    axes[0].set(xscale="log", xlabel="spheres asked N (FM: obtained)",
+                ylabel="IoU (mean over presets)",
                 title="accuracy against N")
     axes[1].set(xscale="log", xlabel="build CPU time [s]", ylabel="IoU (mean over presets)",
                 title="accuracy against cost")
@@ -229,8 +237,8 @@ def plot(rows, out: Path) -> None:
     fig, ax = plt.subplots(figsize=(5.5, 4.2))
     for m in methods:
         sel = [r for r in rows if r["method"] == m]
-        ns = sorted({r["n"] for r in sel})
-        err = [np.mean([abs(r["volume_error"]) for r in sel if r["n"] == n]) for n in ns]
+        ns = sorted({_n(r) for r in sel})
+        err = [np.mean([abs(r["volume_error"]) for r in sel if _n(r) == n]) for n in ns]
         ax.plot(ns, err, "-o" if m.startswith("tribodem") else "--s", label=m, ms=4)
     ax.set(xscale="log", yscale="log", xlabel="number of spheres N",
            ylabel="|volume error| (mean over presets)", title="volume error against N")
