@@ -28,6 +28,7 @@ from __future__ import annotations
 import argparse
 import csv
 import filecmp
+import hashlib
 import json
 import math
 import os
@@ -42,6 +43,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 REPO = Path(__file__).resolve().parents[1]
 """Repository root (cases/ and docs/ are found from here)."""
 DEFAULT_RUNS = Path("/work/runs/study")
@@ -50,6 +53,11 @@ DEFAULT_OUT = REPO / "docs" / "results"
 """Where the small result files (CSV, PNG, JSON) go."""
 QUICK = REPO / "cases" / "quick.toml"
 """The small scene: 40 pei2015-dmax-III particles, 8 spheres, E × 1e-4 (cases/quick.toml)."""
+QUICK_SPHERES = REPO / "docs" / "results" / "quick_p1.spheres"
+"""The 8-sphere tree of the quick scene that the study's sweeps share (the sphere-tree fit
+of the code of 01:53 UTC on the study day). Later changes of the fitting code change the
+fit; points with ``pin_spheres`` get this file copied over ``RUN/particles/p1.spheres``
+after rendering, so that every point of a chart has the same particles."""
 
 _LOOP_RE = re.compile(r"^Loop time of (\S+) on (\d+) procs for (\d+) steps")
 
@@ -81,6 +89,7 @@ class Point:
     values: dict[str, Any] = field(default_factory=dict)
     settle_from: str | None = None
     timeout: float | None = None
+    pin_spheres: Path | None = None
 
 
 def machine_note() -> dict[str, Any]:
@@ -223,6 +232,14 @@ def run_point(p: Point, sweep_dir: Path, engine: str = "liggghts", nprocs: int =
     rc, wall, _cpu = _child(deck, log, None)
     if rc != 0:
         return _finish(rec, rec_path, run_dir, "failed", "case refused: " + _tail(log), log)
+    if p.pin_spheres is not None:
+        target = run_dir / "particles" / "p1.spheres"
+        if len(np.loadtxt(p.pin_spheres, ndmin=2)) != len(np.loadtxt(target, ndmin=2)):
+            return _finish(rec, rec_path, run_dir, "failed",
+                           f"pinned sphere tree {p.pin_spheres} has another sphere count", log)
+        shutil.copy2(p.pin_spheres, target)
+    rec["spheres_md5"] = hashlib.md5((run_dir / "particles" / "p1.spheres").read_bytes()
+                                     ).hexdigest()[:8]
     manifest = json.loads((run_dir / "run.json").read_text())
     rec.update(timestep=manifest["timestep"], rayleigh_time=manifest["rayleigh_time"],
                dt_fraction=manifest["timestep"] / manifest["rayleigh_time"],

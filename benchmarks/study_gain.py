@@ -26,6 +26,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from study_common import (
     QUICK,
+    QUICK_SPHERES,
     Point,
     collect,
     common_args,
@@ -51,7 +52,7 @@ def points(duration: float, factors: tuple[float, ...] = FACTORS) -> list[Point]
     each restarted from that settled bed so that every point sees the same bed."""
     common = ["run.dump_interval=0.02", "run.restart_interval=10"]
     pts = [Point("settle", QUICK, [*common, "run.duration=0.02"], {"role": "settle"},
-                 timeout=3600)]
+                 timeout=3600, pin_spheres=QUICK_SPHERES)]
     for f in factors:
         pts.append(Point(f"ks{f:g}", QUICK, [*common, f"run.duration={duration}",
                                               f"charge.k_s={K_S_PAPER * f:.6g}"],

@@ -23,6 +23,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from study_common import (
     QUICK,
+    QUICK_SPHERES,
     Point,
     collect,
     common_args,
@@ -41,7 +42,7 @@ def points(beds: int, duration: float) -> list[Point]:
     """One point per bed (each settles its own)."""
     common = [f"run.duration={duration}", "run.dump_interval=0.02", "run.restart_interval=100"]
     return [Point(f"bed{i}", QUICK, [*common, f"run.settle_check_interval={2.0e-3 * (i + 1):g}"],
-                  {"bed": i}, timeout=3600) for i in range(beds)]
+                  {"bed": i}, timeout=3600, pin_spheres=QUICK_SPHERES) for i in range(beds)]
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -32,6 +32,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from study_common import (
     QUICK,
+    QUICK_SPHERES,
     Point,
     common_args,
     finite,
@@ -64,7 +65,8 @@ def points(scales: tuple[float, ...], duration: float,
         for c in ("impact", *[c for c in corrections if c != "impact"]):
             pts.append(Point(f"s{s:g}_{c}", QUICK, [*common, f"charge.stiffness_correction={c}"],
                              {"stiffness_scale": s, "correction": c},
-                             settle_from=None if c == "impact" else base, timeout=7200))
+                             settle_from=None if c == "impact" else base, timeout=7200,
+                             pin_spheres=QUICK_SPHERES))
     return pts
 
 

@@ -37,6 +37,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from study_common import (
     QUICK,
+    QUICK_SPHERES,
     Point,
     collect,
     common_args,
@@ -60,27 +61,43 @@ COLUMNS = ["point", "status", "failure", "scene", "fraction", "timestep", "dt_fr
            "machine.cpu", "machine.load1"]
 
 
+def rayleigh_time_pinned(scale: float = 1e-4) -> float:
+    """Rayleigh time of the smallest sphere of the pinned tree (QUICK_SPHERES) at E × scale [s]
+    (quick.toml materials: ρ = 1500 kg/m³, E = 8.7e9 Pa, ν = 0.3)."""
+    from tribodem.physics.hertz import rayleigh_time
+
+    r_min = float(np.loadtxt(QUICK_SPHERES, ndmin=2)[:, 3].min())
+    return rayleigh_time(r_min, 1500.0, 8.7e9 * scale, 0.3)
+
+
 def points(duration: float, energy_duration: float,
            fractions: tuple[float, ...] = FRACTIONS) -> list[Point]:
-    """Energy-scene points (own insertion each) and drum points (shared settled bed)."""
+    """Energy-scene points (own insertion each) and drum points (shared settled bed).
+
+    All use the pinned sphere tree, and dt = fraction × its Rayleigh time in seconds (a
+    later sphere-tree fit would otherwise change the Rayleigh time the fraction refers to).
+    """
+    t_r = rayleigh_time_pinned()
     pts = []
     cons = ["particles.restitution=1.0", "particles.friction=0.0", "drum.restitution=1.0",
             "drum.friction=0.0", "drum.rpm=0.0", "run.settle_min_time=0.0",
             "run.settle_max_time=0.01", f"run.duration={energy_duration}",
             "run.dump_interval=0.005", "run.restart_interval=10", "run.force_timestep=true"]
     for f in fractions:
-        pts.append(Point(f"energy_f{f:g}", QUICK, [*cons, f"run.timestep={f} rayleigh"],
-                         {"scene": "energy", "fraction": f}, timeout=1800))
+        pts.append(Point(f"energy_f{f:g}", QUICK, [*cons, f"run.timestep={f * t_r:.6g}"],
+                         {"scene": "energy", "fraction": f}, timeout=1800,
+                         pin_spheres=QUICK_SPHERES))
     # the drum points restart from one bed settled at 0.15 t_R (20 ms of rotation, not charted)
     drum = ["run.dump_interval=0.02", "run.restart_interval=10", "run.force_timestep=true"]
     pts.append(Point("drum_settle", QUICK, [*drum, "run.duration=0.02",
-                                            "run.timestep=0.15 rayleigh"],
-                     {"scene": "settle", "fraction": 0.15}, timeout=3600))
+                                            f"run.timestep={0.15 * t_r:.6g}"],
+                     {"scene": "settle", "fraction": 0.15}, timeout=3600,
+                     pin_spheres=QUICK_SPHERES))
     for f in fractions:
         pts.append(Point(f"drum_f{f:g}", QUICK, [*drum, f"run.duration={duration}",
-                                                  f"run.timestep={f} rayleigh"],
+                                                  f"run.timestep={f * t_r:.6g}"],
                          {"scene": "drum", "fraction": f}, settle_from="drum_settle",
-                         timeout=3600))
+                         timeout=3600, pin_spheres=QUICK_SPHERES))
     return pts
 
 
