@@ -253,3 +253,24 @@ def test_paper_cases_render_and_start(name, tmp_path):
     labels = np.where(data[:, 1] > 0, data[:, 1], -data[:, 0])  # lone spheres: mol -1
     assert len(data) == res.natoms and len(np.unique(labels)) == 100
     assert out.end_step == out.charge_start_step + res.rotate_steps
+
+
+def test_two_ranks_through_mpirun(make_resolved, tmp_path):
+    import shutil
+
+    if shutil.which("mpirun") is None:
+        pytest.skip("mpirun not installed")
+    res = make_resolved(
+        kinds=(("a", 8, 4),),
+        run="settle_velocity = 1e-9\nsettle_min_time = 0.0\nsettle_check_interval = 2e-4\n"
+        "settle_max_time = 3e-4\n",
+        overrides=["run.duration=3e-4", "run.dump_interval=3e-4"],
+    )
+    run = tmp_path / "run"
+    write_run_dir(res, run)
+    out = simulate(run, nprocs=2, report=None)
+    assert out.command[0].endswith("mpirun") and "-np" in out.command
+    assert re.search(r"\b2 by 1 by 1 MPI processor grid", (run / "log.stdout").read_text())
+    _, _, data = _dump(sorted((run / "post").glob("dump.*.txt"))[-1])
+    assert len(data) == 8 * 4
+    assert json.loads((run / "run.json").read_text())["nprocs"] == 2
