@@ -39,14 +39,15 @@ def _blocks(rng: np.random.Generator, n_atoms: int, n_distinct: int = 6) -> list
         d[:, 10] = rng.normal(1e-15, 5e-16, n_atoms)
         d[:, 11:13] = rng.integers(0, 500, (n_atoms, 2))
         text = format_frame(0, d)
-        out.append(text[text.index(b"ITEM: ATOMS"):])
+        out.append(text[text.index(b"ITEM: ATOMS") :])
     return out
 
 
 def _header(step: int, n_atoms: int) -> bytes:
-    return (f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{n_atoms}\n"
-            "ITEM: BOX BOUNDS ff ff ff\n" + "-0.0025 0.0025\n-0.0015 0.0015\n" * 1 +
-            "-0.0015 0.0015\n").encode()
+    return (
+        f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{n_atoms}\n"
+        "ITEM: BOX BOUNDS ff ff ff\n" + "-0.0025 0.0025\n-0.0015 0.0015\n" * 1 + "-0.0015 0.0015\n"
+    ).encode()
 
 
 def write_dumps(root: Path, mb: float, n_atoms: int, rng: np.random.Generator) -> tuple[int, int]:
@@ -86,8 +87,10 @@ def time_parse(paths, label: str, nbytes: int, columns=None, repeat: int = 1) ->
 
 def _report(label: str, n: int, nbytes: int, wall: float, cpu: float) -> None:
     """One line: wall-clock MB/s, and MB per CPU second (less sensitive to a busy machine)."""
-    print(f"{label:<34} {n:6d} frames {nbytes / 1e6:8.1f} MB {wall:7.2f} s "
-          f"{nbytes / 1e6 / wall:8.1f} MB/s wall {nbytes / 1e6 / cpu:8.1f} MB/s CPU")
+    print(
+        f"{label:<34} {n:6d} frames {nbytes / 1e6:8.1f} MB {wall:7.2f} s "
+        f"{nbytes / 1e6 / wall:8.1f} MB/s wall {nbytes / 1e6 / cpu:8.1f} MB/s CPU"
+    )
 
 
 def main() -> None:
@@ -103,28 +106,37 @@ def main() -> None:
         root = Path(tmp)
         t0 = time.perf_counter()
         n_frames, size = write_dumps(root, args.mb, args.atoms, rng)
-        print(f"wrote {n_frames} frames x {args.atoms} atoms ({size / 1e6:.1f} MB per layout) "
-              f"in {time.perf_counter() - t0:.1f} s")
+        print(
+            f"wrote {n_frames} frames x {args.atoms} atoms ({size / 1e6:.1f} MB per layout) "
+            f"in {time.perf_counter() - t0:.1f} s"
+        )
         rep = args.repeat
         time_parse(root / "all.txt", "one file, many frames", size, repeat=rep)
         steps = sorted(root.glob("post/dump.*.txt"), key=lambda p: int(p.name.split(".")[1]))
         time_parse(steps, "one file per step", size, repeat=rep)
-        time_parse(root / "all.txt", "many frames, 7 analysis columns", size, ANALYSIS_COLUMNS,
-                   repeat=rep)
+        time_parse(
+            root / "all.txt", "many frames, 7 analysis columns", size, ANALYSIS_COLUMNS, repeat=rep
+        )
         time_parse(steps, "per step, 7 analysis columns", size, ANALYSIS_COLUMNS, repeat=rep)
         if args.gzip:
-            with (root / "all.txt").open("rb") as src, gzip.open(root / "all.txt.gz", "wb",
-                                                                 compresslevel=1) as dst:
+            with (
+                (root / "all.txt").open("rb") as src,
+                gzip.open(root / "all.txt.gz", "wb", compresslevel=1) as dst,
+            ):
                 while chunk := src.read(1 << 24):
                     dst.write(chunk)
             time_parse(root / "all.txt.gz", "gzip, many frames (MB of text)", size, repeat=rep)
         if args.analyse:
             from tribodem.analysis.pipeline import analyse_run
 
-            manifest = {"case_name": "bench", "dump_glob": "post/dump.*.txt", "timestep": 1e-6,
-                        "charge_start_step": 0, "log": "log.liggghts",
-                        "particle_types": {"1": {"area": 3.63e-7, "mass": 2.76e-8,
-                                                 "nspheres": 8}}}
+            manifest = {
+                "case_name": "bench",
+                "dump_glob": "post/dump.*.txt",
+                "timestep": 1e-6,
+                "charge_start_step": 0,
+                "log": "log.liggghts",
+                "particle_types": {"1": {"area": 3.63e-7, "mass": 2.76e-8, "nspheres": 8}},
+            }
             (root / "run.json").write_text(json.dumps(manifest))
             import warnings
 
@@ -132,8 +144,13 @@ def main() -> None:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")  # no log in this synthetic run
                 analyse_run(root, figures=False)
-            _report("analyse_run (tables, no figures)", n_frames, size,
-                    time.perf_counter() - t0, time.process_time() - c0)
+            _report(
+                "analyse_run (tables, no figures)",
+                n_frames,
+                size,
+                time.perf_counter() - t0,
+                time.process_time() - c0,
+            )
 
 
 if __name__ == "__main__":

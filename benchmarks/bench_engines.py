@@ -50,27 +50,36 @@ def compare_rotation(lig: Path, ref: Path) -> None:
 
     frames = {}
     for name, run in (("liggghts", lig), ("reference", ref)):
-        frames[name] = {f.step: f for f in iter_dump_frames(sorted_dump_paths(
-            run.glob("post/dump.*.txt")))}
+        frames[name] = {
+            f.step: f for f in iter_dump_frames(sorted_dump_paths(run.glob("post/dump.*.txt")))
+        }
     steps = sorted(set(frames["liggghts"]) & set(frames["reference"]))
-    print(f"{'step':>8} {'engine':<10} {'sum q [C]':>12} {'wall coll.':>10} {'pair coll.':>10} "
-          f"{'mean |dx| [m]':>14}")
+    print(
+        f"{'step':>8} {'engine':<10} {'sum q [C]':>12} {'wall coll.':>10} {'pair coll.':>10} "
+        f"{'mean |dx| [m]':>14}"
+    )
     for step in steps:
         a, b = frames["liggghts"][step], frames["reference"][step]
         dx = np.sqrt((a["x"] - b["x"]) ** 2 + (a["y"] - b["y"]) ** 2 + (a["z"] - b["z"]) ** 2)
         for name, f in (("liggghts", a), ("reference", b)):
-            print(f"{step:>8d} {name:<10} {f['f_tribo[1]'].sum():>12.4e} "
-                  f"{f['f_tribo[2]'].sum():>10.0f} {f['f_tribo[3]'].sum() / 2:>10.0f} "
-                  f"{dx.mean():>14.3e}")
+            print(
+                f"{step:>8d} {name:<10} {f['f_tribo[1]'].sum():>12.4e} "
+                f"{f['f_tribo[2]'].sum():>10.0f} {f['f_tribo[3]'].sum() / 2:>10.0f} "
+                f"{dx.mean():>14.3e}"
+            )
 
 
 def render(run_dir: Path, args: argparse.Namespace) -> None:
     from tribodem.cli import main
 
-    sets = [f"particles.count={args.particles}", f"run.stiffness_scale={args.stiffness}",
-            f"run.duration={args.duration}", f"run.dump_interval={args.duration / args.dumps}",
-            f"run.settle_velocity={args.settle_velocity}",
-            f"run.settle_max_time={args.settle_max_time}"]
+    sets = [
+        f"particles.count={args.particles}",
+        f"run.stiffness_scale={args.stiffness}",
+        f"run.duration={args.duration}",
+        f"run.dump_interval={args.duration / args.dumps}",
+        f"run.settle_velocity={args.settle_velocity}",
+        f"run.settle_max_time={args.settle_max_time}",
+    ]
     argv = ["deck", str(ROOT / "cases" / "quick.toml"), "-o", str(run_dir), "--force"]
     for s in sets:
         argv += ["--set", s]
@@ -88,9 +97,12 @@ def main() -> int:
     p.add_argument("--keep", default=None, help="keep both run directories under DIR")
     p.add_argument("--dumps", type=int, default=1, help="dumps during the rotation")
     p.add_argument("--skip-liggghts", action="store_true")
-    p.add_argument("--same-bed", action="store_true",
-                   help="start the reference from LIGGGHTS' settled bed (its charge-start dump) "
-                   "and print how the two rotation phases compare")
+    p.add_argument(
+        "--same-bed",
+        action="store_true",
+        help="start the reference from LIGGGHTS' settled bed (its charge-start dump) "
+        "and print how the two rotation phases compare",
+    )
     args = p.parse_args()
 
     base = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix="bench-engines-"))
@@ -119,15 +131,18 @@ def main() -> int:
         print(f"reference: whole run {time.monotonic() - t0:.1f} s", file=sys.stderr)
         t, steps, atoms, rate, _share = rotation_throughput(ref)
         info = json.loads((ref / "run.json").read_text())["reference"]
-        results["reference"] = (t, steps, atoms, rate,
-                                steps * atoms / info["rotation_cpu_seconds"])
+        results["reference"] = (t, steps, atoms, rate, steps * atoms / info["rotation_cpu_seconds"])
     finally:
         if not args.keep:
             shutil.rmtree(base, ignore_errors=True)
-    print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores (wall-clock rates "
-          "suffer from other jobs; CPU rates less so)")
-    print(f"{'engine':<10} {'steps':>7} {'spheres':>8} {'seconds':>9} {'sphere-steps/s':>15} "
-          f"{'per CPU-s':>12}")
+    print(
+        f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores (wall-clock rates "
+        "suffer from other jobs; CPU rates less so)"
+    )
+    print(
+        f"{'engine':<10} {'steps':>7} {'spheres':>8} {'seconds':>9} {'sphere-steps/s':>15} "
+        f"{'per CPU-s':>12}"
+    )
     for name, (t, steps, atoms, rate, cpu_rate) in results.items():
         print(f"{name:<10} {steps:>7d} {atoms:>8d} {t:>9.2f} {rate:>15.3e} {cpu_rate:>12.3e}")
     if len(results) == 2:

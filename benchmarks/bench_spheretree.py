@@ -44,15 +44,36 @@ from tribodem.mesh.shapes import PRESETS, make_shape
 from tribodem.spheretree import SphereTree, build_sphere_tree, fit_report
 from tribodem.spheretree._geometry import inside_mesh, sphere_union_depth
 
-FIELDS = ["preset", "method", "n_requested", "n", "iou", "volume_error", "coverage",
-          "max_out_rel", "max_in_rel", "inertia_error", "time_s", "cpu_s"]
+FIELDS = [
+    "preset",
+    "method",
+    "n_requested",
+    "n",
+    "iou",
+    "volume_error",
+    "coverage",
+    "max_out_rel",
+    "max_in_rel",
+    "inertia_error",
+    "time_s",
+    "cpu_s",
+]
 
 
 def tree_from(mesh, centers, radii, label, wall, cpu) -> SphereTree:
     mp = mass_properties(mesh.vertices, mesh.faces)
-    return SphereTree(np.asarray(centers, float).reshape(-1, 3) - mp.center_of_mass,
-                      np.asarray(radii, float).ravel(), mp.volume, float(mesh.area),
-                      mp.center_of_mass, mp.inertia, label, 0, wall, {"cpu_s": cpu})
+    return SphereTree(
+        np.asarray(centers, float).reshape(-1, 3) - mp.center_of_mass,
+        np.asarray(radii, float).ravel(),
+        mp.volume,
+        float(mesh.area),
+        mp.center_of_mass,
+        mp.inertia,
+        label,
+        0,
+        wall,
+        {"cpu_s": cpu},
+    )
 
 
 def align(mesh, centers, radii, rng) -> np.ndarray:
@@ -66,9 +87,16 @@ def align(mesh, centers, radii, rng) -> np.ndarray:
         return -(in_u & in_p).sum() / max(1, (in_u | in_p).sum())
 
     scale = float(np.ptp(mesh.vertices, axis=0).max())
-    res = minimize(neg_iou, np.zeros(3), method="Nelder-Mead",
-                   options={"initial_simplex": np.vstack([np.zeros(3), 0.05 * scale * np.eye(3)]),
-                            "xatol": 1e-4 * scale, "maxiter": 200})
+    res = minimize(
+        neg_iou,
+        np.zeros(3),
+        method="Nelder-Mead",
+        options={
+            "initial_simplex": np.vstack([np.zeros(3), 0.05 * scale * np.eye(3)]),
+            "xatol": 1e-4 * scale,
+            "maxiter": 200,
+        },
+    )
     return centers + (res.x if res.fun < neg_iou(np.zeros(3)) else 0.0)
 
 
@@ -79,22 +107,28 @@ def run_peer(name, mesh, stl_m, stl_mm, n):
         warnings.simplefilter("ignore")
         if name == "clump-EDT":
             from CLUMP import GenerateClump_Euclidean_3D
+
             _, c = GenerateClump_Euclidean_3D(inputGeom=stl_mm, N=n, rMin=0, div=60, overlap=0.6)
             pos, rad = np.asarray(c.positions) * 1e-3, np.asarray(c.radii).ravel() * 1e-3
         elif name == "clump-Favier":
             from CLUMP import GenerateClump_Favier
+
             _, c = GenerateClump_Favier(inputGeom=stl_mm, N=n, chooseDistance="min")
             pos, rad = np.asarray(c.positions) * 1e-3, np.asarray(c.radii).ravel() * 1e-3
         elif name.startswith("clump-FM"):
             from CLUMP import GenerateClump_Ferellec_McDowell
+
             dmin = float(name.split("=")[1])  # mm: millimetre input avoids NaN radii
-            _, c = GenerateClump_Ferellec_McDowell(inputGeom=stl_mm, dmin=dmin, rmin=0.005,
-                                                   rstep=0.002, pmax=1.0, seed=5)
+            _, c = GenerateClump_Ferellec_McDowell(
+                inputGeom=stl_mm, dmin=dmin, rmin=0.005, rstep=0.002, pmax=1.0, seed=5
+            )
             pos, rad = np.asarray(c.positions) * 1e-3, np.asarray(c.radii).ravel() * 1e-3
         elif name == "multisphere-MSS":
             import multisphere
-            sp = multisphere.multisphere_from_mesh(mesh.copy().apply_scale(1e3), div=60,
-                                                   max_spheres=n)
+
+            sp = multisphere.multisphere_from_mesh(
+                mesh.copy().apply_scale(1e3), div=60, max_spheres=n
+            )
             pos, rad = np.asarray(sp.centers) * 1e-3, np.asarray(sp.radii) * 1e-3
         else:
             raise KeyError(name)
@@ -149,20 +183,34 @@ def main() -> None:
             except Exception as exc:  # a peer failing is a result, not a crash
                 print(f"{preset:16s} {method:20s} n={n:2d} FAILED: {exc}", flush=True)
                 continue
-            row = {"preset": preset, "method": method.split(" ")[0], "n_requested": n,
-                   "n": tree.nspheres, "iou": rep.iou, "volume_error": rep.volume_error,
-                   "coverage": rep.coverage, "max_out_rel": rep.max_out_rel,
-                   "max_in_rel": rep.max_in_rel, "inertia_error": rep.inertia_error,
-                   "time_s": tree.time_s, "cpu_s": cpu}
+            row = {
+                "preset": preset,
+                "method": method.split(" ")[0],
+                "n_requested": n,
+                "n": tree.nspheres,
+                "iou": rep.iou,
+                "volume_error": rep.volume_error,
+                "coverage": rep.coverage,
+                "max_out_rel": rep.max_out_rel,
+                "max_in_rel": rep.max_in_rel,
+                "inertia_error": rep.inertia_error,
+                "time_s": tree.time_s,
+                "cpu_s": cpu,
+            }
             rows.append(row)
-            print(f"{preset:16s} {method:20s} n={tree.nspheres:2d} iou={rep.iou:.4f} "
-                  f"dV={rep.volume_error:+.4f} dI={rep.inertia_error:.4f} "
-                  f"t={tree.time_s:.2f}s cpu={cpu:.2f}s", flush=True)
+            print(
+                f"{preset:16s} {method:20s} n={tree.nspheres:2d} iou={rep.iou:.4f} "
+                f"dV={rep.volume_error:+.4f} dI={rep.inertia_error:.4f} "
+                f"t={tree.time_s:.2f}s cpu={cpu:.2f}s",
+                flush=True,
+            )
             with csv_path.open("w", newline="") as fh:
                 w = csv.DictWriter(fh, fieldnames=FIELDS)
                 w.writeheader()
-                w.writerows({k: (f"{v:.6g}" if isinstance(v, float) else v)
-                             for k, v in r.items()} for r in rows)
+                w.writerows(
+                    {k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()}
+                    for r in rows
+                )
     plot(rows, out)
     print(tables(rows))
     print(f"wrote {csv_path}")
@@ -180,16 +228,24 @@ def read_csv(path: Path) -> list[dict]:
 
 def tables(rows: list[dict]) -> str:
     """Markdown tables: per preset at N = 8 asked, and means over presets per (method, N asked)."""
-    lines = ["| preset | method | N obtained | IoU | volume error | inertia error | max_out/D_v | "
-             "max_in/D_v | CPU s |", "|---|---|---|---|---|---|---|---|---|"]
+    lines = [
+        "| preset | method | N obtained | IoU | volume error | inertia error | max_out/D_v | "
+        "max_in/D_v | CPU s |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
     for r in rows:
         if r["n_requested"] == 8:
-            lines.append(f"| {r['preset']} | {r['method']} | {r['n']} | {r['iou']:.3f} | "
-                         f"{r['volume_error']:+.3f} | {r['inertia_error']:.3f} | "
-                         f"{r['max_out_rel']:.3f} | {r['max_in_rel']:.3f} | {r['cpu_s']:.2f} |")
-    lines += ["", "| method | N asked | runs | mean N obtained | mean IoU | min IoU | "
-              "mean abs volume error | mean inertia error | mean CPU s |",
-              "|---|---|---|---|---|---|---|---|---|"]
+            lines.append(
+                f"| {r['preset']} | {r['method']} | {r['n']} | {r['iou']:.3f} | "
+                f"{r['volume_error']:+.3f} | {r['inertia_error']:.3f} | "
+                f"{r['max_out_rel']:.3f} | {r['max_in_rel']:.3f} | {r['cpu_s']:.2f} |"
+            )
+    lines += [
+        "",
+        "| method | N asked | runs | mean N obtained | mean IoU | min IoU | "
+        "mean abs volume error | mean inertia error | mean CPU s |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
     for m in sorted({r["method"] for r in rows}):
         for n in sorted({_n(r) for r in rows if r["method"] == m}):
             sel = [r for r in rows if r["method"] == m and _n(r) == n]
@@ -199,7 +255,8 @@ def tables(rows: list[dict]) -> str:
                 f"{min(r['iou'] for r in sel):.3f} | "
                 f"{np.mean([abs(r['volume_error']) for r in sel]):.3f} | "
                 f"{np.mean([r['inertia_error'] for r in sel]):.3f} | "
-                f"{np.mean([r['cpu_s'] for r in sel]):.2f} |")
+                f"{np.mean([r['cpu_s'] for r in sel]):.2f} |"
+            )
     return "\n".join(lines)
 
 
@@ -224,11 +281,18 @@ def plot(rows, out: Path) -> None:
         style = "-o" if m.startswith("tribodem") else "--s"
         axes[0].plot(ns, iou, style, label=m, ms=4)
         axes[1].plot(t, iou, style, label=m, ms=4)
-    axes[0].set(xscale="log", xlabel="spheres asked N (FM: obtained)",
-                ylabel="IoU (mean over presets)",
-                title="accuracy against N")
-    axes[1].set(xscale="log", xlabel="build CPU time [s]", ylabel="IoU (mean over presets)",
-                title="accuracy against cost")
+    axes[0].set(
+        xscale="log",
+        xlabel="spheres asked N (FM: obtained)",
+        ylabel="IoU (mean over presets)",
+        title="accuracy against N",
+    )
+    axes[1].set(
+        xscale="log",
+        xlabel="build CPU time [s]",
+        ylabel="IoU (mean over presets)",
+        title="accuracy against cost",
+    )
     for ax in axes:
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8)
@@ -240,8 +304,13 @@ def plot(rows, out: Path) -> None:
         ns = sorted({_n(r) for r in sel})
         err = [np.mean([abs(r["volume_error"]) for r in sel if _n(r) == n]) for n in ns]
         ax.plot(ns, err, "-o" if m.startswith("tribodem") else "--s", label=m, ms=4)
-    ax.set(xscale="log", yscale="log", xlabel="number of spheres N",
-           ylabel="|volume error| (mean over presets)", title="volume error against N")
+    ax.set(
+        xscale="log",
+        yscale="log",
+        xlabel="number of spheres N",
+        ylabel="|volume error| (mean over presets)",
+        title="volume error against N",
+    )
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()

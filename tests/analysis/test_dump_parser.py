@@ -142,8 +142,9 @@ def test_malformed_frames_name_file_and_line(tmp_path, rng, mangle, line, what):
     assert str(path) in msg
     if line is None:  # an atom row: find the mangled row's line independently
         lines = text.split(b"\n")
-        line = next(i + 1 for i, ln in enumerate(lines[9:], start=9)
-                    if len(ln.split()) != len(DUMP_COLUMNS))
+        line = next(
+            i + 1 for i, ln in enumerate(lines[9:], start=9) if len(ln.split()) != len(DUMP_COLUMNS)
+        )
     assert f"line {line}:" in msg
 
 
@@ -174,7 +175,11 @@ def test_missing_file_and_natural_sort(tmp_path):
         list(iter_dump_frames(tmp_path / "nope.txt"))
     names = ["dump.10000.txt", "dump.200.txt", "dump.3000.txt", "dump.0.txt"]
     assert [p.name for p in sorted_dump_paths(tmp_path / n for n in names)] == [
-        "dump.0.txt", "dump.200.txt", "dump.3000.txt", "dump.10000.txt"]
+        "dump.0.txt",
+        "dump.200.txt",
+        "dump.3000.txt",
+        "dump.10000.txt",
+    ]
 
 
 def test_read_dump_tidy_frame(tmp_path, rng):
@@ -216,8 +221,11 @@ def test_padded_columns_take_the_whitespace_path(tmp_path, rng):
     for row in d:
         rows.append(" ".join(f"{v:>16.9g}" for v in row))
     path = tmp_path / "pad.txt"
-    path.write_bytes(head.replace(b"NUMBER OF ATOMS\n0", b"NUMBER OF ATOMS\n12")
-                     + "\n".join(rows).encode() + b"\n")
+    path.write_bytes(
+        head.replace(b"NUMBER OF ATOMS\n0", b"NUMBER OF ATOMS\n12")
+        + "\n".join(rows).encode()
+        + b"\n"
+    )
     (frame,) = list(iter_dump_frames(path, columns=["id", "z"]))
     _close(frame.data, d[:, [0, 5]])
     (frame,) = list(iter_dump_frames(path))

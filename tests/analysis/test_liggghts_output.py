@@ -71,18 +71,37 @@ def liggghts_run(tmp_path_factory):
     (run / "post").mkdir()
     (run / "in.tribodem").write_text(DECK)
     with (run / "log.liggghts").open("w") as log:
-        subprocess.run([exe, "-in", "in.tribodem", "-log", "none"], cwd=run, stdout=log,
-                       stderr=subprocess.STDOUT, check=True, timeout=300)
+        subprocess.run(
+            [exe, "-in", "in.tribodem", "-log", "none"],
+            cwd=run,
+            stdout=log,
+            stderr=subprocess.STDOUT,
+            check=True,
+            timeout=300,
+        )
     area, mass = math.pi * D**2, 1500 * math.pi / 6 * D**3
-    (run / "run.json").write_text(json.dumps({
-        "case_name": "liggghts-format-check", "engine": "liggghts",
-        "dump_glob": "post/dump.*.txt", "log": "log.liggghts", "timestep": 1e-6,
-        "charge_start_step": 400,
-        "thermo_columns": {"time": "time", "wall_charge": "v_wall", "particle_charge": "c_qsum"},
-        "dump_columns": {"charge": "v_q"},
-        "particle_types": {"1": {"name": "sphere", "nspheres": 1, "area": area, "mass": mass}},
-        "drum": {"diameter": 3e-3},
-    }))
+    (run / "run.json").write_text(
+        json.dumps(
+            {
+                "case_name": "liggghts-format-check",
+                "engine": "liggghts",
+                "dump_glob": "post/dump.*.txt",
+                "log": "log.liggghts",
+                "timestep": 1e-6,
+                "charge_start_step": 400,
+                "thermo_columns": {
+                    "time": "time",
+                    "wall_charge": "v_wall",
+                    "particle_charge": "c_qsum",
+                },
+                "dump_columns": {"charge": "v_q"},
+                "particle_types": {
+                    "1": {"name": "sphere", "nspheres": 1, "area": area, "mass": mass}
+                },
+                "drum": {"diameter": 3e-3},
+            }
+        )
+    )
     assert main(["analyse", str(run), "--quiet", "--no-figures"]) == 0
     return run, area, mass
 

@@ -11,12 +11,24 @@ from tribodem.analysis.pipeline import PAPER_MAP_TIMES, choose_map_times
 def test_paper_rows_match_spec():
     # SPEC §5: Table 4 (same D_max) and Table 5 (same D_v)
     assert [PAPER[f"pei2015-dmax-{i}"].k_c for i in ("I", "II", "III", "IV")] == [
-        0.29, 0.36, 0.43, 0.54]
+        0.29,
+        0.36,
+        0.43,
+        0.54,
+    ]
     assert PAPER["pei2015-sphere"].k_c == 1.28 and PAPER["pei2015-sphere"].d32 == 4.00e-4
     assert [PAPER[f"pei2015-dv-{i}"].k_c for i in ("I", "II", "III", "IV")] == [
-        0.50, 0.48, 0.43, 0.49]
+        0.50,
+        0.48,
+        0.43,
+        0.49,
+    ]
     assert [PAPER[f"pei2015-dv-{i}"].d32 for i in ("I", "II", "III", "IV")] == [
-        3.16e-4, 3.15e-4, 3.04e-4, 2.99e-4]
+        3.16e-4,
+        3.15e-4,
+        3.04e-4,
+        2.99e-4,
+    ]
 
 
 def test_paper_case_matching():

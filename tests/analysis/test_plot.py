@@ -9,10 +9,17 @@ from tribodem.analysis import PolarGrid
 from tribodem.analysis.plot import figure_charge_maps, si_scale
 
 
-@pytest.mark.parametrize(("value", "factor", "unit"), [
-    (6.7e-10, 1e12, "pC"), (1.6e-11, 1e12, "pC"), (8e-5, 1e6, "µC"), (2e-15, 1e15, "fC"),
-    (5.0, 1.0, "C"), (0.0, 1e15, "fC"),
-])
+@pytest.mark.parametrize(
+    ("value", "factor", "unit"),
+    [
+        (6.7e-10, 1e12, "pC"),
+        (1.6e-11, 1e12, "pC"),
+        (8e-5, 1e6, "µC"),
+        (2e-15, 1e15, "fC"),
+        (5.0, 1.0, "C"),
+        (0.0, 1e15, "fC"),
+    ],
+)
 def test_si_scale(value, factor, unit):
     f, u = si_scale(np.array([value, -value / 2]), "C")
     assert u == unit and f == pytest.approx(factor)

@@ -46,8 +46,9 @@ def test_cell_sums_equal_charge_inside_disc(rng):
     np.testing.assert_allclose(m.radial_sigma * g.ring_areas, m.charge.sum(axis=1))
     r = np.hypot(y, z)[inside]
     ring = np.minimum((r / g.radius * 5).astype(int), 4)
-    np.testing.assert_allclose(m.radial_mean_charge,
-                               [q[inside][ring == k].mean() for k in range(5)], rtol=1e-12)
+    np.testing.assert_allclose(
+        m.radial_mean_charge, [q[inside][ring == k].mean() for k in range(5)], rtol=1e-12
+    )
 
 
 def test_bad_grid():

@@ -48,5 +48,6 @@ def test_analyse_real_run(real_run):
     if rec["dump_steps_in_log"] > 1:  # dumps on thermo steps: compare without interpolation
         assert rec["dump_vs_log_charge_error"] < 1e-4
     cells = pd.read_csv(out / "polar_maps.csv")
-    np.testing.assert_allclose(cells.groupby("time")["charge"].sum(), q, rtol=1e-6,
-                               atol=1e-9 * scale)
+    np.testing.assert_allclose(
+        cells.groupby("time")["charge"].sum(), q, rtol=1e-6, atol=1e-9 * scale
+    )

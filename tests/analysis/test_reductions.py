@@ -76,8 +76,9 @@ def test_tau_sign_and_degenerate_cases():
     assert math.isnan(intra_particle_deviation(np.array([1.0, -1.0]), np.array([0, 1]))[0])
     assert math.isnan(intra_particle_deviation(np.empty(0), np.empty(0, dtype=int))[0])
     # unequal counts per index: mean of index 2 from the one particle that has it
-    tau, q_i = intra_particle_deviation(np.array([1.0, 1.0, 1.0, 1.0, 5.0]),
-                                        np.array([0, 1, 0, 1, 2]))
+    tau, q_i = intra_particle_deviation(
+        np.array([1.0, 1.0, 1.0, 1.0, 5.0]), np.array([0, 1, 0, 1, 2])
+    )
     np.testing.assert_allclose(q_i, [1.0, 1.0, 5.0])
     qs = 9.0 / 5
     assert tau == pytest.approx(math.sqrt((2 * (1 - qs) ** 2 + (5 - qs) ** 2) / 3) / qs)

@@ -41,22 +41,22 @@ class Body:
 
 @dataclass(frozen=True)
 class Setup:
-    spheres: np.ndarray       # (n, 4) x y z r about the COM [m]
-    mass: float               # [kg]
+    spheres: np.ndarray  # (n, 4) x y z r about the COM [m]
+    mass: float  # [kg]
     moments: tuple[float, float, float]  # diagonal inertia [kg m²]
     bodies: tuple[Body, ...]
-    youngs: tuple[float, float]          # particle, wall [Pa]
+    youngs: tuple[float, float]  # particle, wall [Pa]
     restitution: float
     friction: float
     timestep: float
     steps: int
     dump_every: int
     gravity: bool
-    wall_triangles: np.ndarray | None    # (m, 3, 3) [m]
+    wall_triangles: np.ndarray | None  # (m, 3, 3) [m]
     k_s: float = 0.005
     a_sp: float = 6.3e-8
     work_functions: tuple[float, float] = (4.52, 4.70)
-    q_first: float = 0.0                 # initial charge of each sphere of body 1 [C]
+    q_first: float = 0.0  # initial charge of each sphere of body 1 [C]
 
 
 def _stl(path: Path, tris: np.ndarray) -> None:
@@ -74,34 +74,43 @@ def write_deck(setup: Setup, workdir: Path) -> Path:
     s = setup
     (workdir / "post").mkdir(exist_ok=True)
     (workdir / "spheres.txt").write_text(
-        "\n".join(" ".join(num(v) for v in row) for row in s.spheres) + "\n")
+        "\n".join(" ".join(num(v) for v in row) for row in s.spheres) + "\n"
+    )
     r = float(s.spheres[:, 3].max())
     box = 40 * r
     e, f = num(s.restitution), num(s.friction)
-    lines = [HEADER,
-             f"region domain block {-box} {box} {-box} {box} {-box} {box} units box",
-             "create_box 2 domain", f"neighbor {num(0.3 * r)} bin", "neigh_modify delay 0",
-             f"fix m1 all property/global youngsModulus peratomtype {num(s.youngs[0])} "
-             f"{num(s.youngs[1])}",
-             "fix m2 all property/global poissonsRatio peratomtype 0.3 0.3",
-             f"fix m3 all property/global coefficientRestitution peratomtypepair 2 {e} {e} {e} {e}",
-             f"fix m4 all property/global coefficientFriction peratomtypepair 2 {f} {f} {f} {f}",
-             "pair_style gran model hertz tangential history", "pair_coeff * *",
-             f"timestep {num(s.timestep)}"]
+    lines = [
+        HEADER,
+        f"region domain block {-box} {box} {-box} {box} {-box} {box} units box",
+        "create_box 2 domain",
+        f"neighbor {num(0.3 * r)} bin",
+        "neigh_modify delay 0",
+        f"fix m1 all property/global youngsModulus peratomtype {num(s.youngs[0])} "
+        f"{num(s.youngs[1])}",
+        "fix m2 all property/global poissonsRatio peratomtype 0.3 0.3",
+        f"fix m3 all property/global coefficientRestitution peratomtypepair 2 {e} {e} {e} {e}",
+        f"fix m4 all property/global coefficientFriction peratomtypepair 2 {f} {f} {f} {f}",
+        "pair_style gran model hertz tangential history",
+        "pair_coeff * *",
+        f"timestep {num(s.timestep)}",
+    ]
     mesh_ids = []
     if s.wall_triangles is not None:
         _stl(workdir / "walls.stl", s.wall_triangles)
-        lines += ["fix walls all mesh/surface file walls.stl type 2",
-                  "fix wall all wall/gran model hertz tangential history mesh n_meshes 1 "
-                  "meshes walls"]
+        lines += [
+            "fix walls all mesh/surface file walls.stl type 2",
+            "fix wall all wall/gran model hertz tangential history mesh n_meshes 1 meshes walls",
+        ]
         mesh_ids = ["walls"]
     if s.gravity:
         lines.append("fix gravi all gravity 9.81 vector 0 0 -1")
     ixx, iyy, izz = s.moments
-    lines.append(f"fix pts all particletemplate/multisphere 15485863 atom_type 1 density constant "
-                 f"1500 nspheres {len(s.spheres)} ntry 1000000 spheres file spheres.txt scale 1.0 "
-                 f"type 1 mass {num(s.mass)} inertia_tensor {num(ixx)} 0 0 {num(iyy)} 0 "
-                 f"{num(izz)} use_density")
+    lines.append(
+        f"fix pts all particletemplate/multisphere 15485863 atom_type 1 density constant "
+        f"1500 nspheres {len(s.spheres)} ntry 1000000 spheres file spheres.txt scale 1.0 "
+        f"type 1 mass {num(s.mass)} inertia_tensor {num(ixx)} 0 0 {num(iyy)} 0 "
+        f"{num(izz)} use_density"
+    )
     lines.append("fix pdd all particledistribution/discrete 32452843 1 pts 1.0")
     eps = 1e-4 * r
     seeds = [49979687, 67867967, 86028121, 104395301]
@@ -109,23 +118,30 @@ def write_deck(setup: Setup, workdir: Path) -> Path:
         quat = np.asarray(b.quat, dtype=float) / np.linalg.norm(b.quat)
         lo = " ".join(f"{num(c - eps)} {num(c + eps)}" for c in b.centre)
         lines.append(f"region r{k} block {lo} units box volume_limit 1e-30")
-        lines.append(f"fix ins{k} all insert/pack seed {seeds[k]} distributiontemplate pdd "
-                     f"insert_every once overlapcheck no vel constant "
-                     f"{' '.join(num(v) for v in b.velocity)} orientation constant "
-                     f"{' '.join(num(q) for q in quat)} region r{k} particles_in_region 1")
+        lines.append(
+            f"fix ins{k} all insert/pack seed {seeds[k]} distributiontemplate pdd "
+            f"insert_every once overlapcheck no vel constant "
+            f"{' '.join(num(v) for v in b.velocity)} orientation constant "
+            f"{' '.join(num(q) for q in quat)} region r{k} particles_in_region 1"
+        )
     lines.append("fix ms all multisphere")
-    meshes = f" n_meshes 1 meshes walls wall_work_function {num(s.work_functions[1])}" \
-        if mesh_ids else ""
+    meshes = (
+        f" n_meshes 1 meshes walls wall_work_function {num(s.work_functions[1])}"
+        if mesh_ids
+        else ""
+    )
     lines.append("run 1")
     init = ""
     if s.q_first:
         lines.append(f"variable qinit atom (id<={len(s.spheres)})*{num(s.q_first)}")
         init = " initial_charge v_qinit"
-    lines.append(f"fix tribo all tribocharge k_s {num(s.k_s)} work_function "
-                 f"{num(s.work_functions[0])} {num(s.work_functions[1])} a_sp {num(s.a_sp)} "
-                 f"{num(s.a_sp)} gap_particle 260e-9{meshes}{init}")
+    lines.append(
+        f"fix tribo all tribocharge k_s {num(s.k_s)} work_function "
+        f"{num(s.work_functions[0])} {num(s.work_functions[1])} a_sp {num(s.a_sp)} "
+        f"{num(s.a_sp)} gap_particle 260e-9{meshes}{init}"
+    )
     lines.append(f"dump d all custom {s.dump_every} post/dump.*.txt {COLUMNS}")
-    lines.append("dump_modify d first yes sort id format \"%d %d %d" + " %.17g" * 10 + "\"")
+    lines.append('dump_modify d first yes sort id format "%d %d %d' + " %.17g" * 10 + '"')
     lines.append("thermo_style custom step atoms f_tribo[1] f_tribo[2] f_tribo[3] f_tribo[4]")
     lines.append("thermo_modify format float %.17g")
     lines.append(f"thermo {s.dump_every}")
@@ -152,9 +168,15 @@ def reference_scene(setup: Setup, first: np.ndarray) -> Scene:
     s = setup
     n = len(s.spheres)
     offs = s.spheres[:, :3]
-    tpl = BodyTemplate(offsets=offs.copy(), radii=s.spheres[:, 3].copy(), mass=s.mass,
-                       principal_moments=np.asarray(s.moments, dtype=float), atom_type=1,
-                       a_sp=s.a_sp, work_function=s.work_functions[0])
+    tpl = BodyTemplate(
+        offsets=offs.copy(),
+        radii=s.spheres[:, 3].copy(),
+        mass=s.mass,
+        principal_moments=np.asarray(s.moments, dtype=float),
+        atom_type=1,
+        a_sp=s.a_sp,
+        work_function=s.work_functions[0],
+    )
     from tribodem.refdem.rigid import quat_to_matrix
 
     pos, vel, quat = [], [], []
@@ -170,18 +192,24 @@ def reference_scene(setup: Setup, first: np.ndarray) -> Scene:
     walls = []
     if s.wall_triangles is not None:
         verts, faces = _merge(s.wall_triangles)
-        walls.append(WallMesh(vertices=verts, faces=faces, atom_type=2,
-                              work_function=s.work_functions[1]))
-    return Scene(templates=[tpl], body_template=np.zeros(len(s.bodies), dtype=np.int64),
-                 position=np.array(pos), quaternion=np.array(quat), velocity=np.array(vel),
-                 materials={1: Material(s.youngs[0], 0.3), 2: Material(s.youngs[1], 0.3)},
-                 restitution={(1, 1): s.restitution, (1, 2): s.restitution,
-                              (2, 2): s.restitution},
-                 friction={(1, 1): s.friction, (1, 2): s.friction, (2, 2): s.friction},
-                 timestep=s.timestep, walls=walls,
-                 gravity=(0.0, 0.0, -9.81) if s.gravity else (0.0, 0.0, 0.0),
-                 charge=ChargeModel(k_s=s.k_s, gap_particle=260e-9),
-                 charge_initial=np.r_[np.full(n, s.q_first), np.zeros(n * (len(s.bodies) - 1))])
+        walls.append(
+            WallMesh(vertices=verts, faces=faces, atom_type=2, work_function=s.work_functions[1])
+        )
+    return Scene(
+        templates=[tpl],
+        body_template=np.zeros(len(s.bodies), dtype=np.int64),
+        position=np.array(pos),
+        quaternion=np.array(quat),
+        velocity=np.array(vel),
+        materials={1: Material(s.youngs[0], 0.3), 2: Material(s.youngs[1], 0.3)},
+        restitution={(1, 1): s.restitution, (1, 2): s.restitution, (2, 2): s.restitution},
+        friction={(1, 1): s.friction, (1, 2): s.friction, (2, 2): s.friction},
+        timestep=s.timestep,
+        walls=walls,
+        gravity=(0.0, 0.0, -9.81) if s.gravity else (0.0, 0.0, 0.0),
+        charge=ChargeModel(k_s=s.k_s, gap_particle=260e-9),
+        charge_initial=np.r_[np.full(n, s.q_first), np.zeros(n * (len(s.bodies) - 1))],
+    )
 
 
 def _merge(tris: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

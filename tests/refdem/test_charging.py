@@ -27,9 +27,11 @@ H_TOP = 2.05 * R  # ceiling height of the two-wall bouncer [m]
 
 
 def _tables(e: float = 1.0, mu: float = 0.0) -> dict:
-    return dict(materials={1: Material(E, NU), 2: Material(E, NU)},
-                restitution={(1, 1): e, (1, 2): e, (2, 2): e},
-                friction={(1, 1): mu, (1, 2): mu, (2, 2): mu})
+    return dict(
+        materials={1: Material(E, NU), 2: Material(E, NU)},
+        restitution={(1, 1): e, (1, 2): e, (2, 2): e},
+        friction={(1, 1): mu, (1, 2): mu, (2, 2): mu},
+    )
 
 
 def _bouncer(k_s: float, ceiling: bool, dt: float = 2e-7, **charge) -> Simulation:
@@ -38,13 +40,26 @@ def _bouncer(k_s: float, ceiling: bool, dt: float = 2e-7, **charge) -> Simulatio
     walls = [plane_wall(5e-3, work_function=PHI_W)]
     if ceiling:
         top = plane_wall(5e-3, height=H_TOP, work_function=PHI_W)
-        walls.append(WallMesh(vertices=top.vertices, faces=top.faces[:, ::-1].copy(), atom_type=2,
-                              work_function=PHI_W))
-    sc = Scene(templates=[sphere_template(R, RHO, a_sp=A_SP, work_function=PHI_P)],
-               body_template=np.array([0]), position=np.array([[1e-4, 2e-4, R + 1e-7]]),
-               quaternion=np.array([[1.0, 0, 0, 0]]), velocity=np.array([[0.0, 0.0, -V0]]),
-               walls=walls, timestep=dt, gravity=(0.0, 0.0, 0.0),
-               charge=ChargeModel(k_s=k_s, gap_wall=GAP_W, image_factor=XI, **charge), **_tables())
+        walls.append(
+            WallMesh(
+                vertices=top.vertices,
+                faces=top.faces[:, ::-1].copy(),
+                atom_type=2,
+                work_function=PHI_W,
+            )
+        )
+    sc = Scene(
+        templates=[sphere_template(R, RHO, a_sp=A_SP, work_function=PHI_P)],
+        body_template=np.array([0]),
+        position=np.array([[1e-4, 2e-4, R + 1e-7]]),
+        quaternion=np.array([[1.0, 0, 0, 0]]),
+        velocity=np.array([[0.0, 0.0, -V0]]),
+        walls=walls,
+        timestep=dt,
+        gravity=(0.0, 0.0, 0.0),
+        charge=ChargeModel(k_s=k_s, gap_wall=GAP_W, image_factor=XI, **charge),
+        **_tables(),
+    )
     return Simulation(sc)
 
 
@@ -73,8 +88,9 @@ def test_single_wall_impact_moves_k_s_S_m_dV():
     assert tr.n_wall[0] == 1 and tr.total_wall_collisions == 1
     # S_m is the Hertz area of the analytic peak overlap
     m_eff = sim.mass[0]
-    assert delta == pytest.approx(hertz_max_overlap(m_eff, V0, effective_modulus(E, NU, E, NU), R),
-                                  rel=2e-3)
+    assert delta == pytest.approx(
+        hertz_max_overlap(m_eff, V0, effective_modulus(E, NU, E, NU), R), rel=2e-3
+    )
     g = tr.gain_max
     assert g == pytest.approx(float(transfer_gain(1e-4, area, GAP_W, XI, A_SP)), rel=1e-12)
 
@@ -119,24 +135,31 @@ def test_gain_guard_caps_overshooting_transfers():
 def test_stiffness_correction_scales_area_by_modulus_ratio():
     """'impact' correction: S_real = S_sim (E*_sim/E*_real)^(2/5) (SPEC §4)."""
     plain = _bouncer(1e-4, ceiling=False)
-    corrected = _bouncer(1e-4, ceiling=False, stiffness_correction="impact",
-                         youngs_real={1: 100 * E, 2: 100 * E})
+    corrected = _bouncer(
+        1e-4, ceiling=False, stiffness_correction="impact", youngs_real={1: 100 * E, 2: 100 * E}
+    )
     for sim in (plain, corrected):
         _largest_overlap_of_next_impact(sim)
     ratio = corrected.tracker.q[0] / plain.tracker.q[0]
-    assert ratio == pytest.approx(100.0 ** -0.4, rel=1e-12)
+    assert ratio == pytest.approx(100.0**-0.4, rel=1e-12)
 
 
 def test_pair_collision_transfers_by_charge_density_difference():
     """Two spheres of one material, unequal charges: Δq_i = -k_s S_m z/ε0 (σ_i - σ_j)."""
     tpl = sphere_template(R, RHO, a_sp=A_SP, work_function=PHI_P)
     q0 = np.array([3e-13, -1e-13])
-    sc = Scene(templates=[tpl], body_template=np.array([0, 0]),
-               position=np.array([[0.0, 0.0, 0.0], [2 * R + 1e-7, 0.0, 0.0]]),
-               quaternion=np.array([[1.0, 0, 0, 0]] * 2),
-               velocity=np.array([[V0 / 2, 0, 0], [-V0 / 2, 0, 0]]), timestep=2e-7,
-               gravity=(0.0, 0.0, 0.0), charge=ChargeModel(k_s=1e-3), charge_initial=q0,
-               **_tables())
+    sc = Scene(
+        templates=[tpl],
+        body_template=np.array([0, 0]),
+        position=np.array([[0.0, 0.0, 0.0], [2 * R + 1e-7, 0.0, 0.0]]),
+        quaternion=np.array([[1.0, 0, 0, 0]] * 2),
+        velocity=np.array([[V0 / 2, 0, 0], [-V0 / 2, 0, 0]]),
+        timestep=2e-7,
+        gravity=(0.0, 0.0, 0.0),
+        charge=ChargeModel(k_s=1e-3),
+        charge_initial=q0,
+        **_tables(),
+    )
     sim = Simulation(sc)
     deepest, inside = 0.0, False
     while True:
@@ -161,21 +184,38 @@ def test_charge_is_conserved_in_a_box_of_clumps():
     """Three-sphere clumps tumbling in a closed box: Σq_particles + q_wall = 0,
     and primary spheres of one body end with different charges."""
     box = trimesh.creation.box(extents=(10 * R, 10 * R, 10 * R))
-    wall = WallMesh(vertices=np.asarray(box.vertices), faces=np.asarray(box.faces), atom_type=2,
-                    work_function=PHI_W)
+    wall = WallMesh(
+        vertices=np.asarray(box.vertices),
+        faces=np.asarray(box.faces),
+        atom_type=2,
+        work_function=PHI_W,
+    )
     offsets = np.array([[-1.3 * R, 0.0, 0.0], [0.0, 0.4 * R, 0.0], [1.3 * R, -0.2 * R, 0.3 * R]])
     mass = 3 * 4.0 / 3.0 * math.pi * R**3 * RHO
-    tpl = BodyTemplate(offsets=offsets, radii=np.full(3, R), mass=mass,
-                       principal_moments=np.array([1.0e-12, 3.0e-12, 3.4e-12]), atom_type=1,
-                       a_sp=A_SP, work_function=PHI_P)
+    tpl = BodyTemplate(
+        offsets=offsets,
+        radii=np.full(3, R),
+        mass=mass,
+        principal_moments=np.array([1.0e-12, 3.0e-12, 3.4e-12]),
+        atom_type=1,
+        a_sp=A_SP,
+        work_function=PHI_P,
+    )
     rng = np.random.default_rng(7)
     pos = np.array([[-2.2, -2.2, -2.2], [2.2, 2.2, -2.2], [-2.2, 2.2, 2.2], [2.2, -2.2, 2.2]]) * R
     q = rng.normal(size=(4, 4))
-    sc = Scene(templates=[tpl], body_template=np.zeros(4, dtype=np.int64), position=pos,
-               quaternion=q / np.linalg.norm(q, axis=1)[:, None],
-               velocity=rng.normal(0, 1.0, (4, 3)),
-               omega=rng.normal(0, 100, (4, 3)), walls=[wall], timestep=1e-6,
-               charge=ChargeModel(k_s=5e-4), **_tables(0.7, 0.3))
+    sc = Scene(
+        templates=[tpl],
+        body_template=np.zeros(4, dtype=np.int64),
+        position=pos,
+        quaternion=q / np.linalg.norm(q, axis=1)[:, None],
+        velocity=rng.normal(0, 1.0, (4, 3)),
+        omega=rng.normal(0, 100, (4, 3)),
+        walls=[wall],
+        timestep=1e-6,
+        charge=ChargeModel(k_s=5e-4),
+        **_tables(0.7, 0.3),
+    )
     sim = Simulation(sc)
     assert np.abs(sim.x).max() < 4 * R  # no initial overlap with the walls
     sim.step(5000)

@@ -22,8 +22,13 @@ from tribodem.cli import main
 pytestmark = [pytest.mark.liggghts, pytest.mark.slow]
 
 ROOT = Path(__file__).resolve().parents[2]
-SETS = ["particles.count=40", "run.duration=0.04", "run.dump_interval=0.01",
-        "run.settle_velocity=0.01", "run.settle_max_time=0.1"]
+SETS = [
+    "particles.count=40",
+    "run.duration=0.04",
+    "run.dump_interval=0.01",
+    "run.settle_velocity=0.01",
+    "run.settle_max_time=0.1",
+]
 BAND = 0.20
 
 
@@ -56,12 +61,15 @@ def test_small_drum_statistics_agree(tmp_path, capsys):
     with capsys.disabled():
         for step in steps:
             a, b = lig[step], ref[step]
-            print(f"step {step}: sum q {a['f_tribo[1]'].sum():.4e} / {b['f_tribo[1]'].sum():.4e} C,"
-                  f" wall {a['f_tribo[2]'].sum():.0f} / {b['f_tribo[2]'].sum():.0f}, "
-                  f"pair {a['f_tribo[3]'].sum() / 2:.0f} / {b['f_tribo[3]'].sum() / 2:.0f}")
+            print(
+                f"step {step}: sum q {a['f_tribo[1]'].sum():.4e} / {b['f_tribo[1]'].sum():.4e} C,"
+                f" wall {a['f_tribo[2]'].sum():.0f} / {b['f_tribo[2]'].sum():.0f}, "
+                f"pair {a['f_tribo[3]'].sum() / 2:.0f} / {b['f_tribo[3]'].sum() / 2:.0f}"
+            )
     first, last = lig[steps[0]], ref[steps[0]]
-    assert np.allclose([first["x"], first["y"], first["z"]], [last["x"], last["y"], last["z"]],
-                       rtol=0, atol=1e-12)  # the same bed
+    assert np.allclose(
+        [first["x"], first["y"], first["z"]], [last["x"], last["y"], last["z"]], rtol=0, atol=1e-12
+    )  # the same bed
     a, b = lig[steps[-1]], ref[steps[-1]]
     for col in ("f_tribo[1]", "f_tribo[2]", "f_tribo[3]"):
         sa, sb = a[col].sum(), b[col].sum()

@@ -17,28 +17,42 @@ from tribodem.physics.hertz import (
 from tribodem.refdem import Material, Scene, Simulation
 from tribodem.refdem.builders import plane_wall, sphere_template
 
-R = 1.0e-3        # sphere radius [m]
-RHO = 2500.0      # density [kg/m³]
-E = 1.0e7         # Young's modulus [Pa]
+R = 1.0e-3  # sphere radius [m]
+RHO = 2500.0  # density [kg/m³]
+E = 1.0e7  # Young's modulus [Pa]
 NU = 0.3
-V0 = 0.5          # impact speed [m/s]
+V0 = 0.5  # impact speed [m/s]
 
 
 def _scene(e: float, walls: bool, friction: float = 0.0, dt: float = 2e-7) -> Scene:
     tpl = sphere_template(R, RHO)
     tables = {(1, 1): e, (1, 2): e, (2, 2): e}
     fr = {(1, 1): friction, (1, 2): friction, (2, 2): friction}
-    common = dict(materials={1: Material(E, NU), 2: Material(E, NU)}, restitution=tables,
-                  friction=fr, timestep=dt, gravity=(0.0, 0.0, 0.0))
+    common = dict(
+        materials={1: Material(E, NU), 2: Material(E, NU)},
+        restitution=tables,
+        friction=fr,
+        timestep=dt,
+        gravity=(0.0, 0.0, 0.0),
+    )
     if walls:
-        return Scene(templates=[tpl], body_template=np.array([0]),
-                     position=np.array([[1e-4, 2e-4, R + 1e-7]]),
-                     quaternion=np.array([[1.0, 0, 0, 0]]),
-                     velocity=np.array([[0.0, 0.0, -V0]]), walls=[plane_wall(5e-3)], **common)
-    return Scene(templates=[tpl], body_template=np.array([0, 0]),
-                 position=np.array([[0.0, 0.0, 0.0], [2 * R + 1e-7, 0.0, 0.0]]),
-                 quaternion=np.array([[1.0, 0, 0, 0]] * 2),
-                 velocity=np.array([[V0 / 2, 0.0, 0.0], [-V0 / 2, 0.0, 0.0]]), **common)
+        return Scene(
+            templates=[tpl],
+            body_template=np.array([0]),
+            position=np.array([[1e-4, 2e-4, R + 1e-7]]),
+            quaternion=np.array([[1.0, 0, 0, 0]]),
+            velocity=np.array([[0.0, 0.0, -V0]]),
+            walls=[plane_wall(5e-3)],
+            **common,
+        )
+    return Scene(
+        templates=[tpl],
+        body_template=np.array([0, 0]),
+        position=np.array([[0.0, 0.0, 0.0], [2 * R + 1e-7, 0.0, 0.0]]),
+        quaternion=np.array([[1.0, 0, 0, 0]] * 2),
+        velocity=np.array([[V0 / 2, 0.0, 0.0], [-V0 / 2, 0.0, 0.0]]),
+        **common,
+    )
 
 
 def _run_impact(sim: Simulation, gap) -> tuple[float, float]:
@@ -62,16 +76,22 @@ def test_elastic_impact_matches_hertz(walls):
     m = sim.mass[0]
     if walls:
         m_eff, r_eff, e_eff = m, R, effective_modulus(E, NU, E, NU)
-        def gap(s): return s.xcm[0, 2] - R
+
+        def gap(s):
+            return s.xcm[0, 2] - R
     else:
         m_eff, r_eff = effective_mass(m, m), effective_radius(R, R)
         e_eff = effective_modulus(E, NU, E, NU)
-        def gap(s): return s.xcm[1, 0] - s.xcm[0, 0] - 2 * R
+
+        def gap(s):
+            return s.xcm[1, 0] - s.xcm[0, 0] - 2 * R
+
     overlap, duration = _run_impact(sim, gap)
     # dt is ~1/1300 of the contact time: sampling and O(dt²) errors are < 1e-4
     assert overlap == pytest.approx(hertz_max_overlap(m_eff, V0, e_eff, r_eff), rel=2e-3)
-    assert duration == pytest.approx(hertz_contact_time(m_eff, V0, e_eff, r_eff),
-                                     abs=2 * sim.dt, rel=2e-3)
+    assert duration == pytest.approx(
+        hertz_contact_time(m_eff, V0, e_eff, r_eff), abs=2 * sim.dt, rel=2e-3
+    )
     # e = 1: all kinetic energy comes back
     trans, rot = sim.kinetic_energy()
     ke0 = 0.5 * m * V0**2 if walls else 2 * 0.5 * m * (V0 / 2) ** 2

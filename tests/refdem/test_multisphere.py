@@ -17,16 +17,23 @@ R = 1.0e-3
 
 
 def _tables(e: float, mu: float) -> dict:
-    return dict(materials={1: Material(E, NU), 2: Material(E, NU)},
-                restitution={(1, 1): e, (1, 2): e, (2, 2): e},
-                friction={(1, 1): mu, (1, 2): mu, (2, 2): mu})
+    return dict(
+        materials={1: Material(E, NU), 2: Material(E, NU)},
+        restitution={(1, 1): e, (1, 2): e, (2, 2): e},
+        friction={(1, 1): mu, (1, 2): mu, (2, 2): mu},
+    )
 
 
 def _clump(moments, offsets) -> BodyTemplate:
     offsets = np.asarray(offsets, dtype=float)
     mass = len(offsets) * 4.0 / 3.0 * math.pi * R**3 * RHO
-    return BodyTemplate(offsets=offsets, radii=np.full(len(offsets), R), mass=mass,
-                        principal_moments=np.asarray(moments, dtype=float), atom_type=1)
+    return BodyTemplate(
+        offsets=offsets,
+        radii=np.full(len(offsets), R),
+        mass=mass,
+        principal_moments=np.asarray(moments, dtype=float),
+        atom_type=1,
+    )
 
 
 def test_torque_free_symmetric_top_precesses_at_euler_rate():
@@ -36,9 +43,18 @@ def test_torque_free_symmetric_top_precesses_at_euler_rate():
     tpl = _clump([i1, i1, i3], [[0.0, 0.0, 0.0]])
     w0 = np.array([[30.0, 0.0, 50.0]])
     dt = 2e-5
-    sim = Simulation(Scene(templates=[tpl], body_template=np.array([0]),
-                           position=np.zeros((1, 3)), quaternion=np.array([[1.0, 0, 0, 0]]),
-                           omega=w0, timestep=dt, gravity=(0.0, 0.0, 0.0), **_tables(1.0, 0.0)))
+    sim = Simulation(
+        Scene(
+            templates=[tpl],
+            body_template=np.array([0]),
+            position=np.zeros((1, 3)),
+            quaternion=np.array([[1.0, 0, 0, 0]]),
+            omega=w0,
+            timestep=dt,
+            gravity=(0.0, 0.0, 0.0),
+            **_tables(1.0, 0.0),
+        )
+    )
     l0 = sim.angmom.copy()
     ke0 = sim.kinetic_energy()[1]
     nsteps = 2000
@@ -58,17 +74,24 @@ def test_elastic_frictionless_clump_collision_conserves_energy_and_momenta():
     """Two asymmetric 3-sphere clumps collide off-centre with e = 1 and μ = 0:
     linear and angular momentum (about the origin) are conserved to round-off,
     kinetic energy to the O(dt²) error of velocity Verlet."""
-    tpl = _clump([1.1e-12, 2.3e-12, 2.9e-12],
-                 [[-1.2 * R, 0.1 * R, 0.0], [0.3 * R, -0.4 * R, 0.2 * R],
-                  [1.0 * R, 0.5 * R, -0.3 * R]])
+    tpl = _clump(
+        [1.1e-12, 2.3e-12, 2.9e-12],
+        [[-1.2 * R, 0.1 * R, 0.0], [0.3 * R, -0.4 * R, 0.2 * R], [1.0 * R, 0.5 * R, -0.3 * R]],
+    )
     q1 = np.array([1.0, 0.2, -0.3, 0.1])
     q2 = np.array([0.7, -0.1, 0.5, 0.4])
     q = np.array([q1 / np.linalg.norm(q1), q2 / np.linalg.norm(q2)])
-    sc = Scene(templates=[tpl], body_template=np.array([0, 0]),
-               position=np.array([[0.0, 0.0, 0.0], [3.1 * R, 0.9 * R, -0.4 * R]]), quaternion=q,
-               velocity=np.array([[0.5, 0.0, 0.0], [-0.5, 0.05, 0.0]]),
-               omega=np.array([[0.0, 20.0, -10.0], [15.0, 0.0, 5.0]]),
-               timestep=2e-7, gravity=(0.0, 0.0, 0.0), **_tables(1.0, 0.0))
+    sc = Scene(
+        templates=[tpl],
+        body_template=np.array([0, 0]),
+        position=np.array([[0.0, 0.0, 0.0], [3.1 * R, 0.9 * R, -0.4 * R]]),
+        quaternion=q,
+        velocity=np.array([[0.5, 0.0, 0.0], [-0.5, 0.05, 0.0]]),
+        omega=np.array([[0.0, 20.0, -10.0], [15.0, 0.0, 5.0]]),
+        timestep=2e-7,
+        gravity=(0.0, 0.0, 0.0),
+        **_tables(1.0, 0.0),
+    )
     sim = Simulation(sc)
 
     def momenta(s):
@@ -92,20 +115,37 @@ def test_tetrahedral_clump_settles_at_hertz_static_height():
     each lower sphere carries M g / 3, so the centre of mass sits at
     r - δ_s + h/4 with δ_s = (3 M g / (3 · 4 E* √r))^(2/3) and h = a √(2/3)."""
     a = 2.0 * R
-    base = np.array([[0.0, 0.0, 0.0], [a, 0.0, 0.0], [a / 2, a * math.sqrt(3) / 2, 0.0],
-                     [a / 2, a * math.sqrt(3) / 6, a * math.sqrt(2.0 / 3.0)]])
+    base = np.array(
+        [
+            [0.0, 0.0, 0.0],
+            [a, 0.0, 0.0],
+            [a / 2, a * math.sqrt(3) / 2, 0.0],
+            [a / 2, a * math.sqrt(3) / 6, a * math.sqrt(2.0 / 3.0)],
+        ]
+    )
     offsets = base - base.mean(axis=0)
     m = 4 * 4.0 / 3.0 * math.pi * R**3 * RHO
     # isotropic: Σ 2/5 m_s r² + (2/3) Σ m_s |c_s|², circumradius |c_s|² = 3a²/8
     moment = 4 * 0.4 * (m / 4) * R * R + (m / 4) * a * a
-    tpl = BodyTemplate(offsets=offsets, radii=np.full(4, R), mass=m,
-                       principal_moments=np.full(3, moment), atom_type=1)
+    tpl = BodyTemplate(
+        offsets=offsets,
+        radii=np.full(4, R),
+        mass=m,
+        principal_moments=np.full(3, moment),
+        atom_type=1,
+    )
     tilt = np.array([math.cos(0.01), math.sin(0.01), 0.0, 0.0])
     h = a * math.sqrt(2.0 / 3.0)
     z0 = R + h / 4 + 0.01 * R
-    sc = Scene(templates=[tpl], body_template=np.array([0]), position=np.array([[0.0, 0.0, z0]]),
-               quaternion=tilt[None, :], walls=[plane_wall(4 * R, divisions=3)], timestep=2e-6,
-               **_tables(0.2, 0.5))
+    sc = Scene(
+        templates=[tpl],
+        body_template=np.array([0]),
+        position=np.array([[0.0, 0.0, z0]]),
+        quaternion=tilt[None, :],
+        walls=[plane_wall(4 * R, divisions=3)],
+        timestep=2e-6,
+        **_tables(0.2, 0.5),
+    )
     sim = Simulation(sc)
     sim.step(12000)
     e_eff = effective_modulus(E, NU, E, NU)

@@ -17,8 +17,14 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def test_reference_run_directory_serves_the_analysis(tmp_path, capsys):
     run = tmp_path / "run"
-    sets = ["particles.shape=sphere", "particles.spheres=1", "particles.count=12",
-            "run.duration=0.01", "run.settle_max_time=0.03", "run.dump_interval=0.005"]
+    sets = [
+        "particles.shape=sphere",
+        "particles.spheres=1",
+        "particles.count=12",
+        "run.duration=0.01",
+        "run.settle_max_time=0.03",
+        "run.dump_interval=0.005",
+    ]
     argv = ["deck", str(ROOT / "cases" / "quick.toml"), "-o", str(run)]
     for s in sets:
         argv += ["--set", s]

@@ -22,8 +22,13 @@ from tribodem.refdem import Simulation
 pytestmark = pytest.mark.liggghts
 
 R = 1e-4  # largest primary-sphere radius [m]
-SPHERES = np.array([[-0.9 * R, 0.0, 0.0, R], [0.6 * R, 0.5 * R, 0.0, 0.8 * R],
-                    [0.3 * R, -0.5 * R, 0.4 * R, 0.7 * R]])
+SPHERES = np.array(
+    [
+        [-0.9 * R, 0.0, 0.0, R],
+        [0.6 * R, 0.5 * R, 0.0, 0.8 * R],
+        [0.3 * R, -0.5 * R, 0.4 * R, 0.7 * R],
+    ]
+)
 MASS = 1500.0 * 4.0 / 3.0 * math.pi * float(np.sum(SPHERES[:, 3] ** 3))
 MOMENTS = (0.9 * MASS * R * R, 1.3 * MASS * R * R, 1.6 * MASS * R * R)
 
@@ -51,18 +56,25 @@ def _both(setup: Setup, tmp_path, driver):
     out = {}
     for s in steps[1:]:
         sim.step(s - steps[0] - sim.step_count)
-        out[s] = (sim.x.copy(), sim.sphere_velocities(), sim.charges(),
-                  sim.tracker.n_wall.copy(), sim.tracker.n_pair.copy())
+        out[s] = (
+            sim.x.copy(),
+            sim.sphere_velocities(),
+            sim.charges(),
+            sim.tracker.n_wall.copy(),
+            sim.tracker.n_pair.copy(),
+        )
     return dumps, out
 
 
 @pytest.mark.parametrize("restitution", [1.0, 0.7])
 def test_impact_experiment_agrees_to_round_off(restitution):
     params = ImpactParameters()
-    a = impact_experiment(3e-4, 0.5, impacts=3, restitution=restitution, params=params,
-                          engine="reference")
-    b = impact_experiment(3e-4, 0.5, impacts=3, restitution=restitution, params=params,
-                          engine="liggghts")
+    a = impact_experiment(
+        3e-4, 0.5, impacts=3, restitution=restitution, params=params, engine="reference"
+    )
+    b = impact_experiment(
+        3e-4, 0.5, impacts=3, restitution=restitution, params=params, engine="liggghts"
+    )
     for ra, rb in zip(a["impacts"], b["impacts"], strict=True):
         for key in ("charge", "max_overlap", "max_area"):
             assert ra[key] == pytest.approx(rb[key], rel=1e-12)
@@ -70,12 +82,24 @@ def test_impact_experiment_agrees_to_round_off(restitution):
 
 def test_two_clumps_oblique_collision(tmp_path, driver):
     """Two 3-sphere clumps, off-centre, spinning up by friction; body 1 charged."""
-    setup = Setup(spheres=SPHERES, mass=MASS, moments=MOMENTS,
-                  bodies=(Body((-2.4 * R, 0.0, 0.0), (0.5, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0)),
-                          Body((2.4 * R, 0.5 * R, 0.3 * R), (-0.5, 0.05, 0.0),
-                               (0.8, 0.2, -0.3, 0.4))),
-                  youngs=(1e7, 1e7), restitution=0.7, friction=0.5, timestep=5e-8, steps=8000,
-                  dump_every=1000, gravity=False, wall_triangles=None, q_first=1e-13)
+    setup = Setup(
+        spheres=SPHERES,
+        mass=MASS,
+        moments=MOMENTS,
+        bodies=(
+            Body((-2.4 * R, 0.0, 0.0), (0.5, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0)),
+            Body((2.4 * R, 0.5 * R, 0.3 * R), (-0.5, 0.05, 0.0), (0.8, 0.2, -0.3, 0.4)),
+        ),
+        youngs=(1e7, 1e7),
+        restitution=0.7,
+        friction=0.5,
+        timestep=5e-8,
+        steps=8000,
+        dump_every=1000,
+        gravity=False,
+        wall_triangles=None,
+        q_first=1e-13,
+    )
     dumps, ref = _both(setup, tmp_path, driver)
     last = max(ref)
     lig = dumps[last]
@@ -84,9 +108,11 @@ def test_two_clumps_oblique_collision(tmp_path, driver):
     assert np.abs(lig[:, 6:9] - dumps[min(dumps)][:, 6:9]).max() > 0.05  # velocities changed
     for step, (x, v, q, _nwall, npair) in ref.items():
         lig = dumps[step]
-        print(f"step {step}: |dx|/r = {np.abs(x - lig[:, 3:6]).max() / R:.2e}, |dv| = "
-              f"{np.abs(v - lig[:, 6:9]).max():.2e} m/s, "
-              f"|dq| = {np.abs(q - lig[:, 10]).max():.2e} C")
+        print(
+            f"step {step}: |dx|/r = {np.abs(x - lig[:, 3:6]).max() / R:.2e}, |dv| = "
+            f"{np.abs(v - lig[:, 6:9]).max():.2e} m/s, "
+            f"|dq| = {np.abs(q - lig[:, 10]).max():.2e} C"
+        )
         assert np.abs(x - lig[:, 3:6]).max() < 1e-9 * R, step
         assert np.abs(v - lig[:, 6:9]).max() < 1e-7, step
         assert np.allclose(q, lig[:, 10], rtol=1e-7, atol=1e-7 * 1e-13), step
@@ -99,21 +125,38 @@ def test_clump_bouncing_on_a_charging_plane(tmp_path, driver):
     """A tilted 3-sphere clump falls on a charging plate, bounces and rocks (gravity,
     friction, e = 0.1): trajectory, wall collisions and charges agree."""
     half = 30 * R
-    tris = np.array([[[-half, -half, 0.0], [half, -half, 0.0], [half, half, 0.0]],
-                     [[-half, -half, 0.0], [half, half, 0.0], [-half, half, 0.0]]])
+    tris = np.array(
+        [
+            [[-half, -half, 0.0], [half, -half, 0.0], [half, half, 0.0]],
+            [[-half, -half, 0.0], [half, half, 0.0], [-half, half, 0.0]],
+        ]
+    )
     q = (math.cos(0.3), 0.3 * math.sin(0.3), 0.9 * math.sin(0.3), 0.3 * math.sin(0.3))
-    setup = Setup(spheres=SPHERES, mass=MASS, moments=MOMENTS,
-                  bodies=(Body((0.0, 0.0, 2.5 * R), (0.05, 0.0, -0.3), q),),
-                  youngs=(1e7, 1e8), restitution=0.1, friction=0.5, timestep=1e-7,
-                  steps=40000, dump_every=5000, gravity=True, wall_triangles=tris, k_s=0.002)
+    setup = Setup(
+        spheres=SPHERES,
+        mass=MASS,
+        moments=MOMENTS,
+        bodies=(Body((0.0, 0.0, 2.5 * R), (0.05, 0.0, -0.3), q),),
+        youngs=(1e7, 1e8),
+        restitution=0.1,
+        friction=0.5,
+        timestep=1e-7,
+        steps=40000,
+        dump_every=5000,
+        gravity=True,
+        wall_triangles=tris,
+        k_s=0.002,
+    )
     dumps, ref = _both(setup, tmp_path, driver)
     last = max(ref)
     assert dumps[last][:, 11].sum() >= 4  # several wall collisions, all three spheres
     assert np.all(dumps[last][:, 11] >= 1)
     for step, (x, _v, q_ref, nwall, _npair) in ref.items():
         lig = dumps[step]
-        print(f"step {step}: |dx|/r = {np.abs(x - lig[:, 3:6]).max() / R:.2e}, |dq|/q = "
-              f"{np.abs(q_ref - lig[:, 10]).max() / max(np.abs(lig[:, 10]).max(), 1e-300):.2e}")
+        print(
+            f"step {step}: |dx|/r = {np.abs(x - lig[:, 3:6]).max() / R:.2e}, |dq|/q = "
+            f"{np.abs(q_ref - lig[:, 10]).max() / max(np.abs(lig[:, 10]).max(), 1e-300):.2e}"
+        )
         assert np.abs(x - lig[:, 3:6]).max() < 1e-9 * R, step
         assert np.array_equal(nwall, lig[:, 11]), step
         assert np.allclose(q_ref, lig[:, 10], rtol=1e-9, atol=1e-9 * np.abs(lig[:, 10]).max())

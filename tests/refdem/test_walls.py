@@ -31,8 +31,11 @@ def test_closest_points_match_dense_sampling():
     # face points: p - q is along the normal
     face = region == 0
     nrm = np.cross(b - a, c - a)
-    assert np.allclose(np.linalg.norm(np.cross(p[face] - q[face], nrm[face]), axis=1), 0.0,
-                       atol=1e-9 * np.linalg.norm(nrm[face], axis=1).max())
+    assert np.allclose(
+        np.linalg.norm(np.cross(p[face] - q[face], nrm[face]), axis=1),
+        0.0,
+        atol=1e-9 * np.linalg.norm(nrm[face], axis=1).max(),
+    )
 
 
 def test_cube_topology_counts_each_edge_and_corner_once():
@@ -67,15 +70,29 @@ def test_ball_on_a_rotating_turntable_circles_at_two_sevenths():
 
     r, omega = 1e-3, 50.0
     plate = plane_wall(20e-3, divisions=2)
-    wall = WallMesh(vertices=plate.vertices, faces=plate.faces, atom_type=2,
-                    angular_velocity=omega, axis=(0.0, 0.0, 1.0), move_mesh=True)
+    wall = WallMesh(
+        vertices=plate.vertices,
+        faces=plate.faces,
+        atom_type=2,
+        angular_velocity=omega,
+        axis=(0.0, 0.0, 1.0),
+        move_mesh=True,
+    )
     tables = {(1, 1): 0.5, (1, 2): 0.5, (2, 2): 0.5}
     friction = {(1, 1): 1.0, (1, 2): 1.0, (2, 2): 1.0}
-    sim = Simulation(Scene(templates=[sphere_template(r, 2500.0)], body_template=np.array([0]),
-                           position=np.array([[2e-3, 0.0, r - 1e-7]]),
-                           quaternion=np.array([[1.0, 0, 0, 0]]),
-                           materials={1: Material(1e7, 0.3), 2: Material(1e7, 0.3)},
-                           restitution=tables, friction=friction, timestep=1e-5, walls=[wall]))
+    sim = Simulation(
+        Scene(
+            templates=[sphere_template(r, 2500.0)],
+            body_template=np.array([0]),
+            position=np.array([[2e-3, 0.0, r - 1e-7]]),
+            quaternion=np.array([[1.0, 0, 0, 0]]),
+            materials={1: Material(1e7, 0.3), 2: Material(1e7, 0.3)},
+            restitution=tables,
+            friction=friction,
+            timestep=1e-5,
+            walls=[wall],
+        )
+    )
     t, angle = [], []
     for _ in range(240):
         sim.step(50)

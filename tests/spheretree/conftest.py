@@ -13,8 +13,10 @@ FAST = {"seeds": 600, "volume_samples_count": 12000}
 
 def from_manifold(man: m3d.Manifold) -> trimesh.Trimesh:
     mesh = man.to_mesh()
-    return trimesh.Trimesh(np.asarray(mesh.vert_properties[:, :3], dtype=np.float64),
-                           np.asarray(mesh.tri_verts, dtype=np.int64))
+    return trimesh.Trimesh(
+        np.asarray(mesh.vert_properties[:, :3], dtype=np.float64),
+        np.asarray(mesh.tri_verts, dtype=np.int64),
+    )
 
 
 @pytest.fixture(scope="session")

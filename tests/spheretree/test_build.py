@@ -74,10 +74,16 @@ def test_cover_fit_covers(ellipsoid):
     assert rep.volume_error > 0.05  # conservative: encloses, volume high
 
 
-@pytest.mark.parametrize(("kwargs", "field"), [
-    ({"n": 0}, "-n"), ({"n": 65}, "-n"), ({"n": 2.5}, "-n"), ({"n": 4, "fit": "best"}, "--fit"),
-    ({"n": 4, "seeds": 10}, "--seeds"),
-])
+@pytest.mark.parametrize(
+    ("kwargs", "field"),
+    [
+        ({"n": 0}, "-n"),
+        ({"n": 65}, "-n"),
+        ({"n": 2.5}, "-n"),
+        ({"n": 4, "fit": "best"}, "--fit"),
+        ({"n": 4, "seeds": 10}, "--seeds"),
+    ],
+)
 def test_bad_requests_raise(ellipsoid, kwargs, field):
     n = kwargs.pop("n")
     with pytest.raises(SphereTreeError, match=field):
@@ -101,15 +107,20 @@ def _case(name):
     if name == "box with duplicate vertices":
         box = trimesh.creation.box((3e-4, 2e-4, 1e-4))
         # every corner stored once per triangle: exact duplicate seeds, coplanar faces
-        return trimesh.Trimesh(box.triangles.reshape(-1, 3),
-                               np.arange(3 * len(box.faces)).reshape(-1, 3), process=False)
+        return trimesh.Trimesh(
+            box.triangles.reshape(-1, 3),
+            np.arange(3 * len(box.faces)).reshape(-1, 3),
+            process=False,
+        )
     if name == "many faces":
         return from_manifold(m3d.Manifold.sphere(2e-4, 140).scale([1.0, 0.6, 0.6]))
     raise KeyError(name)
 
 
-@pytest.mark.parametrize("name", ["thin plate", "needle", "tetrahedron (4 faces)",
-                                  "box with duplicate vertices", "many faces"])
+@pytest.mark.parametrize(
+    "name",
+    ["thin plate", "needle", "tetrahedron (4 faces)", "box with duplicate vertices", "many faces"],
+)
 @pytest.mark.parametrize("n", [1, 8])
 def test_hard_shapes_give_sound_result_and_honest_report(name, n):
     mesh = _case(name)
@@ -118,8 +129,14 @@ def test_hard_shapes_give_sound_result_and_honest_report(name, n):
     tree = build_sphere_tree(mesh, n, **FAST)
     assert_sound(tree, n)
     rep = fit_report(tree, mesh, samples=5000, mc_samples=20_000)
-    for value in (rep.volume_error, rep.iou, rep.coverage, rep.max_out, rep.max_in,
-                  rep.inertia_error):
+    for value in (
+        rep.volume_error,
+        rep.iou,
+        rep.coverage,
+        rep.max_out,
+        rep.max_in,
+        rep.inertia_error,
+    ):
         assert np.isfinite(value)
     assert 0.0 < rep.iou <= 1.0
     mc_tol = 6 * rep.volume_union_mc_stderr + 1e-3 * rep.volume_union

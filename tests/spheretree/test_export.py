@@ -21,8 +21,11 @@ def tree(ellipsoid):
 
 def test_template_round_trips_in_full_precision(tree, tmp_path):
     info = write_liggghts_template(tree, tmp_path / "p.spheres", density=1500.0)
-    rows = [line for line in (tmp_path / "p.spheres").read_text().splitlines()
-            if line and not line.startswith("#")]
+    rows = [
+        line
+        for line in (tmp_path / "p.spheres").read_text().splitlines()
+        if line and not line.startswith("#")
+    ]
     assert len(rows) == info.nspheres == 3  # LIGGGHTS requires count == nspheres
     back = np.array([[float(v) for v in row.split()] for row in rows])
     assert np.array_equal(back, tree.spheres)  # bit-exact
@@ -34,8 +37,9 @@ def test_template_mass_inertia_and_area(tree, ellipsoid, tmp_path):
     mp = mass_properties(ellipsoid.vertices, ellipsoid.faces, density=rho)
     assert info.mass == pytest.approx(mp.mass, rel=1e-12)
     i = mp.inertia
-    assert info.inertia == pytest.approx((i[0, 0], i[0, 1], i[0, 2], i[1, 1], i[1, 2], i[2, 2]),
-                                         rel=1e-12)
+    assert info.inertia == pytest.approx(
+        (i[0, 0], i[0, 1], i[0, 2], i[1, 1], i[1, 2], i[2, 2]), rel=1e-12
+    )
     assert info.a_sp == pytest.approx(ellipsoid.area / 3, rel=1e-12)
     args = info.fix_arguments(template_type=2)
     assert "nspheres 3 " in args and " type 2 " in args and args.endswith("use_density")
@@ -59,8 +63,21 @@ def test_cli_spheres_json(ellipsoid, tmp_path, capsys):
     stl = tmp_path / "ell.stl"
     ellipsoid.export(stl)
     out, tpl = tmp_path / "out.json", tmp_path / "ell.spheres"
-    code = main(["spheres", str(stl), "-n", "2", "--seeds", "400", "--json", "-o", str(out),
-                 "--template", str(tpl)])
+    code = main(
+        [
+            "spheres",
+            str(stl),
+            "-n",
+            "2",
+            "--seeds",
+            "400",
+            "--json",
+            "-o",
+            str(out),
+            "--template",
+            str(tpl),
+        ]
+    )
     assert code == 0
     rec = json.loads(capsys.readouterr().out)
     assert rec == json.loads(out.read_text())

@@ -51,13 +51,20 @@ run 1
 
 def _run(tmp_path, args: str) -> tuple[np.ndarray, np.ndarray, str]:
     (tmp_path / "in.test").write_text(DECK.format(args=args))
-    proc = subprocess.run(["liggghts", "-in", "in.test"], cwd=tmp_path, capture_output=True,
-                          text=True, timeout=120, check=False)
+    proc = subprocess.run(
+        ["liggghts", "-in", "in.test"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
     log = (tmp_path / "log.liggghts").read_text()
     assert proc.returncode == 0, proc.stdout[-2000:]
     num = r"([-+0-9.eE]+)"
-    moments = np.array(re.search(rf"Principal moments of inertia_: {num}, {num}, {num}", log)
-                       .groups(), dtype=float)
+    moments = np.array(
+        re.search(rf"Principal moments of inertia_: {num}, {num}, {num}", log).groups(), dtype=float
+    )
     axes = np.array(re.findall(rf"Eigenvector: {num}, {num}, {num}", log), dtype=float)
     return moments, axes, log
 
@@ -70,8 +77,9 @@ def test_liggghts_sees_polyhedron_inertia(tmp_path):
     tree = build_sphere_tree(box, 4, seeds=400, volume_samples_count=8000)
     info = write_liggghts_template(tree, tmp_path / "p.spheres", density=1500.0)
     mp = mass_properties(box.vertices, box.faces, density=1500.0)
-    moments, axes, log = _run(tmp_path, info.fix_arguments(ntry=10000).replace(
-        str(tmp_path / "p.spheres"), "p.spheres"))
+    moments, axes, log = _run(
+        tmp_path, info.fix_arguments(ntry=10000).replace(str(tmp_path / "p.spheres"), "p.spheres")
+    )
     assert "inserted 1 particle templates" in log
     assert np.allclose(moments, mp.principal_moments, rtol=1e-5)  # printed with %e
     for k in range(3):  # each LIGGGHTS axis is ours up to sign
@@ -80,7 +88,8 @@ def test_liggghts_sees_polyhedron_inertia(tmp_path):
     flipped = list(info.inertia)
     flipped[1], flipped[2], flipped[4] = -flipped[1], -flipped[2], -flipped[4]
     wrong = info.fix_arguments(ntry=10000).replace(str(tmp_path / "p.spheres"), "p.spheres")
-    wrong = wrong.replace(" ".join(repr(x) for x in info.inertia),
-                          " ".join(repr(x) for x in flipped))
+    wrong = wrong.replace(
+        " ".join(repr(x) for x in info.inertia), " ".join(repr(x) for x in flipped)
+    )
     _, axes_w, _ = _run(tmp_path, wrong)
     assert max(abs(abs(axes_w[k] @ mp.principal_axes[:, k]) - 1.0) for k in range(3)) > 1e-2

@@ -17,14 +17,18 @@ def lens_union(r1: float, r2: float, d: float) -> float:
         return v
     if d <= abs(r1 - r2):
         return 4.0 / 3.0 * np.pi * max(r1, r2) ** 3
-    lens = (np.pi * (r1 + r2 - d) ** 2
-            * (d * d + 2 * d * r2 - 3 * r2 * r2 + 2 * d * r1 + 6 * r1 * r2 - 3 * r1 * r1)
-            / (12 * d))
+    lens = (
+        np.pi
+        * (r1 + r2 - d) ** 2
+        * (d * d + 2 * d * r2 - 3 * r2 * r2 + 2 * d * r1 + 6 * r1 * r2 - 3 * r1 * r1)
+        / (12 * d)
+    )
     return v - lens
 
 
-@pytest.mark.parametrize(("r1", "r2", "d"), [(1.0, 1.0, 1.0), (1.0, 0.5, 1.2), (2.0, 0.7, 0.4),
-                                             (1.0, 1.0, 2.5)])
+@pytest.mark.parametrize(
+    ("r1", "r2", "d"), [(1.0, 1.0, 1.0), (1.0, 0.5, 1.2), (2.0, 0.7, 0.4), (1.0, 1.0, 2.5)]
+)
 def test_two_sphere_union_volume(r1, r2, d):
     exact = lens_union(r1, r2, d)
     est, lo, hi = sphere_union_volume(np.array([[0, 0, 0], [d, 0, 0]]), np.array([r1, r2]))
@@ -34,8 +38,17 @@ def test_two_sphere_union_volume(r1, r2, d):
 
 def _tree(mesh: trimesh.Trimesh, centers, radii) -> SphereTree:
     mp = mass_properties(mesh.vertices, mesh.faces)
-    return SphereTree(np.atleast_2d(centers), np.atleast_1d(radii), mp.volume, mesh.area,
-                      mp.center_of_mass, mp.inertia, "test", 0, 0.0)
+    return SphereTree(
+        np.atleast_2d(centers),
+        np.atleast_1d(radii),
+        mp.volume,
+        mesh.area,
+        mp.center_of_mass,
+        mp.inertia,
+        "test",
+        0,
+        0.0,
+    )
 
 
 def test_inscribed_ball_in_cube():

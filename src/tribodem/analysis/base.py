@@ -79,9 +79,16 @@ class SphereFrame:
         ids = frame.ints("id")
         labels = particle_labels(ids, frame.ints("mol") if frame.has("mol") else None)
         return cls(
-            step=frame.step, time=float(manifest.time(frame.step)), ids=ids, labels=labels,
-            index=primary_index(ids, labels), types=frame.ints("type"),
-            x=frame["x"], y=frame["y"], z=frame["z"], q=frame[manifest.dump_columns["charge"]],
+            step=frame.step,
+            time=float(manifest.time(frame.step)),
+            ids=ids,
+            labels=labels,
+            index=primary_index(ids, labels),
+            types=frame.ints("type"),
+            x=frame["x"],
+            y=frame["y"],
+            z=frame["z"],
+            q=frame[manifest.dump_columns["charge"]],
             source=f"{frame.source} line {frame.line}",
         )
 
@@ -107,16 +114,19 @@ class RunData:
         self.run_dir = self.manifest.run_dir
         self.paths = self.manifest.dump_paths()
         if not self.paths:
-            raise DumpError(f"{self.run_dir}: no dump file matches dump_glob "
-                            f"{self.manifest.dump_glob!r} (run.json); has the run dumped yet?")
+            raise DumpError(
+                f"{self.run_dir}: no dump file matches dump_glob "
+                f"{self.manifest.dump_glob!r} (run.json); has the run dumped yet?"
+            )
 
     @cached_property
     def thermo(self) -> ThermoLog | None:
         """The parsed log, or None (with a warning) if the log file is missing."""
         path = self.run_dir / self.manifest.log
         if not path.is_file():
-            warnings.warn(f"{path}: no LIGGGHTS log; wall charge will be NaN", DumpWarning,
-                          stacklevel=2)
+            warnings.warn(
+                f"{path}: no LIGGGHTS log; wall charge will be NaN", DumpWarning, stacklevel=2
+            )
             return None
         return read_thermo(path)
 
@@ -131,8 +141,11 @@ class RunData:
         if log is None or not steps.size:
             return np.full(steps.shape, np.nan)
         if not log.has(name):
-            warnings.warn(f"{log.path}: no thermo column {name!r} for {key}; it will be NaN",
-                          DumpWarning, stacklevel=2)
+            warnings.warn(
+                f"{log.path}: no thermo column {name!r} for {key}; it will be NaN",
+                DumpWarning,
+                stacklevel=2,
+            )
             return np.full(steps.shape, np.nan)
         st, val = log.series(name)
         out = np.interp(steps, st.astype(np.float64), val)
@@ -157,8 +170,9 @@ class RunData:
         cols = ["id", "type", "x", "y", "z", self.manifest.dump_columns["charge"]]
         for frame in iter_dump_frames(self.paths, columns=cols, optional=["mol"]):
             prog.tick(frame)
-            if frame.step < self.manifest.charge_start_step or (last is not None
-                                                               and frame.step <= last):
+            if frame.step < self.manifest.charge_start_step or (
+                last is not None and frame.step <= last
+            ):
                 continue
             last = frame.step
             yield SphereFrame.from_dump(frame, self.manifest)
@@ -180,8 +194,9 @@ class _Progress:
         if self.stream is not None and now - self.last > 0.5:
             self.last = now
             of = f" (file {len(self.files)}/{self.nfiles})" if self.nfiles > 1 else ""
-            print(f"\r  frame {self.n}, step {frame.step}{of}", end="", file=self.stream,
-                  flush=True)
+            print(
+                f"\r  frame {self.n}, step {frame.step}{of}", end="", file=self.stream, flush=True
+            )
 
     def done(self) -> None:
         if self.stream is not None:
@@ -213,8 +228,9 @@ class AnalysisBase:
         return self
 
 
-def run_analyses(run: RunData, analyses: Sequence[AnalysisBase],
-                 progress: TextIO | None = None) -> None:
+def run_analyses(
+    run: RunData, analyses: Sequence[AnalysisBase], progress: TextIO | None = None
+) -> None:
     """Run several analyses on ``run`` in one pass over its dump files."""
     for a in analyses:
         if a._run is not run:

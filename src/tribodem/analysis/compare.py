@@ -52,8 +52,9 @@ def _fit_from_json(rec: dict[str, Any]) -> ChargingFit:
     return ChargingFit(**kw)
 
 
-def load_run_summary(run_dir: str | Path, reanalyse: bool = False,
-                     progress: TextIO | None = None) -> RunSummary:
+def load_run_summary(
+    run_dir: str | Path, reanalyse: bool = False, progress: TextIO | None = None
+) -> RunSummary:
     """Read ``RUN/analysis/{fit.json,timeseries.csv}``, running the analysis (tables only)
     first when they are missing or ``reanalyse`` is set.
 
@@ -77,10 +78,19 @@ def load_run_summary(run_dir: str | Path, reanalyse: bool = False,
     first = m.particle_types[min(m.particle_types)]
     match = paper_case(m.case_name)
     fixed = rec.get("fixed_sigma_inf")
-    return RunSummary(run_dir, m.case_name, first.get("d32"), first.get("sphericity"),
-                      _fit_from_json(rec), _fit_from_json(fixed) if fixed else None,
-                      ts["time"].to_numpy(), ts["sigma_mean"].to_numpy(), ts["tau"].to_numpy(),
-                      match[0] if match else None, match[1] if match else None)
+    return RunSummary(
+        run_dir,
+        m.case_name,
+        first.get("d32"),
+        first.get("sphericity"),
+        _fit_from_json(rec),
+        _fit_from_json(fixed) if fixed else None,
+        ts["time"].to_numpy(),
+        ts["sigma_mean"].to_numpy(),
+        ts["tau"].to_numpy(),
+        match[0] if match else None,
+        match[1] if match else None,
+    )
 
 
 def comparison_table(runs: list[RunSummary]) -> pd.DataFrame:
@@ -89,18 +99,27 @@ def comparison_table(runs: list[RunSummary]) -> pd.DataFrame:
     rows = []
     for r in runs:
         p = r.paper
-        rows.append({
-            "case": r.case_name, "d32": r.d32, "sphericity": r.sphericity,
-            "k_c": r.fit.k_c, "k_c_stderr": r.fit.k_c_stderr,
-            "sigma_inf": r.fit.sigma_inf, "sigma_inf_stderr": r.fit.sigma_inf_stderr,
-            "r2": r.fit.r2, "t_span": r.fit.t_span, "extrapolated": bool(r.fit.extrapolated),
-            "k_c_fixed": r.fit_fixed.k_c if r.fit_fixed else math.nan,
-            "k_c_fixed_stderr": r.fit_fixed.k_c_stderr if r.fit_fixed else math.nan,
-            "paper_table": p.table if p else None, "paper_d32": p.d32 if p else math.nan,
-            "paper_sphericity": p.sphericity if p else math.nan,
-            "paper_k_c": p.k_c if p else math.nan,
-            "paper_sigma_inf": PAPER_SIGMA_INF if p else math.nan,
-        })
+        rows.append(
+            {
+                "case": r.case_name,
+                "d32": r.d32,
+                "sphericity": r.sphericity,
+                "k_c": r.fit.k_c,
+                "k_c_stderr": r.fit.k_c_stderr,
+                "sigma_inf": r.fit.sigma_inf,
+                "sigma_inf_stderr": r.fit.sigma_inf_stderr,
+                "r2": r.fit.r2,
+                "t_span": r.fit.t_span,
+                "extrapolated": bool(r.fit.extrapolated),
+                "k_c_fixed": r.fit_fixed.k_c if r.fit_fixed else math.nan,
+                "k_c_fixed_stderr": r.fit_fixed.k_c_stderr if r.fit_fixed else math.nan,
+                "paper_table": p.table if p else None,
+                "paper_d32": p.d32 if p else math.nan,
+                "paper_sphericity": p.sphericity if p else math.nan,
+                "paper_k_c": p.k_c if p else math.nan,
+                "paper_sigma_inf": PAPER_SIGMA_INF if p else math.nan,
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -110,9 +129,11 @@ def _f(x: float, fmt: str) -> str:
 
 def format_table(table: pd.DataFrame) -> str:
     """Text table in the layout of Pei et al. (2015) Tables 4-5, paper values beside."""
-    head = (f"{'case':<22} {'D32 (1e-4 m)':>12} {'zeta':>6} {'k_c (1/s)':>16} "
-            f"{'sigma_inf (uC/m2)':>19} {'R2':>6} {'k_c fixed':>9} | {'paper D32':>9} "
-            f"{'zeta':>6} {'k_c':>5}")
+    head = (
+        f"{'case':<22} {'D32 (1e-4 m)':>12} {'zeta':>6} {'k_c (1/s)':>16} "
+        f"{'sigma_inf (uC/m2)':>19} {'R2':>6} {'k_c fixed':>9} | {'paper D32':>9} "
+        f"{'zeta':>6} {'k_c':>5}"
+    )
     lines = [head, "-" * len(head)]
     for _, r in table.iterrows():
         kc = f"{_f(r.k_c, '.3f')} ± {_f(r.k_c_stderr, '.3f')}"
@@ -122,11 +143,14 @@ def format_table(table: pd.DataFrame) -> str:
             f"{r.case:<22} {_f(r.d32 * 1e4, '.3f'):>12} {_f(r.sphericity, '.3f'):>6} "
             f"{kc:>15}{mark} {si:>19} {_f(r.r2, '.3f'):>6} {_f(r.k_c_fixed, '.3f'):>9} | "
             f"{_f(r.paper_d32 * 1e4, '.2f'):>9} {_f(r.paper_sphericity, '.3f'):>6} "
-            f"{_f(r.paper_k_c, '.2f'):>5}")
+            f"{_f(r.paper_k_c, '.2f'):>5}"
+        )
     if table["extrapolated"].any():
         lines.append("* series shorter than 3/k_c: k_c and sigma_inf are extrapolated")
     lines.append("k_c fixed: fit with sigma_inf held at eps0 dW/(xi z) from run.json")
     if table["paper_k_c"].notna().any():
-        lines.append(f"paper: Pei, Wu & Adams (2015) Tables 4 (same D_max) and 5 (same D_v); "
-                     f"analytic sigma_inf = {PAPER_SIGMA_INF * 1e6:.2f} uC/m2")
+        lines.append(
+            f"paper: Pei, Wu & Adams (2015) Tables 4 (same D_max) and 5 (same D_v); "
+            f"analytic sigma_inf = {PAPER_SIGMA_INF * 1e6:.2f} uC/m2"
+        )
     return "\n".join(lines)

@@ -40,8 +40,14 @@ import pandas as pd
 
 from tribodem.errors import DumpError
 
-__all__ = ["DumpFrame", "DumpWarning", "iter_dump_frames", "read_dump", "sorted_dump_paths",
-           "step_from_name"]
+__all__ = [
+    "DumpFrame",
+    "DumpWarning",
+    "iter_dump_frames",
+    "read_dump",
+    "sorted_dump_paths",
+    "step_from_name",
+]
 
 
 class DumpWarning(UserWarning):
@@ -199,17 +205,23 @@ def _locate_error(raw: _RawFrame) -> np.ndarray:
         toks = line.split()
         where = f"{raw.source} line {raw.first_row_line + i}: malformed LIGGGHTS dump"
         if len(toks) != ncol:
-            raise DumpError(f"{where}: atom row has {len(toks)} values, header names {ncol}; "
-                            "re-run or delete the damaged file")
+            raise DumpError(
+                f"{where}: atom row has {len(toks)} values, header names {ncol}; "
+                "re-run or delete the damaged file"
+            )
         try:
             rows.append([float(t) for t in toks])
         except ValueError:
-            raise DumpError(f"{where}: non-numeric value in atom row "
-                            f"{line[:60].decode(errors='replace')!r}; re-run or delete the "
-                            "damaged file") from None
+            raise DumpError(
+                f"{where}: non-numeric value in atom row "
+                f"{line[:60].decode(errors='replace')!r}; re-run or delete the "
+                "damaged file"
+            ) from None
     if len(rows) != raw.natoms:
-        raise DumpError(f"{raw.source} line {raw.first_row_line}: malformed LIGGGHTS dump: "
-                        f"{len(rows)} atom rows, NUMBER OF ATOMS says {raw.natoms}")
+        raise DumpError(
+            f"{raw.source} line {raw.first_row_line}: malformed LIGGGHTS dump: "
+            f"{len(rows)} atom rows, NUMBER OF ATOMS says {raw.natoms}"
+        )
     return np.asarray(rows, dtype=np.float64).reshape(-1, ncol)
 
 
@@ -229,9 +241,16 @@ def _parse_rows(block: bytes, nrows: int, ncol: int, use: list[int]) -> np.ndarr
     sep, _ = _csv_layout(block, ncol)
     if sep != " ":
         try:
-            arr = pd.read_csv(io.BytesIO(block), sep=sep, header=None, names=range(ncol),
-                              dtype=np.float64, engine="c", skip_blank_lines=False,
-                              index_col=False).to_numpy()
+            arr = pd.read_csv(
+                io.BytesIO(block),
+                sep=sep,
+                header=None,
+                names=range(ncol),
+                dtype=np.float64,
+                engine="c",
+                skip_blank_lines=False,
+                index_col=False,
+            ).to_numpy()
         except (ValueError, pd.errors.ParserError):
             return None
         ok = arr.shape == (nrows, ncol) and not np.isnan(arr).any()
@@ -241,9 +260,17 @@ def _parse_rows(block: bytes, nrows: int, ncol: int, use: list[int]) -> np.ndarr
     # so every row's field count is checked even in columns that are not returned.
     cols = sorted({*use, ncol - 1, ncol})
     try:
-        arr = pd.read_csv(io.BytesIO(block), sep=" ", header=None, names=range(ncol + 1),
-                          usecols=cols, dtype=np.float64, engine="c", skip_blank_lines=False,
-                          index_col=False).to_numpy()
+        arr = pd.read_csv(
+            io.BytesIO(block),
+            sep=" ",
+            header=None,
+            names=range(ncol + 1),
+            usecols=cols,
+            dtype=np.float64,
+            engine="c",
+            skip_blank_lines=False,
+            index_col=False,
+        ).to_numpy()
     except (ValueError, pd.errors.ParserError):
         return None
     if arr.shape != (nrows, len(cols)) or not np.isnan(arr[:, -1]).all():
@@ -254,17 +281,18 @@ def _parse_rows(block: bytes, nrows: int, ncol: int, use: list[int]) -> np.ndarr
     return arr if len(cols) - 1 == len(use) else arr[:, [cols.index(i) for i in use]]
 
 
-def _selection(raw: _RawFrame, wanted: Sequence[str] | None,
-               optional: Sequence[str]) -> list[int]:
+def _selection(raw: _RawFrame, wanted: Sequence[str] | None, optional: Sequence[str]) -> list[int]:
     """Positions (sorted) of the wanted columns in this frame; DumpError if one is missing."""
     if wanted is None:
         return list(range(len(raw.columns)))
     index = {c: i for i, c in enumerate(raw.columns)}
     missing = [c for c in wanted if c not in index]
     if missing:
-        raise DumpError(f"{raw.source} line {raw.line}: dump has no column "
-                        f"{' '.join(missing)} (columns: {' '.join(raw.columns)}); add it to "
-                        "the deck's dump custom line or fix run.json dump_columns")
+        raise DumpError(
+            f"{raw.source} line {raw.line}: dump has no column "
+            f"{' '.join(missing)} (columns: {' '.join(raw.columns)}); add it to "
+            "the deck's dump custom line or fix run.json dump_columns"
+        )
     return sorted({index[c] for c in [*wanted, *optional] if c in index})
 
 
@@ -285,9 +313,17 @@ def _parse_batch(batch: list[_RawFrame], use: list[int]) -> list[DumpFrame]:
             one = _parse_rows(r.block, r.natoms, ncol, use) if r.natoms else empty
             parts.append(one if one is not None else _locate_error(r)[:, use])
     names = tuple(batch[0].columns[i] for i in use)
-    return [DumpFrame(step=r.step, columns=names, data=np.ascontiguousarray(data), box=r.box,
-                      source=r.source, line=r.line)
-            for r, data in zip(batch, parts, strict=True)]
+    return [
+        DumpFrame(
+            step=r.step,
+            columns=names,
+            data=np.ascontiguousarray(data),
+            box=r.box,
+            source=r.source,
+            line=r.line,
+        )
+        for r, data in zip(batch, parts, strict=True)
+    ]
 
 
 def _read_frame(reader: _LineReader) -> _RawFrame | None:
@@ -348,8 +384,9 @@ def _iter_raw(plist: list[Path]) -> Iterator[_RawFrame]:
                 if isinstance(exc, (EOFError, gzip.BadGzipFile)):
                     what = f"{path}: damaged gzip stream after line {reader.lineno} ({exc})"
                 if not last:
-                    raise DumpError(f"{what}, and it is not the last dump file; "
-                                    "delete or regenerate it") from None
+                    raise DumpError(
+                        f"{what}, and it is not the last dump file; delete or regenerate it"
+                    ) from None
                 warnings.warn(f"{what}; skipping that (last) frame", DumpWarning, stacklevel=3)
                 continue
         if nframes == 0:
@@ -427,8 +464,10 @@ def read_dump(paths: str | Path | Sequence[str | Path]) -> pd.DataFrame:
         if columns is None:
             columns = frame.columns
         elif frame.columns != columns:
-            raise DumpError(f"{frame.source} line {frame.line}: columns {frame.columns} differ "
-                            f"from the first frame's {columns}; dump one layout per run")
+            raise DumpError(
+                f"{frame.source} line {frame.line}: columns {frame.columns} differ "
+                f"from the first frame's {columns}; dump one layout per run"
+            )
         df = pd.DataFrame(frame.data, columns=list(frame.columns))
         df.insert(0, "step", frame.step)
         parts.append(df)

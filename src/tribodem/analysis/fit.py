@@ -77,8 +77,10 @@ class ChargingFit:
 
     def to_dict(self) -> dict[str, float | int | bool | str | None]:
         """JSON-ready dict (NaN becomes None)."""
-        return {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
-                for k, v in asdict(self).items()}
+        return {
+            k: (None if isinstance(v, float) and not math.isfinite(v) else v)
+            for k, v in asdict(self).items()
+        }
 
 
 def _failed(t_span: float, n: int, fixed: bool, message: str) -> ChargingFit:
@@ -104,9 +106,7 @@ def _scan_k(t: np.ndarray, y: np.ndarray, sigma_inf: float | None, t_span: float
     return best_k
 
 
-def fit_charging(
-    t: np.ndarray, sigma: np.ndarray, sigma_inf: float | None = None
-) -> ChargingFit:
+def fit_charging(t: np.ndarray, sigma: np.ndarray, sigma_inf: float | None = None) -> ChargingFit:
     """Fit σ_p(t) = σ_0 e^(−k_c t) + σ_∞ (1 − e^(−k_c t)) (Pei et al. 2015 eq. 9).
 
     Parameters
@@ -147,19 +147,27 @@ def fit_charging(
             if sinf_s is None:
                 a = np.column_stack([e0, 1.0 - e0])
                 (s0, si), *_ = np.linalg.lstsq(a, ys, rcond=None)
-                popt, pcov = curve_fit(charging_curve, t, ys, p0=[k0, s0, si],
-                                       bounds=([0, -np.inf, -np.inf], np.inf), maxfev=20000)
+                popt, pcov = curve_fit(
+                    charging_curve,
+                    t,
+                    ys,
+                    p0=[k0, s0, si],
+                    bounds=([0, -np.inf, -np.inf], np.inf),
+                    maxfev=20000,
+                )
                 k, s0, si = popt
                 err = np.sqrt(np.abs(np.diag(pcov)))
                 k_err, s0_err, si_err = err
             else:
+
                 def model(tt: np.ndarray, k: float, s0: float) -> np.ndarray:
                     return charging_curve(tt, k, s0, sinf_s)
 
                 rhs = ys - sinf_s * (1.0 - e0)
                 s0 = float(e0 @ rhs / (e0 @ e0))
-                popt, pcov = curve_fit(model, t, ys, p0=[k0, s0],
-                                       bounds=([0, -np.inf], np.inf), maxfev=20000)
+                popt, pcov = curve_fit(
+                    model, t, ys, p0=[k0, s0], bounds=([0, -np.inf], np.inf), maxfev=20000
+                )
                 (k, s0), si = popt, sinf_s
                 k_err, s0_err = np.sqrt(np.abs(np.diag(pcov)))
                 si_err = 0.0
@@ -170,19 +178,32 @@ def fit_charging(
     r2 = 1.0 - float(resid @ resid) / ss_tot if ss_tot > 0 else float("nan")
     k, k_err = float(k), float(k_err)
     extrapolated = not (k > 0 and t_span >= EXTRAPOLATION_TIME_CONSTANTS / k)
-    msg = (f"series covers {t_span * k:.2f} time constants (< {EXTRAPOLATION_TIME_CONSTANTS:g}): "
-           "k_c and sigma_inf are extrapolated" if extrapolated else "")
+    msg = (
+        f"series covers {t_span * k:.2f} time constants (< {EXTRAPOLATION_TIME_CONSTANTS:g}): "
+        "k_c and sigma_inf are extrapolated"
+        if extrapolated
+        else ""
+    )
     if not fixed and k * t_span < IDENTIFIABLE_TIME_CONSTANTS:
         # the covariance of a straight-line fit in (k_c, σ_∞) is meaningless
         k_err = s0_err = si_err = float("nan")
-        msg = (f"series covers only {t_span * k:.3f} time constants: sigma_p(t) is still "
-               "linear, k_c and sigma_inf are not determined separately; use the fit with "
-               "sigma_inf fixed")
+        msg = (
+            f"series covers only {t_span * k:.3f} time constants: sigma_p(t) is still "
+            "linear, k_c and sigma_inf are not determined separately; use the fit with "
+            "sigma_inf fixed"
+        )
     return ChargingFit(
-        k_c=k, k_c_stderr=k_err,
-        sigma_0=float(s0) * scale, sigma_0_stderr=float(s0_err) * scale,
-        sigma_inf=float(si) * scale, sigma_inf_stderr=float(si_err) * scale,
-        r2=r2, t_span=t_span, n_points=n, extrapolated=extrapolated,
-        sigma_inf_fixed=fixed, ok=bool(np.all(np.isfinite([k, k_err]))),
+        k_c=k,
+        k_c_stderr=k_err,
+        sigma_0=float(s0) * scale,
+        sigma_0_stderr=float(s0_err) * scale,
+        sigma_inf=float(si) * scale,
+        sigma_inf_stderr=float(si_err) * scale,
+        r2=r2,
+        t_span=t_span,
+        n_points=n,
+        extrapolated=extrapolated,
+        sigma_inf_fixed=fixed,
+        ok=bool(np.all(np.isfinite([k, k_err]))),
         message=msg if np.isfinite(k_err) else f"standard errors undetermined; {msg}",
     )

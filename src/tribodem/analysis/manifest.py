@@ -20,10 +20,16 @@ from tribodem.errors import CaseError
 
 __all__ = ["ParticleType", "RunManifest", "load_manifest"]
 
-DEFAULT_THERMO_COLUMNS = {"time": "time", "wall_charge": "f_tribo[1]",
-                          "particle_charge": "f_tribo[2]"}
-DEFAULT_DUMP_COLUMNS = {"charge": "f_tribo[1]", "wall_collisions": "f_tribo[2]",
-                        "pair_collisions": "f_tribo[3]"}
+DEFAULT_THERMO_COLUMNS = {
+    "time": "time",
+    "wall_charge": "f_tribo[1]",
+    "particle_charge": "f_tribo[2]",
+}
+DEFAULT_DUMP_COLUMNS = {
+    "charge": "f_tribo[1]",
+    "wall_collisions": "f_tribo[2]",
+    "pair_collisions": "f_tribo[3]",
+}
 
 
 @dataclass(frozen=True)
@@ -82,8 +88,10 @@ def _need(obj: dict[str, Any], key: str, where: str, kind: type | tuple[type, ..
         raise CaseError(f"{where}: missing key {key!r}; regenerate run.json with tribodem run")
     value = obj[key]
     if not isinstance(value, kind) or isinstance(value, bool):
-        raise CaseError(f"{where}: {key!r} = {value!r} has the wrong type; "
-                        f"expected {getattr(kind, '__name__', kind)}")
+        raise CaseError(
+            f"{where}: {key!r} = {value!r} has the wrong type; "
+            f"expected {getattr(kind, '__name__', kind)}"
+        )
     return value
 
 
@@ -106,8 +114,10 @@ def load_manifest(run_dir: str | Path) -> RunManifest:
     where = str(path)
     timestep = float(_need(raw, "timestep", where, (int, float)))
     if "charge_start_step" not in raw:
-        raise CaseError(f"{where}: no 'charge_start_step' yet; the run has not reached the "
-                        "charge phase (tribodem simulate records it when rotation starts)")
+        raise CaseError(
+            f"{where}: no 'charge_start_step' yet; the run has not reached the "
+            "charge phase (tribodem simulate records it when rotation starts)"
+        )
     charge_start = _need(raw, "charge_start_step", where, int)
     if not timestep > 0:
         raise CaseError(f"{where}: 'timestep' = {timestep} must be > 0 s")
@@ -128,8 +138,9 @@ def load_manifest(run_dir: str | Path) -> RunManifest:
         if not (area > 0 and mass > 0):
             raise CaseError(f"{w}: area = {area} m², mass = {mass} kg must both be > 0")
         nsph = int(entry.get("nspheres", 1))
-        ptypes[atom_type] = ParticleType(atom_type, str(entry.get("name", key)), area, mass,
-                                         nsph, entry)
+        ptypes[atom_type] = ParticleType(
+            atom_type, str(entry.get("name", key)), area, mass, nsph, entry
+        )
     return RunManifest(
         run_dir=run_dir,
         raw=raw,

@@ -11,8 +11,9 @@ from tribodem.analysis.polar import PolarGrid, polar_charge_map
 __all__ = ["PolarChargeMaps", "default_grid"]
 
 
-def default_grid(run: RunData, n_radial: int = 5, n_angular: int = 20,
-                 radius: float | None = None) -> PolarGrid:
+def default_grid(
+    run: RunData, n_radial: int = 5, n_angular: int = 20, radius: float | None = None
+) -> PolarGrid:
     """The paper's grid: disc of the drum radius (run.json ``drum.diameter``/2, else 1.5 mm)."""
     if radius is None:
         diameter = run.manifest.section("drum").get("diameter")
@@ -82,37 +83,57 @@ class PolarChargeMaps(AnalysisBase):
         Written as ``polar_grid.csv``.
         """
         g = self.grid
-        ir, it = (a.ravel() for a in np.meshgrid(np.arange(g.n_radial), np.arange(g.n_angular),
-                                                 indexing="ij"))
-        return pd.DataFrame({
-            "ring": ir, "sector": it, "r_inner": g.r_edges[ir], "r_outer": g.r_edges[ir + 1],
-            "theta_start": g.theta_edges[it], "theta_end": g.theta_edges[it + 1],
-            "area": g.cell_areas.ravel(),
-        })
+        ir, it = (
+            a.ravel()
+            for a in np.meshgrid(np.arange(g.n_radial), np.arange(g.n_angular), indexing="ij")
+        )
+        return pd.DataFrame(
+            {
+                "ring": ir,
+                "sector": it,
+                "r_inner": g.r_edges[ir],
+                "r_outer": g.r_edges[ir + 1],
+                "theta_start": g.theta_edges[it],
+                "theta_end": g.theta_edges[it + 1],
+                "area": g.cell_areas.ravel(),
+            }
+        )
 
     def cells_table(self) -> pd.DataFrame:
         """Long table, one row per frame and cell (``polar_maps.csv``); the cell geometry
         is in :meth:`grid_table`."""
         r, g = self.results, self.grid
         nf, ncell = r.time.size, g.n_radial * g.n_angular
-        ir, it = (a.ravel() for a in np.meshgrid(np.arange(g.n_radial), np.arange(g.n_angular),
-                                                 indexing="ij"))
-        return pd.DataFrame({
-            "time": np.repeat(r.time, ncell), "step": np.repeat(r.step, ncell),
-            "ring": np.tile(ir, nf), "sector": np.tile(it, nf),
-            "count": r.count.reshape(nf, -1).ravel(),
-            "charge": r.charge.reshape(nf, -1).ravel(),
-            "sigma_g": r.sigma.reshape(nf, -1).ravel(),
-        })
+        ir, it = (
+            a.ravel()
+            for a in np.meshgrid(np.arange(g.n_radial), np.arange(g.n_angular), indexing="ij")
+        )
+        return pd.DataFrame(
+            {
+                "time": np.repeat(r.time, ncell),
+                "step": np.repeat(r.step, ncell),
+                "ring": np.tile(ir, nf),
+                "sector": np.tile(it, nf),
+                "count": r.count.reshape(nf, -1).ravel(),
+                "charge": r.charge.reshape(nf, -1).ravel(),
+                "sigma_g": r.sigma.reshape(nf, -1).ravel(),
+            }
+        )
 
     def radial_table(self) -> pd.DataFrame:
         """Long table, one row per frame and ring (``radial_profile.csv``)."""
         r, g = self.results, self.grid
         nf, nr = r.time.size, g.n_radial
-        return pd.DataFrame({
-            "time": np.repeat(r.time, nr), "step": np.repeat(r.step, nr),
-            "ring": np.tile(np.arange(nr), nf),
-            "r_inner": np.tile(g.r_edges[:-1], nf), "r_outer": np.tile(g.r_edges[1:], nf),
-            "count": r.count.sum(axis=2).ravel(), "charge": r.charge.sum(axis=2).ravel(),
-            "sigma": r.radial_sigma.ravel(), "mean_sphere_charge": r.radial_mean_charge.ravel(),
-        })
+        return pd.DataFrame(
+            {
+                "time": np.repeat(r.time, nr),
+                "step": np.repeat(r.step, nr),
+                "ring": np.tile(np.arange(nr), nf),
+                "r_inner": np.tile(g.r_edges[:-1], nf),
+                "r_outer": np.tile(g.r_edges[1:], nf),
+                "count": r.count.sum(axis=2).ravel(),
+                "charge": r.charge.sum(axis=2).ravel(),
+                "sigma": r.radial_sigma.ravel(),
+                "mean_sphere_charge": r.radial_mean_charge.ravel(),
+            }
+        )

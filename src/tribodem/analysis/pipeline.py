@@ -34,8 +34,13 @@ from tribodem.analysis.reductions import particle_sums
 from tribodem.analysis.snapshots import ChargeSnapshots
 from tribodem.analysis.timeseries import ChargeTimeSeries
 
-__all__ = ["PAPER_MAP_TIMES", "AnalysisSummary", "analyse_run", "analytic_sigma_inf",
-           "choose_map_times"]
+__all__ = [
+    "PAPER_MAP_TIMES",
+    "AnalysisSummary",
+    "analyse_run",
+    "analytic_sigma_inf",
+    "choose_map_times",
+]
 
 PAPER_MAP_TIMES = (0.33, 1.6, 3.0, 5.0)
 """Times of the paper's charge maps, Figs 8 and 11 [s]."""
@@ -68,8 +73,12 @@ def analytic_sigma_inf(run: RunData) -> float | None:
     m = run.manifest
     first = m.particle_types[min(m.particle_types)]
     charge = m.section("charge")
-    raw = (m.section("drum").get("work_function"), first.raw.get("work_function"),
-           charge.get("gap_wall"), charge.get("image_factor"))
+    raw = (
+        m.section("drum").get("work_function"),
+        first.raw.get("work_function"),
+        charge.get("gap_wall"),
+        charge.get("image_factor"),
+    )
     if not all(isinstance(v, (int, float)) for v in raw):
         return None
     w_drum, w_part, gap, xi = (float(v) for v in raw)  # type: ignore[arg-type]
@@ -129,7 +138,7 @@ def last_step_of(path: Path) -> int | None:
     if pos < 0:
         return None
     try:
-        return int(tail[pos + len(key):].split(b"\n", 1)[0])
+        return int(tail[pos + len(key) :].split(b"\n", 1)[0])
     except ValueError:
         return None
 
@@ -190,13 +199,22 @@ def analyse_run(
     save_csv(maps.grid_table(), "polar_grid.csv")
     save_csv(maps.cells_table(), "polar_maps.csv")
     save_csv(maps.radial_table(), "radial_profile.csv")
-    by_index = pd.DataFrame(r.q_by_index, columns=[f"q_index_{i}" for i in
-                                                  range(r.q_by_index.shape[1])])
+    by_index = pd.DataFrame(
+        r.q_by_index, columns=[f"q_index_{i}" for i in range(r.q_by_index.shape[1])]
+    )
     by_index.insert(0, "time", t)
     save_csv(by_index, "charge_by_index.csv")
     nf, npart = r.particle_charges.shape
-    save_csv(pd.DataFrame({"time": np.repeat(t, npart), "particle": np.tile(r.particle_labels, nf),
-                           "charge": r.particle_charges.ravel()}).dropna(), "particle_charges.csv")
+    save_csv(
+        pd.DataFrame(
+            {
+                "time": np.repeat(t, npart),
+                "particle": np.tile(r.particle_labels, nf),
+                "charge": r.particle_charges.ravel(),
+            }
+        ).dropna(),
+        "particle_charges.csv",
+    )
 
     fit = fit_charging(t, r.sigma_mean)
     s_inf = analytic_sigma_inf(run)
@@ -210,16 +228,22 @@ def analyse_run(
     return AnalysisSummary(out, fit, fit_fixed, record, files, ts, maps)
 
 
-def _fit_record(run: RunData, ts: ChargeTimeSeries, fit: ChargingFit,
-                fit_fixed: ChargingFit | None, s_inf: float | None) -> dict[str, Any]:
+def _fit_record(
+    run: RunData,
+    ts: ChargeTimeSeries,
+    fit: ChargingFit,
+    fit_fixed: ChargingFit | None,
+    s_inf: float | None,
+) -> dict[str, Any]:
     r, m = ts.results, run.manifest
     first = m.particle_types[min(m.particle_types)]
     rec: dict[str, Any] = {k: v for k, v in fit.to_dict().items()}
     rec["case_name"] = m.case_name
     rec["model"] = "sigma_p(t) = sigma_0 exp(-k_c t) + sigma_inf (1 - exp(-k_c t))"
     rec["units"] = {"k_c": "1/s", "sigma": "C/m^2", "t_span": "s", "charge": "C"}
-    rec["fixed_sigma_inf"] = (dict(fit_fixed.to_dict(), sigma_inf_analytic=s_inf)
-                              if fit_fixed is not None else None)
+    rec["fixed_sigma_inf"] = (
+        dict(fit_fixed.to_dict(), sigma_inf_analytic=s_inf) if fit_fixed is not None else None
+    )
     rec["d32"] = first.get("d32")
     rec["sphericity"] = first.get("sphericity")
     rec["n_frames"] = int(r.time.size)
@@ -250,20 +274,17 @@ def _charge_checks(run: RunData, steps: np.ndarray, dump_q: np.ndarray) -> dict[
     if part is None:
         return out
     p_steps, p_q = part
-    scale = max(float(np.max(np.abs(p_q), initial=0.0)),
-                float(np.max(np.abs(dump_q), initial=0.0)))
+    scale = max(float(np.max(np.abs(p_q), initial=0.0)), float(np.max(np.abs(dump_q), initial=0.0)))
     if scale == 0:
         return out
     if wall is not None:
         common, iw, ip = np.intersect1d(wall[0], p_steps, return_indices=True)
         if common.size:
-            out["charge_conservation_error"] = float(
-                np.max(np.abs(wall[1][iw] + p_q[ip])) / scale)
+            out["charge_conservation_error"] = float(np.max(np.abs(wall[1][iw] + p_q[ip])) / scale)
     common, idump, ilog = np.intersect1d(steps, p_steps, return_indices=True)
     out["dump_steps_in_log"] = int(common.size)
     if common.size:
-        out["dump_vs_log_charge_error"] = float(
-            np.max(np.abs(dump_q[idump] - p_q[ilog])) / scale)
+        out["dump_vs_log_charge_error"] = float(np.max(np.abs(dump_q[idump] - p_q[ilog])) / scale)
     return out
 
 
@@ -275,9 +296,17 @@ def _typical_particles(frame, seed: int, n: int = 6) -> list[int]:
     return sorted(int(x) for x in rng.choice(pool, min(n, pool.size), replace=False))
 
 
-def _write_figures(run: RunData, out: Path, ts: ChargeTimeSeries, maps: PolarChargeMaps,
-                   snaps: ChargeSnapshots, fit: ChargingFit, fit_fixed: ChargingFit | None,
-                   map_times: Sequence[float] | None, seed: int) -> list[Path]:
+def _write_figures(
+    run: RunData,
+    out: Path,
+    ts: ChargeTimeSeries,
+    maps: PolarChargeMaps,
+    snaps: ChargeSnapshots,
+    fit: ChargingFit,
+    fit_fixed: ChargingFit | None,
+    map_times: Sequence[float] | None,
+    seed: int,
+) -> list[Path]:
     from tribodem.analysis import plot
 
     r, mr = ts.results, maps.results
@@ -290,26 +319,45 @@ def _write_figures(run: RunData, out: Path, ts: ChargeTimeSeries, maps: PolarCha
         fig.savefig(out / fname, dpi=130)
         files.append(out / fname)
 
-    save(plot.figure_charge_maps(mr.grid, t[idx], mr.sigma[idx],
-                                 title=f"{name}: charge density σ_g (view along x)"),
-         "charge_maps.png")
+    save(
+        plot.figure_charge_maps(
+            mr.grid, t[idx], mr.sigma[idx], title=f"{name}: charge density σ_g (view along x)"
+        ),
+        "charge_maps.png",
+    )
     frames = [f for f in snaps.results.frames if f is not None]
     picks = list({f.step: f for f in frames[:-1]}.values())
     if picks:
-        save(plot.figure_sphere_maps(picks, mr.grid.radius,
-                                     title=f"{name}: primary-sphere charge (view along x)"),
-             "sphere_maps.png")
+        save(
+            plot.figure_sphere_maps(
+                picks, mr.grid.radius, title=f"{name}: primary-sphere charge (view along x)"
+            ),
+            "sphere_maps.png",
+        )
     save(plot.figure_charging(r.table, fit, fit_fixed, title=name), "charging.png")
-    save(plot.figure_tau(t, r.tau, title=f"{name}: intra-particle charge deviation τ (Fig. 18)"),
-         "tau.png")
+    save(
+        plot.figure_tau(t, r.tau, title=f"{name}: intra-particle charge deviation τ (Fig. 18)"),
+        "tau.png",
+    )
     f17 = frames[-1]
     k17 = int(np.argmin(np.abs(t - f17.time)))
-    save(plot.figure_primary_charge(f17, r.q_by_index[k17], _typical_particles(f17, seed),
-                                    title=f"{name}: charge per primary sphere, "
-                                          f"t = {f17.time:.2f} s (Fig. 17)"),
-         "primary_charge.png")
-    save(plot.figure_radial_profile(mr.grid, t[idx], mr.radial_sigma[idx],
-                                    mr.radial_mean_charge[idx],
-                                    title=f"{name}: radial charge profile (wall vs centre)"),
-         "radial_profile.png")
+    save(
+        plot.figure_primary_charge(
+            f17,
+            r.q_by_index[k17],
+            _typical_particles(f17, seed),
+            title=f"{name}: charge per primary sphere, t = {f17.time:.2f} s (Fig. 17)",
+        ),
+        "primary_charge.png",
+    )
+    save(
+        plot.figure_radial_profile(
+            mr.grid,
+            t[idx],
+            mr.radial_sigma[idx],
+            mr.radial_mean_charge[idx],
+            title=f"{name}: radial charge profile (wall vs centre)",
+        ),
+        "radial_profile.png",
+    )
     return files

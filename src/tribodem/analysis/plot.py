@@ -68,16 +68,28 @@ def _norm(values: np.ndarray) -> Normalize:
     return Normalize(min(lo, 0.0) if lo >= 0 else lo, hi)
 
 
-def plot_polar_map(ax: Axes, grid: PolarGrid, sigma: np.ndarray, norm: Normalize | None = None,
-                   title: str = "", cmap: str = CMAP):
+def plot_polar_map(
+    ax: Axes,
+    grid: PolarGrid,
+    sigma: np.ndarray,
+    norm: Normalize | None = None,
+    title: str = "",
+    cmap: str = CMAP,
+):
     """Draw σ_g (n_radial, n_angular) [C/m²] on a polar ``ax``, in µC/m² (Figs 11-12).
 
     θ = 0 points along +y (right), +z is up: the view along the drum axis x.
     Returns the QuadMesh, for a colour bar.
     """
     theta, r = np.meshgrid(grid.theta_edges, grid.r_edges * 1e3)
-    mesh = ax.pcolormesh(theta, r, np.asarray(sigma) * MICRO, cmap=cmap,
-                         norm=norm or _norm(np.asarray(sigma) * MICRO), shading="flat")
+    mesh = ax.pcolormesh(
+        theta,
+        r,
+        np.asarray(sigma) * MICRO,
+        cmap=cmap,
+        norm=norm or _norm(np.asarray(sigma) * MICRO),
+        shading="flat",
+    )
     ax.set_ylim(0, grid.radius * 1e3)
     ax.set_yticks(grid.r_edges[1:] * 1e3)
     ax.set_yticklabels([])
@@ -89,13 +101,26 @@ def plot_polar_map(ax: Axes, grid: PolarGrid, sigma: np.ndarray, norm: Normalize
     return mesh
 
 
-def plot_sphere_map(ax: Axes, frame: SphereFrame, radius: float, norm: Normalize | None = None,
-                    title: str = "", cmap: str = CMAP):
+def plot_sphere_map(
+    ax: Axes,
+    frame: SphereFrame,
+    radius: float,
+    norm: Normalize | None = None,
+    title: str = "",
+    cmap: str = CMAP,
+):
     """Primary-sphere centres projected on y-z, coloured by charge in fC (Fig. 8 A-A view)."""
     q = frame.q * 1e15
     order = np.argsort(q)
-    sc = ax.scatter(frame.y[order] * 1e3, frame.z[order] * 1e3, c=q[order], s=6, cmap=cmap,
-                    norm=norm or _norm(q), linewidths=0)
+    sc = ax.scatter(
+        frame.y[order] * 1e3,
+        frame.z[order] * 1e3,
+        c=q[order],
+        s=6,
+        cmap=cmap,
+        norm=norm or _norm(q),
+        linewidths=0,
+    )
     circle = np.linspace(0, 2 * np.pi, 200)
     ax.plot(radius * 1e3 * np.cos(circle), radius * 1e3 * np.sin(circle), color="0.3", lw=1)
     ax.set_aspect("equal")
@@ -109,19 +134,43 @@ def plot_sphere_map(ax: Axes, frame: SphereFrame, radius: float, norm: Normalize
     return sc
 
 
-def plot_charging(ax: Axes, t: np.ndarray, values: np.ndarray, *, scale: float = 1.0,
-                  ylabel: str = "", label: str | None = None, fit: ChargingFit | None = None,
-                  fit_scale: float | None = None, fit_label: str = "fit, eq. 9",
-                  style: str = "o", color: str | None = None, fit_style: str = "-") -> None:
+def plot_charging(
+    ax: Axes,
+    t: np.ndarray,
+    values: np.ndarray,
+    *,
+    scale: float = 1.0,
+    ylabel: str = "",
+    label: str | None = None,
+    fit: ChargingFit | None = None,
+    fit_scale: float | None = None,
+    fit_label: str = "fit, eq. 9",
+    style: str = "o",
+    color: str | None = None,
+    fit_style: str = "-",
+) -> None:
     """A charging curve (Figs 13-16): ``values`` × ``scale`` vs t, with an optional eq. 9 fit."""
     t = np.asarray(t)
     every = max(1, t.size // 60)
-    line = ax.plot(t[::every], np.asarray(values)[::every] * scale, style, ms=3.5,
-                   mfc="none", label=label, color=color)[0]
+    line = ax.plot(
+        t[::every],
+        np.asarray(values)[::every] * scale,
+        style,
+        ms=3.5,
+        mfc="none",
+        label=label,
+        color=color,
+    )[0]
     if fit is not None and fit.ok:
         tt = np.linspace(0.0, float(t.max()), 300)
-        ax.plot(tt, fit.predict(tt) * (fit_scale or scale), fit_style, lw=1.5,
-                color=line.get_color(), label=fit_label)
+        ax.plot(
+            tt,
+            fit.predict(tt) * (fit_scale or scale),
+            fit_style,
+            lw=1.5,
+            color=line.get_color(),
+            label=fit_label,
+        )
     ax.set_xlabel("t (s)")
     ax.set_ylabel(ylabel)
     ax.set_xlim(left=0)
@@ -139,8 +188,12 @@ def plot_tau(ax: Axes, t: np.ndarray, tau: np.ndarray, label: str | None = None)
     ax.grid(True, alpha=0.3)
 
 
-def plot_primary_charge(ax: Axes, frame: SphereFrame, mean_by_index: np.ndarray | None = None,
-                        labels: Sequence[int] | None = None) -> None:
+def plot_primary_charge(
+    ax: Axes,
+    frame: SphereFrame,
+    mean_by_index: np.ndarray | None = None,
+    labels: Sequence[int] | None = None,
+) -> None:
     """Charge of each primary sphere vs its index for some particles (Fig. 17), in fC.
 
     ``labels`` are the particles to draw (default: the first six); ``mean_by_index``
@@ -150,8 +203,15 @@ def plot_primary_charge(ax: Axes, frame: SphereFrame, mean_by_index: np.ndarray 
     for lab in pick:
         sel = frame.labels == lab
         order = np.argsort(frame.index[sel])
-        ax.plot(frame.index[sel][order] + 1, frame.q[sel][order] * 1e15, "o-", ms=3, lw=0.8,
-                alpha=0.8, label=f"particle {lab}")
+        ax.plot(
+            frame.index[sel][order] + 1,
+            frame.q[sel][order] * 1e15,
+            "o-",
+            ms=3,
+            lw=0.8,
+            alpha=0.8,
+            label=f"particle {lab}",
+        )
     if mean_by_index is not None:
         idx = np.arange(1, len(mean_by_index) + 1)
         ax.plot(idx, np.asarray(mean_by_index) * 1e15, "k-", lw=2.5, label="mean q̄_si")
@@ -161,9 +221,14 @@ def plot_primary_charge(ax: Axes, frame: SphereFrame, mean_by_index: np.ndarray 
     ax.grid(True, alpha=0.3)
 
 
-def plot_radial_profile(ax: Axes, grid: PolarGrid, times: Sequence[float],
-                        values: np.ndarray, scale: float = MICRO,
-                        ylabel: str = "ring σ (µC/m²)") -> None:
+def plot_radial_profile(
+    ax: Axes,
+    grid: PolarGrid,
+    times: Sequence[float],
+    values: np.ndarray,
+    scale: float = MICRO,
+    ylabel: str = "ring σ (µC/m²)",
+) -> None:
     """A per-ring quantity (n_times, n_radial) × ``scale`` vs ring-centre radius at several
     times: drum wall on the right, drum axis on the left."""
     rc = 0.5 * (grid.r_edges[1:] + grid.r_edges[:-1]) * 1e3
@@ -184,8 +249,9 @@ def _map_grid(n: int) -> tuple[int, int]:
     return -(-n // cols), cols
 
 
-def figure_charge_maps(grid: PolarGrid, times: Sequence[float], sigma: np.ndarray,
-                       title: str = "") -> Figure:
+def figure_charge_maps(
+    grid: PolarGrid, times: Sequence[float], sigma: np.ndarray, title: str = ""
+) -> Figure:
     """Polar σ_g maps at chosen times sharing one colour scale (Figs 11-12)."""
     n = len(times)
     rows, cols = _map_grid(n)
@@ -217,8 +283,9 @@ def figure_sphere_maps(frames: Sequence[SphereFrame], radius: float, title: str 
     return fig
 
 
-def figure_charging(table, fit: ChargingFit | None, fit_fixed: ChargingFit | None = None,
-                    title: str = "") -> Figure:
+def figure_charging(
+    table, fit: ChargingFit | None, fit_fixed: ChargingFit | None = None, title: str = ""
+) -> Figure:
     """Total charge, q/m and σ_p with the eq. 9 fit (Figs 13, 14, 15)."""
     fig = Figure(figsize=(13, 4), layout="constrained")
     axs = fig.subplots(1, 3)
@@ -228,26 +295,46 @@ def figure_charging(table, fit: ChargingFit | None, fit_fixed: ChargingFit | Non
     plot_charging(axs[0], t, q, scale=qs, ylabel=f"charge ({qunit})", label="particles (dump)")
     wall = table["wall_charge"].to_numpy()
     if np.isfinite(wall).any():
-        plot_charging(axs[0], t, -wall, scale=qs, ylabel=f"charge ({qunit})",
-                      label="−drum (log)", style="-")
+        plot_charging(
+            axs[0], t, -wall, scale=qs, ylabel=f"charge ({qunit})", label="−drum (log)", style="-"
+        )
     axs[0].legend(fontsize=8)
     axs[0].set_title("charge accumulation (Fig. 13)", fontsize=10)
     qm = table["charge_to_mass"].to_numpy()
     ms, munit = si_scale(qm, "C/kg")
     plot_charging(axs[1], t, qm, scale=ms, ylabel=f"charge-to-mass ratio ({munit})")
     axs[1].set_title("charge-to-mass ratio (Fig. 14)", fontsize=10)
-    plot_charging(axs[2], t, table["sigma_mean"].to_numpy(), scale=MICRO,
-                  ylabel="σ_p (µC/m²)", label="σ_p", fit=fit,
-                  fit_label=_fit_label(fit))
+    plot_charging(
+        axs[2],
+        t,
+        table["sigma_mean"].to_numpy(),
+        scale=MICRO,
+        ylabel="σ_p (µC/m²)",
+        label="σ_p",
+        fit=fit,
+        fit_label=_fit_label(fit),
+    )
     if fit_fixed is not None and fit_fixed.ok:
         tt = np.linspace(0.0, float(t.max()), 300)
-        axs[2].plot(tt, fit_fixed.predict(tt) * MICRO, "--", color="0.35", lw=1.2,
-                    label=_fit_label(fit_fixed, fixed=True))
-        axs[2].axhline(fit_fixed.sigma_inf * MICRO, color="0.6", ls=":", lw=1,
-                       label="ε0 ΔW/(ξ z)")
+        axs[2].plot(
+            tt,
+            fit_fixed.predict(tt) * MICRO,
+            "--",
+            color="0.35",
+            lw=1.2,
+            label=_fit_label(fit_fixed, fixed=True),
+        )
+        axs[2].axhline(fit_fixed.sigma_inf * MICRO, color="0.6", ls=":", lw=1, label="ε0 ΔW/(ξ z)")
     if fit is not None and not fit.ok:
-        axs[2].text(0.03, 0.88, "free eq. 9 fit not determined\n(series too short or flat)",
-                    transform=axs[2].transAxes, va="top", fontsize=8, color="0.3")
+        axs[2].text(
+            0.03,
+            0.88,
+            "free eq. 9 fit not determined\n(series too short or flat)",
+            transform=axs[2].transAxes,
+            va="top",
+            fontsize=8,
+            color="0.3",
+        )
     axs[2].legend(fontsize=8, loc="best")
     axs[2].set_title("mean surface charge density (Fig. 15)", fontsize=10)
     if title:
@@ -273,35 +360,52 @@ def figure_tau(t: np.ndarray, tau: np.ndarray, title: str = "") -> Figure:
     return fig
 
 
-def figure_primary_charge(frame: SphereFrame, mean_by_index: np.ndarray | None = None,
-                          labels: Sequence[int] | None = None, title: str = "") -> Figure:
+def figure_primary_charge(
+    frame: SphereFrame,
+    mean_by_index: np.ndarray | None = None,
+    labels: Sequence[int] | None = None,
+    title: str = "",
+) -> Figure:
     """Charge per primary-sphere index for a few particles (Fig. 17)."""
     fig = Figure(figsize=(6.5, 4.2), layout="constrained")
     ax = fig.subplots()
     plot_primary_charge(ax, frame, mean_by_index, labels)
     ax.legend(fontsize=7, ncol=2)
-    ax.set_title(title or f"intra-particle charge at t = {frame.time:.2f} s (Fig. 17)",
-                 fontsize=10)
+    ax.set_title(title or f"intra-particle charge at t = {frame.time:.2f} s (Fig. 17)", fontsize=10)
     return fig
 
 
-def figure_radial_profile(grid: PolarGrid, times: Sequence[float], radial_sigma: np.ndarray,
-                          radial_mean_charge: np.ndarray, title: str = "") -> Figure:
+def figure_radial_profile(
+    grid: PolarGrid,
+    times: Sequence[float],
+    radial_sigma: np.ndarray,
+    radial_mean_charge: np.ndarray,
+    title: str = "",
+) -> Figure:
     """Radial profiles at several times: ring σ and mean charge per primary sphere."""
     fig = Figure(figsize=(11, 4), layout="constrained")
     axs = fig.subplots(1, 2)
     plot_radial_profile(axs[0], grid, times, radial_sigma)
     axs[0].set_title("Σq per ring / ring area", fontsize=10)
-    plot_radial_profile(axs[1], grid, times, radial_mean_charge, scale=1e15,
-                        ylabel="mean primary-sphere charge (fC)")
+    plot_radial_profile(
+        axs[1],
+        grid,
+        times,
+        radial_mean_charge,
+        scale=1e15,
+        ylabel="mean primary-sphere charge (fC)",
+    )
     axs[1].set_title("mean charge of the primary spheres in each ring", fontsize=10)
     axs[1].legend(fontsize=8)
     fig.suptitle(title or "radial charge profile (near wall vs centre)")
     return fig
 
 
-def figure_compare(series: Sequence[tuple[str, np.ndarray, np.ndarray, ChargingFit | None]],
-                   tau: Sequence[np.ndarray] | None = None, title: str = "") -> Figure:
+def figure_compare(
+    series: Sequence[tuple[str, np.ndarray, np.ndarray, ChargingFit | None]],
+    tau: Sequence[np.ndarray] | None = None,
+    title: str = "",
+) -> Figure:
     """σ_p(t) of several runs with their fits (Figs 15-16) and, given ``tau`` (one array
     per run, same times), their τ(t) beside it (Fig. 18)."""
     fig = Figure(figsize=(13 if tau is not None else 7, 4.5), layout="constrained")
@@ -309,12 +413,20 @@ def figure_compare(series: Sequence[tuple[str, np.ndarray, np.ndarray, ChargingF
     markers = "osd^v<>ph*"
     for k, (label, t, sigma, fit) in enumerate(series):
         kc = f" (k_c = {fit.k_c:.3g} s⁻¹)" if fit is not None and fit.ok else ""
-        plot_charging(axs[0], t, sigma, scale=MICRO, ylabel="σ_p (µC/m²)", label=label + kc,
-                      fit=fit, fit_label="_nolegend_", style=markers[k % len(markers)],
-                      color=f"C{k % 10}")
+        plot_charging(
+            axs[0],
+            t,
+            sigma,
+            scale=MICRO,
+            ylabel="σ_p (µC/m²)",
+            label=label + kc,
+            fit=fit,
+            fit_label="_nolegend_",
+            style=markers[k % len(markers)],
+            color=f"C{k % 10}",
+        )
     axs[0].legend(fontsize=8, loc="lower right")
-    axs[0].set_title("mean surface charge density, lines: eq. 9 fits (Figs 15-16)",
-                     fontsize=10)
+    axs[0].set_title("mean surface charge density, lines: eq. 9 fits (Figs 15-16)", fontsize=10)
     if tau is not None:
         for k, ((label, t, _, _), tk) in enumerate(zip(series, tau, strict=True)):
             axs[1].plot(t, np.asarray(tk) * 100, "-", lw=1.2, color=f"C{k % 10}", label=label)

@@ -39,8 +39,9 @@ class PolarGrid:
         if not self.radius > 0:
             raise ValueError(f"PolarGrid radius = {self.radius} m must be > 0")
         if self.n_radial < 1 or self.n_angular < 1:
-            raise ValueError(f"PolarGrid needs n_radial, n_angular >= 1, got "
-                             f"{self.n_radial} x {self.n_angular}")
+            raise ValueError(
+                f"PolarGrid needs n_radial, n_angular >= 1, got {self.n_radial} x {self.n_angular}"
+            )
 
     @cached_property
     def r_edges(self) -> np.ndarray:
@@ -78,8 +79,9 @@ class PolarGrid:
         r = np.hypot(dy, dz)
         theta = np.mod(np.arctan2(dz, dy), 2.0 * np.pi)
         ir = np.minimum((r / self.radius * self.n_radial).astype(np.int64), self.n_radial - 1)
-        it = np.minimum((theta / (2.0 * np.pi) * self.n_angular).astype(np.int64),
-                        self.n_angular - 1)
+        it = np.minimum(
+            (theta / (2.0 * np.pi) * self.n_angular).astype(np.int64), self.n_angular - 1
+        )
         return ir, it, r <= self.radius
 
 
@@ -128,5 +130,4 @@ def polar_charge_map(grid: PolarGrid, y: np.ndarray, z: np.ndarray, q: np.ndarra
     size = grid.n_radial * grid.n_angular
     charge = np.bincount(flat, weights=q[inside], minlength=size).reshape(grid.n_radial, -1)
     count = np.bincount(flat, minlength=size).reshape(grid.n_radial, -1)
-    return PolarMap(grid=grid, charge=charge, count=count,
-                    charge_outside=float(q[~inside].sum()))
+    return PolarMap(grid=grid, charge=charge, count=count, charge_outside=float(q[~inside].sum()))

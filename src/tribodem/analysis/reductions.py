@@ -85,8 +85,7 @@ def particle_sums(labels: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, n
         Sum of ``values`` over each particle's primary spheres.
     """
     uniq, inv = np.unique(np.asarray(labels, dtype=np.int64), return_inverse=True)
-    return uniq, np.bincount(inv, weights=np.asarray(values, dtype=np.float64),
-                             minlength=uniq.size)
+    return uniq, np.bincount(inv, weights=np.asarray(values, dtype=np.float64), minlength=uniq.size)
 
 
 def particle_totals(
@@ -104,8 +103,10 @@ def particle_totals(
     area = mass = 0.0
     for t, count in zip(*np.unique(ptype, return_counts=True), strict=True):
         if int(t) not in ptypes:
-            raise DumpError(f"{source}: atom type {int(t)} is not in run.json particle_types "
-                            f"(has {sorted(ptypes)}); regenerate run.json")
+            raise DumpError(
+                f"{source}: atom type {int(t)} is not in run.json particle_types "
+                f"(has {sorted(ptypes)}); regenerate run.json"
+            )
         area += count * ptypes[int(t)].area
         mass += count * ptypes[int(t)].mass
     return int(uniq.size), area, mass

@@ -19,18 +19,35 @@ from tribodem.analysis.fit import charging_curve
 
 __all__ = ["DUMP_COLUMNS", "SyntheticRun", "format_frame", "write_synthetic_run"]
 
-DUMP_COLUMNS = ("id", "mol", "type", "x", "y", "z", "vx", "vy", "vz", "radius",
-                "f_tribo[1]", "f_tribo[2]", "f_tribo[3]")
+DUMP_COLUMNS = (
+    "id",
+    "mol",
+    "type",
+    "x",
+    "y",
+    "z",
+    "vx",
+    "vy",
+    "vz",
+    "radius",
+    "f_tribo[1]",
+    "f_tribo[2]",
+    "f_tribo[3]",
+)
 """Column layout of the decks' dumps (run directory contract)."""
 
 
-def format_frame(step: int, data: np.ndarray, columns: tuple[str, ...] = DUMP_COLUMNS,
-                 box: float = 2e-3) -> bytes:
+def format_frame(
+    step: int, data: np.ndarray, columns: tuple[str, ...] = DUMP_COLUMNS, box: float = 2e-3
+) -> bytes:
     """One LIGGGHTS ``dump custom`` frame as bytes (ids, mol, type written as integers)."""
     out = io.StringIO()
-    out.write(f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{data.shape[0]}\n"
-              f"ITEM: BOX BOUNDS ff ff ff\n" + f"{-box:g} {box:g}\n" * 3 +
-              f"ITEM: ATOMS {' '.join(columns)} \n")
+    out.write(
+        f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{data.shape[0]}\n"
+        f"ITEM: BOX BOUNDS ff ff ff\n"
+        + f"{-box:g} {box:g}\n" * 3
+        + f"ITEM: ATOMS {' '.join(columns)} \n"
+    )
     nint = sum(c in ("id", "mol", "type") for c in columns[:3])
     fmt = " ".join(["%d"] * nint + ["%.9g"] * (len(columns) - nint)) + " "
     if data.shape[0]:
@@ -137,8 +154,10 @@ def write_synthetic_run(
     base[:, 2] = 1
     base[:, 3:6] = pos.reshape(-1, 3)
     base[:, 9] = 5e-5
-    frames = [(int(s), np.zeros(n_atoms)) for s in
-              charge_start_step - stride * np.arange(settle_frames, 0, -1)]
+    frames = [
+        (int(s), np.zeros(n_atoms))
+        for s in charge_start_step - stride * np.arange(settle_frames, 0, -1)
+    ]
     frames += [(int(s), charges[k].ravel()) for k, s in enumerate(steps)]
     suffix = ".gz" if compress else ""
     opener = _gzip.open if compress else open
@@ -157,8 +176,15 @@ def write_synthetic_run(
     finally:
         if big is not None:
             big.close()
-    log_steps, wall = _write_log(run_dir / "log.liggghts", steps, charge_start_step, stride,
-                                 timestep, sigma * area * n_particles, n_atoms)
+    log_steps, wall = _write_log(
+        run_dir / "log.liggghts",
+        steps,
+        charge_start_step,
+        stride,
+        timestep,
+        sigma * area * n_particles,
+        n_atoms,
+    )
     manifest = {
         "case_name": case_name,
         "engine": "reference",
@@ -166,17 +192,40 @@ def write_synthetic_run(
         "log": "log.liggghts",
         "timestep": timestep,
         "charge_start_step": charge_start_step,
-        "thermo_columns": {"time": "time", "wall_charge": "f_tribo[1]",
-                           "particle_charge": "f_tribo[2]"},
-        "dump_columns": {"charge": "f_tribo[1]", "wall_collisions": "f_tribo[2]",
-                         "pair_collisions": "f_tribo[3]"},
-        "particle_types": {"1": {"name": "synthetic", "shape": "pei2015-dmax-III",
-                                 "count": n_particles, "nspheres": nspheres, "area": area,
-                                 "volume": 1.84e-11, "mass": mass, "d32": 3.04e-4,
-                                 "sphericity": 0.928, "d_max": 4e-4, "dv": 3.27e-4,
-                                 "a_sp": area / nspheres, "work_function": 4.52}},
-        "drum": {"diameter": 2 * drum_radius, "length": 5e-3, "triangles": 504, "rpm": 30.0,
-                 "work_function": 4.70},
+        "thermo_columns": {
+            "time": "time",
+            "wall_charge": "f_tribo[1]",
+            "particle_charge": "f_tribo[2]",
+        },
+        "dump_columns": {
+            "charge": "f_tribo[1]",
+            "wall_collisions": "f_tribo[2]",
+            "pair_collisions": "f_tribo[3]",
+        },
+        "particle_types": {
+            "1": {
+                "name": "synthetic",
+                "shape": "pei2015-dmax-III",
+                "count": n_particles,
+                "nspheres": nspheres,
+                "area": area,
+                "volume": 1.84e-11,
+                "mass": mass,
+                "d32": 3.04e-4,
+                "sphericity": 0.928,
+                "d_max": 4e-4,
+                "dv": 3.27e-4,
+                "a_sp": area / nspheres,
+                "work_function": 4.52,
+            }
+        },
+        "drum": {
+            "diameter": 2 * drum_radius,
+            "length": 5e-3,
+            "triangles": 504,
+            "rpm": 30.0,
+            "work_function": 4.70,
+        },
         "charge": {"k_s": 0.02, "gap_wall": 130e-9, "gap_particle": 260e-9, "image_factor": 2.0},
     }
     (run_dir / "run.json").write_text(json.dumps(manifest, indent=2))
@@ -200,17 +249,29 @@ def _bed_positions(rng: np.random.Generator, n: int, nsph: int, radius: float) -
     return pos
 
 
-def _write_log(path: Path, steps: np.ndarray, start: int, stride: int, dt: float,
-               particle_q: np.ndarray, natoms: int) -> tuple[np.ndarray, np.ndarray]:
+def _write_log(
+    path: Path,
+    steps: np.ndarray,
+    start: int,
+    stride: int,
+    dt: float,
+    particle_q: np.ndarray,
+    natoms: int,
+) -> tuple[np.ndarray, np.ndarray]:
     """A LIGGGHTS-like log: a settling run, then the charging run sampled at half stride."""
-    lines = ["LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0)", "units si",
-             "Setting up run ...", "Memory usage per processor = 5.9 Mbytes",
-             "    Step    Atoms         KinEng            1 ",
-             "       0        0             -0            0 ",
-             f"{start:8d} {natoms:8d}  1.2e-10 0 ",
-             "Loop time of 3.1 on 1 procs for 5000 steps with 320 atoms", "",
-             "Setting up run ...",
-             "    Step     Time    Atoms   f_tribo[1]   f_tribo[2] "]
+    lines = [
+        "LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0)",
+        "units si",
+        "Setting up run ...",
+        "Memory usage per processor = 5.9 Mbytes",
+        "    Step    Atoms         KinEng            1 ",
+        "       0        0             -0            0 ",
+        f"{start:8d} {natoms:8d}  1.2e-10 0 ",
+        "Loop time of 3.1 on 1 procs for 5000 steps with 320 atoms",
+        "",
+        "Setting up run ...",
+        "    Step     Time    Atoms   f_tribo[1]   f_tribo[2] ",
+    ]
     half = max(1, stride // 2)
     log_steps = np.arange(start, steps[-1] + 1, half)
     pq = np.interp(log_steps, steps, particle_q)

@@ -88,8 +88,10 @@ class ThermoLog:
             vals.append(b.data[:, i])
         if not steps:
             have = sorted({c for b in self.blocks for c in b.columns})
-            raise DumpError(f"{self.path}: no thermo column {name!r} (found: {' '.join(have)}); "
-                            "add it to the deck's thermo_style or fix run.json thermo_columns")
+            raise DumpError(
+                f"{self.path}: no thermo column {name!r} (found: {' '.join(have)}); "
+                "add it to the deck's thermo_style or fix run.json thermo_columns"
+            )
         st, va = np.concatenate(steps), np.concatenate(vals)
         order = np.argsort(st, kind="stable")
         st, va = st[order], va[order]

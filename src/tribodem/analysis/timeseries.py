@@ -14,8 +14,14 @@ from tribodem.analysis.reductions import (
 
 __all__ = ["TIMESERIES_COLUMNS", "ChargeTimeSeries"]
 
-TIMESERIES_COLUMNS = ("time", "particle_charge", "wall_charge", "sigma_mean", "charge_to_mass",
-                      "tau")
+TIMESERIES_COLUMNS = (
+    "time",
+    "particle_charge",
+    "wall_charge",
+    "sigma_mean",
+    "charge_to_mass",
+    "tau",
+)
 """Leading columns of ``analysis/timeseries.csv`` (issue 6 contract)."""
 
 
@@ -72,8 +78,16 @@ class ChargeTimeSeries(AnalysisBase):
 
     def _conclude(self) -> None:
         r = self.results
-        cols = ("time", "step", "particle_charge", "sigma_mean", "charge_to_mass", "tau",
-                "n_particles", "n_spheres")
+        cols = (
+            "time",
+            "step",
+            "particle_charge",
+            "sigma_mean",
+            "charge_to_mass",
+            "tau",
+            "n_particles",
+            "n_spheres",
+        )
         arr = list(zip(*self._rows, strict=True)) if self._rows else [()] * len(cols)
         for name, values in zip(cols, arr, strict=True):
             dtype = np.int64 if name in ("step", "n_particles", "n_spheres") else np.float64
@@ -84,8 +98,11 @@ class ChargeTimeSeries(AnalysisBase):
         r.q_by_index = np.full((len(self._qidx), n_sp), np.nan)
         for i, q in enumerate(self._qidx):
             r.q_by_index[i, : q.size] = q
-        labels = (np.unique(np.concatenate([p[0] for p in self._particles]))
-                  if self._particles else np.empty(0, dtype=np.int64))
+        labels = (
+            np.unique(np.concatenate([p[0] for p in self._particles]))
+            if self._particles
+            else np.empty(0, dtype=np.int64)
+        )
         r.particle_labels = labels
         r.particle_charges = np.full((len(self._particles), labels.size), np.nan)
         for i, (lab, q) in enumerate(self._particles):

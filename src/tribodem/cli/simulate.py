@@ -33,8 +33,13 @@ def run_simulation(run: str, nprocs: int, resume: bool, quiet: bool) -> int:
     if nprocs < 1:
         raise TribodemError(f"--np {nprocs}: must be >= 1")
     every = 1.0 if sys.stderr.isatty() else 15.0  # a redirected log gets fewer lines
-    res = simulate(run, nprocs=nprocs, resume=resume, report=None if quiet else print_progress,
-                   report_every=every)
+    res = simulate(
+        run,
+        nprocs=nprocs,
+        resume=resume,
+        report=None if quiet else print_progress,
+        report_every=every,
+    )
     how = f" (resumed from {res.resumed_from})" if res.resumed_from else ""
     print(
         f"simulated {run}{how}: charge from step {res.charge_start_step} to {res.end_step}, "

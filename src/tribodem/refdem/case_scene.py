@@ -27,8 +27,13 @@ MAX_TRIES = 20000
 """Random positions tried per body before insertion gives up [-]."""
 
 
-def insert_bodies(spheres: list[np.ndarray], rotations: np.ndarray, radius: float,
-                  half_length: float, rng: np.random.Generator) -> np.ndarray:
+def insert_bodies(
+    spheres: list[np.ndarray],
+    rotations: np.ndarray,
+    radius: float,
+    half_length: float,
+    rng: np.random.Generator,
+) -> np.ndarray:
     """Centres (n, 3) [m] for n bodies whose primary spheres do not overlap.
 
     ``spheres[k]`` (m_k, 4) holds body k's sphere centres about its centre of mass and
@@ -58,18 +63,23 @@ def insert_bodies(spheres: list[np.ndarray], rotations: np.ndarray, radius: floa
         for _attempt in range(MAX_TRIES // batch):
             r = radius * np.sqrt(rng.random(batch))
             phi = 2.0 * math.pi * rng.random(batch)
-            cand = np.column_stack([half_length * (2.0 * rng.random(batch) - 1.0),
-                                    r * np.cos(phi), r * np.sin(phi)])
+            cand = np.column_stack(
+                [half_length * (2.0 * rng.random(batch) - 1.0), r * np.cos(phi), r * np.sin(phi)]
+            )
             found = None
             for c in cand:
                 pts = c + local
-                if (np.any(np.hypot(pts[:, 1], pts[:, 2]) + rad > radius)
-                        or np.any(np.abs(pts[:, 0]) + rad > half_length)):
+                if np.any(np.hypot(pts[:, 1], pts[:, 2]) + rad > radius) or np.any(
+                    np.abs(pts[:, 0]) + rad > half_length
+                ):
                     continue
                 if tree is not None:
                     hits = tree.query_ball_point(pts, rad + r_all)
-                    if any(np.any(np.linalg.norm(placed_x[h] - p, axis=1) < placed_r[h] + rp)
-                           for h, p, rp in zip(hits, pts, rad, strict=True) if h):
+                    if any(
+                        np.any(np.linalg.norm(placed_x[h] - p, axis=1) < placed_r[h] + rp)
+                        for h, p, rp in zip(hits, pts, rad, strict=True)
+                        if h
+                    ):
                         continue
                 found = pts
                 out[k] = c
@@ -80,8 +90,10 @@ def insert_bodies(spheres: list[np.ndarray], rotations: np.ndarray, radius: floa
                 tree = cKDTree(placed_x)
                 break
         else:
-            raise EngineError(f"reference insertion: placed only {count} of {n} particles; "
-                              "lower particles.count or enlarge the drum")
+            raise EngineError(
+                f"reference insertion: placed only {count} of {n} particles; "
+                "lower particles.count or enlarge the drum"
+            )
     return out
 
 
@@ -90,8 +102,9 @@ def _random_quaternions(n: int, rng: np.random.Generator) -> np.ndarray:
     return q / np.linalg.norm(q, axis=1)[:, None]
 
 
-def scene_from_case(res, seed: int | None = None, rotating: bool = False,
-                    charge: bool = True) -> Scene:
+def scene_from_case(
+    res, seed: int | None = None, rotating: bool = False, charge: bool = True
+) -> Scene:
     """The reference scene of a resolved case (``tribodem.case.resolve_case``).
 
     Parameters
@@ -109,8 +122,10 @@ def scene_from_case(res, seed: int | None = None, rotating: bool = False,
     c, drum = res.case, res.case.drum
     rng = np.random.default_rng(c.seed if seed is None else seed)
     tdrum = c.drum_type
-    materials = {k.atom_type: Material(c.sim_modulus(k.kind.youngs_modulus), k.kind.poisson_ratio)
-                 for k in res.kinds}
+    materials = {
+        k.atom_type: Material(c.sim_modulus(k.kind.youngs_modulus), k.kind.poisson_ratio)
+        for k in res.kinds
+    }
     materials[tdrum] = Material(c.sim_modulus(drum.youngs_modulus), drum.poisson_ratio)
     restitution, friction = {}, {}
     for a in res.kinds:
@@ -126,41 +141,72 @@ def scene_from_case(res, seed: int | None = None, rotating: bool = False,
     templates, body_tpl, shapes = [], [], []
     for i, k in enumerate(res.kinds):
         g = k.geometry
-        templates.append(body_template(g.spheres[:, :3], g.spheres[:, 3], k.mass, np.zeros(3),
-                                       k.inertia, k.atom_type, a_sp=g.a_sp,
-                                       work_function=k.kind.work_function, name=k.kind.name))
+        templates.append(
+            body_template(
+                g.spheres[:, :3],
+                g.spheres[:, 3],
+                k.mass,
+                np.zeros(3),
+                k.inertia,
+                k.atom_type,
+                a_sp=g.a_sp,
+                work_function=k.kind.work_function,
+                name=k.kind.name,
+            )
+        )
         body_tpl += [i] * k.kind.count
         shapes += [np.column_stack([templates[-1].offsets, templates[-1].radii])] * k.kind.count
     bt = np.asarray(body_tpl, dtype=np.int64)
     quat = _random_quaternions(bt.size, rng)
     from tribodem.refdem.rigid import quat_to_matrix
 
-    pos = insert_bodies(shapes, quat_to_matrix(quat), res.insert_radius,
-                        0.5 * drum.length * 0.99, rng)
+    pos = insert_bodies(
+        shapes, quat_to_matrix(quat), res.insert_radius, 0.5 * drum.length * 0.99, rng
+    )
 
     mesh = res.drum_mesh.mesh
-    wall = WallMesh(vertices=np.asarray(mesh.vertices, dtype=float),
-                    faces=np.asarray(mesh.faces, dtype=np.int64), atom_type=tdrum,
-                    work_function=drum.work_function,
-                    angular_velocity=drum.omega if rotating else 0.0, move_mesh=False)
+    wall = WallMesh(
+        vertices=np.asarray(mesh.vertices, dtype=float),
+        faces=np.asarray(mesh.faces, dtype=np.int64),
+        atom_type=tdrum,
+        work_function=drum.work_function,
+        angular_velocity=drum.omega if rotating else 0.0,
+        move_mesh=False,
+    )
     model = None
     if charge:
         ch = c.charge
         youngs_real = {k.atom_type: k.kind.youngs_modulus for k in res.kinds}
         youngs_real[tdrum] = drum.youngs_modulus
-        model = ChargeModel(k_s=ch.k_s, gap_wall=ch.gap_wall, gap_particle=ch.gap_particle,
-                            image_factor=ch.image_factor, gain_cap=ch.gain_cap,
-                            stiffness_correction=c.area_correction,
-                            youngs_real=youngs_real)
+        model = ChargeModel(
+            k_s=ch.k_s,
+            gap_wall=ch.gap_wall,
+            gap_particle=ch.gap_particle,
+            image_factor=ch.image_factor,
+            gain_cap=ch.gain_cap,
+            stiffness_correction=c.area_correction,
+            youngs_real=youngs_real,
+        )
     from tribodem.constants import GRAVITY
 
-    return Scene(templates=templates, body_template=bt, position=pos, quaternion=quat,
-                 materials=materials, restitution=restitution, friction=friction,
-                 timestep=res.timestep, walls=[wall], gravity=(0.0, 0.0, -GRAVITY), charge=model)
+    return Scene(
+        templates=templates,
+        body_template=bt,
+        position=pos,
+        quaternion=quat,
+        materials=materials,
+        restitution=restitution,
+        friction=friction,
+        timestep=res.timestep,
+        walls=[wall],
+        gravity=(0.0, 0.0, -GRAVITY),
+        charge=model,
+    )
 
 
-def bodies_from_spheres(offsets: np.ndarray, x: np.ndarray, v: np.ndarray
-                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def bodies_from_spheres(
+    offsets: np.ndarray, x: np.ndarray, v: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Pose and velocity of one rigid body from its primary spheres.
 
     ``offsets`` (n, 3) are the sphere centres in the principal frame, ``x`` and ``v``
@@ -185,8 +231,8 @@ def bodies_from_spheres(offsets: np.ndarray, x: np.ndarray, v: np.ndarray
     a = np.zeros((3 * n, 6))
     for k in range(n):
         rx, ry, rz = rel[k]
-        a[3 * k:3 * k + 3, :3] = np.eye(3)
-        a[3 * k:3 * k + 3, 3:] = -np.array([[0.0, -rz, ry], [rz, 0.0, -rx], [-ry, rx, 0.0]])
+        a[3 * k : 3 * k + 3, :3] = np.eye(3)
+        a[3 * k : 3 * k + 3, 3:] = -np.array([[0.0, -rz, ry], [rz, 0.0, -rx], [-ry, rx, 0.0]])
     sol = np.linalg.lstsq(a, v.reshape(-1), rcond=None)[0]
     return xcm, quat_from_matrix(rot), sol[:3], sol[3:]
 
@@ -213,8 +259,10 @@ def scene_from_dump(res, frame, charge: bool = True) -> Scene:
         k = by_type[int(typ[sel[0]])]
         tpl = base.templates[k]
         if tpl.nspheres != sel.size:
-            raise EngineError(f"dump {frame.source}: body mol {int(mol[sel[0]])} has {sel.size} "
-                              f"spheres, its template {tpl.name!r} has {tpl.nspheres}")
+            raise EngineError(
+                f"dump {frame.source}: body mol {int(mol[sel[0]])} has {sel.size} "
+                f"spheres, its template {tpl.name!r} has {tpl.nspheres}"
+            )
         xc, q, vc, w = bodies_from_spheres(tpl.offsets, xyz[sel], vel[sel])
         bt.append(k)
         pos.append(xc)

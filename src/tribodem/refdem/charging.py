@@ -41,8 +41,14 @@ def _cap_scale(gain: Array, cap: float) -> Array:
 class ChargeTracker:
     """Charges, running collisions and counters of all primary spheres and walls."""
 
-    def __init__(self, model: ChargeModel, a_sp: Array, phi: Array, wall_phi: Array,
-                 charge: Array | None = None) -> None:
+    def __init__(
+        self,
+        model: ChargeModel,
+        a_sp: Array,
+        phi: Array,
+        wall_phi: Array,
+        charge: Array | None = None,
+    ) -> None:
         n = a_sp.shape[0]
         self.model = model
         self.a_sp = np.asarray(a_sp, dtype=float)
@@ -80,8 +86,9 @@ class ChargeTracker:
     def begin_step(self) -> None:
         self._dq[:] = 0.0
 
-    def pairs(self, ci: IntArray, cj: IntArray, touch: NDArray[np.bool_], idx: IntArray,
-              area_now: Array) -> None:
+    def pairs(
+        self, ci: IntArray, cj: IntArray, touch: NDArray[np.bool_], idx: IntArray, area_now: Array
+    ) -> None:
         """Update running pair collisions of candidate list (ci, cj).
 
         ``touch`` (ncand,) contact flags, ``idx`` the touching candidates and
@@ -95,8 +102,16 @@ class ChargeTracker:
         m = self.model
         i, j, area = ci[ended], cj[ended], self.pair_area[ended]
         gain = pair_gain(m.k_s, area, m.gap_particle, self.a_sp[i], self.a_sp[j])
-        dq = pair_transfer(self.q[i], self.a_sp[i], self.q[j], self.a_sp[j], area, m.k_s,
-                           dphi=self.phi[j] - self.phi[i], gap=m.gap_particle)
+        dq = pair_transfer(
+            self.q[i],
+            self.a_sp[i],
+            self.q[j],
+            self.a_sp[j],
+            area,
+            m.k_s,
+            dphi=self.phi[j] - self.phi[i],
+            gap=m.gap_particle,
+        )
         dq = dq * _cap_scale(gain, m.gain_cap)
         n = self._dq.shape[0]
         self._dq += np.bincount(i, dq, minlength=n) - np.bincount(j, dq, minlength=n)
@@ -121,8 +136,15 @@ class ChargeTracker:
         m = self.model
         area = running[ended]
         gain = transfer_gain(m.k_s, area, m.gap_wall, m.image_factor, self.a_sp[ended])
-        dq = wall_transfer(self.q[ended], self.a_sp[ended], area, m.k_s,
-                           self.wall_phi[mesh] - self.phi[ended], m.gap_wall, m.image_factor)
+        dq = wall_transfer(
+            self.q[ended],
+            self.a_sp[ended],
+            area,
+            m.k_s,
+            self.wall_phi[mesh] - self.phi[ended],
+            m.gap_wall,
+            m.image_factor,
+        )
         dq = dq * _cap_scale(gain, m.gain_cap)
         self._dq[ended] += dq
         self.wall_charge[mesh] -= float(dq.sum())
@@ -146,6 +168,11 @@ class ChargeTracker:
     def global_vector(self) -> list[float]:
         """``f_tribo[1..6]``: wall charge, particle charge [C], wall and pair
         collisions, largest gain, transfers with g > 1."""
-        return [float(self.wall_charge.sum()), float(self.q.sum()),
-                float(self.total_wall_collisions), float(self.total_pair_collisions),
-                self.gain_max, float(self.n_overshoot)]
+        return [
+            float(self.wall_charge.sum()),
+            float(self.q.sum()),
+            float(self.total_wall_collisions),
+            float(self.total_pair_collisions),
+            self.gain_max,
+            float(self.n_overshoot),
+        ]

@@ -31,8 +31,13 @@ from numpy.typing import NDArray
 
 from tribodem.refdem._vector import cross
 
-__all__ = ["ContactForces", "beta_from_restitution", "hertz_mindlin", "shear_modulus_eff",
-           "youngs_modulus_eff"]
+__all__ = [
+    "ContactForces",
+    "beta_from_restitution",
+    "hertz_mindlin",
+    "shear_modulus_eff",
+    "youngs_modulus_eff",
+]
 
 Array = NDArray[np.float64]
 
@@ -72,10 +77,23 @@ class ContactForces:
     """(n,) signed normal force F_n [N]."""
 
 
-def hertz_mindlin(en: Array, deltan: Array, vrel: Array, omega_i: Array, omega_j: Array | None,
-                  rad_i: Array, rad_j: Array | None, meff: Array, y_eff: Array, g_eff: Array,
-                  beta: Array, mu: Array, shear: Array, dt: float,
-                  update_history: bool = True) -> ContactForces:
+def hertz_mindlin(
+    en: Array,
+    deltan: Array,
+    vrel: Array,
+    omega_i: Array,
+    omega_j: Array | None,
+    rad_i: Array,
+    rad_j: Array | None,
+    meff: Array,
+    y_eff: Array,
+    g_eff: Array,
+    beta: Array,
+    mu: Array,
+    shear: Array,
+    dt: float,
+    update_history: bool = True,
+) -> ContactForces:
     """Hertz normal + Mindlin (history) tangential force of n contacts.
 
     Parameters
@@ -141,5 +159,10 @@ def hertz_mindlin(en: Array, deltan: Array, vrel: Array, omega_i: Array, omega_j
     tor = cross(en, ft)
     torque_i = -c_i[:, None] * tor
     torque_j = np.zeros_like(tor) if c_j is None else -c_j[:, None] * tor
-    return ContactForces(force_i=fn[:, None] * en + ft, torque_i=torque_i, torque_j=torque_j,
-                         shear=shear, normal_force=fn)
+    return ContactForces(
+        force_i=fn[:, None] * en + ft,
+        torque_i=torque_i,
+        torque_j=torque_j,
+        shear=shear,
+        normal_force=fn,
+    )

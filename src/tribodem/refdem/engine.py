@@ -81,8 +81,9 @@ class Simulation:
         self.vcm = np.zeros((nb, 3)) if scene.velocity is None else np.array(scene.velocity, float)
         omega0 = np.zeros((nb, 3)) if scene.omega is None else np.array(scene.omega, float)
         # L = R diag(I) R^T ω
-        self.angmom = np.einsum("nik,nk->ni", self.rot,
-                                self.moments * np.einsum("nki,nk->ni", self.rot, omega0))
+        self.angmom = np.einsum(
+            "nik,nk->ni", self.rot, self.moments * np.einsum("nki,nk->ni", self.rot, omega0)
+        )
         self.omega = angmom_to_omega(self.angmom, self.rot, self.moments)
         self.fcm = np.zeros((nb, 3))
         self.tcm = np.zeros((nb, 3))
@@ -127,8 +128,10 @@ class Simulation:
         exponent = {"none": 0.0, "impact": 0.4, "quasistatic": 2.0 / 3.0}
         for a, ma in sc.materials.items():
             for b, mb in sc.materials.items():
-                e_, n_ = (ma.youngs_modulus, ma.poisson_ratio), (mb.youngs_modulus,
-                                                                 mb.poisson_ratio)
+                e_, n_ = (
+                    (ma.youngs_modulus, ma.poisson_ratio),
+                    (mb.youngs_modulus, mb.poisson_ratio),
+                )
                 self.y_eff[a, b] = youngs_modulus_eff(*e_, *n_)
                 self.g_eff[a, b] = shear_modulus_eff(*e_, *n_)
                 rest = sc.restitution.get((a, b), sc.restitution.get((b, a)))
@@ -136,16 +139,21 @@ class Simulation:
                 if rest is None or fric is None:
                     continue
                 if not 0.0 < rest <= 1.0:
-                    raise EngineError(f"reference scene: restitution {rest} for types ({a}, {b}) "
-                                      "must be in (0, 1]")
+                    raise EngineError(
+                        f"reference scene: restitution {rest} for types ({a}, {b}) "
+                        "must be in (0, 1]"
+                    )
                 self.beta[a, b] = beta_from_restitution(rest)
                 self.mu[a, b] = fric
                 if ch is not None and ch.stiffness_correction != "none":
                     if ch.youngs_real is None or a not in ch.youngs_real or b not in ch.youngs_real:
-                        raise EngineError("reference scene: stiffness_correction needs "
-                                          "'youngs_real' for every atom type, walls included")
-                    real = youngs_modulus_eff(ch.youngs_real[a], ma.poisson_ratio,
-                                              ch.youngs_real[b], mb.poisson_ratio)
+                        raise EngineError(
+                            "reference scene: stiffness_correction needs "
+                            "'youngs_real' for every atom type, walls included"
+                        )
+                    real = youngs_modulus_eff(
+                        ch.youngs_real[a], ma.poisson_ratio, ch.youngs_real[b], mb.poisson_ratio
+                    )
                     p = exponent[ch.stiffness_correction]
                     self.area_factor[a, b] = (real / self.y_eff[a, b]) ** (-p)
 
@@ -155,8 +163,9 @@ class Simulation:
             raise EngineError("reference scene has no charge model; set Scene.charge")
         self.charging = True
 
-    def set_body_state(self, body: int, position: Array, velocity: Array,
-                       omega: Array | None = None) -> None:
+    def set_body_state(
+        self, body: int, position: Array, velocity: Array, omega: Array | None = None
+    ) -> None:
         """Reset one body's centre of mass, velocity and angular velocity (LIGGGHTS ``set``)."""
         self.xcm[body] = position
         self.vcm[body] = velocity
@@ -205,10 +214,19 @@ class Simulation:
         mi, mj = self.mass[self.body[pi]], self.mass[self.body[pj]]
         self.pair_rsum2 = self.pair_rsum * self.pair_rsum
         # per-candidate constants, gathered once per step for the touching ones
-        self.pair_par = np.column_stack([self.y_eff[ti, tj], self.g_eff[ti, tj],
-                                         self.beta[ti, tj], self.mu[ti, tj], mi * mj / (mi + mj),
-                                         self.area_factor[ti, tj], self.radius[pi],
-                                         self.radius[pj], self.pair_rsum])
+        self.pair_par = np.column_stack(
+            [
+                self.y_eff[ti, tj],
+                self.g_eff[ti, tj],
+                self.beta[ti, tj],
+                self.mu[ti, tj],
+                mi * mj / (mi + mj),
+                self.area_factor[ti, tj],
+                self.radius[pi],
+                self.radius[pj],
+                self.pair_rsum,
+            ]
+        )
         if self.tracker is not None:
             self.tracker.remap_pairs(keys)
         self.x_pairs = self.x.copy()
@@ -228,9 +246,16 @@ class Simulation:
         self.wall_slot_keys, self.wall_shear = ukeys, wshear
         tw = np.array([w.atom_type for w in wl.walls], dtype=np.int64)[wl.mesh[wt]]
         ts = self.atom_type[ws]
-        self.wall_par = np.column_stack([self.y_eff[ts, tw], self.g_eff[ts, tw],
-                                         self.beta[ts, tw], self.mu[ts, tw],
-                                         self.mass[self.body[ws]], self.area_factor[ts, tw]])
+        self.wall_par = np.column_stack(
+            [
+                self.y_eff[ts, tw],
+                self.g_eff[ts, tw],
+                self.beta[ts, tw],
+                self.mu[ts, tw],
+                self.mass[self.body[ws]],
+                self.area_factor[ts, tw],
+            ]
+        )
         self.x_walls = [wl.to_frame(self.x, k).copy() for k in range(wl.n)]
 
     @staticmethod
@@ -242,8 +267,9 @@ class Simulation:
         if 2.0 * self._moved(self.x, self.x_pairs) > self.skin:
             self._rebuild_pairs()
         wl = self.walls
-        if any(self._moved(wl.to_frame(self.x, k), self.x_walls[k]) > self.skin
-               for k in range(wl.n)):
+        if any(
+            self._moved(wl.to_frame(self.x, k), self.x_walls[k]) > self.skin for k in range(wl.n)
+        ):
             self._rebuild_walls()
 
     # ------------------------------------------------------------------ forces
@@ -272,8 +298,23 @@ class Simulation:
             par = self.pair_par[idx]
             y, g, b, mu, meff, af, ri, rj = (par[:, k] for k in range(8))
             deltan = par[:, 8] - r
-            res = hertz_mindlin(en, deltan, v[ii] - v[jj], omega_s[ii], omega_s[jj], ri, rj, meff,
-                                y, g, b, mu, self.pair_shear[idx], dt, update_history)
+            res = hertz_mindlin(
+                en,
+                deltan,
+                v[ii] - v[jj],
+                omega_s[ii],
+                omega_s[jj],
+                ri,
+                rj,
+                meff,
+                y,
+                g,
+                b,
+                mu,
+                self.pair_shear[idx],
+                dt,
+                update_history,
+            )
             new_shear = np.zeros_like(self.pair_shear)
             new_shear[idx] = res.shear
             self.pair_shear = new_shear
@@ -301,9 +342,23 @@ class Simulation:
                 par = self.wall_par[c]
                 y, g, b, mu, meff, af = (par[:, k] for k in range(6))
                 vw = wl.velocity(wc.point, wt[c])
-                res = hertz_mindlin(wc.en, wc.deltan, v[s] - vw, omega_s[s], None, self.radius[s],
-                                    None, meff, y, g, b, mu, self.wall_shear[slot], dt,
-                                    update_history)
+                res = hertz_mindlin(
+                    wc.en,
+                    wc.deltan,
+                    v[s] - vw,
+                    omega_s[s],
+                    None,
+                    self.radius[s],
+                    None,
+                    meff,
+                    y,
+                    g,
+                    b,
+                    mu,
+                    self.wall_shear[slot],
+                    dt,
+                    update_history,
+                )
                 new_wshear[slot] = res.shear
                 ends_s.append(s)
                 ends_f.append(res.force_i)
@@ -332,8 +387,9 @@ class Simulation:
                 self.tcm[:, k] = np.bincount(bid, t[:, k], minlength=nb)
         self.fcm += self.mass[:, None] * self.gravity
 
-    def _wall_charging(self, s: NDArray[np.int64], mesh: NDArray[np.int64], deltan: Array,
-                       af: Array) -> None:
+    def _wall_charging(
+        self, s: NDArray[np.int64], mesh: NDArray[np.int64], deltan: Array, af: Array
+    ) -> None:
         """Largest overlap per (sphere, mesh) this step -> tracker (contacts sorted by sphere)."""
         for k in range(self.walls.n):
             sel = mesh == k

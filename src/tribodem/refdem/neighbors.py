@@ -18,8 +18,9 @@ __all__ = ["pair_candidates"]
 IntArray = NDArray[np.int64]
 
 
-def pair_candidates(x: NDArray[np.float64], radius: NDArray[np.float64], body: IntArray,
-                    skin: float) -> tuple[IntArray, IntArray]:
+def pair_candidates(
+    x: NDArray[np.float64], radius: NDArray[np.float64], body: IntArray, skin: float
+) -> tuple[IntArray, IntArray]:
     """Candidate sphere pairs (i < j, different bodies), sorted by i then j.
 
     ``x`` (n, 3) [m], ``radius`` (n,) [m], ``body`` (n,) body index, ``skin`` [m].

@@ -18,8 +18,21 @@ from tribodem.refdem.engine import Simulation
 
 __all__ = ["DUMP_COLUMNS", "ThermoLog", "write_dump"]
 
-DUMP_COLUMNS = ("id", "mol", "type", "x", "y", "z", "vx", "vy", "vz", "radius", "f_tribo[1]",
-                "f_tribo[2]", "f_tribo[3]")
+DUMP_COLUMNS = (
+    "id",
+    "mol",
+    "type",
+    "x",
+    "y",
+    "z",
+    "vx",
+    "vy",
+    "vz",
+    "radius",
+    "f_tribo[1]",
+    "f_tribo[2]",
+    "f_tribo[3]",
+)
 """Columns of a run-directory dump (shared contract)."""
 
 
@@ -36,10 +49,17 @@ def write_dump(sim: Simulation, path: str | Path, box: np.ndarray) -> None:
     npair = tr.n_pair if tr is not None else np.zeros(n)
     ints = np.column_stack([np.arange(1, n + 1), sim.body + 1, sim.atom_type])
     floats = np.column_stack([sim.x, v, sim.radius, q, nw, npair])
-    lines = [f"{a} {b} {c} " + " ".join(f"{x:.10g}" for x in row)
-             for (a, b, c), row in zip(ints.tolist(), floats.tolist(), strict=True)]
-    head = ["ITEM: TIMESTEP", str(sim.step_count), "ITEM: NUMBER OF ATOMS", str(n),
-            "ITEM: BOX BOUNDS ff ff ff"] + [f"{lo:.10g} {hi:.10g}" for lo, hi in box]
+    lines = [
+        f"{a} {b} {c} " + " ".join(f"{x:.10g}" for x in row)
+        for (a, b, c), row in zip(ints.tolist(), floats.tolist(), strict=True)
+    ]
+    head = [
+        "ITEM: TIMESTEP",
+        str(sim.step_count),
+        "ITEM: NUMBER OF ATOMS",
+        str(n),
+        "ITEM: BOX BOUNDS ff ff ff",
+    ] + [f"{lo:.10g} {hi:.10g}" for lo, hi in box]
     head.append("ITEM: ATOMS " + " ".join(DUMP_COLUMNS))
     Path(path).write_text("\n".join(head + lines) + "\n")
 
@@ -69,6 +89,8 @@ class ThermoLog:
         self._rows += 1
 
     def end(self, seconds: float, step: int, natoms: int) -> None:
-        self.line(f"Loop time of {seconds:.6g} on 1 procs for {step - self._start} steps "
-                  f"with {natoms} atoms")
+        self.line(
+            f"Loop time of {seconds:.6g} on 1 procs for {step - self._start} steps "
+            f"with {natoms} atoms"
+        )
         self.line("")

@@ -48,10 +48,20 @@ def _rotation_tensor() -> Array:
         c[i, i, 1, 1] = sign
     for i, sign in ((w, 1), (x, -1), (y, -1), (z, 1)):
         c[i, i, 2, 2] = sign
-    for (a, b, row, col, sign) in ((x, y, 1, 0, 1), (w, z, 1, 0, 1), (x, z, 2, 0, 1),
-                                   (w, y, 2, 0, -1), (x, y, 0, 1, 1), (w, z, 0, 1, -1),
-                                   (y, z, 2, 1, 1), (w, x, 2, 1, 1), (x, z, 0, 2, 1),
-                                   (w, y, 0, 2, 1), (y, z, 1, 2, 1), (w, x, 1, 2, -1)):
+    for a, b, row, col, sign in (
+        (x, y, 1, 0, 1),
+        (w, z, 1, 0, 1),
+        (x, z, 2, 0, 1),
+        (w, y, 2, 0, -1),
+        (x, y, 0, 1, 1),
+        (w, z, 0, 1, -1),
+        (y, z, 2, 1, 1),
+        (w, x, 2, 1, 1),
+        (x, z, 0, 2, 1),
+        (w, y, 0, 2, 1),
+        (y, z, 1, 2, 1),
+        (w, x, 1, 2, -1),
+    ):
         c[a, b, row, col] += sign  # 2 (q_a q_b) split over (a, b) and (b, a)
         c[b, a, row, col] += sign
     return c.reshape(16, 9)
@@ -92,22 +102,25 @@ def quat_multiply(a: Array, b: Array) -> Array:
     """Hamilton products a b of (n, 4) quaternions."""
     aw, ax, ay, az = a[..., 0], a[..., 1], a[..., 2], a[..., 3]
     bw, bx, by, bz = b[..., 0], b[..., 1], b[..., 2], b[..., 3]
-    return np.stack([
-        aw * bw - ax * bx - ay * by - az * bz,
-        aw * bx + ax * bw + ay * bz - az * by,
-        aw * by - ax * bz + ay * bw + az * bx,
-        aw * bz + ax * by - ay * bx + az * bw,
-    ], axis=-1)
+    return np.stack(
+        [
+            aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+        ],
+        axis=-1,
+    )
 
 
 def _vec_quat_tensor() -> Array:
     """D (12, 4) with ((0, w) q).ravel() = (w ⊗ q).ravel() @ D."""
     d = np.zeros((3, 4, 4))
     for k in range(3):
-        d[k, k + 1, 0] = -1.0      # -w·q_v
-        d[k, 0, k + 1] = 1.0       # q_0 w
-    for (i, j, k) in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
-        d[i, j + 1, k + 1] = 1.0   # (w × q_v)_k = w_i q_j - w_j q_i
+        d[k, k + 1, 0] = -1.0  # -w·q_v
+        d[k, 0, k + 1] = 1.0  # q_0 w
+    for i, j, k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
+        d[i, j + 1, k + 1] = 1.0  # (w × q_v)_k = w_i q_j - w_j q_i
         d[j, i + 1, k + 1] = -1.0
     return d.reshape(12, 4)
 
@@ -138,8 +151,9 @@ def inverse_moments(moments: Array) -> Array:
     return out
 
 
-def richardson(q: Array, angmom: Array, omega: Array, moments: Array,
-               dt: float) -> tuple[Array, Array]:
+def richardson(
+    q: Array, angmom: Array, omega: Array, moments: Array, dt: float
+) -> tuple[Array, Array]:
     """Advance quaternions a full step ``dt`` by Richardson iteration.
 
     Integrates dq/dt = ½ ω q once with one step and once with two half

@@ -71,8 +71,9 @@ def _first_rotation_frame(run: Path):
 
     man = read_manifest(run)
     if "charge_start_step" not in man:
-        raise CaseError(f"--start-from {run}: run.json has no charge_start_step; the run has "
-                        "not settled yet")
+        raise CaseError(
+            f"--start-from {run}: run.json has no charge_start_step; the run has not settled yet"
+        )
     start = int(man["charge_start_step"])
     for frame in iter_dump_frames(sorted_dump_paths(run.glob(man["dump_glob"]))):
         if frame.step == start:
@@ -80,9 +81,12 @@ def _first_rotation_frame(run: Path):
     raise CaseError(f"--start-from {run}: no dump at its charge start step {start}")
 
 
-def simulate_reference(run_dir: str | Path, report: Callable[[str], None] | None = _status,
-                       report_every: float = 5.0,
-                       start_from: str | Path | None = None) -> ReferenceResult:
+def simulate_reference(
+    run_dir: str | Path,
+    report: Callable[[str], None] | None = _status,
+    report_every: float = 5.0,
+    start_from: str | Path | None = None,
+) -> ReferenceResult:
     """Run the case of ``run_dir`` with the reference engine; see the module docstring.
 
     With ``start_from`` (another run directory of the same case, e.g. a LIGGGHTS run)
@@ -102,8 +106,9 @@ def simulate_reference(run_dir: str | Path, report: Callable[[str], None] | None
     run_dir = Path(run_dir)
     case_file = run_dir / "case.toml"
     if not case_file.is_file():
-        raise CaseError(f"{run_dir}: no case.toml; render the run first with "
-                        f"`tribodem deck CASE -o {run_dir}`")
+        raise CaseError(
+            f"{run_dir}: no case.toml; render the run first with `tribodem deck CASE -o {run_dir}`"
+        )
     res = resolve_case(load_case(case_file), check=False)
     c = res.case
     r_min = min(float(k.geometry.spheres[:, 3].min()) for k in res.kinds)
@@ -142,8 +147,10 @@ def simulate_reference(run_dir: str | Path, report: Callable[[str], None] | None
             if sim.time >= res.settle_min_time and vmax < c.run.settle_velocity:
                 break
             if sim.time > c.run.settle_max_time:
-                log.line(f"WARNING: tribodem: not settled after {c.run.settle_max_time!r} s "
-                         f"(largest speed {vmax!r} m/s); rotating anyway")
+                log.line(
+                    f"WARNING: tribodem: not settled after {c.run.settle_max_time!r} s "
+                    f"(largest speed {vmax!r} m/s); rotating anyway"
+                )
                 break
         log.end(time.monotonic() - t_phase, sim.step_count, sim.nspheres)
 
@@ -155,8 +162,11 @@ def simulate_reference(run_dir: str | Path, report: Callable[[str], None] | None
         sim.start_charging()
         end = start + res.rotate_steps
         log.line(f"tribodem: rotating from step {start} to {end} ({c.run.duration!r} s)")
-        cols = ["Step", "Time", "Atoms", "KinEng", "c_vmax"] + [f"f_tribo[{k}]" for k in
-                                                                range(1, 7)] + ["v_tcharge"]
+        cols = (
+            ["Step", "Time", "Atoms", "KinEng", "c_vmax"]
+            + [f"f_tribo[{k}]" for k in range(1, 7)]
+            + ["v_tcharge"]
+        )
         log.begin(cols, start)
         log.row(_thermo_row(sim, True, start))
         write_dump(sim, run_dir / "post" / f"dump.{start}.txt", box)
@@ -175,8 +185,10 @@ def simulate_reference(run_dir: str | Path, report: Callable[[str], None] | None
             if report and time.monotonic() - last_report > report_every:
                 frac = (s - start) / max(1, end - start)
                 rate = (s - start) / max(1e-9, time.monotonic() - t_phase)
-                report(f"rotating: {(s - start) * sim.dt:.4g} of {c.run.duration:.4g} s "
-                       f"({100 * frac:4.1f} %), {rate:,.0f} steps/s")
+                report(
+                    f"rotating: {(s - start) * sim.dt:.4g} of {c.run.duration:.4g} s "
+                    f"({100 * frac:4.1f} %), {rate:,.0f} steps/s"
+                )
                 last_report = time.monotonic()
         rot_time = time.monotonic() - t_phase
         rot_cpu = time.process_time() - cpu_phase
@@ -185,10 +197,24 @@ def simulate_reference(run_dir: str | Path, report: Callable[[str], None] | None
     (run_dir / "done.txt").write_text(f"{end}\n")
     wall = time.monotonic() - wall0
     rate = sim.nspheres * (end - start) / rot_time if rot_time > 0 else float("nan")
-    update_manifest(run_dir, status="done", end_step=end,
-                    reference={"wall_time": wall, "sphere_steps_per_second": rate,
-                               "rotation_seconds": rot_time, "rotation_cpu_seconds": rot_cpu,
-                               "rotation_steps": end - start,
-                               "pair_rebuilds": sim.rebuilds, "wall_rebuilds": sim.wall_rebuilds})
-    return ReferenceResult(run_dir=run_dir, charge_start_step=start, end_step=end, wall_time=wall,
-                           sphere_steps_per_second=rate)
+    update_manifest(
+        run_dir,
+        status="done",
+        end_step=end,
+        reference={
+            "wall_time": wall,
+            "sphere_steps_per_second": rate,
+            "rotation_seconds": rot_time,
+            "rotation_cpu_seconds": rot_cpu,
+            "rotation_steps": end - start,
+            "pair_rebuilds": sim.rebuilds,
+            "wall_rebuilds": sim.wall_rebuilds,
+        },
+    )
+    return ReferenceResult(
+        run_dir=run_dir,
+        charge_start_step=start,
+        end_step=end,
+        wall_time=wall,
+        sphere_steps_per_second=rate,
+    )

@@ -67,9 +67,17 @@ class BodyTemplate:
         return int(self.radii.shape[0])
 
 
-def body_template(centres: Array, radii: Array, mass: float, center_of_mass: Array,
-                  inertia: Array, atom_type: int, a_sp: float = 0.0, work_function: float = 0.0,
-                  name: str = "") -> BodyTemplate:
+def body_template(
+    centres: Array,
+    radii: Array,
+    mass: float,
+    center_of_mass: Array,
+    inertia: Array,
+    atom_type: int,
+    a_sp: float = 0.0,
+    work_function: float = 0.0,
+    name: str = "",
+) -> BodyTemplate:
     """Template from sphere centres in the mesh frame and the polyhedron's mass properties.
 
     ``inertia`` (3, 3) about ``center_of_mass`` [kg m²] (as
@@ -80,10 +88,17 @@ def body_template(centres: Array, radii: Array, mass: float, center_of_mass: Arr
     if np.linalg.det(axes) < 0.0:
         axes[:, 2] = -axes[:, 2]
     offsets = (np.asarray(centres, dtype=float) - np.asarray(center_of_mass, dtype=float)) @ axes
-    return BodyTemplate(offsets=offsets, radii=np.asarray(radii, dtype=float).copy(),
-                        mass=float(mass), principal_moments=moments, atom_type=int(atom_type),
-                        a_sp=float(a_sp), work_function=float(work_function), frame=axes,
-                        name=name)
+    return BodyTemplate(
+        offsets=offsets,
+        radii=np.asarray(radii, dtype=float).copy(),
+        mass=float(mass),
+        principal_moments=moments,
+        atom_type=int(atom_type),
+        a_sp=float(a_sp),
+        work_function=float(work_function),
+        frame=axes,
+        name=name,
+    )
 
 
 @dataclass(frozen=True)
@@ -165,13 +180,16 @@ class Scene:
         nb = self.nbodies
         for name, arr, cols in (("position", self.position, 3), ("quaternion", self.quaternion, 4)):
             if np.shape(arr) != (nb, cols):
-                raise EngineError(f"reference scene: '{name}' has shape {np.shape(arr)}, "
-                                  f"expected ({nb}, {cols}); give one row per body")
+                raise EngineError(
+                    f"reference scene: '{name}' has shape {np.shape(arr)}, "
+                    f"expected ({nb}, {cols}); give one row per body"
+                )
         types = {t.atom_type for t in self.templates} | {w.atom_type for w in self.walls}
         for t in types:
             if t not in self.materials:
-                raise EngineError(f"reference scene: atom type {t} has no material; add it "
-                                  f"to 'materials'")
+                raise EngineError(
+                    f"reference scene: atom type {t} has no material; add it to 'materials'"
+                )
         for a in types:
             for b in types:
                 for table, name in ((self.restitution, "restitution"), (self.friction, "friction")):

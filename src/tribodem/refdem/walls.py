@@ -124,7 +124,7 @@ def mesh_topology(vertices: NDArray[np.float64], faces: NDArray[np.int64]) -> Me
     for node, holders in node_tris.items():
         tris = [t for t, _ in holders]
         for i, ta in enumerate(tris):
-            for tb in tris[i + 1:]:
+            for tb in tris[i + 1 :]:
                 if coplanar(ta, tb):
                     uf.union(ta, tb)
         # corner rule (handleCorner): colinear edges or no active edge -> inactive
@@ -135,8 +135,11 @@ def mesh_topology(vertices: NDArray[np.float64], faces: NDArray[np.int64]) -> Me
                 dirs.append(d / np.linalg.norm(d))
                 ends.append(other)
                 any_active |= bool(active[t, 4 + edge])
-        colinear = any(abs(float(dirs[i] @ dirs[j])) > COLINEAR and ends[i] != ends[j]
-                       for i in range(len(dirs)) for j in range(i + 1, len(dirs)))
+        colinear = any(
+            abs(float(dirs[i] @ dirs[j])) > COLINEAR and ends[i] != ends[j]
+            for i in range(len(dirs))
+            for j in range(i + 1, len(dirs))
+        )
         top = max(tris)
         for t, k in holders:
             active[t, 1 + k] = (not colinear) and any_active and t == top
@@ -145,8 +148,9 @@ def mesh_topology(vertices: NDArray[np.float64], faces: NDArray[np.int64]) -> Me
     return MeshTopology(faces=f, active=active, group=group.astype(np.int64), bound_radius=bound)
 
 
-def closest_points(p: NDArray[np.float64], a: NDArray[np.float64], b: NDArray[np.float64],
-                   c: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+def closest_points(
+    p: NDArray[np.float64], a: NDArray[np.float64], b: NDArray[np.float64], c: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
     """Closest points on triangles (a, b, c) to points p, all (n, 3) [m].
 
     Returns the points (n, 3) and the region code (n,) (0 face, 1..3 corner,

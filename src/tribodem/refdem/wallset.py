@@ -36,10 +36,10 @@ class WallContacts:
     """Touching (sphere, triangle) contacts of one step, one per (sphere, coplanar group)."""
 
     def __init__(self, cand: IntArray, en: Array, deltan: Array, point: Array) -> None:
-        self.cand = cand      # indices into the candidate list
-        self.en = en          # (n, 3) unit normal wall -> sphere centre, space frame
+        self.cand = cand  # indices into the candidate list
+        self.en = en  # (n, 3) unit normal wall -> sphere centre, space frame
         self.deltan = deltan  # (n,) overlap [m]
-        self.point = point    # (n, 3) contact point on the triangle, space frame [m]
+        self.point = point  # (n, 3) contact point on the triangle, space frame [m]
 
 
 class WallSet:
@@ -75,14 +75,19 @@ class WallSet:
         # heights over the edges opposite vertices a, b, c: a barycentric coordinate
         # -λ_k times h_k is the in-plane distance outside that edge
         area2 = np.sqrt(det)
-        self.heights = np.column_stack([area2 / np.linalg.norm(c - b, axis=1),
-                                        area2 / np.linalg.norm(c - a, axis=1),
-                                        area2 / np.linalg.norm(b - a, axis=1)])
+        self.heights = np.column_stack(
+            [
+                area2 / np.linalg.norm(c - b, axis=1),
+                area2 / np.linalg.norm(c - a, axis=1),
+                area2 / np.linalg.norm(b - a, axis=1),
+            ]
+        )
         self.centroid = self.tri.mean(axis=1)
         self.bound = np.linalg.norm(self.tri - self.centroid[:, None, :], axis=2).max(axis=1)
         self.omega = np.array([w.angular_velocity for w in self.walls], dtype=float)
-        self.axis = np.array([np.asarray(w.axis, float) / np.linalg.norm(w.axis)
-                              for w in self.walls]).reshape(-1, 3)
+        self.axis = np.array(
+            [np.asarray(w.axis, float) / np.linalg.norm(w.axis) for w in self.walls]
+        ).reshape(-1, 3)
         self.origin = np.array([w.origin for w in self.walls], dtype=float).reshape(-1, 3)
         self.moves = np.array([w.move_mesh for w in self.walls], dtype=bool)
         self.angle = np.zeros(self.n)
@@ -121,8 +126,11 @@ class WallSet:
             nrm, a0 = self.normal[tri_k], self.tri[tri_k, 0]
             h = xf @ nrm.T - np.einsum("ij,ij->i", a0, nrm)[None, :]
             cen = self.centroid[tri_k]
-            d2 = (np.einsum("ij,ij->i", xf, xf)[:, None] + np.einsum("ij,ij->i", cen, cen)[None, :]
-                  - 2.0 * (xf @ cen.T))
+            d2 = (
+                np.einsum("ij,ij->i", xf, xf)[:, None]
+                + np.einsum("ij,ij->i", cen, cen)[None, :]
+                - 2.0 * (xf @ cen.T)
+            )
             lim = self.bound[tri_k][None, :] + reach[:, None]
             s, j = np.nonzero((np.abs(h) < reach[:, None]) & (d2 < lim * lim))
             t = tri_k[j]

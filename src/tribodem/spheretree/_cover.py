@@ -81,14 +81,24 @@ def _min_enclosing(points: NDArray, c0: NDArray, r0: float) -> tuple[NDArray, fl
     def radius(c: NDArray) -> float:
         return float(np.sqrt(((points - c) ** 2).sum(axis=1).max()))
 
-    res = minimize(radius, c0, method="Nelder-Mead",
-                   options={"xatol": 1e-4 * r0, "fatol": 1e-5 * r0, "maxiter": 400})
+    res = minimize(
+        radius,
+        c0,
+        method="Nelder-Mead",
+        options={"xatol": 1e-4 * r0, "fatol": 1e-5 * r0, "maxiter": 400},
+    )
     c = res.x if res.fun <= radius(c0) else c0
     return c, min(radius(c), r0)
 
 
-def merge_to(n: int, centers: NDArray, radii: NDArray, seeds: NDArray,
-             outside_points: NDArray, cell_volume: float) -> tuple[NDArray, NDArray]:
+def merge_to(
+    n: int,
+    centers: NDArray,
+    radii: NDArray,
+    seeds: NDArray,
+    outside_points: NDArray,
+    cell_volume: float,
+) -> tuple[NDArray, NDArray]:
     """Merge neighbouring spheres pairwise until n remain.
 
     Parameters
@@ -116,8 +126,9 @@ def merge_to(n: int, centers: NDArray, radii: NDArray, seeds: NDArray,
         return set(out_tree.query_ball_point(c, r)) if out_tree is not None else set()
 
     spheres = {i: (centers[i].copy(), float(radii[i])) for i in range(len(centers))}
-    seeds_of = {i: set(seed_tree.query_ball_point(c, r * (1 + 1e-9)))
-                for i, (c, r) in spheres.items()}
+    seeds_of = {
+        i: set(seed_tree.query_ball_point(c, r * (1 + 1e-9))) for i, (c, r) in spheres.items()
+    }
     out_of = {i: outside_set(c, r) for i, (c, r) in spheres.items()}
     costs: dict[tuple[int, int], float] = {}
     next_id = len(centers)
@@ -126,12 +137,13 @@ def merge_to(n: int, centers: NDArray, radii: NDArray, seeds: NDArray,
         (ci, ri), (cj, rj) = spheres[i], spheres[j]
         pc, pr = _enclosing_pair(ci, ri, cj, rj)
         added = len(outside_set(pc, pr) - (out_of[i] | out_of[j]))
-        return added + TIE_WEIGHT * (4.0 / 3.0 * np.pi * pr ** 3) / cell_volume
+        return added + TIE_WEIGHT * (4.0 / 3.0 * np.pi * pr**3) / cell_volume
 
     def neighbours(i: int) -> list[int]:
         ci, ri = spheres[i]
-        near = [j for j, (cj, rj) in spheres.items()
-                if j != i and np.linalg.norm(cj - ci) <= ri + rj]
+        near = [
+            j for j, (cj, rj) in spheres.items() if j != i and np.linalg.norm(cj - ci) <= ri + rj
+        ]
         return near or [j for j in spheres if j != i]
 
     for i in list(spheres):
@@ -141,7 +153,7 @@ def merge_to(n: int, centers: NDArray, radii: NDArray, seeds: NDArray,
     while len(spheres) > n:
         if not costs:  # every remaining sphere is isolated: allow any pair
             ids = sorted(spheres)
-            costs = {(a, b): pair_cost(a, b) for k, a in enumerate(ids) for b in ids[k + 1:]}
+            costs = {(a, b): pair_cost(a, b) for k, a in enumerate(ids) for b in ids[k + 1 :]}
         i, j = min(costs, key=costs.__getitem__)
         (ci, ri), (cj, rj) = spheres[i], spheres[j]
         pc, pr = _enclosing_pair(ci, ri, cj, rj)
@@ -158,8 +170,10 @@ def merge_to(n: int, centers: NDArray, radii: NDArray, seeds: NDArray,
         for k in neighbours(new):
             costs[(k, new)] = pair_cost(k, new)
     ids = sorted(spheres)
-    return (np.array([spheres[k][0] for k in ids]).reshape(-1, 3),
-            np.array([spheres[k][1] for k in ids]))
+    return (
+        np.array([spheres[k][0] for k in ids]).reshape(-1, 3),
+        np.array([spheres[k][1] for k in ids]),
+    )
 
 
 def tighten(centers: NDArray, radii: NDArray, seeds: NDArray) -> tuple[NDArray, NDArray]:

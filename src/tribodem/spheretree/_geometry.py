@@ -56,15 +56,19 @@ def winding_number(points: NDArray, triangles: NDArray) -> NDArray:
     step = max(1, _PAIRS_PER_CHUNK // max(1, len(tri)))
     t0, t1, t2 = tri[:, 0][None], tri[:, 1][None], tri[:, 2][None]
     for s in range(0, len(points), step):
-        p = points[s:s + step, None, :]
+        p = points[s : s + step, None, :]
         a, b, c = t0 - p, t1 - p, t2 - p
         la = np.sqrt(np.einsum("ijk,ijk->ij", a, a))
         lb = np.sqrt(np.einsum("ijk,ijk->ij", b, b))
         lc = np.sqrt(np.einsum("ijk,ijk->ij", c, c))
         det = np.einsum("ijk,ijk->ij", a, np.cross(b, c))
-        den = (la * lb * lc + np.einsum("ijk,ijk->ij", a, b) * lc
-               + np.einsum("ijk,ijk->ij", b, c) * la + np.einsum("ijk,ijk->ij", c, a) * lb)
-        out[s:s + step] = np.arctan2(det, den).sum(axis=1) / (2.0 * np.pi)
+        den = (
+            la * lb * lc
+            + np.einsum("ijk,ijk->ij", a, b) * lc
+            + np.einsum("ijk,ijk->ij", b, c) * la
+            + np.einsum("ijk,ijk->ij", c, a) * lb
+        )
+        out[s : s + step] = np.arctan2(det, den).sum(axis=1) / (2.0 * np.pi)
     return out
 
 
@@ -99,11 +103,13 @@ def inside_mesh(points: NDArray, triangles: NDArray) -> NDArray:
 
 def _rotation(q: tuple[float, float, float, float]) -> NDArray:
     w, x, y, z = np.asarray(q) / np.linalg.norm(q)
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
 
 
 # two fixed generic ray directions (rotations by irrational quaternions)
@@ -183,8 +189,8 @@ def point_triangle_distance(points: NDArray, triangles: NDArray) -> NDArray:
     A, B, C = tri[:, 0][None], tri[:, 1][None], tri[:, 2][None]
     ab, ac = B - A, C - A
     for s in range(0, len(points), step):
-        p = points[s:s + step, None, :]
-        out[s:s + step] = np.sqrt(_closest_sq(p, A, B, C, ab, ac).min(axis=1))
+        p = points[s : s + step, None, :]
+        out[s : s + step] = np.sqrt(_closest_sq(p, A, B, C, ab, ac).min(axis=1))
     return out
 
 
@@ -219,8 +225,11 @@ def surface_distance(points: NDArray, triangles: NDArray, k: int = 8) -> NDArray
     k = min(k, len(tri))
     _, near = tree.query(points, k=k)
     near = np.asarray(near).reshape(len(points), k)
-    upper = np.sqrt(_pair_sq(points, tri, np.repeat(np.arange(len(points)), k), near.ravel())
-                    .reshape(len(points), k).min(axis=1))
+    upper = np.sqrt(
+        _pair_sq(points, tri, np.repeat(np.arange(len(points)), k), near.ravel())
+        .reshape(len(points), k)
+        .min(axis=1)
+    )
     lists = tree.query_ball_point(points, upper + rho)
     sizes = np.fromiter((len(x) for x in lists), dtype=np.int64, count=len(points))
     pair_p = np.repeat(np.arange(len(points)), sizes)
@@ -235,9 +244,9 @@ def _pair_sq(points: NDArray, tri: NDArray, pair_p: NDArray, pair_t: NDArray) ->
     """Squared point-triangle distances for explicit (point, triangle) pairs."""
     out = np.empty(len(pair_p))
     for s in range(0, len(pair_p), _PAIRS_PER_CHUNK):
-        pp, tt = pair_p[s:s + _PAIRS_PER_CHUNK], pair_t[s:s + _PAIRS_PER_CHUNK]
+        pp, tt = pair_p[s : s + _PAIRS_PER_CHUNK], pair_t[s : s + _PAIRS_PER_CHUNK]
         A, B, C = tri[tt, 0][None], tri[tt, 1][None], tri[tt, 2][None]
-        out[s:s + len(pp)] = _closest_sq(points[pp][None], A, B, C, B - A, C - A)[0]
+        out[s : s + len(pp)] = _closest_sq(points[pp][None], A, B, C, B - A, C - A)[0]
     return out
 
 
@@ -311,6 +320,6 @@ def sphere_union_depth(points: NDArray, centers: NDArray, radii: NDArray) -> NDA
     out = np.empty(len(points))
     step = max(1, _PAIRS_PER_CHUNK // max(1, len(centers)))
     for s in range(0, len(points), step):
-        d = np.linalg.norm(points[s:s + step, None, :] - centers[None], axis=2)
-        out[s:s + step] = (radii[None] - d).max(axis=1)
+        d = np.linalg.norm(points[s : s + step, None, :] - centers[None], axis=2)
+        out[s : s + step] = (radii[None] - d).max(axis=1)
     return out

@@ -30,8 +30,9 @@ CELL_FACTOR = 1.5
 """Medial-sphere candidates are thinned to one per cell of CELL_FACTOR · r_floor [-]."""
 
 
-def surface_seeds(tri: NDArray, n_samples: int, rng: np.random.Generator,
-                  faces: NDArray | None = None) -> tuple[NDArray, NDArray]:
+def surface_seeds(
+    tri: NDArray, n_samples: int, rng: np.random.Generator, faces: NDArray | None = None
+) -> tuple[NDArray, NDArray]:
     """Seeds on the surface: the triangle corners plus area-weighted samples.
 
     Parameters
@@ -105,8 +106,10 @@ def medial_spheres(seeds: NDArray, tri: NDArray, r_floor: float) -> tuple[NDArra
         try:  # exactly coplanar/cospherical seed sets: joggle the input
             vor = Voronoi(seeds, qhull_options="QJ Qbb")
         except QhullError as exc:
-            raise SphereTreeError(f"Voronoi diagram of {len(seeds)} surface seeds failed ({exc}); "
-                                  "raise --seeds or check the mesh is a solid") from None
+            raise SphereTreeError(
+                f"Voronoi diagram of {len(seeds)} surface seeds failed ({exc}); "
+                "raise --seeds or check the mesh is a solid"
+            ) from None
     v = vor.vertices
     lo, hi = tri.reshape(-1, 3).min(axis=0), tri.reshape(-1, 3).max(axis=0)
     v = v[np.all(np.isfinite(v), axis=1) & np.all((v > lo) & (v < hi), axis=1)]
@@ -117,9 +120,11 @@ def medial_spheres(seeds: NDArray, tri: NDArray, r_floor: float) -> tuple[NDArra
         ins = inside_mesh(v, tri)
         v, r = v[ins], r[ins]
     if len(v) == 0:
-        raise SphereTreeError("no Voronoi vertex of the surface seeds lies inside the mesh "
-                              f"with radius ≥ {r_floor:g}·D_v; raise --seeds (the particle may be "
-                              "too thin for its sampling)")
+        raise SphereTreeError(
+            "no Voronoi vertex of the surface seeds lies inside the mesh "
+            f"with radius ≥ {r_floor:g}·D_v; raise --seeds (the particle may be "
+            "too thin for its sampling)"
+        )
     # thin out: the largest sphere per cell of a CELL_FACTOR·r_floor grid (near-identical
     # vertices, e.g. of cospherical seeds, carry no extra information)
     order = np.argsort(-r, kind="stable")

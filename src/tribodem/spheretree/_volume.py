@@ -31,8 +31,14 @@ from scipy.spatial import cKDTree
 
 from tribodem.spheretree._geometry import inside_mesh
 
-__all__ = ["VolumeSamples", "kmeans_spheres", "match_volume", "objective_samples",
-           "refine_volume", "volume_samples"]
+__all__ = [
+    "VolumeSamples",
+    "kmeans_spheres",
+    "match_volume",
+    "objective_samples",
+    "refine_volume",
+    "volume_samples",
+]
 
 PROTRUSION_WEIGHT = 30.0
 """Extra weight of samples beyond the surface tolerance (a soft constraint) [-]."""
@@ -64,12 +70,14 @@ class VolumeSamples:
 
     def subset(self, keep: NDArray, weight: NDArray) -> VolumeSamples:
         """The samples where ``keep`` holds, with new weights."""
-        return VolumeSamples(self.points[keep], self.inside[keep], self.distance[keep],
-                             weight, self.cell_volume)
+        return VolumeSamples(
+            self.points[keep], self.inside[keep], self.distance[keep], weight, self.cell_volume
+        )
 
 
-def volume_samples(tri: NDArray, seeds: NDArray, n_points: int, pad: float,
-                   rng: np.random.Generator) -> VolumeSamples:
+def volume_samples(
+    tri: NDArray, seeds: NDArray, n_points: int, pad: float, rng: np.random.Generator
+) -> VolumeSamples:
     """Stratified samples: one uniform point in each cell of a grid over the box."""
     lo = tri.reshape(-1, 3).min(axis=0) - pad
     hi = tri.reshape(-1, 3).max(axis=0) + pad
@@ -84,8 +92,9 @@ def volume_samples(tri: NDArray, seeds: NDArray, n_points: int, pad: float,
     return VolumeSamples(pts, inside, dist, np.ones(len(pts)), float(np.prod(h_axis)))
 
 
-def objective_samples(samples: VolumeSamples, surface_tol: float, band: float,
-                      rng: np.random.Generator) -> VolumeSamples:
+def objective_samples(
+    samples: VolumeSamples, surface_tol: float, band: float, rng: np.random.Generator
+) -> VolumeSamples:
     """Samples the objective needs, importance-weighted.
 
     Keeps every sample within ``band`` of the surface inside and within
@@ -103,8 +112,9 @@ def objective_samples(samples: VolumeSamples, surface_tol: float, band: float,
     return samples.subset(keep, weight)
 
 
-def kmeans_spheres(samples: VolumeSamples, seeds: NDArray, n: int, rng: np.random.Generator,
-                   iterations: int = 25) -> tuple[NDArray, NDArray]:
+def kmeans_spheres(
+    samples: VolumeSamples, seeds: NDArray, n: int, rng: np.random.Generator, iterations: int = 25
+) -> tuple[NDArray, NDArray]:
     """Starting spheres from k-means of the inside samples (Lloyd's algorithm).
 
     Centres are the cluster means (moved inside if needed); each radius is the
@@ -117,8 +127,11 @@ def kmeans_spheres(samples: VolumeSamples, seeds: NDArray, n: int, rng: np.rando
     centers = [pts[rng.integers(len(pts))]]
     d2 = ((pts - centers[0]) ** 2).sum(axis=1)
     for _ in range(1, n):
-        centers.append(pts[rng.choice(len(pts), p=d2 / d2.sum())] if d2.sum() > 0
-                       else pts[rng.integers(len(pts))])
+        centers.append(
+            pts[rng.choice(len(pts), p=d2 / d2.sum())]
+            if d2.sum() > 0
+            else pts[rng.integers(len(pts))]
+        )
         d2 = np.minimum(d2, ((pts - centers[-1]) ** 2).sum(axis=1))
     c = np.array(centers)
     for _ in range(iterations):
@@ -134,8 +147,9 @@ def kmeans_spheres(samples: VolumeSamples, seeds: NDArray, n: int, rng: np.rando
     return c, r
 
 
-def match_volume(centers: NDArray, radii: NDArray, samples: VolumeSamples,
-                 r_min: float, r_max: float) -> NDArray:
+def match_volume(
+    centers: NDArray, radii: NDArray, samples: VolumeSamples, r_min: float, r_max: float
+) -> NDArray:
     """Offset all radii by one δ so the sampled union volume equals the sampled V_P.
 
     The smoothed objective pins a smoothed volume; this last step removes the
@@ -145,9 +159,11 @@ def match_volume(centers: NDArray, radii: NDArray, samples: VolumeSamples,
     bisection finds it; radii stay in [r_min, r_max].
     """
     x = samples.points
-    d = np.sqrt((x[:, 0, None] - centers[None, :, 0]) ** 2
-                + (x[:, 1, None] - centers[None, :, 1]) ** 2
-                + (x[:, 2, None] - centers[None, :, 2]) ** 2)
+    d = np.sqrt(
+        (x[:, 0, None] - centers[None, :, 0]) ** 2
+        + (x[:, 1, None] - centers[None, :, 1]) ** 2
+        + (x[:, 2, None] - centers[None, :, 2]) ** 2
+    )
     v_target = samples.cell_volume * float((samples.weight * samples.inside).sum())
 
     def vol(delta: float) -> float:
@@ -176,8 +192,8 @@ def revive_hidden(params: NDArray, samples: VolumeSamples, tau: float, r_min: fl
     dropped, so N stays exact.
     """
     n = params.size // 4
-    c = params[:3 * n].reshape(n, 3).copy()
-    r = params[3 * n:].copy()
+    c = params[: 3 * n].reshape(n, 3).copy()
+    r = params[3 * n :].copy()
     x = samples.points
     d = np.sqrt(((x[:, None, :] - c[None]) ** 2).sum(axis=2))
     depth = r[None] - d
@@ -195,19 +211,29 @@ def revive_hidden(params: NDArray, samples: VolumeSamples, tau: float, r_min: fl
     return np.concatenate([c.ravel(), r])
 
 
-def _objective(params: NDArray, x: NDArray, sign: NDArray, weight: NDArray, tau: float,
-               cell: float, v_target: float) -> tuple[float, NDArray]:
+def _objective(
+    params: NDArray,
+    x: NDArray,
+    sign: NDArray,
+    weight: NDArray,
+    tau: float,
+    cell: float,
+    v_target: float,
+) -> tuple[float, NDArray]:
     """Smoothed |U Δ P| + volume term and its gradient; params = [c (n,3), r (n)].
 
     1 − u(x) = σ(−z_max(x)), z_max = max_i (r_i − |x − c_i|)/τ: the union's
     indicator smoothed across its true boundary (no bias where spheres overlap).
     """
     n = params.size // 4
-    c = params[:3 * n].reshape(n, 3)
-    r = params[3 * n:]
+    c = params[: 3 * n].reshape(n, 3)
+    r = params[3 * n :]
     # element-wise on purpose: tiny BLAS calls are slow when threads contend
-    d2 = ((x[:, 0, None] - c[None, :, 0]) ** 2 + (x[:, 1, None] - c[None, :, 1]) ** 2
-          + (x[:, 2, None] - c[None, :, 2]) ** 2)
+    d2 = (
+        (x[:, 0, None] - c[None, :, 0]) ** 2
+        + (x[:, 1, None] - c[None, :, 1]) ** 2
+        + (x[:, 2, None] - c[None, :, 2]) ** 2
+    )
     d = np.sqrt(d2) + 1e-12
     depth = r[None] - d
     arg = np.argmax(depth, axis=1)
@@ -221,14 +247,23 @@ def _objective(params: NDArray, x: NDArray, sign: NDArray, weight: NDArray, tau:
     g = -cell * weight * (sign - 2.0 * VOLUME_WEIGHT * rel) * q * (1.0 - q) / tau
     grad_r = np.bincount(arg, weights=g, minlength=n)
     gd = g / d[rows, arg]
-    grad_c = np.stack([np.bincount(arg, weights=gd * (x[:, k] - c[arg, k]), minlength=n)
-                       for k in range(3)], axis=1)
+    grad_c = np.stack(
+        [np.bincount(arg, weights=gd * (x[:, k] - c[arg, k]), minlength=n) for k in range(3)],
+        axis=1,
+    )
     return value, np.concatenate([grad_c.ravel(), grad_r])
 
 
-def refine_volume(centers: list[NDArray], radii: list[NDArray], samples: VolumeSamples,
-                  v_target: float, surface_tol: float, r_min: float, r_max: float,
-                  max_iter: int = 150) -> tuple[NDArray, NDArray]:
+def refine_volume(
+    centers: list[NDArray],
+    radii: list[NDArray],
+    samples: VolumeSamples,
+    v_target: float,
+    surface_tol: float,
+    r_min: float,
+    r_max: float,
+    max_iter: int = 150,
+) -> tuple[NDArray, NDArray]:
     """Minimise the smoothed symmetric difference from one or more starting sets.
 
     Every start is optimised at the coarsest τ; the best is carried through the
@@ -258,36 +293,57 @@ def refine_volume(centers: list[NDArray], radii: list[NDArray], samples: VolumeS
     n = len(radii[0])
     inner = x[samples.inside]  # centres stay within the polyhedron's box
     lo, hi = inner.min(axis=0), inner.max(axis=0)
-    bounds = ([(lo[k], hi[k]) for _ in range(n) for k in range(3)] + [(r_min, r_max)] * n)
-    starts = [np.concatenate([np.clip(ci, lo, hi).ravel(), np.clip(ri, r_min, r_max)])
-              for ci, ri in zip(centers, radii, strict=True)]
+    bounds = [(lo[k], hi[k]) for _ in range(n) for k in range(3)] + [(r_min, r_max)] * n
+    starts = [
+        np.concatenate([np.clip(ci, lo, hi).ravel(), np.clip(ri, r_min, r_max)])
+        for ci, ri in zip(centers, radii, strict=True)
+    ]
     best = starts[0]
     for k, tau in enumerate(TAU_SCHEDULE):
         results = []
         for p in starts:
-            res = minimize(_objective, p,
-                           args=(x, sign, weight, tau, samples.cell_volume, v_target),
-                           jac=True, method="L-BFGS-B", bounds=bounds,
-                           options={"maxiter": max_iter if k == 0 else max_iter // 2,
-                                    "ftol": 1e-9, "gtol": 1e-8})
+            res = minimize(
+                _objective,
+                p,
+                args=(x, sign, weight, tau, samples.cell_volume, v_target),
+                jac=True,
+                method="L-BFGS-B",
+                bounds=bounds,
+                options={
+                    "maxiter": max_iter if k == 0 else max_iter // 2,
+                    "ftol": 1e-9,
+                    "gtol": 1e-8,
+                },
+            )
             ok = np.all(np.isfinite(res.x)) and np.isfinite(res.fun)
             # rank the starts by the sharp objective (finest τ): the smooth one misleads
-            sharp = _objective(res.x, x, sign, weight, TAU_SCHEDULE[-1], samples.cell_volume,
-                               v_target)[0] if ok else np.inf
+            sharp = (
+                _objective(res.x, x, sign, weight, TAU_SCHEDULE[-1], samples.cell_volume, v_target)[
+                    0
+                ]
+                if ok
+                else np.inf
+            )
             results.append((sharp, res.x if ok else p))
         results.sort(key=lambda t: t[0])  # after the coarsest stage keep the best start
         best = results[0][1]
         if k < len(TAU_SCHEDULE) - 1:
             revived = revive_hidden(best, samples, tau, r_min)
             if not np.array_equal(revived, best):  # re-optimise at this τ after moving
-                res = minimize(_objective, revived,
-                               args=(x, sign, weight, tau, samples.cell_volume, v_target),
-                               jac=True, method="L-BFGS-B", bounds=bounds,
-                               options={"maxiter": max_iter, "ftol": 1e-9, "gtol": 1e-8})
-                sharp = _objective(res.x, x, sign, weight, TAU_SCHEDULE[-1],
-                                   samples.cell_volume, v_target)[0]
+                res = minimize(
+                    _objective,
+                    revived,
+                    args=(x, sign, weight, tau, samples.cell_volume, v_target),
+                    jac=True,
+                    method="L-BFGS-B",
+                    bounds=bounds,
+                    options={"maxiter": max_iter, "ftol": 1e-9, "gtol": 1e-8},
+                )
+                sharp = _objective(
+                    res.x, x, sign, weight, TAU_SCHEDULE[-1], samples.cell_volume, v_target
+                )[0]
                 if np.all(np.isfinite(res.x)) and sharp < results[0][0]:
                     best = res.x
         starts = [best]
     p = best
-    return p[:3 * n].reshape(n, 3).copy(), p[3 * n:].copy()
+    return p[: 3 * n].reshape(n, 3).copy(), p[3 * n :].copy()

@@ -58,11 +58,16 @@ BAND = 0.12
 """Half-width of the surface band sampled in full by the volume objective [D_v]."""
 
 
-def build_sphere_tree(mesh: trimesh.Trimesh, n: int, fit: str = DEFAULT_FIT,
-                      seeds: int = DEFAULT_SEEDS, rng: np.random.Generator | int | None = 0,
-                      surface_tol: float = SURFACE_TOL,
-                      volume_samples_count: int = VOLUME_SAMPLES,
-                      min_radius: float = MIN_RADIUS) -> SphereTree:
+def build_sphere_tree(
+    mesh: trimesh.Trimesh,
+    n: int,
+    fit: str = DEFAULT_FIT,
+    seeds: int = DEFAULT_SEEDS,
+    rng: np.random.Generator | int | None = 0,
+    surface_tol: float = SURFACE_TOL,
+    volume_samples_count: int = VOLUME_SAMPLES,
+    min_radius: float = MIN_RADIUS,
+) -> SphereTree:
     """Fit exactly ``n`` spheres to a closed triangle mesh.
 
     Parameters
@@ -106,45 +111,70 @@ def build_sphere_tree(mesh: trimesh.Trimesh, n: int, fit: str = DEFAULT_FIT,
     if not isinstance(seeds, (int, np.integer)) or seeds < 100:
         raise SphereTreeError(f"--seeds: got {seeds!r}; use at least 100 surface samples")
     if not 0.0 < surface_tol < 1.0:
-        raise SphereTreeError(f"surface_tol: got {surface_tol!r}; must be in (0, 1) "
-                              "(a fraction of D_v)")
+        raise SphereTreeError(
+            f"surface_tol: got {surface_tol!r}; must be in (0, 1) (a fraction of D_v)"
+        )
     if not 0.0 < min_radius < 0.5:
-        raise SphereTreeError(f"min_radius: got {min_radius!r}; must be in (0, 0.5) "
-                              "(a fraction of D_v)")
+        raise SphereTreeError(
+            f"min_radius: got {min_radius!r}; must be in (0, 0.5) (a fraction of D_v)"
+        )
     rng = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
     vertices = np.asarray(mesh.vertices, dtype=np.float64)
     faces = np.asarray(mesh.faces, dtype=np.int64)
     if len(faces) < 4 or not mesh.is_watertight:
-        raise SphereTreeError("mesh: not a closed surface (watertight, ≥ 4 faces); load it with "
-                              "tribodem.mesh.io.load_mesh, which says what to repair")
+        raise SphereTreeError(
+            "mesh: not a closed surface (watertight, ≥ 4 faces); load it with "
+            "tribodem.mesh.io.load_mesh, which says what to repair"
+        )
     mp = mass_properties(vertices, faces, density=1.0)
     if not mp.volume > 0.0:
-        raise SphereTreeError(f"mesh: volume {mp.volume:g} m³ is not positive; the faces must "
-                              "point outwards (load_mesh fixes inside-out meshes)")
+        raise SphereTreeError(
+            f"mesh: volume {mp.volume:g} m³ is not positive; the faces must "
+            "point outwards (load_mesh fixes inside-out meshes)"
+        )
     scale = float(np.cbrt(6.0 * mp.volume / np.pi))  # D_v [m]
     tri = (vertices[faces] - mp.center_of_mass) / scale
     with single_thread_blas():
-        centers, radii, n_seeds = _fit_normalised(tri, n, fit, seeds, rng, surface_tol,
-                                                  volume_samples_count, min_radius)
+        centers, radii, n_seeds = _fit_normalised(
+            tri, n, fit, seeds, rng, surface_tol, volume_samples_count, min_radius
+        )
     if not (np.all(np.isfinite(centers)) and np.all(np.isfinite(radii)) and np.all(radii > 0)):
-        raise SphereTreeError("internal: the fit produced non-finite or non-positive radii; "
-                              "report this mesh (try another --seeds meanwhile)")
+        raise SphereTreeError(
+            "internal: the fit produced non-finite or non-positive radii; "
+            "report this mesh (try another --seeds meanwhile)"
+        )
     area = float(mesh.area)
     return SphereTree(
-        centers=centers * scale, radii=radii * scale, volume=float(mp.volume), area=area,
+        centers=centers * scale,
+        radii=radii * scale,
+        volume=float(mp.volume),
+        area=area,
         center_of_mass=np.asarray(mp.center_of_mass, dtype=np.float64),
-        inertia_per_density=np.asarray(mp.inertia, dtype=np.float64), fit=fit,
-        n_seeds=n_seeds, time_s=time.perf_counter() - t0,
-        params={"seeds": int(seeds), "surface_tol": float(surface_tol),
-                "min_radius": float(min_radius),
-                "volume_samples": int(volume_samples_count), "d_v": scale,
-                "cpu_s": time.process_time() - c0},
+        inertia_per_density=np.asarray(mp.inertia, dtype=np.float64),
+        fit=fit,
+        n_seeds=n_seeds,
+        time_s=time.perf_counter() - t0,
+        params={
+            "seeds": int(seeds),
+            "surface_tol": float(surface_tol),
+            "min_radius": float(min_radius),
+            "volume_samples": int(volume_samples_count),
+            "d_v": scale,
+            "cpu_s": time.process_time() - c0,
+        },
     )
 
 
-def _fit_normalised(tri: NDArray, n: int, fit: str, n_samples: int, rng: np.random.Generator,
-                    surface_tol: float, n_vol: int, min_radius: float
-                    ) -> tuple[NDArray, NDArray, int]:
+def _fit_normalised(
+    tri: NDArray,
+    n: int,
+    fit: str,
+    n_samples: int,
+    rng: np.random.Generator,
+    surface_tol: float,
+    n_vol: int,
+    min_radius: float,
+) -> tuple[NDArray, NDArray, int]:
     """The pipeline in units of D_v; returns centres, radii and the seed count."""
     seeds, face_of = surface_seeds(tri, n_samples, rng)
     cross = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
@@ -160,26 +190,31 @@ def _fit_normalised(tri: NDArray, n: int, fit: str, n_samples: int, rng: np.rand
             break  # refine only where the medial candidates ran out, not at the cap
         # adaptive refinement: densify the seeds on the faces left uncovered
         bad_faces = np.unique(face_of[~covered])
-        extra, extra_f = surface_seeds(tri, min(n_samples, 8 * int((~covered).sum())), rng,
-                                       faces=bad_faces)
-        seeds, face_of = unique_points(np.vstack([seeds, extra]),
-                                       np.concatenate([face_of, extra_f]))
+        extra, extra_f = surface_seeds(
+            tri, min(n_samples, 8 * int((~covered).sum())), rng, faces=bad_faces
+        )
+        seeds, face_of = unique_points(
+            np.vstack([seeds, extra]), np.concatenate([face_of, extra_f])
+        )
         delta = 0.5 * np.sqrt(area / len(seeds))
     chosen = _fill(chosen, c_med, r_cov, n)
     # a volume-fit sphere stays within r_max = (largest inscribed radius) + reach, so its
     # boundary never leaves the sampled box (there it would have no gradient at all)
     reach = 2.0 * surface_tol + REACH
     samples = volume_samples(tri, seeds, n_vol, pad=reach + 0.02, rng=rng)
-    centers, radii = merge_to(n, c_med[chosen], r_cov[chosen], seeds,
-                              samples.points[~samples.inside], samples.cell_volume)
+    centers, radii = merge_to(
+        n, c_med[chosen], r_cov[chosen], seeds, samples.points[~samples.inside], samples.cell_volume
+    )
     if fit == "cover":
         centers, radii = tighten(centers, radii, seeds)
     if len(radii) < n:
         if fit == "cover":
-            raise SphereTreeError(f"-n {n}: the medial axis sampled with {len(seeds)} seeds "
-                                  "supports "
-                                  f"only {len(radii)} distinct covering spheres; lower -n, raise "
-                                  "--seeds or use --fit volume")
+            raise SphereTreeError(
+                f"-n {n}: the medial axis sampled with {len(seeds)} seeds "
+                "supports "
+                f"only {len(radii)} distinct covering spheres; lower -n, raise "
+                "--seeds or use --fit volume"
+            )
         centers, radii = _split(centers, radii, n)
     if fit == "volume":
         v_target = np.pi / 6.0  # V_P in units of D_v³, by definition of D_v
@@ -188,9 +223,15 @@ def _fit_normalised(tri: NDArray, n: int, fit: str, n_samples: int, rng: np.rand
         obj = objective_samples(samples, surface_tol, max(BAND, reach + 0.02 - surface_tol), rng)
         starts = [kmeans_spheres(samples, seeds, n, rng) for _ in range(KMEANS_STARTS)]
         r_min = min(min_radius, 0.5 * r_inscribed)
-        centers, radii = refine_volume([centers] + [c for c, _ in starts],
-                                       [radii] + [r for _, r in starts], obj, v_target,
-                                       surface_tol, r_min=r_min, r_max=r_max)
+        centers, radii = refine_volume(
+            [centers] + [c for c, _ in starts],
+            [radii] + [r for _, r in starts],
+            obj,
+            v_target,
+            surface_tol,
+            r_min=r_min,
+            r_max=r_max,
+        )
         radii = match_volume(centers, radii, samples, r_min, r_max)
     return centers, radii, len(seeds)
 

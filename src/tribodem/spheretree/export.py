@@ -66,15 +66,23 @@ class LiggghtsTemplate:
         ``template_type`` is the template's ``type`` (1..number of templates).
         """
         i = " ".join(repr(float(x)) for x in self.inertia)
-        return (f"nspheres {self.nspheres} ntry {ntry} spheres file {self.path} scale 1.0 "
-                f"type {template_type} mass {self.mass!r} inertia_tensor {i} use_density")
+        return (
+            f"nspheres {self.nspheres} ntry {ntry} spheres file {self.path} scale 1.0 "
+            f"type {template_type} mass {self.mass!r} inertia_tensor {i} use_density"
+        )
 
 
 def inertia6(tensor: np.ndarray) -> tuple[float, float, float, float, float, float]:
     """(Ixx, Ixy, Ixz, Iyy, Iyz, Izz) of a symmetric 3×3 tensor, LIGGGHTS' order."""
     t = np.asarray(tensor, dtype=np.float64)
-    return (float(t[0, 0]), float(t[0, 1]), float(t[0, 2]),
-            float(t[1, 1]), float(t[1, 2]), float(t[2, 2]))
+    return (
+        float(t[0, 0]),
+        float(t[0, 1]),
+        float(t[0, 2]),
+        float(t[1, 1]),
+        float(t[1, 2]),
+        float(t[2, 2]),
+    )
 
 
 def write_liggghts_template(tree: SphereTree, path: str | Path, density: float) -> LiggghtsTemplate:
@@ -101,15 +109,23 @@ def write_liggghts_template(tree: SphereTree, path: str | Path, density: float) 
     if not (np.isfinite(density) and density > 0):
         raise SphereTreeError(f"density: got {density!r}; must be a positive number [kg/m^3]")
     path = Path(path)
-    lines = [f"# tribodem multisphere template: {tree.nspheres} spheres, x y z r [m], "
-             "body frame (origin = polyhedron centre of mass)",
-             f"# fit {tree.fit}; polyhedron volume {tree.volume!r} m^3, area {tree.area!r} m^2"]
+    lines = [
+        f"# tribodem multisphere template: {tree.nspheres} spheres, x y z r [m], "
+        "body frame (origin = polyhedron centre of mass)",
+        f"# fit {tree.fit}; polyhedron volume {tree.volume!r} m^3, area {tree.area!r} m^2",
+    ]
     lines += [" ".join(repr(float(v)) for v in row) for row in tree.spheres]
     path.write_text("\n".join(lines) + "\n")
     return LiggghtsTemplate(
-        path=path, nspheres=tree.nspheres, mass=tree.mass(density), density=float(density),
-        volume=tree.volume, inertia=inertia6(tree.inertia(density)), area=tree.area,
-        a_sp=tree.a_sp)
+        path=path,
+        nspheres=tree.nspheres,
+        mass=tree.mass(density),
+        density=float(density),
+        volume=tree.volume,
+        inertia=inertia6(tree.inertia(density)),
+        area=tree.area,
+        a_sp=tree.a_sp,
+    )
 
 
 def tree_to_dict(tree: SphereTree, report: FitReport | None = None) -> dict:

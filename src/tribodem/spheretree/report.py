@@ -84,8 +84,12 @@ def _unit_sphere(segments: int) -> tuple[NDArray, NDArray, float, float]:
 
 
 def _manifold(v: NDArray, f: NDArray) -> m3d.Manifold:
-    return m3d.Manifold(m3d.Mesh(vert_properties=np.asarray(v, dtype=np.float32),
-                                 tri_verts=np.asarray(f, dtype=np.uint32)))
+    return m3d.Manifold(
+        m3d.Mesh(
+            vert_properties=np.asarray(v, dtype=np.float32),
+            tri_verts=np.asarray(f, dtype=np.uint32),
+        )
+    )
 
 
 def _union(centers: NDArray, radii: NDArray, factor: float, unit: tuple) -> m3d.Manifold:
@@ -107,22 +111,29 @@ def _props(man: m3d.Manifold) -> tuple[float, NDArray, NDArray]:
     return mp.volume, c, mp.inertia + shift
 
 
-def sphere_union_volume(centers: NDArray, radii: NDArray, segments: int = SEGMENTS
-                        ) -> tuple[float, float, float]:
+def sphere_union_volume(
+    centers: NDArray, radii: NDArray, segments: int = SEGMENTS
+) -> tuple[float, float, float]:
     """Volume of a union of spheres by exact mesh booleans.
 
     Returns (estimate, lower bound, upper bound), same units cubed.
     """
     unit = _unit_sphere(segments)
     s_true = 4.0 / 3.0 * np.pi
-    vals = [_union(centers, radii, k, unit).volume()
-            for k in ((s_true / unit[2]) ** (1 / 3), 1.0, 1.0 / unit[3])]
+    vals = [
+        _union(centers, radii, k, unit).volume()
+        for k in ((s_true / unit[2]) ** (1 / 3), 1.0, 1.0 / unit[3])
+    ]
     return float(vals[0]), float(vals[1]), float(vals[2])
 
 
-def fit_report(tree: SphereTree, mesh: trimesh.Trimesh, samples: int = 20000,
-               mc_samples: int = 200_000, rng: np.random.Generator | int | None = 12345
-               ) -> FitReport:
+def fit_report(
+    tree: SphereTree,
+    mesh: trimesh.Trimesh,
+    samples: int = 20000,
+    mc_samples: int = 200_000,
+    rng: np.random.Generator | int | None = 12345,
+) -> FitReport:
     """Measure how well the sphere union matches the polyhedron.
 
     Parameters
@@ -173,8 +184,9 @@ def fit_report(tree: SphereTree, mesh: trimesh.Trimesh, samples: int = 20000,
     mc_se = box * np.sqrt(p_u * (1.0 - p_u) / mc_samples)
     iou_mc = float((in_u & in_p).sum() / max(1, (in_u | in_p).sum()))
     # surface coverage and inward gap
-    surf, _ = trimesh.sample.sample_surface(trimesh.Trimesh(v, f, process=False), samples,
-                                            seed=int(rng.integers(2**31)))
+    surf, _ = trimesh.sample.sample_surface(
+        trimesh.Trimesh(v, f, process=False), samples, seed=int(rng.integers(2**31))
+    )
     depth = sphere_union_depth(surf, c, r)
     coverage = float((depth >= -1e-9).mean())
     # the mesh vertices join the samples for the gap: corners are where it peaks
@@ -184,19 +196,30 @@ def fit_report(tree: SphereTree, mesh: trimesh.Trimesh, samples: int = 20000,
     inertia_error = float(np.linalg.norm(inertia_u - i_p) / np.linalg.norm(i_p))
     com_u = _props(unions[0])[1]
     return FitReport(
-        volume_polyhedron=tree.volume, volume_union=vol_u * scale**3,
+        volume_polyhedron=tree.volume,
+        volume_union=vol_u * scale**3,
         volume_union_bounds=(vu[1] * scale**3, vu[2] * scale**3),
-        volume_error=float((vol_u - vp) / vp), volume_union_mc=float(mc_vu * scale**3),
-        volume_union_mc_stderr=float(mc_se * scale**3), iou=float(iou[0]),
-        iou_bounds=(float(iou_lo), float(iou_hi)), iou_mc=iou_mc, coverage=coverage,
-        max_out=max_out * scale, max_in=max_in * scale, max_out_rel=max_out, max_in_rel=max_in,
-        inertia_error=inertia_error, com_offset=float(np.linalg.norm(com_u)) * scale,
-        time_s=tree.time_s, report_time_s=time.perf_counter() - t0,
+        volume_error=float((vol_u - vp) / vp),
+        volume_union_mc=float(mc_vu * scale**3),
+        volume_union_mc_stderr=float(mc_se * scale**3),
+        iou=float(iou[0]),
+        iou_bounds=(float(iou_lo), float(iou_hi)),
+        iou_mc=iou_mc,
+        coverage=coverage,
+        max_out=max_out * scale,
+        max_in=max_in * scale,
+        max_out_rel=max_out,
+        max_in_rel=max_in,
+        inertia_error=inertia_error,
+        com_offset=float(np.linalg.norm(com_u)) * scale,
+        time_s=tree.time_s,
+        report_time_s=time.perf_counter() - t0,
     )
 
 
-def _max_outward(c: NDArray, r: NDArray, tri: NDArray, samples: int,
-                 rng: np.random.Generator) -> float:
+def _max_outward(
+    c: NDArray, r: NDArray, tri: NDArray, samples: int, rng: np.random.Generator
+) -> float:
     """Largest distance from a union-boundary point outside P to P's surface."""
     counts = np.maximum(16, np.round(samples * r**2 / (r**2).sum())).astype(int)
     pts = []
