@@ -45,28 +45,66 @@ from study_common import (
 SCALES = (1e-4, 1e-3, 1e-2, 1e-1, 1.0)
 CORRECTIONS = ("impact", "none", "quasistatic")
 KC_TOLERANCE = 0.05
-COLUMNS = ["point", "status", "failure", "stiffness_scale", "correction", "duration",
-           "timestep", "k_c_fixed", "k_c_fixed_err", "k_c_common", "k_c_common_err",
-           "common_span", "k_c", "k_c_err", "sigma_inf", "sigma_inf_err", "sigma_final",
-           "max_gain", "overshoots", "wall_collisions", "pair_collisions", "rotate_steps",
-           "rotation_wall_s", "wall_per_sim_s", "sim_cpu_s", "machine.cpu", "machine.load1"]
+COLUMNS = [
+    "point",
+    "status",
+    "failure",
+    "stiffness_scale",
+    "correction",
+    "duration",
+    "timestep",
+    "k_c_fixed",
+    "k_c_fixed_err",
+    "k_c_common",
+    "k_c_common_err",
+    "common_span",
+    "k_c",
+    "k_c_err",
+    "sigma_inf",
+    "sigma_inf_err",
+    "sigma_final",
+    "max_gain",
+    "overshoots",
+    "wall_collisions",
+    "pair_collisions",
+    "rotate_steps",
+    "rotation_wall_s",
+    "wall_per_sim_s",
+    "sim_cpu_s",
+    "machine.cpu",
+    "machine.load1",
+]
 
 
-def points(scales: tuple[float, ...], duration: float,
-           corrections: tuple[str, ...] = CORRECTIONS,
-           durations: dict[float, float] | None = None) -> list[Point]:
+def points(
+    scales: tuple[float, ...],
+    duration: float,
+    corrections: tuple[str, ...] = CORRECTIONS,
+    durations: dict[float, float] | None = None,
+) -> list[Point]:
     """One settled bed per scale (impact); the other corrections restart from it."""
     pts = []
     for s in scales:
         span = (durations or {}).get(s, duration)
         base = f"s{s:g}_impact"
-        common = [f"run.stiffness_scale={s:g}", f"run.duration={span}",
-                  f"run.dump_interval={min(0.02, span / 10):g}", "run.restart_interval=100"]
+        common = [
+            f"run.stiffness_scale={s:g}",
+            f"run.duration={span}",
+            f"run.dump_interval={min(0.02, span / 10):g}",
+            "run.restart_interval=100",
+        ]
         for c in ("impact", *[c for c in corrections if c != "impact"]):
-            pts.append(Point(f"s{s:g}_{c}", QUICK, [*common, f"charge.stiffness_correction={c}"],
-                             {"stiffness_scale": s, "correction": c},
-                             settle_from=None if c == "impact" else base, timeout=7200,
-                             pin_spheres=QUICK_SPHERES))
+            pts.append(
+                Point(
+                    f"s{s:g}_{c}",
+                    QUICK,
+                    [*common, f"charge.stiffness_correction={c}"],
+                    {"stiffness_scale": s, "correction": c},
+                    settle_from=None if c == "impact" else base,
+                    timeout=7200,
+                    pin_spheres=QUICK_SPHERES,
+                )
+            )
     return pts
 
 
@@ -86,8 +124,16 @@ def judge(recs: list[dict[str, Any]]) -> dict[str, Any]:
     """Per correction: reference (stiffest finished) k_c and the scales within ±5 % of it."""
     out: dict[str, Any] = {}
     for c in CORRECTIONS:
-        rows = sorted((r for r in recs if r.get("correction") == c and r.get("status") == "ok"
-                       and finite(r.get("k_c_common"))), key=lambda r: -r["stiffness_scale"])
+        rows = sorted(
+            (
+                r
+                for r in recs
+                if r.get("correction") == c
+                and r.get("status") == "ok"
+                and finite(r.get("k_c_common"))
+            ),
+            key=lambda r: -r["stiffness_scale"],
+        )
         if not rows:
             continue
         ref = rows[0]
@@ -98,13 +144,17 @@ def judge(recs: list[dict[str, Any]]) -> dict[str, Any]:
             (good if abs(dev) <= KC_TOLERANCE else bad).append(r["stiffness_scale"])
             if abs(dev) > KC_TOLERANCE:
                 r["judgement"] = f"k_c {dev:+.0%} vs E×{ref['stiffness_scale']:g}"
-        out[c] = {"reference_scale": ref["stiffness_scale"], "k_c_reference": ref["k_c_common"],
-                  "within_5pct": sorted(good), "outside_5pct": sorted(bad)}
+        out[c] = {
+            "reference_scale": ref["stiffness_scale"],
+            "k_c_reference": ref["k_c_common"],
+            "within_5pct": sorted(good),
+            "outside_5pct": sorted(bad),
+        }
     return out
 
 
 def plot(recs: list[dict[str, Any]], out: Path) -> None:
-    """k_c (common span), σ_p at the end and cost against the stiffness scale."""
+    """k_c (common span), collision counts, cost and largest gain against the scale."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -121,21 +171,31 @@ def plot(recs: list[dict[str, Any]], out: Path) -> None:
         axs[0].errorbar(x, [r.get("k_c_common") for r in rows],
                         yerr=[r.get("k_c_common_err") or 0 for r in rows], fmt=styles[c],
                         label=f"correction {c}")
-        axs[1].plot(x, [r.get("sigma_final") for r in rows], styles[c], label=c)
+        axs[2].plot(x, [r.get("max_gain") for r in rows], styles[c], label=f"largest g, {c}")
         if c == "impact":
-            axs[2].plot(x, [r.get("wall_per_sim_s") for r in rows], "o-",
-                        label="wall s per simulated s")
-            axs[2].plot(x, [r.get("max_gain") for r in rows], "s--", label="largest g")
+            n = [(r.get("natoms") or 320) * r["duration"] for r in rows]
+            axs[1].plot(x, [r.get("wall_collisions", 0) / m for r, m in zip(rows, n, strict=True)],
+                        "o-", label="sphere-wall collisions per sphere per s")
+            axs[1].plot(x, [r.get("pair_collisions", 0) / m for r, m in zip(rows, n, strict=True)],
+                        "s--", label="sphere-sphere collisions per sphere per s")
+            ax2 = axs[1].twinx()
+            ax2.plot(x, [r.get("wall_per_sim_s") for r in rows], "k^:", label="wall s / sim s")
+            ax2.set_yscale("log")
+            ax2.set_ylabel("wall s per simulated s (one rank)")
         for r in rows:
             if r.get("judgement"):
                 axs[0].annotate("✗", (r["stiffness_scale"], r["k_c_common"]), color="tab:red",
                                 fontsize=12, ha="center", va="center")
     span = next((r.get("common_span") for r in recs if r.get("common_span")), None)
-    axs[0].set(xscale="log", xlabel="stiffness scale E_DEM / E", ylabel="k_c [1/s]",
-               title=f"k_c, σ_∞ fixed, over the first {span:.3g} s" if span else "k_c")
-    axs[1].set(xscale="log", xlabel="stiffness scale", ylabel="σ_p at the end [C/m²]",
-               title="mean surface charge density")
-    axs[2].set(xscale="log", yscale="log", xlabel="stiffness scale", title="cost, gain")
+    axs[0].set(xscale="log", yscale="log", xlabel="stiffness scale E_DEM / E",
+               ylabel="k_c [1/s]",
+               title=f"k_c, σ_∞ fixed, first {span:.3g} s" if span else "k_c")
+    axs[1].set(xscale="log", xlabel="stiffness scale", ylabel="collisions per sphere per s",
+               title="collision counts (impact runs)")
+    axs[2].axhline(1, color="tab:orange", lw=0.8, ls="--")
+    axs[2].axhline(2, color="tab:red", lw=0.8, ls="--")
+    axs[2].set(xscale="log", yscale="log", xlabel="stiffness scale", ylabel="largest g",
+               title="per-transfer gain (g > 1, 2 dashed)")
     for r in recs:
         if r.get("status") != "ok":
             for a in axs:
@@ -155,8 +215,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--scales", default="1e-4,1e-3,1e-2", help="stiffness scales, comma separated")
     p.add_argument("--corrections", default=",".join(CORRECTIONS))
     p.add_argument("--duration", type=float, default=1.0, help="rotation span [s] (1.0)")
-    p.add_argument("--common-span", type=float, default=None,
-                   help="span of the common refit [s] (default: shortest finished run)")
+    p.add_argument(
+        "--common-span",
+        type=float,
+        default=None,
+        help="span of the common refit [s] (default: shortest finished run)",
+    )
     a = p.parse_args(argv)
     scales = tuple(float(s) for s in a.scales.split(","))
     corr = tuple(a.corrections.split(","))
@@ -178,9 +242,19 @@ def main(argv: list[str] | None = None) -> int:
     verdict = judge(recs)
     a.out.mkdir(parents=True, exist_ok=True)
     write_csv(recs, a.out / "stiffness.csv", COLUMNS)
-    (a.out / "stiffness.json").write_text(json.dumps(
-        {"scene": "cases/quick.toml", "common_span": common, "verdict": verdict,
-         "k_c_tolerance": KC_TOLERANCE, "machine": machine_note()}, indent=2) + "\n")
+    (a.out / "stiffness.json").write_text(
+        json.dumps(
+            {
+                "scene": "cases/quick.toml",
+                "common_span": common,
+                "verdict": verdict,
+                "k_c_tolerance": KC_TOLERANCE,
+                "machine": machine_note(),
+            },
+            indent=2,
+        )
+        + "\n"
+    )
     plot(recs, a.out / "stiffness.png")
     print(f"wrote {a.out}/stiffness.csv, stiffness.png, stiffness.json: {verdict}")
     return 0
