@@ -56,8 +56,11 @@ def test_cheapest_spheres_needs_every_larger_n_within_tolerance():
 
 
 def test_cheapest_spheres_reference_is_largest_finished_run():
-    pts = [{"n": 8, "k_c": 0.40}, {"n": 16, "k_c": 0.41},
-           {"n": 32, "k_c": None, "status": "failed", "failure": "timeout"}]
+    pts = [
+        {"n": 8, "k_c": 0.40},
+        {"n": 16, "k_c": 0.41},
+        {"n": 32, "k_c": None, "status": "failed", "failure": "timeout"},
+    ]
     n, ref, failing = cheapest_spheres(pts, 0.05)
     assert (n, ref) == (8, 16)
     assert failing == [32]
@@ -74,28 +77,31 @@ def test_softest_stiffness_log_drift():
 
 
 def test_softest_stiffness_reference_is_stiffest_that_ran():
-    pts = [{"scale": 1e-4, "k_c": 0.50}, {"scale": 1e-3, "k_c": 0.41},
-           {"scale": 1e-2, "k_c": 0.40}]
+    pts = [{"scale": 1e-4, "k_c": 0.50}, {"scale": 1e-3, "k_c": 0.41}, {"scale": 1e-2, "k_c": 0.40}]
     s, ref, failing = softest_stiffness(pts, 0.05)
     assert (s, ref, failing) == (1e-3, 1e-2, [1e-4])
 
 
 def test_largest_timestep_energy_drift_power_law():
     # drift = 1e-3 (f / 0.1)^4 per s, limit 1e-2: sound up to f = 0.1 · 10^(1/4) = 0.178
-    energy = [{"fraction": f, "drift_per_s": 1e-3 * (f / 0.1) ** 4, "status": "ok"}
-              for f in FRACTIONS]
+    energy = [
+        {"fraction": f, "drift_per_s": 1e-3 * (f / 0.1) ** 4, "status": "ok"} for f in FRACTIONS
+    ]
     drum = [{"fraction": f, "k_c": 0.4, "status": "ok"} for f in FRACTIONS]
     f, first, why = largest_timestep(drum, energy, 0.05, 1e-2)
-    limit = 0.1 * 10 ** 0.25
+    limit = 0.1 * 10**0.25
     assert f == max(x for x in FRACTIONS if x <= limit) == 0.15
     assert first == min(x for x in FRACTIONS if x > limit) == 0.2
     assert "energy drift" in why
 
 
 def test_largest_timestep_lost_atoms_and_kc_shift():
-    drum = [{"fraction": 0.05, "k_c": 0.400}, {"fraction": 0.1, "k_c": 0.405},
-            {"fraction": 0.2, "k_c": 0.410},
-            {"fraction": 0.4, "k_c": None, "status": "failed", "failure": "lost atoms"}]
+    drum = [
+        {"fraction": 0.05, "k_c": 0.400},
+        {"fraction": 0.1, "k_c": 0.405},
+        {"fraction": 0.2, "k_c": 0.410},
+        {"fraction": 0.4, "k_c": None, "status": "failed", "failure": "lost atoms"},
+    ]
     f, first, why = largest_timestep(drum, [], 0.05, 1e-2)
     assert (f, first) == (0.2, 0.4) and "lost atoms" in why
     drum[2]["k_c"] = 0.43  # +7.5 % at 0.2
@@ -110,40 +116,63 @@ def _gain_by_hand(k_s, a_sp, r, m, v, e, nu, ew, nuw, gap, xi):
 
 
 def test_wall_gain_matches_hand_formula_and_impact_correction_restores_real_modulus():
-    args = dict(k_s=0.02, a_sp=4.5e-8, r_sphere=1e-4, mass=2.76e-8, speed=0.24, e_real=8.7e9,
-                nu=0.3, e_wall_real=2.1e11, nu_wall=0.3, gap=130e-9, image_factor=2.0)
+    args = dict(
+        k_s=0.02,
+        a_sp=4.5e-8,
+        r_sphere=1e-4,
+        mass=2.76e-8,
+        speed=0.24,
+        e_real=8.7e9,
+        nu=0.3,
+        e_wall_real=2.1e11,
+        nu_wall=0.3,
+        gap=130e-9,
+        image_factor=2.0,
+    )
     g_real = wall_gain_hertz(**args, stiffness_scale=1.0, correction="none")
     hand = _gain_by_hand(0.02, 4.5e-8, 1e-4, 2.76e-8, 0.24, 8.7e9, 0.3, 2.1e11, 0.3, 130e-9, 2)
     assert g_real == pytest.approx(hand, rel=1e-12)
     # impact correction: S_m (E × s) × s^(2/5) is the real-modulus area exactly
     for s in (1e-4, 1e-2):
-        assert wall_gain_hertz(**args, stiffness_scale=s, correction="impact") == \
-            pytest.approx(g_real, rel=1e-12)
+        assert wall_gain_hertz(**args, stiffness_scale=s, correction="impact") == pytest.approx(
+            g_real, rel=1e-12
+        )
         # uncorrected: the soft contact area is s^(-2/5) larger
-        assert wall_gain_hertz(**args, stiffness_scale=s, correction="none") == \
-            pytest.approx(g_real * s ** -0.4, rel=1e-12)
+        assert wall_gain_hertz(**args, stiffness_scale=s, correction="none") == pytest.approx(
+            g_real * s**-0.4, rel=1e-12
+        )
         # quasistatic: s^(-2/5) · s^(2/3) = s^(4/15)
-        assert wall_gain_hertz(**args, stiffness_scale=s, correction="quasistatic") == \
-            pytest.approx(g_real * s ** (4 / 15), rel=1e-12)
+        assert wall_gain_hertz(
+            **args, stiffness_scale=s, correction="quasistatic"
+        ) == pytest.approx(g_real * s ** (4 / 15), rel=1e-12)
 
 
 def _table(**gain):
     return {
-        "tolerance": 0.05, "scene": "synthetic",
+        "tolerance": 0.05,
+        "scene": "synthetic",
         "spheres": [{"n": n, "k_c": 0.4 * (1 + 0.3 / n**2), "status": "ok"} for n in NS],
-        "stiffness": {"impact": [{"scale": s, "k_c": 0.4 * (1 + 0.02 * math.log10(1 / s))}
-                                 for s in SCALES]},
-        "timestep": {"drum": [{"fraction": f, "k_c": 0.4} for f in FRACTIONS],
-                     "energy": [{"fraction": f, "drift_per_s": 1e-3 * (f / 0.1) ** 4}
-                                for f in FRACTIONS],
-                     "drift_limit_per_s": 1e-2},
+        "stiffness": {
+            "impact": [{"scale": s, "k_c": 0.4 * (1 + 0.02 * math.log10(1 / s))} for s in SCALES]
+        },
+        "timestep": {
+            "drum": [{"fraction": f, "k_c": 0.4} for f in FRACTIONS],
+            "energy": [{"fraction": f, "drift_per_s": 1e-3 * (f / 0.1) ** 4} for f in FRACTIONS],
+            "drift_limit_per_s": 1e-2,
+        },
         "gain": gain,
     }
 
 
 def _case(**kw):
-    base = dict(name="c", nspheres=8, stiffness_scale=1e-2, correction="impact",
-                dt_fraction=0.15, wall_gain=1.0)
+    base = dict(
+        name="c",
+        nspheres=8,
+        stiffness_scale=1e-2,
+        correction="impact",
+        dt_fraction=0.15,
+        wall_gain=1.0,
+    )
     base.update(kw)
     return CaseSettings(**base)
 
@@ -156,13 +185,16 @@ def test_advise_sound_case_has_no_warnings_and_suggests_savings():
     assert adv.overrides() == ["particles.spheres=4"]
 
 
-@pytest.mark.parametrize("kw, calibration, text", [
-    ({"nspheres": 2}, 0.2, "particles.spheres = 2"),
-    ({"stiffness_scale": 1e-4}, 0.2, "run.stiffness_scale = 0.0001"),
-    ({"dt_fraction": 0.3}, 0.2, "failure point 0.2"),
-    ({"wall_gain": 6.0}, 0.25, "overshoot"),     # g = 1.5
-    ({"wall_gain": 12.0}, 0.25, "diverge"),      # g = 3
-])
+@pytest.mark.parametrize(
+    "kw, calibration, text",
+    [
+        ({"nspheres": 2}, 0.2, "particles.spheres = 2"),
+        ({"stiffness_scale": 1e-4}, 0.2, "run.stiffness_scale = 0.0001"),
+        ({"dt_fraction": 0.3}, 0.2, "failure point 0.2"),
+        ({"wall_gain": 6.0}, 0.25, "overshoot"),  # g = 1.5
+        ({"wall_gain": 12.0}, 0.25, "diverge"),  # g = 3
+    ],
+)
 def test_advise_warns_past_each_failure_point(kw, calibration, text):
     adv = advise(_case(**kw), _table(calibration=calibration))
     assert len(adv.warnings) == 1
@@ -196,9 +228,11 @@ def test_cli_advise_on_a_sphere_case(tmp_path, capsys):
     table = tmp_path / "t.json"
     table.write_text(json.dumps(_table(calibration=0.2)))
     case = tmp_path / "c.toml"
-    case.write_text('[case]\nname = "one"\n[particles]\nshape = "sphere"\ncount = 5\n'
-                    'spheres = 1\n[run]\nstiffness_scale = 1e-3\ntimestep = "0.4 rayleigh"\n'
-                    'force_timestep = true\n')
+    case.write_text(
+        '[case]\nname = "one"\n[particles]\nshape = "sphere"\ncount = 5\n'
+        'spheres = 1\n[run]\nstiffness_scale = 1e-3\ntimestep = "0.4 rayleigh"\n'
+        "force_timestep = true\n"
+    )
     parser = argparse.ArgumentParser()
     cli.add_parser(parser.add_subparsers())
     args = parser.parse_args(["advise", str(case), "--table", str(table), "--json"])
@@ -211,3 +245,15 @@ def test_cli_advise_on_a_sphere_case(tmp_path, capsys):
     assert "particles.spheres=4" in rec["overrides"]
     args = parser.parse_args(["advise", str(case), "--table", str(table), "--strict"])
     assert args.func(args) == 1
+
+
+def test_advise_notes_unconverged_charts():
+    table = _table(calibration=0.2)
+    # k_c still falls by 20 % per doubling of N: only the largest N is "within" itself
+    table["spheres"] = [{"n": n, "k_c": 0.4 * 0.8 ** math.log2(n)} for n in NS]
+    table["stiffness"]["impact"] = [{"scale": 1e-4, "k_c": 0.37}, {"scale": 1e-3, "k_c": 0.48}]
+    adv = advise(_case(nspheres=8, stiffness_scale=1e-3), table)
+    assert adv.nspheres == 32 and adv.stiffness_scale == 1e-3
+    assert any("not converged in N" in n for n in adv.notes)
+    assert any("not converged in stiffness" in n for n in adv.notes)
+    assert any("particles.spheres = 8" in w for w in adv.warnings)

@@ -50,9 +50,19 @@ from typing import Any
 
 from tribodem.errors import CaseError
 
-__all__ = ["DEFAULT_TABLE", "Advice", "CaseSettings", "advise", "cheapest_spheres",
-           "largest_timestep", "load_table", "predicted_gain", "settings_from_case",
-           "softest_stiffness", "wall_gain_hertz"]
+__all__ = [
+    "DEFAULT_TABLE",
+    "Advice",
+    "CaseSettings",
+    "advise",
+    "cheapest_spheres",
+    "largest_timestep",
+    "load_table",
+    "predicted_gain",
+    "settings_from_case",
+    "softest_stiffness",
+    "wall_gain_hertz",
+]
 
 DEFAULT_TABLE = Path(__file__).resolve().parents[2] / "docs" / "results" / "advise_table.json"
 """The measured table of this checkout (written by ``benchmarks/study_summary.py``)."""
@@ -107,20 +117,29 @@ class Advice:
         out = []
         if self.nspheres is not None and self.nspheres != self.case.nspheres:
             out.append(f"particles.spheres={self.nspheres}")
-        if self.stiffness_scale is not None and not math.isclose(self.stiffness_scale,
-                                                                 self.case.stiffness_scale):
+        if self.stiffness_scale is not None and not math.isclose(
+            self.stiffness_scale, self.case.stiffness_scale
+        ):
             out.append(f"run.stiffness_scale={self.stiffness_scale:g}")
-        if self.dt_fraction is not None and not math.isclose(self.dt_fraction,
-                                                             self.case.dt_fraction, rel_tol=1e-3):
+        if self.dt_fraction is not None and not math.isclose(
+            self.dt_fraction, self.case.dt_fraction, rel_tol=1e-3
+        ):
             out.append(f"run.timestep={self.dt_fraction:g} rayleigh")
         return out
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready record."""
-        return {"case": self.case.__dict__, "nspheres": self.nspheres,
-                "stiffness_scale": self.stiffness_scale, "dt_fraction": self.dt_fraction,
-                "predicted_gain": self.predicted_gain, "warnings": list(self.warnings),
-                "notes": list(self.notes), "overrides": self.overrides(), **self.detail}
+        return {
+            "case": self.case.__dict__,
+            "nspheres": self.nspheres,
+            "stiffness_scale": self.stiffness_scale,
+            "dt_fraction": self.dt_fraction,
+            "predicted_gain": self.predicted_gain,
+            "warnings": list(self.warnings),
+            "notes": list(self.notes),
+            "overrides": self.overrides(),
+            **self.detail,
+        }
 
 
 def _ok(p: Mapping[str, Any], key: str = "k_c") -> bool:
@@ -132,8 +151,9 @@ def _within(k: float, ref: float, tol: float) -> bool:
     return ref != 0 and abs(k / ref - 1.0) <= tol
 
 
-def cheapest_spheres(points: Sequence[Mapping[str, Any]], tol: float
-                     ) -> tuple[int | None, int | None, list[int]]:
+def cheapest_spheres(
+    points: Sequence[Mapping[str, Any]], tol: float
+) -> tuple[int | None, int | None, list[int]]:
     """Smallest N whose k_c, and that of every larger measured N, is within ``tol`` of
     the largest N's.
 
@@ -156,8 +176,9 @@ def cheapest_spheres(points: Sequence[Mapping[str, Any]], tol: float
     return best, int(ref["n"]), sorted(set(failing))
 
 
-def softest_stiffness(points: Sequence[Mapping[str, Any]], tol: float
-                      ) -> tuple[float | None, float | None, list[float]]:
+def softest_stiffness(
+    points: Sequence[Mapping[str, Any]], tol: float
+) -> tuple[float | None, float | None, list[float]]:
     """Softest scale whose k_c, and that of every stiffer measured scale, is within
     ``tol`` of the stiffest scale's.
 
@@ -179,9 +200,12 @@ def softest_stiffness(points: Sequence[Mapping[str, Any]], tol: float
     return best, float(ref["scale"]), sorted(set(failing))
 
 
-def largest_timestep(drum: Sequence[Mapping[str, Any]], energy: Sequence[Mapping[str, Any]],
-                     tol: float, drift_limit: float
-                     ) -> tuple[float | None, float | None, str]:
+def largest_timestep(
+    drum: Sequence[Mapping[str, Any]],
+    energy: Sequence[Mapping[str, Any]],
+    tol: float,
+    drift_limit: float,
+) -> tuple[float | None, float | None, str]:
     """Largest dt / t_R such that every measured fraction up to it is sound.
 
     Sound: the run finished, k_c within ``tol`` of the smallest fraction's (drum scene),
@@ -203,25 +227,39 @@ def largest_timestep(drum: Sequence[Mapping[str, Any]], energy: Sequence[Mapping
             if not _ok(p):
                 reason = f"drum run at {f:g} t_R: {p.get('failure') or 'no k_c'}"
             elif ref is not None and not _within(p["k_c"], ref["k_c"], tol):
-                reason = (f"k_c at {f:g} t_R is {p['k_c'] / ref['k_c'] - 1:+.1%} off the "
-                          f"{float(ref['fraction']):g} t_R value")
+                reason = (
+                    f"k_c at {f:g} t_R is {p['k_c'] / ref['k_c'] - 1:+.1%} off the "
+                    f"{float(ref['fraction']):g} t_R value"
+                )
         if not reason and f in emap:
             p = emap[f]
             if not _ok(p, "drift_per_s"):
                 reason = f"energy run at {f:g} t_R: {p.get('failure') or 'no drift'}"
             elif abs(p["drift_per_s"]) > drift_limit:
-                reason = (f"energy drift {p['drift_per_s']:.2g}/s at {f:g} t_R exceeds "
-                          f"{drift_limit:g}/s")
+                reason = (
+                    f"energy drift {p['drift_per_s']:.2g}/s at {f:g} t_R exceeds {drift_limit:g}/s"
+                )
         if reason:
             return best, f, reason
         best = f
     return best, None, ""
 
 
-def wall_gain_hertz(k_s: float, a_sp: float, r_sphere: float, mass: float, speed: float,
-                    e_real: float, nu: float, e_wall_real: float, nu_wall: float,
-                    stiffness_scale: float, correction: str, gap: float,
-                    image_factor: float) -> float:
+def wall_gain_hertz(
+    k_s: float,
+    a_sp: float,
+    r_sphere: float,
+    mass: float,
+    speed: float,
+    e_real: float,
+    nu: float,
+    e_wall_real: float,
+    nu_wall: float,
+    stiffness_scale: float,
+    correction: str,
+    gap: float,
+    image_factor: float,
+) -> float:
     """Per-transfer gain g = k_s S_m ξ z / (ε0 A_sp) of one Hertz wall impact [-].
 
     S_m = π R δ_max, δ_max = (15 m v² / (16 E* √R))^(2/5) (SPEC §4) at the DEM modulus
@@ -231,8 +269,7 @@ def wall_gain_hertz(k_s: float, a_sp: float, r_sphere: float, mass: float, speed
     from tribodem.physics.charge import area_correction, transfer_gain
     from tribodem.physics.hertz import effective_modulus, hertz_contact_area, hertz_max_overlap
 
-    e_sim = effective_modulus(e_real * stiffness_scale, nu, e_wall_real * stiffness_scale,
-                              nu_wall)
+    e_sim = effective_modulus(e_real * stiffness_scale, nu, e_wall_real * stiffness_scale, nu_wall)
     e_re = effective_modulus(e_real, nu, e_wall_real, nu_wall)
     area = hertz_contact_area(r_sphere, hertz_max_overlap(mass, speed, e_sim, r_sphere))
     if correction in ("impact", "quasistatic") and stiffness_scale != 1.0:
@@ -245,14 +282,32 @@ def settings_from_case(res: Any) -> CaseSettings:
     c = res.case
     g = 0.0
     for k in res.kinds:
-        g = max(g, wall_gain_hertz(
-            c.charge.k_s, k.geometry.a_sp, float(k.geometry.spheres[:, 3].max()), k.mass,
-            res.impact_speed, k.kind.youngs_modulus, k.kind.poisson_ratio,
-            c.drum.youngs_modulus, c.drum.poisson_ratio, c.run.stiffness_scale,
-            c.area_correction, c.charge.gap_wall, c.charge.image_factor))
-    return CaseSettings(name=c.name, nspheres=min(k.geometry.nspheres for k in res.kinds),
-                        stiffness_scale=c.run.stiffness_scale, correction=c.area_correction,
-                        dt_fraction=res.timestep / res.rayleigh_time, wall_gain=g)
+        g = max(
+            g,
+            wall_gain_hertz(
+                c.charge.k_s,
+                k.geometry.a_sp,
+                float(k.geometry.spheres[:, 3].max()),
+                k.mass,
+                res.impact_speed,
+                k.kind.youngs_modulus,
+                k.kind.poisson_ratio,
+                c.drum.youngs_modulus,
+                c.drum.poisson_ratio,
+                c.run.stiffness_scale,
+                c.area_correction,
+                c.charge.gap_wall,
+                c.charge.image_factor,
+            ),
+        )
+    return CaseSettings(
+        name=c.name,
+        nspheres=min(k.geometry.nspheres for k in res.kinds),
+        stiffness_scale=c.run.stiffness_scale,
+        correction=c.area_correction,
+        dt_fraction=res.timestep / res.rayleigh_time,
+        wall_gain=g,
+    )
 
 
 def predicted_gain(case: CaseSettings, table: Mapping[str, Any]) -> float | None:
@@ -275,54 +330,86 @@ def load_table(path: str | Path | None = None) -> dict[str, Any]:
     try:
         return json.loads(p.read_text())
     except FileNotFoundError:
-        raise CaseError(f"--table {p}: no such file; run benchmarks/study_summary.py to write it "
-                        "from the study results, or pass --table FILE") from None
+        raise CaseError(
+            f"--table {p}: no such file; run benchmarks/study_summary.py to write it "
+            "from the study results, or pass --table FILE"
+        ) from None
     except json.JSONDecodeError as exc:
-        raise CaseError(f"--table {p}: not valid JSON ({exc}); regenerate it with "
-                        "benchmarks/study_summary.py") from None
+        raise CaseError(
+            f"--table {p}: not valid JSON ({exc}); regenerate it with benchmarks/study_summary.py"
+        ) from None
 
 
 def advise(case: CaseSettings, table: Mapping[str, Any]) -> Advice:
     """Apply the rule of the module docstring to ``case``."""
     tol = float(table.get("tolerance", 0.05))
     warn: list[str] = []
-    notes: list[str] = [f"charts measured on {table.get('scene', 'the study scene')}; for "
-                        "another scene they are an extrapolation"]
+    notes: list[str] = [
+        f"charts measured on {table.get('scene', 'the study scene')}; for "
+        "another scene they are an extrapolation"
+    ]
     detail: dict[str, Any] = {"tolerance": tol}
 
     n, n_ref, n_fail = cheapest_spheres(table.get("spheres", []), tol)
     detail.update(nspheres_reference=n_ref, nspheres_failing=n_fail)
+    if n is not None and n == n_ref:
+        notes.append(f"k_c is not converged in N: no measured N below {n_ref} is within "
+                     f"{tol:.0%} of N = {n_ref}, so N = {n_ref} itself may not be converged")
     if n is not None and case.nspheres < n:
-        warn.append(f"particles.spheres = {case.nspheres}: below N = {n}, the fewest spheres "
-                    f"whose k_c stays within {tol:.0%} of N = {n_ref}")
+        warn.append(
+            f"particles.spheres = {case.nspheres}: below N = {n}, the fewest spheres "
+            f"whose k_c stays within {tol:.0%} of N = {n_ref}"
+        )
 
     stiff = table.get("stiffness", {}).get(case.correction, [])
     s, s_ref, s_fail = softest_stiffness(stiff, tol)
     detail.update(stiffness_reference=s_ref, stiffness_failing=s_fail)
     if s is None:
         notes.append(f"no stiffness measurement with correction {case.correction!r}")
-    elif case.stiffness_scale < s * (1 - 1e-9):
-        warn.append(f"run.stiffness_scale = {case.stiffness_scale:g} with correction "
-                    f"{case.correction!r}: softer than {s:g}, the softest scale measured to keep "
-                    f"k_c within {tol:.0%} of E × {s_ref:g}")
+    elif s == s_ref and len([p for p in stiff if _ok(p)]) > 1:
+        notes.append(f"k_c is not converged in stiffness: no measured scale softer than "
+                     f"{s_ref:g} is within {tol:.0%} of it (correction {case.correction!r})")
+    if s is not None and case.stiffness_scale < s * (1 - 1e-9):
+        warn.append(
+            f"run.stiffness_scale = {case.stiffness_scale:g} with correction "
+            f"{case.correction!r}: softer than {s:g}, the softest scale measured to keep "
+            f"k_c within {tol:.0%} of E × {s_ref:g}"
+        )
 
     ts = table.get("timestep", {})
-    f, f_fail, why = largest_timestep(ts.get("drum", []), ts.get("energy", []), tol,
-                                      float(ts.get("drift_limit_per_s", 0.01)))
+    f, f_fail, why = largest_timestep(
+        ts.get("drum", []), ts.get("energy", []), tol, float(ts.get("drift_limit_per_s", 0.01))
+    )
     detail.update(dt_first_failure=f_fail, dt_failure_reason=why)
     if f_fail is not None and case.dt_fraction >= f_fail * (1 - 1e-9):
-        warn.append(f"run.timestep = {case.dt_fraction:.3g} t_R: at or past the failure point "
-                    f"{f_fail:g} t_R ({why})")
+        warn.append(
+            f"run.timestep = {case.dt_fraction:.3g} t_R: at or past the failure point "
+            f"{f_fail:g} t_R ({why})"
+        )
     elif f is not None and case.dt_fraction > f * (1 + 1e-9):
-        warn.append(f"run.timestep = {case.dt_fraction:.3g} t_R: above {f:g} t_R, the largest "
-                    "measured sound fraction (untested in between)")
+        warn.append(
+            f"run.timestep = {case.dt_fraction:.3g} t_R: above {f:g} t_R, the largest "
+            "measured sound fraction (untested in between)"
+        )
 
     g = predicted_gain(case, table)
     if g is not None and g > GAIN_DIVERGE:
-        warn.append(f"charge.k_s: predicted largest gain g ≈ {g:.2g} > 2: repeated transfers "
-                    "diverge; lower k_s or set charge.gain_cap")
+        warn.append(
+            f"charge.k_s: predicted largest gain g ≈ {g:.2g} > 2: repeated transfers "
+            "diverge; lower k_s or set charge.gain_cap"
+        )
     elif g is not None and g > GAIN_OVERSHOOT:
-        warn.append(f"charge.k_s: predicted largest gain g ≈ {g:.2g} > 1: transfers overshoot "
-                    "the equilibrium; lower k_s or set charge.gain_cap = 1")
-    return Advice(case=case, nspheres=n, stiffness_scale=s, dt_fraction=f, predicted_gain=g,
-                  warnings=tuple(warn), notes=tuple(notes), detail=detail)
+        warn.append(
+            f"charge.k_s: predicted largest gain g ≈ {g:.2g} > 1: transfers overshoot "
+            "the equilibrium; lower k_s or set charge.gain_cap = 1"
+        )
+    return Advice(
+        case=case,
+        nspheres=n,
+        stiffness_scale=s,
+        dt_fraction=f,
+        predicted_gain=g,
+        warnings=tuple(warn),
+        notes=tuple(notes),
+        detail=detail,
+    )
