@@ -4,9 +4,9 @@ Every sweep changes the trajectory of the bed (a granular flow is chaotic), so p
 any k_c difference between two points is the scatter of k_c over equivalent beds. This
 driver measures it: cases/quick.toml (40 pei2015-dmax-III particles, 8 spheres, E × 1e-4,
 0.15 t_R, 30 rpm, ``--duration`` s) with the same particles and settings but
-``run.settle_check_interval`` = 2, 4, 6 … ms (multiples of the thermo period), so
-settling ends at a different moment and the rotation starts from a different,
-equivalent bed. The result is the standard deviation of k_c (σ_∞ fixed) over the beds,
+``run.settle_min_time`` = 0.20, 0.22, 0.24 … s (the bed reaches the 1e-3 m/s criterion
+at ~0.19 s and keeps creeping), so the rotation starts from a different, equivalent
+bed. The result is the standard deviation of k_c (σ_∞ fixed) over the beds,
 relative to the mean: differences below about twice this cannot be told from chance.
 
     python benchmarks/study_noise.py --beds 4 --duration 1.0
@@ -33,16 +33,39 @@ from study_common import (
     write_csv,
 )
 
-COLUMNS = ["point", "status", "failure", "bed", "k_c_fixed", "k_c_fixed_err", "k_c",
-           "sigma_final", "max_gain", "wall_collisions", "pair_collisions", "rotation_wall_s",
-           "wall_per_sim_s", "machine.cpu", "machine.load1"]
+COLUMNS = [
+    "point",
+    "status",
+    "failure",
+    "bed",
+    "k_c_fixed",
+    "k_c_fixed_err",
+    "k_c",
+    "sigma_final",
+    "max_gain",
+    "wall_collisions",
+    "pair_collisions",
+    "rotation_wall_s",
+    "wall_per_sim_s",
+    "machine.cpu",
+    "machine.load1",
+]
 
 
 def points(beds: int, duration: float) -> list[Point]:
     """One point per bed (each settles its own)."""
     common = [f"run.duration={duration}", "run.dump_interval=0.02", "run.restart_interval=100"]
-    return [Point(f"bed{i}", QUICK, [*common, f"run.settle_check_interval={2.0e-3 * (i + 1):g}"],
-                  {"bed": i}, timeout=3600, pin_spheres=QUICK_SPHERES) for i in range(beds)]
+    return [
+        Point(
+            f"bed{i}",
+            QUICK,
+            [*common, f"run.settle_min_time={0.2 + 0.02 * i:g}"],
+            {"bed": i},
+            timeout=3600,
+            pin_spheres=QUICK_SPHERES,
+        )
+        for i in range(beds)
+    ]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -56,13 +79,17 @@ def main(argv: list[str] | None = None) -> int:
         for q in pts:
             print(q.name, q.overrides)
         return 0
-    recs = collect(pts, sweep) if a.plot_only else run_points(pts, sweep, a.engine, a.jobs,
-                                                              a.force)
+    recs = collect(pts, sweep) if a.plot_only else run_points(pts, sweep, a.engine, a.jobs, a.force)
     kc = [r["k_c_fixed"] for r in recs if r.get("status") == "ok" and finite(r.get("k_c_fixed"))]
-    summary = {"scene": "cases/quick.toml", "duration": a.duration, "n": len(kc),
-               "k_c": kc, "mean": statistics.fmean(kc) if kc else None,
-               "relative_std": (statistics.stdev(kc) / statistics.fmean(kc)
-                                if len(kc) > 1 else None), "machine": machine_note()}
+    summary = {
+        "scene": "cases/quick.toml",
+        "duration": a.duration,
+        "n": len(kc),
+        "k_c": kc,
+        "mean": statistics.fmean(kc) if kc else None,
+        "relative_std": (statistics.stdev(kc) / statistics.fmean(kc) if len(kc) > 1 else None),
+        "machine": machine_note(),
+    }
     a.out.mkdir(parents=True, exist_ok=True)
     write_csv(recs, a.out / "noise.csv", COLUMNS)
     (a.out / "noise.json").write_text(json.dumps(summary, indent=2) + "\n")

@@ -34,7 +34,16 @@ from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from study_common import REPO, Point, common_args, finite, machine_note, run_points, write_csv
+from study_common import (
+    REPO,
+    Point,
+    collect,
+    common_args,
+    finite,
+    machine_note,
+    run_points,
+    write_csv,
+)
 
 CASES = (
     "pei2015-dmax-I",
@@ -353,7 +362,12 @@ def main(argv: list[str] | None = None) -> int:
         for c in cases
     ]
     sweep = a.runs / "reproduce"
-    recs = {r["point"]: r for r in run_points(pts, sweep, a.engine, a.jobs, a.force)}
+    if a.plot_only:
+        pts = [q for q in pts if (sweep / q.name / "study.json").is_file()]
+        done = collect(pts, sweep)
+    else:
+        done = run_points(pts, sweep, a.engine, a.jobs, a.force)
+    recs = {r["point"]: r for r in done}
     a.out.mkdir(parents=True, exist_ok=True)
     figdir = a.out / "reproduction"
     figdir.mkdir(exist_ok=True)

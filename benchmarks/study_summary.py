@@ -39,40 +39,68 @@ def _read(path: Path) -> pd.DataFrame | None:
 
 def build(out: Path) -> dict[str, Any]:
     """The advise table from the CSVs in ``out``."""
-    table: dict[str, Any] = {"tolerance": 0.05,
-                             "scene": "cases/quick.toml (40 pei2015-dmax-III particles, "
-                                      "drum 3 mm x 5 mm, 30 rpm)",
-                             "machine": machine_note()}
+    table: dict[str, Any] = {
+        "tolerance": 0.05,
+        "scene": "cases/quick.toml (40 pei2015-dmax-III particles, drum 3 mm x 5 mm, 30 rpm)",
+        "machine": machine_note(),
+    }
     sp = _read(out / "spheres.csv")
     if sp is not None:
-        table["spheres"] = [{"n": int(r.nspheres), "k_c": _num(r.k_c_fixed),
-                             "k_c_err": _num(r.k_c_fixed_err), "status": r.status,
-                             "failure": "" if pd.isna(r.failure) else r.failure,
-                             "wall_per_sim_s": _num(r.wall_per_sim_s),
-                             "volume_error": _num(r.volume_error)}
-                            for r in sp.itertuples()]
+        table["spheres"] = [
+            {
+                "n": int(r.nspheres),
+                "k_c": _num(r.k_c_fixed),
+                "k_c_err": _num(r.k_c_fixed_err),
+                "status": r.status,
+                "failure": "" if pd.isna(r.failure) else r.failure,
+                "wall_per_sim_s": _num(r.wall_per_sim_s),
+                "volume_error": _num(r.volume_error),
+            }
+            for r in sp.itertuples()
+        ]
     st = _read(out / "stiffness.csv")
     if st is not None:
         table["stiffness"] = {}
         for c, g in st.groupby("correction"):
-            table["stiffness"][c] = [{"scale": float(r.stiffness_scale),
-                                      "k_c": _num(r.k_c_common), "k_c_err": _num(r.k_c_common_err),
-                                      "span": _num(r.common_span), "status": r.status,
-                                      "wall_per_sim_s": _num(r.wall_per_sim_s)}
-                                     for r in g.itertuples()]
+            table["stiffness"][c] = [
+                {
+                    "scale": float(r.stiffness_scale),
+                    "k_c": _num(r.k_c_common),
+                    "k_c_err": _num(r.k_c_common_err),
+                    "span": _num(r.common_span),
+                    "status": r.status,
+                    "wall_per_sim_s": _num(r.wall_per_sim_s),
+                }
+                for r in g.itertuples()
+            ]
     ts = _read(out / "timestep.csv")
     if ts is not None:
         drum = ts[ts.scene == "drum"]
         en = ts[ts.scene == "energy"]
         table["timestep"] = {
-            "drum": [{"fraction": float(r.fraction), "k_c": _num(r.k_c_fixed),
-                      "k_c_err": _num(r.k_c_fixed_err), "status": r.status,
-                      "failure": "" if pd.isna(r.failure) else r.failure,
-                      "wall_per_sim_s": _num(r.wall_per_sim_s)} for r in drum.itertuples()],
-            "energy": [{"fraction": float(r.fraction), "drift_per_s": _num(r.energy_drift_per_s),
-                        "status": r.status, "failure": "" if pd.isna(r.failure) else r.failure}
-                       for r in en.itertuples()],
-            "drift_limit_per_s": 0.01}
+            "drum": [
+                {
+                    "fraction": float(r.fraction),
+                    "k_c": _num(r.k_c_fixed),
+                    "k_c_err": _num(r.k_c_fixed_err),
+                    "status": r.status,
+                    "failure": "" if pd.isna(r.failure) else r.failure,
+                    "wall_per_sim_s": _num(r.wall_per_sim_s),
+                }
+                for r in drum.itertuples()
+            ],
+            "energy": [
+                {
+                    "fraction": float(r.fraction),
+                    "drift_per_s": _num(r.energy_drift_per_s),
+                    "status": r.status,
+                    "failure": "" if pd.isna(r.failure) else r.failure,
+                }
+                for r in en.itertuples()
+            ],
+            "drift_limit_per_s": json.loads((out / "timestep.json").read_text()).get(
+                "drift_limit_per_s", 0.25) if (out / "timestep.json").is_file() else 0.25,
+        }
     gn = _read(out / "gain.csv")
     if gn is not None:
         from tribodem.advise import settings_from_case
@@ -84,11 +112,21 @@ def build(out: Path) -> dict[str, Any]:
             g_meas = float(base.max_gain.iloc[0])
             res = resolve_case(load_case(QUICK, overrides=[f"charge.k_s={k_s}"]), check=False)
             g_h = settings_from_case(res).wall_gain
-            table["gain"] = {"scene_k_s": k_s, "measured_max_gain": g_meas,
-                             "hertz_wall_gain": g_h, "calibration": g_meas / g_h,
-                             "points": [{"k_s": float(r.k_s), "max_gain": _num(r.max_gain),
-                                         "k_c": _num(r.k_c_fixed), "status": r.status}
-                                        for r in gn.itertuples()]}
+            table["gain"] = {
+                "scene_k_s": k_s,
+                "measured_max_gain": g_meas,
+                "hertz_wall_gain": g_h,
+                "calibration": g_meas / g_h,
+                "points": [
+                    {
+                        "k_s": float(r.k_s),
+                        "max_gain": _num(r.max_gain),
+                        "k_c": _num(r.k_c_fixed),
+                        "status": r.status,
+                    }
+                    for r in gn.itertuples()
+                ],
+            }
     return table
 
 
