@@ -102,19 +102,25 @@ def machine_note() -> dict[str, Any]:
                 break
     except OSError:
         pass
-    return {"cpu": cpu, "cores": os.cpu_count(), "load1": round(os.getloadavg()[0], 2),
-            "python": platform.python_version()}
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "load1": round(os.getloadavg()[0], 2),
+        "python": platform.python_version(),
+    }
 
 
-def _child(cmd: list[str], log: Path, timeout: float | None, cwd: Path | None = None
-           ) -> tuple[int, float, float]:
+def _child(
+    cmd: list[str], log: Path, timeout: float | None, cwd: Path | None = None
+) -> tuple[int, float, float]:
     """Run ``cmd`` with output to ``log``; return (exit code, wall s, CPU s of the child tree)."""
     t0 = time.monotonic()
     with open(log, "a", encoding="utf-8") as fh:
         fh.write(f"$ {' '.join(cmd)}\n")
         fh.flush()
-        proc = subprocess.Popen(cmd, stdout=fh, stderr=subprocess.STDOUT, cwd=cwd,
-                                stdin=subprocess.DEVNULL)
+        proc = subprocess.Popen(
+            cmd, stdout=fh, stderr=subprocess.STDOUT, cwd=cwd, stdin=subprocess.DEVNULL
+        )
         rc: int | None = None
         usage = None
         while rc is None:
@@ -150,8 +156,12 @@ def log_summary(run_dir: Path) -> dict[str, Any]:
     except Exception as exc:
         out["log_error"] = str(exc)
         return out
-    for key, col in (("max_gain", "f_tribo[5]"), ("overshoots", "f_tribo[6]"),
-                     ("wall_collisions", "f_tribo[3]"), ("pair_collisions", "f_tribo[4]")):
+    for key, col in (
+        ("max_gain", "f_tribo[5]"),
+        ("overshoots", "f_tribo[6]"),
+        ("wall_collisions", "f_tribo[3]"),
+        ("pair_collisions", "f_tribo[4]"),
+    ):
         if th.has(col):
             out[key] = float(th.series(col)[1][-1])
     if th.has("f_tribo[2]"):
@@ -168,8 +178,11 @@ def log_summary(run_dir: Path) -> dict[str, Any]:
             break
     if th.has("atoms"):
         out["atoms_final"] = int(th.series("atoms")[1][-1])
-    loops = [m for line in log.read_text(errors="replace").splitlines()
-             if (m := _LOOP_RE.match(line.strip()))]
+    loops = [
+        m
+        for line in log.read_text(errors="replace").splitlines()
+        if (m := _LOOP_RE.match(line.strip()))
+    ]
     if loops:
         # the rotation phase is one `run ... upto`: the longest block after the charge start
         last = max(loops, key=lambda m: int(m.group(3)))
@@ -202,30 +215,45 @@ def _same_bed(sweep_dir: Path, a: str | None, b: str | None) -> bool:
     return fa.is_file() and fb.is_file() and filecmp.cmp(fa, fb, shallow=False)
 
 
-def run_point(p: Point, sweep_dir: Path, engine: str = "liggghts", nprocs: int = 1,
-              force: bool = False) -> dict[str, Any]:
+def run_point(
+    p: Point, sweep_dir: Path, engine: str = "liggghts", nprocs: int = 1, force: bool = False
+) -> dict[str, Any]:
     """Render, run and analyse one point; return (and store) its record."""
     run_dir = sweep_dir / p.name
     rec_path = run_dir / "study.json"
     if rec_path.is_file() and not force:
         rec = json.loads(rec_path.read_text())
         ran = rec.get("status") == "ok" or "sim_wall_s" in rec  # a real result, not a skip
-        if (ran and sorted(rec.get("overrides", [])) == sorted(p.overrides)
-                and rec.get("engine") == engine
-                and _same_bed(sweep_dir, rec.get("settle_from"), p.settle_from)):
+        if (
+            ran
+            and sorted(rec.get("overrides", [])) == sorted(p.overrides)
+            and rec.get("engine") == engine
+            and _same_bed(sweep_dir, rec.get("settle_from"), p.settle_from)
+        ):
             return rec
     sweep_dir.mkdir(parents=True, exist_ok=True)
     if p.settle_from and not (sweep_dir / p.settle_from / "restart" / "settled.restart").is_file():
         # checked before rendering: `deck --force` would wipe this point's earlier results
         print(f"{p.name}: skipped, no settled bed in {sweep_dir / p.settle_from}", flush=True)
-        return {"point": p.name, **p.values, "status": "failed",
-                "failure": f"no settled bed (point {p.settle_from} failed)"}
+        return {
+            "point": p.name,
+            **p.values,
+            "status": "failed",
+            "failure": f"no settled bed (point {p.settle_from} failed)",
+        }
     log = sweep_dir / f"{p.name}.log"
     log.write_text("")
-    rec: dict[str, Any] = {"point": p.name, "case": str(p.case), "overrides": p.overrides,
-                           "engine": engine, "nprocs": nprocs, **p.values,
-                           "settle_from": p.settle_from, "machine": machine_note(),
-                           "started": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
+    rec: dict[str, Any] = {
+        "point": p.name,
+        "case": str(p.case),
+        "overrides": p.overrides,
+        "engine": engine,
+        "nprocs": nprocs,
+        **p.values,
+        "settle_from": p.settle_from,
+        "machine": machine_note(),
+        "started": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+    }
     deck = [*_tribodem(), "deck", str(p.case), "-o", str(run_dir), "--force"]
     for o in p.overrides:
         deck += ["--set", o]
@@ -235,29 +263,56 @@ def run_point(p: Point, sweep_dir: Path, engine: str = "liggghts", nprocs: int =
     if p.pin_spheres is not None:
         target = run_dir / "particles" / "p1.spheres"
         if len(np.loadtxt(p.pin_spheres, ndmin=2)) != len(np.loadtxt(target, ndmin=2)):
-            return _finish(rec, rec_path, run_dir, "failed",
-                           f"pinned sphere tree {p.pin_spheres} has another sphere count", log)
+            return _finish(
+                rec,
+                rec_path,
+                run_dir,
+                "failed",
+                f"pinned sphere tree {p.pin_spheres} has another sphere count",
+                log,
+            )
         shutil.copy2(p.pin_spheres, target)
-    rec["spheres_md5"] = hashlib.md5((run_dir / "particles" / "p1.spheres").read_bytes()
-                                     ).hexdigest()[:8]
+    rec["spheres_md5"] = hashlib.md5(
+        (run_dir / "particles" / "p1.spheres").read_bytes()
+    ).hexdigest()[:8]
     manifest = json.loads((run_dir / "run.json").read_text())
-    rec.update(timestep=manifest["timestep"], rayleigh_time=manifest["rayleigh_time"],
-               dt_fraction=manifest["timestep"] / manifest["rayleigh_time"],
-               timestep_limit=manifest["timestep_limit"], natoms=manifest["natoms"],
-               duration=manifest["duration"], rotate_steps=manifest["rotate_steps"],
-               stiffness_scale=manifest.get("stiffness_scale"),
-               k_s=manifest.get("charge", {}).get("k_s"))
+    rec.update(
+        timestep=manifest["timestep"],
+        rayleigh_time=manifest["rayleigh_time"],
+        dt_fraction=manifest["timestep"] / manifest["rayleigh_time"],
+        timestep_limit=manifest["timestep_limit"],
+        natoms=manifest["natoms"],
+        duration=manifest["duration"],
+        rotate_steps=manifest["rotate_steps"],
+        stiffness_scale=manifest.get("stiffness_scale"),
+        k_s=manifest.get("charge", {}).get("k_s"),
+    )
     if p.settle_from:
         src = sweep_dir / p.settle_from
         restart = src / "restart" / "settled.restart"
         if not restart.is_file():
-            return _finish(rec, rec_path, run_dir, "failed",
-                           f"no settled bed in {src} (run point {p.settle_from} first)", log)
+            return _finish(
+                rec,
+                rec_path,
+                run_dir,
+                "failed",
+                f"no settled bed in {src} (run point {p.settle_from} first)",
+                log,
+            )
         shutil.copy2(restart, run_dir / "restart" / "settled.restart")
         shutil.copy2(src / "charge_start.txt", run_dir / "charge_start.txt")
     if engine == "reference":
-        sim = [*_tribodem(), "run", str(p.case), "-o", str(run_dir), "--force", "--engine",
-               "reference", "--quiet"]
+        sim = [
+            *_tribodem(),
+            "run",
+            str(p.case),
+            "-o",
+            str(run_dir),
+            "--force",
+            "--engine",
+            "reference",
+            "--quiet",
+        ]
         for o in p.overrides:
             sim += ["--set", o]
     else:
@@ -275,8 +330,9 @@ def run_point(p: Point, sweep_dir: Path, engine: str = "liggghts", nprocs: int =
         return _finish(rec, rec_path, run_dir, "failed", reason, log)
     if engine == "reference":
         return _read_fit(rec, rec_path, run_dir, log)
-    rc, _w, _c = _child([*_tribodem(), "analyse", str(run_dir), "--no-figures", "--quiet"],
-                        log, None)
+    rc, _w, _c = _child(
+        [*_tribodem(), "analyse", str(run_dir), "--no-figures", "--quiet"], log, None
+    )
     if rc != 0:
         return _finish(rec, rec_path, run_dir, "failed", "analysis: " + _tail(log), log)
     return _read_fit(rec, rec_path, run_dir, log)
@@ -288,15 +344,24 @@ def _read_fit(rec: dict[str, Any], rec_path: Path, run_dir: Path, log: Path) -> 
         return _finish(rec, rec_path, run_dir, "failed", "no analysis/fit.json", log)
     fit = json.loads(fit_path.read_text())
     fixed = fit.get("fixed_sigma_inf") or {}
-    rec.update(k_c=fit.get("k_c"), k_c_err=fit.get("k_c_stderr"),
-               sigma_inf=fit.get("sigma_inf"), sigma_inf_err=fit.get("sigma_inf_stderr"),
-               fit_ok=fit.get("ok"), extrapolated=fit.get("extrapolated"),
-               k_c_fixed=fixed.get("k_c"), k_c_fixed_err=fixed.get("k_c_stderr"),
-               r2_fixed=fixed.get("r2"), sigma_inf_analytic=fixed.get("sigma_inf_analytic"),
-               t_span=fit.get("t_span"), n_particles=fit.get("n_particles"),
-               sigma_final=fit.get("sigma_final"), tau_max=fit.get("tau_max"),
-               tau_final=fit.get("tau_final"),
-               charge_conservation_error=fit.get("charge_conservation_error"))
+    rec.update(
+        k_c=fit.get("k_c"),
+        k_c_err=fit.get("k_c_stderr"),
+        sigma_inf=fit.get("sigma_inf"),
+        sigma_inf_err=fit.get("sigma_inf_stderr"),
+        fit_ok=fit.get("ok"),
+        extrapolated=fit.get("extrapolated"),
+        k_c_fixed=fixed.get("k_c"),
+        k_c_fixed_err=fixed.get("k_c_stderr"),
+        r2_fixed=fixed.get("r2"),
+        sigma_inf_analytic=fixed.get("sigma_inf_analytic"),
+        t_span=fit.get("t_span"),
+        n_particles=fit.get("n_particles"),
+        sigma_final=fit.get("sigma_final"),
+        tau_max=fit.get("tau_max"),
+        tau_final=fit.get("tau_final"),
+        charge_conservation_error=fit.get("charge_conservation_error"),
+    )
     rot = rec.get("rotation_wall_s")
     if rot and rec.get("duration"):
         rec["wall_per_sim_s"] = rot / rec["duration"]
@@ -308,33 +373,44 @@ def _tail(log: Path, n: int = 300) -> str:
     return " ".join(text[-n:].split())
 
 
-def _finish(rec: dict[str, Any], rec_path: Path, run_dir: Path, status: str, reason: str,
-            log: Path) -> dict[str, Any]:
+def _finish(
+    rec: dict[str, Any], rec_path: Path, run_dir: Path, status: str, reason: str, log: Path
+) -> dict[str, Any]:
     rec["status"] = status
     rec["failure"] = reason
     rec["finished"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
     if run_dir.is_dir():
         rec_path.write_text(json.dumps(rec, indent=2, default=str) + "\n")
-    print(f"[{rec['finished']}] {rec['point']}: {status} {reason} "
-          f"(k_c fixed = {rec.get('k_c_fixed')}, sim wall {rec.get('sim_wall_s', 0):.0f} s)",
-          flush=True)
+    print(
+        f"[{rec['finished']}] {rec['point']}: {status} {reason} "
+        f"(k_c fixed = {rec.get('k_c_fixed')}, sim wall {rec.get('sim_wall_s', 0):.0f} s)",
+        flush=True,
+    )
     return rec
 
 
-def run_points(points: list[Point], sweep_dir: Path, engine: str = "liggghts",
-               jobs: int = 1, force: bool = False) -> list[dict[str, Any]]:
+def run_points(
+    points: list[Point],
+    sweep_dir: Path,
+    engine: str = "liggghts",
+    jobs: int = 1,
+    force: bool = False,
+) -> list[dict[str, Any]]:
     """Run the points (``jobs`` at a time; a point with ``settle_from`` waits for it)."""
     by_name = {p.name: p for p in points}
     done: dict[str, dict[str, Any]] = {}
     bases = [p for p in points if p.settle_from is None]
     followers = [p for p in points if p.settle_from is not None]
     with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
-        for p, rec in zip(bases, pool.map(lambda q: run_point(q, sweep_dir, engine, 1, force),
-                                          bases), strict=True):
+        for p, rec in zip(
+            bases, pool.map(lambda q: run_point(q, sweep_dir, engine, 1, force), bases), strict=True
+        ):
             done[p.name] = rec
-        for p, rec in zip(followers,
-                          pool.map(lambda q: run_point(q, sweep_dir, engine, 1, force),
-                                   followers), strict=True):
+        for p, rec in zip(
+            followers,
+            pool.map(lambda q: run_point(q, sweep_dir, engine, 1, force), followers),
+            strict=True,
+        ):
             done[p.name] = rec
     return [done[p.name] for p in points if p.name in by_name]
 
@@ -368,15 +444,24 @@ def finite(x: Any) -> bool:
 def common_args(description: str) -> argparse.ArgumentParser:
     """The options every sweep driver takes."""
     p = argparse.ArgumentParser(description=description)
-    p.add_argument("--runs", type=Path, default=DEFAULT_RUNS,
-                   help=f"parent of the run directories (default {DEFAULT_RUNS})")
-    p.add_argument("--out", type=Path, default=DEFAULT_OUT,
-                   help="where CSV/PNG/JSON results go (default docs/results)")
+    p.add_argument(
+        "--runs",
+        type=Path,
+        default=DEFAULT_RUNS,
+        help=f"parent of the run directories (default {DEFAULT_RUNS})",
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=DEFAULT_OUT,
+        help="where CSV/PNG/JSON results go (default docs/results)",
+    )
     p.add_argument("--engine", choices=["liggghts", "reference"], default="liggghts")
     p.add_argument("--jobs", type=int, default=1, help="points run at once (1 core each)")
     p.add_argument("--force", action="store_true", help="re-run points already done")
-    p.add_argument("--plot-only", action="store_true",
-                   help="only collect the finished points and redraw")
+    p.add_argument(
+        "--plot-only", action="store_true", help="only collect the finished points and redraw"
+    )
     p.add_argument("--dry-run", action="store_true", help="list the points and exit")
     return p
 
@@ -406,13 +491,26 @@ def refit(run_dir: Path, t_max: float, sigma_inf: float | None) -> dict[str, Any
     t = ts["time"].to_numpy()[keep]
     s = ts["sigma_mean"].to_numpy()[keep]
     f = fit_charging(np.asarray(t), np.asarray(s), sigma_inf=sigma_inf)
-    return {"k_c": f.k_c, "k_c_err": f.k_c_stderr, "sigma_inf": f.sigma_inf,
-            "t_span": f.t_span, "ok": f.ok}
+    return {
+        "k_c": f.k_c,
+        "k_c_err": f.k_c_stderr,
+        "sigma_inf": f.sigma_inf,
+        "t_span": f.t_span,
+        "ok": f.ok,
+    }
 
 
 def mark_failures(ax: Any, xs: list[float], ys_at: float, reasons: list[str]) -> None:
     """Draw a red cross at each failed x with its reason (axes coordinates for y)."""
     for x, why in zip(xs, reasons, strict=True):
         ax.axvline(x, color="tab:red", lw=0.8, ls=":")
-        ax.annotate(f"✗ {why}", xy=(x, ys_at), xycoords=("data", "axes fraction"),
-                    rotation=90, fontsize=7, color="tab:red", ha="right", va="top")
+        ax.annotate(
+            f"✗ {why}",
+            xy=(x, ys_at),
+            xycoords=("data", "axes fraction"),
+            rotation=90,
+            fontsize=7,
+            color="tab:red",
+            ha="right",
+            va="top",
+        )

@@ -40,23 +40,62 @@ K_S_PAPER = 0.02
 """The paper's accelerated k_s [C m⁻² V⁻¹]."""
 FACTORS = (0.25, 1.0, 2.0, 4.0, 6.0, 8.0, 12.0, 16.0, 32.0)
 """k_s / 0.02 of the points."""
-COLUMNS = ["point", "status", "failure", "k_s_factor", "k_s", "max_gain", "overshoots",
-           "wall_collisions", "pair_collisions", "k_c", "k_c_err", "sigma_inf",
-           "sigma_inf_err", "k_c_fixed", "k_c_fixed_err", "r2_fixed", "sigma_final",
-           "sigma_inf_analytic", "t_span", "duration", "natoms", "timestep",
-           "rotation_wall_s", "wall_per_sim_s", "sim_cpu_s", "machine.cpu", "machine.load1"]
+COLUMNS = [
+    "point",
+    "status",
+    "failure",
+    "k_s_factor",
+    "k_s",
+    "max_gain",
+    "overshoots",
+    "wall_collisions",
+    "pair_collisions",
+    "k_c",
+    "k_c_err",
+    "sigma_inf",
+    "sigma_inf_err",
+    "k_c_fixed",
+    "k_c_fixed_err",
+    "r2_fixed",
+    "sigma_final",
+    "sigma_inf_analytic",
+    "t_span",
+    "duration",
+    "natoms",
+    "timestep",
+    "rotation_wall_s",
+    "wall_per_sim_s",
+    "sim_cpu_s",
+    "machine.cpu",
+    "machine.load1",
+]
 
 
 def points(duration: float, factors: tuple[float, ...] = FACTORS) -> list[Point]:
     """A settling point (20 ms of rotation, not charted), then one point per k_s factor,
     each restarted from that settled bed so that every point sees the same bed."""
     common = ["run.dump_interval=0.02", "run.restart_interval=10"]
-    pts = [Point("settle", QUICK, [*common, "run.duration=0.02"], {"role": "settle"},
-                 timeout=3600, pin_spheres=QUICK_SPHERES)]
+    pts = [
+        Point(
+            "settle",
+            QUICK,
+            [*common, "run.duration=0.02"],
+            {"role": "settle"},
+            timeout=3600,
+            pin_spheres=QUICK_SPHERES,
+        )
+    ]
     for f in factors:
-        pts.append(Point(f"ks{f:g}", QUICK, [*common, f"run.duration={duration}",
-                                              f"charge.k_s={K_S_PAPER * f:.6g}"],
-                         {"k_s_factor": f}, settle_from="settle", timeout=3600))
+        pts.append(
+            Point(
+                f"ks{f:g}",
+                QUICK,
+                [*common, f"run.duration={duration}", f"charge.k_s={K_S_PAPER * f:.6g}"],
+                {"k_s_factor": f},
+                settle_from="settle",
+                timeout=3600,
+            )
+        )
     return pts
 
 
@@ -78,10 +117,18 @@ def failure_points(recs: list[dict]) -> dict[str, float | None]:
     return {
         "gain_above_1": first(lambda r: finite(r.get("max_gain")) and r["max_gain"] > 1),
         "gain_above_2": first(lambda r: finite(r.get("max_gain")) and r["max_gain"] > 2),
-        "not_proportional": first(lambda r: slope is not None and finite(r.get("k_c_fixed"))
-                                  and r["k_c_fixed"] / (slope * r["k_s"]) < 0.95),
-        "bed_overshoot": first(lambda r: finite(r.get("sigma_final"))
-                               and r["sigma_final"] > 1.05 * r["sigma_inf_analytic"]),
+        "not_proportional": first(
+            lambda r: (
+                slope is not None
+                and finite(r.get("k_c_fixed"))
+                and r["k_c_fixed"] / (slope * r["k_s"]) < 0.95
+            )
+        ),
+        "bed_overshoot": first(
+            lambda r: (
+                finite(r.get("sigma_final")) and r["sigma_final"] > 1.05 * r["sigma_inf_analytic"]
+            )
+        ),
     }
 
 
@@ -101,61 +148,102 @@ def plot(recs: list[dict], out: Path) -> None:
     ks = [r["k_s"] for r in ok]
     base = next((r for r in ok if r["k_s_factor"] == 1.0), None)
     ax = axs[0]
-    ax.errorbar(ks, [r.get("k_c_fixed") for r in ok],
-                yerr=[r.get("k_c_fixed_err") or 0 for r in ok], fmt="o-",
-                label="k_c, σ_∞ fixed at ε0ΔW/(ξz)")
+    ax.errorbar(
+        ks,
+        [r.get("k_c_fixed") for r in ok],
+        yerr=[r.get("k_c_fixed_err") or 0 for r in ok],
+        fmt="o-",
+        label="k_c, σ_∞ fixed at ε0ΔW/(ξz)",
+    )
     free = [r for r in ok if r.get("fit_ok") and finite(r.get("k_c"))]
-    ax.errorbar([r["k_s"] for r in free], [r["k_c"] for r in free],
-                yerr=[r.get("k_c_err") or 0 for r in free], fmt="s--", label="k_c, free fit")
+    ax.errorbar(
+        [r["k_s"] for r in free],
+        [r["k_c"] for r in free],
+        yerr=[r.get("k_c_err") or 0 for r in free],
+        fmt="s--",
+        label="k_c, free fit",
+    )
     lin = next((r for r in ok if finite(r.get("k_c_fixed"))), None)
     if lin:
         xs = [min(ks), max(ks)]
-        ax.plot(xs, [lin["k_c_fixed"] * x / lin["k_s"] for x in xs], "k:", lw=1,
-                label=f"k_c ∝ k_s (through k_s = {lin['k_s']:g})")
+        ax.plot(
+            xs,
+            [lin["k_c_fixed"] * x / lin["k_s"] for x in xs],
+            "k:",
+            lw=1,
+            label=f"k_c ∝ k_s (through k_s = {lin['k_s']:g})",
+        )
     del base
-    ax.set(xscale="log", yscale="log", xlabel="k_s [C m⁻² V⁻¹]", ylabel="k_c [1/s]",
-           title="charging rate")
+    ax.set(
+        xscale="log",
+        yscale="log",
+        xlabel="k_s [C m⁻² V⁻¹]",
+        ylabel="k_c [1/s]",
+        title="charging rate",
+    )
     ax = axs[1]
-    s_an = next((r["sigma_inf_analytic"] for r in ok if finite(r.get("sigma_inf_analytic"))),
-                6.13e-6)
+    s_an = next(
+        (r["sigma_inf_analytic"] for r in ok if finite(r.get("sigma_inf_analytic"))), 6.13e-6
+    )
     ax.plot(ks, [r["sigma_final"] / s_an for r in ok], "o-", label="σ_p at the end / σ_∞ analytic")
-    ax.errorbar([r["k_s"] for r in free], [r["sigma_inf"] / s_an for r in free],
-                yerr=[(r.get("sigma_inf_err") or 0) / s_an for r in free], fmt="s--",
-                label="fitted σ_∞ / analytic")
+    ax.errorbar(
+        [r["k_s"] for r in free],
+        [r["sigma_inf"] / s_an for r in free],
+        yerr=[(r.get("sigma_inf_err") or 0) / s_an for r in free],
+        fmt="s--",
+        label="fitted σ_∞ / analytic",
+    )
     ax.axhline(1.0, color="k", lw=0.8)
     ax.axhspan(0.95, 1.05, color="0.9")
-    ax.set(xscale="log", xlabel="k_s [C m⁻² V⁻¹]", ylabel="ratio [-]",
-           title="equilibrium density")
+    ax.set(xscale="log", xlabel="k_s [C m⁻² V⁻¹]", ylabel="ratio [-]", title="equilibrium density")
     ax = axs[2]
     ax.plot(ks, [r.get("max_gain") for r in ok], "o-", label="largest g (f_tribo[5])")
     ax.axhline(1, color="tab:orange", ls="--", lw=1, label="g = 1: overshoot")
     ax.axhline(2, color="tab:red", ls="--", lw=1, label="g = 2: divergence")
     ax2 = ax.twinx()
-    frac = [(r.get("overshoots") or 0) / max(1.0, (r.get("wall_collisions") or 0)
-                                             + (r.get("pair_collisions") or 0)) for r in ok]
+    frac = [
+        (r.get("overshoots") or 0)
+        / max(1.0, (r.get("wall_collisions") or 0) + (r.get("pair_collisions") or 0))
+        for r in ok
+    ]
     ax2.plot(ks, frac, "x:", color="tab:purple")
     ax2.set_ylabel("transfers with g > 1 / collisions", color="tab:purple")
-    ax.set(xscale="log", yscale="log", xlabel="k_s [C m⁻² V⁻¹]", ylabel="largest g [-]",
-           title="per-transfer gain")
+    ax.set(
+        xscale="log",
+        yscale="log",
+        xlabel="k_s [C m⁻² V⁻¹]",
+        ylabel="largest g [-]",
+        title="per-transfer gain",
+    )
     fails = failure_points(recs)
     for a in axs:
-        for key, color, txt in (("gain_above_1", "tab:orange", "g>1"),
-                                ("gain_above_2", "tab:red", "g>2"),
-                                ("not_proportional", "tab:green", "k_c ∝ k_s −5 %")):
+        for key, color, txt in (
+            ("gain_above_1", "tab:orange", "g>1"),
+            ("gain_above_2", "tab:red", "g>2"),
+            ("not_proportional", "tab:green", "k_c ∝ k_s −5 %"),
+        ):
             f = fails.get(key)
             if f is not None:
                 a.axvline(K_S_PAPER * f, color=color, lw=0.8, ls=":")
-                a.annotate(f"fails: {txt}", xy=(K_S_PAPER * f, 0.02),
-                           xycoords=("data", "axes fraction"), rotation=90, fontsize=7,
-                           color=color, ha="right", va="bottom")
+                a.annotate(
+                    f"fails: {txt}",
+                    xy=(K_S_PAPER * f, 0.02),
+                    xycoords=("data", "axes fraction"),
+                    rotation=90,
+                    fontsize=7,
+                    color=color,
+                    ha="right",
+                    va="bottom",
+                )
         for r in bad:
-            a.axvline(r.get("k_s") or K_S_PAPER * r.get("k_s_factor", 1), color="tab:red",
-                      lw=1.5)
+            a.axvline(r.get("k_s") or K_S_PAPER * r.get("k_s_factor", 1), color="tab:red", lw=1.5)
         a.legend(fontsize=7, loc="best")
     m = (ok or recs or [{}])[0].get("machine", machine_note())
-    fig.suptitle(f"k_s sweep: 40 × pei2015-dmax-III (8 spheres), E×1e-4 + impact area "
-                 f"correction, {ok[0]['duration'] if ok else '?'} s at 30 rpm; {m.get('cpu')}",
-                 fontsize=9)
+    fig.suptitle(
+        f"k_s sweep: 40 × pei2015-dmax-III (8 spheres), E×1e-4 + impact area "
+        f"correction, {ok[0]['duration'] if ok else '?'} s at 30 rpm; {m.get('cpu')}",
+        fontsize=9,
+    )
     fig.tight_layout()
     fig.savefig(out, dpi=110)
     plt.close(fig)
@@ -164,8 +252,12 @@ def plot(recs: list[dict], out: Path) -> None:
 def main(argv: list[str] | None = None) -> int:
     p = common_args(__doc__.splitlines()[0])
     p.add_argument("--duration", type=float, default=1.0, help="rotation span [s] (1.0)")
-    p.add_argument("--factors", type=str, default=",".join(f"{f:g}" for f in FACTORS),
-                   help="k_s / 0.02 values, comma separated")
+    p.add_argument(
+        "--factors",
+        type=str,
+        default=",".join(f"{f:g}" for f in FACTORS),
+        help="k_s / 0.02 values, comma separated",
+    )
     a = p.parse_args(argv)
     factors = tuple(float(x) for x in a.factors.split(","))
     pts = points(a.duration, factors)
@@ -174,16 +266,25 @@ def main(argv: list[str] | None = None) -> int:
         for q in pts:
             print(q.name, q.overrides, q.settle_from)
         return 0
-    recs = collect(pts, sweep) if a.plot_only else run_points(pts, sweep, a.engine, a.jobs,
-                                                              a.force)
+    recs = collect(pts, sweep) if a.plot_only else run_points(pts, sweep, a.engine, a.jobs, a.force)
     recs = [r for r in recs if r.get("role") != "settle"]
     a.out.mkdir(parents=True, exist_ok=True)
     write_csv(recs, a.out / "gain.csv", COLUMNS)
     fails = failure_points(recs)
-    (a.out / "gain.json").write_text(json.dumps({
-        "scene": "cases/quick.toml", "duration": a.duration, "k_s_paper": K_S_PAPER,
-        "failure_factor": fails,
-        "max_gain_per_k_s": _gain_slope(recs), "machine": machine_note()}, indent=2) + "\n")
+    (a.out / "gain.json").write_text(
+        json.dumps(
+            {
+                "scene": "cases/quick.toml",
+                "duration": a.duration,
+                "k_s_paper": K_S_PAPER,
+                "failure_factor": fails,
+                "max_gain_per_k_s": _gain_slope(recs),
+                "machine": machine_note(),
+            },
+            indent=2,
+        )
+        + "\n"
+    )
     plot(recs, a.out / "gain.png")
     print(f"wrote {a.out}/gain.csv, gain.png, gain.json; failures (k_s/0.02): {fails}")
     return 0
@@ -191,8 +292,11 @@ def main(argv: list[str] | None = None) -> int:
 
 def _gain_slope(recs: list[dict]) -> float | None:
     """Median of largest-g / k_s over the finished points [1/(C m⁻² V⁻¹)]."""
-    vals = sorted(r["max_gain"] / r["k_s"] for r in recs
-                  if r.get("status") == "ok" and finite(r.get("max_gain")) and r.get("k_s"))
+    vals = sorted(
+        r["max_gain"] / r["k_s"]
+        for r in recs
+        if r.get("status") == "ok" and finite(r.get("max_gain")) and r.get("k_s")
+    )
     return vals[len(vals) // 2] if vals else None
 
 

@@ -44,6 +44,9 @@ def build(out: Path) -> dict[str, Any]:
         "scene": "cases/quick.toml (40 pei2015-dmax-III particles, drum 3 mm x 5 mm, 30 rpm)",
         "machine": machine_note(),
     }
+    noise = out / "noise.json"
+    if noise.is_file():
+        table["noise_relative_std"] = json.loads(noise.read_text()).get("relative_std")
     sp = _read(out / "spheres.csv")
     if sp is not None:
         table["spheres"] = [

@@ -257,3 +257,16 @@ def test_advise_notes_unconverged_charts():
     assert any("not converged in N" in n for n in adv.notes)
     assert any("not converged in stiffness" in n for n in adv.notes)
     assert any("particles.spheres = 8" in w for w in adv.warnings)
+
+
+def test_tolerance_widens_to_twice_the_run_to_run_scatter():
+    table = _table(calibration=0.2)
+    # k_c at N = 2 is 7.5 % off: outside 5 %, inside 2 × 4 % = 8 %
+    table["noise_relative_std"] = 0.04
+    adv = advise(_case(), table)
+    assert adv.detail["tolerance"] == pytest.approx(0.08)
+    assert adv.nspheres == 2
+    assert any("scatter" in n for n in adv.notes)
+    table["noise_relative_std"] = 0.01  # below half the tolerance: 5 % stays
+    adv = advise(_case(), table)
+    assert adv.detail["tolerance"] == 0.05 and adv.nspheres == 4

@@ -5,7 +5,7 @@ how the charging rate k_c moves with each shortcut. Its results are a small JSON
 (``docs/results/advise_table.json``, written by ``benchmarks/study_summary.py``):
 
 ```
-{"tolerance": 0.05,
+{"tolerance": 0.05, "noise_relative_std": 0.04,
  "spheres":   [{"n": 1, "k_c": ..., "status": "ok", "wall_per_sim_s": ...}, ...],
  "stiffness": {"impact": [{"scale": 1e-4, "k_c": ..., "status": "ok"}, ...], "none": [...]},
  "timestep":  {"drum":   [{"fraction": 0.05, "k_c": ..., "status": "ok"}, ...],
@@ -14,7 +14,9 @@ how the charging rate k_c moves with each shortcut. Its results are a small JSON
  "gain":      {"calibration": ..., "scene_k_s": 0.02}}
 ```
 
-The rule (:func:`advise`), each part independent:
+The rule (:func:`advise`), each part independent. The tolerance is ``tolerance`` (5 %),
+or twice the measured run-to-run scatter of k_c (``noise_relative_std``) when that is
+larger, since smaller differences cannot be told from chance:
 
 - **spheres N**: the reference is the largest N that ran; walking down from it, N is
   sound while every N from it up to the reference has |k_c / k_c,ref − 1| ≤ tolerance.
@@ -348,6 +350,12 @@ def advise(case: CaseSettings, table: Mapping[str, Any]) -> Advice:
         f"charts measured on {table.get('scene', 'the study scene')}; for "
         "another scene they are an extrapolation"
     ]
+    noise = table.get("noise_relative_std")
+    if isinstance(noise, (int, float)) and math.isfinite(noise) and 2.0 * noise > tol:
+        notes.append(f"run-to-run scatter of k_c is {noise:.1%}: differences below 2 × that "
+                     f"({2 * noise:.1%}) are not resolved, so that is the tolerance used "
+                     f"instead of {tol:.0%}")
+        tol = 2.0 * float(noise)
     detail: dict[str, Any] = {"tolerance": tol}
 
     n, n_ref, n_fail = cheapest_spheres(table.get("spheres", []), tol)

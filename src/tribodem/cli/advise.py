@@ -7,19 +7,31 @@ import argparse
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
-        "advise", help="cheapest spheres/stiffness/timestep keeping k_c within 5 %, and "
+        "advise",
+        help="cheapest spheres/stiffness/timestep keeping k_c within 5 %, and "
         "warnings for settings past a failure point",
         description="Read CASE (with --set overrides), then apply the rule of "
         "tribodem.advise to the measured study charts (docs/results/advise_table.json): "
         "the fewest primary spheres, the softest stiffness scale and the largest timestep "
         "fraction whose k_c stays within the tolerance of the converged value, and a "
         "warning for every setting past a failure point (predicted gain g > 1 or 2, "
-        "timestep above the stable fraction, ...). SI units.")
+        "timestep above the stable fraction, ...). SI units.",
+    )
     p.add_argument("case", help="case file (.toml), e.g. cases/pei2015-dmax-I.toml")
-    p.add_argument("--set", dest="overrides", action="append", default=[],
-                   metavar="TABLE.KEY=VALUE", help="override one case value (repeatable)")
-    p.add_argument("--table", default=None, metavar="JSON",
-                   help="measured table (default: docs/results/advise_table.json)")
+    p.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="TABLE.KEY=VALUE",
+        help="override one case value (repeatable)",
+    )
+    p.add_argument(
+        "--table",
+        default=None,
+        metavar="JSON",
+        help="measured table (default: docs/results/advise_table.json)",
+    )
     p.add_argument("--json", action="store_true", help="print the advice as JSON")
     p.add_argument("--strict", action="store_true", help="exit 1 when there is a warning")
     p.set_defaults(func=handler)
@@ -38,18 +50,26 @@ def handler(args: argparse.Namespace) -> int:
         print(dump_json(adv.to_dict()))
     else:
         c = adv.case
-        print(f"case {c.name}: N = {c.nspheres}, stiffness scale {c.stiffness_scale:g} "
-              f"(correction {c.correction}), dt = {c.dt_fraction:.3g} t_R, "
-              f"predicted largest gain {_g(adv.predicted_gain)}")
+        print(
+            f"case {c.name}: N = {c.nspheres}, stiffness scale {c.stiffness_scale:g} "
+            f"(correction {c.correction}), dt = {c.dt_fraction:.3g} t_R, "
+            f"predicted largest gain {_g(adv.predicted_gain)}"
+        )
         tol = adv.detail["tolerance"]
         print(f"cheapest settings keeping k_c within {tol:.0%} of converged:")
-        print(f"  spheres per particle  {_v(adv.nspheres)}  (reference N = "
-              f"{_v(adv.detail.get('nspheres_reference'))})")
-        print(f"  stiffness scale       {_v(adv.stiffness_scale)}  (reference "
-              f"{_v(adv.detail.get('stiffness_reference'))}, correction {c.correction})")
-        print(f"  timestep / t_R        {_v(adv.dt_fraction)}  (first failure "
-              f"{_v(adv.detail.get('dt_first_failure'))}: "
-              f"{adv.detail.get('dt_failure_reason') or '-'})")
+        print(
+            f"  spheres per particle  {_v(adv.nspheres)}  (reference N = "
+            f"{_v(adv.detail.get('nspheres_reference'))})"
+        )
+        print(
+            f"  stiffness scale       {_v(adv.stiffness_scale)}  (reference "
+            f"{_v(adv.detail.get('stiffness_reference'))}, correction {c.correction})"
+        )
+        print(
+            f"  timestep / t_R        {_v(adv.dt_fraction)}  (first failure "
+            f"{_v(adv.detail.get('dt_first_failure'))}: "
+            f"{adv.detail.get('dt_failure_reason') or '-'})"
+        )
         ov = adv.overrides()
         if ov:
             print("apply with: " + " ".join(f"--set '{o}'" for o in ov))
