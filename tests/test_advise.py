@@ -240,9 +240,11 @@ def test_cli_advise_on_a_sphere_case(tmp_path, capsys):
     rec = json.loads(capsys.readouterr().out)
     assert rec["case"]["nspheres"] == 1 and rec["case"]["dt_fraction"] == pytest.approx(0.4)
     text = " ".join(rec["warnings"])
-    assert "particles.spheres = 1" in text and "failure point 0.2" in text
+    assert rec["case"]["sphere_shape"] is True
+    assert "particles.spheres" not in text and "failure point 0.2" in text
     assert "run.stiffness_scale = 0.001" in text
-    assert "particles.spheres=4" in rec["overrides"]
+    assert any("spheres: one primary sphere is exact" in n for n in rec["notes"])
+    assert not any(o.startswith("particles.spheres") for o in rec["overrides"])
     args = parser.parse_args(["advise", str(case), "--table", str(table), "--strict"])
     assert args.func(args) == 1
 
@@ -270,3 +272,15 @@ def test_tolerance_widens_to_twice_the_run_to_run_scatter():
     table["noise_relative_std"] = 0.01  # below half the tolerance: 5 % stays
     adv = advise(_case(), table)
     assert adv.detail["tolerance"] == 0.05 and adv.nspheres == 4
+
+
+def test_sphere_particles_get_no_n_advice_and_large_dt_is_forced():
+    adv = advise(_case(nspheres=1, sphere_shape=True, dt_fraction=0.15), _table(calibration=0.2))
+    assert not any("particles.spheres" in w for w in adv.warnings)
+    assert not any(o.startswith("particles.spheres") for o in adv.overrides())
+    table = _table(calibration=0.2)
+    table["timestep"]["energy"] = [{"fraction": f, "drift_per_s": 0.0} for f in FRACTIONS]
+    adv = advise(_case(), table)
+    assert adv.dt_fraction == 0.5
+    assert "run.timestep=0.5 rayleigh" in adv.overrides()
+    assert "run.force_timestep=true" in adv.overrides()

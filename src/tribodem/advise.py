@@ -68,6 +68,9 @@ __all__ = [
 
 DEFAULT_TABLE = Path(__file__).resolve().parents[2] / "docs" / "results" / "advise_table.json"
 """The measured table of this checkout (written by ``benchmarks/study_summary.py``)."""
+RAYLEIGH_LIMIT = 0.3
+"""The deck's stable-timestep limit (tribodem.case.resolve.RAYLEIGH_LIMIT): above it the
+advice adds ``run.force_timestep=true``."""
 GAIN_OVERSHOOT = 1.0
 """Per-transfer gain above which a transfer overshoots equilibrium [-] (SPEC §4)."""
 GAIN_DIVERGE = 2.0
@@ -99,6 +102,7 @@ class CaseSettings:
     correction: str
     dt_fraction: float
     wall_gain: float
+    sphere_shape: bool = False
 
 
 @dataclass(frozen=True)
@@ -117,7 +121,8 @@ class Advice:
     def overrides(self) -> list[str]:
         """``--set`` strings applying the advice."""
         out = []
-        if self.nspheres is not None and self.nspheres != self.case.nspheres:
+        if (self.nspheres is not None and self.nspheres != self.case.nspheres
+                and not self.case.sphere_shape):
             out.append(f"particles.spheres={self.nspheres}")
         if self.stiffness_scale is not None and not math.isclose(
             self.stiffness_scale, self.case.stiffness_scale
@@ -127,6 +132,8 @@ class Advice:
             self.dt_fraction, self.case.dt_fraction, rel_tol=1e-3
         ):
             out.append(f"run.timestep={self.dt_fraction:g} rayleigh")
+            if self.dt_fraction > RAYLEIGH_LIMIT:
+                out.append("run.force_timestep=true")
         return out
 
     def to_dict(self) -> dict[str, Any]:
@@ -309,6 +316,7 @@ def settings_from_case(res: Any) -> CaseSettings:
         correction=c.area_correction,
         dt_fraction=res.timestep / res.rayleigh_time,
         wall_gain=g,
+        sphere_shape=all(k.kind.shape == "sphere" for k in res.kinds),
     )
 
 
@@ -360,10 +368,12 @@ def advise(case: CaseSettings, table: Mapping[str, Any]) -> Advice:
 
     n, n_ref, n_fail = cheapest_spheres(table.get("spheres", []), tol)
     detail.update(nspheres_reference=n_ref, nspheres_failing=n_fail)
-    if n is not None and n == n_ref:
+    if n is not None and n == n_ref and not case.sphere_shape:
         notes.append(f"k_c is not converged in N: no measured N below {n_ref} is within "
                      f"{tol:.0%} of N = {n_ref}, so N = {n_ref} itself may not be converged")
-    if n is not None and case.nspheres < n:
+    if case.sphere_shape:
+        notes.append("the particles are spheres: one primary sphere is exact, N does not apply")
+    elif n is not None and case.nspheres < n:
         warn.append(
             f"particles.spheres = {case.nspheres}: below N = {n}, the fewest spheres "
             f"whose k_c stays within {tol:.0%} of N = {n_ref}"
