@@ -244,8 +244,11 @@ def findings(rows: list[dict[str, Any]], sweep: Path, name: Any) -> list[str]:
     sig = {
         c: (r.get("sigma_inf"), r.get("sigma_inf_err"))
         for c, r in ok.items()
-        if finite(r.get("sigma_inf"))
+        if finite(r.get("sigma_inf")) and finite(r.get("k_c_err"))
     }
+    if not sig and ok:
+        out.append("same σ_∞: not measured (the spans cover < 0.1 time constant of the free "
+                   "fit, so σ_∞ is not determined; k_c is from the fit with σ_∞ fixed)")
     if sig:
         out.append(
             "same σ_∞ (free fit, µC/m²; analytic 6.13): "
@@ -254,7 +257,7 @@ def findings(rows: list[dict[str, Any]], sweep: Path, name: Any) -> list[str]:
                 for c, (v, e) in sig.items()
             )
         )
-    tau = {c: r.get("t_tau_below_5pct") for c, r in ok.items()}
+    tau = {c: r.get("t_tau_below_5pct") for c, r in ok.items() if c != "pei2015-sphere"}
     if tau:
         out.append(
             "τ below 5 % within 1 s: first time after the peak with τ < 5 %: "
@@ -298,14 +301,19 @@ def markdown(rows: list[dict[str, Any]], title: str) -> str:
                 status = f"ok, {r.get('duration')} s ({r['settings']})"
             elif status != "not yet run":
                 status = f"failed: {r.get('failure')}"
+            free = finite(r.get("k_c_err"))  # the free fit is undetermined on short spans
+            kc_free = (f"{_fmt(r.get('k_c'))} ± {_fmt(r.get('k_c_err'))}" if free
+                       else "not determined" if r["status"] == "ok" else "—")
+            s_free = (f"{_fmt(r.get('sigma_inf'), 1e6)} ± {_fmt(r.get('sigma_inf_err'), 1e6)}"
+                      if free else "not determined" if r["status"] == "ok" else "—")
             out.append(
                 f"| {r['label']} | {_fmt(r.get('d32'), 1e4)} / {_fmt(r['paper_d32'], 1e4, '.2f')}"
                 f" | {_fmt(r.get('sphericity'))} / {_fmt(r['paper_sphericity'])}"
                 f" | {_fmt(r.get('fill_ratio'))} / {_fmt(r['paper_fill'])}"
-                f" | {_fmt(r.get('k_c'))} ± {_fmt(r.get('k_c_err'))}"
+                f" | {kc_free}"
                 f" | {_fmt(r.get('k_c_fixed'))} ± {_fmt(r.get('k_c_fixed_err'))}"
                 f" | {r['paper_k_c']:.2f}"
-                f" | {_fmt(r.get('sigma_inf'), 1e6)} ± {_fmt(r.get('sigma_inf_err'), 1e6)}"
+                f" | {s_free}"
                 f" | {_fmt(r.get('sigma_inf_analytic'), 1e6, '.2f')} | {status} |"
             )
         out.append("")
