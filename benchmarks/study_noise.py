@@ -81,8 +81,9 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     recs = collect(pts, sweep) if a.plot_only else run_points(pts, sweep, a.engine, a.jobs, a.force)
     # two settings can end settling at the same check and give the same bed: count it once
-    kc = sorted({r["k_c_fixed"] for r in recs
-                 if r.get("status") == "ok" and finite(r.get("k_c_fixed"))})
+    kc = sorted(
+        {r["k_c_fixed"] for r in recs if r.get("status") == "ok" and finite(r.get("k_c_fixed"))}
+    )
     summary = {
         "scene": "cases/quick.toml",
         "duration": a.duration,

@@ -247,8 +247,10 @@ def findings(rows: list[dict[str, Any]], sweep: Path, name: Any) -> list[str]:
         if finite(r.get("sigma_inf")) and finite(r.get("k_c_err"))
     }
     if not sig and ok:
-        out.append("same σ_∞: not measured (the spans cover < 0.1 time constant of the free "
-                   "fit, so σ_∞ is not determined; k_c is from the fit with σ_∞ fixed)")
+        out.append(
+            "same σ_∞: not measured (the spans cover < 0.1 time constant of the free "
+            "fit, so σ_∞ is not determined; k_c is from the fit with σ_∞ fixed)"
+        )
     if sig:
         out.append(
             "same σ_∞ (free fit, µC/m²; analytic 6.13): "
@@ -302,10 +304,20 @@ def markdown(rows: list[dict[str, Any]], title: str) -> str:
             elif status != "not yet run":
                 status = f"failed: {r.get('failure')}"
             free = finite(r.get("k_c_err"))  # the free fit is undetermined on short spans
-            kc_free = (f"{_fmt(r.get('k_c'))} ± {_fmt(r.get('k_c_err'))}" if free
-                       else "not determined" if r["status"] == "ok" else "—")
-            s_free = (f"{_fmt(r.get('sigma_inf'), 1e6)} ± {_fmt(r.get('sigma_inf_err'), 1e6)}"
-                      if free else "not determined" if r["status"] == "ok" else "—")
+            kc_free = (
+                f"{_fmt(r.get('k_c'))} ± {_fmt(r.get('k_c_err'))}"
+                if free
+                else "not determined"
+                if r["status"] == "ok"
+                else "—"
+            )
+            s_free = (
+                f"{_fmt(r.get('sigma_inf'), 1e6)} ± {_fmt(r.get('sigma_inf_err'), 1e6)}"
+                if free
+                else "not determined"
+                if r["status"] == "ok"
+                else "—"
+            )
             out.append(
                 f"| {r['label']} | {_fmt(r.get('d32'), 1e4)} / {_fmt(r['paper_d32'], 1e4, '.2f')}"
                 f" | {_fmt(r.get('sphericity'))} / {_fmt(r['paper_sphericity'])}"
@@ -340,8 +352,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--dump-interval", type=float, default=0.05)
     p.add_argument("--tag", default="", help="suffix of the run names (e.g. short)")
     p.add_argument("--estimate", action="store_true", help="print estimated run times only")
-    p.add_argument("--timeout", type=float, default=6 * 3600,
-                   help="wall seconds after which a run is stopped and recorded as failed")
+    p.add_argument(
+        "--timeout",
+        type=float,
+        default=6 * 3600,
+        help="wall seconds after which a run is stopped and recorded as failed",
+    )
     a = p.parse_args(argv)
     cases = [c for c in a.cases.split(",") if c]
     ov = overrides(a.duration, a.stiffness, a.settle_velocity, a.settle_max, a.dump_interval)

@@ -163,39 +163,72 @@ def plot(recs: list[dict[str, Any]], out: Path) -> None:
     fig, axs = plt.subplots(1, 3, figsize=(13, 4.2))
     styles = {"impact": "o-", "none": "s--", "quasistatic": "^:"}
     for c in CORRECTIONS:
-        rows = sorted((r for r in recs if r.get("correction") == c and r.get("status") == "ok"),
-                      key=lambda r: r["stiffness_scale"])
+        rows = sorted(
+            (r for r in recs if r.get("correction") == c and r.get("status") == "ok"),
+            key=lambda r: r["stiffness_scale"],
+        )
         if not rows:
             continue
         x = [r["stiffness_scale"] for r in rows]
-        axs[0].errorbar(x, [r.get("k_c_common") for r in rows],
-                        yerr=[r.get("k_c_common_err") or 0 for r in rows], fmt=styles[c],
-                        label=f"correction {c}")
+        axs[0].errorbar(
+            x,
+            [r.get("k_c_common") for r in rows],
+            yerr=[r.get("k_c_common_err") or 0 for r in rows],
+            fmt=styles[c],
+            label=f"correction {c}",
+        )
         axs[2].plot(x, [r.get("max_gain") for r in rows], styles[c], label=f"largest g, {c}")
         if c == "impact":
             n = [(r.get("natoms") or 320) * r["duration"] for r in rows]
-            axs[1].plot(x, [r.get("wall_collisions", 0) / m for r, m in zip(rows, n, strict=True)],
-                        "o-", label="sphere-wall collisions per sphere per s")
-            axs[1].plot(x, [r.get("pair_collisions", 0) / m for r, m in zip(rows, n, strict=True)],
-                        "s--", label="sphere-sphere collisions per sphere per s")
+            axs[1].plot(
+                x,
+                [r.get("wall_collisions", 0) / m for r, m in zip(rows, n, strict=True)],
+                "o-",
+                label="sphere-wall collisions per sphere per s",
+            )
+            axs[1].plot(
+                x,
+                [r.get("pair_collisions", 0) / m for r, m in zip(rows, n, strict=True)],
+                "s--",
+                label="sphere-sphere collisions per sphere per s",
+            )
             ax2 = axs[1].twinx()
             ax2.plot(x, [r.get("wall_per_sim_s") for r in rows], "k^:", label="wall s / sim s")
             ax2.set_yscale("log")
             ax2.set_ylabel("wall s per simulated s (one rank)")
         for r in rows:
             if r.get("judgement"):
-                axs[0].annotate("✗", (r["stiffness_scale"], r["k_c_common"]), color="tab:red",
-                                fontsize=12, ha="center", va="center")
+                axs[0].annotate(
+                    "✗",
+                    (r["stiffness_scale"], r["k_c_common"]),
+                    color="tab:red",
+                    fontsize=12,
+                    ha="center",
+                    va="center",
+                )
     span = next((r.get("common_span") for r in recs if r.get("common_span")), None)
-    axs[0].set(xscale="log", yscale="log", xlabel="stiffness scale E_DEM / E",
-               ylabel="k_c [1/s]",
-               title=f"k_c, σ_∞ fixed, first {span:.3g} s" if span else "k_c")
-    axs[1].set(xscale="log", xlabel="stiffness scale", ylabel="collisions per sphere per s",
-               title="collision counts (impact runs)")
+    axs[0].set(
+        xscale="log",
+        yscale="log",
+        xlabel="stiffness scale E_DEM / E",
+        ylabel="k_c [1/s]",
+        title=f"k_c, σ_∞ fixed, first {span:.3g} s" if span else "k_c",
+    )
+    axs[1].set(
+        xscale="log",
+        xlabel="stiffness scale",
+        ylabel="collisions per sphere per s",
+        title="collision counts (impact runs)",
+    )
     axs[2].axhline(1, color="tab:orange", lw=0.8, ls="--")
     axs[2].axhline(2, color="tab:red", lw=0.8, ls="--")
-    axs[2].set(xscale="log", yscale="log", xlabel="stiffness scale", ylabel="largest g",
-               title="per-transfer gain (g > 1, 2 dashed)")
+    axs[2].set(
+        xscale="log",
+        yscale="log",
+        xlabel="stiffness scale",
+        ylabel="largest g",
+        title="per-transfer gain (g > 1, 2 dashed)",
+    )
     for r in recs:
         if r.get("status") != "ok":
             for a in axs:
@@ -203,8 +236,11 @@ def plot(recs: list[dict[str, Any]], out: Path) -> None:
     for a in axs:
         a.legend(fontsize=7)
     m = (recs or [{}])[0].get("machine", machine_note())
-    fig.suptitle("stiffness sweep (40 × pei2015-dmax-III, 8 spheres, 30 rpm, dt = 0.15 t_R; ✗: "
-                 f"k_c off by > 5 % of the stiffest run); {m.get('cpu')}", fontsize=9)
+    fig.suptitle(
+        "stiffness sweep (40 × pei2015-dmax-III, 8 spheres, 30 rpm, dt = 0.15 t_R; ✗: "
+        f"k_c off by > 5 % of the stiffest run); {m.get('cpu')}",
+        fontsize=9,
+    )
     fig.tight_layout()
     fig.savefig(out, dpi=110)
     plt.close(fig)

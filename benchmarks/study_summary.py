@@ -102,7 +102,10 @@ def build(out: Path) -> dict[str, Any]:
                 for r in en.itertuples()
             ],
             "drift_limit_per_s": json.loads((out / "timestep.json").read_text()).get(
-                "drift_limit_per_s", 0.25) if (out / "timestep.json").is_file() else 0.25,
+                "drift_limit_per_s", 0.25
+            )
+            if (out / "timestep.json").is_file()
+            else 0.25,
         }
     gn = _read(out / "gain.csv")
     if gn is not None:

@@ -121,8 +121,11 @@ class Advice:
     def overrides(self) -> list[str]:
         """``--set`` strings applying the advice."""
         out = []
-        if (self.nspheres is not None and self.nspheres != self.case.nspheres
-                and not self.case.sphere_shape):
+        if (
+            self.nspheres is not None
+            and self.nspheres != self.case.nspheres
+            and not self.case.sphere_shape
+        ):
             out.append(f"particles.spheres={self.nspheres}")
         if self.stiffness_scale is not None and not math.isclose(
             self.stiffness_scale, self.case.stiffness_scale
@@ -360,17 +363,21 @@ def advise(case: CaseSettings, table: Mapping[str, Any]) -> Advice:
     ]
     noise = table.get("noise_relative_std")
     if isinstance(noise, (int, float)) and math.isfinite(noise) and 2.0 * noise > tol:
-        notes.append(f"run-to-run scatter of k_c is {noise:.1%}: differences below 2 × that "
-                     f"({2 * noise:.1%}) are not resolved, so that is the tolerance used "
-                     f"instead of {tol:.0%}")
+        notes.append(
+            f"run-to-run scatter of k_c is {noise:.1%}: differences below 2 × that "
+            f"({2 * noise:.1%}) are not resolved, so that is the tolerance used "
+            f"instead of {tol:.0%}"
+        )
         tol = 2.0 * float(noise)
     detail: dict[str, Any] = {"tolerance": tol}
 
     n, n_ref, n_fail = cheapest_spheres(table.get("spheres", []), tol)
     detail.update(nspheres_reference=n_ref, nspheres_failing=n_fail)
     if n is not None and n == n_ref and not case.sphere_shape:
-        notes.append(f"k_c is not converged in N: no measured N below {n_ref} is within "
-                     f"{tol:.0%} of N = {n_ref}, so N = {n_ref} itself may not be converged")
+        notes.append(
+            f"k_c is not converged in N: no measured N below {n_ref} is within "
+            f"{tol:.0%} of N = {n_ref}, so N = {n_ref} itself may not be converged"
+        )
     if case.sphere_shape:
         notes.append("the particles are spheres: one primary sphere is exact, N does not apply")
     elif n is not None and case.nspheres < n:
@@ -385,8 +392,10 @@ def advise(case: CaseSettings, table: Mapping[str, Any]) -> Advice:
     if s is None:
         notes.append(f"no stiffness measurement with correction {case.correction!r}")
     elif s == s_ref and len([p for p in stiff if _ok(p)]) > 1:
-        notes.append(f"k_c is not converged in stiffness: no measured scale softer than "
-                     f"{s_ref:g} is within {tol:.0%} of it (correction {case.correction!r})")
+        notes.append(
+            f"k_c is not converged in stiffness: no measured scale softer than "
+            f"{s_ref:g} is within {tol:.0%} of it (correction {case.correction!r})"
+        )
     if s is not None and case.stiffness_scale < s * (1 - 1e-9):
         warn.append(
             f"run.stiffness_scale = {case.stiffness_scale:g} with correction "
