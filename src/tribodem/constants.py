@@ -12,3 +12,21 @@ GRAVITY = 9.81
 
 DEFAULT_DENSITY = 1500.0
 """Particle density of the paper [kg/m³] (Table 3)."""
+
+DUMP_COLUMNS = (
+    "id",
+    "mol",
+    "type",
+    "x",
+    "y",
+    "z",
+    "vx",
+    "vy",
+    "vz",
+    "radius",
+    "f_tribo[1]",
+    "f_tribo[2]",
+    "f_tribo[3]",
+)
+"""Columns of a run directory's ``post/dump.*.txt`` (the run-directory contract;
+``templates/drum.j2`` writes the same list). SI units; f_tribo[1] is the charge [C]."""

@@ -16,25 +16,9 @@ from pathlib import Path
 import numpy as np
 
 from tribodem.analysis.fit import charging_curve
+from tribodem.constants import DUMP_COLUMNS
 
 __all__ = ["DUMP_COLUMNS", "SyntheticRun", "format_frame", "write_synthetic_run"]
-
-DUMP_COLUMNS = (
-    "id",
-    "mol",
-    "type",
-    "x",
-    "y",
-    "z",
-    "vx",
-    "vy",
-    "vz",
-    "radius",
-    "f_tribo[1]",
-    "f_tribo[2]",
-    "f_tribo[3]",
-)
-"""Column layout of the decks' dumps (run directory contract)."""
 
 
 def format_frame(

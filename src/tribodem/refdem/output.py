@@ -14,26 +14,10 @@ from typing import TextIO
 
 import numpy as np
 
+from tribodem.constants import DUMP_COLUMNS
 from tribodem.refdem.engine import Simulation
 
 __all__ = ["DUMP_COLUMNS", "ThermoLog", "write_dump"]
-
-DUMP_COLUMNS = (
-    "id",
-    "mol",
-    "type",
-    "x",
-    "y",
-    "z",
-    "vx",
-    "vy",
-    "vz",
-    "radius",
-    "f_tribo[1]",
-    "f_tribo[2]",
-    "f_tribo[3]",
-)
-"""Columns of a run-directory dump (shared contract)."""
 
 
 def write_dump(sim: Simulation, path: str | Path, box: np.ndarray) -> None:
