@@ -107,9 +107,12 @@ def overrides(
     settle_velocity: float | None,
     settle_max: float | None,
     dump_interval: float,
+    timestep: str | None = None,
 ) -> list[str]:
     """The ``--set`` strings of one reproduction setting."""
     o = [f"run.duration={duration}", f"run.dump_interval={dump_interval}"]
+    if timestep is not None:
+        o.append(f"run.timestep={timestep}")
     if stiffness is not None:
         o.append(f"run.stiffness_scale={stiffness:g}")
     if settle_velocity is not None:
@@ -349,6 +352,11 @@ def main(argv: list[str] | None = None) -> int:
         help="run.settle_velocity [m/s] (default: the case file's, 1e-6)",
     )
     p.add_argument("--settle-max", type=float, default=None, help="run.settle_max_time [s]")
+    p.add_argument(
+        "--timestep",
+        default=None,
+        help="run.timestep, e.g. '0.3 rayleigh' (default: the case file's, 0.15 rayleigh)",
+    )
     p.add_argument("--dump-interval", type=float, default=0.05)
     p.add_argument("--tag", default="", help="suffix of the run names (e.g. short)")
     p.add_argument("--estimate", action="store_true", help="print estimated run times only")
@@ -360,9 +368,12 @@ def main(argv: list[str] | None = None) -> int:
     )
     a = p.parse_args(argv)
     cases = [c for c in a.cases.split(",") if c]
-    ov = overrides(a.duration, a.stiffness, a.settle_velocity, a.settle_max, a.dump_interval)
+    ov = overrides(
+        a.duration, a.stiffness, a.settle_velocity, a.settle_max, a.dump_interval, a.timestep
+    )
     settings = (
         f"{a.duration:g} s, E×{a.stiffness if a.stiffness is not None else 1e-3:g}, "
+        f"dt {a.timestep or '0.15 rayleigh'}, "
         f"settle to {a.settle_velocity if a.settle_velocity is not None else 1e-6:g} m/s"
     )
     if a.estimate or a.dry_run:
@@ -382,7 +393,7 @@ def main(argv: list[str] | None = None) -> int:
         return f"{c}-{a.tag}" if a.tag else c
 
     pts = [
-        Point(name(c), REPO / "cases" / f"{c}.toml", ov, {"case": c}, timeout=6 * 3600)
+        Point(name(c), REPO / "cases" / f"{c}.toml", ov, {"case": c}, timeout=a.timeout)
         for c in cases
     ]
     sweep = a.runs / "reproduce"

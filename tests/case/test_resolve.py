@@ -97,3 +97,23 @@ def test_sphere_tree_fits_are_cached_exactly(write_case, tmp_path, monkeypatch):
     assert np.array_equal(first.kinds[0].geometry.spheres, fresh.kinds[0].geometry.spheres)
     resolve_case(load_case(write_case(), overrides=[*fit, "particles.sphere_seeds=400"]))
     assert len(list(cache_dir().glob("*.npy"))) == 2  # another parameter, another fit
+
+
+def test_sphere_min_radius_reaches_the_fit(write_case, tmp_path, monkeypatch):
+    """particles.sphere_min_radius bounds the volume fit's radii (fraction of D_v).
+
+    The test ellipsoid (semi-axes 120, 100, 80 um) has D_v = 197.3 um and an inscribed
+    radius of 80 um, so a floor of 0.2 D_v = 39.5 um is below the thin-particle cap
+    (half the inscribed radius, 40 um) and applies as given.
+    """
+    monkeypatch.setenv("TRIBODEM_CACHE", str(tmp_path / "cache"))
+    base = ["particles.spheres=6", "particles.sphere_seeds=400"]
+    radii = {}
+    for floor in (0.02, 0.2):
+        over = [*base, f"particles.sphere_min_radius={floor}"]
+        geo = resolve_case(load_case(write_case(), overrides=over)).kinds[0].geometry
+        radii[floor] = geo.spheres[:, 3]
+        d_v = (6.0 * geo.mesh.volume / np.pi) ** (1.0 / 3.0)
+    assert d_v == pytest.approx(2.0 * (1.2e-4 * 1.0e-4 * 0.8e-4) ** (1 / 3), rel=2e-2)
+    assert radii[0.2].min() >= 0.2 * d_v * (1.0 - 1e-6)
+    assert radii[0.02].min() < radii[0.2].min()

@@ -137,7 +137,8 @@ def _fit_key(mesh: trimesh.Trimesh, kind: ParticleKind, seed: int) -> str:
     h.update(np.ascontiguousarray(mesh.vertices, dtype=np.float64).tobytes())
     h.update(np.ascontiguousarray(mesh.faces, dtype=np.int64).tobytes())
     h.update(
-        f"{CACHE_VERSION}|{kind.spheres}|{kind.sphere_fit}|{kind.sphere_seeds}|{seed}".encode()
+        f"{CACHE_VERSION}|{kind.spheres}|{kind.sphere_fit}|{kind.sphere_seeds}|{seed}"
+        f"|{kind.sphere_min_radius!r}".encode()
     )
     return h.hexdigest()[:32]
 
@@ -150,7 +151,12 @@ def _fit_spheres(mesh: trimesh.Trimesh, kind: ParticleKind, seed: int, use_cache
     if use_cache and path.is_file():
         return np.load(path)
     tree = build_sphere_tree(
-        mesh, kind.spheres, fit=kind.sphere_fit, seeds=kind.sphere_seeds, rng=seed
+        mesh,
+        kind.spheres,
+        fit=kind.sphere_fit,
+        seeds=kind.sphere_seeds,
+        rng=seed,
+        min_radius=kind.sphere_min_radius,
     )
     spheres = np.asarray(tree.spheres, dtype=np.float64)
     if use_cache:

@@ -36,6 +36,8 @@ class ParticleKind:
         ``"volume"`` or ``"cover"`` (see :func:`tribodem.spheretree.build_sphere_tree`).
     sphere_seeds : int
         Surface seeds of the sphere-tree fit.
+    sphere_min_radius : float
+        Smallest radius of the volume fit as a fraction of D_v [-].
     density : float
         ρ [kg/m³].
     youngs_modulus : float
@@ -53,6 +55,7 @@ class ParticleKind:
     spheres: int
     sphere_fit: str
     sphere_seeds: int
+    sphere_min_radius: float
     density: float
     youngs_modulus: float
     poisson_ratio: float

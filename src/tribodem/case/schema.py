@@ -119,6 +119,17 @@ PARTICLES = {
     "sphere_seeds": _F(
         "int", 3000, "", "surface seeds of the sphere-tree fit", low=100, high=10**6
     ),
+    "sphere_min_radius": _F(
+        "float",
+        0.05,
+        "",
+        "smallest primary-sphere radius of the volume fit, as a fraction of D_v (a "
+        "tiny sphere sets a tiny timestep: 0.2 costs no IoU on the paper shapes and "
+        "lets dt grow up to 7x)",
+        low=0.0,
+        low_open=True,
+        high=0.45,
+    ),
     "density": _F(
         "float",
         1500.0,
