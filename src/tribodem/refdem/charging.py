@@ -15,17 +15,36 @@ loses it. As in the LIGGGHTS fix (``liggghts_plugin/src/fix_tribocharge.cpp``):
   once) are reported;
 - pair collisions count once per sphere (per-sphere counters) and once per
   pair (global counter).
+
+Optional rolling renewal (``ChargeModel.rolling_renewal`` = F > 0; the
+contract ``briefs/s2/renewal_rule.md``, docs/refdem.md): an enduring contact
+counts as one collision per contact diameter of surface rolled through it.
+Per step a contact persists, with the unit normal n (from sphere i towards
+the contact: pair (x_j - x_i)/|x_j - x_i|, wall minus the outward wall normal)
+and dn = n(now) - n(previous step),
+
+    travel_i = R_i |dn - dt ω_i × n(now)|,   L += max(travel_i, travel_j) (pair)
+                                                or travel_i (wall) [m];
+
+when L >= F 2a, a = √(S/π) with S the current (corrected) contact area, the
+charge moves exactly as at a separation with the S_m since the contact began
+or the last renewal, counts as one collision, and S_m := S, L := 0. F = 0:
+none of this runs (bit-identical to the SPEC model).
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import NDArray
 
+from tribodem.errors import EngineError
 from tribodem.physics.charge import pair_gain, pair_transfer, transfer_gain, wall_transfer
+from tribodem.refdem._vector import cross
 from tribodem.refdem.scene import ChargeModel
 
-__all__ = ["ChargeTracker"]
+__all__ = ["ChargeTracker", "rolled_length"]
 
 Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -38,8 +57,34 @@ def _cap_scale(gain: Array, cap: float) -> Array:
     return np.where(gain > cap, cap / np.where(gain > 0.0, gain, 1.0), 1.0)
 
 
+def rolled_length(radius: Array, dn: Array, omega: Array, n_now: Array, dt: float) -> Array:
+    """Surface of a sphere passing its contact in one step, R |dn - dt ω × n| [m].
+
+    ``radius`` (k,) [m], ``dn`` (k, 3) change of the unit contact normal over the
+    step [-], ``omega`` (k, 3) the sphere's angular velocity [rad/s], ``n_now``
+    (k, 3) the normal now (sphere towards contact) [-], ``dt`` [s]
+    (renewal_rule.md: travel_i).
+    """
+    t = dn - dt * cross(omega, n_now)
+    return radius * np.sqrt(np.einsum("ij,ij->i", t, t))
+
+
 class ChargeTracker:
-    """Charges, running collisions and counters of all primary spheres and walls."""
+    """Charges, running collisions and counters of all primary spheres and walls.
+
+    Parameters
+    ----------
+    model : ChargeModel
+        k_s, gaps, ξ, gain cap, rolling-renewal factor F.
+    a_sp, phi : (n,) float
+        Charged area per primary sphere [m²] and work function [V].
+    wall_phi : (nmesh,) float
+        Work function of each wall mesh [V].
+    charge : (n,) float, optional
+        Initial charges [C] (default zero).
+    dt : float
+        Timestep [s]; needed (> 0) only with rolling renewal.
+    """
 
     def __init__(
         self,
@@ -48,6 +93,7 @@ class ChargeTracker:
         phi: Array,
         wall_phi: Array,
         charge: Array | None = None,
+        dt: float = 0.0,
     ) -> None:
         n = a_sp.shape[0]
         self.model = model
@@ -71,36 +117,116 @@ class ChargeTracker:
         self.n_overshoot = 0
         self._dq = np.zeros(n)
 
+        f = float(getattr(model, "rolling_renewal", 0.0))
+        if not (f >= 0.0 and math.isfinite(f)):
+            raise EngineError(
+                f"reference charge model: rolling_renewal = {f!r}; give a finite factor >= 0 "
+                "(0 switches the renewal off)"
+            )
+        if f > 0.0 and not dt > 0.0:
+            raise EngineError(
+                f"reference charge model: rolling_renewal {f!r} needs the timestep dt > 0 "
+                f"(got {dt!r}); pass dt to ChargeTracker"
+            )
+        self.renewal = f
+        """Rolling-renewal factor F [-] (0: off)."""
+        self.dt = float(dt)
+        # rolled length L [m] and previous normal of the running collisions
+        self.wall_rolled = np.zeros((nmesh, n))
+        self.wall_normal = np.zeros((nmesh, n, 3))
+        self.pair_rolled = np.zeros(0)
+        self.pair_normal = np.zeros((0, 3))
+        self.wall_renewals = np.zeros(n)
+        """Per-sphere wall renewals (included in ``n_wall``) [count]."""
+        self.pair_renewals = np.zeros(n)
+        """Per-sphere pair renewals (included in ``n_pair``) [count]."""
+        self.total_wall_renewals = 0
+        self.total_pair_renewals = 0
+
     # ------------------------------------------------------------------
     def remap_pairs(self, new_keys: IntArray) -> None:
         """Carry running pair collisions over to a rebuilt candidate list (sorted keys)."""
         area = np.zeros(new_keys.shape[0])
+        renew = self.renewal > 0.0
+        if renew:
+            rolled = np.zeros(new_keys.shape[0])
+            normal = np.zeros((new_keys.shape[0], 3))
         if self.pair_keys.size and new_keys.size:
             pos = np.searchsorted(self.pair_keys, new_keys)
             pos = np.minimum(pos, self.pair_keys.size - 1)
             hit = self.pair_keys[pos] == new_keys
             area[hit] = self.pair_area[pos[hit]]
+            if renew:
+                rolled[hit] = self.pair_rolled[pos[hit]]
+                normal[hit] = self.pair_normal[pos[hit]]
         self.pair_area = area
         self.pair_keys = new_keys
+        if renew:
+            self.pair_rolled, self.pair_normal = rolled, normal
 
     def begin_step(self) -> None:
         self._dq[:] = 0.0
 
     def pairs(
-        self, ci: IntArray, cj: IntArray, touch: NDArray[np.bool_], idx: IntArray, area_now: Array
+        self,
+        ci: IntArray,
+        cj: IntArray,
+        touch: NDArray[np.bool_],
+        idx: IntArray,
+        area_now: Array,
+        normal: Array | None = None,
+        omega_i: Array | None = None,
+        omega_j: Array | None = None,
+        rad_i: Array | None = None,
+        rad_j: Array | None = None,
     ) -> None:
         """Update running pair collisions of candidate list (ci, cj).
 
         ``touch`` (ncand,) contact flags, ``idx`` the touching candidates and
-        ``area_now`` their (corrected) contact areas this step [m²].
+        ``area_now`` their (corrected) contact areas this step [m²]. With rolling
+        renewal also, per touching candidate: ``normal`` (k, 3) unit vector from
+        sphere i to sphere j [-], ``omega_i``, ``omega_j`` (k, 3) angular
+        velocities [rad/s] and ``rad_i``, ``rad_j`` (k,) radii [m].
         """
+        renewed = None
+        if self.renewal > 0.0 and idx.size:
+            if normal is None or omega_i is None or omega_j is None:
+                raise EngineError(
+                    "reference ChargeTracker.pairs: rolling_renewal > 0 needs the contact "
+                    "normals, angular velocities and radii of the touching pairs"
+                )
+            assert rad_i is not None and rad_j is not None
+            renewed = self._renew(
+                idx,
+                self.pair_area,
+                self.pair_rolled,
+                self.pair_normal,
+                area_now,
+                normal,
+                np.maximum(
+                    rolled_length(rad_i, normal - self.pair_normal[idx], omega_i, normal, self.dt),
+                    rolled_length(rad_j, normal - self.pair_normal[idx], omega_j, normal, self.dt),
+                ),
+            )
         if idx.size:
             self.pair_area[idx] = np.maximum(self.pair_area[idx], area_now)
+        if renewed is not None and renewed[0].size:
+            sel, now = renewed
+            self._pair_transfer(ci[sel], cj[sel], self.pair_area[sel])
+            self.pair_renewals += np.bincount(ci[sel], minlength=self.q.size)
+            self.pair_renewals += np.bincount(cj[sel], minlength=self.q.size)
+            self.total_pair_renewals += int(sel.size)
+            self.pair_area[sel] = area_now[now]
+            self.pair_rolled[sel] = 0.0
         ended = np.flatnonzero((self.pair_area > 0.0) & ~touch)
         if ended.size == 0:
             return
+        self._pair_transfer(ci[ended], cj[ended], self.pair_area[ended])
+        self.pair_area[ended] = 0.0
+
+    def _pair_transfer(self, i: IntArray, j: IntArray, area: Array) -> None:
+        """Move charge between spheres i and j for pair collisions with S_m ``area`` [m²]."""
         m = self.model
-        i, j, area = ci[ended], cj[ended], self.pair_area[ended]
         gain = pair_gain(m.k_s, area, m.gap_particle, self.a_sp[i], self.a_sp[j])
         dq = pair_transfer(
             self.q[i],
@@ -116,45 +242,109 @@ class ChargeTracker:
         n = self._dq.shape[0]
         self._dq += np.bincount(i, dq, minlength=n) - np.bincount(j, dq, minlength=n)
         self.n_pair += np.bincount(i, minlength=n) + np.bincount(j, minlength=n)
-        self.total_pair_collisions += int(ended.size)
+        self.total_pair_collisions += int(i.size)
         self._tally(gain)
-        self.pair_area[ended] = 0.0
 
-    def walls(self, mesh: int, spheres: IntArray, area_now: Array, overlap_now: Array) -> None:
+    def _renew(
+        self,
+        sel: IntArray,
+        running: Array,
+        rolled: Array,
+        prev_normal: Array,
+        area_now: Array,
+        normal: Array,
+        travel: Array,
+    ) -> tuple[IntArray, IntArray]:
+        """Advance the rolled length of contacts ``sel`` (indices into ``running``).
+
+        Contacts with no running collision (``running`` = 0: first step) start at
+        L = 0; the others add ``travel`` [m]. Every contact stores ``normal`` as
+        its previous normal. Returns the contacts due for a renewal (L >= F 2a,
+        a = √(S/π)) as indices into ``running`` and into ``sel``.
+        """
+        going = running[sel] > 0.0
+        add = np.where(going, travel, 0.0)
+        rolled[sel] = np.where(going, rolled[sel] + add, 0.0)
+        prev_normal[sel] = normal
+        due = going & (rolled[sel] >= self.renewal * 2.0 * np.sqrt(area_now / math.pi))
+        now = np.flatnonzero(due)
+        return sel[now], now
+
+    def walls(
+        self,
+        mesh: int,
+        spheres: IntArray,
+        area_now: Array,
+        overlap_now: Array,
+        normal: Array | None = None,
+        omega: Array | None = None,
+        radius: Array | None = None,
+    ) -> None:
         """Update wall collisions with ``mesh``: ``spheres`` touching it this step
-        (unique) with their largest (corrected) contact areas [m²] and overlaps [m]."""
+        (unique) with their largest (corrected) contact areas [m²] and overlaps [m].
+
+        With rolling renewal also, per touching sphere: ``normal`` (k, 3) the unit
+        vector from the sphere centre towards its (deepest) contact point [-],
+        ``omega`` (k, 3) its angular velocity [rad/s] and ``radius`` (k,) [m].
+        """
         running = self.wall_area[mesh]
         deepest = self.wall_overlap[mesh]
+        renewed = None
+        if self.renewal > 0.0 and spheres.size:
+            if normal is None or omega is None or radius is None:
+                raise EngineError(
+                    "reference ChargeTracker.walls: rolling_renewal > 0 needs the contact "
+                    "normals, angular velocities and radii of the touching spheres"
+                )
+            prev = self.wall_normal[mesh]
+            travel = rolled_length(radius, normal - prev[spheres], omega, normal, self.dt)
+            renewed = self._renew(
+                spheres, running, self.wall_rolled[mesh], prev, area_now, normal, travel
+            )
         touching = np.zeros(running.shape[0], dtype=bool)
         if spheres.size:
             touching[spheres] = True
             running[spheres] = np.maximum(running[spheres], area_now)
             deepest[spheres] = np.maximum(deepest[spheres], overlap_now)
+        if renewed is not None and renewed[0].size:
+            s, now = renewed
+            self._wall_transfer(mesh, s, running[s])
+            self.last_area[s] = running[s]
+            self.last_overlap[s] = deepest[s]
+            self.wall_renewals[s] += 1.0
+            self.total_wall_renewals += int(s.size)
+            running[s] = area_now[now]
+            deepest[s] = overlap_now[now]
+            self.wall_rolled[mesh][s] = 0.0
         ended = np.flatnonzero((running > 0.0) & ~touching)
         if ended.size == 0:
             return
-        m = self.model
         area = running[ended]
-        gain = transfer_gain(m.k_s, area, m.gap_wall, m.image_factor, self.a_sp[ended])
-        dq = wall_transfer(
-            self.q[ended],
-            self.a_sp[ended],
-            area,
-            m.k_s,
-            self.wall_phi[mesh] - self.phi[ended],
-            m.gap_wall,
-            m.image_factor,
-        )
-        dq = dq * _cap_scale(gain, m.gain_cap)
-        self._dq[ended] += dq
-        self.wall_charge[mesh] -= float(dq.sum())
-        self.n_wall[ended] += 1.0
-        self.total_wall_collisions += int(ended.size)
-        self._tally(gain)
+        self._wall_transfer(mesh, ended, area)
         self.last_area[ended] = area
         self.last_overlap[ended] = deepest[ended]
         running[ended] = 0.0
         deepest[ended] = 0.0
+
+    def _wall_transfer(self, mesh: int, s: IntArray, area: Array) -> None:
+        """Move charge from ``mesh`` to spheres ``s`` (unique) with S_m ``area`` [m²]."""
+        m = self.model
+        gain = transfer_gain(m.k_s, area, m.gap_wall, m.image_factor, self.a_sp[s])
+        dq = wall_transfer(
+            self.q[s],
+            self.a_sp[s],
+            area,
+            m.k_s,
+            self.wall_phi[mesh] - self.phi[s],
+            m.gap_wall,
+            m.image_factor,
+        )
+        dq = dq * _cap_scale(gain, m.gain_cap)
+        self._dq[s] += dq
+        self.wall_charge[mesh] -= float(dq.sum())
+        self.n_wall[s] += 1.0
+        self.total_wall_collisions += int(s.size)
+        self._tally(gain)
 
     def end_step(self) -> None:
         self.q += self._dq
@@ -166,8 +356,10 @@ class ChargeTracker:
 
     # ------------------------------------------------------------------
     def global_vector(self) -> list[float]:
-        """``f_tribo[1..6]``: wall charge, particle charge [C], wall and pair
-        collisions, largest gain, transfers with g > 1."""
+        """``f_tribo[1..8+M]`` in the order of ``fix tribocharge``: wall charge,
+        particle charge [C], wall and pair collisions (renewals included), largest
+        gain, transfers with g > 1, the charge of each of the M meshes [C], wall
+        renewals, pair renewals (each pair once) [count]."""
         return [
             float(self.wall_charge.sum()),
             float(self.q.sum()),
@@ -175,4 +367,7 @@ class ChargeTracker:
             float(self.total_pair_collisions),
             self.gain_max,
             float(self.n_overshoot),
+            *(float(c) for c in self.wall_charge),
+            float(self.total_wall_renewals),
+            float(self.total_pair_renewals),
         ]

@@ -109,7 +109,7 @@ class Simulation:
             a_sp = np.concatenate([np.full(tpl[t].nspheres, tpl[t].a_sp) for t in bt])
             phi = np.concatenate([np.full(tpl[t].nspheres, tpl[t].work_function) for t in bt])
             wall_phi = np.array([w.work_function for w in scene.walls], dtype=float)
-            self.tracker = ChargeTracker(ch, a_sp, phi, wall_phi, scene.charge_initial)
+            self.tracker = ChargeTracker(ch, a_sp, phi, wall_phi, scene.charge_initial, self.dt)
         self.charging = bool(charging) and self.tracker is not None
         self._rebuild_pairs()
         self._rebuild_walls()
@@ -279,6 +279,7 @@ class Simulation:
         ends_s, ends_f, ends_t = [], [], []
         tracker = self.tracker
         track = self.charging and update_history and tracker is not None
+        renew = track and tracker is not None and tracker.renewal > 0.0
         if track:
             assert tracker is not None
             tracker.begin_step()
@@ -325,7 +326,10 @@ class Simulation:
                 area = math.pi * (ri * rj / (ri + rj)) * deltan * af
         elif self.pair_shear.size:
             self.pair_shear = np.zeros_like(self.pair_shear)
-        if tracker is not None and track:
+        if tracker is not None and renew and idx.size:
+            # rolling renewal: normal from i to j, body ω of both spheres
+            tracker.pairs(pi, pj, touch, idx, area, -en, omega_s[ii], omega_s[jj], ri, rj)
+        elif tracker is not None and track:
             tracker.pairs(pi, pj, touch, idx, area)
 
         # sphere-wall
@@ -364,7 +368,9 @@ class Simulation:
                 ends_f.append(res.force_i)
                 ends_t.append(res.torque_i)
                 if track:
-                    self._wall_charging(s, wl.mesh[wt[c]], wc.deltan, af)
+                    self._wall_charging(
+                        s, wl.mesh[wt[c]], wc.deltan, af, wc.en if renew else None, omega_s
+                    )
                     walls_done = True
             self.wall_shear = new_wshear
         if tracker is not None and track:
@@ -388,9 +394,22 @@ class Simulation:
         self.fcm += self.mass[:, None] * self.gravity
 
     def _wall_charging(
-        self, s: NDArray[np.int64], mesh: NDArray[np.int64], deltan: Array, af: Array
+        self,
+        s: NDArray[np.int64],
+        mesh: NDArray[np.int64],
+        deltan: Array,
+        af: Array,
+        en: Array | None = None,
+        omega_s: Array | None = None,
     ) -> None:
-        """Largest overlap per (sphere, mesh) this step -> tracker (contacts sorted by sphere)."""
+        """Largest overlap per (sphere, mesh) this step -> tracker (contacts sorted by sphere).
+
+        With ``en`` (wall -> sphere unit normals of the contacts) and ``omega_s``
+        (sphere angular velocities), for rolling renewal: the normal of each
+        sphere's deepest contact (the first in candidate order among equals),
+        turned to point from the sphere towards the wall, and its ω.
+        """
+        assert self.tracker is not None
         for k in range(self.walls.n):
             sel = mesh == k
             sk, dk, ak = s[sel], deltan[sel], af[sel]
@@ -401,8 +420,13 @@ class Simulation:
                 area = math.pi * self.radius[us] * dmax * ak[start]
             else:
                 us, area, dmax = sk, dk, dk
-            assert self.tracker is not None
-            self.tracker.walls(k, us, area, dmax)
+            if en is None or omega_s is None:
+                self.tracker.walls(k, us, area, dmax)
+                continue
+            # sk is sorted, so sorting by (sphere, -overlap) keeps the segments and puts
+            # each sphere's deepest contact first (stable: the first of equals)
+            deep = np.lexsort((-dk, sk))[start] if sk.size else np.zeros(0, dtype=np.int64)
+            self.tracker.walls(k, us, area, dmax, -en[sel][deep], omega_s[us], self.radius[us])
 
     # ------------------------------------------------------------------ integrate
     def step(self, n: int = 1) -> None:

@@ -59,7 +59,7 @@ def _thermo_row(sim: Simulation, charging: bool, charge_start: int) -> list[floa
     ke = sum(sim.kinetic_energy())
     row = [float(sim.step_count), sim.time, float(sim.nspheres), ke, sim.max_sphere_speed()]
     if charging and sim.tracker is not None:
-        row += sim.tracker.global_vector()
+        row += sim.tracker.global_vector()[:6]  # the deck's thermo columns f_tribo[1..6]
         row.append((sim.step_count - charge_start) * sim.dt)
     return row
 

@@ -142,6 +142,10 @@ class ChargeModel:
     stiffness_correction: StiffnessCorrection = "none"
     youngs_real: dict[int, float] | None = None
     """Real Young's modulus per atom type (walls too) for the area correction [Pa]."""
+    rolling_renewal: float = 0.0
+    """Rolling-renewal factor F [-]: an enduring contact also transfers (and counts a
+    collision) each time F contact diameters 2a of surface have rolled through it
+    (``fix tribocharge rolling_renewal F``); 0: off, the SPEC §4 model."""
 
 
 @dataclass
