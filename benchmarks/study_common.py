@@ -254,7 +254,9 @@ def run_point(
         "machine": machine_note(),
         "started": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
     }
-    deck = [*_tribodem(), "deck", str(p.case), "-o", str(run_dir), "--force"]
+    # a sweep point picks its timestep on purpose (dt_fraction and timestep_limit are
+    # recorded): accept one above the stable limit, as `--force` alone did before
+    deck = [*_tribodem(), "deck", str(p.case), "-o", str(run_dir), "--force", "--force-timestep"]
     for o in p.overrides:
         deck += ["--set", o]
     rc, wall, _cpu = _child(deck, log, None)
@@ -309,6 +311,7 @@ def run_point(
             "-o",
             str(run_dir),
             "--force",
+            "--force-timestep",
             "--engine",
             "reference",
             "--quiet",

@@ -3,10 +3,14 @@
 from __future__ import annotations
 
 import argparse
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from tribodem.case.resolve import ResolvedCase
 
 
 def add_case_arguments(p: argparse.ArgumentParser) -> None:
-    """CASE, ``--set`` and ``--force`` (shared by deck and run)."""
+    """CASE, ``--set``, ``--force`` and ``--force-timestep`` (shared by deck and run)."""
     p.add_argument("case", help="case file (.toml), e.g. cases/quick.toml")
     p.add_argument(
         "--set",
@@ -21,7 +25,12 @@ def add_case_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--force",
         action="store_true",
-        help="replace an existing run directory; also accept a timestep above the stable limit",
+        help="replace an existing run directory (its outputs are deleted); nothing else",
+    )
+    p.add_argument(
+        "--force-timestep",
+        action="store_true",
+        help="accept a timestep above the stable limit (same as --set run.force_timestep=true)",
     )
 
 
@@ -46,30 +55,91 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=handler)
 
 
-def render_case(args: argparse.Namespace, run_dir: str, nprocs: int) -> object:
-    """Load, resolve and write the case of ``args`` into ``run_dir``; print a summary."""
+def case_overrides(args: argparse.Namespace) -> list[str]:
+    """The ``--set`` strings of ``args``, plus ``run.force_timestep=true`` for
+    ``--force-timestep`` (last, so it wins)."""
+    extra = ["run.force_timestep=true"] if getattr(args, "force_timestep", False) else []
+    return [*args.overrides, *extra]
+
+
+def unstable_timestep_message(res: ResolvedCase) -> str:
+    """One line: the timestep of ``res`` is above its stable limit, and how to fix or force it.
+
+    The limit is min(0.3 t_R, t_c / 10) (SPEC §3, ``tribodem.case.resolve``).
+    """
+    from tribodem.case.resolve import HERTZ_MIN_STEPS, RAYLEIGH_LIMIT
+
+    c = res.case
+    which = (
+        f"{RAYLEIGH_LIMIT:g} × the Rayleigh time"
+        if res.timestep_limit == RAYLEIGH_LIMIT * res.rayleigh_time
+        else f"1/{HERTZ_MIN_STEPS} of the Hertz impact time"
+    )
+    return (
+        f"{c.source or '<case>'} [run] timestep = {c.run.timestep_spec!r}: "
+        f"{res.timestep:.3g} s is above the stable limit "
+        f"{res.timestep_limit:.3g} s ({which}; Rayleigh time "
+        f"{res.rayleigh_time:.3g} s at E × {c.run.stiffness_scale:g}); lower "
+        "it (e.g. '0.15 rayleigh') or lower run.stiffness_scale, or accept it with "
+        "--force-timestep (same as --set run.force_timestep=true; --force only replaces "
+        "the run directory)"
+    )
+
+
+def check_case(res: ResolvedCase) -> None:
+    """:func:`tribodem.case.check_resolved`, with the unstable-timestep problem worded for
+    this CLI (it names ``--force-timestep``).
+
+    Raises
+    ------
+    CaseError
+        One line per problem (timestep first, then fill and particle size).
+    """
     import dataclasses
+
+    from tribodem.case import check_resolved
+    from tribodem.errors import CaseError
+
+    c = res.case
+    problems = []
+    if res.timestep > res.timestep_limit and not c.run.force_timestep:
+        problems.append(unstable_timestep_message(res))
+        forced = dataclasses.replace(c, run=dataclasses.replace(c.run, force_timestep=True))
+        res = dataclasses.replace(res, case=forced)
+    try:
+        check_resolved(res)
+    except CaseError as exc:
+        problems.append(str(exc))
+    if problems:
+        raise CaseError("\n  ".join(problems))
+
+
+def render_case(args: argparse.Namespace, run_dir: str, nprocs: int) -> object:
+    """Load, resolve and write the case of ``args`` into ``run_dir``; print a summary.
+
+    ``--force`` only replaces an existing run directory; a timestep above the stable
+    limit needs ``--force-timestep`` (or ``--set run.force_timestep=true``).
+    """
     import sys
 
     from tribodem.case import load_case, resolve_case
     from tribodem.deck.cost import estimate_seconds
     from tribodem.deck.rundir import check_run_dir, write_run_dir
 
-    case = load_case(args.case, overrides=args.overrides)
+    case = load_case(args.case, overrides=case_overrides(args))
     check_run_dir(run_dir, args.force)  # before the (slow) geometry
-    if args.force and not case.run.force_timestep:
-        case = dataclasses.replace(case, run=dataclasses.replace(case.run, force_timestep=True))
     print(
         f"tribodem: building the geometry of {case.name} ({len(case.particles)} particle "
         "kind(s); a new sphere-tree fit takes up to a minute, then it is cached)",
         file=sys.stderr,
     )
-    res = resolve_case(case)
+    res = resolve_case(case, check=False)
+    check_case(res)
     deck = write_run_dir(res, run_dir, force=args.force, nprocs=nprocs)
     if res.timestep > res.timestep_limit:
         print(
             f"tribodem: warning: timestep {res.timestep:.3g} s is above the stable limit "
-            f"{res.timestep_limit:.3g} s (forced)",
+            f"{res.timestep_limit:.3g} s (accepted: run.force_timestep = true)",
             file=sys.stderr,
         )
     nparticles = sum(k.kind.count for k in res.kinds)

@@ -38,13 +38,13 @@ def handler(args: argparse.Namespace) -> int:
     import importlib.util
     from pathlib import Path
 
-    from tribodem.cli.deck import render_case
+    from tribodem.cli.deck import case_overrides, render_case
     from tribodem.cli.simulate import run_simulation
 
     if args.output is None:
         from tribodem.case import load_case
 
-        name = load_case(args.case, overrides=args.overrides).name
+        name = load_case(args.case, overrides=case_overrides(args)).name
         Path("runs").mkdir(exist_ok=True)
         args.output = str(Path("runs") / name)
     render_case(args, args.output, max(args.nprocs, 1))

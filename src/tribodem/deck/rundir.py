@@ -29,6 +29,7 @@ __all__ = [
     "check_run_dir",
     "manifest",
     "read_manifest",
+    "rerender_command",
     "update_manifest",
     "write_run_dir",
 ]
@@ -161,8 +162,36 @@ def read_manifest(run_dir: str | Path) -> dict[str, Any]:
         return json.loads(path.read_text())
     except json.JSONDecodeError as exc:
         raise CaseError(
-            f"{path}: not valid JSON ({exc}); re-render with tribodem deck --force"
+            f"{path}: not valid JSON ({exc}); re-render it with `tribodem deck CASE -o "
+            f"{run_dir} --force`"
         ) from None
+
+
+def rerender_command(run_dir: str | Path, info: dict[str, Any] | None = None) -> str:
+    """The ``tribodem deck ... --force`` command that renders ``run_dir`` again.
+
+    It repeats the case file and the ``--set`` overrides of ``run.json``, and adds
+    ``--force-timestep`` when the run's timestep is above its stable limit without the
+    override (runs rendered before ``--force`` stopped implying it). Falls back to
+    ``CASE`` when the manifest does not name the case file.
+    """
+    import shlex
+
+    if info is None:
+        try:
+            info = read_manifest(run_dir)
+        except CaseError:
+            info = {}
+    overrides = [str(o) for o in info.get("overrides") or []]
+    words = ["tribodem", "deck", str(info.get("source") or "CASE"), "-o", str(run_dir), "--force"]
+    for o in overrides:
+        words += ["--set", o]
+    dt, limit = info.get("timestep"), info.get("timestep_limit")
+    forced = any(o.replace(" ", "").lower() == "run.force_timestep=true" for o in overrides)
+    if isinstance(dt, (int, float)) and isinstance(limit, (int, float)) and dt > limit:
+        if not forced:
+            words.append("--force-timestep")
+    return " ".join(shlex.quote(w) for w in words)
 
 
 def update_manifest(run_dir: str | Path, **changes: Any) -> dict[str, Any]:

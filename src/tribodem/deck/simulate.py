@@ -24,7 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from tribodem.deck.render import DECK_NAME
-from tribodem.deck.rundir import LOG_NAME, read_manifest, update_manifest
+from tribodem.deck.rundir import LOG_NAME, read_manifest, rerender_command, update_manifest
 from tribodem.errors import EngineError
 
 __all__ = [
@@ -266,13 +266,13 @@ def simulate(
         raise EngineError(
             f"{run_dir}: this run is complete (done.txt); analyse it with "
             f"`tribodem analyse {run_dir}` or re-render with "
-            f"`tribodem deck CASE -o {run_dir} --force`"
+            f"`{rerender_command(run_dir, info)}`"
         )
     started = (run_dir / LOG_NAME).exists()
     if started and not resume:
         raise EngineError(
             f"{run_dir}: already started ({LOG_NAME} exists); continue it with "
-            "--resume, or re-render with `tribodem deck CASE -o RUN --force`"
+            f"--resume, or re-render with `{rerender_command(run_dir, info)}`"
         )
     start = _read_int(run_dir / "charge_start.txt")
     points = restart_points(run_dir) if resume and start is not None else []
