@@ -238,7 +238,14 @@ def _deck_context(
     # approach + contact (damped contacts last longer: 2 undamped contact times) + a margin
     steps = math.ceil((gap0 / velocity + 2.0 * t_contact) / dt) + 10
     half = 5.0 * diameter
+    # LIGGGHTS (SI units) refuses E > 1e9 Pa without hard_particles, E < 5e6 Pa without
+    # soft_particles: decided from the simulated moduli, as for the drum deck
+    from tribodem.deck.render import HARD_MODULUS, SOFT_MODULUS
+
+    moduli = (params.youngs_particle, params.youngs_wall)
     return {
+        "hard_particles": max(moduli) > HARD_MODULUS,
+        "soft_particles": min(moduli) < SOFT_MODULUS,
         "box": {
             "xlo": -half,
             "xhi": half,
