@@ -284,7 +284,8 @@ class ChargeTracker:
         (unique) with their largest (corrected) contact areas [m²] and overlaps [m].
 
         With rolling renewal also, per touching sphere: ``normal`` (k, 3) the unit
-        vector from the sphere centre towards its (deepest) contact point [-],
+        vector from the sphere centre towards the mesh (the engine gives the
+        overlap-weighted mean over the touched facets, as ``fix tribocharge``) [-],
         ``omega`` (k, 3) its angular velocity [rad/s] and ``radius`` (k,) [m].
         """
         running = self.wall_area[mesh]

@@ -405,9 +405,10 @@ class Simulation:
         """Largest overlap per (sphere, mesh) this step -> tracker (contacts sorted by sphere).
 
         With ``en`` (wall -> sphere unit normals of the contacts) and ``omega_s``
-        (sphere angular velocities), for rolling renewal: the normal of each
-        sphere's deepest contact (the first in candidate order among equals),
-        turned to point from the sphere towards the wall, and its ω.
+        (sphere angular velocities), for rolling renewal: each sphere's contact
+        normal, from its centre towards the wall, is the overlap-weighted mean
+        Σ δ_c (-e_n,c) / |Σ δ_c (-e_n,c)| over its contacts with the mesh (as
+        ``fix tribocharge`` takes it over the touched facets), and its ω.
         """
         assert self.tracker is not None
         for k in range(self.walls.n):
@@ -423,10 +424,12 @@ class Simulation:
             if en is None or omega_s is None:
                 self.tracker.walls(k, us, area, dmax)
                 continue
-            # sk is sorted, so sorting by (sphere, -overlap) keeps the segments and puts
-            # each sphere's deepest contact first (stable: the first of equals)
-            deep = np.lexsort((-dk, sk))[start] if sk.size else np.zeros(0, dtype=np.int64)
-            self.tracker.walls(k, us, area, dmax, -en[sel][deep], omega_s[us], self.radius[us])
+            if sk.size:
+                nsum = np.add.reduceat(-dk[:, None] * en[sel], start, axis=0)
+                normal = nsum / np.sqrt(np.einsum("ij,ij->i", nsum, nsum))[:, None]
+            else:
+                normal = np.zeros((0, 3))
+            self.tracker.walls(k, us, area, dmax, normal, omega_s[us], self.radius[us])
 
     # ------------------------------------------------------------------ integrate
     def step(self, n: int = 1) -> None:
