@@ -22,6 +22,15 @@
      col_wall_overlap_ + m: its largest overlap [m] |
      col_npartner_: number of running sphere-sphere collisions |
      col_partner_ + 2k, +2k+1: partner tag, largest area so far [m^2]
+   and, only with rolling_renewal F > 0 (ncol_base_ = the row length above):
+     col_wall_renew_ + 4m: rolled length L [m] of the running collision with mesh m,
+       + 1..3: its contact normal of the previous step (0 0 0: none yet) |
+     col_pair_renew_ + 4k: the same for partner slot k (normal from the lower to the higher tag)
+
+   Rolling renewal (keyword rolling_renewal F): each step a contact persists, the surface
+   rolled through it, L += R |dn - dt (omega x n)| (pair: the larger of both spheres), and
+   when L >= F 2a (a = sqrt(S/pi), S the current area) the charge moves as at a separation
+   with the S_m so far, then S_m = S, L = 0.  With F = 0 none of this code runs.
 ------------------------------------------------------------------------- */
 
 #include "fix_tribocharge.h"
@@ -66,7 +75,9 @@ const int COL_LAST_AREA = 3;
 const int COL_LAST_OVERLAP = 4;
 const int N_OUTPUT_COLS = 5;
 const int N_GLOBAL_FIXED = 6;
-const double RESTART_VERSION = 1.0;
+const double RESTART_VERSION = 1.0;     // global restart layout without renewal counts
+const double RESTART_VERSION_RENEW = 2.0;  // ... with the renewal counts appended
+const int N_RENEW = 4;                    // renewal doubles per mesh and per partner slot
 // paper values (Pei et al. 2015, Table 3 / SPEC 4), used when a keyword is omitted
 const double DEFAULT_GAP_WALL = 130e-9;      // [m]
 const double DEFAULT_GAP_PARTICLE = 260e-9;  // [m]
@@ -78,13 +89,15 @@ const double DEFAULT_IMAGE_FACTOR = 2.0;     // conductive wall [1]
 FixTribocharge::FixTribocharge(LAMMPS *lmp, int narg, char **arg) :
   Fix(lmp, narg, arg),
   k_s_(-1.0), gap_wall_(DEFAULT_GAP_WALL), gap_pair_(DEFAULT_GAP_PARTICLE),
-  image_factor_(DEFAULT_IMAGE_FACTOR), gain_cap_(0.0), stiffness_mode_(STIFF_NONE),
+  image_factor_(DEFAULT_IMAGE_FACTOR), gain_cap_(0.0), renew_factor_(0.0), renew_(false),
+  stiffness_mode_(STIFF_NONE),
   ntypes_(0), nmesh_(0), init_charge_pending_(false), fix_ms_(NULL), warned_no_history_(false),
   ncol_(0), nmax_(0), col_wall_area_(0), col_wall_overlap_(0), col_npartner_(0), col_partner_(0),
-  state_(NULL), flags_(NULL),
+  ncol_base_(0), col_wall_renew_(0), col_pair_renew_(0), state_(NULL), flags_(NULL),
   n_wall_base_(0.0), n_wall_part_(0.0), n_pair_base_(0.0), n_pair_part_(0.0),
   gmax_base_(0.0), gmax_part_(0.0), n_over_base_(0.0), n_over_part_(0.0),
-  reduced_valid_(false), n_over_warned_(0)
+  n_wall_renew_base_(0.0), n_wall_renew_part_(0.0), n_pair_renew_base_(0.0),
+  n_pair_renew_part_(0.0), reduced_valid_(false), n_over_warned_(0)
 {
   if (!atom->radius_flag)
     error->fix_error(FLERR, this, "requires per-atom radius (atom_style granular)");
@@ -97,7 +110,14 @@ FixTribocharge::FixTribocharge(LAMMPS *lmp, int narg, char **arg) :
   col_wall_overlap_ = col_wall_area_ + nmesh_;
   col_npartner_ = col_wall_overlap_ + nmesh_;
   col_partner_ = col_npartner_ + 1;
-  ncol_ = col_partner_ + 2 * MAXPARTNER;
+  ncol_base_ = col_partner_ + 2 * MAXPARTNER;
+  ncol_ = ncol_base_;
+  renew_ = renew_factor_ > 0.0;
+  if (renew_) {
+    col_wall_renew_ = ncol_base_;
+    col_pair_renew_ = col_wall_renew_ + N_RENEW * nmesh_;
+    ncol_ = col_pair_renew_ + N_RENEW * MAXPARTNER;
+  }
 
   wall_charge_base_.assign(nmesh_, 0.0);
   wall_charge_part_.assign(nmesh_, 0.0);
@@ -107,7 +127,7 @@ FixTribocharge::FixTribocharge(LAMMPS *lmp, int narg, char **arg) :
   create_attribute = 1;
   comm_forward = 1;
   vector_flag = 1;
-  size_vector = N_GLOBAL_FIXED + nmesh_;
+  size_vector = N_GLOBAL_FIXED + nmesh_ + 2;  // + wall and pair renewals
   global_freq = 1;
   extvector = 0;
   peratom_flag = 1;
@@ -258,6 +278,15 @@ void FixTribocharge::parse_args(int narg, char **arg)
       init_charge_name_ = arg[iarg + 1] + 2;
       init_charge_pending_ = true;
       iarg += 2;
+    } else if (std::strcmp(kw, "rolling_renewal") == 0) {
+      renew_factor_ = parse_double(arg, iarg + 1, narg, kw, "dimensionless renewal factor F",
+                                   false);
+      if (renew_factor_ < 0.0) {
+        std::snprintf(msg, sizeof(msg),
+                      "keyword 'rolling_renewal' must be >= 0 (0: off), got %s", arg[iarg + 1]);
+        error->fix_error(FLERR, this, msg);
+      }
+      iarg += 2;
     } else if (std::strcmp(kw, "gain_cap") == 0) {
       if (iarg + 1 < narg && std::strcmp(arg[iarg + 1], "none") == 0) gain_cap_ = 0.0;
       else gain_cap_ = parse_double(arg, iarg + 1, narg, kw, "dimensionless, or 'none'", true);
@@ -266,7 +295,8 @@ void FixTribocharge::parse_args(int narg, char **arg)
       std::snprintf(msg, sizeof(msg),
                     "unknown keyword '%s' (allowed: k_s work_function a_sp gap_wall "
                     "gap_particle image_factor n_meshes meshes wall_work_function "
-                    "stiffness_correction youngs_real gain_cap initial_charge)", kw);
+                    "stiffness_correction youngs_real gain_cap initial_charge rolling_renewal)",
+                    kw);
       error->fix_error(FLERR, this, msg);
     }
   }
@@ -327,6 +357,12 @@ void FixTribocharge::init()
     error->fix_error(FLERR, this, "requires 'atom_modify map array' (partners are found by tag)");
   if (atom->ntypes != ntypes_)
     error->fix_error(FLERR, this, "number of atom types changed since the fix was defined");
+  if (renew_ && !atom->omega_flag)
+    error->fix_error(FLERR, this, "'rolling_renewal' needs per-atom omega (atom_style granular)");
+  if (renew_ && !comm->ghost_velocity)
+    error->fix_error(FLERR, this,
+                     "'rolling_renewal' needs the angular velocity of ghost spheres; add "
+                     "'communicate single vel yes' before the fix");
 
   // exactly one fix multisphere, if any: it gives the body of local and ghost atoms
   fix_ms_ = NULL;
@@ -443,9 +479,15 @@ void FixTribocharge::post_force(int)
   comm->forward_comm_fix(this);  // ghost charges as of the start of this step
   transfers_.clear();
 
-  pair_contacts();
-  end_pair_collisions();
-  for (int m = 0; m < nmesh_; m++) wall_contacts(m);
+  if (renew_) {
+    pair_contacts<true>();
+    end_pair_collisions();
+    for (int m = 0; m < nmesh_; m++) wall_contacts<true>(m);
+  } else {
+    pair_contacts<false>();
+    end_pair_collisions();
+    for (int m = 0; m < nmesh_; m++) wall_contacts<false>(m);
+  }
 
   // every transfer of this step used the charges of its start; apply them now
   for (size_t k = 0; k < transfers_.size(); k++)
@@ -489,6 +531,77 @@ __attribute__((always_inline)) inline void FixTribocharge::record_partner(int i,
 }
 
 /* ----------------------------------------------------------------------
+   record_partner for the renewal path: returns the slot index, is_new = created now
+------------------------------------------------------------------------- */
+
+int FixTribocharge::record_partner_slot(int i, double tag_j, double area, bool &is_new)
+{
+  double *row = state_[i];
+  const int np = flags_[i][0] & 0xff;
+  double *slot = row + col_partner_;
+  for (int k = 0; k < np; k++, slot += 2)
+    if (slot[0] == tag_j) {
+      if (area > slot[1]) slot[1] = area;
+      flags_[i][1] |= 1 << k;
+      is_new = false;
+      return k;
+    }
+  record_partner(i, tag_j, area);
+  is_new = true;
+  return np;
+}
+
+/* ----------------------------------------------------------------------
+   rolling renewal of the running collision of local sphere s with sphere
+   `other` (local or ghost): n is the unit normal from sphere lo to sphere hi
+   (lo, hi = s and other ordered by tag); after the area update of this step
+------------------------------------------------------------------------- */
+
+void FixTribocharge::renew_partner(int s, int other, double tag_other, double area,
+                                   const double *n, int lo, int hi)
+{
+  bool is_new = false;
+  const int k = record_partner_slot(s, tag_other, area, is_new);
+  double *row = state_[s];
+  double *rs = row + col_pair_renew_ + N_RENEW * k;
+  if (is_new || (rs[1] == 0.0 && rs[2] == 0.0 && rs[3] == 0.0)) {
+    // first step of the contact (or a state restarted without renewal): only store n
+    rs[0] = 0.0;
+    rs[1] = n[0];
+    rs[2] = n[1];
+    rs[3] = n[2];
+    return;
+  }
+  const double dn[3] = {n[0] - rs[1], n[1] - rs[2], n[2] - rs[3]};
+  double **omega = atom->omega;
+  double *radius = atom->radius;
+  const double dt = update->dt;
+  const double t_lo = tk::surface_travel(radius[lo], dn, dt, omega[lo], n);
+  const double t_hi = tk::surface_travel(radius[hi], dn, dt, omega[hi], n);
+  rs[0] += std::max(t_lo, t_hi);
+  rs[1] = n[0];
+  rs[2] = n[1];
+  rs[3] = n[2];
+  if (rs[0] < tk::renewal_length(renew_factor_, area)) return;
+
+  // renewal: transfer as at a separation with the S_m so far, then restart S_m and L
+  double *slot = row + col_partner_ + 2 * k;
+  const double s_m = slot[1];
+  const int ts = atom->type[s], to = atom->type[other];
+  const double g = tk::pair_gain(k_s_, s_m, gap_pair_, a_sp_[ts], a_sp_[to]);
+  const double dq = tk::pair_transfer(row[COL_Q], a_sp_[ts], phi_type_[ts], state_[other][COL_Q],
+                                      a_sp_[to], phi_type_[to], s_m, k_s_, gap_pair_) *
+                    tk::gain_cap_scale(g, gain_cap_);
+  transfers_.push_back(std::make_pair(s, dq));
+  row[COL_NPAIR] += 1.0;
+  n_pair_part_ += 1.0;
+  n_pair_renew_part_ += 1.0;
+  tally_gain(g, atom->tag[s] < static_cast<int>(tag_other));  // count each pair once
+  slot[1] = area;
+  rs[0] = 0.0;
+}
+
+/* ----------------------------------------------------------------------
    flags_ entry of atom i rebuilt from its state row
 ------------------------------------------------------------------------- */
 
@@ -504,6 +617,7 @@ int FixTribocharge::flags_from_row(int i) const
    sphere-sphere contacts between different bodies, from pair gran's list
 ------------------------------------------------------------------------- */
 
+template <bool RENEW>
 void FixTribocharge::pair_contacts()
 {
   const int nlocal = atom->nlocal;
@@ -541,8 +655,19 @@ void FixTribocharge::pair_contacts()
                                                        : pair_factor_[type[i] * n1 + type[j]];
       const double area =
         tk::hertz_area(tk::effective_radius(radius[i], radius[j]), overlap) * factor;
-      if (i < nlocal) record_partner(i, static_cast<double>(tag[j]), area);
-      if (j < nlocal) record_partner(j, static_cast<double>(tag[i]), area);
+      if (!RENEW) {
+        if (i < nlocal) record_partner(i, static_cast<double>(tag[j]), area);
+        if (j < nlocal) record_partner(j, static_cast<double>(tag[i]), area);
+      } else {
+        // one orientation on every rank: from the lower to the higher tag (bit-identical
+        // normals, so both owners of a pair take the same renewal decisions)
+        const int lo = tag[i] < tag[j] ? i : j, hi = tag[i] < tag[j] ? j : i;
+        const double dist = std::sqrt(rsq);
+        const double n[3] = {(x[hi][0] - x[lo][0]) / dist, (x[hi][1] - x[lo][1]) / dist,
+                             (x[hi][2] - x[lo][2]) / dist};
+        if (i < nlocal) renew_partner(i, j, static_cast<double>(tag[j]), area, n, lo, hi);
+        if (j < nlocal) renew_partner(j, i, static_cast<double>(tag[i]), area, n, lo, hi);
+      }
     }
   }
 }
@@ -587,6 +712,14 @@ void FixTribocharge::end_pair_collisions()
       slot[0] = last[0];
       slot[1] = last[1];
       last[0] = last[1] = 0.0;
+      if (renew_) {
+        double *rs = row + col_pair_renew_ + N_RENEW * k;
+        double *rl = row + col_pair_renew_ + N_RENEW * (np - 1);
+        for (int c = 0; c < N_RENEW; c++) {
+          rs[c] = rl[c];
+          rl[c] = 0.0;
+        }
+      }
       if ((seen >> (np - 1)) & 1u) seen |= 1u << k;
       else seen &= ~(1u << k);
       seen &= ~(1u << (np - 1));
@@ -598,10 +731,36 @@ void FixTribocharge::end_pair_collisions()
 }
 
 /* ----------------------------------------------------------------------
-   sphere-wall collisions with mesh m: one collision state per sphere and
-   mesh, largest area over touched facets and over time
+   one sphere-wall transfer of local sphere i with mesh m and area S_m [m^2]
+   (at a separation, or at a rolling renewal); updates the counters
 ------------------------------------------------------------------------- */
 
+__attribute__((always_inline)) inline void FixTribocharge::wall_transfer_now(int i, int m,
+                                                                             double area)
+{
+  double *row = state_[i];
+  const int ti = atom->type[i];
+  const double g = tk::wall_gain(k_s_, area, gap_wall_, image_factor_, a_sp_[ti]);
+  const double dq = tk::wall_transfer(row[COL_Q], a_sp_[ti], area, k_s_,
+                                      phi_mesh_[m] - phi_type_[ti], gap_wall_, image_factor_) *
+                    tk::gain_cap_scale(g, gain_cap_);
+  transfers_.push_back(std::make_pair(i, dq));
+  wall_charge_part_[m] -= dq;
+  row[COL_NWALL] += 1.0;
+  row[COL_LAST_AREA] = area;
+  row[COL_LAST_OVERLAP] = row[col_wall_overlap_ + m];
+  n_wall_part_ += 1.0;
+  tally_gain(g, true);
+}
+
+/* ----------------------------------------------------------------------
+   sphere-wall collisions with mesh m: one collision state per sphere and
+   mesh, largest area over touched facets and over time.  RENEW: also the
+   rolled length, with the overlap-weighted mean of the unit vectors from the
+   sphere centre to the closest points of the touched facets as the normal
+------------------------------------------------------------------------- */
+
+template <bool RENEW>
 void FixTribocharge::wall_contacts(int m)
 {
   const int nlocal = atom->nlocal;
@@ -618,6 +777,7 @@ void FixTribocharge::wall_contacts(int m)
   if (hist == NULL) {
     // no contact history: visit every triangle's neighbour atoms
     wall_overlap_.assign(nlocal, 0.0);
+    if (RENEW) wall_normal_.assign(3 * nlocal, 0.0);
     FixNeighlistMesh *nl = meshes_[m]->meshNeighlist();
     const int ntri = mesh->sizeLocal() + mesh->sizeGhost();
     for (int itri = 0; itri < ntri; itri++) {
@@ -628,6 +788,11 @@ void FixTribocharge::wall_contacts(int m)
         const double dn = mesh->resolveTriSphereContactBary(i, itri, radius[i], x[i], delta,
                                                              bary, barysign, true);
         if (dn < 0.0 && -dn > wall_overlap_[i]) wall_overlap_[i] = -dn;
+        if (RENEW && dn < 0.0) {
+          const double w = -dn / std::sqrt(delta[0] * delta[0] + delta[1] * delta[1] +
+                                           delta[2] * delta[2]);
+          for (int d = 0; d < 3; d++) wall_normal_[3 * i + d] += w * delta[d];
+        }
       }
     }
   }
@@ -649,6 +814,7 @@ void FixTribocharge::wall_contacts(int m)
 
   for (int i = 0; i < nlocal; i++) {
     double overlap = 0.0;
+    double nsum[3] = {0.0, 0.0, 0.0};
     if (hist) {
       if (hist->n_partner(i) == 0 && !(flags_[i][0] & bit)) continue;  // the common case
       if (!all && !(mask[i] & groupbit)) continue;
@@ -665,11 +831,18 @@ void FixTribocharge::wall_contacts(int m)
           const double dn = mesh->resolveTriSphereContactBary(i, itri, radius[i], x[i], delta,
                                                                bary, barysign, true);
           if (dn < 0.0 && -dn > overlap) overlap = -dn;
+          if (RENEW && dn < 0.0) {
+            const double w = -dn / std::sqrt(delta[0] * delta[0] + delta[1] * delta[1] +
+                                             delta[2] * delta[2]);
+            for (int d = 0; d < 3; d++) nsum[d] += w * delta[d];
+          }
         }
       }
     } else {
       if (!all && !(mask[i] & groupbit)) continue;
       overlap = wall_overlap_[i];
+      if (RENEW)
+        for (int d = 0; d < 3; d++) nsum[d] = wall_normal_[3 * i + d];
     }
 
     double *row = state_[i];
@@ -678,24 +851,36 @@ void FixTribocharge::wall_contacts(int m)
       const double area = tk::hertz_area(radius[i], overlap) * wall_factor_[m * n1 + type[i]];
       if (area > row[col_wall_area_ + m]) row[col_wall_area_ + m] = area;
       if (overlap > row[col_wall_overlap_ + m]) row[col_wall_overlap_ + m] = overlap;
+      if (RENEW) {
+        double *rs = row + col_wall_renew_ + N_RENEW * m;
+        const double len = std::sqrt(nsum[0] * nsum[0] + nsum[1] * nsum[1] + nsum[2] * nsum[2]);
+        const double n[3] = {nsum[0] / len, nsum[1] / len, nsum[2] / len};
+        if (rs[1] == 0.0 && rs[2] == 0.0 && rs[3] == 0.0) {
+          rs[0] = 0.0;  // first step of the contact: only store n
+        } else {
+          const double dn[3] = {n[0] - rs[1], n[1] - rs[2], n[2] - rs[3]};
+          rs[0] += tk::surface_travel(radius[i], dn, update->dt, atom->omega[i], n);
+        }
+        rs[1] = n[0];
+        rs[2] = n[1];
+        rs[3] = n[2];
+        if (rs[0] >= tk::renewal_length(renew_factor_, area) && rs[0] > 0.0) {
+          wall_transfer_now(i, m, row[col_wall_area_ + m]);
+          n_wall_renew_part_ += 1.0;
+          row[col_wall_area_ + m] = area;
+          row[col_wall_overlap_ + m] = overlap;
+          rs[0] = 0.0;
+        }
+      }
     } else if (row[col_wall_area_ + m] > 0.0) {
-      const double area = row[col_wall_area_ + m];
-      const int ti = type[i];
-      const double g = tk::wall_gain(k_s_, area, gap_wall_, image_factor_, a_sp_[ti]);
-      const double dq = tk::wall_transfer(row[COL_Q], a_sp_[ti], area, k_s_,
-                                          phi_mesh_[m] - phi_type_[ti], gap_wall_,
-                                          image_factor_) *
-                        tk::gain_cap_scale(g, gain_cap_);
-      transfers_.push_back(std::make_pair(i, dq));
-      wall_charge_part_[m] -= dq;
-      row[COL_NWALL] += 1.0;
-      row[COL_LAST_AREA] = area;
-      row[COL_LAST_OVERLAP] = row[col_wall_overlap_ + m];
+      wall_transfer_now(i, m, row[col_wall_area_ + m]);
       row[col_wall_area_ + m] = 0.0;
       row[col_wall_overlap_ + m] = 0.0;
       flags_[i][0] &= ~bit;
-      n_wall_part_ += 1.0;
-      tally_gain(g, true);
+      if (RENEW) {
+        double *rs = row + col_wall_renew_ + N_RENEW * m;
+        rs[0] = rs[1] = rs[2] = rs[3] = 0.0;
+      }
     }
   }
 }
@@ -705,8 +890,11 @@ void FixTribocharge::wall_contacts(int m)
 void FixTribocharge::reduce_globals()
 {
   if (reduced_valid_) return;
+  // reduced_: [m] mesh charges, [M] particle charge, [M+1] wall collisions, [M+2] pair
+  // collisions, [M+3] transfers with g > 1, [M+4] largest g, [M+5] wall renewals,
+  // [M+6] pair renewals (M = nmesh_)
   const int n = nmesh_ + 4;
-  std::vector<double> part(n, 0.0);
+  std::vector<double> part(n + 2, 0.0);
   for (int m = 0; m < nmesh_; m++) part[m] = wall_charge_part_[m];
   double qsum = 0.0;
   for (int i = 0; i < atom->nlocal; i++)
@@ -715,9 +903,15 @@ void FixTribocharge::reduce_globals()
   part[nmesh_ + 1] = n_wall_part_;
   part[nmesh_ + 2] = n_pair_part_;
   part[nmesh_ + 3] = n_over_part_;
-  reduced_.assign(n + 1, 0.0);
-  MPI_Allreduce(&part[0], &reduced_[0], n, MPI_DOUBLE, MPI_SUM, world);
+  part[n] = n_wall_renew_part_;
+  part[n + 1] = n_pair_renew_part_;
+  std::vector<double> sums(n + 2, 0.0);
+  MPI_Allreduce(&part[0], &sums[0], n + 2, MPI_DOUBLE, MPI_SUM, world);
+  reduced_.assign(n + 3, 0.0);
+  for (int k = 0; k < n; k++) reduced_[k] = sums[k];
   MPI_Allreduce(&gmax_part_, &reduced_[n], 1, MPI_DOUBLE, MPI_MAX, world);
+  reduced_[n + 1] = n_wall_renew_base_ + sums[n];
+  reduced_[n + 2] = n_pair_renew_base_ + 0.5 * sums[n + 1];
   for (int m = 0; m < nmesh_; m++) reduced_[m] += wall_charge_base_[m];
   reduced_[nmesh_ + 1] += n_wall_base_;
   reduced_[nmesh_ + 2] = n_pair_base_ + 0.5 * reduced_[nmesh_ + 2];
@@ -729,7 +923,7 @@ void FixTribocharge::reduce_globals()
 /* ----------------------------------------------------------------------
    [1] wall charge [C], [2] particle charge [C], [3] wall collisions,
    [4] pair collisions, [5] largest gain, [6] transfers with g > 1,
-   [6+m] charge of mesh m [C]
+   [6+m] charge of mesh m [C], [6+M+1] wall renewals, [6+M+2] pair renewals
 ------------------------------------------------------------------------- */
 
 double FixTribocharge::compute_vector(int n)
@@ -746,7 +940,9 @@ double FixTribocharge::compute_vector(int n)
     case 3: return reduced_[nmesh_ + 2];
     case 4: return reduced_[nmesh_ + 4];
     case 5: return reduced_[nmesh_ + 3];
-    default: return reduced_[n - N_GLOBAL_FIXED];
+    default:
+      if (n - N_GLOBAL_FIXED < nmesh_) return reduced_[n - N_GLOBAL_FIXED];
+      return reduced_[nmesh_ + 5 + (n - N_GLOBAL_FIXED - nmesh_)];  // renewals
   }
 }
 
@@ -849,11 +1045,17 @@ void FixTribocharge::unpack_restart(int nlocal, int nth)
   int m = 0;
   for (int k = 0; k < nth; k++) m += static_cast<int>(extra[nlocal][m]);
   const int n = static_cast<int>(extra[nlocal][m]) - 1;
-  if (n != ncol_)
+  // rows written without (F = 0) or with rolling renewal are both accepted: renewal state
+  // missing from the file starts at zero (each running contact stores its normal first),
+  // renewal state in the file is dropped when the fix now runs without renewal
+  const int n_renew = ncol_base_ + N_RENEW * (nmesh_ + MAXPARTNER);
+  if (n != ncol_base_ && n != n_renew)
     error->fix_error(FLERR, this,
                      "restart file holds per-atom data of another layout (a different "
                      "'n_meshes' or plugin version); re-declare the fix with the same 'n_meshes'");
-  std::memcpy(state_[nlocal], &extra[nlocal][m + 1], sizeof(double) * ncol_);
+  const int ncopy = std::min(n, ncol_);
+  std::memcpy(state_[nlocal], &extra[nlocal][m + 1], sizeof(double) * ncopy);
+  std::fill(state_[nlocal] + ncopy, state_[nlocal] + ncol_, 0.0);
   flags_[nlocal][0] = flags_from_row(nlocal);
   flags_[nlocal][1] = 0;
 }
@@ -881,13 +1083,19 @@ void FixTribocharge::write_restart(FILE *fp)
   reduced_valid_ = false;
   reduce_globals();  // collective: Modify::write_restart calls every rank
   std::vector<double> list;
-  list.push_back(RESTART_VERSION);
+  // without renewal counts the layout of version 1 (files as before rolling_renewal)
+  const bool renew_counts = reduced_[nmesh_ + 5] != 0.0 || reduced_[nmesh_ + 6] != 0.0;
+  list.push_back(renew_counts ? RESTART_VERSION_RENEW : RESTART_VERSION);
   list.push_back(nmesh_);
   for (int m = 0; m < nmesh_; m++) list.push_back(reduced_[m]);
   list.push_back(reduced_[nmesh_ + 1]);
   list.push_back(reduced_[nmesh_ + 2]);
   list.push_back(reduced_[nmesh_ + 4]);
   list.push_back(reduced_[nmesh_ + 3]);
+  if (renew_counts) {
+    list.push_back(reduced_[nmesh_ + 5]);
+    list.push_back(reduced_[nmesh_ + 6]);
+  }
   if (comm->me == 0) {
     const int size = static_cast<int>(list.size() * sizeof(double));
     std::fwrite(&size, sizeof(int), 1, fp);
@@ -900,7 +1108,7 @@ void FixTribocharge::write_restart(FILE *fp)
 void FixTribocharge::restart(char *buf)
 {
   double *list = reinterpret_cast<double *>(buf);
-  if (list[0] != RESTART_VERSION)
+  if (list[0] != RESTART_VERSION && list[0] != RESTART_VERSION_RENEW)
     error->fix_error(FLERR, this, "restart data written by an incompatible version");
   if (static_cast<int>(list[1]) != nmesh_)
     error->fix_error(FLERR, this,
@@ -915,7 +1123,13 @@ void FixTribocharge::restart(char *buf)
   n_pair_base_ = list[k++];
   gmax_base_ = list[k++];
   n_over_base_ = list[k++];
+  n_wall_renew_base_ = n_pair_renew_base_ = 0.0;
+  if (list[0] == RESTART_VERSION_RENEW) {
+    n_wall_renew_base_ = list[k++];
+    n_pair_renew_base_ = list[k++];
+  }
   n_wall_part_ = n_pair_part_ = gmax_part_ = n_over_part_ = 0.0;
+  n_wall_renew_part_ = n_pair_renew_part_ = 0.0;
   n_over_warned_ = static_cast<bigint>(n_over_base_);
   init_charge_pending_ = false;  // charges come from the restart file
   reduced_valid_ = false;

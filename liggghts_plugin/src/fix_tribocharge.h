@@ -65,6 +65,8 @@ class FixTribocharge : public Fix {
   double gap_pair_;     // cut-off gap z, sphere-sphere [m]
   double image_factor_; // xi for sphere-wall [1]
   double gain_cap_;     // largest gain applied, <= 0: no cap [1]
+  double renew_factor_; // rolling renewal factor F (0: off) [1]
+  bool renew_;          // renew_factor_ > 0: per-contact rolled length is tracked
   int stiffness_mode_;
   int ntypes_;
   std::vector<double> phi_type_;   // work function per atom type [V], index 1..ntypes
@@ -88,6 +90,10 @@ class FixTribocharge : public Fix {
   int ncol_;
   int nmax_;    // rows allocated in state_ and flags_
   int col_wall_area_, col_wall_overlap_, col_npartner_, col_partner_;
+  // rolling renewal only (renew_): per mesh m and per partner slot k, 4 doubles each:
+  // rolled length L [m], previous contact normal n (3) [1] (0 0 0: not yet stored)
+  int ncol_base_;   // row length without the renewal columns (the layout of F = 0)
+  int col_wall_renew_, col_pair_renew_;
   double **state_;
   // compact per-atom state next to each other: [0] mirror of the row, bits 0-7 running pair
   // collisions, bit 8+m running wall collision with mesh m (rebuilt from rows on arrival);
@@ -96,6 +102,7 @@ class FixTribocharge : public Fix {
   std::vector<std::pair<int, double> > transfers_;  // (local atom, dq [C]) of this step
   double n_lost_part_;              // collisions dropped because the partner vanished
   std::vector<double> wall_overlap_;  // current largest overlap per local atom, no-history path
+  std::vector<double> wall_normal_;   // overlap-weighted contact normal, no-history path, renewal
   std::vector<int> tri_index_;        // triangle id -> local index (owned or ghost), per step
 
   // global accumulators: values restored from a restart plus this run's partial sums
@@ -104,6 +111,8 @@ class FixTribocharge : public Fix {
   double n_pair_base_, n_pair_part_;     // part counts each collision twice (both spheres)
   double gmax_base_, gmax_part_;
   double n_over_base_, n_over_part_;
+  double n_wall_renew_base_, n_wall_renew_part_;   // renewals, counted like collisions
+  double n_pair_renew_base_, n_pair_renew_part_;   // part counts each renewal twice
   bool reduced_valid_;
   std::vector<double> reduced_;
   bigint n_over_warned_;
@@ -112,9 +121,13 @@ class FixTribocharge : public Fix {
   double parse_double(char **arg, int iarg, int narg, const char *keyword, const char *unit,
                       bool positive);
   double estar_sim(int ti, int tj);
-  void pair_contacts();
-  void wall_contacts(int imesh);
+  template <bool RENEW> void pair_contacts();
+  template <bool RENEW> void wall_contacts(int imesh);
   void record_partner(int i, double tag_j, double area);
+  int record_partner_slot(int i, double tag_j, double area, bool &is_new);
+  void renew_partner(int s, int other, double tag_other, double area, const double *n, int lo,
+                     int hi);
+  void wall_transfer_now(int i, int m, double area);
   int flags_from_row(int i) const;
   void end_pair_collisions();
   void tally_gain(double g, bool count_overshoot);

@@ -98,6 +98,31 @@ inline double gain_cap_scale(double gain, double cap)
   return (cap > 0.0 && gain > cap) ? cap / gain : 1.0;
 }
 
+/* Rolling renewal (docs/fix_tribocharge.md, keyword rolling_renewal; the rule shared with
+   the reference DEM): surface of sphere i that passes through an enduring contact in one
+   step [m],
+       travel = R |dn - dt (omega x n)|,
+   n the unit contact normal of sphere i now (from its centre towards the contact), dn =
+   n(now) - n(previous step) [1], omega its angular velocity [rad/s], dt the step [s].
+   A sphere rolling without slip on a plane (n fixed, |omega x n| = v/R) gives v dt.
+   Calling it with -n and -dn gives the bit-identical result (negation is exact), so both
+   spheres of a pair may use one orientation of the normal. */
+inline double surface_travel(double r, const double *dn, double dt, const double *omega,
+                             const double *n)
+{
+  const double ex = dn[0] - dt * (omega[1] * n[2] - omega[2] * n[1]);
+  const double ey = dn[1] - dt * (omega[2] * n[0] - omega[0] * n[2]);
+  const double ez = dn[2] - dt * (omega[0] * n[1] - omega[1] * n[0]);
+  return r * std::sqrt(ex * ex + ey * ey + ez * ez);
+}
+
+/* Rolled length after which an enduring contact counts as a new collision, F 2a with
+   a = sqrt(S / pi) the contact radius of the current area S [m^2]; F the renewal factor. */
+inline double renewal_length(double factor, double area)
+{
+  return factor * 2.0 * std::sqrt(area / PI);
+}
+
 }  // namespace kernel
 }  // namespace tribodem
 

@@ -196,6 +196,8 @@ def box_deck(
     steps_after: int = 3000,
     k_s: float = 0.005,
     processors: str = "* * *",
+    tribo_extra: str = "",
+    omega_dump: bool = False,
 ) -> Path:
     """Bodies of 8 spheres bouncing in a closed box (gravity, random start velocities),
     charging against the box walls and each other, at E = 8.7e6 Pa with the impact
@@ -203,7 +205,9 @@ def box_deck(
 
     ``stage="init"``: insert, run ``steps_before`` steps, write ``restart/r1``, run
     ``steps_after`` more (the continuous run). ``stage="restart"``: read ``restart/r1``
-    and run ``steps_after`` steps. Both dump every atom at the end.
+    and run ``steps_after`` steps. Both dump every atom at the end (with ``omega_dump``
+    also ``id mol omegax omegay omegaz`` to ``post/omega.STEP.txt``). ``tribo_extra`` is
+    appended to the fix tribocharge line (e.g. ``rolling_renewal 1``).
     """
     r = CUBE_RADIUS
     half = 12.0 * r
@@ -224,11 +228,17 @@ def box_deck(
         "fix grav all gravity 9.81 vector 0 0 -1\n"
         f"fix tribo all tribocharge k_s {num(k_s)} work_function 4.52 4.70 a_sp 6e-8 6e-8 "
         "gap_wall 130e-9 gap_particle 260e-9 image_factor 2 n_meshes 1 meshes box "
-        "wall_work_function 4.70 stiffness_correction impact youngs_real 8.7e9 2.1e11\n"
+        "wall_work_function 4.70 stiffness_correction impact youngs_real 8.7e9 2.1e11 "
+        f"{tribo_extra}\n"
         "thermo_style custom step atoms f_tribo[1] f_tribo[2] f_tribo[3] f_tribo[4] "
-        "f_tribo[5] f_tribo[6]\n"
+        "f_tribo[5] f_tribo[6] f_tribo[8] f_tribo[9]\n"
         "thermo_modify format float %.17g\nthermo 1000\n"
     )
+    if omega_dump:
+        physics += (
+            f"dump w all custom {steps_after} post/omega.*.txt id mol omegax omegay omegaz\n"
+            'dump_modify w format "%d %d %.17g %.17g %.17g"\n'
+        )
     if stage == "init":
         write_stl(workdir / "box.stl", box_triangles((-half,) * 3, (half,) * 3))
         write_spheres(workdir / "cube.txt", cube_spheres(r))
@@ -358,5 +368,155 @@ def plate_deck(
         + f"run {steps}\n"
     )
     path = workdir / "in.plate"
+    path.write_text(deck, encoding="ascii")
+    return path
+
+
+# ----------------------------------------------------------------------------- rolling renewal
+
+ROLL_RADIUS = 2e-4
+"""Radius of the rolling test spheres [m]."""
+
+
+def write_sphere_data(
+    path: Path,
+    box: tuple[float, float, float, float, float, float],
+    atoms: list[tuple[int, float, tuple[float, float, float], tuple[float, ...]]],
+    ntypes: int = 2,
+) -> None:
+    """``read_data`` file of single spheres (atom_style granular), density 1500 kg/m³.
+
+    ``atoms``: (type, radius [m], position [m], (vx, vy, vz, wx, wy, wz) [m/s, rad/s]).
+    LIGGGHTS 3.8's ``set`` has no ``omega``, so angular velocities come from here.
+    """
+    x0, x1, y0, y1, z0, z1 = box
+    lines = [
+        "tribodem rolling test",
+        "",
+        f"{len(atoms)} atoms",
+        f"{ntypes} atom types",
+        "",
+        f"{num(x0)} {num(x1)} xlo xhi",
+        f"{num(y0)} {num(y1)} ylo yhi",
+        f"{num(z0)} {num(z1)} zlo zhi",
+        "",
+        "Atoms",
+        "",
+    ]
+    for k, (t, r, p, _) in enumerate(atoms, start=1):
+        lines.append(f"{k} {t} {num(2 * r)} 1500 {num(p[0])} {num(p[1])} {num(p[2])}")
+    lines += ["", "Velocities", ""]
+    for k, (_, _, _, vel) in enumerate(atoms, start=1):
+        lines.append(f"{k} " + " ".join(num(v) for v in vel))
+    path.write_text("\n".join(lines) + "\n", encoding="ascii")
+
+
+def rolling_plate_deck(
+    workdir: Path,
+    tribo_extra: str,
+    overlap: float,
+    velocity: float,
+    timestep: float,
+    steps: int,
+    k_s: float = 0.02,
+    a_sp: float = 5.03e-7,
+) -> Path:
+    """One sphere of radius :data:`ROLL_RADIUS` rolling without slip along +x on a flat
+    plate (z = 0) at constant overlap: velocity (v, 0, 0), omega (0, v/R, 0), no friction
+    and ``fix freeze`` (zero force and torque: v, omega and the overlap stay exactly constant).
+
+    ``run steps`` rolls; then the sphere is lifted off (``displace_atoms``) and ``run 2``
+    ends the contact (the separation transfer). ``tribo_extra`` is appended to the fix
+    tribocharge line (e.g. ``rolling_renewal 1``).
+    """
+    r = ROLL_RADIUS
+    # one large triangle: the rolling path (|x| < 1 mm, y = 0) stays on its face
+    write_stl(workdir / "plate.stl", [((-4e-3, -1e-3, 0.0), (4e-3, -1e-3, 0.0), (0.0, 3e-3, 0.0))])
+    write_sphere_data(
+        workdir / "sphere.data",
+        (-4.2e-3, 4.2e-3, -1.2e-3, 3.2e-3, -2e-4, 1e-3),
+        [(1, r, (-1e-3, 0.0, r - overlap), (velocity, 0.0, 0.0, 0.0, velocity / r, 0.0))],
+    )
+    deck = (
+        HEADER
+        + "read_data sphere.data\n"
+        + "neighbor 5e-5 bin\nneigh_modify delay 0\nhard_particles yes\n"
+        + materials((8.7e9, 2.1e11), 0.9, 0.0)
+        + "pair_style gran model hertz tangential history\npair_coeff * *\n"
+        + f"timestep {num(timestep)}\n"
+        + "fix plate all mesh/surface file plate.stl type 2\n"
+        + "fix wall all wall/gran model hertz tangential history mesh n_meshes 1 meshes plate\n"
+        + f"fix tribo all tribocharge k_s {num(k_s)} work_function 4.52 4.70 "
+        + f"a_sp {num(a_sp)} {num(a_sp)} n_meshes 1 meshes plate wall_work_function 4.70 "
+        + f"{tribo_extra}\n"
+        + "fix integr all nve/sphere\n"
+        + "fix hold all freeze\n"
+        + "variable ox equal omegax[1]\nvariable oy equal omegay[1]\nvariable oz equal omegaz[1]\n"
+        + "variable px equal x[1]\nvariable pz equal z[1]\n"
+        + "thermo_style custom step f_tribo[1] f_tribo[2] f_tribo[3] f_tribo[5] f_tribo[8] "
+        + "f_tribo[9] v_px v_pz v_ox v_oy v_oz\n"
+        + f"thermo_modify format float %.17g\nthermo {steps}\n"
+        + f"run {steps}\n"
+        + "displace_atoms all move 0 0 2e-4 units box\n"
+        + "run 2\n"
+    )
+    path = workdir / "in.roll"
+    path.write_text(deck, encoding="ascii")
+    return path
+
+
+def spinning_pair_deck(
+    workdir: Path,
+    tribo_extra: str,
+    radii: tuple[float, float],
+    overlap: float,
+    omegas: tuple[tuple[float, float, float], tuple[float, float, float]],
+    timestep: float,
+    steps: int,
+    q0: float,
+    k_s: float,
+    a_sp: float,
+) -> Path:
+    """Two single spheres (atoms 1 at the origin, 2 above it on +z) overlapping by
+    ``overlap`` [m], at rest but spinning with ``omegas`` [rad/s]; ``fix freeze`` keeps
+    positions, overlap and omegas exactly constant, so the contact endures and its
+    surfaces pass through it at R_i |omega_i x n|. Atom 1 starts with charge ``q0`` [C].
+
+    ``run steps``, then atom 2 is lifted off and ``run steps`` more ends the contact.
+    Dumps ``id type radius f_tribo[1..3]`` at the end of each run.
+    """
+    r1, r2 = radii
+    write_sphere_data(
+        workdir / "pair.data",
+        (-1e-3, 1e-3, -1e-3, 1e-3, -1e-3, 1e-3),
+        [
+            (1, r1, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, *omegas[0])),
+            (1, r2, (0.0, 0.0, r1 + r2 - overlap), (0.0, 0.0, 0.0, *omegas[1])),
+        ],
+    )
+    (workdir / "post").mkdir(exist_ok=True)
+    deck = (
+        HEADER
+        + "read_data pair.data\n"
+        + "neighbor 5e-5 bin\nneigh_modify delay 0\nhard_particles yes\n"
+        + materials((8.7e9, 2.1e11), 0.9, 0.0)
+        + "pair_style gran model hertz tangential history\npair_coeff * *\n"
+        + f"timestep {num(timestep)}\n"
+        + "fix integr all nve/sphere\n"
+        + "fix hold all freeze\n"
+        + f"variable q0 atom (id==1)*{num(q0)}\n"
+        + f"fix tribo all tribocharge k_s {num(k_s)} work_function 4.52 4.70 "
+        + f"a_sp {num(a_sp)} {num(a_sp)} gap_particle 260e-9 initial_charge v_q0 {tribo_extra}\n"
+        + "thermo_style custom step f_tribo[2] f_tribo[4] f_tribo[5] f_tribo[7] f_tribo[8]\n"
+        + f"thermo_modify format float %.17g\nthermo {steps}\n"
+        + f"dump d all custom {steps} post/dump.*.txt id type radius f_tribo[1] f_tribo[2] "
+        + "f_tribo[3]\n"
+        + 'dump_modify d format "%d %d %.17g %.17g %.17g %.17g"\n'
+        + f"run {steps}\n"
+        + "group top id 2\n"
+        + "displace_atoms top move 0 0 2e-4 units box\n"
+        + f"run {steps}\n"
+    )
+    path = workdir / "in.pair"
     path.write_text(deck, encoding="ascii")
     return path

@@ -1,0 +1,260 @@
+"""Rolling renewal (``fix tribocharge ... rolling_renewal F``) against the analytic rule.
+
+The rule (docs/fix_tribocharge.md): each step a contact persists its rolled length grows
+by R |dn - dt (omega x n)| (pair: the larger of both spheres); when it reaches F 2a,
+a = sqrt(S/pi), the charge moves as at a separation with the S_m so far. A sphere
+rolling without slip at speed v on a plate for time T at constant overlap makes
+floor(v T / (F 2a)) renewals (+1 at separation), each moving the charge the fraction
+g = k_s S xi z / (eps0 A_sp) of the way to equilibrium: q_k = q_inf (1 - (1 - g)^k).
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+
+import numpy as np
+import pytest
+from plugin_decks import (
+    ROLL_RADIUS,
+    box_deck,
+    read_last_dump,
+    rolling_plate_deck,
+    spinning_pair_deck,
+    thermo_rows,
+)
+
+from tribodem.engine import run_deck
+from tribodem.physics import charge as charge_law
+
+pytestmark = pytest.mark.liggghts
+
+DT = 1e-7  # [s]
+VELOCITY = 1.0  # rolling speed [m/s]
+FACTOR = 1.5  # renewal factor F
+STEPS = 2000  # rolling steps
+A_SP = 5.03e-7  # charged area of the sphere [m^2]
+K_S = 0.02  # [C m^-2 V^-1]
+DPHI = 4.70 - 4.52  # [V]
+# overlap chosen so that F 2a is 89.9 steps of rolling: the step count of the fix and
+# v T / (F 2a) round to the same whole number of renewals
+STEPS_PER_RENEWAL = 89.9
+OVERLAP = (STEPS_PER_RENEWAL * VELOCITY * DT / (2.0 * FACTOR)) ** 2 / ROLL_RADIUS
+
+
+def _rolled_count(n_contact_steps: int, travel: float, threshold: float) -> int:
+    """Renewals of the rule stepped in IEEE doubles as the fix does: the first contact
+    step only stores the normal, then L += travel each step, renew at L >= threshold."""
+    length, count = 0.0, 0
+    for _ in range(n_contact_steps - 1):
+        length += travel
+        if length >= threshold:
+            count += 1
+            length = 0.0
+    return count
+
+
+def _roll(tmp_path, name, extra):
+    work = tmp_path / name
+    work.mkdir()
+    deck = rolling_plate_deck(work, extra, OVERLAP, VELOCITY, DT, STEPS, k_s=K_S, a_sp=A_SP)
+    rows = thermo_rows(run_deck(deck).stdout)
+    return rows[-1]
+
+
+def test_rolling_sphere_on_plate_matches_analytic_renewals(tmp_path, driver):
+    r = ROLL_RADIUS
+    z0 = r - OVERLAP
+    overlap = -(z0 - r)  # as the fix computes it: distance to the face minus R
+    area = math.pi * r * overlap  # Hertz S = pi R delta [m^2]
+    two_a = 2.0 * math.sqrt(area / math.pi)
+    g = float(charge_law.transfer_gain(K_S, area, 130e-9, 2.0, A_SP))
+    q_inf = float(charge_law.equilibrium_charge_density(DPHI, 130e-9, 2.0)) * A_SP
+    t_roll = STEPS * DT
+    analytic = math.floor(VELOCITY * t_roll / (FACTOR * two_a))
+    stepped = _rolled_count(STEPS, r * math.sqrt((DT * (VELOCITY / r)) ** 2), FACTOR * two_a)
+
+    on = _roll(tmp_path, "on", f"rolling_renewal {FACTOR!r}")
+    off = _roll(tmp_path, "off", "")
+    renewals = on["tribo[8]"]
+    print(
+        f"F = {FACTOR}, 2a = {two_a:.6e} m, v T = {VELOCITY * t_roll:.6e} m: renewals "
+        f"fix {renewals:.0f}, floor(vT/(F 2a)) = {analytic}, stepped rule {stepped}; g = {g:.6f}"
+    )
+    assert analytic >= 10
+    assert renewals == analytic == stepped
+    assert on["tribo[9]"] == 0  # no pair renewals
+    assert on["tribo[3]"] == analytic + 1  # renewals + the separation, as collisions
+    k = analytic + 1
+    q_expected = q_inf * (1.0 - (1.0 - g) ** k)
+    print(f"q after {k} transfers: fix {on['tribo[2]']:.15e} C, analytic {q_expected:.15e} C")
+    assert on["tribo[2]"] == pytest.approx(q_expected, rel=1e-12)
+    assert on["tribo[5]"] == pytest.approx(g, rel=1e-12)
+    assert on["tribo[1]"] == -on["tribo[2]"]
+    # without the keyword: one collision, one transfer, whatever the rolled length
+    assert off["tribo[3]"] == 1 and off["tribo[8]"] == 0
+    assert off["tribo[2]"] == pytest.approx(q_inf * g, rel=1e-12)
+
+
+PAIR_RADII = (1e-4, 1.5e-4)  # [m]
+PAIR_OVERLAP = 1e-7  # [m]
+PAIR_OMEGAS = ((0.0, 8000.0, 0.0), (8000.0, 0.0, 0.0))  # [rad/s]: sphere 2's surface is faster
+PAIR_FACTOR = 2.0
+PAIR_STEPS = 1500
+PAIR_KS = 0.005
+PAIR_ASP = 6.3e-8  # [m^2]
+Q0 = 1e-13  # initial charge of sphere 1 [C]
+
+
+def test_spinning_pair_renews_with_the_faster_surface(tmp_path, driver):
+    r1, r2 = PAIR_RADII
+    deck = spinning_pair_deck(
+        tmp_path,
+        f"rolling_renewal {PAIR_FACTOR!r}",
+        PAIR_RADII,
+        PAIR_OVERLAP,
+        PAIR_OMEGAS,
+        DT,
+        PAIR_STEPS,
+        Q0,
+        PAIR_KS,
+        PAIR_ASP,
+    )
+    rows = thermo_rows(run_deck(deck).stdout)
+    atoms = read_last_dump(tmp_path / "post")
+    dz = r1 + r2 - PAIR_OVERLAP
+    overlap = (r1 + r2) - math.sqrt(dz * dz)
+    area = math.pi * ((r1 * r2) / (r1 + r2)) * overlap  # S = pi R* delta
+    two_a = 2.0 * math.sqrt(area / math.pi)
+    speeds = (r1 * abs(PAIR_OMEGAS[0][1]), r2 * abs(PAIR_OMEGAS[1][0]))  # R |omega x n| [m/s]
+    analytic = math.floor(max(speeds) * PAIR_STEPS * DT / (PAIR_FACTOR * two_a))
+    stepped = _rolled_count(
+        PAIR_STEPS, max(r * math.sqrt((DT * s / r) ** 2) for r, s in zip(PAIR_RADII, speeds)),
+        PAIR_FACTOR * two_a,
+    )
+    g = float(charge_law.pair_gain(PAIR_KS, area, 260e-9, PAIR_ASP, PAIR_ASP))
+    n_renew = rows[-1]["tribo[8]"]
+    print(
+        f"surface speeds {speeds} m/s, 2a = {two_a:.6e} m: pair renewals fix {n_renew:.0f}, "
+        f"floor(vT/(F 2a)) = {analytic}, stepped {stepped}; pair gain g = {g:.6f}"
+    )
+    assert analytic >= 10
+    assert n_renew == analytic == stepped
+    assert rows[-1]["tribo[7]"] == 0  # no wall renewals
+    assert rows[-1]["tribo[4]"] == analytic + 1  # each pair once: renewals + separation
+    assert atoms[1]["f_tribo[3]"] == atoms[2]["f_tribo[3]"] == analytic + 1
+    q1, q2 = atoms[1]["f_tribo[1]"], atoms[2]["f_tribo[1]"]
+    print(f"q1 = {q1:.15e} C, q2 = {q2:.15e} C, (q1 - q2)/q0 = {(q1 - q2) / Q0:.12f}")
+    assert q1 + q2 == pytest.approx(Q0, rel=1e-14)
+    # equal A_sp: the charge difference shrinks by (1 - g) per transfer
+    assert (q1 - q2) / Q0 == pytest.approx((1.0 - g) ** (analytic + 1), rel=1e-12)
+    assert rows[-1]["tribo[5]"] == pytest.approx(g, rel=1e-12)
+
+
+# ---------------------------------------------------------------- box of 40 bodies
+
+BOX_STEPS = 3000
+
+
+def _box(root, extra, name, steps=BOX_STEPS, omega_dump=False):
+    work = root / name
+    work.mkdir()
+    box_deck(
+        work,
+        "init",
+        steps_before=steps,
+        steps_after=steps,
+        tribo_extra=extra,
+        omega_dump=omega_dump,
+    )
+    return work, run_deck(work / "in.box_init")
+
+
+def _array(atoms: dict, column: str) -> np.ndarray:
+    return np.array([atoms[i][column] for i in sorted(atoms)])
+
+
+def test_factor_zero_is_bit_identical_to_no_keyword(tmp_path, driver):
+    runs = {}
+    for name, extra in (("absent", ""), ("zero", "rolling_renewal 0")):
+        work, res = _box(tmp_path, extra, name, steps=1500)
+        rows = [r for r in thermo_rows(res.stdout) if "tribo[1]" in r]
+        runs[name] = (read_last_dump(work / "post"), rows)
+    (a_atoms, a_rows), (z_atoms, z_rows) = runs["absent"], runs["zero"]
+    print(
+        f"no keyword vs rolling_renewal 0: {len(a_rows)} thermo rows, wall collisions "
+        f"{a_rows[-1]['tribo[3]']:.0f}, pair {a_rows[-1]['tribo[4]']:.0f}"
+    )
+    assert a_rows[-1]["tribo[3]"] > 20 and a_rows[-1]["tribo[4]"] > 20
+    assert a_rows == z_rows  # every thermo value, bit for bit
+    assert a_atoms == z_atoms  # every dumped value (charges at %.17g), bit for bit
+    assert a_rows[-1]["tribo[8]"] == 0 and a_rows[-1]["tribo[9]"] == 0
+
+
+@pytest.fixture(scope="module")
+def renewal_box(tmp_path_factory, driver):
+    """With rolling_renewal 1: the continuous run (1 rank) and its restart on 2 ranks."""
+    root = tmp_path_factory.mktemp("renewbox")
+    work, res = _box(root, "rolling_renewal 1", "cont", omega_dump=True)
+    out = {"continuous": (read_last_dump(work / "post"), res.stdout, work)}
+    np2 = root / "np2"
+    np2.mkdir()
+    shutil.copytree(work / "restart", np2 / "restart")
+    shutil.copy(work / "box.stl", np2 / "box.stl")
+    deck = box_deck(np2, "restart", steps_after=BOX_STEPS, tribo_extra="rolling_renewal 1")
+    res2 = run_deck(deck, nprocs=2)
+    out["np2"] = (read_last_dump(np2 / "post"), res2.stdout, np2)
+    return out
+
+
+def test_renewal_conserves_charge_on_two_ranks(renewal_box):
+    atoms, stdout, _ = renewal_box["np2"]
+    assert "on 2 procs" in stdout
+    rows = [r for r in thermo_rows(stdout) if "tribo[1]" in r]
+    worst = max(
+        abs(r["tribo[1]"] + r["tribo[2]"]) / (abs(r["tribo[1]"]) + abs(r["tribo[2]"]))
+        for r in rows
+        if r["tribo[2]"] != 0
+    )
+    last = rows[-1]
+    print(
+        f"2 ranks: wall collisions {last['tribo[3]']:.0f} ({last['tribo[8]']:.0f} renewals), "
+        f"pair {last['tribo[4]']:.0f} ({last['tribo[9]']:.0f} renewals); worst "
+        f"|wall + particles|/(|wall| + |particles|) = {worst:.2e}"
+    )
+    assert last["tribo[8]"] > 20 and last["tribo[9]"] > 20
+    assert worst <= 1e-15
+    assert _array(atoms, "f_tribo[1]").sum() == pytest.approx(last["tribo[2]"], rel=1e-12)
+
+
+def test_renewal_restart_on_two_ranks_reproduces_the_continuous_run(renewal_box):
+    ref, ref_out, _ = renewal_box["continuous"]
+    atoms, out, _ = renewal_box["np2"]
+    assert sorted(ref) == sorted(atoms)
+    q_ref, q = _array(ref, "f_tribo[1]"), _array(atoms, "f_tribo[1]")
+    dq = np.abs(q - q_ref).max() / np.abs(q_ref).max()
+    print(f"restart on 2 ranks vs continuous: max |dq|/max|q| = {dq:.2e}")
+    for column in ("f_tribo[2]", "f_tribo[3]"):
+        assert np.array_equal(_array(atoms, column), _array(ref, column))
+    assert dq <= 1e-12
+    last_ref = [r for r in thermo_rows(ref_out) if "tribo[8]" in r][-1]
+    last = [r for r in thermo_rows(out) if "tribo[8]" in r][-1]
+    for key in ("tribo[3]", "tribo[4]", "tribo[8]", "tribo[9]"):
+        assert last[key] == last_ref[key], key
+
+
+def test_multisphere_copies_the_body_omega_to_its_spheres(renewal_box):
+    """The rule uses each primary sphere's atom omega: fix multisphere sets it to the
+    body's angular velocity (read from the 8 spheres of each body, not all at rest)."""
+    _, _, work = renewal_box["continuous"]
+    dump = max(work.joinpath("post").glob("omega.*.txt"), key=lambda p: int(p.name.split(".")[1]))
+    atoms = read_last_dump(dump)
+    bodies: dict[int, list[tuple[float, float, float]]] = {}
+    for a in atoms.values():
+        bodies.setdefault(int(a["mol"]), []).append((a["omegax"], a["omegay"], a["omegaz"]))
+    spread = max(float(np.ptp(np.array(w), axis=0).max()) for w in bodies.values())
+    largest = max(float(np.abs(np.array(w)).max()) for w in bodies.values())
+    print(f"{len(bodies)} bodies: largest |omega| {largest:.3e} rad/s, spread in a body {spread}")
+    assert len(bodies) == 40 and all(len(w) == 8 for w in bodies.values())
+    assert largest > 1.0
+    assert spread == 0.0
