@@ -57,6 +57,7 @@ __all__ = [
     "Advice",
     "CaseSettings",
     "advise",
+    "case_warnings",
     "cheapest_spheres",
     "largest_timestep",
     "load_table",
@@ -440,3 +441,28 @@ def advise(case: CaseSettings, table: Mapping[str, Any]) -> Advice:
         notes=tuple(notes),
         detail=detail,
     )
+
+
+def case_warnings(res: Any, table: str | Path | None = None) -> tuple[str, ...]:
+    """The warnings of :func:`advise` for a resolved case, for ``tribodem deck|run``.
+
+    Parameters
+    ----------
+    res : ResolvedCase
+    table : path, optional
+        Measured table (default :data:`DEFAULT_TABLE`).
+
+    Returns
+    -------
+    tuple of str
+        Empty when the table does not exist (a checkout without study results); one
+        warning saying so when it exists but cannot be read. Never raises CaseError.
+    """
+    p = Path(table) if table is not None else DEFAULT_TABLE
+    if not p.is_file():
+        return ()
+    try:
+        data = load_table(p)
+    except CaseError as exc:
+        return (f"advice skipped: {exc}",)
+    return advise(settings_from_case(res), data).warnings

@@ -168,3 +168,116 @@ def test_simulate_hints_rerender_with_the_flags_the_run_needs(case_file, tmp_pat
         simulate(run, report=None)
     assert str(exc.value).count("--force") >= 1 and "--resume" in str(exc.value)
     assert f"deck {case} -o {run.resolve()} --force" in str(exc.value)
+
+
+# --- deck-time advice warnings (tribodem.advise on the rendered case) ---------------------
+
+EPS0 = 8.8541878128e-12  # [F/m]
+
+
+def _gain_per_k_s_by_hand(run) -> float:
+    """g / k_s of a wall impact (SPEC §4) from the rendered run alone.
+
+    Whole-particle mass on its largest primary sphere at max(ω D/2, √(2 g D)); with the
+    impact correction the area is that of the real modulus: S = π R δ_max(E*_real),
+    δ_max = (15 m v² / (16 E* √R))^(2/5); g = k_s S ξ z / (ε0 A_sp).
+    """
+    m = _manifest(run)
+    p, drum, ch = m["particle_types"]["1"], m["drum"], m["charge"]
+    assert ch["stiffness_correction"] == "impact" and m["stiffness_scale"] < 1
+    rows = [ln.split() for ln in (run / p["spheres_file"]).read_text().splitlines()]
+    r = max(float(row[3]) for row in rows if row and not row[0].startswith("#"))
+    v = max(drum["omega"] * drum["diameter"] / 2, math.sqrt(2 * 9.81 * drum["diameter"]))
+    e_star = 1 / (
+        (1 - p["poisson_ratio"] ** 2) / p["youngs_modulus"]
+        + (1 - drum["poisson_ratio"] ** 2) / drum["youngs_modulus"]
+    )
+    delta = (15 * p["mass"] * v**2 / (16 * e_star * math.sqrt(r))) ** 0.4
+    return math.pi * r * delta * ch["image_factor"] * ch["gap_wall"] / (EPS0 * p["a_sp"])
+
+
+@pytest.fixture
+def table(tmp_path, monkeypatch):
+    """A measured table with only a gain calibration, as tribodem.advise's default."""
+    import tribodem.advise
+
+    path = tmp_path / "advise_table.json"
+    path.write_text(json.dumps({"tolerance": 0.05, "gain": {"calibration": 0.25}}))
+    monkeypatch.setattr(tribodem.advise, "DEFAULT_TABLE", path)
+    return path
+
+
+def _warnings(err: str) -> list[str]:
+    return [ln for ln in err.splitlines() if ln.startswith("warning: ")]
+
+
+def test_deck_warns_when_the_predicted_gain_diverges(case_file, table, tmp_path, capsys):
+    case = case_file()
+    assert _deck(case, tmp_path / "probe", "--quiet") == 0
+    per_k_s = 0.25 * _gain_per_k_s_by_hand(tmp_path / "probe")  # calibration × g_Hertz / k_s
+    capsys.readouterr()
+    for g, expect in ((3.0, "> 2: repeated transfers diverge"), (1.5, "> 1: transfers overshoot")):
+        assert _deck(case, tmp_path / f"g{g}", "--set", f"charge.k_s={g / per_k_s!r}") == 0
+        captured = capsys.readouterr()
+        warns = _warnings(captured.err)
+        assert len(warns) == 1, warns
+        assert warns[0].startswith(
+            f"warning: charge.k_s: predicted largest gain g ≈ {g:.2g} {expect}"
+        )
+        assert f"tribodem advise {case} --set charge.k_s=" in captured.err
+        assert "warning" not in captured.out
+        # the gain behind the warning is the hand-computed one
+        ks = ["--set", f"charge.k_s={g / per_k_s!r}"]
+        assert main(["advise", str(case), *ks, "--table", str(table), "--json"]) == 0
+        assert json.loads(capsys.readouterr().out)["predicted_gain"] == pytest.approx(g, rel=1e-9)
+    # g = 0.5: nothing to say; --quiet silences even g = 3
+    assert _deck(case, tmp_path / "g0.5", "--set", f"charge.k_s={0.5 / per_k_s!r}") == 0
+    assert _warnings(capsys.readouterr().err) == []
+    assert _deck(case, tmp_path / "q", "--quiet", "--set", f"charge.k_s={3 / per_k_s!r}") == 0
+    assert "warning" not in capsys.readouterr().err
+
+
+def test_advice_is_silent_without_a_table_and_never_fails(
+    case_file, table, tmp_path, capsys, monkeypatch
+):
+    import tribodem.advise
+
+    case = case_file()
+    huge = ["--set", "charge.k_s=10"]  # predicted g > 1: a warning with a table
+    monkeypatch.setattr(tribodem.advise, "DEFAULT_TABLE", tmp_path / "missing.json")
+    assert _deck(case, tmp_path / "a", *huge) == 0
+    assert "warning" not in capsys.readouterr().err
+    bad = tmp_path / "bad.json"
+    bad.write_text("{")
+    monkeypatch.setattr(tribodem.advise, "DEFAULT_TABLE", bad)
+    assert _deck(case, tmp_path / "b", *huge) == 0
+    warns = _warnings(capsys.readouterr().err)
+    assert len(warns) == 1 and "advice skipped" in warns[0] and "not valid JSON" in warns[0]
+
+
+def test_run_quiet_silences_the_advice(case_file, table, tmp_path, capsys):
+    from tribodem.cli.deck import render_case
+
+    case = str(case_file())
+    for quiet, n in (([], 1), (["--quiet"], 0)):
+        args = build_parser().parse_args(
+            ["run", case, "-o", str(tmp_path / f"r{n}"), "--set", "charge.k_s=10", *quiet]
+        )
+        render_case(args, args.output, 1)  # what `run` does before simulating
+        assert len(_warnings(capsys.readouterr().err)) == n
+
+
+def test_quick_case_prints_no_gain_warning(tmp_path, capsys, monkeypatch):
+    from tribodem.advise import DEFAULT_TABLE, load_table
+
+    monkeypatch.delenv("TRIBODEM_CACHE")  # the shared cache: the quick tree is fitted once
+    quick = DEFAULT_TABLE.parents[2] / "cases" / "quick.toml"
+    assert main(["deck", str(quick), "-o", str(tmp_path / "quick")]) == 0
+    err = capsys.readouterr().err
+    assert not [w for w in _warnings(err) if "charge.k_s" in w or "gain" in w]
+    if DEFAULT_TABLE.is_file():  # the measured table of this checkout
+        cal = load_table()["gain"]["calibration"]
+        k_s = _manifest(tmp_path / "quick")["charge"]["k_s"]
+        g = cal * k_s * _gain_per_k_s_by_hand(tmp_path / "quick")
+        print(f"quick: predicted largest gain {g:.3f} (calibration {cal:.3f})")
+        assert g < 1.0

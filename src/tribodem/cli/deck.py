@@ -46,6 +46,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     add_case_arguments(p)
     p.add_argument("-o", "--output", required=True, metavar="RUN", help="run directory to write")
     p.add_argument(
+        "--quiet",
+        action="store_true",
+        help="no advice warnings (settings past a measured failure point, see tribodem advise)",
+    )
+    p.add_argument(
         "--slurm-tasks",
         type=int,
         default=4,
@@ -149,7 +154,31 @@ def render_case(args: argparse.Namespace, run_dir: str, nprocs: int) -> object:
         f"({res.timestep / res.rayleigh_time:.2f} of the Rayleigh time), {res.rotate_steps} "
         f"rotation steps; estimated {estimate_seconds(res, 1) / 60:.1f} min on one rank"
     )
+    if not getattr(args, "quiet", False):
+        print_advice_warnings(res, args)
     return res
+
+
+def print_advice_warnings(res: ResolvedCase, args: argparse.Namespace) -> None:
+    """Print the warnings of ``tribodem advise`` for ``res`` to stderr (``warning:`` lines),
+    nothing when there are none or no measured table (docs/results/advise_table.json)."""
+    import shlex
+    import sys
+
+    from tribodem.advise import case_warnings
+
+    warns = case_warnings(res)
+    for w in warns:
+        print(f"warning: {w}", file=sys.stderr)
+    if warns:
+        cmd = ["tribodem", "advise", str(args.case)]
+        for o in case_overrides(args):
+            cmd += ["--set", o]
+        print(
+            f"tribodem: {len(warns)} warning(s) from the measured charts; "
+            f"`{' '.join(shlex.quote(w) for w in cmd)}` explains them, --quiet hides them",
+            file=sys.stderr,
+        )
 
 
 def handler(args: argparse.Namespace) -> int:
