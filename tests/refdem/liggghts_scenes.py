@@ -57,6 +57,7 @@ class Setup:
     a_sp: float = 6.3e-8
     work_functions: tuple[float, float] = (4.52, 4.70)
     q_first: float = 0.0  # initial charge of each sphere of body 1 [C]
+    rolling_renewal: float = 0.0  # fix tribocharge rolling_renewal F (0: keyword omitted)
 
 
 def _stl(path: Path, tris: np.ndarray) -> None:
@@ -135,14 +136,18 @@ def write_deck(setup: Setup, workdir: Path) -> Path:
     if s.q_first:
         lines.append(f"variable qinit atom (id<={len(s.spheres)})*{num(s.q_first)}")
         init = " initial_charge v_qinit"
+    renew = f" rolling_renewal {num(s.rolling_renewal)}" if s.rolling_renewal else ""
     lines.append(
         f"fix tribo all tribocharge k_s {num(s.k_s)} work_function "
         f"{num(s.work_functions[0])} {num(s.work_functions[1])} a_sp {num(s.a_sp)} "
-        f"{num(s.a_sp)} gap_particle 260e-9{meshes}{init}"
+        f"{num(s.a_sp)} gap_particle 260e-9{meshes}{init}{renew}"
     )
     lines.append(f"dump d all custom {s.dump_every} post/dump.*.txt {COLUMNS}")
     lines.append('dump_modify d first yes sort id format "%d %d %d' + " %.17g" * 10 + '"')
-    lines.append("thermo_style custom step atoms f_tribo[1] f_tribo[2] f_tribo[3] f_tribo[4]")
+    # with renewal the whole global vector: [1..6], mesh charges, wall and pair renewals
+    nglobal = 8 + len(mesh_ids) if s.rolling_renewal else 4
+    cols = " ".join(f"f_tribo[{k}]" for k in range(1, nglobal + 1))
+    lines.append(f"thermo_style custom step atoms {cols}")
     lines.append("thermo_modify format float %.17g")
     lines.append(f"thermo {s.dump_every}")
     lines.append(f"run {s.steps}")
@@ -207,7 +212,7 @@ def reference_scene(setup: Setup, first: np.ndarray) -> Scene:
         timestep=s.timestep,
         walls=walls,
         gravity=(0.0, 0.0, -9.81) if s.gravity else (0.0, 0.0, 0.0),
-        charge=ChargeModel(k_s=s.k_s, gap_particle=260e-9),
+        charge=ChargeModel(k_s=s.k_s, gap_particle=260e-9, rolling_renewal=s.rolling_renewal),
         charge_initial=np.r_[np.full(n, s.q_first), np.zeros(n * (len(s.bodies) - 1))],
     )
 
