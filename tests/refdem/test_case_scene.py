@@ -45,3 +45,24 @@ def test_insertion_places_bodies_without_overlap_inside_the_cylinder():
     other = body[:, None] != body[None, :]
     assert np.all(d[other] >= (rad[:, None] + rad[None, :])[other])
     assert pytest.approx(pos[:, 0].mean(), abs=0.3 * half) == 0.0
+
+
+@pytest.mark.parametrize("factor", [0.0, 0.75])
+def test_scene_from_case_reads_the_rolling_renewal_factor(factor):
+    """``[charge] rolling_renewal`` reaches the reference charge model and its tracker."""
+    from pathlib import Path
+
+    from tribodem.case import load_case, resolve_case
+    from tribodem.refdem import Simulation
+    from tribodem.refdem.case_scene import scene_from_case
+
+    root = Path(__file__).resolve().parents[2]
+    sets = ["particles.shape=sphere", "particles.spheres=1", "particles.count=4"]
+    sets.append(f"charge.rolling_renewal={factor}")
+    res = resolve_case(load_case(root / "cases" / "quick.toml", sets), check=False)
+    assert res.case.charge.rolling_renewal == factor
+    scene = scene_from_case(res)
+    assert scene.charge is not None and scene.charge.rolling_renewal == factor
+    sim = Simulation(scene, charging=False)
+    assert sim.tracker is not None and sim.tracker.renewal == factor
+    assert sim.tracker.dt == scene.timestep

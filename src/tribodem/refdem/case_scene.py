@@ -186,7 +186,7 @@ def scene_from_case(
             gain_cap=ch.gain_cap,
             stiffness_correction=c.area_correction,
             youngs_real=youngs_real,
-            rolling_renewal=float(getattr(ch, "rolling_renewal", 0.0)),
+            rolling_renewal=ch.rolling_renewal,
         )
     from tribodem.constants import GRAVITY
 
