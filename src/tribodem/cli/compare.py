@@ -19,7 +19,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("runs", nargs="+", help="run directories")
     p.add_argument("-o", "--output", default="compare.png", help="PNG (default compare.png)")
-    p.add_argument("--force", action="store_true", help="overwrite --output")
+    p.add_argument("--force", action="store_true", help="overwrite --output and --csv")
     p.add_argument("--json", action="store_true", help="print the table as JSON records")
     p.add_argument(
         "--csv", default=None, metavar="FILE", help="also write the table as CSV (SI units)"

@@ -41,7 +41,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         description="Validate CASE, build the particle geometry (shape, sphere "
         "tree, mass properties) and write RUN/{in.tribodem, particles/, drum.stl, "
         "case.toml, run.json, job.slurm}. Run it with `tribodem simulate RUN` or "
-        "`sbatch RUN/job.slurm`. SI units.",
+        "`sbatch RUN/job.slurm`. Prints the warnings of `tribodem advise` for the case "
+        "(settings past a measured failure point; --quiet hides them). SI units.",
     )
     add_case_arguments(p)
     p.add_argument("-o", "--output", required=True, metavar="RUN", help="run directory to write")
