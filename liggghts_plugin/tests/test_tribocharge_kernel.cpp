@@ -46,6 +46,31 @@ int main()
   check("impact area factor", 1.0 / tk::area_correction(1000.0, 1.0, tk::AREA_EXPONENT_IMPACT),
         std::pow(1000.0, 0.4), 1e-14);
   check("cap scale", tk::gain_cap_scale(2.5, 1.0), 0.4, 1e-15);
+  // rolling renewal: rolling without slip on a plane (n fixed) passes v dt of surface
+  {
+    const double r = 2e-4, v = 1.5, dt = 1e-7;
+    const double n[3] = {0.0, 0.0, -1.0}, dn[3] = {0.0, 0.0, 0.0};
+    const double omega[3] = {0.0, v / r, 0.0};
+    check("rolling on a plane: travel = v dt", tk::surface_travel(r, dn, dt, omega, n), v * dt,
+          1e-15);
+    // co-rotation with the contact (n turns with omega): no surface passes the contact
+    const double w[3] = {0.0, 0.0, 300.0}, n0[3] = {1.0, 0.0, 0.0};
+    const double n1[3] = {std::cos(300.0 * dt), std::sin(300.0 * dt), 0.0};
+    const double dn1[3] = {n1[0] - n0[0], n1[1] - n0[1], n1[2] - n0[2]};
+    const double t_co = tk::surface_travel(r, dn1, dt, w, n1);
+    std::printf("%-40s got %.3e (want ~0, rotation %.3e m)\n", "co-rotating contact: travel",
+                t_co, r * 300.0 * dt);
+    if (!(t_co < 1e-3 * r * 300.0 * dt)) ++failures;
+    // both spheres of a pair may use one orientation of the normal: bit-identical
+    const double m_n[3] = {-n1[0], -n1[1], -n1[2]}, m_dn[3] = {-dn1[0], -dn1[1], -dn1[2]};
+    if (tk::surface_travel(r, dn1, dt, omega, n1) != tk::surface_travel(r, m_dn, dt, omega, m_n)) {
+      std::printf("surface_travel differs under n -> -n\n");
+      ++failures;
+    }
+    // F 2a with a = sqrt(S/pi): S = pi R delta gives 2 F sqrt(R delta)
+    check("renewal length F 2a", tk::renewal_length(1.5, tk::hertz_area(r, 1e-7)),
+          1.5 * 2.0 * std::sqrt(r * 1e-7), 1e-14);
+  }
   std::printf("%d failure(s)\n", failures);
   return failures == 0 ? 0 : 1;
 }

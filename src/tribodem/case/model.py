@@ -140,6 +140,10 @@ class ChargeModel:
         modulus is reduced (see :attr:`Case.area_correction`).
     gain_cap : float
         Largest gain applied per transfer (0: no cap) [-].
+    rolling_renewal : float
+        Rolling-renewal factor F [-]: while a contact endures, its rolled surface length
+        L += R |dn - dt ω × n| per step (pair: the larger of both spheres); at L ≥ F·2a,
+        a = √(S/π), the charge moves as at a separation (docs/fix_tribocharge.md). 0: off.
     """
 
     k_s: float
@@ -148,6 +152,7 @@ class ChargeModel:
     image_factor: float
     stiffness_correction: str
     gain_cap: float
+    rolling_renewal: float = 0.0
 
 
 @dataclass(frozen=True)

@@ -281,6 +281,15 @@ CHARGE = {
         low=0.0,
         high=2.0,
     ),
+    "rolling_renewal": _F(
+        "float",
+        0.0,
+        "",
+        "rolling renewal factor F: an enduring contact counts as a new collision each time "
+        "F contact diameters 2a of surface have rolled through it (0: off, the SPEC model; "
+        "fix tribocharge rolling_renewal)",
+        low=0.0,
+    ),
 }
 
 RUN = {

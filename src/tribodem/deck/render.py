@@ -163,6 +163,8 @@ def deck_context(
         "wall_work_function": drum.work_function,
         "stiffness_correction": c.area_correction,
         "gain_cap": gain_cap,
+        # 0: the keyword is left out (decks of cases without renewal stay as they were)
+        "rolling_renewal": c.charge.rolling_renewal,
         "dump_steps": res.dump_steps,
         "restart_steps": res.restart_steps,
         "rotate_steps": res.rotate_steps,
