@@ -7,6 +7,7 @@ import math
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from tribodem.analysis.base import RunData
 from tribodem.cli import main
@@ -15,7 +16,8 @@ from tribodem.constants import EPSILON_0
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def test_reference_run_directory_serves_the_analysis(tmp_path, capsys):
+@pytest.mark.parametrize("renewal", [0.0, 1.0])
+def test_reference_run_directory_serves_the_analysis(tmp_path, capsys, renewal):
     run = tmp_path / "run"
     sets = [
         "particles.shape=sphere",
@@ -24,6 +26,7 @@ def test_reference_run_directory_serves_the_analysis(tmp_path, capsys):
         "run.duration=0.01",
         "run.settle_max_time=0.03",
         "run.dump_interval=0.005",
+        f"charge.rolling_renewal={renewal}",
     ]
     argv = ["deck", str(ROOT / "cases" / "quick.toml"), "-o", str(run)]
     for s in sets:
@@ -56,4 +59,18 @@ def test_reference_run_directory_serves_the_analysis(tmp_path, capsys):
     assert last.q.max() > 0.0
     assert np.all(last.q <= q_inf * (1 + 1e-9))
     assert math.isfinite(float(last.q.sum()))
+    # collision counts: the dumped per-sphere wall collisions sum to thermo f_tribo[3];
+    # with rolling renewal the deck's renewal columns f_tribo[8], f_tribo[9] follow
+    from tribodem.analysis.dump import iter_dump_frames
+    from tribodem.analysis.thermo import read_thermo
+
+    log = read_thermo(run / "log.liggghts")
+    n_wall = log.series("f_tribo[3]")[1][-1]
+    dumped = next(iter(iter_dump_frames([run / "post" / f"dump.{res.end_step}.txt"])))
+    assert n_wall == dumped["f_tribo[2]"].sum() > 0
+    assert log.has("f_tribo[8]") == (renewal > 0) == log.has("f_tribo[9]")
+    if renewal > 0:
+        renew_wall = log.series("f_tribo[8]")[1][-1]
+        assert 0 < renew_wall <= n_wall  # settled spheres roll on the turning drum
+        assert log.series("f_tribo[9]")[1][-1] <= log.series("f_tribo[4]")[1][-1]
     capsys.readouterr()

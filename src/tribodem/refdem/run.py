@@ -10,9 +10,10 @@ deck's two phases, and writes what the LIGGGHTS engine writes:
    ``surface_ang_vel``) with the charge model on, for ``rotate_steps``.
 
 Outputs: ``log.liggghts`` (thermo blocks; the rotation block has the deck's columns
-``Step Time Atoms KinEng c_vmax f_tribo[1..6] v_tcharge``), ``post/dump.<step>.txt``
-every ``dump_steps`` (absolute step multiples, plus the first rotation step, as
-``dump_modify first yes``), ``charge_start.txt``, ``done.txt`` and ``run.json`` with
+``Step Time Atoms KinEng c_vmax f_tribo[1..6] v_tcharge``, with ``f_tribo[8..9]``, the
+wall and pair renewals, before ``v_tcharge`` when ``[charge] rolling_renewal`` > 0),
+``post/dump.<step>.txt`` every ``dump_steps`` (absolute step multiples, plus the first
+rotation step, as ``dump_modify first yes``), ``charge_start.txt``, ``done.txt`` and ``run.json`` with
 ``engine = "reference"`` and ``charge_start_step``. KinEng is the bodies' kinetic
 energy (translational + rotational) [J].
 """
@@ -59,7 +60,10 @@ def _thermo_row(sim: Simulation, charging: bool, charge_start: int) -> list[floa
     ke = sum(sim.kinetic_energy())
     row = [float(sim.step_count), sim.time, float(sim.nspheres), ke, sim.max_sphere_speed()]
     if charging and sim.tracker is not None:
-        row += sim.tracker.global_vector()[:6]  # the deck's thermo columns f_tribo[1..6]
+        gv = sim.tracker.global_vector()
+        row += gv[:6]  # the deck's thermo columns f_tribo[1..6] (+ the renewal counts)
+        if sim.tracker.renewal > 0.0:
+            row += gv[6 + sim.walls.n :]
         row.append((sim.step_count - charge_start) * sim.dt)
     return row
 
@@ -162,9 +166,13 @@ def simulate_reference(
         sim.start_charging()
         end = start + res.rotate_steps
         log.line(f"tribodem: rotating from step {start} to {end} ({c.run.duration!r} s)")
+        renewals = []  # the deck prints the wall and pair renewals [6+M+1], [6+M+2] too
+        if sim.tracker is not None and sim.tracker.renewal > 0.0:
+            renewals = [f"f_tribo[{7 + sim.walls.n + k}]" for k in range(2)]
         cols = (
             ["Step", "Time", "Atoms", "KinEng", "c_vmax"]
             + [f"f_tribo[{k}]" for k in range(1, 7)]
+            + renewals
             + ["v_tcharge"]
         )
         log.begin(cols, start)
