@@ -1,4 +1,4 @@
-"""Rolling renewal of enduring contacts (briefs/s2/renewal_rule.md) in the reference DEM.
+"""Rolling renewal of enduring contacts in the reference DEM.
 
 The tracker is driven directly with prescribed normals, angular velocities and areas
 (a sphere rolling on a plate, sliding on it, two spheres rolling on each other), and

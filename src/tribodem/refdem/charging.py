@@ -16,9 +16,9 @@ loses it. As in the LIGGGHTS fix (``liggghts_plugin/src/fix_tribocharge.cpp``):
 - pair collisions count once per sphere (per-sphere counters) and once per
   pair (global counter).
 
-Optional rolling renewal (``ChargeModel.rolling_renewal`` = F > 0; the
-contract ``briefs/s2/renewal_rule.md``, docs/refdem.md): an enduring contact
-counts as one collision per contact diameter of surface rolled through it.
+Optional rolling renewal (``ChargeModel.rolling_renewal`` = F > 0; the rule
+shared with ``fix tribocharge rolling_renewal F``, docs/refdem.md): an enduring
+contact counts as one collision per F contact diameters of surface rolled through it.
 Per step a contact persists, with the unit normal n (from sphere i towards
 the contact: pair (x_j - x_i)/|x_j - x_i|, wall minus the outward wall normal)
 and dn = n(now) - n(previous step),
@@ -63,7 +63,7 @@ def rolled_length(radius: Array, dn: Array, omega: Array, n_now: Array, dt: floa
     ``radius`` (k,) [m], ``dn`` (k, 3) change of the unit contact normal over the
     step [-], ``omega`` (k, 3) the sphere's angular velocity [rad/s], ``n_now``
     (k, 3) the normal now (sphere towards contact) [-], ``dt`` [s]
-    (renewal_rule.md: travel_i).
+    (docs/refdem.md, rolling renewal: travel_i).
     """
     t = dn - dt * cross(omega, n_now)
     return radius * np.sqrt(np.einsum("ij,ij->i", t, t))

@@ -13,9 +13,9 @@ Outputs: ``log.liggghts`` (thermo blocks; the rotation block has the deck's colu
 ``Step Time Atoms KinEng c_vmax f_tribo[1..6] v_tcharge``, with ``f_tribo[8..9]``, the
 wall and pair renewals, before ``v_tcharge`` when ``[charge] rolling_renewal`` > 0),
 ``post/dump.<step>.txt`` every ``dump_steps`` (absolute step multiples, plus the first
-rotation step, as ``dump_modify first yes``), ``charge_start.txt``, ``done.txt`` and ``run.json`` with
-``engine = "reference"`` and ``charge_start_step``. KinEng is the bodies' kinetic
-energy (translational + rotational) [J].
+rotation step, as ``dump_modify first yes``), ``charge_start.txt``, ``done.txt`` and
+``run.json`` with ``engine = "reference"`` and ``charge_start_step``. KinEng is the
+bodies' kinetic energy (translational + rotational) [J].
 """
 
 from __future__ import annotations
