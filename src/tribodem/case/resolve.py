@@ -220,7 +220,7 @@ def check_resolved(res: ResolvedCase) -> None:
             f"{src} [run] timestep = {c.run.timestep_spec!r}: {res.timestep:.3g} s is above the "
             f"stable limit {res.timestep_limit:.3g} s ({which}; Rayleigh time "
             f"{res.rayleigh_time:.3g} s at E × {c.run.stiffness_scale:g}); lower it (e.g. "
-            f"'0.15 rayleigh'), lower run.stiffness_scale, or pass --force / set "
+            f"'0.15 rayleigh'), lower run.stiffness_scale, or pass --force-timestep / set "
             "run.force_timestep = true"
         )
     for k in res.kinds:
