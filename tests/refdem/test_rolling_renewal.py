@@ -374,3 +374,11 @@ def test_ball_rolling_down_an_incline_renews_as_its_rotation_says():
     over = np.array(gaps)
     assert np.all(over[1:, 0] >= -1e-3 * over[1:, 1])
     assert np.all(over[1:, 0] <= 1.001 * over[1:, 1])
+
+
+@pytest.mark.parametrize(("factor", "dt"), [(-0.5, 1e-6), (math.nan, 1e-6), (1.0, 0.0)])
+def test_bad_renewal_settings_are_rejected(factor, dt):
+    from tribodem.errors import EngineError
+
+    with pytest.raises(EngineError, match="rolling_renewal"):
+        _wall_tracker(1e-3, factor, dt, 1e-7)
