@@ -47,6 +47,8 @@ CASES = [
     (GOOD_TRIBO + " initial_charge v_nosuch", {}, "no atom-style variable 'nosuch'"),
     (GOOD_TRIBO, {"newton": "on", "tangential": "no_history"}, "requires 'newton off'"),
     (GOOD_TRIBO, {"tribo_first": True}, "must be defined after every fix wall/gran"),
+    (GOOD_TRIBO + " rolling_renewal -1", {}, "keyword 'rolling_renewal' must be >= 0"),
+    (GOOD_TRIBO + " rolling_renewal x", {}, "keyword 'rolling_renewal' expects a number"),
 ]
 
 

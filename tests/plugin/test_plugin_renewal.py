@@ -126,12 +126,12 @@ def test_spinning_pair_renews_with_the_faster_surface(tmp_path, driver):
     overlap = (r1 + r2) - math.sqrt(dz * dz)
     area = math.pi * ((r1 * r2) / (r1 + r2)) * overlap  # S = pi R* delta
     two_a = 2.0 * math.sqrt(area / math.pi)
-    speeds = (r1 * abs(PAIR_OMEGAS[0][1]), r2 * abs(PAIR_OMEGAS[1][0]))  # R |omega x n| [m/s]
+    # |omega x n| for n = +z: omega_1 = (0, w, 0) and omega_2 = (w, 0, 0) are both normal to n
+    spins = (abs(PAIR_OMEGAS[0][1]), abs(PAIR_OMEGAS[1][0]))  # [rad/s]
+    speeds = tuple(r * w for r, w in zip(PAIR_RADII, spins, strict=True))  # [m/s]
     analytic = math.floor(max(speeds) * PAIR_STEPS * DT / (PAIR_FACTOR * two_a))
-    stepped = _rolled_count(
-        PAIR_STEPS, max(r * math.sqrt((DT * s / r) ** 2) for r, s in zip(PAIR_RADII, speeds)),
-        PAIR_FACTOR * two_a,
-    )
+    travel = max(r * math.sqrt((DT * w) ** 2) for r, w in zip(PAIR_RADII, spins, strict=True))
+    stepped = _rolled_count(PAIR_STEPS, travel, PAIR_FACTOR * two_a)
     g = float(charge_law.pair_gain(PAIR_KS, area, 260e-9, PAIR_ASP, PAIR_ASP))
     n_renew = rows[-1]["tribo[8]"]
     print(
