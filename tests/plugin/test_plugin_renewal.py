@@ -258,3 +258,38 @@ def test_multisphere_copies_the_body_omega_to_its_spheres(renewal_box):
     assert len(bodies) == 40 and all(len(w) == 8 for w in bodies.values())
     assert largest > 1.0
     assert spread == 0.0
+
+
+def _restart(root, src, name, extra, nprocs=1):
+    work = root / name
+    work.mkdir()
+    shutil.copytree(src / "restart", work / "restart")
+    shutil.copy(src / "box.stl", work / "box.stl")
+    deck = box_deck(work, "restart", steps_after=1500, tribo_extra=extra)
+    rows = [r for r in thermo_rows(run_deck(deck, nprocs=nprocs).stdout) if "tribo[8]" in r]
+    return rows
+
+
+def test_restart_files_switch_renewal_on_and_off(tmp_path, renewal_box):
+    """A restart written without renewal continues with it (running contacts start with
+    L = 0), and one written with renewal continues without it (its counts are kept)."""
+    plain, _ = _box(tmp_path, "", "plain", steps=1500)
+    on = _restart(tmp_path, plain, "on", "rolling_renewal 1")
+    _, _, renewing = renewal_box["continuous"]
+    off = _restart(tmp_path, renewing, "off", "")
+    print(
+        f"F = 0 file, run with F = 1: renewals {on[0]['tribo[8]']:.0f} -> {on[-1]['tribo[8]']:.0f}"
+        f" (wall), {on[0]['tribo[9]']:.0f} -> {on[-1]['tribo[9]']:.0f} (pair); F = 1 file, run "
+        f"with F = 0: {off[0]['tribo[8]']:.0f} -> {off[-1]['tribo[8]']:.0f}, "
+        f"{off[0]['tribo[9]']:.0f} -> {off[-1]['tribo[9]']:.0f}"
+    )
+    assert on[0]["tribo[8]"] == on[0]["tribo[9]"] == 0
+    assert on[-1]["tribo[8]"] > 5 and on[-1]["tribo[9]"] > 5
+    assert off[0]["tribo[8]"] > 5 and off[0]["tribo[9]"] > 5  # restored from the file
+    assert off[-1]["tribo[8]"] == off[0]["tribo[8]"] and off[-1]["tribo[9]"] == off[0]["tribo[9]"]
+    assert off[-1]["tribo[3]"] > off[0]["tribo[3]"]  # collisions go on, without renewal
+    for rows in (on, off):
+        r = rows[-1]
+        assert abs(r["tribo[1]"] + r["tribo[2]"]) <= 1e-15 * (
+            abs(r["tribo[1]"]) + abs(r["tribo[2]"])
+        )
