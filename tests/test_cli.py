@@ -23,6 +23,12 @@ def test_every_subcommand_has_handler_and_help(capsys):
             main([name, "--help"])
         assert exc.value.code == 0
     assert "usage" in capsys.readouterr().out
+    # the top-level help formats every subcommand's one-line help (a bare "%" breaks it)
+    with pytest.raises(SystemExit) as exc:
+        main(["--help"])
+    assert exc.value.code == 0
+    out = capsys.readouterr().out
+    assert all(name in out for name in sub.choices)
 
 
 def test_version(capsys):

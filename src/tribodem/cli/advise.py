@@ -8,7 +8,7 @@ import argparse
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "advise",
-        help="cheapest spheres/stiffness/timestep keeping k_c within 5 %, and "
+        help="cheapest spheres/stiffness/timestep keeping k_c within 5 %%, and "
         "warnings for settings past a failure point",
         description="Read CASE (with --set overrides), then apply the rule of "
         "tribodem.advise to the measured study charts (docs/results/advise_table.json): "
