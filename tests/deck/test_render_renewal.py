@@ -25,3 +25,15 @@ def test_renewal_keyword_and_thermo_columns_only_when_on(make_resolved):
     # nothing else changes
     strip = on.replace("    rolling_renewal 1.5 &\n", "").replace(" f_tribo[8] f_tribo[9]", "")
     assert strip == off
+
+
+def test_run_json_records_the_renewal_factor(make_resolved, tmp_path):
+    import json
+
+    from tribodem.deck import write_run_dir
+
+    for factor in (0.0, 2.5):
+        run = tmp_path / f"run{factor}"
+        res = make_resolved(overrides=[f"charge.rolling_renewal={factor}"])
+        write_run_dir(res, run)
+        assert json.loads((run / "run.json").read_text())["charge"]["rolling_renewal"] == factor

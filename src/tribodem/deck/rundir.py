@@ -147,6 +147,7 @@ def manifest(res: ResolvedCase) -> dict[str, Any]:
             "image_factor": c.charge.image_factor,
             "stiffness_correction": c.area_correction,
             "gain_cap": c.charge.gain_cap,
+            "rolling_renewal": c.charge.rolling_renewal,
         },
     }
 
