@@ -45,7 +45,7 @@ def _both(setup: Setup, tmp_path, driver):
     log = read_thermo(tmp_path / "log.liggghts")
     nmesh = 0 if setup.wall_triangles is None else 1
     thermo = {}
-    for k in (7 + nmesh, 8 + nmesh):
+    for k in (7 + nmesh, 8 + nmesh) if setup.rolling_renewal else ():
         st, val = log.series(f"f_tribo[{k}]")
         for s, v in zip(st, val, strict=True):
             thermo.setdefault(int(s), []).append(float(v))
@@ -60,7 +60,8 @@ def _both(setup: Setup, tmp_path, driver):
     return dumps, thermo, ref, sim
 
 
-def _compare(dumps, thermo, ref, nmesh: int) -> None:
+def _compare(dumps, thermo, ref, nmesh: int, xtol: float = 1e-9, qtol: float = 1e-9) -> None:
+    """Positions within ``xtol`` R, charges within ``qtol`` relative, counts identical."""
     for step, (x, q, nwall, npair, gv) in ref.items():
         lig = dumps[step]
         scale = max(np.abs(lig[:, 10]).max(), 1e-300)
@@ -70,32 +71,39 @@ def _compare(dumps, thermo, ref, nmesh: int) -> None:
             f"{nwall.sum():.0f} / {lig[:, 11].sum():.0f}, pair {npair.sum():.0f} / "
             f"{lig[:, 12].sum():.0f}, renewals {gv[6 + nmesh :]} / {thermo.get(step)}"
         )
-        assert np.abs(x - lig[:, 3:6]).max() < 1e-9 * R, step
+        assert np.abs(x - lig[:, 3:6]).max() < xtol * R, step
         assert np.array_equal(nwall, lig[:, 11]), step
         assert np.array_equal(npair, lig[:, 12]), step
-        assert np.allclose(q, lig[:, 10], rtol=1e-9, atol=1e-9 * scale), step
+        assert np.allclose(q, lig[:, 10], rtol=qtol, atol=qtol * scale), step
         assert gv[6 + nmesh :] == thermo[step], step
+
+
+def _dumbbell() -> tuple[np.ndarray, float, tuple[float, float, float]]:
+    """Two spheres of radius R on the x axis, 1.8 R apart: spheres, mass, principal
+    moments (axle smallest; the two others split by 2 % to fix the principal frame)."""
+    spheres = np.array([[-0.9 * R, 0.0, 0.0, R], [0.9 * R, 0.0, 0.0, R]])
+    m1 = 1500.0 * 4.0 / 3.0 * math.pi * R**3
+    i_axis = 2 * 0.4 * m1 * R * R
+    i_perp = i_axis + 2 * m1 * (0.9 * R) ** 2
+    return spheres, 2 * m1, (i_axis, i_perp, 1.02 * i_perp)
 
 
 def test_dumbbell_rolling_on_a_charging_plate(tmp_path, driver):
     """A two-sphere clump (axle along x) dropped on a plate with a sideways velocity
     skids, spins up by friction and rolls: both spheres renew their wall contacts
     every F 2a of rolled surface, with the body's ω (LIGGGHTS copies it to the atoms)."""
-    half = 60 * R
+    half = 35 * R  # inside the deck box of ±40 R
     tris = np.array(
         [
             [[-half, -half, 0.0], [half, -half, 0.0], [half, half, 0.0]],
             [[-half, -half, 0.0], [half, half, 0.0], [-half, half, 0.0]],
         ]
     )
-    spheres = np.array([[-0.9 * R, 0.0, 0.0, R], [0.9 * R, 0.0, 0.0, R]])
-    m1 = 1500.0 * 4.0 / 3.0 * math.pi * R**3
-    i_axis = 2 * 0.4 * m1 * R * R
-    i_perp = i_axis + 2 * m1 * (0.9 * R) ** 2
+    spheres, mass, moments = _dumbbell()
     setup = Setup(
         spheres=spheres,
-        mass=2 * m1,
-        moments=(i_axis, i_perp, 1.02 * i_perp),
+        mass=mass,
+        moments=moments,
         bodies=(Body((0.0, -20 * R, 1.05 * R), (0.0, 0.06, -0.05), (1.0, 0.0, 0.0, 0.0)),),
         youngs=(1e7, 1e8),
         restitution=0.3,
@@ -150,3 +158,81 @@ def test_two_clumps_spinning_past_each_other_renew_the_pair_contact(tmp_path, dr
     assert sim.tracker.total_pair_renewals >= 2
     _compare(dumps, thermo, ref, nmesh=0)
     assert sim.charges().sum() == pytest.approx(3e-13, rel=1e-12)
+
+
+def test_dumbbell_rolling_across_a_v_groove(tmp_path, driver):
+    """The dumbbell (axle along the groove) rolls down one face of a shallow V-groove
+    (faces tilted 4°), across the bottom (where it hits the second face and touches both
+    for a few dozen steps) and up the other face. On tilted faces the two codes'
+    trajectories part faster than on the flat plate (observed 2e-11 R and 4e-10 in
+    charge here, up to 4e-9 R at 10° with F = 0 as well: facet normals differ in the
+    last bit), so positions are held to 1e-7 R and charges to 1e-6; counts identical."""
+    half, width = 35 * R, 30 * R
+    lift = width * math.tan(math.radians(4.0))
+    a, b = (-half, -width, lift), (half, -width, lift)
+    c, d = (half, 0.0, 0.0), (-half, 0.0, 0.0)
+    e, f = (half, width, lift), (-half, width, lift)
+    tris = np.array([[a, b, c], [a, c, d], [d, c, e], [d, e, f]])
+    y0 = -3 * R
+    spheres, mass, moments = _dumbbell()
+    setup = Setup(
+        spheres=spheres,
+        mass=mass,
+        moments=moments,
+        bodies=(Body((0.0, y0, -y0 * lift / width + 1.08 * R), (0.0, 0.1, -0.02), (1, 0, 0, 0)),),
+        youngs=(1e7, 1e8),
+        restitution=0.3,
+        friction=0.5,
+        timestep=1e-7,
+        steps=60000,
+        dump_every=5000,
+        gravity=True,
+        wall_triangles=tris,
+        k_s=0.002,
+        rolling_renewal=0.5,
+    )
+    dumps, thermo, ref, sim = _both(setup, tmp_path, driver)
+    ys = [x[0, 1] for x, *_ in ref.values()]
+    assert min(ys) < -R and max(ys) > R  # it crossed the groove
+    assert sim.tracker.total_wall_renewals >= 10
+    _compare(dumps, thermo, ref, nmesh=1, xtol=1e-7, qtol=1e-6)
+
+
+def test_ball_rolling_along_a_v_groove_on_both_faces(tmp_path, driver):
+    """A ball (a clump of one sphere and a smaller concentric one that never touches
+    anything) dropped into a V-groove (faces tilted 10°) slightly off its axis, rolling
+    along it and rocking across it: whenever it touches both faces at once (4312 of the
+    50000 steps, observed) its contact normal is the overlap-weighted mean of the two
+    face normals, which sways as it rocks. Observed: positions 2e-11 R, charges 4e-11."""
+    half, width = 35 * R, 20 * R
+    tilt = math.radians(10.0)
+    lift = width * math.tan(tilt)
+    a, b = (-half, -width, lift), (half, -width, lift)
+    c, d = (half, 0.0, 0.0), (-half, 0.0, 0.0)
+    e, f = (half, width, lift), (-half, width, lift)
+    tris = np.array([[a, b, c], [a, c, d], [d, c, e], [d, e, f]])
+    m = 1500.0 * 4.0 / 3.0 * math.pi * R**3
+    i_ball = 0.4 * m * R * R
+    setup = Setup(
+        spheres=np.array([[0.0, 0.0, 0.0, R], [0.0, 0.0, 0.0, 0.5 * R]]),
+        mass=m,
+        moments=(i_ball, 1.01 * i_ball, 1.02 * i_ball),
+        bodies=(
+            Body((-20 * R, 0.002 * R, 1.01 * R / math.cos(tilt)), (0.05, 0.0, 0.0), (1, 0, 0, 0)),
+        ),
+        youngs=(1e7, 1e8),
+        restitution=0.3,
+        friction=0.5,
+        timestep=1e-7,
+        steps=50000,
+        dump_every=5000,
+        gravity=True,
+        wall_triangles=tris,
+        k_s=0.002,
+        rolling_renewal=0.5,
+    )
+    dumps, thermo, ref, sim = _both(setup, tmp_path, driver)
+    tr = sim.tracker
+    assert tr.total_wall_renewals >= 20 and tr.wall_renewals[1] == 0  # inner sphere: none
+    assert sim.xcm[0, 0] > -19 * R  # it rolled along the groove
+    _compare(dumps, thermo, ref, nmesh=1, xtol=1e-7, qtol=1e-6)
