@@ -31,6 +31,10 @@
    rolled through it, L += R |dn - dt (omega x n)| (pair: the larger of both spheres), and
    when L >= F 2a (a = sqrt(S/pi), S the current area) the charge moves as at a separation
    with the S_m so far, then S_m = S, L = 0.  With F = 0 none of this code runs.
+   Wall contacts with a static mesh that has `surface_ang_vel` (renewal_rule.md,
+   Amendment 1): omega is replaced by omega - Omega_wall, Omega_wall = W a/|a| read from
+   the fix mesh/surface (tribo_mesh_access.h); its facets stand for the drum in the
+   co-rotating frame.  Moving meshes (fix move/mesh) and `surface_vel`: Omega_wall = 0.
 ------------------------------------------------------------------------- */
 
 #include "fix_tribocharge.h"
@@ -62,6 +66,7 @@
 #include "update.h"
 #include "variable.h"
 
+#include "tribo_mesh_access.h"
 #include "tribocharge_kernel.h"
 
 using namespace LAMMPS_NS;
@@ -396,6 +401,18 @@ void FixTribocharge::init()
       error->fix_error(FLERR, this, msg);
     }
   }
+  if (renew_ && comm->me == 0)
+    for (int m = 0; m < nmesh_; m++) {
+      double w[3];
+      tribodem::surface_angular_velocity(meshes_[m], w);
+      if (w[0] == 0.0 && w[1] == 0.0 && w[2] == 0.0) continue;
+      std::snprintf(msg, sizeof(msg),
+                    "fix tribocharge: mesh '%s' has surface_ang_vel, Omega_wall = (%g %g %g) "
+                    "rad/s now: rolling renewal counts its wall contacts with omega - "
+                    "Omega_wall\n", mesh_ids_[m].c_str(), w[0], w[1], w[2]);
+      if (screen) std::fputs(msg, screen);
+      if (logfile) std::fputs(msg, logfile);
+    }
   int last_wall = -1;
   for (int ifix = 0; ifix < modify->nfix; ifix++)
     if (std::strncmp(modify->fix[ifix]->style, "wall/gran", 9) == 0) last_wall = ifix;
@@ -480,6 +497,7 @@ void FixTribocharge::post_force(int)
   transfers_.clear();
 
   if (renew_) {
+    update_wall_spin();
     pair_contacts<true>();
     end_pair_collisions();
     for (int m = 0; m < nmesh_; m++) wall_contacts<true>(m);
@@ -493,6 +511,19 @@ void FixTribocharge::post_force(int)
   for (size_t k = 0; k < transfers_.size(); k++)
     state_[transfers_[k].first][COL_Q] += transfers_[k].second;
   reduced_valid_ = false;
+}
+
+/* ----------------------------------------------------------------------
+   Omega_wall of every mesh [rad/s] (rolling renewal): the surface angular velocity
+   W a/|a| of a mesh with `surface_ang_vel` as of this step (FixMeshSurface
+   re-evaluates a variable W in pre_force), else 0
+------------------------------------------------------------------------- */
+
+void FixTribocharge::update_wall_spin()
+{
+  wall_spin_.assign(3 * nmesh_, 0.0);
+  for (int m = 0; m < nmesh_; m++)
+    tribodem::surface_angular_velocity(meshes_[m], &wall_spin_[3 * m]);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -859,7 +890,10 @@ void FixTribocharge::wall_contacts(int m)
           rs[0] = 0.0;  // first step of the contact: only store n
         } else {
           const double dn[3] = {n[0] - rs[1], n[1] - rs[2], n[2] - rs[3]};
-          rs[0] += tk::surface_travel(radius[i], dn, update->dt, atom->omega[i], n);
+          // spin relative to the wall's surface rotation (Amendment 1; 0 for most meshes)
+          const double *wi = atom->omega[i], *ws = &wall_spin_[3 * m];
+          const double rel[3] = {wi[0] - ws[0], wi[1] - ws[1], wi[2] - ws[2]};
+          rs[0] += tk::surface_travel(radius[i], dn, update->dt, rel, n);
         }
         rs[1] = n[0];
         rs[2] = n[1];

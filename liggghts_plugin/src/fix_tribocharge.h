@@ -103,6 +103,9 @@ class FixTribocharge : public Fix {
   double n_lost_part_;              // collisions dropped because the partner vanished
   std::vector<double> wall_overlap_;  // current largest overlap per local atom, no-history path
   std::vector<double> wall_normal_;   // overlap-weighted contact normal, no-history path, renewal
+  // rolling renewal: Omega_wall of each mesh (3 per mesh) [rad/s], the surface angular velocity
+  // of a static mesh with `surface_ang_vel` (else 0), refreshed every step (it may be a variable)
+  std::vector<double> wall_spin_;
   std::vector<int> tri_index_;        // triangle id -> local index (owned or ghost), per step
 
   // global accumulators: values restored from a restart plus this run's partial sums
@@ -128,6 +131,7 @@ class FixTribocharge : public Fix {
   void renew_partner(int s, int other, double tag_other, double area, const double *n, int lo,
                      int hi);
   void wall_transfer_now(int i, int m, double area);
+  void update_wall_spin();
   int flags_from_row(int i) const;
   void end_pair_collisions();
   void tally_gain(double g, bool count_overshoot);
