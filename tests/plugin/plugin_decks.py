@@ -420,6 +420,9 @@ def rolling_plate_deck(
     steps: int,
     k_s: float = 0.02,
     a_sp: float = 5.03e-7,
+    omega: tuple[float, float, float] | None = None,
+    mesh_extra: str = "",
+    variables: str = "",
 ) -> Path:
     """One sphere of radius :data:`ROLL_RADIUS` rolling without slip along +x on a flat
     plate (z = 0) at constant overlap: velocity (v, 0, 0), omega (0, v/R, 0), no friction
@@ -427,15 +430,19 @@ def rolling_plate_deck(
 
     ``run steps`` rolls; then the sphere is lifted off (``displace_atoms``) and ``run 2``
     ends the contact (the separation transfer). ``tribo_extra`` is appended to the fix
-    tribocharge line (e.g. ``rolling_renewal 1``).
+    tribocharge line (e.g. ``rolling_renewal 1``), ``mesh_extra`` to the plate's fix
+    mesh/surface line (e.g. ``surface_ang_vel ...``); ``omega`` [rad/s] replaces the
+    rolling angular velocity (with ``velocity`` 0: a sphere spinning in place);
+    ``variables`` (deck lines) come before the plate (e.g. ``variable W equal 5``).
     """
     r = ROLL_RADIUS
+    spin = (0.0, velocity / r, 0.0) if omega is None else tuple(float(w) for w in omega)
     # one large triangle: the rolling path (|x| < 1 mm, y = 0) stays on its face
     write_stl(workdir / "plate.stl", [((-4e-3, -1e-3, 0.0), (4e-3, -1e-3, 0.0), (0.0, 3e-3, 0.0))])
     write_sphere_data(
         workdir / "sphere.data",
         (-4.2e-3, 4.2e-3, -1.2e-3, 3.2e-3, -2e-4, 1e-3),
-        [(1, r, (-1e-3, 0.0, r - overlap), (velocity, 0.0, 0.0, 0.0, velocity / r, 0.0))],
+        [(1, r, (-1e-3, 0.0, r - overlap), (velocity, 0.0, 0.0, *spin))],
     )
     deck = (
         HEADER
@@ -444,7 +451,8 @@ def rolling_plate_deck(
         + materials((8.7e9, 2.1e11), 0.9, 0.0)
         + "pair_style gran model hertz tangential history\npair_coeff * *\n"
         + f"timestep {num(timestep)}\n"
-        + "fix plate all mesh/surface file plate.stl type 2\n"
+        + variables
+        + f"fix plate all mesh/surface file plate.stl type 2 {mesh_extra}\n"
         + "fix wall all wall/gran model hertz tangential history mesh n_meshes 1 meshes plate\n"
         + f"fix tribo all tribocharge k_s {num(k_s)} work_function 4.52 4.70 "
         + f"a_sp {num(a_sp)} {num(a_sp)} n_meshes 1 meshes plate wall_work_function 4.70 "

@@ -293,3 +293,102 @@ def test_restart_files_switch_renewal_on_and_off(tmp_path, renewal_box):
         assert abs(r["tribo[1]"] + r["tribo[2]"]) <= 1e-15 * (
             abs(r["tribo[1]"]) + abs(r["tribo[2]"])
         )
+
+
+# ------------------------------------------- walls with a surface angular velocity (Amendment 1)
+
+SPIN = VELOCITY / ROLL_RADIUS  # [rad/s]: R * SPIN = 1 m/s, the surface speed of the roll above
+
+
+def _spin_on_plate(tmp_path, name, sphere_spin, wall, factor=FACTOR):
+    """The sphere of the rolling test at rest on the plate, spinning with (0, sphere_spin, 0)
+    [rad/s]; ``wall``: None (no surface velocity) or the plate's surface angular velocity
+    about +y through a point 1 mm above it [rad/s], or a string: an equal-style variable's
+    formula for it. ``fix freeze`` holds the sphere: only the renewal sees the surfaces."""
+    work = tmp_path / name
+    work.mkdir()
+    variables, mesh = "", ""
+    if isinstance(wall, str):
+        variables = f"variable W equal {wall}\n"
+        mesh = "surface_ang_vel origin 0 0 1e-3 axis 0 1 0 omega v_W"
+    elif wall is not None:
+        mesh = f"surface_ang_vel origin 0 0 1e-3 axis 0 1 0 omega {wall!r}"
+    deck = rolling_plate_deck(
+        work,
+        f"rolling_renewal {factor!r}" if factor else "",
+        OVERLAP,
+        0.0,
+        DT,
+        STEPS,
+        k_s=K_S,
+        a_sp=A_SP,
+        omega=(0.0, sphere_spin, 0.0),
+        mesh_extra=mesh,
+        variables=variables,
+    )
+    res = run_deck(deck)
+    return thermo_rows(res.stdout)[-1], res.stdout
+
+
+def test_sphere_turning_with_a_surface_velocity_wall_makes_no_renewals(tmp_path, driver):
+    """Amendment 1: the travel through a contact with a static mesh that has
+    surface_ang_vel Omega_wall is R |dn - dt (omega - Omega_wall) x n|. A sphere spinning
+    with the wall (omega = Omega_wall, a flat facet: dn = 0) makes none; the same sphere on
+    the plate without surface velocity rolls R*Omega*t through the contact (the old rule);
+    a sphere at rest on the spinning wall the same; one spinning against it (a variable
+    -Omega, read every step) twice that."""
+    r = ROLL_RADIUS
+    overlap = -((r - OVERLAP) - r)
+    area = math.pi * r * overlap
+    threshold = FACTOR * 2.0 * math.sqrt(area / math.pi)
+    g = float(charge_law.transfer_gain(K_S, area, 130e-9, 2.0, A_SP))
+    q_inf = float(charge_law.equilibrium_charge_density(DPHI, 130e-9, 2.0)) * A_SP
+    travel = r * math.sqrt((DT * SPIN) ** 2)  # R |dt Omega x n|, n = -z [m]
+    t_spin = STEPS * DT
+    once = math.floor(r * SPIN * t_spin / threshold)
+    twice = math.floor(2.0 * r * SPIN * t_spin / threshold)
+    stepped = {
+        "carried": 0,
+        "plain": _rolled_count(STEPS, travel, threshold),
+        "wall only": _rolled_count(STEPS, r * math.sqrt((DT * SPIN) ** 2), threshold),
+        "against": _rolled_count(STEPS, r * math.sqrt((DT * 2.0 * SPIN) ** 2), threshold),
+    }
+    cases = {
+        "carried": (SPIN, SPIN),
+        "plain": (SPIN, None),
+        "wall only": (0.0, SPIN),
+        "against": (SPIN, repr(-SPIN)),
+    }
+    rows = {}
+    for name, (w_sphere, w_wall) in cases.items():
+        rows[name], out = _spin_on_plate(tmp_path, name.replace(" ", "_"), w_sphere, w_wall)
+        if w_wall is not None:
+            assert "has surface_ang_vel (axis 0 1 0" in out
+        n = rows[name]["tribo[8]"]
+        print(
+            f"{name}: sphere omega {w_sphere:g}, wall {w_wall}: wall renewals {n:.0f} "
+            f"(stepped rule {stepped[name]}), collisions {rows[name]['tribo[3]']:.0f}"
+        )
+    assert once >= 10 and twice >= 2 * once
+    assert stepped["plain"] == stepped["wall only"] == once
+    assert stepped["against"] == twice
+    for name, row in rows.items():
+        k = stepped[name]
+        assert row["tribo[8]"] == k, name
+        assert row["tribo[3]"] == k + 1, name  # renewals + the separation
+        assert row["tribo[2]"] == pytest.approx(q_inf * (1.0 - (1.0 - g) ** (k + 1)), rel=1e-12)
+        assert row["tribo[1]"] == -row["tribo[2]"]
+    # the sphere was held: spin, position and overlap as set
+    assert rows["carried"]["oy"] == SPIN and rows["carried"]["px"] == -1e-3
+
+
+def test_surface_velocity_wall_without_renewal_is_one_collision(tmp_path, driver):
+    """F = 0 (keyword omitted) ignores the surface velocity: one collision, one transfer."""
+    r = ROLL_RADIUS
+    area = math.pi * r * (-((r - OVERLAP) - r))
+    g = float(charge_law.transfer_gain(K_S, area, 130e-9, 2.0, A_SP))
+    q_inf = float(charge_law.equilibrium_charge_density(DPHI, 130e-9, 2.0)) * A_SP
+    row, out = _spin_on_plate(tmp_path, "off", 0.0, SPIN, factor=0.0)
+    assert "has surface_ang_vel" not in out
+    assert row["tribo[3]"] == 1 and row["tribo[8]"] == 0
+    assert row["tribo[2]"] == pytest.approx(q_inf * g, rel=1e-12)
