@@ -105,7 +105,8 @@ static int check_mesh_and_multisphere(LAMMPS *lmp)
   const double *ax = tribodem::surface_axis(spin), *org = tribodem::surface_origin(spin);
   if (tribodem::has_surface_ang_vel(plate) || !tribodem::has_surface_ang_vel(spin) ||
       !spin->surfaceVel() || ax[0] != 0.6 || ax[1] != 0.8 || ax[2] != 0.0 || org[0] != 1e-4 ||
-      org[1] != 2e-4 || org[2] != 3e-4 || tribodem::surface_omega(spin) != 3.5) {
+      org[1] != 2e-4 || org[2] != 3e-4 || tribodem::surface_omega(spin) != 3.5 ||
+      tribodem::surface_omega_variable(spin) != NULL) {
     std::printf("surface_ang_vel read back: flag %d/%d, axis %g %g %g, origin %g %g %g, "
                 "omega %g\n", tribodem::has_surface_ang_vel(plate),
                 tribodem::has_surface_ang_vel(spin), ax[0], ax[1], ax[2], org[0], org[1],

@@ -403,13 +403,16 @@ void FixTribocharge::init()
   }
   if (renew_ && comm->me == 0)
     for (int m = 0; m < nmesh_; m++) {
-      double w[3];
-      tribodem::surface_angular_velocity(meshes_[m], w);
-      if (w[0] == 0.0 && w[1] == 0.0 && w[2] == 0.0) continue;
+      if (!tribodem::has_surface_ang_vel(meshes_[m])) continue;
+      const double *a = tribodem::surface_axis(meshes_[m]);
+      const char *var = tribodem::surface_omega_variable(meshes_[m]);
+      char rate[256];
+      if (var) std::snprintf(rate, sizeof(rate), "v_%s", var);
+      else std::snprintf(rate, sizeof(rate), "%g", tribodem::surface_omega(meshes_[m]));
       std::snprintf(msg, sizeof(msg),
-                    "fix tribocharge: mesh '%s' has surface_ang_vel, Omega_wall = (%g %g %g) "
-                    "rad/s now: rolling renewal counts its wall contacts with omega - "
-                    "Omega_wall\n", mesh_ids_[m].c_str(), w[0], w[1], w[2]);
+                    "fix tribocharge: mesh '%s' has surface_ang_vel (axis %g %g %g, omega %s "
+                    "rad/s): rolling renewal counts its wall contacts with omega - Omega_wall\n",
+                    mesh_ids_[m].c_str(), a[0], a[1], a[2], rate);
       if (screen) std::fputs(msg, screen);
       if (logfile) std::fputs(msg, logfile);
     }

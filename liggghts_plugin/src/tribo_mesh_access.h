@@ -2,7 +2,7 @@
    tribodem: the surface angular velocity of a fix mesh/surface in Debian's
    LIGGGHTS 3.8 (keyword `surface_ang_vel origin ox oy oz axis ax ay az omega W`).
 
-   FixMeshSurface keeps it in private members (angVelFlag_, axis_, omegaSurf_;
+   FixMeshSurface keeps it in private members (angVelFlag_, axis_, origin_, omegaSurf_, omegaStr_;
    omegaSurf_ is re-evaluated in pre_force when W is an equal-style variable) and
    has no public getter.  As in tribo_modify_access.h, an explicit template
    instantiation names the private members (access checking is waived there by the
@@ -41,10 +41,16 @@ struct MeshOmegaTag {
   friend type member_pointer(MeshOmegaTag);
 };
 
+struct MeshOmegaStrTag {
+  typedef char *LAMMPS_NS::FixMeshSurface::*type;
+  friend type member_pointer(MeshOmegaStrTag);
+};
+
 template struct PrivateMemberAccess<MeshAngVelFlagTag, &LAMMPS_NS::FixMeshSurface::angVelFlag_>;
 template struct PrivateMemberAccess<MeshAxisTag, &LAMMPS_NS::FixMeshSurface::axis_>;
 template struct PrivateMemberAccess<MeshOriginTag, &LAMMPS_NS::FixMeshSurface::origin_>;
 template struct PrivateMemberAccess<MeshOmegaTag, &LAMMPS_NS::FixMeshSurface::omegaSurf_>;
+template struct PrivateMemberAccess<MeshOmegaStrTag, &LAMMPS_NS::FixMeshSurface::omegaStr_>;
 
 /* true when the mesh was given `surface_ang_vel` */
 inline bool has_surface_ang_vel(LAMMPS_NS::FixMeshSurface *mesh)
@@ -67,6 +73,13 @@ inline const double *surface_origin(LAMMPS_NS::FixMeshSurface *mesh)
 inline double surface_omega(LAMMPS_NS::FixMeshSurface *mesh)
 {
   return mesh->*member_pointer(MeshOmegaTag());
+}
+
+/* the name of the equal-style variable W is taken from (`omega v_NAME`), or NULL when W
+   is a number; with a variable, surface_omega() is valid only after the first pre_force */
+inline const char *surface_omega_variable(LAMMPS_NS::FixMeshSurface *mesh)
+{
+  return mesh->*member_pointer(MeshOmegaStrTag());
 }
 
 /* Omega_wall = W a / |a| [rad/s] (vector) of a mesh with `surface_ang_vel`, else 0:
