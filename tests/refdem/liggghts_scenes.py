@@ -58,6 +58,9 @@ class Setup:
     work_functions: tuple[float, float] = (4.52, 4.70)
     q_first: float = 0.0  # initial charge of each sphere of body 1 [C]
     rolling_renewal: float = 0.0  # fix tribocharge rolling_renewal F (0: keyword omitted)
+    # static wall with a surface angular velocity (LIGGGHTS surface_ang_vel): origin [m],
+    # axis [-], omega [rad/s]; None: the wall has no surface velocity
+    wall_spin: tuple[tuple[float, float, float], tuple[float, float, float], float] | None = None
 
 
 def _stl(path: Path, tris: np.ndarray) -> None:
@@ -98,8 +101,15 @@ def write_deck(setup: Setup, workdir: Path) -> Path:
     mesh_ids = []
     if s.wall_triangles is not None:
         _stl(workdir / "walls.stl", s.wall_triangles)
+        spin = ""
+        if s.wall_spin is not None:
+            (ox, oy, oz), (ax, ay, az), w = s.wall_spin
+            spin = (
+                f" surface_ang_vel origin {num(ox)} {num(oy)} {num(oz)} axis {num(ax)} "
+                f"{num(ay)} {num(az)} omega {num(w)}"
+            )
         lines += [
-            "fix walls all mesh/surface file walls.stl type 2",
+            f"fix walls all mesh/surface file walls.stl type 2{spin}",
             "fix wall all wall/gran model hertz tangential history mesh n_meshes 1 meshes walls",
         ]
         mesh_ids = ["walls"]
@@ -197,8 +207,18 @@ def reference_scene(setup: Setup, first: np.ndarray) -> Scene:
     walls = []
     if s.wall_triangles is not None:
         verts, faces = _merge(s.wall_triangles)
+        spin = {}
+        if s.wall_spin is not None:
+            origin, axis, w = s.wall_spin
+            spin = {"angular_velocity": w, "axis": axis, "origin": origin, "move_mesh": False}
         walls.append(
-            WallMesh(vertices=verts, faces=faces, atom_type=2, work_function=s.work_functions[1])
+            WallMesh(
+                vertices=verts,
+                faces=faces,
+                atom_type=2,
+                work_function=s.work_functions[1],
+                **spin,
+            )
         )
     return Scene(
         templates=[tpl],

@@ -236,3 +236,71 @@ def test_ball_rolling_along_a_v_groove_on_both_faces(tmp_path, driver):
     assert tr.total_wall_renewals >= 20 and tr.wall_renewals[1] == 0  # inner sphere: none
     assert sim.xcm[0, 0] > -19 * R  # it rolled along the groove
     _compare(dumps, thermo, ref, nmesh=1, xtol=1e-7, qtol=1e-6)
+
+
+def _polygon_drum(radius: float, half_length: float, sides: int) -> np.ndarray:
+    """Open prism of ``sides`` facets about the x axis, one facet flat at the bottom
+    (z = -radius cos(pi/sides)), inward normals (the STL winding) [m]."""
+    tris = []
+    for k in range(sides):
+        a0 = -0.5 * math.pi + (k - 0.5) * 2.0 * math.pi / sides
+        a1 = a0 + 2.0 * math.pi / sides
+        p0 = (radius * math.cos(a0), radius * math.sin(a0))
+        p1 = (radius * math.cos(a1), radius * math.sin(a1))
+        a = (-half_length, *p0)
+        b = (half_length, *p0)
+        c = (half_length, *p1)
+        d = (-half_length, *p1)
+        tris += [[a, c, b], [a, d, c]]
+    return np.array(tris)
+
+
+def test_dumbbell_in_a_surface_velocity_drum(tmp_path, driver, monkeypatch):
+    """A static 12-facet drum (open prism about x) with surface_ang_vel about its axis,
+    as the drum decks use it: a dumbbell (axle along x) dropped on the bottom facet is
+    dragged and rolls, climbs across a valley onto the next facet and rocks back. With
+    Amendment 1 both codes count the wall travel with omega - Omega_wall: counts identical
+    at every dump, charges to 1e-6 (tilted facets, as in the V-groove tests). The same
+    reference run without the amendment (Omega_wall forced to 0) counts other renewals."""
+    rd, sides = 12 * R, 12
+    tris = _polygon_drum(rd, 6 * R, sides)
+    spheres, mass, moments = _dumbbell()
+    z_floor = -rd * math.cos(math.pi / sides)
+    omega_wall = 100.0  # [rad/s]: the facets move at ~ 0.12 m/s
+    setup = Setup(
+        spheres=spheres,
+        mass=mass,
+        moments=moments,
+        bodies=(Body((0.0, 2 * R, z_floor + 1.05 * R), (0.0, 0.0, -0.02), (1.0, 0.0, 0.0, 0.0)),),
+        youngs=(1e7, 1e8),
+        restitution=0.3,
+        friction=0.5,
+        timestep=1e-7,
+        steps=60000,
+        dump_every=5000,
+        gravity=True,
+        wall_triangles=tris,
+        k_s=0.002,
+        rolling_renewal=0.5,
+        wall_spin=((0.0, 0.0, 0.0), (1.0, 0.0, 0.0), omega_wall),
+    )
+    dumps, thermo, ref, sim = _both(setup, tmp_path, driver)
+    tr = sim.tracker
+    ys = [x[0, 1] for x, *_ in ref.values()]
+    print(f"dumbbell y from {min(ys) / R:.2f} R to {max(ys) / R:.2f} R")
+    assert max(ys) > rd * math.sin(math.pi / sides)  # beyond the bottom facet's edge
+    assert tr.total_wall_renewals >= 10
+    _compare(dumps, thermo, ref, nmesh=1, xtol=1e-7, qtol=1e-6)
+
+    from tribodem.refdem.wallset import WallSet
+
+    monkeypatch.setattr(WallSet, "surface_spin", lambda self, k: np.zeros(3))
+    steps = sorted(dumps)
+    old = Simulation(reference_scene(setup, dumps[steps[0]]), skin=0.3 * R)
+    old.step(steps[-1] - steps[0])
+    print(
+        f"wall renewals: with Amendment 1 {tr.total_wall_renewals}, without "
+        f"{old.tracker.total_wall_renewals}; LIGGGHTS {thermo[steps[-1]][0]:.0f}"
+    )
+    assert np.abs(old.x - sim.x).max() < 1e-7 * R  # the same motion
+    assert old.tracker.total_wall_renewals != tr.total_wall_renewals

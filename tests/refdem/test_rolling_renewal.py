@@ -382,3 +382,69 @@ def test_bad_renewal_settings_are_rejected(factor, dt):
 
     with pytest.raises(EngineError, match="rolling_renewal"):
         _wall_tracker(1e-3, factor, dt, 1e-7)
+
+
+def _spinning_on_a_plate(sphere_spin: float, wall_spin: float, steps: int) -> Simulation:
+    """A ball resting at its static overlap on a static plate, spinning about y; the
+    plate has a surface angular velocity ``wall_spin`` about +y through (0, 0, 5 mm)
+    [rad/s] (LIGGGHTS surface_ang_vel). μ = 0 and e = 1: the wall's velocity exerts no
+    force, so every case moves identically (the ball stays put, ω constant)."""
+    from dataclasses import replace
+
+    r, rho, e = 1.0e-3, 2500.0, 1.0e7
+    tpl = sphere_template(r, rho, a_sp=4 * math.pi * r * r, work_function=PHI_P)
+    y_eff = 1.0 / (2.0 * (1.0 - 0.3**2) / e)
+    delta_s = (3.0 * tpl.mass * 9.81 / (4.0 * y_eff * math.sqrt(r))) ** (2 / 3)
+    wall = replace(
+        plane_wall(5e-3, work_function=PHI_W),
+        angular_velocity=wall_spin,
+        axis=(0.0, 1.0, 0.0),
+        origin=(0.0, 0.0, 5e-3),
+        move_mesh=False,
+    )
+    sim = Simulation(
+        Scene(
+            templates=[tpl],
+            body_template=np.array([0]),
+            position=np.array([[0.4e-3, 0.3e-3, r - delta_s]]),
+            quaternion=np.array([[1.0, 0, 0, 0]]),
+            omega=np.array([[0.0, sphere_spin, 0.0]]),
+            walls=[wall],
+            timestep=5e-6,
+            charge=ChargeModel(k_s=1e-4, rolling_renewal=0.1),
+            materials={1: Material(e, 0.3), 2: Material(e, 0.3)},
+            restitution={(1, 1): 1.0, (1, 2): 1.0, (2, 2): 1.0},
+            friction={(1, 1): 0.0, (1, 2): 0.0, (2, 2): 0.0},
+        )
+    )
+    sim.step(steps)
+    return sim
+
+
+def test_ball_turning_with_a_surface_velocity_wall_makes_no_renewals():
+    """Amendment 1: against a static mesh with a surface angular velocity Ω_wall the
+    travel is R |dn - dt (ω - Ω_wall) × n|. A ball spinning with the wall (ω = Ω_wall,
+    flat plate: dn = 0) never renews; the same ball on the plate without surface velocity
+    rolls R Ω t through its contact (the old rule), as does a ball at rest on the
+    spinning wall (identical counts), and one spinning against it twice as far."""
+    spin, steps, r = 5.0, 4000, 1.0e-3
+    runs = {
+        "carried": _spinning_on_a_plate(spin, spin, steps),
+        "plain": _spinning_on_a_plate(spin, 0.0, steps),
+        "wall only": _spinning_on_a_plate(0.0, spin, steps),
+        "against": _spinning_on_a_plate(spin, -spin, steps),
+    }
+    ref = runs["plain"]
+    a = math.sqrt(r * (r - ref.xcm[0, 2]))  # contact radius at the static overlap [m]
+    once = r * spin * steps * 5e-6 / (0.1 * 2.0 * a)  # R Ω T / (F 2a)
+    counts = {k: s.tracker.total_wall_renewals for k, s in runs.items()}
+    print(f"renewals {counts}; R Ω T / (F 2a) = {once:.2f}")
+    for sim in runs.values():
+        assert np.array_equal(sim.x, ref.x)  # the wall velocity exerts no force
+        assert sim.tracker.wall_area[0, 0] > 0.0  # still touching
+    assert abs(ref.xcm[0, 0] - 0.4e-3) < 1e-12  # the ball stayed put, spinning as set
+    assert runs["carried"].omega[0] == pytest.approx([0.0, spin, 0.0], rel=1e-12, abs=1e-12)
+    assert counts["carried"] == 0 and runs["carried"].tracker.wall_rolled[0, 0] < 1e-12 * a
+    assert counts["plain"] == counts["wall only"] == pytest.approx(once, abs=1.0)
+    assert counts["against"] == pytest.approx(2.0 * once, abs=1.0)
+    assert once > 15

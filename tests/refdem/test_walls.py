@@ -103,3 +103,52 @@ def test_ball_on_a_rotating_turntable_circles_at_two_sevenths():
     rate = np.polyfit(t[late], angle[late], 1)[0]
     assert rate == pytest.approx(2.0 * omega / 7.0, rel=5e-3)
     assert sim.walls.angle[0] == pytest.approx(omega * sim.time, rel=1e-12)
+
+
+def _spinning_plate(move_mesh: bool, omega: float = 7.0, height: float = 2e-3):
+    from dataclasses import replace
+
+    from tribodem.refdem.builders import plane_wall
+    from tribodem.refdem.wallset import WallSet
+
+    wall = replace(
+        plane_wall(1e-3, divisions=2),
+        angular_velocity=omega,
+        axis=(0.0, 2.0, 0.0),  # not normalised on purpose
+        origin=(0.0, 0.0, height),
+        move_mesh=move_mesh,
+    )
+    return WallSet([wall])
+
+
+def test_surface_velocity_of_a_static_mesh_is_the_liggghts_node_field():
+    """surface_ang_vel on a static plate z = 0, W about +y through (0, 0, h): LIGGGHTS
+    gives each node the part of W y x (node - o) = W (-h, 0, -x) tangential to the plate,
+    rescaled to its full length, -W sqrt(h² + x²) x̂, and a contact point the barycentric
+    mean of its triangle's nodes; a moving mesh the rigid field W y x (p - o)."""
+    w, h = 7.0, 2e-3
+    static = _spinning_plate(False, w, h)
+    rng = np.random.default_rng(5)
+    tri = rng.integers(0, static.tri.shape[0], 50)
+    lam = rng.dirichlet(np.ones(3), 50)
+    nodes = static.tri[tri]
+    p = np.einsum("nk,nkj->nj", lam, nodes)
+    v = static.velocity(p, tri)
+    # independent: barycentric weights by least squares, node speeds from the formula
+    expected = np.zeros_like(p)
+    for k in range(p.shape[0]):
+        a, b, c = nodes[k]
+        m = np.column_stack([b - a, c - a])
+        st = np.linalg.lstsq(m, p[k] - a, rcond=None)[0]
+        bary = np.array([1.0 - st.sum(), st[0], st[1]])
+        expected[k, 0] = -w * float(bary @ np.sqrt(h * h + nodes[k, :, 0] ** 2))
+    assert np.allclose(v, expected, rtol=1e-12, atol=1e-15)
+    assert np.array_equal(static.surface_spin(0), np.array([0.0, w, 0.0]))
+
+    moving = _spinning_plate(True, w, h)
+    rigid = np.cross(np.array([0.0, w, 0.0]), p - np.array([0.0, 0.0, h]))
+    assert np.allclose(moving.velocity(p, tri), rigid, rtol=1e-12, atol=1e-15)
+    assert np.array_equal(moving.surface_spin(0), np.zeros(3))  # the facets turn themselves
+    still = _spinning_plate(False, 0.0, h)
+    assert np.array_equal(still.surface_spin(0), np.zeros(3))
+    assert np.array_equal(still.velocity(p, tri), np.zeros_like(p))

@@ -29,7 +29,10 @@ and dn = n(now) - n(previous step),
 when L >= F 2a, a = √(S/π) with S the current (corrected) contact area, the
 charge moves exactly as at a separation with the S_m since the contact began
 or the last renewal, counts as one collision, and S_m := S, L := 0. F = 0:
-none of this runs (bit-identical to the SPEC model).
+none of this runs (bit-identical to the SPEC model). For a wall that is a static
+mesh with a surface angular velocity Ω_wall (LIGGGHTS ``surface_ang_vel``), ω_i is
+ω_i - Ω_wall (renewal rule, Amendment 1: its facets do not turn, so they stand for
+the wall in its co-rotating frame); the engine passes that difference as ``omega``.
 """
 
 from __future__ import annotations
@@ -286,7 +289,8 @@ class ChargeTracker:
         With rolling renewal also, per touching sphere: ``normal`` (k, 3) the unit
         vector from the sphere centre towards the mesh (the engine gives the
         overlap-weighted mean over the touched facets, as ``fix tribocharge``) [-],
-        ``omega`` (k, 3) its angular velocity [rad/s] and ``radius`` (k,) [m].
+        ``omega`` (k, 3) its angular velocity relative to the wall's surface rotation,
+        ω - Ω_wall [rad/s], and ``radius`` (k,) [m].
         """
         running = self.wall_area[mesh]
         deepest = self.wall_overlap[mesh]

@@ -408,7 +408,9 @@ class Simulation:
         (sphere angular velocities), for rolling renewal: each sphere's contact
         normal, from its centre towards the wall, is the overlap-weighted mean
         Σ δ_c (-e_n,c) / |Σ δ_c (-e_n,c)| over its contacts with the mesh (as
-        ``fix tribocharge`` takes it over the touched facets), and its ω.
+        ``fix tribocharge`` takes it over the touched facets), and its ω relative to
+        the wall's surface rotation, ω - Ω_wall (:meth:`WallSet.surface_spin`: nonzero
+        only for a static mesh with a surface angular velocity).
         """
         assert self.tracker is not None
         for k in range(self.walls.n):
@@ -429,7 +431,9 @@ class Simulation:
                 normal = nsum / np.sqrt(np.einsum("ij,ij->i", nsum, nsum))[:, None]
             else:
                 normal = np.zeros((0, 3))
-            self.tracker.walls(k, us, area, dmax, normal, omega_s[us], self.radius[us])
+            # spin relative to a static mesh's surface rotation (renewal rule, Amendment 1)
+            spin = omega_s[us] - self.walls.surface_spin(k)
+            self.tracker.walls(k, us, area, dmax, normal, spin, self.radius[us])
 
     # ------------------------------------------------------------------ integrate
     def step(self, n: int = 1) -> None:

@@ -5,7 +5,12 @@ it: sphere centres are rotated into that frame, where the per-triangle data
 (normals, barycentric dual vectors) are constant and cached per candidate.
 Contact normals and points are rotated back into the space frame. A mesh with
 ``move_mesh = False`` stays fixed in space and only carries the surface
-velocity ω × (p - origin) (LIGGGHTS' ``surface_ang_vel``).
+velocity (LIGGGHTS' ``surface_ang_vel``): as ``FixMeshSurface::setAngVel`` sets
+it, each node carries the part of ω × (node - origin) tangential to its triangle,
+rescaled to the full magnitude |ω × (node - origin)|, and a contact point the
+barycentric interpolation of its triangle's three node velocities (as ``fix
+wall/gran`` does). Such a static mesh turns the spheres' frame of reference for
+the rolling renewal: :meth:`WallSet.surface_spin` gives its Ω_wall.
 """
 
 from __future__ import annotations
@@ -213,7 +218,40 @@ class WallSet:
         return WallContacts(cand, en, radius[ws[cand]] - dist, point)
 
     def velocity(self, point: Array, tri: IntArray) -> Array:
-        """Wall velocity ω × (p - origin) at contact points (n, 3) [m/s]."""
+        """Wall velocity at contact points ``point`` (n, 3) on triangles ``tri`` [m/s].
+
+        A moving mesh: the rigid field ω × (p - origin). A static mesh with a surface
+        angular velocity: LIGGGHTS' node velocities (the part of ω × (node - origin)
+        tangential to the triangle, rescaled to |ω × (node - origin)|) interpolated with
+        the barycentric coordinates of p (``fix mesh/surface surface_ang_vel``).
+        """
         k = self.mesh[tri]
         w = self.omega[k][:, None] * self.axis[k]
-        return cross(w, point - self.origin[k])
+        out = cross(w, point - self.origin[k])
+        static = np.flatnonzero(~self.moves[k] & (self.omega[k] != 0.0))
+        if static.size:
+            t, ks = tri[static], k[static]
+            nodes = self.tri[t]  # (n, 3 nodes, 3) [m], a static mesh's own frame is space
+            u = np.repeat(self.axis[ks][:, None, :], 3, axis=1)
+            # LIGGGHTS: U = (r x u)(-omega), minus its part along the face normal, rescaled
+            big_u = -self.omega[ks][:, None, None] * np.cross(nodes - self.origin[ks][:, None], u)
+            nrm = self.normal[t][:, None, :]
+            tang = big_u - np.einsum("nkj,nkj->nk", big_u, nrm)[:, :, None] * nrm
+            mag_t = np.sqrt(np.einsum("nkj,nkj->nk", tang, tang))
+            mag_u = np.sqrt(np.einsum("nkj,nkj->nk", big_u, big_u))
+            scale = np.where(mag_t > 0.0, mag_u / np.where(mag_t > 0.0, mag_t, 1.0), 0.0)
+            v_node = tang * scale[:, :, None]
+            rel = point[static] - nodes[:, 0]
+            s0 = np.einsum("ij,ij->i", rel, self.dual0[t])
+            s1 = np.einsum("ij,ij->i", rel, self.dual1[t])
+            bary = np.column_stack([1.0 - s0 - s1, s0, s1])
+            out[static] = np.einsum("nk,nkj->nj", bary, v_node)
+        return out
+
+    def surface_spin(self, k: int) -> Array:
+        """Ω_wall (3,) [rad/s] of mesh k for the rolling renewal (renewal rule, Amendment
+        1): ω times the unit axis for a static mesh with a surface angular velocity (its
+        facets stand for the wall in the co-rotating frame), zero for a moving mesh."""
+        if self.moves[k] or self.omega[k] == 0.0:
+            return np.zeros(3)
+        return self.omega[k] * self.axis[k]
