@@ -411,10 +411,9 @@ void FixTribocharge::init()
       else std::snprintf(rate, sizeof(rate), "%g", tribodem::surface_omega(meshes_[m]));
       std::snprintf(msg, sizeof(msg),
                     "fix tribocharge: mesh '%s' has surface_ang_vel (axis %g %g %g, omega %s "
-                    "rad/s): rolling renewal counts its wall contacts with omega - Omega_wall\n",
+                    "rad/s): rolling renewal counts its wall contacts with omega - Omega_wall",
                     mesh_ids_[m].c_str(), a[0], a[1], a[2], rate);
-      if (screen) std::fputs(msg, screen);
-      if (logfile) std::fputs(msg, logfile);
+      error->message(FLERR, msg);
     }
   int last_wall = -1;
   for (int ifix = 0; ifix < modify->nfix; ifix++)
