@@ -466,7 +466,25 @@ def common_args(description: str) -> argparse.ArgumentParser:
         "--plot-only", action="store_true", help="only collect the finished points and redraw"
     )
     p.add_argument("--dry-run", action="store_true", help="list the points and exit")
+    p.add_argument(
+        "--set",
+        dest="extra",
+        action="append",
+        default=[],
+        metavar="TABLE.KEY=VALUE",
+        help="an extra case override for every point (repeatable), e.g. "
+        "charge.rolling_renewal=1; give another --runs and --out so the results do not mix "
+        "with the plain sweep's",
+    )
     return p
+
+
+def add_extra(points: list[Point], extra: list[str]) -> list[Point]:
+    """``points`` with the ``--set`` strings of ``extra`` appended to each one's overrides."""
+    for q in points:
+        q.overrides = [*q.overrides, *extra]
+        q.values = {**q.values, **({"extra": " ".join(extra)} if extra else {})}
+    return points
 
 
 def collect(points: list[Point], sweep_dir: Path) -> list[dict[str, Any]]:

@@ -371,6 +371,7 @@ def main(argv: list[str] | None = None) -> int:
     ov = overrides(
         a.duration, a.stiffness, a.settle_velocity, a.settle_max, a.dump_interval, a.timestep
     )
+    ov = [*ov, *a.extra]
     settings = (
         f"{a.duration:g} s, E×{a.stiffness if a.stiffness is not None else 1e-3:g}, "
         f"dt {a.timestep or '0.15 rayleigh'}, "

@@ -34,6 +34,7 @@ from study_common import (
     QUICK,
     QUICK_SPHERES,
     Point,
+    add_extra,
     common_args,
     finite,
     machine_note,
@@ -260,7 +261,7 @@ def main(argv: list[str] | None = None) -> int:
     a = p.parse_args(argv)
     scales = tuple(float(s) for s in a.scales.split(","))
     corr = tuple(a.corrections.split(","))
-    pts = points(scales, a.duration, corr)
+    pts = add_extra(points(scales, a.duration, corr), a.extra)
     sweep = a.runs / "stiffness"
     if a.dry_run:
         for q in pts:
