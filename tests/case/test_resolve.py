@@ -117,3 +117,27 @@ def test_sphere_min_radius_reaches_the_fit(write_case, tmp_path, monkeypatch):
     assert d_v == pytest.approx(2.0 * (1.2e-4 * 1.0e-4 * 0.8e-4) ** (1 / 3), rel=2e-2)
     assert radii[0.2].min() >= 0.2 * d_v * (1.0 - 1e-6)
     assert radii[0.02].min() < radii[0.2].min()
+
+
+def test_output_intervals_fit_liggghts_32_bit_ints(write_case):
+    """A restart interval far beyond the run (100 s at the real modulus: ~3e9 steps) once
+    overflowed LIGGGHTS' int and silenced every thermo row and dump; it is now clamped to
+    the rotation."""
+    from tribodem.case.resolve import INT32_MAX
+
+    over = [
+        "run.stiffness_scale=1",
+        "run.restart_interval=100",
+        "run.duration=0.01",
+        "run.dump_interval=0.005",
+    ]
+    res = resolve_case(load_case(write_case(), overrides=over))
+    assert res.steps(100.0) > INT32_MAX  # the interval asked for does not fit
+    assert res.restart_steps == res.rotate_steps == res.steps(0.01)
+    assert res.dump_steps <= INT32_MAX
+
+
+def test_run_longer_than_liggghts_can_count_is_refused(write_case):
+    over = ["run.stiffness_scale=1", "run.duration=1000"]
+    with pytest.raises(CaseError, match=r"duration = 1000 s: .* more than LIGGGHTS runs"):
+        resolve_case(load_case(write_case(), overrides=over))

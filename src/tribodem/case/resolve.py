@@ -45,6 +45,8 @@ RAYLEIGH_LIMIT = 0.3
 """Largest stable timestep as a fraction of the Rayleigh time [-] (0.1-0.3 is usual in DEM)."""
 HERTZ_MIN_STEPS = 10
 """Fewest timesteps per Hertz impact at the characteristic speed [-]."""
+INT32_MAX = 2**31 - 1
+"""Largest LIGGGHTS output interval (thermo, dump, restart are 32-bit ints) [steps]."""
 MAX_FILL = 0.5
 """Largest fill ratio N V_p / V_drum accepted [-]: random loose packing is ~0.55, and the
 particles must first be inserted without overlap."""
@@ -152,13 +154,15 @@ class ResolvedCase:
 
     @property
     def dump_steps(self) -> int:
-        """Steps between dumps."""
-        return self.steps(self.case.run.dump_interval)
+        """Steps between dumps (below 2**31: LIGGGHTS output intervals are 32-bit ints)."""
+        return min(self.steps(self.case.run.dump_interval), INT32_MAX)
 
     @property
     def restart_steps(self) -> int:
-        """Steps between restart files."""
-        return self.steps(self.case.run.restart_interval)
+        """Steps between restart files, at most the rotation's (LIGGGHTS reads the interval
+        as a 32-bit int: 100 s at dt = 3e-8 s overflowed it and silenced every thermo row
+        and dump of the run)."""
+        return min(self.steps(self.case.run.restart_interval), self.rotate_steps, INT32_MAX)
 
     @property
     def thermo_steps(self) -> int:
@@ -210,6 +214,12 @@ def check_resolved(res: ResolvedCase) -> None:
     c = res.case
     src = c.source or "<case>"
     problems = []
+    if res.rotate_steps > INT32_MAX:
+        problems.append(
+            f"{src} [run] duration = {c.run.duration:g} s: {res.rotate_steps:,} steps of "
+            f"{res.timestep:.3g} s, more than LIGGGHTS runs in one go (2**31 - 1); shorten "
+            "run.duration or raise the timestep (run.stiffness_scale, run.timestep)"
+        )
     if res.timestep > res.timestep_limit and not c.run.force_timestep:
         which = (
             "0.3 × the Rayleigh time"
