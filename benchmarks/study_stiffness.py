@@ -237,8 +237,10 @@ def plot(recs: list[dict[str, Any]], out: Path) -> None:
     for a in axs:
         a.legend(fontsize=7)
     m = (recs or [{}])[0].get("machine", machine_note())
+    extra = (recs or [{}])[0].get("extra")
     fig.suptitle(
-        "stiffness sweep (40 × pei2015-dmax-III, 8 spheres, 30 rpm, dt = 0.15 t_R; ✗: "
+        "stiffness sweep (40 × pei2015-dmax-III, 8 spheres, 30 rpm, dt = 0.15 t_R"
+        f"{'; ' + extra if extra else ''}; ✗: "
         f"k_c off by > 5 % of the stiffest run); {m.get('cpu')}",
         fontsize=9,
     )

@@ -61,21 +61,11 @@ def build(out: Path) -> dict[str, Any]:
             }
             for r in sp.itertuples()
         ]
-    st = _read(out / "stiffness.csv")
-    if st is not None:
-        table["stiffness"] = {}
-        for c, g in st.groupby("correction"):
-            table["stiffness"][c] = [
-                {
-                    "scale": float(r.stiffness_scale),
-                    "k_c": _num(r.k_c_common),
-                    "k_c_err": _num(r.k_c_common_err),
-                    "span": _num(r.common_span),
-                    "status": r.status,
-                    "wall_per_sim_s": _num(r.wall_per_sim_s),
-                }
-                for r in g.itertuples()
-            ]
+    for key, name in (
+        ("stiffness", "stiffness.csv"),
+        ("stiffness_renewal", "renewal_stiffness.csv"),
+    ):
+        _stiffness(table, key, _read(out / name))
     ts = _read(out / "timestep.csv")
     if ts is not None:
         drum = ts[ts.scene == "drum"]
@@ -136,6 +126,25 @@ def build(out: Path) -> dict[str, Any]:
     return table
 
 
+def _stiffness(table: dict[str, Any], key: str, st: pd.DataFrame | None) -> None:
+    """``table[key]``: per correction, the stiffness points refitted over the common span."""
+    if st is None:
+        return
+    table[key] = {}
+    for c, g in st.groupby("correction"):
+        table[key][c] = [
+            {
+                "scale": float(r.stiffness_scale),
+                "k_c": _num(r.k_c_common),
+                "k_c_err": _num(r.k_c_common_err),
+                "span": _num(r.common_span),
+                "status": r.status,
+                "wall_per_sim_s": _num(r.wall_per_sim_s),
+            }
+            for r in g.itertuples()
+        ]
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--out", type=Path, default=DEFAULT_OUT)
@@ -143,7 +152,9 @@ def main(argv: list[str] | None = None) -> int:
     table = build(a.out)
     path = a.out / "advise_table.json"
     path.write_text(json.dumps(table, indent=1) + "\n")
-    parts = [k for k in ("spheres", "stiffness", "timestep", "gain") if k in table]
+    parts = [
+        k for k in ("spheres", "stiffness", "stiffness_renewal", "timestep", "gain") if k in table
+    ]
     print(f"wrote {path}: {', '.join(parts)}")
     return 0
 

@@ -284,3 +284,21 @@ def test_sphere_particles_get_no_n_advice_and_large_dt_is_forced():
     assert adv.dt_fraction == 0.5
     assert "run.timestep=0.5 rayleigh" in adv.overrides()
     assert "run.force_timestep=true" in adv.overrides()
+
+
+def test_rolling_renewal_takes_the_stiffness_chart_measured_with_renewal():
+    """With [charge] rolling_renewal > 0 the stiffness advice comes from 'stiffness_renewal'."""
+    table = _table(calibration=0.2)
+    # with renewal, k_c is flat in stiffness down to 1e-3 and 30 % off at 1e-4
+    table["stiffness_renewal"] = {
+        "impact": [{"scale": s, "k_c": 1.0 if s >= 1e-3 else 1.3} for s in SCALES]
+    }
+    plain = advise(_case(stiffness_scale=1e-3), table)
+    renew = advise(_case(stiffness_scale=1e-3, rolling_renewal=1.0), table)
+    assert plain.detail["stiffness_chart"] == "stiffness"
+    assert renew.detail["stiffness_chart"] == "stiffness_renewal"
+    assert renew.stiffness_scale == pytest.approx(1e-3)
+    assert not any("stiffness_scale" in w for w in renew.warnings)
+    assert any("rolling renewal" in n for n in renew.notes)
+    soft = advise(_case(stiffness_scale=1e-4, rolling_renewal=1.0), table)
+    assert any("run.stiffness_scale = 0.0001" in w for w in soft.warnings)

@@ -95,6 +95,11 @@ class CaseSettings:
         Timestep / Rayleigh time of the smallest primary sphere at the DEM modulus.
     wall_gain : float
         g_Hertz of :func:`wall_gain_hertz` (largest over kinds) [-].
+    sphere_shape : bool
+        Whether every kind is a sphere.
+    rolling_renewal : float
+        ``[charge] rolling_renewal`` F (0: the SPEC model); with F > 0 the stiffness advice
+        comes from the chart measured with renewal (``stiffness_renewal``).
     """
 
     name: str
@@ -104,6 +109,7 @@ class CaseSettings:
     dt_fraction: float
     wall_gain: float
     sphere_shape: bool = False
+    rolling_renewal: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -321,6 +327,7 @@ def settings_from_case(res: Any) -> CaseSettings:
         dt_fraction=res.timestep / res.rayleigh_time,
         wall_gain=g,
         sphere_shape=all(k.kind.shape == "sphere" for k in res.kinds),
+        rolling_renewal=c.charge.rolling_renewal,
     )
 
 
@@ -387,9 +394,16 @@ def advise(case: CaseSettings, table: Mapping[str, Any]) -> Advice:
             f"whose k_c stays within {tol:.0%} of N = {n_ref}"
         )
 
-    stiff = table.get("stiffness", {}).get(case.correction, [])
+    # the stiffness dependence differs in kind with rolling renewal (docs/results.md §2e)
+    chart = "stiffness_renewal" if case.rolling_renewal > 0 else "stiffness"
+    stiff = table.get(chart, {}).get(case.correction, [])
     s, s_ref, s_fail = softest_stiffness(stiff, tol)
-    detail.update(stiffness_reference=s_ref, stiffness_failing=s_fail)
+    detail.update(stiffness_reference=s_ref, stiffness_failing=s_fail, stiffness_chart=chart)
+    if case.rolling_renewal > 0:
+        notes.append(
+            f"charge.rolling_renewal = {case.rolling_renewal:g}: stiffness advice from the "
+            "chart measured with rolling renewal (F = 1)"
+        )
     if s is None:
         notes.append(f"no stiffness measurement with correction {case.correction!r}")
     elif s == s_ref and len([p for p in stiff if _ok(p)]) > 1:
