@@ -46,3 +46,7 @@ def test_map_times():
     np.testing.assert_allclose(choose_map_times(np.linspace(0, 2, 11)), [0.5, 1.0, 1.5, 2.0])
     assert choose_map_times(np.linspace(0, 2, 11), [0.1, 0.2]) == [0.1, 0.2]
     assert choose_map_times(np.empty(0)) == list(PAPER_MAP_TIMES)
+    # a 5 s run whose last dump is at 4.99 s (frames every 0.05 s, offset by the
+    # charge-start rounding) still gets the 5 s map, at its last frame; 4.9 s does not
+    assert choose_map_times(np.arange(101) * 0.05 - 0.01) == list(PAPER_MAP_TIMES)
+    assert choose_map_times(np.arange(99) * 0.05 - 0.01) == [0.33, 1.6, 3.0]
