@@ -24,13 +24,18 @@
      col_partner_ + 2k, +2k+1: partner tag, largest area so far [m^2]
    and, only with rolling_renewal F > 0 (ncol_base_ = the row length above):
      col_wall_renew_ + 4m: rolled length L [m] of the running collision with mesh m,
-       + 1..3: its contact normal of the previous step (0 0 0: none yet) |
+       + 1..3: its contact normal of the previous step (0 0 0: none yet; 2n with
+       stiffness_correction hybrid once the contact has renewed) |
      col_pair_renew_ + 4k: the same for partner slot k (normal from the lower to the higher tag)
 
    Rolling renewal (keyword rolling_renewal F): each step a contact persists, the surface
    rolled through it, L += R |dn - dt (omega x n)| (pair: the larger of both spheres), and
    when L >= F 2a (a = sqrt(S/pi), S the current area) the charge moves as at a separation
    with the S_m so far, then S_m = S, L = 0.  With F = 0 none of this code runs.
+   stiffness_correction hybrid (Amendment 2): S_m is kept uncorrected and scaled at the
+   transfer, by the impact factor for a plain collision and by the quasi-static one for a
+   segment that touched a renewal (flag: the stored previous normal of a renewed contact
+   is 2n, see touched_renewal); the renewal length uses the quasi-static-corrected area.
    Wall contacts with a static mesh that has `surface_ang_vel` (renewal_rule.md,
    Amendment 1): omega is replaced by omega - Omega_wall, Omega_wall = W a/|a| read from
    the fix mesh/surface (tribo_mesh_access.h); its facets stand for the drum in the
@@ -83,6 +88,15 @@ const int N_GLOBAL_FIXED = 6;
 const double RESTART_VERSION = 1.0;     // global restart layout without renewal counts
 const double RESTART_VERSION_RENEW = 2.0;  // ... with the renewal counts appended
 const int N_RENEW = 4;                    // renewal doubles per mesh and per partner slot
+
+/* stiffness_correction hybrid: a contact that renewed at least once stores its previous
+   normal scaled by 2 (exact in binary floating point), so the flag "this segment touched a
+   renewal" travels with the row (exchange, restart) without a new column.  rs: the 4
+   renewal doubles of one contact. */
+inline bool touched_renewal(const double *rs)
+{
+  return rs[1] * rs[1] + rs[2] * rs[2] + rs[3] * rs[3] > 2.0;
+}
 // paper values (Pei et al. 2015, Table 3 / SPEC 4), used when a keyword is omitted
 const double DEFAULT_GAP_WALL = 130e-9;      // [m]
 const double DEFAULT_GAP_PARTICLE = 260e-9;  // [m]
@@ -108,6 +122,7 @@ FixTribocharge::FixTribocharge(LAMMPS *lmp, int narg, char **arg) :
     error->fix_error(FLERR, this, "requires per-atom radius (atom_style granular)");
   n_lost_part_ = 0.0;
   uniform_pair_factor_ = 1.0;
+  hybrid_ = false;
   ntypes_ = atom->ntypes;
   parse_args(narg, arg);
 
@@ -262,16 +277,17 @@ void FixTribocharge::parse_args(int narg, char **arg)
     } else if (std::strcmp(kw, "stiffness_correction") == 0) {
       if (iarg + 1 >= narg)
         error->fix_error(FLERR, this,
-                         "keyword 'stiffness_correction' expects 'none', 'impact' or "
-                         "'quasistatic'");
+                         "keyword 'stiffness_correction' expects 'none', 'impact', "
+                         "'quasistatic' or 'hybrid'");
       const char *v = arg[iarg + 1];
       if (std::strcmp(v, "none") == 0) stiffness_mode_ = STIFF_NONE;
       else if (std::strcmp(v, "impact") == 0) stiffness_mode_ = STIFF_IMPACT;
       else if (std::strcmp(v, "quasistatic") == 0) stiffness_mode_ = STIFF_QUASISTATIC;
+      else if (std::strcmp(v, "hybrid") == 0) stiffness_mode_ = STIFF_HYBRID;
       else {
         std::snprintf(msg, sizeof(msg),
-                      "keyword 'stiffness_correction' expects 'none', 'impact' or "
-                      "'quasistatic', got '%s'", v);
+                      "keyword 'stiffness_correction' expects 'none', 'impact', "
+                      "'quasistatic' or 'hybrid', got '%s'", v);
         error->fix_error(FLERR, this, msg);
       }
       iarg += 2;
@@ -319,7 +335,7 @@ void FixTribocharge::parse_args(int narg, char **arg)
                      "'n_meshes' > 0 needs 'wall_work_function' (V, one value per mesh)");
   if (stiffness_mode_ != STIFF_NONE && !have_e_real)
     error->fix_error(FLERR, this,
-                     "'stiffness_correction impact|quasistatic' needs 'youngs_real' (Pa, one "
+                     "'stiffness_correction impact|quasistatic|hybrid' needs 'youngs_real' (Pa, one "
                      "value per atom type)");
   if (stiffness_mode_ == STIFF_NONE && have_e_real)
     error->fix_error(FLERR, this,
@@ -435,28 +451,43 @@ void FixTribocharge::init()
   pair_factor_.assign(n1 * n1, 1.0);
   uniform_pair_factor_ = 1.0;
   wall_factor_.assign(nmesh_ * n1, 1.0);
+  hybrid_ = stiffness_mode_ == STIFF_HYBRID;
   if (stiffness_mode_ != STIFF_NONE) {
-    const double p = stiffness_mode_ == STIFF_IMPACT ? tk::AREA_EXPONENT_IMPACT
-                                                      : tk::AREA_EXPONENT_QUASISTATIC;
     FixPropertyGlobal *pr = static_cast<FixPropertyGlobal *>(modify->find_fix_property(
       "poissonsRatio", "property/global", "peratomtype", ntypes_, 0, style));
     const double *nu = pr->get_values();
-    for (int ti = 1; ti <= ntypes_; ti++)
-      for (int tj = ti; tj <= ntypes_; tj++) {
-        const double real = tk::effective_modulus(e_real_[ti], nu[ti - 1], e_real_[tj],
-                                                  nu[tj - 1]);
-        const double f = tk::area_correction(real, estar_sim(ti, tj), p);
-        pair_factor_[ti * n1 + tj] = f;
-        pair_factor_[tj * n1 + ti] = f;
+    // one table per exponent: hybrid needs both, the other modes one (in pair_factor_)
+    for (int pass = 0; pass < (hybrid_ ? 2 : 1); pass++) {
+      const bool impact = hybrid_ ? pass == 0 : stiffness_mode_ == STIFF_IMPACT;
+      const double p = impact ? tk::AREA_EXPONENT_IMPACT : tk::AREA_EXPONENT_QUASISTATIC;
+      std::vector<double> pf(n1 * n1, 1.0), wf(nmesh_ * n1, 1.0);
+      for (int ti = 1; ti <= ntypes_; ti++)
+        for (int tj = ti; tj <= ntypes_; tj++) {
+          const double real = tk::effective_modulus(e_real_[ti], nu[ti - 1], e_real_[tj],
+                                                    nu[tj - 1]);
+          const double f = tk::area_correction(real, estar_sim(ti, tj), p);
+          pf[ti * n1 + tj] = f;
+          pf[tj * n1 + ti] = f;
+        }
+      for (int m = 0; m < nmesh_; m++) {
+        const int tw = meshes_[m]->atomTypeWall();
+        for (int t = 1; t <= ntypes_; t++) wf[m * n1 + t] = pf[t * n1 + tw];
       }
+      if (!hybrid_) {
+        pair_factor_ = pf;
+        wall_factor_ = wf;
+      } else if (impact) {
+        pair_fimp_ = pf;
+        wall_fimp_ = wf;
+      } else {
+        pair_fqs_ = pf;
+        wall_fqs_ = wf;
+      }
+    }
     uniform_pair_factor_ = pair_factor_[1 * n1 + 1];
     for (int ti = 1; ti <= ntypes_; ti++)
       for (int tj = 1; tj <= ntypes_; tj++)
         if (pair_factor_[ti * n1 + tj] != uniform_pair_factor_) uniform_pair_factor_ = -1.0;
-    for (int m = 0; m < nmesh_; m++) {
-      const int tw = meshes_[m]->atomTypeWall();
-      for (int t = 1; t <= ntypes_; t++) wall_factor_[m * n1 + t] = pair_factor_[t * n1 + tw];
-    }
   }
   reduced_valid_ = false;
 }
@@ -605,22 +636,25 @@ void FixTribocharge::renew_partner(int s, int other, double tag_other, double ar
     rs[3] = n[2];
     return;
   }
-  const double dn[3] = {n[0] - rs[1], n[1] - rs[2], n[2] - rs[3]};
+  const double mark = touched_renewal(rs) ? 2.0 : 1.0;  // hybrid: flag in |n|
+  const double dn[3] = {n[0] - rs[1] / mark, n[1] - rs[2] / mark, n[2] - rs[3] / mark};
   double **omega = atom->omega;
   double *radius = atom->radius;
   const double dt = update->dt;
   const double t_lo = tk::surface_travel(radius[lo], dn, dt, omega[lo], n);
   const double t_hi = tk::surface_travel(radius[hi], dn, dt, omega[hi], n);
   rs[0] += std::max(t_lo, t_hi);
-  rs[1] = n[0];
-  rs[2] = n[1];
-  rs[3] = n[2];
-  if (rs[0] < tk::renewal_length(renew_factor_, area)) return;
+  rs[1] = mark * n[0];
+  rs[2] = mark * n[1];
+  rs[3] = mark * n[2];
+  const int ts = atom->type[s], to = atom->type[other];
+  // hybrid: the enduring contact's length uses the quasi-static-corrected area
+  const double f_qs = hybrid_ ? pair_fqs_[ts * (ntypes_ + 1) + to] : 1.0;
+  if (rs[0] < tk::renewal_length(renew_factor_, area * f_qs)) return;
 
   // renewal: transfer as at a separation with the S_m so far, then restart S_m and L
   double *slot = row + col_partner_ + 2 * k;
-  const double s_m = slot[1];
-  const int ts = atom->type[s], to = atom->type[other];
+  const double s_m = slot[1] * f_qs;  // hybrid: a segment ending at a renewal is quasi-static
   const double g = tk::pair_gain(k_s_, s_m, gap_pair_, a_sp_[ts], a_sp_[to]);
   const double dq = tk::pair_transfer(row[COL_Q], a_sp_[ts], phi_type_[ts], state_[other][COL_Q],
                                       a_sp_[to], phi_type_[to], s_m, k_s_, gap_pair_) *
@@ -632,6 +666,8 @@ void FixTribocharge::renew_partner(int s, int other, double tag_other, double ar
   tally_gain(g, atom->tag[s] < static_cast<int>(tag_other));  // count each pair once
   slot[1] = area;
   rs[0] = 0.0;
+  if (hybrid_ && mark == 1.0)
+    for (int d = 1; d <= 3; d++) rs[d] = 2.0 * rs[d];  // the contact has now renewed
 }
 
 /* ----------------------------------------------------------------------
@@ -724,10 +760,15 @@ void FixTribocharge::end_pair_collisions()
       if ((seen >> k) & 1u) continue;  // still in contact
       double *slot = row + col_partner_ + 2 * k;
       const double tag_j = slot[0];
-      const double area = slot[1];
+      double area = slot[1];
       const int j = atom->map(static_cast<int>(tag_j));
       if (j >= 0) {
         const int ti = type[i], tj = type[j];
+        if (hybrid_) {
+          // plain collision: impact factor; a segment after a renewal: quasi-static
+          const bool renewed = renew_ && touched_renewal(row + col_pair_renew_ + N_RENEW * k);
+          area *= (renewed ? pair_fqs_ : pair_fimp_)[ti * (ntypes_ + 1) + tj];
+        }
         const double g = tk::pair_gain(k_s_, area, gap_pair_, a_sp_[ti], a_sp_[tj]);
         const double dq = tk::pair_transfer(row[COL_Q], a_sp_[ti], phi_type_[ti],
                                             state_[j][COL_Q], a_sp_[tj], phi_type_[tj], area,
@@ -888,28 +929,39 @@ void FixTribocharge::wall_contacts(int m)
         double *rs = row + col_wall_renew_ + N_RENEW * m;
         const double len = std::sqrt(nsum[0] * nsum[0] + nsum[1] * nsum[1] + nsum[2] * nsum[2]);
         const double n[3] = {nsum[0] / len, nsum[1] / len, nsum[2] / len};
+        const double mark = touched_renewal(rs) ? 2.0 : 1.0;  // hybrid: flag in |n|
         if (rs[1] == 0.0 && rs[2] == 0.0 && rs[3] == 0.0) {
           rs[0] = 0.0;  // first step of the contact: only store n
         } else {
-          const double dn[3] = {n[0] - rs[1], n[1] - rs[2], n[2] - rs[3]};
+          const double dn[3] = {n[0] - rs[1] / mark, n[1] - rs[2] / mark, n[2] - rs[3] / mark};
           // spin relative to the wall's surface rotation (Amendment 1; 0 for most meshes)
           const double *wi = atom->omega[i], *ws = &wall_spin_[3 * m];
           const double rel[3] = {wi[0] - ws[0], wi[1] - ws[1], wi[2] - ws[2]};
           rs[0] += tk::surface_travel(radius[i], dn, update->dt, rel, n);
         }
-        rs[1] = n[0];
-        rs[2] = n[1];
-        rs[3] = n[2];
-        if (rs[0] >= tk::renewal_length(renew_factor_, area) && rs[0] > 0.0) {
-          wall_transfer_now(i, m, row[col_wall_area_ + m]);
+        rs[1] = mark * n[0];
+        rs[2] = mark * n[1];
+        rs[3] = mark * n[2];
+        // hybrid: the enduring contact's length and transfer use the quasi-static factor
+        const double f_qs = hybrid_ ? wall_fqs_[m * n1 + type[i]] : 1.0;
+        if (rs[0] >= tk::renewal_length(renew_factor_, area * f_qs) && rs[0] > 0.0) {
+          wall_transfer_now(i, m, row[col_wall_area_ + m] * f_qs);
           n_wall_renew_part_ += 1.0;
           row[col_wall_area_ + m] = area;
           row[col_wall_overlap_ + m] = overlap;
           rs[0] = 0.0;
+          if (hybrid_ && mark == 1.0)
+            for (int d = 1; d <= 3; d++) rs[d] = 2.0 * rs[d];  // the contact has now renewed
         }
       }
     } else if (row[col_wall_area_ + m] > 0.0) {
-      wall_transfer_now(i, m, row[col_wall_area_ + m]);
+      double s_m = row[col_wall_area_ + m];
+      if (hybrid_) {
+        // plain collision: impact factor; a segment after a renewal: quasi-static
+        const bool renewed = RENEW && touched_renewal(row + col_wall_renew_ + N_RENEW * m);
+        s_m *= (renewed ? wall_fqs_ : wall_fimp_)[m * n1 + type[i]];
+      }
+      wall_transfer_now(i, m, s_m);
       row[col_wall_area_ + m] = 0.0;
       row[col_wall_overlap_ + m] = 0.0;
       flags_[i][0] &= ~bit;

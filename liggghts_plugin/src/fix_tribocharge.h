@@ -57,7 +57,7 @@ class FixTribocharge : public Fix {
   static const int MAXMESH = 16;
 
  private:
-  enum StiffnessMode { STIFF_NONE = 0, STIFF_IMPACT, STIFF_QUASISTATIC };
+  enum StiffnessMode { STIFF_NONE = 0, STIFF_IMPACT, STIFF_QUASISTATIC, STIFF_HYBRID };
 
   // parameters (units si)
   double k_s_;          // charge transfer coefficient [C m^-2 V^-1]
@@ -84,6 +84,11 @@ class FixTribocharge : public Fix {
   std::vector<double> pair_factor_;   // area correction, (ntypes+1)^2, symmetric
   double uniform_pair_factor_;        // the factor when it is the same for all pairs, else -1
   std::vector<double> wall_factor_;   // area correction, nmesh x (ntypes+1)
+  // hybrid only (renewal_rule.md, Amendment 2): S_m is stored uncorrected (the factors
+  // above are 1) and scaled at the transfer: impact factor for a plain collision,
+  // quasi-static factor for a segment that touched a renewal; same layouts as above
+  bool hybrid_;
+  std::vector<double> pair_fimp_, pair_fqs_, wall_fimp_, wall_fqs_;
   bool warned_no_history_;
 
   // per-atom state: one row of ncol_ doubles per atom (see .cpp for layout)

@@ -198,10 +198,11 @@ def box_deck(
     processors: str = "* * *",
     tribo_extra: str = "",
     omega_dump: bool = False,
+    stiffness: str = "impact",
 ) -> Path:
     """Bodies of 8 spheres bouncing in a closed box (gravity, random start velocities),
     charging against the box walls and each other, at E = 8.7e6 Pa with the impact
-    stiffness correction to the paper's 8.7e9 Pa.
+    stiffness correction to the paper's 8.7e9 Pa (``stiffness``: the correction mode).
 
     ``stage="init"``: insert, run ``steps_before`` steps, write ``restart/r1``, run
     ``steps_after`` more (the continuous run). ``stage="restart"``: read ``restart/r1``
@@ -228,7 +229,8 @@ def box_deck(
         "fix grav all gravity 9.81 vector 0 0 -1\n"
         f"fix tribo all tribocharge k_s {num(k_s)} work_function 4.52 4.70 a_sp 6e-8 6e-8 "
         "gap_wall 130e-9 gap_particle 260e-9 image_factor 2 n_meshes 1 meshes box "
-        "wall_work_function 4.70 stiffness_correction impact youngs_real 8.7e9 2.1e11 "
+        "wall_work_function 4.70 "
+        f"stiffness_correction {stiffness} youngs_real 8.7e9 2.1e11 "
         f"{tribo_extra}\n"
         "thermo_style custom step atoms f_tribo[1] f_tribo[2] f_tribo[3] f_tribo[4] "
         "f_tribo[5] f_tribo[6] f_tribo[8] f_tribo[9]\n"
@@ -423,6 +425,7 @@ def rolling_plate_deck(
     omega: tuple[float, float, float] | None = None,
     mesh_extra: str = "",
     variables: str = "",
+    youngs: tuple[float, float] = (8.7e9, 2.1e11),
 ) -> Path:
     """One sphere of radius :data:`ROLL_RADIUS` rolling without slip along +x on a flat
     plate (z = 0) at constant overlap: velocity (v, 0, 0), omega (0, v/R, 0), no friction
@@ -433,7 +436,8 @@ def rolling_plate_deck(
     tribocharge line (e.g. ``rolling_renewal 1``), ``mesh_extra`` to the plate's fix
     mesh/surface line (e.g. ``surface_ang_vel ...``); ``omega`` [rad/s] replaces the
     rolling angular velocity (with ``velocity`` 0: a sphere spinning in place);
-    ``variables`` (deck lines) come before the plate (e.g. ``variable W equal 5``).
+    ``variables`` (deck lines) come before the plate (e.g. ``variable W equal 5``);
+    ``youngs`` [Pa]: the simulated moduli of sphere and plate.
     """
     r = ROLL_RADIUS
     spin = (0.0, velocity / r, 0.0) if omega is None else tuple(float(w) for w in omega)
@@ -448,7 +452,7 @@ def rolling_plate_deck(
         HEADER
         + "read_data sphere.data\n"
         + "neighbor 5e-5 bin\nneigh_modify delay 0\nhard_particles yes\n"
-        + materials((8.7e9, 2.1e11), 0.9, 0.0)
+        + materials(youngs, 0.9, 0.0)
         + "pair_style gran model hertz tangential history\npair_coeff * *\n"
         + f"timestep {num(timestep)}\n"
         + variables

@@ -39,7 +39,7 @@ CASES = [
     (
         GOOD_TRIBO + " stiffness_correction sometimes",
         {},
-        "expects 'none', 'impact' or 'quasistatic', got 'sometimes'",
+        "expects 'none', 'impact', 'quasistatic' or 'hybrid', got 'sometimes'",
     ),
     (GOOD_TRIBO + " stiffness_correction impact", {}, "needs 'youngs_real'"),
     (GOOD_TRIBO + " gain_cap 0", {}, "keyword 'gain_cap' must be > 0"),

@@ -156,7 +156,7 @@ def test_spinning_pair_renews_with_the_faster_surface(tmp_path, driver):
 BOX_STEPS = 3000
 
 
-def _box(root, extra, name, steps=BOX_STEPS, omega_dump=False):
+def _box(root, extra, name, steps=BOX_STEPS, omega_dump=False, stiffness="impact"):
     work = root / name
     work.mkdir()
     box_deck(
@@ -166,6 +166,7 @@ def _box(root, extra, name, steps=BOX_STEPS, omega_dump=False):
         steps_after=steps,
         tribo_extra=extra,
         omega_dump=omega_dump,
+        stiffness=stiffness,
     )
     return work, run_deck(work / "in.box_init")
 
@@ -392,3 +393,119 @@ def test_surface_velocity_wall_without_renewal_is_one_collision(tmp_path, driver
     assert "has surface_ang_vel" not in out
     assert row["tribo[3]"] == 1 and row["tribo[8]"] == 0
     assert row["tribo[2]"] == pytest.approx(q_inf * g, rel=1e-12)
+
+
+# ---------------------------------------------------------------- stiffness_correction hybrid
+# (renewal_rule.md, Amendment 2): S_m uncorrected per segment, scaled at the transfer by the
+# impact factor (plain collision) or the quasi-static one (a segment that touched a renewal);
+# the renewal length from the quasi-static-corrected area.
+
+SIM_YOUNGS = (8.7e6, 2.1e8)  # E x 1e-3 [Pa]
+REAL_YOUNGS = (8.7e9, 2.1e11)  # [Pa]
+NU = 0.3
+
+
+def _estar(e1: float, e2: float) -> float:
+    """E* = 1/((1-nu^2)/E1 + (1-nu^2)/E2) [Pa] (SPEC 4), Poisson ratio 0.3 on both sides."""
+    return 1.0 / ((1.0 - NU * NU) / e1 + (1.0 - NU * NU) / e2)
+
+
+def _factor(exponent: float) -> float:
+    """Area factor (E*_real / E*_sim)^(-p) of the sphere-plate contact [1]."""
+    return (_estar(*REAL_YOUNGS) / _estar(*SIM_YOUNGS)) ** (-exponent)
+
+
+F_IMPACT, F_QUASI = _factor(0.4), _factor(2.0 / 3.0)
+# overlap chosen so that F 2a of the QUASI-STATIC-corrected area is again 89.9 steps
+HYBRID_OVERLAP = (STEPS_PER_RENEWAL * VELOCITY * DT / (2.0 * FACTOR)) ** 2 / (ROLL_RADIUS * F_QUASI)
+HYBRID = "stiffness_correction hybrid youngs_real 8.7e9 2.1e11"
+
+
+def test_hybrid_renewals_use_the_quasistatic_area_and_a_plain_collision_the_impact_one(
+    tmp_path, driver
+):
+    r = ROLL_RADIUS
+    overlap = -((r - HYBRID_OVERLAP) - r)  # as the fix computes it
+    area_sim = math.pi * r * overlap  # uncorrected Hertz S [m^2]
+    area_qs, area_imp = area_sim * F_QUASI, area_sim * F_IMPACT
+    two_a = 2.0 * math.sqrt(area_qs / math.pi)  # quasi-static contact diameter [m]
+    g_qs = float(charge_law.transfer_gain(K_S, area_qs, 130e-9, 2.0, A_SP))
+    g_imp = float(charge_law.transfer_gain(K_S, area_imp, 130e-9, 2.0, A_SP))
+    q_inf = float(charge_law.equilibrium_charge_density(DPHI, 130e-9, 2.0)) * A_SP
+    analytic = math.floor(VELOCITY * STEPS * DT / (FACTOR * two_a))
+    stepped = _rolled_count(STEPS, r * math.sqrt((DT * (VELOCITY / r)) ** 2), FACTOR * two_a)
+
+    def roll(name, extra):
+        work = tmp_path / name
+        work.mkdir()
+        deck = rolling_plate_deck(
+            work, extra, HYBRID_OVERLAP, VELOCITY, DT, STEPS, k_s=K_S, a_sp=A_SP,
+            youngs=SIM_YOUNGS,
+        )
+        return thermo_rows(run_deck(deck).stdout)[-1]
+
+    on = roll("renew", f"{HYBRID} rolling_renewal {FACTOR!r}")
+    plain = roll("plain", f"{HYBRID} rolling_renewal 1e6")  # never reaches F 2a
+    k = analytic + 1
+    q_expected = q_inf * (1.0 - (1.0 - g_qs) ** k)
+    print(
+        f"hybrid at E x 1e-3: quasi-static factor {F_QUASI:.6e}, impact {F_IMPACT:.6e}; "
+        f"renewals fix {on['tribo[8]']:.0f}, floor(vT/(F 2a_qs)) = {analytic}, stepped {stepped}; "
+        f"q fix {on['tribo[2]']:.15e} C, analytic {q_expected:.15e} C; plain collision q "
+        f"{plain['tribo[2]']:.15e} C vs q_inf g_imp {q_inf * g_imp:.15e} C"
+    )
+    assert analytic >= 10
+    assert on["tribo[8]"] == analytic == stepped
+    assert on["tribo[3]"] == k  # renewals + the separation
+    # every transfer (the renewals and the separation after them) with the quasi-static area
+    assert on["tribo[2]"] == pytest.approx(q_expected, rel=1e-12)
+    assert on["tribo[5]"] == pytest.approx(g_qs, rel=1e-12)
+    # no renewal: one plain collision, impact-corrected
+    assert plain["tribo[8]"] == 0 and plain["tribo[3]"] == 1
+    assert plain["tribo[2]"] == pytest.approx(q_inf * g_imp, rel=1e-12)
+    assert plain["tribo[5]"] == pytest.approx(g_imp, rel=1e-12)
+
+
+def test_hybrid_without_renewal_is_bit_identical_to_impact(tmp_path, driver):
+    runs = {}
+    for mode in ("impact", "hybrid"):
+        work, res = _box(tmp_path, "", mode, steps=1500, stiffness=mode)
+        rows = [r for r in thermo_rows(res.stdout) if "tribo[1]" in r]
+        runs[mode] = (read_last_dump(work / "post"), rows)
+    (i_atoms, i_rows), (h_atoms, h_rows) = runs["impact"], runs["hybrid"]
+    print(
+        f"impact vs hybrid (rolling_renewal 0): wall collisions {i_rows[-1]['tribo[3]']:.0f}, "
+        f"pair {i_rows[-1]['tribo[4]']:.0f}, particle charge {i_rows[-1]['tribo[2]']:.6e} C"
+    )
+    assert i_rows[-1]["tribo[3]"] > 20 and i_rows[-1]["tribo[4]"] > 20
+    assert i_rows == h_rows  # every thermo value, bit for bit
+    assert i_atoms == h_atoms  # every dumped value, bit for bit
+
+
+def test_hybrid_with_renewal_restarts_on_two_ranks_like_the_continuous_run(tmp_path, driver):
+    work, res = _box(tmp_path, "rolling_renewal 1", "cont", stiffness="hybrid")
+    ref = read_last_dump(work / "post")
+    np2 = tmp_path / "np2"
+    np2.mkdir()
+    shutil.copytree(work / "restart", np2 / "restart")
+    shutil.copy(work / "box.stl", np2 / "box.stl")
+    deck = box_deck(
+        np2, "restart", steps_after=BOX_STEPS, tribo_extra="rolling_renewal 1", stiffness="hybrid"
+    )
+    res2 = run_deck(deck, nprocs=2)
+    atoms = read_last_dump(np2 / "post")
+    last_ref = [r for r in thermo_rows(res.stdout) if "tribo[8]" in r][-1]
+    last = [r for r in thermo_rows(res2.stdout) if "tribo[8]" in r][-1]
+    q_ref, q = _array(ref, "f_tribo[1]"), _array(atoms, "f_tribo[1]")
+    dq = np.abs(q - q_ref).max() / np.abs(q_ref).max()
+    print(
+        f"hybrid + renewal, restart on 2 ranks vs continuous: max |dq|/max|q| = {dq:.2e}, "
+        f"wall renewals {last_ref['tribo[8]']:.0f}, pair renewals {last_ref['tribo[9]']:.0f}"
+    )
+    assert last_ref["tribo[8]"] > 0
+    assert sorted(ref) == sorted(atoms)
+    for column in ("f_tribo[2]", "f_tribo[3]"):
+        assert np.array_equal(_array(atoms, column), _array(ref, column))
+    assert dq <= 1e-12
+    for key in ("tribo[3]", "tribo[4]", "tribo[8]", "tribo[9]"):
+        assert last[key] == last_ref[key], key
