@@ -90,7 +90,7 @@ class CaseSettings:
     stiffness_scale : float
         E_DEM / E.
     correction : str
-        Area correction actually applied: ``impact``, ``quasistatic`` or ``none``.
+        Area correction actually applied: ``impact``, ``quasistatic``, ``hybrid`` or ``none``.
     dt_fraction : float
         Timestep / Rayleigh time of the smallest primary sphere at the DEM modulus.
     wall_gain : float
@@ -283,7 +283,8 @@ def wall_gain_hertz(
 
     S_m = π R δ_max, δ_max = (15 m v² / (16 E* √R))^(2/5) (SPEC §4) at the DEM modulus
     E × ``stiffness_scale``, then multiplied by the fix's area correction
-    (``impact``: (E*_sim/E*_real)^(2/5), ``quasistatic``: ^(2/3), ``none``: 1).
+    (``impact``: (E*_sim/E*_real)^(2/5), ``quasistatic``: ^(2/3), ``none``: 1;
+    ``hybrid`` as ``impact``: the largest g is a plain collision's).
     """
     from tribodem.physics.charge import area_correction, transfer_gain
     from tribodem.physics.hertz import effective_modulus, hertz_contact_area, hertz_max_overlap
@@ -291,6 +292,8 @@ def wall_gain_hertz(
     e_sim = effective_modulus(e_real * stiffness_scale, nu, e_wall_real * stiffness_scale, nu_wall)
     e_re = effective_modulus(e_real, nu, e_wall_real, nu_wall)
     area = hertz_contact_area(r_sphere, hertz_max_overlap(mass, speed, e_sim, r_sphere))
+    if correction == "hybrid":
+        correction = "impact"  # an impact is a plain collision: the impact factor
     if correction in ("impact", "quasistatic") and stiffness_scale != 1.0:
         area = float(area_correction(area, e_sim, e_re, correction))  # type: ignore[arg-type]
     return float(transfer_gain(k_s, area, gap, image_factor, a_sp))

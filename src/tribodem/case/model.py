@@ -136,7 +136,9 @@ class ChargeModel:
     image_factor : float
         ξ of wall contacts [-].
     stiffness_correction : str
-        ``"impact"``, ``"quasistatic"`` or ``"none"``; applied only when the DEM
+        ``"impact"``, ``"quasistatic"``, ``"hybrid"`` (impact for a plain collision,
+        quasi-static for a contact segment that touched a rolling renewal;
+        renewal_rule.md, Amendment 2) or ``"none"``; applied only when the DEM
         modulus is reduced (see :attr:`Case.area_correction`).
     gain_cap : float
         Largest gain applied per transfer (0: no cap) [-].

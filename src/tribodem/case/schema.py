@@ -270,8 +270,9 @@ CHARGE = {
         "impact",
         "-",
         "contact area of the real modulus when stiffness_scale < 1 "
-        "(fix tribocharge stiffness_correction)",
-        choices=("impact", "quasistatic", "none"),
+        "(fix tribocharge stiffness_correction; hybrid: impact for a plain collision, "
+        "quasi-static for a contact segment that touched a rolling renewal)",
+        choices=("impact", "quasistatic", "hybrid", "none"),
     ),
     "gain_cap": _F(
         "float",
