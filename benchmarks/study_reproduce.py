@@ -158,6 +158,19 @@ def row(
     }
     if rec is None:
         return r
+    # the run's own timestep and stiffness (one invocation may collect runs of several)
+    ov = dict(o.split("=", 1) for o in rec.get("overrides", []) if "=" in o)
+    if "run.timestep" in ov or "run.stiffness_scale" in ov:
+        r["settings"] = ", ".join(
+            part
+            for part in (
+                f"{ov['run.duration']} s" if "run.duration" in ov else "",
+                f"E×{float(ov['run.stiffness_scale']):g}" if "run.stiffness_scale" in ov else "",
+                f"dt {ov['run.timestep']}" if "run.timestep" in ov else "",
+                *(f"{k}={v}" for k, v in ov.items() if k.startswith("charge.")),
+            )
+            if part
+        )
     r.update(
         {
             k: rec.get(k)
@@ -326,7 +339,7 @@ def markdown(rows: list[dict[str, Any]], title: str) -> str:
                 f" | {_fmt(r.get('sphericity'))} / {_fmt(r['paper_sphericity'])}"
                 f" | {_fmt(r.get('fill_ratio'))} / {_fmt(r['paper_fill'])}"
                 f" | {kc_free}"
-                f" | {_fmt(r.get('k_c_fixed'))} ± {_fmt(r.get('k_c_fixed_err'))}"
+                f" | {_fmt(r.get('k_c_fixed'))} ± {_fmt(r.get('k_c_fixed_err'), fmt='.4f')}"
                 f" | {r['paper_k_c']:.2f}"
                 f" | {s_free}"
                 f" | {_fmt(r.get('sigma_inf_analytic'), 1e6, '.2f')} | {status} |"
