@@ -31,8 +31,18 @@ def test_advisor_wall_gain_of_hybrid_is_the_impact_one():
     from tribodem.advise import wall_gain_hertz
 
     args = dict(
-        k_s=0.02, a_sp=5e-7, r_sphere=2e-4, mass=5e-8, speed=0.3, e_real=8.7e9, nu=0.3,
-        e_wall_real=2.1e11, nu_wall=0.3, stiffness_scale=1e-3, gap=130e-9, image_factor=2.0,
+        k_s=0.02,
+        a_sp=5e-7,
+        r_sphere=2e-4,
+        mass=5e-8,
+        speed=0.3,
+        e_real=8.7e9,
+        nu=0.3,
+        e_wall_real=2.1e11,
+        nu_wall=0.3,
+        stiffness_scale=1e-3,
+        gap=130e-9,
+        image_factor=2.0,
     )
     g = {mode: wall_gain_hertz(correction=mode, **args) for mode in ("none", "impact", "hybrid")}
     # S ~ E*^(-2/5) from delta_max, corrected back: g(impact) = g(none) (E*_sim/E*_real)^(2/5)

@@ -439,7 +439,14 @@ def test_hybrid_renewals_use_the_quasistatic_area_and_a_plain_collision_the_impa
         work = tmp_path / name
         work.mkdir()
         deck = rolling_plate_deck(
-            work, extra, HYBRID_OVERLAP, VELOCITY, DT, STEPS, k_s=K_S, a_sp=A_SP,
+            work,
+            extra,
+            HYBRID_OVERLAP,
+            VELOCITY,
+            DT,
+            STEPS,
+            k_s=K_S,
+            a_sp=A_SP,
             youngs=SIM_YOUNGS,
         )
         return thermo_rows(run_deck(deck).stdout)[-1]

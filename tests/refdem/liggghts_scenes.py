@@ -61,6 +61,9 @@ class Setup:
     # static wall with a surface angular velocity (LIGGGHTS surface_ang_vel): origin [m],
     # axis [-], omega [rad/s]; None: the wall has no surface velocity
     wall_spin: tuple[tuple[float, float, float], tuple[float, float, float], float] | None = None
+    # fix tribocharge stiffness_correction MODE youngs_real E_particle E_wall [Pa]
+    stiffness: str = "none"
+    youngs_real: tuple[float, float] | None = None
 
 
 def _stl(path: Path, tris: np.ndarray) -> None:
@@ -147,6 +150,12 @@ def write_deck(setup: Setup, workdir: Path) -> Path:
         lines.append(f"variable qinit atom (id<={len(s.spheres)})*{num(s.q_first)}")
         init = " initial_charge v_qinit"
     renew = f" rolling_renewal {num(s.rolling_renewal)}" if s.rolling_renewal else ""
+    if s.stiffness != "none":
+        assert s.youngs_real is not None
+        renew += (
+            f" stiffness_correction {s.stiffness} youngs_real {num(s.youngs_real[0])} "
+            f"{num(s.youngs_real[1])}"
+        )
     lines.append(
         f"fix tribo all tribocharge k_s {num(s.k_s)} work_function "
         f"{num(s.work_functions[0])} {num(s.work_functions[1])} a_sp {num(s.a_sp)} "
@@ -232,7 +241,13 @@ def reference_scene(setup: Setup, first: np.ndarray) -> Scene:
         timestep=s.timestep,
         walls=walls,
         gravity=(0.0, 0.0, -9.81) if s.gravity else (0.0, 0.0, 0.0),
-        charge=ChargeModel(k_s=s.k_s, gap_particle=260e-9, rolling_renewal=s.rolling_renewal),
+        charge=ChargeModel(
+            k_s=s.k_s,
+            gap_particle=260e-9,
+            rolling_renewal=s.rolling_renewal,
+            stiffness_correction=s.stiffness,  # type: ignore[arg-type]
+            youngs_real=None if s.youngs_real is None else dict(enumerate(s.youngs_real, 1)),
+        ),
         charge_initial=np.r_[np.full(n, s.q_first), np.zeros(n * (len(s.bodies) - 1))],
     )
 

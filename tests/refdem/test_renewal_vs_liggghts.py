@@ -9,6 +9,7 @@ vector ([6+M+1] wall, [6+M+2] pair) are read from the thermo output.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -88,10 +89,8 @@ def _dumbbell() -> tuple[np.ndarray, float, tuple[float, float, float]]:
     return spheres, 2 * m1, (i_axis, i_perp, 1.02 * i_perp)
 
 
-def test_dumbbell_rolling_on_a_charging_plate(tmp_path, driver):
-    """A two-sphere clump (axle along x) dropped on a plate with a sideways velocity
-    skids, spins up by friction and rolls: both spheres renew their wall contacts
-    every F 2a of rolled surface, with the body's ω (LIGGGHTS copies it to the atoms)."""
+def _plate_setup() -> Setup:
+    """The dumbbell of :func:`test_dumbbell_rolling_on_a_charging_plate`."""
     half = 35 * R  # inside the deck box of ±40 R
     tris = np.array(
         [
@@ -116,7 +115,14 @@ def test_dumbbell_rolling_on_a_charging_plate(tmp_path, driver):
         k_s=0.002,
         rolling_renewal=0.5,
     )
-    dumps, thermo, ref, sim = _both(setup, tmp_path, driver)
+    return setup
+
+
+def test_dumbbell_rolling_on_a_charging_plate(tmp_path, driver):
+    """A two-sphere clump (axle along x) dropped on a plate with a sideways velocity
+    skids, spins up by friction and rolls: both spheres renew their wall contacts
+    every F 2a of rolled surface, with the body's ω (LIGGGHTS copies it to the atoms)."""
+    dumps, thermo, ref, sim = _both(_plate_setup(), tmp_path, driver)
     tr = sim.tracker
     assert tr.total_wall_renewals >= 10  # it rolled through many contact diameters
     assert np.all(tr.wall_renewals >= 5)  # on both spheres
@@ -124,9 +130,8 @@ def test_dumbbell_rolling_on_a_charging_plate(tmp_path, driver):
     _compare(dumps, thermo, ref, nmesh=1)
 
 
-def test_two_clumps_spinning_past_each_other_renew_the_pair_contact(tmp_path, driver):
-    """The oblique collision of test_vs_liggghts with F = 0.02: the clumps spin up by
-    friction during the contact, which renews several times."""
+def _pair_setup() -> Setup:
+    """The two clumps of :func:`test_two_clumps_spinning_past_each_other_renew_the_pair_contact`."""
     spheres = np.array(
         [
             [-0.9 * R, 0.0, 0.0, R],
@@ -154,7 +159,13 @@ def test_two_clumps_spinning_past_each_other_renew_the_pair_contact(tmp_path, dr
         q_first=1e-13,
         rolling_renewal=0.02,
     )
-    dumps, thermo, ref, sim = _both(setup, tmp_path, driver)
+    return setup
+
+
+def test_two_clumps_spinning_past_each_other_renew_the_pair_contact(tmp_path, driver):
+    """The oblique collision of test_vs_liggghts with F = 0.02: the clumps spin up by
+    friction during the contact, which renews several times."""
+    dumps, thermo, ref, sim = _both(_pair_setup(), tmp_path, driver)
     assert sim.tracker.total_pair_renewals >= 2
     _compare(dumps, thermo, ref, nmesh=0)
     assert sim.charges().sum() == pytest.approx(3e-13, rel=1e-12)
@@ -304,3 +315,32 @@ def test_dumbbell_in_a_surface_velocity_drum(tmp_path, driver, monkeypatch):
     )
     assert np.abs(old.x - sim.x).max() < 1e-7 * R  # the same motion
     assert old.tracker.total_wall_renewals != tr.total_wall_renewals
+
+
+# ---------------------------------------------------------------- stiffness_correction hybrid
+# (renewal rule, Amendment 2) at E x 1e-3: plain collisions impact-corrected, segments that
+# touched a renewal quasi-static, the renewal length from the quasi-static area.
+
+
+def test_hybrid_dumbbell_on_a_plate_matches_liggghts(tmp_path, driver):
+    """The rolling dumbbell with ``stiffness_correction hybrid``: the bounces before it
+    rolls are plain collisions, the rolling contact renews; both codes agree."""
+    setup = dataclasses.replace(_plate_setup(), stiffness="hybrid", youngs_real=(1e10, 1e11))
+    dumps, thermo, ref, sim = _both(setup, tmp_path, driver)
+    tr = sim.tracker
+    plain = tr.total_wall_collisions - tr.total_wall_renewals
+    print(
+        f"hybrid plate: wall collisions {tr.total_wall_collisions}, renewals "
+        f"{tr.total_wall_renewals}"
+    )
+    assert tr.total_wall_renewals >= 10 and plain >= 2
+    _compare(dumps, thermo, ref, nmesh=1)
+
+
+def test_hybrid_clumps_pair_renewals_match_liggghts(tmp_path, driver):
+    """The spinning clumps with ``stiffness_correction hybrid``: a renewed pair contact."""
+    setup = dataclasses.replace(_pair_setup(), stiffness="hybrid", youngs_real=(1e10, 1e10))
+    dumps, thermo, ref, sim = _both(setup, tmp_path, driver)
+    assert sim.tracker.total_pair_renewals >= 2
+    _compare(dumps, thermo, ref, nmesh=0)
+    assert sim.charges().sum() == pytest.approx(3e-13, rel=1e-12)

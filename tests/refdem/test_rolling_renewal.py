@@ -253,7 +253,7 @@ def test_two_spheres_rolling_on_each_other_renew_with_the_larger_travel():
     assert tr.global_vector()[6:] == [0.0, float(k - 1)]  # no meshes: wall, pair renewals
 
 
-def _box_of_clumps(factor: float) -> Simulation:
+def _box_of_clumps(factor: float, stiffness: str = "none") -> Simulation:
     r, rho = 1.0e-3, 2500.0
     box = trimesh.creation.box(extents=(10 * r, 10 * r, 10 * r))
     wall = WallMesh(
@@ -285,7 +285,12 @@ def _box_of_clumps(factor: float) -> Simulation:
             omega=rng.normal(0, 100, (4, 3)),
             walls=[wall],
             timestep=1e-6,
-            charge=ChargeModel(k_s=5e-4, rolling_renewal=factor),
+            charge=ChargeModel(
+                k_s=5e-4,
+                rolling_renewal=factor,
+                stiffness_correction=stiffness,  # type: ignore[arg-type]
+                youngs_real=None if stiffness == "none" else {1: 1e10, 2: 1e11},
+            ),
             materials={1: Material(1e7, 0.3), 2: Material(1e7, 0.3)},
             restitution={(1, 1): 0.7, (1, 2): 0.7, (2, 2): 0.7},
             friction={(1, 1): 0.3, (1, 2): 0.3, (2, 2): 0.3},
@@ -448,3 +453,95 @@ def test_ball_turning_with_a_surface_velocity_wall_makes_no_renewals():
     assert counts["plain"] == counts["wall only"] == pytest.approx(once, abs=1.0)
     assert counts["against"] == pytest.approx(2.0 * once, abs=1.0)
     assert once > 15
+
+
+# ---------------------------------------------------------------- stiffness_correction hybrid
+
+
+def test_hybrid_renews_with_the_quasistatic_area_and_a_plain_collision_takes_the_impact_one():
+    """Renewal rule, Amendment 2, on the tracker: areas come uncorrected with the impact
+    and quasi-static factors. Rolling at constant overlap renews every
+    ceil(F 2a_qs / (v dt)) steps (a_qs = √(S f_qs / π)) and every transfer of that
+    contact, the separation after the renewals included, has g(S f_qs); a later contact
+    that never renews is a plain collision with g(S f_imp)."""
+    rot = _rotation(3)
+    area = math.pi * R_ROLL * DELTA  # uncorrected Hertz S [m²]
+    f_imp, f_qs = 1e-3**0.4, 1e-3 ** (2.0 / 3.0)  # E x 1e-3
+    a_sp = 4.0 * math.pi * R_ROLL**2
+    normal = rot @ np.array([0.0, 0.0, -1.0])
+    omega = rot @ np.array([0.0, V_ROLL / R_ROLL, 0.0])
+    k_s, factor = 2e-2, 10.0
+    g_qs = float(transfer_gain(k_s, area * f_qs, GAP_W, XI, a_sp))
+    g_imp = float(transfer_gain(k_s, area * f_imp, GAP_W, XI, a_sp))
+    q_inf = a_sp * float(equilibrium_charge_density(PHI_W - PHI_P, GAP_W, XI))
+    model = ChargeModel(
+        k_s=k_s,
+        gap_wall=GAP_W,
+        image_factor=XI,
+        rolling_renewal=factor,
+        stiffness_correction="hybrid",
+    )
+    tr = ChargeTracker(model, np.array([a_sp]), np.array([PHI_P]), np.array([PHI_W]), dt=DT)
+    fac = (np.array([f_imp]), np.array([f_qs]))
+
+    def step(touching: bool, spin: np.ndarray) -> None:
+        tr.begin_step()
+        if touching:
+            tr.walls(
+                0,
+                np.array([0]),
+                np.array([area]),
+                np.array([DELTA]),
+                normal[None, :],
+                spin[None, :],
+                np.array([R_ROLL]),
+                factors=fac,
+            )
+        else:
+            tr.walls(0, np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0), factors=fac)
+        tr.end_step()
+
+    per_renewal = math.ceil(factor * 2.0 * math.sqrt(area * f_qs / math.pi) / STEP_TRAVEL)
+    per_impact = math.ceil(factor * 2.0 * math.sqrt(area * f_imp / math.pi) / STEP_TRAVEL)
+    assert per_renewal < per_impact  # the quasi-static a is the smaller one
+    nsteps = 5 * per_renewal + 2
+    for _ in range(nsteps + 1):
+        step(True, omega)
+    assert tr.total_wall_renewals == nsteps // per_renewal == 5
+    step(False, omega)  # separation of a contact that renewed: quasi-static too
+    k = 6
+    assert tr.total_wall_collisions == k
+    q_k = q_inf * (1.0 - (1.0 - g_qs) ** k)
+    assert tr.q[0] == pytest.approx(q_k, rel=1e-12)
+    assert tr.last_area[0] == pytest.approx(area * f_qs, rel=1e-15)
+    # a new contact that never rolls (no spin, fixed normal): a plain collision
+    for _ in range(3):
+        step(True, np.zeros(3))
+    step(False, np.zeros(3))
+    assert tr.total_wall_renewals == 5 and tr.total_wall_collisions == k + 1
+    q_plain = q_k + g_imp * (q_inf - q_k)
+    print(f"hybrid tracker: q after the plain collision {tr.q[0]:.15e} C, expected {q_plain:.15e}")
+    assert tr.q[0] == pytest.approx(q_plain, rel=1e-12)
+    assert tr.last_area[0] == pytest.approx(area * f_imp, rel=1e-15)
+    assert tr.gain_max == pytest.approx(max(g_qs, g_imp), rel=1e-14)
+
+
+def test_hybrid_without_renewal_is_impact_bit_for_bit():
+    """Clumps tumbling in a box at F = 0: ``hybrid`` and ``impact`` give identical
+    charges, counters and areas (every segment is a plain collision); with F = 1 the
+    hybrid run renews and conserves charge."""
+    runs = {}
+    for mode, factor in (("impact", 0.0), ("hybrid", 0.0), ("hybrid", 1.0)):
+        sim = _box_of_clumps(factor, mode)
+        sim.step(5000)
+        runs[mode, factor] = sim.tracker
+    imp, hyb, on = runs["impact", 0.0], runs["hybrid", 0.0], runs["hybrid", 1.0]
+    assert imp.total_wall_collisions > 10 and imp.total_pair_collisions > 2
+    for name in ("q", "n_wall", "n_pair", "last_area", "last_overlap", "wall_charge"):
+        assert np.array_equal(getattr(imp, name), getattr(hyb, name)), name
+    assert imp.global_vector() == hyb.global_vector()
+    none = _box_of_clumps(0.0).tracker
+    assert not np.array_equal(none.q, imp.q)  # the correction acts at all
+    assert on.total_wall_renewals > 0 and on.total_pair_renewals > 0
+    scale = np.abs(on.q).max()
+    assert abs(on.q.sum() + on.wall_charge.sum()) <= 1e-12 * scale * on.q.size

@@ -33,6 +33,14 @@ none of this runs (bit-identical to the SPEC model). For a wall that is a static
 mesh with a surface angular velocity Ω_wall (LIGGGHTS ``surface_ang_vel``), ω_i is
 ω_i - Ω_wall (renewal rule, Amendment 1: its facets do not turn, so they stand for
 the wall in its co-rotating frame); the engine passes that difference as ``omega``.
+
+``stiffness_correction = "hybrid"`` (renewal rule, Amendment 2; as ``fix tribocharge
+stiffness_correction hybrid``): the engine hands over UNcorrected areas plus, per contact,
+the impact factor (E*_sim/E*_real)^(2/5) and the quasi-static one ^(2/3) (``factors``).
+A contact segment is first touch -> separation (a plain collision: impact factor) or one
+that touched a renewal (first touch -> renewal, renewal -> renewal, renewal -> separation:
+quasi-static factor); S_m is scaled at the transfer, and the renewal length 2a uses the
+quasi-static-corrected current area. With F = 0 this is ``impact`` bit for bit.
 """
 
 from __future__ import annotations
@@ -145,6 +153,11 @@ class ChargeTracker:
         """Per-sphere pair renewals (included in ``n_pair``) [count]."""
         self.total_wall_renewals = 0
         self.total_pair_renewals = 0
+        self.hybrid = getattr(model, "stiffness_correction", "none") == "hybrid"
+        """Hybrid area correction: transfers scaled by ``factors`` (module docstring)."""
+        # hybrid: the running segment touched a renewal (set at a renewal, cleared at separation)
+        self.wall_touched = np.zeros((nmesh, n), dtype=bool)
+        self.pair_touched = np.zeros(0, dtype=bool)
 
     # ------------------------------------------------------------------
     def remap_pairs(self, new_keys: IntArray) -> None:
@@ -154,6 +167,7 @@ class ChargeTracker:
         if renew:
             rolled = np.zeros(new_keys.shape[0])
             normal = np.zeros((new_keys.shape[0], 3))
+            touched = np.zeros(new_keys.shape[0], dtype=bool)
         if self.pair_keys.size and new_keys.size:
             pos = np.searchsorted(self.pair_keys, new_keys)
             pos = np.minimum(pos, self.pair_keys.size - 1)
@@ -162,10 +176,11 @@ class ChargeTracker:
             if renew:
                 rolled[hit] = self.pair_rolled[pos[hit]]
                 normal[hit] = self.pair_normal[pos[hit]]
+                touched[hit] = self.pair_touched[pos[hit]]
         self.pair_area = area
         self.pair_keys = new_keys
         if renew:
-            self.pair_rolled, self.pair_normal = rolled, normal
+            self.pair_rolled, self.pair_normal, self.pair_touched = rolled, normal, touched
 
     def begin_step(self) -> None:
         self._dq[:] = 0.0
@@ -182,6 +197,7 @@ class ChargeTracker:
         omega_j: Array | None = None,
         rad_i: Array | None = None,
         rad_j: Array | None = None,
+        factors: tuple[Array, Array] | None = None,
     ) -> None:
         """Update running pair collisions of candidate list (ci, cj).
 
@@ -189,8 +205,11 @@ class ChargeTracker:
         ``area_now`` their (corrected) contact areas this step [m²]. With rolling
         renewal also, per touching candidate: ``normal`` (k, 3) unit vector from
         sphere i to sphere j [-], ``omega_i``, ``omega_j`` (k, 3) angular
-        velocities [rad/s] and ``rad_i``, ``rad_j`` (k,) radii [m].
+        velocities [rad/s] and ``rad_i``, ``rad_j`` (k,) radii [m]. Hybrid
+        correction: ``area_now`` uncorrected and ``factors`` = (impact, quasi-static)
+        area factors of every candidate (ncand,) [-].
         """
+        f_imp, f_qs = self._factors(factors, ci.shape[0])
         renewed = None
         if self.renewal > 0.0 and idx.size:
             if normal is None or omega_i is None or omega_j is None:
@@ -204,7 +223,7 @@ class ChargeTracker:
                 self.pair_area,
                 self.pair_rolled,
                 self.pair_normal,
-                area_now,
+                area_now * f_qs[idx],
                 normal,
                 np.maximum(
                     rolled_length(rad_i, normal - self.pair_normal[idx], omega_i, normal, self.dt),
@@ -215,7 +234,10 @@ class ChargeTracker:
             self.pair_area[idx] = np.maximum(self.pair_area[idx], area_now)
         if renewed is not None and renewed[0].size:
             sel, now = renewed
-            self._pair_transfer(ci[sel], cj[sel], self.pair_area[sel])
+            # a segment ending at a renewal touched one: quasi-static (hybrid; else factor 1)
+            self._pair_transfer(ci[sel], cj[sel], self.pair_area[sel] * f_qs[sel])
+            if self.hybrid:
+                self.pair_touched[sel] = True
             self.pair_renewals += np.bincount(ci[sel], minlength=self.q.size)
             self.pair_renewals += np.bincount(cj[sel], minlength=self.q.size)
             self.total_pair_renewals += int(sel.size)
@@ -224,8 +246,27 @@ class ChargeTracker:
         ended = np.flatnonzero((self.pair_area > 0.0) & ~touch)
         if ended.size == 0:
             return
-        self._pair_transfer(ci[ended], cj[ended], self.pair_area[ended])
+        area = self.pair_area[ended]
+        if self.hybrid:
+            touched = self.pair_touched[ended] if self.renewal > 0.0 else False
+            area = area * np.where(touched, f_qs[ended], f_imp[ended])
+            if self.renewal > 0.0:
+                self.pair_touched[ended] = False
+        self._pair_transfer(ci[ended], cj[ended], area)
         self.pair_area[ended] = 0.0
+
+    def _factors(self, factors: tuple[Array, Array] | None, size: int) -> tuple[Array, Array]:
+        """(impact, quasi-static) area factors [-]: ``factors`` under the hybrid
+        correction (required there), else ones (the areas come corrected)."""
+        if not self.hybrid:
+            one = np.ones(size)
+            return one, one
+        if factors is None:
+            raise EngineError(
+                "reference ChargeTracker: stiffness_correction 'hybrid' needs the impact and "
+                "quasi-static area factors of every contact (factors=...)"
+            )
+        return factors
 
     def _pair_transfer(self, i: IntArray, j: IntArray, area: Array) -> None:
         """Move charge between spheres i and j for pair collisions with S_m ``area`` [m²]."""
@@ -282,9 +323,12 @@ class ChargeTracker:
         normal: Array | None = None,
         omega: Array | None = None,
         radius: Array | None = None,
+        factors: tuple[Array, Array] | None = None,
     ) -> None:
         """Update wall collisions with ``mesh``: ``spheres`` touching it this step
         (unique) with their largest (corrected) contact areas [m²] and overlaps [m].
+        Hybrid correction: the areas uncorrected and ``factors`` = (impact,
+        quasi-static) area factors (n,) of every sphere against this mesh [-].
 
         With rolling renewal also, per touching sphere: ``normal`` (k, 3) the unit
         vector from the sphere centre towards the mesh (the engine gives the
@@ -294,6 +338,7 @@ class ChargeTracker:
         """
         running = self.wall_area[mesh]
         deepest = self.wall_overlap[mesh]
+        f_imp, f_qs = self._factors(factors, running.shape[0])
         renewed = None
         if self.renewal > 0.0 and spheres.size:
             if normal is None or omega is None or radius is None:
@@ -304,7 +349,13 @@ class ChargeTracker:
             prev = self.wall_normal[mesh]
             travel = rolled_length(radius, normal - prev[spheres], omega, normal, self.dt)
             renewed = self._renew(
-                spheres, running, self.wall_rolled[mesh], prev, area_now, normal, travel
+                spheres,
+                running,
+                self.wall_rolled[mesh],
+                prev,
+                area_now * f_qs[spheres],  # hybrid: the enduring contact's a (else x 1)
+                normal,
+                travel,
             )
         touching = np.zeros(running.shape[0], dtype=bool)
         if spheres.size:
@@ -313,8 +364,11 @@ class ChargeTracker:
             deepest[spheres] = np.maximum(deepest[spheres], overlap_now)
         if renewed is not None and renewed[0].size:
             s, now = renewed
-            self._wall_transfer(mesh, s, running[s])
-            self.last_area[s] = running[s]
+            s_m = running[s] * f_qs[s]  # hybrid: a segment ending at a renewal (else x 1)
+            self._wall_transfer(mesh, s, s_m)
+            self.last_area[s] = s_m
+            if self.hybrid:
+                self.wall_touched[mesh][s] = True
             self.last_overlap[s] = deepest[s]
             self.wall_renewals[s] += 1.0
             self.total_wall_renewals += int(s.size)
@@ -325,6 +379,10 @@ class ChargeTracker:
         if ended.size == 0:
             return
         area = running[ended]
+        if self.hybrid:
+            touched = self.wall_touched[mesh][ended]
+            area = area * np.where(touched, f_qs[ended], f_imp[ended])
+            self.wall_touched[mesh][ended] = False
         self._wall_transfer(mesh, ended, area)
         self.last_area[ended] = area
         self.last_overlap[ended] = deepest[ended]

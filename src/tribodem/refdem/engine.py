@@ -105,6 +105,7 @@ class Simulation:
 
         ch = scene.charge
         self.tracker: ChargeTracker | None = None
+        self._hybrid_wall_cache: dict[int, tuple[Array, Array]] = {}
         if ch is not None:
             a_sp = np.concatenate([np.full(tpl[t].nspheres, tpl[t].a_sp) for t in bt])
             phi = np.concatenate([np.full(tpl[t].nspheres, tpl[t].work_function) for t in bt])
@@ -124,8 +125,13 @@ class Simulation:
         self.beta = np.zeros((nt, nt))
         self.mu = np.zeros((nt, nt))
         self.area_factor = np.ones((nt, nt))
+        # hybrid (renewal rule, Amendment 2): areas stay uncorrected (area_factor 1) and the
+        # tracker scales each transfer by one of these two tables
+        self.area_factor_impact = np.ones((nt, nt))
+        self.area_factor_quasi = np.ones((nt, nt))
         ch = sc.charge
         exponent = {"none": 0.0, "impact": 0.4, "quasistatic": 2.0 / 3.0}
+        hybrid = ch is not None and ch.stiffness_correction == "hybrid"
         for a, ma in sc.materials.items():
             for b, mb in sc.materials.items():
                 e_, n_ = (
@@ -154,6 +160,10 @@ class Simulation:
                     real = youngs_modulus_eff(
                         ch.youngs_real[a], ma.poisson_ratio, ch.youngs_real[b], mb.poisson_ratio
                     )
+                    if hybrid:
+                        self.area_factor_impact[a, b] = (real / self.y_eff[a, b]) ** (-0.4)
+                        self.area_factor_quasi[a, b] = (real / self.y_eff[a, b]) ** (-2.0 / 3.0)
+                        continue
                     p = exponent[ch.stiffness_correction]
                     self.area_factor[a, b] = (real / self.y_eff[a, b]) ** (-p)
 
@@ -225,6 +235,8 @@ class Simulation:
                 self.radius[pi],
                 self.radius[pj],
                 self.pair_rsum,
+                self.area_factor_impact[ti, tj],
+                self.area_factor_quasi[ti, tj],
             ]
         )
         if self.tracker is not None:
@@ -326,11 +338,19 @@ class Simulation:
                 area = math.pi * (ri * rj / (ri + rj)) * deltan * af
         elif self.pair_shear.size:
             self.pair_shear = np.zeros_like(self.pair_shear)
+        # hybrid: the impact and quasi-static factors of every candidate
+        hyb = (
+            (self.pair_par[:, 9], self.pair_par[:, 10])
+            if track and tracker is not None and tracker.hybrid
+            else None
+        )
         if tracker is not None and renew and idx.size:
             # rolling renewal: normal from i to j, body ω of both spheres
-            tracker.pairs(pi, pj, touch, idx, area, -en, omega_s[ii], omega_s[jj], ri, rj)
+            tracker.pairs(
+                pi, pj, touch, idx, area, -en, omega_s[ii], omega_s[jj], ri, rj, factors=hyb
+            )
         elif tracker is not None and track:
-            tracker.pairs(pi, pj, touch, idx, area)
+            tracker.pairs(pi, pj, touch, idx, area, factors=hyb)
 
         # sphere-wall
         ws, wt = self.wall_s, self.wall_t
@@ -376,7 +396,13 @@ class Simulation:
         if tracker is not None and track:
             if not walls_done:
                 for k in range(self.walls.n):
-                    tracker.walls(k, np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0))
+                    tracker.walls(
+                        k,
+                        np.zeros(0, dtype=np.int64),
+                        np.zeros(0),
+                        np.zeros(0),
+                        factors=self._hybrid_wall_factors(k),
+                    )
             tracker.end_step()
 
         # sum on bodies (gravity added in final integrate)
@@ -423,8 +449,9 @@ class Simulation:
                 area = math.pi * self.radius[us] * dmax * ak[start]
             else:
                 us, area, dmax = sk, dk, dk
+            hyb = self._hybrid_wall_factors(k)
             if en is None or omega_s is None:
-                self.tracker.walls(k, us, area, dmax)
+                self.tracker.walls(k, us, area, dmax, factors=hyb)
                 continue
             if sk.size:
                 nsum = np.add.reduceat(-dk[:, None] * en[sel], start, axis=0)
@@ -433,7 +460,21 @@ class Simulation:
                 normal = np.zeros((0, 3))
             # spin relative to a static mesh's surface rotation (renewal rule, Amendment 1)
             spin = omega_s[us] - self.walls.surface_spin(k)
-            self.tracker.walls(k, us, area, dmax, normal, spin, self.radius[us])
+            self.tracker.walls(k, us, area, dmax, normal, spin, self.radius[us], factors=hyb)
+
+    def _hybrid_wall_factors(self, mesh: int) -> tuple[Array, Array] | None:
+        """Impact and quasi-static area factors (n,) of every sphere against wall ``mesh``
+        under ``stiffness_correction hybrid`` [-]; None for the other modes."""
+        if self.tracker is None or not self.tracker.hybrid:
+            return None
+        cache = self._hybrid_wall_cache
+        if mesh not in cache:
+            tw = self.walls.walls[mesh].atom_type
+            cache[mesh] = (
+                self.area_factor_impact[self.atom_type, tw],
+                self.area_factor_quasi[self.atom_type, tw],
+            )
+        return cache[mesh]
 
     # ------------------------------------------------------------------ integrate
     def step(self, n: int = 1) -> None:

@@ -122,7 +122,7 @@ class WallMesh:
     put and only their surface velocity is set (``surface_ang_vel``)."""
 
 
-StiffnessCorrection = Literal["none", "impact", "quasistatic"]
+StiffnessCorrection = Literal["none", "impact", "quasistatic", "hybrid"]
 
 
 @dataclass(frozen=True)
@@ -140,6 +140,10 @@ class ChargeModel:
     gain_cap: float = 0.0
     """Largest gain applied (a transfer with g > cap is scaled by cap/g); 0: none."""
     stiffness_correction: StiffnessCorrection = "none"
+    """Area correction for a reduced modulus: ``impact`` (S x (E*_sim/E*_real)^(2/5)),
+    ``quasistatic`` (^(2/3)), ``hybrid`` (renewal rule, Amendment 2: S_m uncorrected per
+    contact segment, impact factor for a plain collision, quasi-static for a segment that
+    touched a renewal; the renewal length from the quasi-static area) or ``none``."""
     youngs_real: dict[int, float] | None = None
     """Real Young's modulus per atom type (walls too) for the area correction [Pa]."""
     rolling_renewal: float = 0.0
