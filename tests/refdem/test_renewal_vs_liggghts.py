@@ -323,18 +323,53 @@ def test_dumbbell_in_a_surface_velocity_drum(tmp_path, driver, monkeypatch):
 
 
 def test_hybrid_dumbbell_on_a_plate_matches_liggghts(tmp_path, driver):
-    """The rolling dumbbell with ``stiffness_correction hybrid``: the bounces before it
-    rolls are plain collisions, the rolling contact renews; both codes agree."""
+    """The rolling dumbbell with ``stiffness_correction hybrid``: its wall contacts renew
+    from the first impact on (every segment touched a renewal: quasi-static factor, and
+    the renewal length from the quasi-static a); both codes agree."""
     setup = dataclasses.replace(_plate_setup(), stiffness="hybrid", youngs_real=(1e10, 1e11))
     dumps, thermo, ref, sim = _both(setup, tmp_path, driver)
     tr = sim.tracker
-    plain = tr.total_wall_collisions - tr.total_wall_renewals
     print(
         f"hybrid plate: wall collisions {tr.total_wall_collisions}, renewals "
         f"{tr.total_wall_renewals}"
     )
-    assert tr.total_wall_renewals >= 10 and plain >= 2
+    assert tr.total_wall_renewals >= 10
     _compare(dumps, thermo, ref, nmesh=1)
+
+
+def test_hybrid_plain_bounces_take_the_impact_factor_like_liggghts(tmp_path, driver):
+    """The dumbbell dropped at 0.3 m/s (e = 0.9, F = 10): short bounces that never
+    renew, i.e. plain collisions under ``hybrid`` with renewal on. Both codes agree, the
+    reference's charges equal its ``impact`` run's bit for bit and differ from its
+    ``quasistatic`` run's (so the agreement checks the plain-collision branch)."""
+    setup = dataclasses.replace(
+        _plate_setup(),
+        stiffness="hybrid",
+        youngs_real=(1e10, 1e11),
+        restitution=0.9,
+        rolling_renewal=10.0,
+        bodies=(Body((0.0, -20 * R, 1.05 * R), (0.0, 0.02, -0.3), (1.0, 0.0, 0.0, 0.0)),),
+    )
+    dumps, thermo, ref, sim = _both(setup, tmp_path, driver)
+    tr = sim.tracker
+    assert tr.total_wall_collisions >= 2 and tr.total_wall_renewals == 0
+    _compare(dumps, thermo, ref, nmesh=1)
+    steps = sorted(dumps)
+    other = {}
+    for mode in ("impact", "quasistatic"):
+        alt = Simulation(
+            reference_scene(dataclasses.replace(setup, stiffness=mode), dumps[steps[0]]),
+            skin=0.3 * R,
+        )
+        alt.step(steps[-1] - steps[0])
+        other[mode] = alt.charges()
+    q = sim.charges()
+    print(
+        f"hybrid plain bounces: {tr.total_wall_collisions} collisions, q {q.sum():.6e} C; "
+        f"impact {other['impact'].sum():.6e}, quasistatic {other['quasistatic'].sum():.6e}"
+    )
+    assert np.array_equal(q, other["impact"])
+    assert abs(other["quasistatic"].sum() - q.sum()) > 0.5 * abs(q.sum())
 
 
 def test_hybrid_clumps_pair_renewals_match_liggghts(tmp_path, driver):
