@@ -44,7 +44,7 @@ from study_common import (
 )
 
 SCALES = (1e-4, 1e-3, 1e-2, 1e-1, 1.0)
-CORRECTIONS = ("impact", "none", "quasistatic")
+CORRECTIONS = ("impact", "none", "quasistatic", "hybrid")
 KC_TOLERANCE = 0.05
 COLUMNS = [
     "point",
@@ -162,7 +162,7 @@ def plot(recs: list[dict[str, Any]], out: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, axs = plt.subplots(1, 3, figsize=(13, 4.2))
-    styles = {"impact": "o-", "none": "s--", "quasistatic": "^:"}
+    styles = {"impact": "o-", "none": "s--", "quasistatic": "^:", "hybrid": "d-."}
     for c in CORRECTIONS:
         rows = sorted(
             (r for r in recs if r.get("correction") == c and r.get("status") == "ok"),
@@ -252,7 +252,11 @@ def plot(recs: list[dict[str, Any]], out: Path) -> None:
 def main(argv: list[str] | None = None) -> int:
     p = common_args(__doc__.splitlines()[0])
     p.add_argument("--scales", default="1e-4,1e-3,1e-2", help="stiffness scales, comma separated")
-    p.add_argument("--corrections", default=",".join(CORRECTIONS))
+    p.add_argument(
+        "--corrections",
+        default="impact,none,quasistatic",
+        help="area corrections, comma separated (also: hybrid, meaningful with rolling renewal)",
+    )
     p.add_argument("--duration", type=float, default=1.0, help="rotation span [s] (1.0)")
     p.add_argument(
         "--common-span",
