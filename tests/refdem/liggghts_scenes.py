@@ -7,7 +7,7 @@ from LIGGGHTS' own first dump (step 1, after insertion), read at full precision.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -64,6 +64,48 @@ class Setup:
     # fix tribocharge stiffness_correction MODE youngs_real E_particle E_wall [Pa]
     stiffness: str = "none"
     youngs_real: tuple[float, float] | None = None
+
+
+def oblique_clump_pair(r: float = 1e-4, **changes) -> Setup:
+    """Two 3-sphere clumps (largest radius ``r``) colliding off-centre and spinning up by
+    friction, body 1 charged; ``changes`` replace fields of the :class:`Setup`."""
+    spheres = np.array(
+        [
+            [-0.9 * r, 0.0, 0.0, r],
+            [0.6 * r, 0.5 * r, 0.0, 0.8 * r],
+            [0.3 * r, -0.5 * r, 0.4 * r, 0.7 * r],
+        ]
+    )
+    mass = 1500.0 * 4.0 / 3.0 * np.pi * float(np.sum(spheres[:, 3] ** 3))
+    setup = Setup(
+        spheres=spheres,
+        mass=mass,
+        moments=(0.9 * mass * r * r, 1.3 * mass * r * r, 1.6 * mass * r * r),
+        bodies=(
+            Body((-2.4 * r, 0.0, 0.0), (0.5, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0)),
+            Body((2.4 * r, 0.5 * r, 0.3 * r), (-0.5, 0.05, 0.0), (0.8, 0.2, -0.3, 0.4)),
+        ),
+        youngs=(1e7, 1e7),
+        restitution=0.7,
+        friction=0.5,
+        timestep=5e-8,
+        steps=8000,
+        dump_every=1000,
+        gravity=False,
+        wall_triangles=None,
+        q_first=1e-13,
+    )
+    return replace(setup, **changes)
+
+
+def v_groove(half: float, width: float, tilt_deg: float) -> np.ndarray:
+    """(4, 3, 3) triangles of a V-groove along x: two faces of half-width ``width``
+    [m], tilted ``tilt_deg`` up from the bottom line, spanning x in [-half, half]."""
+    lift = width * np.tan(np.radians(tilt_deg))
+    a, b = (-half, -width, lift), (half, -width, lift)
+    c, d = (half, 0.0, 0.0), (-half, 0.0, 0.0)
+    e, f = (half, width, lift), (-half, width, lift)
+    return np.array([[a, b, c], [a, c, d], [d, c, e], [d, e, f]])
 
 
 def _stl(path: Path, tris: np.ndarray) -> None:

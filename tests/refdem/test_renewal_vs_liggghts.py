@@ -14,7 +14,15 @@ import math
 
 import numpy as np
 import pytest
-from liggghts_scenes import Body, Setup, read_dumps, reference_scene, write_deck
+from liggghts_scenes import (
+    Body,
+    Setup,
+    oblique_clump_pair,
+    read_dumps,
+    reference_scene,
+    v_groove,
+    write_deck,
+)
 
 from tribodem.refdem import Simulation
 
@@ -131,35 +139,8 @@ def test_dumbbell_rolling_on_a_charging_plate(tmp_path, driver):
 
 
 def _pair_setup() -> Setup:
-    """The two clumps of :func:`test_two_clumps_spinning_past_each_other_renew_the_pair_contact`."""
-    spheres = np.array(
-        [
-            [-0.9 * R, 0.0, 0.0, R],
-            [0.6 * R, 0.5 * R, 0.0, 0.8 * R],
-            [0.3 * R, -0.5 * R, 0.4 * R, 0.7 * R],
-        ]
-    )
-    mass = 1500.0 * 4.0 / 3.0 * math.pi * float(np.sum(spheres[:, 3] ** 3))
-    setup = Setup(
-        spheres=spheres,
-        mass=mass,
-        moments=(0.9 * mass * R * R, 1.3 * mass * R * R, 1.6 * mass * R * R),
-        bodies=(
-            Body((-2.4 * R, 0.0, 0.0), (0.5, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0)),
-            Body((2.4 * R, 0.5 * R, 0.3 * R), (-0.5, 0.05, 0.0), (0.8, 0.2, -0.3, 0.4)),
-        ),
-        youngs=(1e7, 1e7),
-        restitution=0.7,
-        friction=0.5,
-        timestep=5e-8,
-        steps=8000,
-        dump_every=1000,
-        gravity=False,
-        wall_triangles=None,
-        q_first=1e-13,
-        rolling_renewal=0.02,
-    )
-    return setup
+    """The clumps of test_vs_liggghts' oblique collision with rolling renewal F = 0.02."""
+    return oblique_clump_pair(R, rolling_renewal=0.02)
 
 
 def test_two_clumps_spinning_past_each_other_renew_the_pair_contact(tmp_path, driver):
@@ -178,12 +159,9 @@ def test_dumbbell_rolling_across_a_v_groove(tmp_path, driver):
     trajectories part faster than on the flat plate (observed 2e-11 R and 4e-10 in
     charge here, up to 4e-9 R at 10° with F = 0 as well: facet normals differ in the
     last bit), so positions are held to 1e-7 R and charges to 1e-6; counts identical."""
-    half, width = 35 * R, 30 * R
+    width = 30 * R
     lift = width * math.tan(math.radians(4.0))
-    a, b = (-half, -width, lift), (half, -width, lift)
-    c, d = (half, 0.0, 0.0), (-half, 0.0, 0.0)
-    e, f = (half, width, lift), (-half, width, lift)
-    tris = np.array([[a, b, c], [a, c, d], [d, c, e], [d, e, f]])
+    tris = v_groove(35 * R, width, 4.0)
     y0 = -3 * R
     spheres, mass, moments = _dumbbell()
     setup = Setup(
@@ -215,13 +193,8 @@ def test_ball_rolling_along_a_v_groove_on_both_faces(tmp_path, driver):
     along it and rocking across it: whenever it touches both faces at once (4312 of the
     50000 steps, observed) its contact normal is the overlap-weighted mean of the two
     face normals, which sways as it rocks. Observed: positions 2e-11 R, charges 4e-11."""
-    half, width = 35 * R, 20 * R
     tilt = math.radians(10.0)
-    lift = width * math.tan(tilt)
-    a, b = (-half, -width, lift), (half, -width, lift)
-    c, d = (half, 0.0, 0.0), (-half, 0.0, 0.0)
-    e, f = (half, width, lift), (-half, width, lift)
-    tris = np.array([[a, b, c], [a, c, d], [d, c, e], [d, e, f]])
+    tris = v_groove(35 * R, 20 * R, 10.0)
     m = 1500.0 * 4.0 / 3.0 * math.pi * R**3
     i_ball = 0.4 * m * R * R
     setup = Setup(

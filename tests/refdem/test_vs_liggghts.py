@@ -14,7 +14,14 @@ import math
 
 import numpy as np
 import pytest
-from liggghts_scenes import Body, Setup, read_dumps, reference_scene, write_deck
+from liggghts_scenes import (
+    Body,
+    Setup,
+    oblique_clump_pair,
+    read_dumps,
+    reference_scene,
+    write_deck,
+)
 
 from tribodem.impact import ImpactParameters, impact_experiment
 from tribodem.refdem import Simulation
@@ -82,24 +89,7 @@ def test_impact_experiment_agrees_to_round_off(restitution):
 
 def test_two_clumps_oblique_collision(tmp_path, driver):
     """Two 3-sphere clumps, off-centre, spinning up by friction; body 1 charged."""
-    setup = Setup(
-        spheres=SPHERES,
-        mass=MASS,
-        moments=MOMENTS,
-        bodies=(
-            Body((-2.4 * R, 0.0, 0.0), (0.5, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0)),
-            Body((2.4 * R, 0.5 * R, 0.3 * R), (-0.5, 0.05, 0.0), (0.8, 0.2, -0.3, 0.4)),
-        ),
-        youngs=(1e7, 1e7),
-        restitution=0.7,
-        friction=0.5,
-        timestep=5e-8,
-        steps=8000,
-        dump_every=1000,
-        gravity=False,
-        wall_triangles=None,
-        q_first=1e-13,
-    )
+    setup = oblique_clump_pair(R)
     dumps, ref = _both(setup, tmp_path, driver)
     last = max(ref)
     lig = dumps[last]
