@@ -521,12 +521,17 @@ def refit(run_dir: Path, t_max: float, sigma_inf: float | None) -> dict[str, Any
     }
 
 
+def mark_off(ax: Any, x: float, y: float) -> None:
+    """A red ✗ on the point (x, y) of a chart: k_c off by more than the tolerance."""
+    ax.annotate("✗", (x, y), color="tab:red", fontsize=12, ha="center", va="center")
+
+
 def mark_failures(ax: Any, xs: list[float], ys_at: float, reasons: list[str]) -> None:
     """Draw a red cross at each failed x with its reason (axes coordinates for y)."""
     for x, why in zip(xs, reasons, strict=True):
         ax.axvline(x, color="tab:red", lw=0.8, ls=":")
         ax.annotate(
-            f"✗ {why}",
+            f"✗ {why}"[:40],
             xy=(x, ys_at),
             xycoords=("data", "axes fraction"),
             rotation=90,

@@ -27,7 +27,17 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from study_common import QUICK, Point, common_args, finite, machine_note, run_points, write_csv
+from study_common import (
+    QUICK,
+    Point,
+    common_args,
+    finite,
+    machine_note,
+    mark_failures,
+    mark_off,
+    run_points,
+    write_csv,
+)
 
 COUNTS = (1, 2, 4, 8, 16, 32)
 KC_TOLERANCE = 0.05
@@ -192,28 +202,14 @@ def plot(recs: list[dict[str, Any]], out: Path) -> None:
         )
     for r in kc:
         if r.get("judgement"):
-            axs[2].annotate(
-                "✗",
-                (r["nspheres"], r["k_c_fixed"]),
-                color="tab:red",
-                fontsize=12,
-                ha="center",
-                va="center",
-            )
-    for r in rows:
-        if r.get("status") != "ok":
-            for a in axs:
-                a.axvline(r["nspheres"], color="tab:red", ls=":", lw=0.8)
-            axs[2].annotate(
-                f"✗ {r.get('failure')}"[:40],
-                xy=(r["nspheres"], 0.97),
-                xycoords=("data", "axes fraction"),
-                rotation=90,
-                fontsize=7,
-                color="tab:red",
-                ha="right",
-                va="top",
-            )
+            mark_off(axs[2], r["nspheres"], r["k_c_fixed"])
+    failed = [r for r in rows if r.get("status") != "ok"]
+    for a in axs[:2]:
+        for r in failed:
+            a.axvline(r["nspheres"], color="tab:red", ls=":", lw=0.8)
+    mark_failures(
+        axs[2], [r["nspheres"] for r in failed], 0.97, [str(r.get("failure")) for r in failed]
+    )
     axs[2].set(xscale="log", xlabel="N", ylabel="k_c [1/s]", title="charging rate")
     for a in axs:
         a.legend(fontsize=7)

@@ -38,6 +38,7 @@ from study_common import (
     common_args,
     finite,
     machine_note,
+    mark_off,
     refit,
     run_points,
     write_csv,
@@ -199,14 +200,7 @@ def plot(recs: list[dict[str, Any]], out: Path) -> None:
             ax2.set_ylabel("wall s per simulated s (one rank)")
         for r in rows:
             if r.get("judgement"):
-                axs[0].annotate(
-                    "✗",
-                    (r["stiffness_scale"], r["k_c_common"]),
-                    color="tab:red",
-                    fontsize=12,
-                    ha="center",
-                    va="center",
-                )
+                mark_off(axs[0], r["stiffness_scale"], r["k_c_common"])
     span = next((r.get("common_span") for r in recs if r.get("common_span")), None)
     axs[0].set(
         xscale="log",

@@ -43,6 +43,7 @@ from study_common import (
     common_args,
     finite,
     machine_note,
+    mark_failures,
     run_points,
     write_csv,
 )
@@ -420,16 +421,8 @@ def plot(recs: list[dict[str, Any]], out: Path) -> None:
         a.legend(fontsize=7, loc="best")
     for r in en + dr:
         if r.get("status") != "ok" or r.get("judgement"):
-            axs[0 if r["scene"] == "energy" else 1].annotate(
-                f"✗ {r['scene']}: {r.get('failure') or r.get('judgement')}"[:40],
-                xy=(r["fraction"], 0.97),
-                xycoords=("data", "axes fraction"),
-                rotation=90,
-                fontsize=7,
-                color="tab:red",
-                ha="right",
-                va="top",
-            )
+            why = f"{r['scene']}: {r.get('failure') or r.get('judgement')}"
+            mark_failures(axs[0 if r["scene"] == "energy" else 1], [r["fraction"]], 0.97, [why])
     m = (recs or [{}])[0].get("machine", machine_note())
     fig.suptitle(
         f"timestep sweep (40 × pei2015-dmax-III, 8 spheres, E×1e-4; grey line: "
