@@ -95,7 +95,8 @@ def choose_map_times(t: np.ndarray, requested: Sequence[float] | None = None) ->
     t_max = float(np.max(t))
     # a paper time up to half a frame past the last frame is shown at that frame (a 5 s run
     # whose last dump lands at 4.99 s still gets its 5 s map)
-    half_frame = 0.5 * float(np.median(np.diff(np.unique(t)))) if np.unique(t).size > 1 else 0.0
+    frames = np.unique(t)
+    half_frame = 0.5 * float(np.median(np.diff(frames))) if frames.size > 1 else 0.0
     paper = [x for x in PAPER_MAP_TIMES if x <= t_max * 1.001 + half_frame]
     if len(paper) >= 3:
         return paper
