@@ -85,7 +85,6 @@ def test_resolved_toml_reloads_to_the_same_case(write_case, tmp_path):
 def test_sphere_tree_fits_are_cached_exactly(write_case, tmp_path, monkeypatch):
     from tribodem.case.geometry import cache_dir
 
-    monkeypatch.setenv("TRIBODEM_CACHE", str(tmp_path / "cache"))
     fit = ["particles.spheres=4", "particles.sphere_fit=cover", "particles.sphere_seeds=300"]
     first = resolve_case(load_case(write_case(), overrides=fit))
     files = list(cache_dir().glob("*.npy"))
@@ -106,7 +105,6 @@ def test_sphere_min_radius_reaches_the_fit(write_case, tmp_path, monkeypatch):
     radius of 80 um, so a floor of 0.2 D_v = 39.5 um is below the thin-particle cap
     (half the inscribed radius, 40 um) and applies as given.
     """
-    monkeypatch.setenv("TRIBODEM_CACHE", str(tmp_path / "cache"))
     base = ["particles.spheres=6", "particles.sphere_seeds=400"]
     radii = {}
     for floor in (0.02, 0.2):

@@ -54,6 +54,3 @@ def make_resolved(particle_stl, tmp_path):
     return _make
 
 
-@pytest.fixture(autouse=True)
-def _private_cache(tmp_path, monkeypatch):
-    monkeypatch.setenv("TRIBODEM_CACHE", str(tmp_path / "cache"))
