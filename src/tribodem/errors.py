@@ -33,3 +33,8 @@ class EngineError(TribodemError):
 
 class DumpError(TribodemError):
     """A LIGGGHTS dump or log that cannot be parsed."""
+
+
+class OutputError(TribodemError):
+    """An output path (``-o``, ``--csv``, ``--workdir`` ...) that cannot be written as given,
+    or a folder ``--force`` must not replace."""
