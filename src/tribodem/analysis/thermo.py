@@ -6,22 +6,47 @@ time of ...``. LIGGGHTS may print warnings or insertion messages between rows; s
 lines are skipped. Column names are matched case-insensitively, and with or without the
 ``c_``/``v_``/``f_`` prefix that LIGGGHTS 3.8 drops from thermo headers (checked on this
 machine: ``thermo_style custom ... c_qsum f_avg[1]`` prints ``qsum avg[1]``).
+
+Damaged rows. Inside a block, a line is a *message* (skipped silently) when it is plain text
+whose first word is not a number (``WARNING: ...``, ``INFO: ...``). Any other line that is
+not a clean row is *damaged* and dropped: a row with the wrong number of fields, a value
+that is not a number, a non-finite value (``nan``, ``inf``), or bytes that are not text.
+One exception: a row cut short by a killed run is dropped without counting: the last
+row-like line of a block not closed by ``Loop time`` (at the end of the file or before the
+next header), or the line where a resumed session (``read_restart``, echoed by the deck)
+was appended to the log. Damaged rows are counted in :attr:`ThermoLog.damaged` and reported by a
+:class:`~tribodem.analysis.dump.DumpWarning` naming the file; more than
+:data:`MAX_DAMAGED_FRACTION` of the rows damaged is a :class:`~tribodem.errors.DumpError`
+(the log cannot be trusted).
 """
 
 from __future__ import annotations
 
+import math
 import re
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from tribodem.analysis.dump import DumpWarning
 from tribodem.errors import DumpError
 
-__all__ = ["ThermoBlock", "ThermoLog", "read_thermo"]
+__all__ = ["MAX_DAMAGED_FRACTION", "ThermoBlock", "ThermoLog", "read_thermo"]
 
 _PREFIX = re.compile(r"^[cvf]_")
+
+MAX_DAMAGED_FRACTION = 0.05
+"""Damaged rows (of all row lines) above which :func:`read_thermo` raises instead of
+warning [-]."""
+
+_NOT_TEXT = re.compile(r"[\x00-\x08\x0e-\x1f\x7f\ufffd]")
+"""Control characters and the replacement character of undecodable bytes."""
+
+_SESSION_START = ("read_restart", "LIGGGHTS (Version")
+"""Text that starts a LIGGGHTS session in the log: a resume appends from ``read_restart``."""
 
 
 @dataclass(frozen=True)
@@ -63,6 +88,8 @@ class ThermoLog:
 
     path: str
     blocks: tuple[ThermoBlock, ...]
+    damaged: tuple[tuple[int, str], ...] = ()
+    """(1-based line, what was wrong) of every damaged row that was dropped."""
 
     def has(self, name: str) -> bool:
         """Whether some block has column ``name`` (case-insensitive)."""
@@ -107,6 +134,32 @@ def _floats(tokens: Sequence[str]) -> list[float] | None:
         return None
 
 
+def _row_problem(line: str, toks: Sequence[str], ncol: int) -> str | None:
+    """Why the line ``toks`` of a block with ``ncol`` columns is not a clean row: None for
+    a row, ``"message"`` for LIGGGHTS text, else what is damaged."""
+    if _NOT_TEXT.search(line):
+        return "bytes that are not text"
+    vals = _floats(toks)
+    if vals is None:
+        if _floats(toks[:1]) is None:
+            return "message"
+        return "a value that is not a number"
+    if len(vals) != ncol:
+        return f"{len(vals)} fields, the header names {ncol}"
+    if not all(math.isfinite(v) for v in vals):
+        return "a non-finite value"
+    return None
+
+
+def _damage_report(path: Path, damaged: Sequence[tuple[int, str]], nrows: int) -> str:
+    """``FILE: N of M thermo rows damaged (line L: why; ...)``."""
+    shown = "; ".join(f"line {ln}: {why}" for ln, why in damaged[:3])
+    more = f"; +{len(damaged) - 3} more" if len(damaged) > 3 else ""
+    return (
+        f"{path}: {len(damaged)} of {nrows} thermo rows damaged and dropped ({shown}{more})"
+    )
+
+
 def read_thermo(path: str | Path) -> ThermoLog:
     """Read every thermo block of a LIGGGHTS log.
 
@@ -122,7 +175,13 @@ def read_thermo(path: str | Path) -> ThermoLog:
     Raises
     ------
     DumpError
-        If the file does not exist.
+        If the file does not exist, or more than :data:`MAX_DAMAGED_FRACTION` of its rows
+        are damaged (see the module docstring).
+
+    Warns
+    -----
+    DumpWarning
+        When some rows are damaged (dropped): the file, how many, and where.
     """
     path = Path(path)
     if not path.is_file():
@@ -131,6 +190,15 @@ def read_thermo(path: str | Path) -> ThermoLog:
     header: tuple[str, ...] | None = None
     rows: list[list[float]] = []
     head_line = 0
+    damaged: list[tuple[int, str]] = []
+    pending: tuple[int, str, bool] | None = None  # last damaged line: (line, why, numeric)
+
+    def flush(truncated: bool = False) -> None:
+        """Count the pending damaged line, unless it ends an unclosed block (a cut row)."""
+        nonlocal pending
+        if pending is not None and not (truncated and pending[2]):
+            damaged.append(pending[:2])
+        pending = None
 
     def close() -> None:
         if header is not None:
@@ -143,18 +211,41 @@ def read_thermo(path: str | Path) -> ThermoLog:
             if not toks:
                 continue
             if toks[0].lower() == "step" and len(toks) > 1 and _floats(toks[1:]) is None:
+                flush(truncated=True)
                 close()
                 header, rows, head_line = tuple(toks), [], lineno
                 continue
             if header is None:
                 continue
             if toks[0] == "Loop" and len(toks) > 1 and toks[1] == "time":
+                flush()
                 close()
                 header, rows = None, []
                 continue
-            if len(toks) == len(header):
-                vals = _floats(toks)
-                if vals is not None:
-                    rows.append(vals)
+            if any(m in line for m in _SESSION_START):
+                # a resumed (or new) session appended after a killed run; the line may
+                # carry the killed run's cut row in front
+                flush()
+                close()
+                header, rows = None, []
+                continue
+            why = _row_problem(line, toks, len(header))
+            if why == "message":
+                continue
+            flush()
+            if why is None:
+                rows.append([float(t) for t in toks])
+            else:
+                pending = (lineno, why, _floats(toks[:1]) is not None)
+    flush(truncated=header is not None)
     close()
-    return ThermoLog(path=str(path), blocks=tuple(blocks))
+    if damaged:
+        nrows = len(damaged) + sum(b.data.shape[0] for b in blocks)
+        report = _damage_report(path, damaged, nrows)
+        if len(damaged) > MAX_DAMAGED_FRACTION * nrows:
+            raise DumpError(
+                f"{report}: more than {MAX_DAMAGED_FRACTION:.0%}, the log cannot be trusted; "
+                "restore it or re-run the simulation"
+            )
+        warnings.warn(report, DumpWarning, stacklevel=2)
+    return ThermoLog(path=str(path), blocks=tuple(blocks), damaged=tuple(damaged))
