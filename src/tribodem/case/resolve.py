@@ -153,22 +153,32 @@ class ResolvedCase:
         return self.steps(self.case.run.duration)
 
     @property
+    def thermo_steps(self) -> int:
+        """Steps T between thermo rows (a tenth of the dump period unless given), at most
+        the dump period."""
+        run = self.case.run
+        t = run.thermo_interval or run.dump_interval / 10.0
+        dump = min(self.steps(run.dump_interval), INT32_MAX)
+        return max(1, min(self.steps(t), dump))
+
+    @property
     def dump_steps(self) -> int:
-        """Steps between dumps (below 2**31: LIGGGHTS output intervals are 32-bit ints)."""
-        return min(self.steps(self.case.run.dump_interval), INT32_MAX)
+        """Steps D between dumps: ``run.dump_interval`` rounded to a whole multiple of
+        :attr:`thermo_steps` (D = m T, m ≥ 1), so every dump step has a thermo row; below
+        2**31 (LIGGGHTS output intervals are 32-bit ints)."""
+        t = self.thermo_steps
+        m = max(1, round(self.steps(self.case.run.dump_interval) / t))
+        return t * min(m, INT32_MAX // t)
 
     @property
     def restart_steps(self) -> int:
-        """Steps between restart files, at most the rotation's (LIGGGHTS reads the interval
-        as a 32-bit int: 100 s at dt = 3e-8 s overflowed it and silenced every thermo row
-        and dump of the run)."""
-        return min(self.steps(self.case.run.restart_interval), self.rotate_steps, INT32_MAX)
-
-    @property
-    def thermo_steps(self) -> int:
-        """Steps between thermo rows (a tenth of the dump period unless given)."""
-        t = self.case.run.thermo_interval or self.case.run.dump_interval / 10.0
-        return max(1, min(self.steps(t), self.dump_steps))
+        """Steps between restart files: ``run.restart_interval`` rounded to a whole multiple
+        of :attr:`dump_steps` (a resume starts on a dump step), at most the rotation rounded
+        up to a dump step, and below 2**31 (LIGGGHTS reads the interval as a 32-bit int:
+        100 s at dt = 3e-8 s overflowed it and silenced every thermo row and dump)."""
+        d = self.dump_steps
+        m = max(1, round(self.steps(self.case.run.restart_interval) / d))
+        return d * min(m, -(-self.rotate_steps // d), INT32_MAX // d)
 
     @property
     def settle_check_steps(self) -> int:
