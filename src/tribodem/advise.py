@@ -2,7 +2,7 @@
 
 The study (``benchmarks/study_*.py``, ``docs/results.md``) measured, for one small scene,
 how the charging rate k_c moves with each shortcut. Its results are a small JSON table
-(``docs/results/advise_table.json``, written by ``benchmarks/study_summary.py``):
+(``tribodem/data/advise_table.json``, written by ``benchmarks/study_summary.py``):
 
 ```
 {"tolerance": 0.05, "noise_relative_std": 0.04,
@@ -50,6 +50,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from tribodem import resources
 from tribodem.errors import CaseError
 
 __all__ = [
@@ -67,8 +68,9 @@ __all__ = [
     "wall_gain_hertz",
 ]
 
-DEFAULT_TABLE = Path(__file__).resolve().parents[2] / "docs" / "results" / "advise_table.json"
-"""The measured table of this checkout (written by ``benchmarks/study_summary.py``)."""
+DEFAULT_TABLE = resources.advise_table()
+"""The measured table shipped with tribodem (``tribodem/data/advise_table.json``, written by
+``benchmarks/study_summary.py``)."""
 RAYLEIGH_LIMIT = 0.3
 """The deck's stable-timestep limit (tribodem.case.resolve.RAYLEIGH_LIMIT): above it the
 advice adds ``run.force_timestep=true``."""

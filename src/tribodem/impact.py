@@ -24,6 +24,7 @@ from typing import Any
 from tribodem.errors import CaseError, EngineError
 from tribodem.physics import charge as charge_law
 from tribodem.physics import hertz
+from tribodem.resources import templates_dir
 
 __all__ = [
     "ImpactParameters",
@@ -36,8 +37,8 @@ __all__ = [
     "run_impacts",
 ]
 
-TEMPLATE_DIR = Path(__file__).resolve().parents[2] / "templates"
-"""Deck templates of the source tree (``templates/``)."""
+TEMPLATE_DIR = templates_dir()
+"""Deck templates shipped in the package (the top-level ``templates/``)."""
 
 _IMPACT_RE = re.compile(r"^TRIBODEM_IMPACT((?:\s+\S+){7})\s*$", re.M)
 

@@ -18,12 +18,13 @@ import numpy as np
 from tribodem import __version__
 from tribodem.case.resolve import ResolvedCase
 from tribodem.constants import GRAVITY
+from tribodem.resources import templates_dir
 from tribodem.spheretree.export import inertia6
 
 __all__ = ["DECK_NAME", "TEMPLATE_DIR", "deck_context", "num", "prime_seeds", "render_deck"]
 
-TEMPLATE_DIR = Path(__file__).resolve().parents[3] / "templates"
-"""Deck templates of the source tree (``templates/``)."""
+TEMPLATE_DIR = templates_dir()
+"""Deck templates shipped in the package (the top-level ``templates/``)."""
 DECK_NAME = "in.tribodem"
 """File name of the rendered deck in a run directory."""
 DRUM_STL = "drum.stl"
@@ -141,6 +142,11 @@ def deck_context(
         "drum_stl": DRUM_STL,
         "omega": drum.omega,
         "rpm": drum.rpm,
+        # drum.motion "rotate" at rpm > 0: fix move/mesh rotate with period 60/rpm s
+        # (a drum at rest has no move/mesh: a period must be finite)
+        "move_mesh": drum.motion == "rotate" and drum.rpm > 0.0,
+        "surface_velocity": drum.motion == "surface",
+        "period": drum.period if drum.rpm > 0.0 else 0.0,
         "kinds": kinds,
         "ntry": NTRY,
         "any_single": any(k["single"] for k in kinds),

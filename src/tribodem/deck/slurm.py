@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import math
 import shlex
+import sys
 from pathlib import Path
 
 from tribodem.case.resolve import ResolvedCase
 from tribodem.deck.cost import estimate_seconds
 from tribodem.deck.render import DECK_NAME
+from tribodem.errors import EngineError
 
 __all__ = ["slurm_script", "slurm_time"]
 
@@ -19,12 +21,31 @@ def slurm_time(seconds: float) -> str:
     return f"{minutes // 60:02d}:{minutes % 60:02d}:00"
 
 
-def slurm_script(res: ResolvedCase, run_dir: Path, nprocs: int = 4) -> str:
+def render_time_driver() -> Path | None:
+    """The driver :func:`tribodem.engine.find_driver` finds now (absolute), or None."""
+    from tribodem.engine import find_driver
+
+    try:
+        return find_driver().resolve()
+    except EngineError:
+        return None
+
+
+def slurm_script(
+    res: ResolvedCase, run_dir: Path, nprocs: int = 4, driver: Path | None = None
+) -> str:
     """Job script that runs the deck in ``run_dir`` on ``nprocs`` MPI ranks.
 
     The time limit is twice :func:`tribodem.deck.cost.estimate_seconds` plus 30 min.
-    The driver is ``$TRIBODEM_DRIVER`` or ``liggghts-tribo`` on the PATH.
+    The driver is ``$TRIBODEM_DRIVER`` if set in the job, else ``driver`` (default: the
+    absolute path :func:`render_time_driver` finds when the deck is rendered), else, when
+    that is missing at job time, what ``python -m tribodem build-plugin --where`` (the
+    Python that rendered the deck) finds; the job stops with a message when none exists.
     """
+    if driver is None:
+        driver = render_time_driver()
+    found = shlex.quote(str(driver)) if driver is not None else "''"
+    lookup = f"{shlex.quote(sys.executable)} -m tribodem build-plugin --where"
     limit = slurm_time(2.0 * estimate_seconds(res, nprocs) + 1800.0)
     name = "tribodem-" + "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in res.case.name)
     rd = shlex.quote(str(run_dir))
@@ -39,6 +60,14 @@ def slurm_script(res: ResolvedCase, run_dir: Path, nprocs: int = 4) -> str:
 # To resume after a time-out, run `tribodem simulate {rd} --resume --np {nprocs}` in a job.
 set -euo pipefail
 cd {rd}
-DRIVER="${{TRIBODEM_DRIVER:-liggghts-tribo}}"
+RENDERED_DRIVER={found}  # found when the deck was rendered; $TRIBODEM_DRIVER overrides
+DRIVER="${{TRIBODEM_DRIVER:-$RENDERED_DRIVER}}"
+if [ ! -x "$DRIVER" ]; then
+  if ! DRIVER="$({lookup})"; then
+    echo "job.slurm: no liggghts-tribo driver; build it with 'tribodem build-plugin'" \
+      "on this machine or set TRIBODEM_DRIVER" >&2
+    exit 1
+  fi
+fi
 mpirun -np "${{SLURM_NTASKS:-{nprocs}}}" "$DRIVER" -in {DECK_NAME} -log log.liggghts > log.stdout
 """

@@ -6,8 +6,9 @@ deck's two phases, and writes what the LIGGGHTS engine writes:
 1. settle with the drum at rest until the largest sphere speed is below
    ``run.settle_velocity`` (checked every ``settle_check_steps`` after
    ``settle_min_time``; gives up at ``settle_max_time``);
-2. rotate at the case's rpm (surface velocity of the static mesh, as the deck's
-   ``surface_ang_vel``) with the charge model on, for ``rotate_steps``.
+2. rotate at the case's rpm (``drum.motion``: the mesh turns, as the deck's ``fix
+   move/mesh``, or stays put with the surface velocity of ``surface_ang_vel``) with the
+   charge model on, for ``rotate_steps``.
 
 Outputs: ``log.liggghts`` (thermo blocks; the rotation block has the deck's columns
 ``Step Time Atoms KinEng c_vmax f_tribo[1..6] v_tcharge``, with ``f_tribo[8..9]``, the
