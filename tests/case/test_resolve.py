@@ -82,7 +82,7 @@ def test_resolved_toml_reloads_to_the_same_case(write_case, tmp_path):
     assert "# override: --set drum.rpm=12.5" in text
 
 
-def test_sphere_tree_fits_are_cached_exactly(write_case, tmp_path, monkeypatch):
+def test_sphere_tree_fits_are_cached_exactly(write_case):
     from tribodem.case.geometry import cache_dir
 
     fit = ["particles.spheres=4", "particles.sphere_fit=cover", "particles.sphere_seeds=300"]
@@ -98,7 +98,7 @@ def test_sphere_tree_fits_are_cached_exactly(write_case, tmp_path, monkeypatch):
     assert len(list(cache_dir().glob("*.npy"))) == 2  # another parameter, another fit
 
 
-def test_sphere_min_radius_reaches_the_fit(write_case, tmp_path, monkeypatch):
+def test_sphere_min_radius_reaches_the_fit(write_case):
     """particles.sphere_min_radius bounds the volume fit's radii (fraction of D_v).
 
     The test ellipsoid (semi-axes 120, 100, 80 um) has D_v = 197.3 um and an inscribed
@@ -120,7 +120,7 @@ def test_sphere_min_radius_reaches_the_fit(write_case, tmp_path, monkeypatch):
 def test_output_intervals_fit_liggghts_32_bit_ints(write_case):
     """A restart interval far beyond the run (100 s at the real modulus: ~3e9 steps) once
     overflowed LIGGGHTS' int and silenced every thermo row and dump; it is now clamped to
-    the rotation."""
+    the rotation rounded up to a whole number of dumps."""
     from tribodem.case.resolve import INT32_MAX
 
     over = [
@@ -131,7 +131,8 @@ def test_output_intervals_fit_liggghts_32_bit_ints(write_case):
     ]
     res = resolve_case(load_case(write_case(), overrides=over))
     assert res.steps(100.0) > INT32_MAX  # the interval asked for does not fit
-    assert res.restart_steps == res.rotate_steps == res.steps(0.01)
+    d = res.dump_steps
+    assert res.restart_steps == d * -(-res.rotate_steps // d) < res.rotate_steps + d
     assert res.dump_steps <= INT32_MAX
 
 
