@@ -17,12 +17,14 @@ from tribodem.case import loads_case, resolve_case
 from tribodem.deck import deck_context, render_deck
 
 GOLDEN = Path(__file__).parent / "data" / "golden_two_kinds.in"
+"""The deck with ``[drum] motion = "surface"``; ``motion = "rotate"`` has its own golden file."""
+GOLDENS = {"surface": GOLDEN, "rotate": GOLDEN.with_name("golden_two_kinds_rotate.in")}
 EPSILON = 1e-9
 """Relative tolerance on numbers: the geometry passes through mass properties and trimesh."""
 _NUM = re.compile(r"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")
 
 
-def _render(tmp_path: Path) -> str:
+def _render(tmp_path: Path, motion: str = "surface") -> str:
     mesh = trimesh.creation.icosphere(subdivisions=2, radius=1.0)
     mesh.apply_scale((1.2e-4, 1.0e-4, 0.8e-4))
     mesh.export(tmp_path / "ellipsoid.stl")
@@ -42,6 +44,8 @@ count = 4
 spheres = 1
 restitution = 0.8
 work_function = 4.6
+[drum]
+motion = "{motion}"
 [run]
 stiffness_scale = 1e-3
 duration = 0.5
@@ -53,11 +57,12 @@ vtk = true
     return re.sub(r"rendered by tribodem \S+", "rendered by tribodem VERSION", deck)
 
 
-def test_rendered_deck_matches_the_golden_file(tmp_path):
-    deck = _render(tmp_path)
+@pytest.mark.parametrize("motion", sorted(GOLDENS))
+def test_rendered_deck_matches_the_golden_file(tmp_path, motion):
+    deck = _render(tmp_path, motion)
     if os.environ.get("TRIBODEM_REGEN_GOLDEN"):
-        GOLDEN.write_text(deck)
-    golden = GOLDEN.read_text()
+        GOLDENS[motion].write_text(deck)
+    golden = GOLDENS[motion].read_text()
     got, want = deck.splitlines(), golden.splitlines()
     assert len(got) == len(want)
     for i, (a, b) in enumerate(zip(got, want, strict=True), 1):

@@ -65,8 +65,9 @@ def test_deck_carries_the_case_values(make_resolved):
     ) in tribo
     assert "particles_in_region 12 region ins" in deck and "particles_in_region 17 region" in deck
     assert '"${natoms} >= 17"' in deck  # second kind inserted until all 17 spheres exist
-    omega = float(re.search(r"surface_ang_vel origin 0 0 0 axis 1 0 0 omega (\S+)", deck).group(1))
-    assert omega == pytest.approx(2 * math.pi * 30 / 60)
+    # drum.motion = "rotate" (the default): the mesh turns once per 60/rpm s
+    turn = r"^fix turn all move/mesh mesh drum rotate origin 0 0 0 axis 1 0 0 period (\S+)$"
+    assert float(re.search(turn, deck, re.M).group(1)) == pytest.approx(60 / 30)
     assert (
         f"dump dmp all custom {res.dump_steps} post/dump.*.txt id mol type x y z vx vy vz "
         "radius f_tribo[1] f_tribo[2] f_tribo[3]"

@@ -89,6 +89,10 @@ class Drum:
         φ_wall [V].
     restitution, friction : float
         Particle-wall e and μ [-].
+    motion : str
+        ``"rotate"``: the mesh rotates rigidly about x at ω (``fix move/mesh rotate``);
+        ``"surface"``: the mesh stays put with the surface velocity ω × r
+        (``surface_ang_vel``). See docs/refdem.md and docs/fix_tribocharge.md.
     """
 
     diameter: float
@@ -101,6 +105,7 @@ class Drum:
     work_function: float
     restitution: float
     friction: float
+    motion: str = "rotate"
 
     @property
     def radius(self) -> float:
@@ -111,6 +116,11 @@ class Drum:
     def omega(self) -> float:
         """Angular velocity 2π rpm / 60 [rad/s]."""
         return 2.0 * math.pi * self.rpm / 60.0
+
+    @property
+    def period(self) -> float:
+        """Time of one revolution 60 / rpm [s] (``math.inf`` at rest)."""
+        return 60.0 / self.rpm if self.rpm > 0.0 else math.inf
 
     @property
     def wall_speed(self) -> float:

@@ -226,6 +226,15 @@ DRUM = {
         high=1.0,
     ),
     "friction": _F("float", 0.5, "", "particle-wall friction coefficient", low=0.0, high=10.0),
+    "motion": _F(
+        "str",
+        "rotate",
+        "-",
+        "how the drum turns once settled: rotate (the mesh itself rotates, fix move/mesh "
+        "rotate, as in the paper) or surface (a static mesh with a surface velocity, "
+        "surface_ang_vel: cheaper, but a carried particle is kicked at every facet vertex)",
+        choices=("rotate", "surface"),
+    ),
 }
 
 CHARGE = {

@@ -115,7 +115,9 @@ def scene_from_case(
         Seed of the insertion (default: the case's seed).
     rotating : bool
         Start with the drum turning at the case's rpm (else at rest: the settling
-        phase; :meth:`Simulation.set_wall_rotation` starts it).
+        phase; :meth:`Simulation.set_wall_rotation` starts it). With ``drum.motion =
+        "rotate"`` the mesh turns from its STL pose at that moment (as ``fix move/mesh``
+        declared at the charge start), with ``"surface"`` it stays put.
     charge : bool
         Attach the charge model of the case.
     """
@@ -171,7 +173,9 @@ def scene_from_case(
         atom_type=tdrum,
         work_function=drum.work_function,
         angular_velocity=drum.omega if rotating else 0.0,
-        move_mesh=False,
+        # drum.motion: "rotate" turns the triangles (fix move/mesh rotate), "surface" keeps
+        # them static with the surface velocity of surface_ang_vel
+        move_mesh=drum.motion == "rotate",
     )
     model = None
     if charge:
