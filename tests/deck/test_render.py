@@ -15,7 +15,7 @@ import pytest
 from tribodem.deck import deck_context, num, render_deck
 from tribodem.deck.render import prime_seeds
 from tribodem.deck.rundir import write_run_dir
-from tribodem.errors import CaseError
+from tribodem.errors import OutputError
 from tribodem.physics.hertz import rayleigh_time
 
 
@@ -138,7 +138,7 @@ def test_never_overwrites_without_force(make_resolved, tmp_path):
     run = tmp_path / "run"
     write_run_dir(res, run)
     (run / "log.liggghts").write_text("old")
-    with pytest.raises(CaseError, match=r"already holds a run.*--force"):
+    with pytest.raises(OutputError, match=r"already holds a run.*--force"):
         write_run_dir(res, run)
     write_run_dir(res, run, force=True)
     assert not (run / "log.liggghts").exists()  # the old run's outputs are gone

@@ -10,7 +10,8 @@ if TYPE_CHECKING:
 
 
 def add_case_arguments(p: argparse.ArgumentParser) -> None:
-    """CASE, ``--set``, ``--force`` and ``--force-timestep`` (shared by deck and run)."""
+    """CASE, ``--set``, ``--force``, ``--force-timestep`` and ``--force-gain`` (shared by
+    deck and run)."""
     p.add_argument("case", help="case file (.toml), e.g. cases/quick.toml")
     p.add_argument(
         "--set",
@@ -25,12 +26,19 @@ def add_case_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--force",
         action="store_true",
-        help="replace an existing run directory (its outputs are deleted); nothing else",
+        help="replace the run tribodem rendered in the run directory: only the files the run "
+        "wrote (listed in its run.json) are removed, your own files are kept; nothing else",
     )
     p.add_argument(
         "--force-timestep",
         action="store_true",
         help="accept a timestep above the stable limit (same as --set run.force_timestep=true)",
+    )
+    p.add_argument(
+        "--force-gain",
+        action="store_true",
+        help="accept a predicted per-transfer charge gain above 2 (the transfers diverge and "
+        "the charge flips sign; refused without this flag)",
     )
 
 
@@ -92,14 +100,15 @@ def unstable_timestep_message(res: ResolvedCase) -> str:
     )
 
 
-def check_case(res: ResolvedCase) -> None:
+def check_case(res: ResolvedCase, force_gain: bool = False) -> None:
     """:func:`tribodem.case.check_resolved`, with the unstable-timestep problem worded for
-    this CLI (it names ``--force-timestep``).
+    this CLI (it names ``--force-timestep``), and a predicted transfer gain above 2
+    (:func:`tribodem.advise.gain_problem`) unless ``force_gain``.
 
     Raises
     ------
     CaseError
-        One line per problem (timestep first, then fill and particle size).
+        One line per problem (timestep first, then fill and particle size, then gain).
     """
     import dataclasses
 
@@ -116,6 +125,12 @@ def check_case(res: ResolvedCase) -> None:
         check_resolved(res)
     except CaseError as exc:
         problems.append(str(exc))
+    if not force_gain:
+        from tribodem.advise import gain_problem
+
+        gain = gain_problem(res)
+        if gain is not None:
+            problems.append(f"{gain}; or accept it with --force-gain")
     if problems:
         raise CaseError("\n  ".join(problems))
 
@@ -124,7 +139,8 @@ def render_case(args: argparse.Namespace, run_dir: str, nprocs: int) -> object:
     """Load, resolve and write the case of ``args`` into ``run_dir``; print a summary.
 
     ``--force`` only replaces an existing run directory; a timestep above the stable
-    limit needs ``--force-timestep`` (or ``--set run.force_timestep=true``).
+    limit needs ``--force-timestep`` (or ``--set run.force_timestep=true``), a predicted
+    transfer gain above 2 ``--force-gain``.
     """
     import sys
 
@@ -140,7 +156,8 @@ def render_case(args: argparse.Namespace, run_dir: str, nprocs: int) -> object:
         file=sys.stderr,
     )
     res = resolve_case(case, check=False)
-    check_case(res)
+    force_gain = bool(getattr(args, "force_gain", False))
+    check_case(res, force_gain=force_gain)
     deck = write_run_dir(res, run_dir, force=args.force, nprocs=nprocs)
     if res.timestep > res.timestep_limit:
         print(
@@ -148,6 +165,12 @@ def render_case(args: argparse.Namespace, run_dir: str, nprocs: int) -> object:
             f"{res.timestep_limit:.3g} s (accepted: run.force_timestep = true)",
             file=sys.stderr,
         )
+    if force_gain:
+        from tribodem.advise import gain_problem
+
+        gain = gain_problem(res)
+        if gain is not None:
+            print(f"tribodem: warning: {gain} (accepted: --force-gain)", file=sys.stderr)
     nparticles = sum(k.kind.count for k in res.kinds)
     print(
         f"wrote {deck.parent}: {res.natoms} primary spheres in {nparticles} particles, "

@@ -45,8 +45,7 @@ def handler(args: argparse.Namespace) -> int:
         from tribodem.case import load_case
 
         name = load_case(args.case, overrides=case_overrides(args)).name
-        Path("runs").mkdir(exist_ok=True)
-        args.output = str(Path("runs") / name)
+        args.output = str(Path("runs") / name)  # created by render_case, parents included
     render_case(args, args.output, max(args.nprocs, 1))
     if getattr(args, "engine", "liggghts") == "reference":
         from tribodem.refdem.run import simulate_reference

@@ -3,14 +3,16 @@
 Layout (shared contract): ``run.json``, ``case.toml``, ``in.tribodem``, ``drum.stl``,
 ``particles/<kind>.spheres`` (one ``x y z r`` line per primary sphere, centre-of-mass
 frame) and ``particles/<kind>.stl`` (the polyhedron), ``job.slurm``, and the empty
-``post/`` and ``restart/`` the run fills.
+``post/`` and ``restart/`` the run fills. ``run.json["written"]`` names the files the run
+owns; a run is rendered into a temporary folder and swapped in whole, and ``--force``
+replaces only the files the run wrote (the rule: :mod:`tribodem.deck.runfiles`).
 """
 
 from __future__ import annotations
 
 import datetime as _dt
 import json
-import shutil
+import os
 from pathlib import Path
 from typing import Any
 
@@ -18,14 +20,23 @@ from tribodem import __version__
 from tribodem.case.resolve import ResolvedCase
 from tribodem.case.to_toml import case_to_toml
 from tribodem.deck.render import DECK_NAME, DRUM_STL, deck_context, render_deck
+from tribodem.deck.runfiles import (
+    GENERATED,
+    LOG_NAME,
+    MANIFEST,
+    publish_run,
+    run_dir_owned,
+    written_record,
+)
 from tribodem.deck.slurm import slurm_script
 from tribodem.errors import CaseError
 from tribodem.mesh.drum import write_ascii_stl
+from tribodem.tribo_columns import dump_column_map, thermo_column_map
 
 __all__ = [
+    "GENERATED",
     "LOG_NAME",
     "MANIFEST",
-    "RUN_OUTPUTS",
     "check_run_dir",
     "manifest",
     "read_manifest",
@@ -33,20 +44,6 @@ __all__ = [
     "update_manifest",
     "write_run_dir",
 ]
-
-MANIFEST = "run.json"
-LOG_NAME = "log.liggghts"
-RUN_OUTPUTS = (
-    "post",
-    "restart",
-    "analysis",
-    LOG_NAME,
-    "log.stdout",
-    "charge_start.txt",
-    "done.txt",
-)
-"""What a run writes into its directory (removed by ``--force`` before re-rendering)."""
-_RENDERED = (MANIFEST, "case.toml", DECK_NAME, DRUM_STL, "particles", "job.slurm")
 
 
 def _spheres_text(res_kind) -> str:
@@ -111,22 +108,8 @@ def manifest(res: ResolvedCase) -> dict[str, Any]:
         "settle_velocity": c.run.settle_velocity,
         "fill_ratio": res.fill_ratio,
         "natoms": res.natoms,
-        "thermo_columns": {
-            "time": "time",
-            "wall_charge": "f_tribo[1]",
-            "particle_charge": "f_tribo[2]",
-            "wall_collisions": "f_tribo[3]",
-            "pair_collisions": "f_tribo[4]",
-            "max_gain": "f_tribo[5]",
-            "overshoots": "f_tribo[6]",
-            "charge_time": "v_tcharge",
-            "max_speed": "c_vmax",
-        },
-        "dump_columns": {
-            "charge": "f_tribo[1]",
-            "wall_collisions": "f_tribo[2]",
-            "pair_collisions": "f_tribo[3]",
-        },
+        "thermo_columns": thermo_column_map(renewal=c.charge.rolling_renewal > 0),
+        "dump_columns": dump_column_map(),
         "particle_types": ptypes,
         "drum": {
             "diameter": c.drum.diameter,
@@ -163,8 +146,8 @@ def read_manifest(run_dir: str | Path) -> dict[str, Any]:
         return json.loads(path.read_text())
     except json.JSONDecodeError as exc:
         raise CaseError(
-            f"{path}: not valid JSON ({exc}); re-render it with `tribodem deck CASE -o "
-            f"{run_dir} --force`"
+            f"{path}: not valid JSON ({exc}); tribodem cannot tell which files the run "
+            f"wrote: render the case into a new folder (`tribodem deck CASE -o NEW`)"
         ) from None
 
 
@@ -207,33 +190,43 @@ def update_manifest(run_dir: str | Path, **changes: Any) -> dict[str, Any]:
 
 
 def check_run_dir(run_dir: str | Path, force: bool) -> list[str]:
-    """Refuse ``run_dir`` if it holds a run (unless ``force``); return what it holds.
+    """Refuse ``run_dir`` unless a run may be rendered there; return the files ``force``
+    replaces (relative paths; ``[]`` for a new or empty folder).
 
     Raises
     ------
-    CaseError
-        If the directory holds a run and ``force`` is false, or is a file.
+    OutputError
+        A bad path, a run without ``force``, or a folder that is not empty and not a
+        tribodem run (see :func:`tribodem.deck.runfiles.run_dir_owned`).
     """
-    run_dir = Path(run_dir)
-    if run_dir.exists() and not run_dir.is_dir():
-        raise CaseError(f"-o {run_dir}: exists and is not a directory; choose another path")
-    existing = [n for n in _RENDERED + RUN_OUTPUTS if (run_dir / n).exists()]
-    if existing and not force:
-        raise CaseError(
-            f"-o {run_dir}: already holds a run ({', '.join(existing[:4])}); "
-            "pass --force to replace it, or choose another directory"
+    return run_dir_owned(run_dir, force)
+
+
+def _render(res: ResolvedCase, out: Path, final: Path, nprocs: int) -> None:
+    """Write every file of the run into the empty folder ``out``; ``final`` is where the
+    run will live (named in ``job.slurm``); ``run.json`` last, with the files written."""
+    for sub in ("post", "restart", "particles"):
+        (out / sub).mkdir()
+    if res.case.run.vtk:
+        (out / "post" / "vtk").mkdir()
+    spheres_files = []
+    for k in res.kinds:
+        rel = f"particles/{k.kind.name}.spheres"
+        (out / rel).write_text(_spheres_text(k))
+        write_ascii_stl(k.geometry.mesh, out / "particles" / f"{k.kind.name}.stl", name=k.kind.name)
+        spheres_files.append(rel)
+    write_ascii_stl(res.drum_mesh.mesh, out / DRUM_STL)
+    (out / "case.toml").write_text(
+        case_to_toml(
+            res.case, header=f"tribodem {__version__}: resolved case (every key, defaults included)"
         )
-    return existing
-
-
-def _prepare_dir(run_dir: Path, force: bool) -> None:
-    existing = check_run_dir(run_dir, force)
-    for name in existing:
-        p = run_dir / name
-        if p.is_dir():
-            shutil.rmtree(p)
-        else:
-            p.unlink()
+    )
+    (out / DECK_NAME).write_text(render_deck(deck_context(res, spheres_files, log_file=LOG_NAME)))
+    (out / "job.slurm").write_text(slurm_script(res, final.resolve(), nprocs=nprocs))
+    files = [p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()]
+    data = manifest(res)
+    data["written"] = written_record([*files, MANIFEST])
+    (out / MANIFEST).write_text(json.dumps(data, indent=2) + "\n")
 
 
 def write_run_dir(
@@ -241,43 +234,28 @@ def write_run_dir(
 ) -> Path:
     """Write every input of a run into ``run_dir``; return the deck's path.
 
+    The run is rendered into a temporary folder and swapped in only when complete; on
+    any failure ``run_dir`` is left as it was (:mod:`tribodem.deck.runfiles`).
+
     Parameters
     ----------
     res : ResolvedCase
     run_dir : path
-        Created with its parents if missing.
+        Created with its parents if missing; an existing empty folder is filled.
     force : bool
-        Replace an existing run (its outputs are deleted).
+        Replace the run tribodem rendered in ``run_dir``: only the files its ``run.json``
+        says the run wrote are removed, every other file is kept.
     nprocs : int
         MPI ranks the SLURM script asks for.
 
     Raises
     ------
-    CaseError
-        If ``run_dir`` already holds a run and ``force`` is false.
+    OutputError
+        If ``run_dir`` is a bad path, holds a run and ``force`` is false, or is a folder
+        that is not empty and not a tribodem run.
     """
     run_dir = Path(run_dir)
-    _prepare_dir(run_dir, force)
-    for sub in ("post", "restart", "particles"):
-        (run_dir / sub).mkdir(parents=True, exist_ok=True)
-    if res.case.run.vtk:
-        (run_dir / "post" / "vtk").mkdir(exist_ok=True)
-    spheres_files = []
-    for k in res.kinds:
-        rel = f"particles/{k.kind.name}.spheres"
-        (run_dir / rel).write_text(_spheres_text(k))
-        write_ascii_stl(
-            k.geometry.mesh, run_dir / "particles" / f"{k.kind.name}.stl", name=k.kind.name
-        )
-        spheres_files.append(rel)
-    write_ascii_stl(res.drum_mesh.mesh, run_dir / DRUM_STL)
-    (run_dir / "case.toml").write_text(
-        case_to_toml(
-            res.case, header=f"tribodem {__version__}: resolved case (every key, defaults included)"
-        )
-    )
-    deck = run_dir / DECK_NAME
-    deck.write_text(render_deck(deck_context(res, spheres_files, log_file=LOG_NAME)))
-    (run_dir / "job.slurm").write_text(slurm_script(res, run_dir.resolve(), nprocs=nprocs))
-    (run_dir / MANIFEST).write_text(json.dumps(manifest(res), indent=2) + "\n")
-    return deck
+    owned = check_run_dir(run_dir, force)
+    final = Path(os.path.abspath(run_dir))
+    publish_run(run_dir, owned, lambda out: _render(res, out, final, nprocs))
+    return run_dir / DECK_NAME
