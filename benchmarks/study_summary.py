@@ -1,7 +1,8 @@
 """Collect the study charts into the table ``tribodem advise`` reads (issue 8 item 3).
 
 Reads ``docs/results/{spheres,stiffness,timestep}.csv`` and ``gain.csv`` (whichever
-exist) and writes ``docs/results/advise_table.json`` in the layout documented in
+exist) and writes the package's ``src/tribodem/data/advise_table.json`` (what
+``tribodem advise`` reads, shipped in the wheel) in the layout documented in
 :mod:`tribodem.advise`. k_c is the fit with σ_∞ fixed (over the common span for the
 stiffness sweep). The gain calibration is the measured largest g of the k_s = 0.02
 point divided by g_Hertz of the same scene (:func:`tribodem.advise.settings_from_case`).
@@ -22,7 +23,10 @@ import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from study_common import DEFAULT_OUT, QUICK, machine_note
+from study_common import DEFAULT_OUT, QUICK, REPO, machine_note
+
+TABLE = REPO / "src" / "tribodem" / "data" / "advise_table.json"
+"""The advise table of the package (tribodem.resources.advise_table)."""
 
 
 def _num(x: Any) -> float | None:
@@ -147,10 +151,11 @@ def _stiffness(table: dict[str, Any], key: str, st: pd.DataFrame | None) -> None
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--out", type=Path, default=DEFAULT_OUT)
+    p.add_argument("--out", type=Path, default=DEFAULT_OUT, help="folder of the study CSVs")
+    p.add_argument("--table", type=Path, default=TABLE, help="table to write")
     a = p.parse_args(argv)
     table = build(a.out)
-    path = a.out / "advise_table.json"
+    path = a.table
     path.write_text(json.dumps(table, indent=1) + "\n")
     parts = [
         k for k in ("spheres", "stiffness", "stiffness_renewal", "timestep", "gain") if k in table

@@ -11,7 +11,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="cheapest spheres/stiffness/timestep keeping k_c within 5 %%, and "
         "warnings for settings past a failure point",
         description="Read CASE (with --set overrides), then apply the rule of "
-        "tribodem.advise to the measured study charts (docs/results/advise_table.json): "
+        "tribodem.advise to the measured study charts (the table shipped with tribodem, "
+        "tribodem/data/advise_table.json): "
         "the fewest primary spheres, the softest stiffness scale and the largest timestep "
         "fraction whose k_c stays within the tolerance of the converged value, and a "
         "warning for every setting past a failure point (predicted gain g > 1 or 2, "
@@ -30,7 +31,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "--table",
         default=None,
         metavar="JSON",
-        help="measured table (default: docs/results/advise_table.json)",
+        help="measured table (default: the one shipped in tribodem/data/advise_table.json)",
     )
     p.add_argument("--json", action="store_true", help="print the advice as JSON")
     p.add_argument("--strict", action="store_true", help="exit 1 when there is a warning")
