@@ -33,7 +33,11 @@ larger, since smaller differences cannot be told from chance:
   impact of the whole particle at the characteristic speed max(ω D/2, √(2 g D)) on its
   largest primary sphere, S_m the Hertz area after the case's stiffness correction, and
   ``calibration`` the measured largest g over g_Hertz of the study scene. g > 1
-  overshoots equilibrium, g > 2 diverges (Matsusaka et al. 2000).
+  overshoots equilibrium, g > 2 diverges (Matsusaka et al. 2000). ``charge.gain_cap`` G
+  (> 0) limits the applied gain to G: the gain that matters is min(g, G).
+  :func:`gain_problem` turns an applied gain above 2 into a refusal of ``tribodem deck`` and
+  ``tribodem run`` (``--force-gain`` overrides it): such a run diverges and flips the sign of
+  the charge, so its k_c is meaningless.
 
 Warnings name every setting of the case that is past a failure point: N, scale or
 fraction outside the sound range, a fraction above the first failing one, a predicted
@@ -60,6 +64,7 @@ __all__ = [
     "advise",
     "case_warnings",
     "cheapest_spheres",
+    "gain_problem",
     "largest_timestep",
     "load_table",
     "predicted_gain",
@@ -102,6 +107,8 @@ class CaseSettings:
     rolling_renewal : float
         ``[charge] rolling_renewal`` F (0: the SPEC model); with F > 0 the stiffness advice
         comes from the chart measured with renewal (``stiffness_renewal``).
+    gain_cap : float
+        ``[charge] gain_cap`` G: the fix applies at most the gain G per transfer (0: no cap).
     """
 
     name: str
@@ -112,6 +119,7 @@ class CaseSettings:
     wall_gain: float
     sphere_shape: bool = False
     rolling_renewal: float = 0.0
+    gain_cap: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -301,8 +309,9 @@ def wall_gain_hertz(
     return float(transfer_gain(k_s, area, gap, image_factor, a_sp))
 
 
-def settings_from_case(res: Any) -> CaseSettings:
-    """:class:`CaseSettings` of a :class:`tribodem.case.resolve.ResolvedCase`."""
+def case_wall_gain(res: Any, correction: str | None = None) -> float:
+    """g_Hertz of :func:`wall_gain_hertz` for a resolved case, largest over kinds [-]
+    (``correction``: the case's area correction unless given)."""
     c = res.case
     g = 0.0
     for k in res.kinds:
@@ -319,11 +328,18 @@ def settings_from_case(res: Any) -> CaseSettings:
                 c.drum.youngs_modulus,
                 c.drum.poisson_ratio,
                 c.run.stiffness_scale,
-                c.area_correction,
+                c.area_correction if correction is None else correction,
                 c.charge.gap_wall,
                 c.charge.image_factor,
             ),
         )
+    return g
+
+
+def settings_from_case(res: Any) -> CaseSettings:
+    """:class:`CaseSettings` of a :class:`tribodem.case.resolve.ResolvedCase`."""
+    c = res.case
+    g = case_wall_gain(res)
     return CaseSettings(
         name=c.name,
         nspheres=min(k.geometry.nspheres for k in res.kinds),
@@ -333,6 +349,7 @@ def settings_from_case(res: Any) -> CaseSettings:
         wall_gain=g,
         sphere_shape=all(k.kind.shape == "sphere" for k in res.kinds),
         rolling_renewal=c.charge.rolling_renewal,
+        gain_cap=c.charge.gain_cap,
     )
 
 
@@ -342,6 +359,54 @@ def predicted_gain(case: CaseSettings, table: Mapping[str, Any]) -> float | None
     if not isinstance(cal, (int, float)) or not math.isfinite(cal):
         return None
     return float(cal) * case.wall_gain
+
+
+def applied_gain(gain: float, gain_cap: float) -> float:
+    """The gain a transfer applies: min(g, G) with ``charge.gain_cap`` G > 0, else g [-]."""
+    return min(gain, gain_cap) if gain_cap > 0 else gain
+
+
+def gain_problem(res: Any, table: str | Path | None = None) -> str | None:
+    """One line refusing a case whose predicted applied gain exceeds 2, or None.
+
+    The gain is :func:`predicted_gain` (the measured calibration × g_Hertz), after
+    ``charge.gain_cap``. Above 2 repeated wall transfers diverge: the charge grows each
+    collision and flips sign (Matsusaka et al. 2000). The line names the case file, the gain,
+    the setting that drives it — the soft DEM contact area (``run.stiffness_scale`` with
+    ``charge.stiffness_correction = 'none'``) when the real-modulus area would bring g to 2
+    or below, else ``charge.k_s`` — and the fix. None without a readable table (no
+    calibration) or when the gain is at most 2.
+    """
+    p = Path(table) if table is not None else DEFAULT_TABLE
+    if not p.is_file():
+        return None
+    try:
+        data = load_table(p)
+    except CaseError:
+        return None
+    case = settings_from_case(res)
+    g = predicted_gain(case, data)
+    if g is None or not applied_gain(g, case.gain_cap) > GAIN_DIVERGE:
+        return None
+    c = res.case
+    where = f"{c.source or '<case>'}: predicted largest transfer gain g ≈ {g:.3g} > 2"
+    effect = "repeated wall transfers diverge and flip the sign of the charge"
+    scale = c.run.stiffness_scale
+    if c.area_correction == "none" and scale < 1.0:
+        cal = g / case.wall_gain if case.wall_gain > 0 else 0.0
+        g_real = cal * case_wall_gain(res, "impact")
+        if g_real <= GAIN_DIVERGE:
+            return (
+                f"{where} with run.stiffness_scale = {scale:g} and "
+                f"charge.stiffness_correction = 'none' (the soft DEM contact area): {effect}; "
+                f"set charge.stiffness_correction = 'impact' (g ≈ {g_real:.2g} with the real "
+                "modulus' area)"
+            )
+    k_s = c.charge.k_s
+    return (
+        f"{where} with charge.k_s = {k_s:g} C m⁻² V⁻¹: {effect}; lower charge.k_s to at "
+        f"most {k_s / g:.2g} (g ≤ 1) or set charge.gain_cap = 1"
+    )
 
 
 def load_table(path: str | Path | None = None) -> dict[str, Any]:
@@ -363,6 +428,11 @@ def load_table(path: str | Path | None = None) -> dict[str, Any]:
     except json.JSONDecodeError as exc:
         raise CaseError(
             f"--table {p}: not valid JSON ({exc}); regenerate it with benchmarks/study_summary.py"
+        ) from None
+    except UnicodeDecodeError as exc:
+        raise CaseError(
+            f"--table {p}: not UTF-8 text (byte offset {exc.start}); regenerate it with "
+            "benchmarks/study_summary.py"
         ) from None
 
 
@@ -440,15 +510,17 @@ def advise(case: CaseSettings, table: Mapping[str, Any]) -> Advice:
         )
 
     g = predicted_gain(case, table)
-    if g is not None and g > GAIN_DIVERGE:
+    applied = None if g is None else applied_gain(g, case.gain_cap)
+    if g is not None and applied is not None and applied > GAIN_DIVERGE:
         warn.append(
             f"charge.k_s: predicted largest gain g ≈ {g:.2g} > 2: repeated transfers "
-            "diverge; lower k_s or set charge.gain_cap"
+            "diverge; lower k_s or set charge.gain_cap = 1"
         )
-    elif g is not None and g > GAIN_OVERSHOOT:
+    elif g is not None and applied is not None and applied > GAIN_OVERSHOOT:
+        capped = f", capped at charge.gain_cap = {case.gain_cap:g}" if applied < g else ""
         warn.append(
-            f"charge.k_s: predicted largest gain g ≈ {g:.2g} > 1: transfers overshoot "
-            "the equilibrium; lower k_s or set charge.gain_cap = 1"
+            f"charge.k_s: predicted largest gain g ≈ {g:.2g}{capped} > 1: transfers "
+            "overshoot the equilibrium; lower k_s or set charge.gain_cap = 1"
         )
     return Advice(
         case=case,

@@ -217,10 +217,12 @@ def test_deck_warns_when_the_predicted_gain_diverges(case_file, table, tmp_path,
     per_k_s = 0.25 * _gain_per_k_s_by_hand(tmp_path / "probe")  # calibration × g_Hertz / k_s
     capsys.readouterr()
     for g, expect in ((3.0, "> 2: repeated transfers diverge"), (1.5, "> 1: transfers overshoot")):
-        assert _deck(case, tmp_path / f"g{g}", "--set", f"charge.k_s={g / per_k_s!r}") == 0
+        force = ["--force-gain"] if g > 2 else []  # g > 2 is refused without it
+        assert _deck(case, tmp_path / f"g{g}", "--set", f"charge.k_s={g / per_k_s!r}", *force) == 0
         captured = capsys.readouterr()
         warns = _warnings(captured.err)
         assert len(warns) == 1, warns
+        assert ("accepted: --force-gain" in captured.err) == (g > 2)
         assert warns[0].startswith(
             f"warning: charge.k_s: predicted largest gain g ≈ {g:.2g} {expect}"
         )
@@ -233,8 +235,10 @@ def test_deck_warns_when_the_predicted_gain_diverges(case_file, table, tmp_path,
     # g = 0.5: nothing to say; --quiet silences even g = 3
     assert _deck(case, tmp_path / "g0.5", "--set", f"charge.k_s={0.5 / per_k_s!r}") == 0
     assert _warnings(capsys.readouterr().err) == []
-    assert _deck(case, tmp_path / "q", "--quiet", "--set", f"charge.k_s={3 / per_k_s!r}") == 0
-    assert "warning" not in capsys.readouterr().err
+    quiet = ["--quiet", "--force-gain", "--set", f"charge.k_s={3 / per_k_s!r}"]
+    assert _deck(case, tmp_path / "q", *quiet) == 0
+    err = capsys.readouterr().err  # only the forced gain, as a forced timestep, is said
+    assert _warnings(err) == [] and err.count("warning") == 1 and "--force-gain)" in err
 
 
 def test_advice_is_silent_without_a_table_and_never_fails(
@@ -260,9 +264,8 @@ def test_run_quiet_silences_the_advice(case_file, table, tmp_path, capsys):
 
     case = str(case_file())
     for quiet, n in (([], 1), (["--quiet"], 0)):
-        args = build_parser().parse_args(
-            ["run", case, "-o", str(tmp_path / f"r{n}"), "--set", "charge.k_s=10", *quiet]
-        )
+        ks = ["--set", "charge.k_s=10", "--force-gain"]  # g > 2: refused without the flag
+        args = build_parser().parse_args(["run", case, "-o", str(tmp_path / f"r{n}"), *ks, *quiet])
         render_case(args, args.output, 1)  # what `run` does before simulating
         assert len(_warnings(capsys.readouterr().err)) == n
 
