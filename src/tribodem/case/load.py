@@ -11,7 +11,32 @@ from tribodem.case.overrides import apply_overrides
 from tribodem.case.validate import build_case
 from tribodem.errors import CaseError
 
-__all__ = ["load_case", "loads_case"]
+__all__ = ["decode_text", "load_case", "loads_case"]
+
+
+def decode_text(data: bytes, source: str, what: str = "case file") -> str:
+    """``data`` decoded as UTF-8 (a leading byte-order mark is dropped).
+
+    Raises
+    ------
+    CaseError
+        One line naming ``source`` and the byte offset: a binary file (NUL bytes) or text
+        in another encoding (e.g. Latin-1).
+    """
+    if b"\x00" in data:
+        at = data.index(b"\x00")
+        raise CaseError(
+            f"{source}: a binary file (NUL byte at offset {at}), not a TOML {what}; "
+            "give the path of a .toml text file"
+        )
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        bad = data[exc.start]
+        raise CaseError(
+            f"{source}: not UTF-8 text (byte 0x{bad:02x} at offset {exc.start}); save the "
+            f"{what} as UTF-8 (e.g. `iconv -f latin1 -t utf-8 FILE`)"
+        ) from None
 
 
 def loads_case(
@@ -45,12 +70,12 @@ def load_case(path: str | Path, overrides: Sequence[str] = ()) -> Case:
     Raises
     ------
     CaseError
-        If the file is missing or not TOML, or for every invalid value (one line each).
+        If the file is missing, not UTF-8 text (:func:`decode_text`) or not TOML, or for
+        every invalid value (one line each).
     """
     path = Path(path)
     if not path.is_file():
         hint = " (cases/ has the shipped ones)" if not path.exists() else ""
         raise CaseError(f"{path}: no such case file{hint}; give the path of a .toml case")
-    return loads_case(
-        path.read_text(), source=str(path), base_dir=path.parent.resolve(), overrides=overrides
-    )
+    text = decode_text(path.read_bytes(), str(path))
+    return loads_case(text, source=str(path), base_dir=path.parent.resolve(), overrides=overrides)

@@ -58,6 +58,16 @@ def load_mesh(path: str | Path, scale: float = 1.0, check_size: bool = True) -> 
         raise MeshError(f"{path}: the file is empty; re-export the mesh")
     if not (np.isfinite(scale) and scale > 0):
         raise MeshError(f"{path}: --scale must be a positive number, got {scale}")
+    if path.suffix.lower() == ".obj":  # a text format: say where it is not UTF-8
+        data = path.read_bytes()
+        try:
+            data.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            raise MeshError(
+                f"{path}: OBJ is a text format, but byte 0x{data[exc.start]:02x} at offset "
+                f"{exc.start} is not UTF-8 (a binary file, or Latin-1 text); re-export it, or "
+                "convert it with `iconv -f latin1 -t utf-8`"
+            ) from None
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
