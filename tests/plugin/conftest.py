@@ -13,7 +13,9 @@ from tribodem.errors import EngineError
 
 @pytest.fixture(scope="session")
 def driver() -> Path:
-    """Path of liggghts-tribo: found if built, else built now (once per session)."""
+    """Path of liggghts-tribo: found if built from these sources (``tribodem build-plugin``,
+    run by ``make test``), else built now, once per session, into the known build directory
+    outside the source tree ($TRIBODEM_PLUGIN_BUILD, else $XDG_DATA_HOME/tribodem/plugin-build)."""
     try:
         return find_driver()
     except EngineError:
