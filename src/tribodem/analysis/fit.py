@@ -5,6 +5,21 @@
 The model is linear in (σ_p0, σ_p∞) for a given k_c, so a log-spaced scan over k_c with
 linear least squares gives a robust start for scipy's ``curve_fit``, whose covariance
 gives the standard errors.
+
+When a fit is ``ok`` (anything else is reported with ``ok`` False and the reason in
+``message``; the values are kept):
+
+1. at least one point more than parameters, over a time span, and ``curve_fit`` converged;
+2. k_c and its standard error are finite, and σ_p(t) is not still a straight line
+   (k_c t_span ≥ :data:`IDENTIFIABLE_TIME_CONSTANTS` for the free-σ_∞ fit);
+3. the standard error of k_c is at most :data:`MAX_RELATIVE_STDERR` × k_c (a k_c whose
+   error is larger than itself is not determined by the data: zero is within one error);
+4. σ_p(t) does not change sign more often than eq. 9 can: the model moves monotonically
+   from σ_p0 to σ_p∞, so it crosses zero at most once, and only when it starts charged.
+   Sign changes are counted among the points with |σ_p| above
+   :data:`SIGN_CHANGE_FRACTION` of the largest |σ_p| (noise near zero is ignored); more
+   than one change, or one from an uncharged start, is a charge that flipped sign
+   (diverging transfers, transfer gain > 2) or noise.
 """
 
 from __future__ import annotations
@@ -16,7 +31,15 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy.optimize import OptimizeWarning, curve_fit
 
-__all__ = ["EXTRAPOLATION_TIME_CONSTANTS", "ChargingFit", "charging_curve", "fit_charging"]
+__all__ = [
+    "EXTRAPOLATION_TIME_CONSTANTS",
+    "MAX_RELATIVE_STDERR",
+    "SIGN_CHANGE_FRACTION",
+    "ChargingFit",
+    "charging_curve",
+    "fit_charging",
+    "sign_changes",
+]
 
 EXTRAPOLATION_TIME_CONSTANTS = 3.0
 """A series shorter than this many time constants 1/k_c gives an extrapolated k_c."""
@@ -24,6 +47,12 @@ EXTRAPOLATION_TIME_CONSTANTS = 3.0
 IDENTIFIABLE_TIME_CONSTANTS = 0.1
 """Below this many time constants σ_p(t) is a straight line: k_c and σ_∞ are not
 separately determined (only their product, the initial slope)."""
+
+MAX_RELATIVE_STDERR = 1.0
+"""A k_c whose standard error exceeds this many times its value is not ok."""
+
+SIGN_CHANGE_FRACTION = 0.1
+"""Points with |σ_p| below this fraction of the largest |σ_p| do not count as a sign."""
 
 
 def charging_curve(t: np.ndarray, k_c: float, sigma_0: float, sigma_inf: float) -> np.ndarray:
@@ -53,7 +82,8 @@ class ChargingFit:
     sigma_inf_fixed : bool
         σ_∞ was held at a given value (the analytic cross-check).
     ok : bool
-        The fit converged with finite standard errors.
+        The fit is sound: the rules of the module docstring (converged, finite and
+        determined k_c, no sign flip of σ_p).
     message : str
     """
 
@@ -86,6 +116,45 @@ class ChargingFit:
 def _failed(t_span: float, n: int, fixed: bool, message: str) -> ChargingFit:
     nan = float("nan")
     return ChargingFit(nan, nan, nan, nan, nan, nan, nan, t_span, n, True, fixed, False, message)
+
+
+def sign_changes(sigma: np.ndarray) -> tuple[int, int]:
+    """(sign changes of σ_p, changes eq. 9 allows) among the points with |σ_p| above
+    :data:`SIGN_CHANGE_FRACTION` of the largest |σ_p|.
+
+    Eq. 9 allows one change when the series starts charged (|σ_p(0)| above that
+    fraction), else none.
+    """
+    y = np.asarray(sigma, dtype=np.float64)
+    y = y[np.isfinite(y)]
+    if not y.size:
+        return 0, 0
+    floor = SIGN_CHANGE_FRACTION * float(np.max(np.abs(y)))
+    signs = np.sign(y[np.abs(y) > floor])
+    changes = int(np.count_nonzero(signs[1:] != signs[:-1]))
+    return changes, int(abs(y[0]) > floor)
+
+
+def _soundness(k: float, k_err: float, y: np.ndarray) -> str:
+    """Why a converged fit is not ok (rules 2-4 of the module docstring), or ''."""
+    changes, allowed = sign_changes(y)
+    if changes > allowed:
+        return (
+            f"sigma_p changes sign {changes} time(s) (counting |sigma_p| > "
+            f"{SIGN_CHANGE_FRACTION:.0%} of its largest value) but eq. 9 allows {allowed}: "
+            "the charge flipped sign (diverging transfers, gain > 2?) or is noise"
+        )
+    if not (math.isfinite(k) and math.isfinite(k_err)):
+        return _UNDETERMINED
+    if k_err > MAX_RELATIVE_STDERR * k:
+        return (
+            f"k_c = {k:.3g} ± {k_err:.2g} 1/s: the standard error exceeds "
+            f"{MAX_RELATIVE_STDERR:g} × k_c, the data do not determine k_c"
+        )
+    return ""
+
+
+_UNDETERMINED = "standard errors undetermined"
 
 
 def _scan_k(t: np.ndarray, y: np.ndarray, sigma_inf: float | None, t_span: float) -> float:
@@ -192,6 +261,11 @@ def fit_charging(t: np.ndarray, sigma: np.ndarray, sigma_inf: float | None = Non
             "linear, k_c and sigma_inf are not determined separately; use the fit with "
             "sigma_inf fixed"
         )
+    bad = _soundness(k, k_err, y)
+    if not np.isfinite(k_err):
+        msg = f"{_UNDETERMINED}; {msg}"
+    if bad and bad != _UNDETERMINED:
+        msg = f"{bad}; {msg}" if msg else bad
     return ChargingFit(
         k_c=k,
         k_c_stderr=k_err,
@@ -204,6 +278,6 @@ def fit_charging(t: np.ndarray, sigma: np.ndarray, sigma_inf: float | None = Non
         n_points=n,
         extrapolated=extrapolated,
         sigma_inf_fixed=fixed,
-        ok=bool(np.all(np.isfinite([k, k_err]))),
-        message=msg if np.isfinite(k_err) else f"standard errors undetermined; {msg}",
+        ok=not bad,
+        message=msg,
     )
