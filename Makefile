@@ -3,7 +3,9 @@
 #   make test   set everything up, then run the test suite
 #   make lint   ruff (lint + format check), mypy, plugin warnings
 # Set-up is idempotent: Debian packages are installed only when missing (needs root or sudo),
-# the virtual environment .venv is created once, the plugin is rebuilt only when its sources change.
+# the virtual environment .venv is created once, the plugin is rebuilt only when its sources change
+# (`tribodem build-plugin`, into $TRIBODEM_PLUGIN_BUILD or ~/.local/share/tribodem/plugin-build,
+# never into the source tree).
 
 SHELL := /bin/bash
 PYTHON ?= python3
@@ -50,4 +52,4 @@ lint: venv
 	cmake --build build/lint-plugin -j 2
 
 clean:
-	rm -rf $(VENV) liggghts_plugin/build build
+	rm -rf $(VENV) liggghts_plugin/build build  # liggghts_plugin/build: where older versions built
