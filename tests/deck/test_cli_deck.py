@@ -273,8 +273,9 @@ def test_run_quiet_silences_the_advice(case_file, table, tmp_path, capsys):
 def test_quick_case_prints_no_gain_warning(tmp_path, capsys, monkeypatch):
     from tribodem.advise import DEFAULT_TABLE, load_table
 
-    monkeypatch.delenv("TRIBODEM_CACHE")  # the shared cache: the quick tree is fitted once
-    quick = DEFAULT_TABLE.parents[2] / "cases" / "quick.toml"
+    from pathlib import Path
+
+    quick = Path(__file__).resolve().parents[2] / "cases" / "quick.toml"
     assert main(["deck", str(quick), "-o", str(tmp_path / "quick")]) == 0
     err = capsys.readouterr().err
     assert not [w for w in _warnings(err) if "charge.k_s" in w or "gain" in w]

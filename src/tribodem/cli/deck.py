@@ -185,7 +185,7 @@ def render_case(args: argparse.Namespace, run_dir: str, nprocs: int) -> object:
 
 def print_advice_warnings(res: ResolvedCase, args: argparse.Namespace) -> None:
     """Print the warnings of ``tribodem advise`` for ``res`` to stderr (``warning:`` lines),
-    nothing when there are none or no measured table (docs/results/advise_table.json)."""
+    nothing when there are none or no measured table (tribodem/data/advise_table.json)."""
     import shlex
     import sys
 
