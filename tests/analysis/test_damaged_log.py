@@ -18,8 +18,10 @@ def _rows(steps) -> list[str]:
 
 def _log(body: list[str], closed: bool = True) -> str:
     tail = ["Loop time of 1.0 on 1 procs for 100 steps with 320 atoms\n"] if closed else []
-    return "LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0)\nSetting up run ...\n" + HEADER + "".join(
-        body + tail
+    return (
+        "LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0)\nSetting up run ...\n"
+        + HEADER
+        + "".join(body + tail)
     )
 
 
@@ -88,11 +90,14 @@ def test_a_row_cut_by_a_kill_is_not_damage(tmp_path):
     first = _rows(range(0, 500, 10))
     cut = first[-1][:14]
     resumed = (
-        "read_restart restart/tribodem.300.restart\n"
-        "  1 by 1 by 1 MPI processor grid\n  320 atoms\n"
+        "read_restart restart/tribodem.300.restart\n  1 by 1 by 1 MPI processor grid\n  320 atoms\n"
     )
-    text = _log(first[:-1], closed=False) + cut + resumed + HEADER + "".join(
-        _rows(range(300, 800, 10))
+    text = (
+        _log(first[:-1], closed=False)
+        + cut
+        + resumed
+        + HEADER
+        + "".join(_rows(range(300, 800, 10)))
     )
     p = tmp_path / "log.liggghts"
     p.write_text(text + "   800 0.00")  # and the resumed run still writing its last row

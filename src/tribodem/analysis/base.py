@@ -113,6 +113,8 @@ class RunData:
         self.manifest = load_manifest(run_dir)
         self.run_dir = self.manifest.run_dir
         self.paths = self.manifest.dump_paths()
+        self.nonfinite_frames: list[tuple[str, int, int]] = []
+        """Frames :meth:`frames` skipped for NaN/inf values: (``file line N``, step, rows)."""
         if not self.paths:
             raise DumpError(
                 f"{self.run_dir}: no dump file matches dump_glob "
@@ -164,15 +166,25 @@ class RunData:
         return st[keep], val[keep]
 
     def frames(self, progress: TextIO | None = None) -> Iterator[SphereFrame]:
-        """Sphere frames from the charge start on, in step order, without repeated steps."""
+        """Sphere frames from the charge start on, in step order, without repeated steps.
+
+        A frame with NaN or infinite values in the columns read is skipped and listed in
+        :attr:`nonfinite_frames` as (``file line N``, step, bad rows), for the caller to
+        report (a blown-up run; its maps would be blank and its sums NaN).
+        """
         prog = _Progress(progress, len(self.paths))
         last = None
+        self.nonfinite_frames = []
         cols = ["id", "type", "x", "y", "z", self.manifest.dump_columns["charge"]]
         for frame in iter_dump_frames(self.paths, columns=cols, optional=["mol"]):
             prog.tick(frame)
             if frame.step < self.manifest.charge_start_step or (
                 last is not None and frame.step <= last
             ):
+                continue
+            bad = frame.nonfinite_rows
+            if bad:
+                self.nonfinite_frames.append((f"{frame.source} line {frame.line}", frame.step, bad))
                 continue
             last = frame.step
             yield SphereFrame.from_dump(frame, self.manifest)

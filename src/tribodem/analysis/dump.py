@@ -20,7 +20,10 @@ The atom block is read as one byte block and parsed by pandas' C tokenizer (see
 
 A truncated last frame (a run killed while writing, or a file still being written) is
 skipped with a :class:`DumpWarning`; anything else malformed raises
-:class:`tribodem.errors.DumpError` naming the file and line.
+:class:`tribodem.errors.DumpError` naming the file and line. Values that parse but are not
+finite (``nan``, ``inf``: a run that blew up) are returned as written;
+:attr:`DumpFrame.nonfinite_rows` counts the rows holding one, and :func:`step_gaps` finds
+the dumps missing from a step sequence, for the analysis to report.
 """
 
 from __future__ import annotations
@@ -47,6 +50,7 @@ __all__ = [
     "read_dump",
     "sorted_dump_paths",
     "step_from_name",
+    "step_gaps",
 ]
 
 
@@ -90,6 +94,11 @@ class DumpFrame:
         """Number of atom rows."""
         return int(self.data.shape[0])
 
+    @property
+    def nonfinite_rows(self) -> int:
+        """Number of atom rows with a NaN or infinite value (in the columns read)."""
+        return int(np.count_nonzero(~np.isfinite(self.data).all(axis=1)))
+
     def has(self, name: str) -> bool:
         """Whether the frame has column ``name``."""
         return name in self._index
@@ -116,6 +125,33 @@ def step_from_name(path: str | Path) -> int | None:
     """The last integer in a dump file's name (its step for ``dump.<step>.txt``), or None."""
     nums = _STEP_RE.findall(Path(path).name)
     return int(nums[-1]) if nums else None
+
+
+def step_gaps(
+    steps: Sequence[int] | np.ndarray, interval: int, end: int | None = None
+) -> list[tuple[int, int, int]]:
+    """Where outputs written every ``interval`` steps are missing from ``steps``.
+
+    Consecutive steps (sorted, unique) further apart than ``interval`` lost
+    ceil(Δ / interval) − 1 outputs in between (exact for outputs on multiples of the
+    interval from any origin, plus a first and a last step off that grid). ``end``, when
+    given, is the step the run ended at, checked the same way after the last step.
+
+    Returns
+    -------
+    list of (step_before, step_after, n_missing)
+    """
+    s = np.unique(np.asarray(steps, dtype=np.int64))
+    if end is not None and s.size and end > s[-1]:
+        s = np.append(s, np.int64(end))
+    if interval < 1 or s.size < 2:
+        return []
+    d = np.diff(s)
+    out = []
+    for k in np.nonzero(d > interval)[0]:
+        n = -(-int(d[k]) // interval) - 1
+        out.append((int(s[k]), int(s[k + 1]), n))
+    return out
 
 
 def sorted_dump_paths(paths: Iterable[str | Path]) -> list[Path]:

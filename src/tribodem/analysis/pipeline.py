@@ -6,7 +6,12 @@ Writes to ``RUN/analysis/``:
   (then ``step, particle_charge_log, n_particles``) [s, C, C, C/m², C/kg, -];
 - ``fit.json``: eq. 9 fit of σ_p(t) (``k_c, k_c_stderr, sigma_0, sigma_inf,
   sigma_inf_stderr, r2, t_span`` ...), the fit with σ_∞ fixed at ε0 ΔW/(ξ z) under
-  ``fixed_sigma_inf``, and run-level checks;
+  ``fixed_sigma_inf``, and run-level checks (:mod:`tribodem.analysis.checks`:
+  ``dumps_missing``, ``dump_frames_nonfinite``, ``thermo_rows_damaged``,
+  ``thermo_rows_missing``, ``overshoots``, ``max_gain``, ``data_problems``; each problem is
+  also a :class:`~tribodem.analysis.dump.DumpWarning`). ``ok`` is the fit's
+  (:mod:`tribodem.analysis.fit`), and False whenever transfers overshot the equilibrium;
+  ``message`` says why;
 - ``polar_grid.csv`` (cell geometry), ``polar_maps.csv`` (every frame × cell: count,
   charge, σ_g), ``radial_profile.csv``, ``charge_by_index.csv``
   (q̄_si per frame), ``particle_charges.csv`` (charge per particle per frame);
@@ -16,8 +21,10 @@ Writes to ``RUN/analysis/``:
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -27,6 +34,8 @@ import numpy as np
 import pandas as pd
 
 from tribodem.analysis.base import RunData, run_analyses
+from tribodem.analysis.checks import check_run
+from tribodem.analysis.dump import DumpWarning
 from tribodem.analysis.fit import ChargingFit, fit_charging
 from tribodem.analysis.maps import PolarChargeMaps, default_grid
 from tribodem.analysis.polar import PolarGrid
@@ -223,13 +232,27 @@ def analyse_run(
     fit = fit_charging(t, r.sigma_mean)
     s_inf = analytic_sigma_inf(run)
     fit_fixed = fit_charging(t, r.sigma_mean, sigma_inf=s_inf) if s_inf is not None else None
+    checks = check_run(run, r.step)
+    for problem in checks.problems:
+        warnings.warn(problem, DumpWarning, stacklevel=2)
+    if checks.overshoot:  # transfers overshot: not the model's charging, neither fit is ok
+        fit = _not_ok(fit, checks.overshoot)
+        fit_fixed = _not_ok(fit_fixed, checks.overshoot) if fit_fixed is not None else None
     record = _fit_record(run, ts, fit, fit_fixed, s_inf)
+    record.update(checks.counts, data_problems=checks.problems)
     (out / "fit.json").write_text(json.dumps(_clean(record), indent=2) + "\n")
     files.append(out / "fit.json")
 
     if figures and t.size:
         files += _write_figures(run, out, ts, maps, snaps, fit, fit_fixed, map_times, seed)
     return AnalysisSummary(out, fit, fit_fixed, record, files, ts, maps)
+
+
+def _not_ok(fit: ChargingFit, reason: str) -> ChargingFit:
+    """``fit`` with ``ok`` False and ``reason`` first in its message (values kept)."""
+    return dataclasses.replace(
+        fit, ok=False, message=f"{reason}; {fit.message}" if fit.message else reason
+    )
 
 
 def _fit_record(

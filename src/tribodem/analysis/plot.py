@@ -329,7 +329,7 @@ def figure_charging(
         axs[2].text(
             0.03,
             0.88,
-            "free eq. 9 fit not determined\n(series too short or flat)",
+            "free eq. 9 fit not ok\n(why: fit.json message)",
             transform=axs[2].transAxes,
             va="top",
             fontsize=8,
@@ -344,7 +344,7 @@ def figure_charging(
 
 def _fit_label(fit: ChargingFit | None, fixed: bool = False) -> str:
     if fit is None or not fit.ok:
-        return "fit failed"
+        return "fit not ok"
     s = f"k_c = {fit.k_c:.3g} ± {fit.k_c_stderr:.2g} s⁻¹"
     s += ", σ_∞ fixed" if fixed else f", σ_∞ = {fit.sigma_inf * MICRO:.3g} µC/m²"
     return s + (" (extrap.)" if fit.extrapolated else "")

@@ -20,6 +20,9 @@ from tribodem.constants import DUMP_COLUMNS
 
 __all__ = ["DUMP_COLUMNS", "SyntheticRun", "format_frame", "write_synthetic_run"]
 
+OVERSHOOT_COLUMN = "f_tribo[6]"
+"""The fix's counter of transfers with g > 1 (docs/fix_tribocharge.md, global vector)."""
+
 
 def format_frame(
     step: int, data: np.ndarray, columns: tuple[str, ...] = DUMP_COLUMNS, box: float = 2e-3
@@ -93,6 +96,7 @@ def write_synthetic_run(
     drum_radius: float = 1.5e-3,
     settle_frames: int = 2,
     case_name: str = "synthetic",
+    overshoots: int = 0,
 ) -> SyntheticRun:
     """Write a synthetic run directory.
 
@@ -110,6 +114,12 @@ def write_synthetic_run(
         Relative charge weight of each primary-sphere index (default: random).
     compress, single_file : bool
         Write ``.gz`` dumps; write all frames to one ``post/dump.all.txt``.
+    overshoots : int
+        Transfers with gain g > 1 the log's ``f_tribo[6]`` counter reaches at the end
+        (it rises linearly from 0 at the charge start).
+
+    The manifest records ``dump_steps`` (the stride) and ``thermo_steps`` (half of it), as
+    ``tribodem deck`` does.
     """
     run_dir = Path(run_dir)
     (run_dir / "post").mkdir(parents=True, exist_ok=True)
@@ -168,6 +178,7 @@ def write_synthetic_run(
         timestep,
         sigma * area * n_particles,
         n_atoms,
+        overshoots,
     )
     manifest = {
         "case_name": case_name,
@@ -212,6 +223,9 @@ def write_synthetic_run(
         },
         "charge": {"k_s": 0.02, "gap_wall": 130e-9, "gap_particle": 260e-9, "image_factor": 2.0},
     }
+    manifest["dump_steps"] = int(stride)
+    manifest["thermo_steps"] = max(1, int(stride) // 2)
+    manifest["thermo_columns"]["overshoots"] = OVERSHOOT_COLUMN  # type: ignore[index]
     (run_dir / "run.json").write_text(json.dumps(manifest, indent=2))
     return SyntheticRun(run_dir, times, steps, sigma, charges, pos, area, mass, log_steps, wall)
 
@@ -241,8 +255,10 @@ def _write_log(
     dt: float,
     particle_q: np.ndarray,
     natoms: int,
+    overshoots: int = 0,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """A LIGGGHTS-like log: a settling run, then the charging run sampled at half stride."""
+    """A LIGGGHTS-like log: a settling run, then the charging run sampled at half stride
+    (wall charge, particle charge and the overshoot counter)."""
     lines = [
         "LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0)",
         "units si",

@@ -155,9 +155,7 @@ def _damage_report(path: Path, damaged: Sequence[tuple[int, str]], nrows: int) -
     """``FILE: N of M thermo rows damaged (line L: why; ...)``."""
     shown = "; ".join(f"line {ln}: {why}" for ln, why in damaged[:3])
     more = f"; +{len(damaged) - 3} more" if len(damaged) > 3 else ""
-    return (
-        f"{path}: {len(damaged)} of {nrows} thermo rows damaged and dropped ({shown}{more})"
-    )
+    return f"{path}: {len(damaged)} of {nrows} thermo rows damaged and dropped ({shown}{more})"
 
 
 def read_thermo(path: str | Path) -> ThermoLog:

@@ -44,6 +44,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def handler(args: argparse.Namespace) -> int:
+    import math
     import sys
 
     from tribodem.analysis.base import RunData
@@ -83,12 +84,16 @@ def handler(args: argparse.Namespace) -> int:
         if f.extrapolated:
             print(f"  note: {f.message}")
     else:
-        print(f"  fit failed: {f.message}")
+        if math.isfinite(f.k_c):  # the values, marked: fit.json keeps them with ok false
+            print(f"  k_c       = {f.k_c:.4g} ± {f.k_c_stderr:.2g} 1/s   (NOT OK)")
+        print(f"  fit not ok: {f.message}")
     ff = summary.fit_fixed
     if ff is not None and ff.ok:
         print(
             f"  with sigma_inf fixed at eps0 dW/(xi z) = {ff.sigma_inf:.4g} C/m²: "
             f"k_c = {ff.k_c:.4g} ± {ff.k_c_stderr:.2g} 1/s (R² = {ff.r2:.4f})"
         )
+    for problem in rec.get("data_problems") or []:
+        print(f"  data: {problem}")
     print(f"  wrote {len(summary.files)} files to {summary.out_dir}")
     return 0
