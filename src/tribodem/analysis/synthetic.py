@@ -272,12 +272,15 @@ def _write_log(
         "Setting up run ...",
         "    Step     Time    Atoms   f_tribo[1]   f_tribo[2] ",
     ]
+    lines[-1] += f"  {OVERSHOOT_COLUMN} "
     half = max(1, stride // 2)
     log_steps = np.arange(start, steps[-1] + 1, half)
+    span = max(int(steps[-1]) - start, 1)
+    count = np.rint(overshoots * (log_steps - start) / span).astype(np.int64)
     pq = np.interp(log_steps, steps, particle_q)
     wall = -pq
-    for k, (s, w, p) in enumerate(zip(log_steps, wall, pq, strict=True)):
-        lines.append(f"{s:8d} {s * dt:10.6g} {natoms:8d} {w:.9g} {p:.9g} ")
+    for k, (s, w, p, n) in enumerate(zip(log_steps, wall, pq, count, strict=True)):
+        lines.append(f"{s:8d} {s * dt:10.6g} {natoms:8d} {w:.9g} {p:.9g} {n} ")
         if k == 2:
             lines.append("WARNING: fix tribocharge: transfer gain g = 1.2 > 1 (overshoot)")
     lines.append(f"Loop time of 12.0 on 1 procs for {steps[-1] - start} steps with {natoms} atoms")
