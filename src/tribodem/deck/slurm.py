@@ -64,8 +64,7 @@ RENDERED_DRIVER={found}  # found when the deck was rendered; $TRIBODEM_DRIVER ov
 DRIVER="${{TRIBODEM_DRIVER:-$RENDERED_DRIVER}}"
 if [ ! -x "$DRIVER" ]; then
   if ! DRIVER="$({lookup})"; then
-    echo "job.slurm: no liggghts-tribo driver; build it with 'tribodem build-plugin'" \
-      "on this machine or set TRIBODEM_DRIVER" >&2
+    echo "job.slurm: no liggghts-tribo driver; build it with 'tribodem build-plugin'" >&2
     exit 1
   fi
 fi
