@@ -158,7 +158,7 @@ def test_rolling_fresh_area_is_start_area_plus_swept_band_at_every_stiffness():
     totals, overlaps = [], []
     for scale in SCALES:
         total, s0, overlap = rolled_fresh_area(scale, distance, 2000)
-        assert total == pytest.approx(s0 + 2.0 * a_force * distance, rel=1e-2)
+        assert total == pytest.approx(s0 + 2.0 * a_force * distance, rel=1e-3)  # δ/R, S_0
         totals.append(total)
         overlaps.append(overlap)
     assert max(overlaps) / min(overlaps) > 400.0  # the DEM contacts differ ...
@@ -170,6 +170,28 @@ def test_rolling_with_the_dem_radius_would_depend_on_stiffness():
     as scale^(−1/3): why the travel uses a from the force."""
     bands = [2.0 * math.sqrt(R * rolled_fresh_area(s, 1e-3, 10)[2]) for s in (1e-4, 1.0)]
     assert bands[0] / bands[1] == pytest.approx(1e4 ** (1.0 / 3.0), rel=1e-9)
+
+
+def test_rolling_charge_approaches_equilibrium_exponentially_in_the_swept_area():
+    """Travel charges with each step's ΔV: q_∞ − q = (q_∞ − q_1) exp(−k_s ξ z ΣΔS_travel /
+    (ε0 A_sp)) once the step is small (docs/model.md#potential-difference-of-a-growth-run)."""
+    s0, a, a_sp, steps = 1.0e-12, math.sqrt(1.0e-12 / math.pi), 2.0e-7, 4000
+    length = 0.5e-3  # rolled [m]; k_s ξ z 2 a L / (ε0 A_sp) ≈ 1.7
+    tr = FreshAreaTracker()
+    q, swept, q1 = 0.0, 0.0, 0.0
+    for k in range(steps + 1):
+        th = length / R * k / steps
+        tr.begin_step()
+        dv = wall_dv(q, a_sp)
+        st = tr.step(1, WALL, s0, a, (R * math.sin(th), 0.0, -R * math.cos(th)), None, dv)
+        q += fresh_area_charge(K_S, st, dv)
+        swept += st.travel
+        q1 = q if k == 0 else q1
+        tr.end_step()
+    q_eq = EPSILON_0 * DPHI * a_sp / (XI * GAP)
+    decay = math.exp(-K_S * XI * GAP * swept / (EPSILON_0 * a_sp))
+    assert 1.0 < -math.log(decay) < 3.0
+    assert q_eq - q == pytest.approx((q_eq - q1) * decay, rel=1e-3)
 
 
 # ------------------------------------------------------------------ (c) chatter, re-contact
