@@ -33,7 +33,7 @@ MASS = RHO * 4.0 / 3.0 * math.pi * R**3  # [kg]
 E_P, E_W, NU = 8.7e9, 2.1e11, 0.3  # particle, wall modulus [Pa], Poisson [-]
 E_REAL = effective_modulus(E_P, NU, E_W, NU)
 K_S, DPHI, GAP, XI = 0.02, 0.18, 130e-9, 2.0  # paper values (SI)
-WALL = -1  # partner id of the wall
+WALL = 0  # partner id of the wall (sphere ids start at 1)
 DOWN = (0.0, 0.0, -R)  # contact point of a sphere on a plate, body frame = lab [m]
 SCALES = (1e-4, 1e-3, 1e-2, 1e-1, 1.0)
 
@@ -280,5 +280,7 @@ def test_bad_state_and_inputs_raise_engine_errors():
         fresh_area_step([0.0] * 5, 1, 1e-12, 1e-6, DOWN, None, 0.0)
     with pytest.raises(EngineError, match="area"):
         fresh_area_step(fresh_area_state(), 1, -1e-12, 1e-6, DOWN, None, 0.0)
+    with pytest.raises(EngineError, match="partner id -1"):
+        fresh_area_step(fresh_area_state(), -1, 1e-12, 1e-6, DOWN, None, 0.0)
     with pytest.raises(EngineError, match="keys"):
         FreshAreaTracker.from_state({"keys": [[1, 2]], "states": []})

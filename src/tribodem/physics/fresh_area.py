@@ -20,7 +20,9 @@ An episode (docs/model.md#contact-episodes) belongs to one (sphere, partner) key
 that touches on consecutive steps continues it; a re-contact after a separation continues it
 when the partner is the same and the contact point lies within 2a of the previous one (in the
 sphere's body frame; pairs: both spheres' points), otherwise a new episode starts
-(S_max := 0, no travel). So chatter of a resting contact adds no fresh area.
+(S_max := 0, no travel). So chatter of a resting contact adds no fresh area. For a wall
+with a surface angular velocity the engine gives p in the drum's co-rotating frame
+(docs/model.md#inputs-per-step). Pure Python (math only): one contact at a time.
 
 The functions mirror the C++ kernel that the plugin will use (``tribocharge_kernel.h``
 style: stateless, the state a flat array of :data:`STATE_SIZE` doubles passed in and
@@ -51,7 +53,7 @@ __all__ = [
 # restart file or a per-atom array stores it unchanged. Partner ids are integers < 2^53.
 OPEN = 0  # 1: touching at the last step, 0: separated (or never touched)
 GROWING = 1  # 1: the area grew at the last touching step (a growth run is running)
-PARTNER = 2  # partner id (sphere tag, or a wall id chosen by the engine); -1: none
+PARTNER = 2  # partner id >= 0 (sphere tag, or a wall id the engine reserves); -1: none
 S_MAX = 3  # largest area of the episode [m²]
 A_LAST = 4  # contact radius a at the last touching step [m]
 DV_RUN = 5  # ΔV frozen at the first step of the current growth run [V]
@@ -116,7 +118,11 @@ def _distance(p: Sequence[float], q: Sequence[float]) -> float:
     return math.sqrt((p[0] - q[0]) ** 2 + (p[1] - q[1]) ** 2 + (p[2] - q[2]) ** 2)
 
 
-def _check(state: Sequence[float], area: float, radius: float, dv: float) -> None:
+def _check(state: Sequence[float], partner: int, area: float, radius: float, dv: float) -> None:
+    if partner < 0:
+        raise EngineError(
+            f"fresh-area step: partner id {partner!r}; give an id >= 0 (-1 marks an empty state)"
+        )
     if len(state) != STATE_SIZE:
         raise EngineError(
             f"fresh-area state has {len(state)} entries, expected {STATE_SIZE} "
@@ -145,7 +151,8 @@ def fresh_area_step(
     state : (STATE_SIZE,) float, updated in place
         The episode state of this (sphere, partner) key (:func:`fresh_area_state` if new).
     partner : int
-        Partner id: the other sphere's tag, or the engine's id of a wall mesh.
+        Partner id >= 0: the other sphere's tag, or an id the engine reserves for a wall
+        mesh (-1 marks an empty state).
     area : float
         Real-modulus contact area S = π a² this step, impact-corrected [m²].
     radius : float
@@ -166,9 +173,9 @@ def fresh_area_step(
     Raises
     ------
     EngineError
-        Wrong state length, negative or non-finite inputs.
+        Wrong state length, a negative partner id, negative or non-finite inputs.
     """
-    _check(state, area, radius, dv)
+    _check(state, partner, area, radius, dv)
     q = _ORIGIN if point_partner is None else point_partner
     same = state[PARTNER] == float(partner)
     moved = 0.0
