@@ -1,8 +1,10 @@
 """Physical constants and the paper's reference numbers (SI units).
 
 Sources: CODATA 2018 for ε0; Pei, Wu & Adams (2015), Powder Technol. 285:110-122,
-Tables 1-5, restated in ``shared/SPEC.md``.
+Tables 1-5 (see docs/model.md).
 """
+
+from tribodem.tribo_columns import dump_columns
 
 EPSILON_0 = 8.8541878128e-12
 """Vacuum permittivity ε0 [F/m] (CODATA 2018)."""
@@ -24,9 +26,8 @@ DUMP_COLUMNS = (
     "vy",
     "vz",
     "radius",
-    "f_tribo[1]",
-    "f_tribo[2]",
-    "f_tribo[3]",
+    *dump_columns(),
 )
 """Columns of a run directory's ``post/dump.*.txt`` (the run-directory contract;
-``templates/drum.j2`` writes the same list). SI units; f_tribo[1] is the charge [C]."""
+``templates/drum.j2`` writes the same list). SI units; the ``f_tribo`` columns are
+named in :mod:`tribodem.tribo_columns` (charge [C], wall and pair collisions)."""

@@ -17,19 +17,18 @@ from typing import Any
 import numpy as np
 
 from tribodem.errors import CaseError
+from tribodem.tribo_columns import dump_column_map, global_column
 
 __all__ = ["ParticleType", "RunManifest", "load_manifest"]
 
 DEFAULT_THERMO_COLUMNS = {
     "time": "time",
-    "wall_charge": "f_tribo[1]",
-    "particle_charge": "f_tribo[2]",
+    "wall_charge": global_column("wall_charge"),
+    "particle_charge": global_column("particle_charge"),
 }
-DEFAULT_DUMP_COLUMNS = {
-    "charge": "f_tribo[1]",
-    "wall_collisions": "f_tribo[2]",
-    "pair_collisions": "f_tribo[3]",
-}
+"""Thermo columns of a ``run.json`` without ``thermo_columns`` (names: tribodem.tribo_columns)."""
+DEFAULT_DUMP_COLUMNS = dump_column_map()
+"""Dump columns of a ``run.json`` without ``dump_columns``."""
 
 
 @dataclass(frozen=True)

@@ -17,10 +17,11 @@ import numpy as np
 
 from tribodem.analysis.fit import charging_curve
 from tribodem.constants import DUMP_COLUMNS
+from tribodem.tribo_columns import dump_column_map, global_column
 
 __all__ = ["DUMP_COLUMNS", "SyntheticRun", "format_frame", "write_synthetic_run"]
 
-OVERSHOOT_COLUMN = "f_tribo[6]"
+OVERSHOOT_COLUMN = global_column("overshoots")
 """The fix's counter of transfers with g > 1 (docs/fix_tribocharge.md, global vector)."""
 
 
@@ -189,14 +190,10 @@ def write_synthetic_run(
         "charge_start_step": charge_start_step,
         "thermo_columns": {
             "time": "time",
-            "wall_charge": "f_tribo[1]",
-            "particle_charge": "f_tribo[2]",
+            "wall_charge": global_column("wall_charge"),
+            "particle_charge": global_column("particle_charge"),
         },
-        "dump_columns": {
-            "charge": "f_tribo[1]",
-            "wall_collisions": "f_tribo[2]",
-            "pair_collisions": "f_tribo[3]",
-        },
+        "dump_columns": dump_column_map(),
         "particle_types": {
             "1": {
                 "name": "synthetic",
@@ -270,7 +267,9 @@ def _write_log(
         "Loop time of 3.1 on 1 procs for 5000 steps with 320 atoms",
         "",
         "Setting up run ...",
-        "    Step     Time    Atoms   f_tribo[1]   f_tribo[2] ",
+        "    Step     Time    Atoms   "
+        + "   ".join(global_column(n) for n in ("wall_charge", "particle_charge"))
+        + " ",
     ]
     lines[-1] += f"  {OVERSHOOT_COLUMN} "
     half = max(1, stride // 2)
