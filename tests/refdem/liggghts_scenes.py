@@ -37,6 +37,7 @@ class Body:
     centre: tuple[float, float, float]
     velocity: tuple[float, float, float]
     quat: tuple[float, float, float, float]  # (w, x, y, z) template -> space
+    omega: tuple[float, float, float] = (0.0, 0.0, 0.0)  # angular velocity [rad/s]
 
 
 @dataclass(frozen=True)
@@ -61,6 +62,12 @@ class Setup:
     # static wall with a surface angular velocity (LIGGGHTS surface_ang_vel): origin [m],
     # axis [-], omega [rad/s]; None: the wall has no surface velocity
     wall_spin: tuple[tuple[float, float, float], tuple[float, float, float], float] | None = None
+    # the wall mesh itself turns (LIGGGHTS fix move/mesh rotate from step 0, so that the
+    # reference starts from step 1 with the mesh turned by omega dt): origin [m], axis
+    # [-], omega [rad/s]; None: it stays put
+    wall_rotation: tuple[tuple[float, float, float], tuple[float, float, float], float] | None = (
+        None
+    )
     # fix tribocharge stiffness_correction MODE youngs_real E_particle E_wall [Pa]
     stiffness: str = "none"
     youngs_real: tuple[float, float] | None = None
@@ -173,6 +180,7 @@ def write_deck(setup: Setup, workdir: Path) -> Path:
     for k, b in enumerate(s.bodies):
         quat = np.asarray(b.quat, dtype=float) / np.linalg.norm(b.quat)
         lo = " ".join(f"{num(c - eps)} {num(c + eps)}" for c in b.centre)
+        spin = f" omega constant {' '.join(num(w) for w in b.omega)}" if any(b.omega) else ""
         lines.append(f"region r{k} block {lo} units box volume_limit 1e-30")
         lines.append(
             f"fix ins{k} all insert/pack seed {seeds[k]} distributiontemplate pdd "
@@ -186,6 +194,12 @@ def write_deck(setup: Setup, workdir: Path) -> Path:
         if mesh_ids
         else ""
     )
+    if s.wall_rotation is not None:
+        (ox, oy, oz), (ax, ay, az), w = s.wall_rotation
+        lines.append(
+            f"fix turn all move/mesh mesh walls rotate origin {num(ox)} {num(oy)} {num(oz)} "
+            f"axis {num(ax)} {num(ay)} {num(az)} period {num(2.0 * np.pi / w)}"
+        )
     lines.append("run 1")
     init = ""
     if s.q_first:
@@ -262,6 +276,10 @@ def reference_scene(setup: Setup, first: np.ndarray) -> Scene:
         if s.wall_spin is not None:
             origin, axis, w = s.wall_spin
             spin = {"angular_velocity": w, "axis": axis, "origin": origin, "move_mesh": False}
+        if s.wall_rotation is not None:
+            origin, axis, w = s.wall_rotation
+            spin = {"angular_velocity": w, "axis": axis, "origin": origin, "move_mesh": True}
+            verts = _rotated(verts, origin, axis, w * s.timestep)  # the pose at step 1
         walls.append(
             WallMesh(
                 vertices=verts,
@@ -277,6 +295,7 @@ def reference_scene(setup: Setup, first: np.ndarray) -> Scene:
         position=np.array(pos),
         quaternion=np.array(quat),
         velocity=np.array(vel),
+        omega=np.array([b.omega for b in s.bodies], dtype=float),
         materials={1: Material(s.youngs[0], 0.3), 2: Material(s.youngs[1], 0.3)},
         restitution={(1, 1): s.restitution, (1, 2): s.restitution, (2, 2): s.restitution},
         friction={(1, 1): s.friction, (1, 2): s.friction, (2, 2): s.friction},
@@ -292,6 +311,15 @@ def reference_scene(setup: Setup, first: np.ndarray) -> Scene:
         ),
         charge_initial=np.r_[np.full(n, s.q_first), np.zeros(n * (len(s.bodies) - 1))],
     )
+
+
+def _rotated(verts: np.ndarray, origin, axis, angle: float) -> np.ndarray:
+    """``verts`` (n, 3) turned by ``angle`` [rad] about ``axis`` through ``origin``."""
+    from tribodem.refdem.wallset import _rotation
+
+    k = np.asarray(axis, dtype=float)
+    o = np.asarray(origin, dtype=float)
+    return (verts - o) @ _rotation(k / np.linalg.norm(k), angle).T + o
 
 
 def _merge(tris: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

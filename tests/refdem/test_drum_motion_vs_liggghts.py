@@ -1,0 +1,205 @@
+"""Drum motion (``[drum] motion``) in both engines: a rotating mesh against a static mesh
+with a surface velocity, on polygonal drums (open prisms about x) small enough to run
+deterministically. The reference starts from LIGGGHTS' first dump (step 1), when the
+mesh starts turning (``fix move/mesh rotate``, declared after ``run 1``), and must follow
+LIGGGHTS to round-off (positions within 1e-7 r on tilted facets, as the V-groove and
+surface-velocity drum tests of test_renewal_vs_liggghts.py), with identical per-sphere
+collision counts at every dump and charges within 1e-6.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from liggghts_scenes import Body, Setup, read_dumps, reference_scene, write_deck
+
+from tribodem.refdem import Simulation
+
+pytestmark = pytest.mark.liggghts
+
+R = 1e-4  # primary-sphere radius [m]
+SIDES = 12  # facets of the drum: 30° each, one flat at the bottom
+RD = 12 * R  # drum circumradius [m]
+AXIS = ((0.0, 0.0, 0.0), (1.0, 0.0, 0.0))  # origin [m], axis of the drum
+
+
+@pytest.fixture(scope="module")
+def driver():
+    from tribodem.engine import find_driver
+    from tribodem.errors import EngineError
+
+    try:
+        return find_driver()
+    except EngineError as exc:
+        pytest.skip(f"liggghts-tribo not built: {exc}")
+
+
+def _polygon_drum(radius: float, half_length: float, sides: int) -> np.ndarray:
+    """Open prism of ``sides`` facets about x, one facet flat at the bottom (its middle at
+    angle -90° about x), inward normals [m]."""
+    tris = []
+    for k in range(sides):
+        a0 = -0.5 * math.pi + (k - 0.5) * 2.0 * math.pi / sides
+        a1 = a0 + 2.0 * math.pi / sides
+        p0 = (radius * math.cos(a0), radius * math.sin(a0))
+        p1 = (radius * math.cos(a1), radius * math.sin(a1))
+        a, b = (-half_length, *p0), (half_length, *p0)
+        c, d = (half_length, *p1), (-half_length, *p1)
+        tris += [[a, c, b], [a, d, c]]
+    return np.array(tris)
+
+
+def _dumbbell() -> tuple[np.ndarray, float, tuple[float, float, float]]:
+    """Two spheres of radius R on the x axis, 1.8 R apart (axle along the drum axis)."""
+    spheres = np.array([[-0.9 * R, 0.0, 0.0, R], [0.9 * R, 0.0, 0.0, R]])
+    m1 = 1500.0 * 4.0 / 3.0 * math.pi * R**3
+    i_axis = 2 * 0.4 * m1 * R * R
+    i_perp = i_axis + 2 * m1 * (0.9 * R) ** 2
+    return spheres, 2 * m1, (i_axis, i_perp, 1.02 * i_perp)
+
+
+def _run_both(setup: Setup, tmp_path, driver):
+    """LIGGGHTS dumps and the reference's (x, q, n_wall) at the dump steps."""
+    from tribodem.engine import run_deck
+
+    deck = write_deck(setup, tmp_path)
+    run_deck(deck, workdir=tmp_path, driver=driver)
+    dumps = read_dumps(tmp_path / "post")
+    steps = sorted(dumps)
+    sim = Simulation(reference_scene(setup, dumps[steps[0]]), skin=0.3 * R)
+    ref = {}
+    for s in steps[1:]:
+        sim.step(s - steps[0] - sim.step_count)
+        ref[s] = (sim.x.copy(), sim.charges(), sim.tracker.n_wall.copy())
+    return dumps, ref, sim
+
+
+def _compare(dumps, ref) -> None:
+    for step, (x, q, nwall) in ref.items():
+        lig = dumps[step]
+        scale = max(np.abs(lig[:, 10]).max(), 1e-300)
+        print(
+            f"step {step}: |dx|/r = {np.abs(x - lig[:, 3:6]).max() / R:.2e}, |dq|/q = "
+            f"{np.abs(q - lig[:, 10]).max() / scale:.2e}, wall {nwall} / {lig[:, 11]}"
+        )
+        assert np.abs(x - lig[:, 3:6]).max() < 1e-7 * R, step
+        assert np.array_equal(nwall, lig[:, 11]), step
+        assert np.allclose(q, lig[:, 10], rtol=1e-6, atol=1e-6 * scale), step
+
+
+# ---------------------------------------------------------------- carried without slip
+OMEGA_CARRY = 150.0  # [rad/s]: centrifugal ~25 m/s² holds the particle, no gravity
+STEPS_CARRY = 20000  # at 5e-7 s: the drum turns 1.5 rad (86°), past 3 facet vertices
+
+
+def _carried(motion: str, renewal: float) -> Setup:
+    """A dumbbell in the middle of the bottom facet, moving and spinning with the wall
+    (v = Ω × r, ω = Ω), no gravity: centrifugal force presses it on. It starts 1 nm off
+    the facet, so that its contact (and tangential history) begins after the reference
+    has taken over from LIGGGHTS' step-1 dump; it lands at ~1e-4 m/s and stays."""
+    spheres, mass, moments = _dumbbell()
+    youngs = (1e7, 1e8)
+    floor = RD * math.cos(math.pi / SIDES)  # distance of a facet from the axis [m]
+    z = -(floor - R - 1e-9)
+    wall = (*AXIS, OMEGA_CARRY)
+    return Setup(
+        spheres=spheres,
+        mass=mass,
+        moments=moments,
+        bodies=(
+            Body(
+                (0.0, 0.0, z),
+                (0.0, -OMEGA_CARRY * z, 0.0),
+                (1.0, 0.0, 0.0, 0.0),
+                omega=(OMEGA_CARRY, 0.0, 0.0),
+            ),
+        ),
+        youngs=youngs,
+        restitution=0.3,
+        friction=0.5,
+        timestep=5e-7,
+        steps=STEPS_CARRY,
+        dump_every=STEPS_CARRY // 5,
+        gravity=False,
+        wall_triangles=_polygon_drum(RD, 6 * R, SIDES),
+        k_s=0.002,
+        rolling_renewal=renewal,
+        wall_rotation=wall if motion == "rotate" else None,
+        wall_spin=wall if motion == "surface" else None,
+    )
+
+
+def _vertices_passed(x: np.ndarray) -> int:
+    """Facet vertices between the bottom facet's middle (-90°) and the body's angle."""
+    y, z = x[:, 1].mean(), x[:, 2].mean()
+    turned = math.atan2(z, y) + 0.5 * math.pi  # [rad] about +x since the start
+    return math.floor(turned / (2.0 * math.pi / SIDES) + 0.5)
+
+
+@pytest.mark.parametrize(
+    ("motion", "renewal"), [("rotate", 0.0), ("rotate", 0.5), ("surface", 0.0)]
+)
+def test_a_particle_carried_by_the_wall(motion, renewal, tmp_path, driver):
+    """On the rotating mesh the carried dumbbell keeps its first contact: no wall collision
+    ends and none renews (rolling renewal: its normal turns with ω), no charge moves. On
+    the static mesh with the surface velocity it passes facet vertices, and each kicks it
+    off the wall: one completed collision per vertex (the last one's kick may still be
+    under way at the end), in both engines."""
+    setup = _carried(motion, renewal)
+    dumps, ref, sim = _run_both(setup, tmp_path, driver)
+    _compare(dumps, ref)
+    last = dumps[max(dumps)]
+    passed = _vertices_passed(last[:, 3:6])
+    print(f"{motion}: vertices passed {passed}, wall collisions {last[:, 11]}")
+    assert passed == 3  # 86° on a 30° polygon: the body went round with the wall
+    if motion == "rotate":
+        assert all(np.all(d[:, 11] == 0) for d in dumps.values())  # the first contact runs
+        assert np.all(last[:, 10] == 0.0) and np.all(sim.charges() == 0.0)
+        assert sim.tracker.total_wall_renewals == 0
+    else:
+        # one per vertex; the kick of the last one may still be under way
+        assert np.all((last[:, 11] >= passed - 1) & (last[:, 11] <= passed))
+        assert np.all(last[:, 10] > 0.0)
+
+
+# ---------------------------------------------------------------- tumbling in a rotating drum
+def test_dumbbell_in_a_rotating_drum(tmp_path, driver):
+    """The scene of test_dumbbell_in_a_surface_velocity_drum with the mesh itself turning
+    (100 rad/s): the dumbbell (axle along x) dropped on the bottom facet bounces, is
+    dragged and rolls, the facets turn under it (51 wall collisions, renewals included).
+    Tangential histories on a moving mesh, the wall velocity ω × r and the rolling
+    renewal (Ω_wall = 0 on a moving mesh: its normals turn) agree with LIGGGHTS."""
+    spheres, mass, moments = _dumbbell()
+    z_floor = -RD * math.cos(math.pi / SIDES)
+    setup = Setup(
+        spheres=spheres,
+        mass=mass,
+        moments=moments,
+        bodies=(Body((0.0, 2 * R, z_floor + 1.05 * R), (0.0, 0.0, -0.02), (1.0, 0.0, 0.0, 0.0)),),
+        youngs=(1e7, 1e8),
+        restitution=0.3,
+        friction=0.5,
+        timestep=1e-7,
+        steps=30000,
+        dump_every=5000,
+        gravity=True,
+        wall_triangles=_polygon_drum(RD, 6 * R, SIDES),
+        k_s=0.002,
+        rolling_renewal=0.5,
+        wall_rotation=(*AXIS, 100.0),
+    )
+    dumps, ref, sim = _run_both(setup, tmp_path, driver)
+    _compare(dumps, ref)
+    assert sim.tracker.total_wall_renewals >= 10
+    assert sim.walls.angle[0] == pytest.approx(100.0 * 1e-7 * (max(dumps) - 1), rel=1e-12)
+    # the same drop on the static mesh with the surface velocity differs (it is not the
+    # same physics: the facets do not turn)
+    static = Simulation(
+        reference_scene(replace(setup, wall_rotation=None, wall_spin=(*AXIS, 100.0)), dumps[1]),
+        skin=0.3 * R,
+    )
+    static.step(max(dumps) - 1)
+    assert np.abs(static.x - sim.x).max() > 1e-3 * R
