@@ -185,7 +185,7 @@ def write_deck(setup: Setup, workdir: Path) -> Path:
         lines.append(
             f"fix ins{k} all insert/pack seed {seeds[k]} distributiontemplate pdd "
             f"insert_every once overlapcheck no vel constant "
-            f"{' '.join(num(v) for v in b.velocity)} orientation constant "
+            f"{' '.join(num(v) for v in b.velocity)}{spin} orientation constant "
             f"{' '.join(num(q) for q in quat)} region r{k} particles_in_region 1"
         )
     lines.append("fix ms all multisphere")
