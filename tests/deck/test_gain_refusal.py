@@ -11,6 +11,7 @@ from tests.deck.conftest import case_text
 from tribodem.advise import applied_gain, case_wall_gain, gain_problem
 from tribodem.case import load_case, resolve_case
 from tribodem.cli import main
+from tribodem.deck.rundir import rerender_command
 
 CALIBRATION = 0.25
 
@@ -62,6 +63,9 @@ def test_k_s_10_is_refused_and_force_gain_renders(case, table, tmp_path, capsys)
     err = capsys.readouterr().err
     assert "(accepted: --force-gain)" in err and (run / "in.tribodem").is_file()
     assert "k_s 10.0 " in (run / "in.tribodem").read_text()
+    # run.json says so, and the re-render command repeats the flag
+    assert json.loads((run / "run.json").read_text())["force_gain"] is True
+    assert rerender_command(run).endswith("--set charge.k_s=10 --force-gain")
 
 
 def test_a_gain_cap_or_a_gain_up_to_2_is_not_refused(case, table, tmp_path, capsys):

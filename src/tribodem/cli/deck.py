@@ -170,6 +170,9 @@ def render_case(args: argparse.Namespace, run_dir: str, nprocs: int) -> object:
 
         gain = gain_problem(res)
         if gain is not None:
+            from tribodem.deck.rundir import update_manifest
+
+            update_manifest(deck.parent, force_gain=True)  # for rerender_command
             print(f"tribodem: warning: {gain} (accepted: --force-gain)", file=sys.stderr)
     nparticles = sum(k.kind.count for k in res.kinds)
     print(

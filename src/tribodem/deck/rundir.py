@@ -156,7 +156,8 @@ def rerender_command(run_dir: str | Path, info: dict[str, Any] | None = None) ->
 
     It repeats the case file and the ``--set`` overrides of ``run.json``, and adds
     ``--force-timestep`` when the run's timestep is above its stable limit without the
-    override (runs rendered before ``--force`` stopped implying it). Falls back to
+    override (runs rendered before ``--force`` stopped implying it), and ``--force-gain``
+    when ``run.json`` says the run was rendered with it (``force_gain``). Falls back to
     ``CASE`` when the manifest does not name the case file.
     """
     import shlex
@@ -175,6 +176,8 @@ def rerender_command(run_dir: str | Path, info: dict[str, Any] | None = None) ->
     if isinstance(dt, (int, float)) and isinstance(limit, (int, float)) and dt > limit:
         if not forced:
             words.append("--force-timestep")
+    if info.get("force_gain"):  # rendered with --force-gain (a predicted gain above 2)
+        words.append("--force-gain")
     return " ".join(shlex.quote(w) for w in words)
 
 
