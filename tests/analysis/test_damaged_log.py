@@ -105,3 +105,12 @@ def test_a_row_cut_by_a_kill_is_not_damage(tmp_path):
     assert log.damaged == ()
     steps, _ = log.series("f_tribo[2]")
     np.testing.assert_array_equal(steps, np.arange(0, 800, 10))
+
+
+def test_a_log_that_turns_nan_says_the_run_blew_up(tmp_path):
+    body = _rows(range(0, 200, 10))
+    body[12:] = [f"{s:8d} {s * 1e-5:10.6g} 320 nan -nan\n" for s in range(120, 200, 10)]
+    p = tmp_path / "log.liggghts"
+    p.write_text(_log(body))
+    with pytest.raises(DumpError, match=r"8 of 20 thermo rows damaged .*non-finite.*blew up"):
+        read_thermo(p)

@@ -157,3 +157,13 @@ def test_warnings_are_printed_by_the_cli(tmp_path):
     assert len(warns) == 2, proc.stderr
     assert "1 dump(s) missing" in warns[1] and "with NaN or infinite values" in warns[0]
     assert "fit not ok: 3 charge transfers overshot" in proc.stdout
+
+
+def test_compare_marks_a_fit_that_is_not_ok(tmp_path, capsys):
+    run = _run(tmp_path, overshoots=5)
+    _analyse(run)
+    capsys.readouterr()
+    assert main(["compare", str(run.run_dir)]) == 0
+    out = capsys.readouterr().out
+    row = next(ln for ln in out.splitlines() if ln.startswith("synthetic"))
+    assert "!" in row and "! fit not ok" in out

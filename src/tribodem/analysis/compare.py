@@ -195,6 +195,7 @@ def comparison_table(runs: list[RunSummary]) -> pd.DataFrame:
                 "r2": r.fit.r2,
                 "t_span": r.fit.t_span,
                 "extrapolated": bool(r.fit.extrapolated),
+                "ok": bool(r.fit.ok),
                 "k_c_fixed": r.fit_fixed.k_c if r.fit_fixed else math.nan,
                 "k_c_fixed_stderr": r.fit_fixed.k_c_stderr if r.fit_fixed else math.nan,
                 "paper_table": p.table if p else None,
@@ -222,7 +223,7 @@ def format_table(table: pd.DataFrame) -> str:
     for _, r in table.iterrows():
         kc = f"{_f(r.k_c, '.3f')} ± {_f(r.k_c_stderr, '.3f')}"
         si = f"{_f(r.sigma_inf * 1e6, '.3f')} ± {_f(r.sigma_inf_stderr * 1e6, '.3f')}"
-        mark = "*" if r.extrapolated else " "
+        mark = "!" if not r.ok else "*" if r.extrapolated else " "
         lines.append(
             f"{r.case:<22} {r.engine:<9} {_f(r.d32 * 1e4, '.3f'):>12} "
             f"{_f(r.sphericity, '.3f'):>6} "
@@ -237,6 +238,11 @@ def format_table(table: pd.DataFrame) -> str:
         lines.append("D32, zeta of several types: area-weighted, 6 sum(N V) / sum(N A)")
     if table["extrapolated"].any():
         lines.append("* series shorter than 3/k_c: k_c and sigma_inf are extrapolated")
+    if not table["ok"].all():
+        lines.append(
+            "! fit not ok (transfers overshot, k_c undetermined or the charge flipped sign): "
+            "why in RUN/analysis/fit.json 'message'"
+        )
     lines.append("k_c fixed: fit with sigma_inf held at eps0 dW/(xi z) from run.json")
     if table["paper_k_c"].notna().any():
         lines.append(

@@ -241,9 +241,15 @@ def read_thermo(path: str | Path) -> ThermoLog:
         nrows = len(damaged) + sum(b.data.shape[0] for b in blocks)
         report = _damage_report(path, damaged, nrows)
         if len(damaged) > MAX_DAMAGED_FRACTION * nrows:
+            blew_up = any(why == "a non-finite value" for _, why in damaged)
+            fix = (
+                "non-finite values mean the simulation blew up: lower run.timestep or check "
+                "the contact settings, then re-run it"
+                if blew_up
+                else "restore it or re-run the simulation"
+            )
             raise DumpError(
-                f"{report}: more than {MAX_DAMAGED_FRACTION:.0%}, the log cannot be trusted; "
-                "restore it or re-run the simulation"
+                f"{report}: more than {MAX_DAMAGED_FRACTION:.0%}, the log cannot be trusted; {fix}"
             )
         warnings.warn(report, DumpWarning, stacklevel=2)
     return ThermoLog(path=str(path), blocks=tuple(blocks), damaged=tuple(damaged))
