@@ -254,9 +254,11 @@ def run_point(
         "machine": machine_note(),
         "started": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
     }
-    # a sweep point picks its timestep on purpose (dt_fraction and timestep_limit are
-    # recorded): accept one above the stable limit, as `--force` alone did before
+    # a sweep point picks its timestep and its gain on purpose (dt_fraction, timestep_limit,
+    # max_gain and overshoots are recorded): accept a timestep above the stable limit and a
+    # predicted gain above 2, as `--force` alone did before
     deck = [*_tribodem(), "deck", str(p.case), "-o", str(run_dir), "--force", "--force-timestep"]
+    deck.append("--force-gain")
     for o in p.overrides:
         deck += ["--set", o]
     rc, wall, _cpu = _child(deck, log, None)
@@ -312,6 +314,7 @@ def run_point(
             str(run_dir),
             "--force",
             "--force-timestep",
+            "--force-gain",
             "--engine",
             "reference",
             "--quiet",
