@@ -514,7 +514,8 @@ def advise(case: CaseSettings, table: Mapping[str, Any]) -> Advice:
     if g is not None and applied is not None and applied > GAIN_DIVERGE:
         warn.append(
             f"charge.k_s: predicted largest gain g ≈ {g:.2g} > 2: repeated transfers "
-            "diverge; lower k_s or set charge.gain_cap = 1"
+            "diverge; lower k_s or set charge.gain_cap = 1 (tribodem deck and run refuse "
+            "it without --force-gain)"
         )
     elif g is not None and applied is not None and applied > GAIN_OVERSHOOT:
         capped = f", capped at charge.gain_cap = {case.gain_cap:g}" if applied < g else ""
