@@ -3,8 +3,9 @@
 LIGGGHTS settles 40 eight-sphere particles (cases/quick.toml, E × 1e-4) and rotates them
 for 0.04 s; the reference starts from LIGGGHTS' charge-start dump. Contact chaos and the
 tangential histories the dump does not hold decorrelate the trajectories within
-milliseconds, so only statistics can agree: the cumulative wall- and pair-collision
-counts N (~100-150 by the end) and the total particle charge. Two independent runs
+milliseconds, so only statistics can agree (for both drum motions: the static mesh with
+a surface velocity, and the mesh turning from the charge start): the cumulative wall- and
+pair-collision counts N (~100-150 by the end) and the total particle charge. Two independent runs
 would differ by ~√N (Poisson, ~9 % at N ≈ 130); the band is 20 % (≈ 2.3 σ), one run
 pair having shown 1-4 %.
 """
@@ -36,7 +37,8 @@ def _frames(run: Path) -> dict:
     return {f.step: f for f in iter_dump_frames(sorted_dump_paths(run.glob("post/dump.*.txt")))}
 
 
-def test_small_drum_statistics_agree(tmp_path, capsys):
+@pytest.mark.parametrize("motion", ["surface", "rotate"])
+def test_small_drum_statistics_agree(motion, tmp_path, capsys):
     from tribodem.deck.simulate import simulate
     from tribodem.engine import find_driver
     from tribodem.errors import EngineError
@@ -50,7 +52,7 @@ def test_small_drum_statistics_agree(tmp_path, capsys):
     for name in ("liggghts", "reference"):
         runs[name] = tmp_path / name
         argv = ["deck", str(ROOT / "cases" / "quick.toml"), "-o", str(runs[name])]
-        for s in SETS:
+        for s in [*SETS, f"drum.motion={motion}"]:
             argv += ["--set", s]
         assert main(argv) == 0
     simulate(runs["liggghts"], nprocs=1, report=None)
