@@ -13,6 +13,7 @@ the answer is the kernel's, also for root.
 
 from __future__ import annotations
 
+import errno
 import os
 import tempfile
 from pathlib import Path
@@ -24,10 +25,10 @@ __all__ = ["check_output_dir", "check_output_file", "nearest_existing"]
 _PROBE_PREFIX = ".tribodem-probe-"
 
 
-def _text(path: str | os.PathLike[str], option: str) -> str:
+def _text(path: str | os.PathLike[str], option: str, kind: str) -> str:
     text = os.fspath(path)
     if not text.strip():
-        raise OutputError(f"{option} {text!r}: empty path; give a file or folder name")
+        raise OutputError(f"{option} {text!r}: empty path; give the name of a {kind}")
     return text
 
 
@@ -44,19 +45,35 @@ def _writable_dir(folder: Path, option: str, shown: str) -> None:
     try:
         fd, probe = tempfile.mkstemp(prefix=_PROBE_PREFIX, dir=folder)
     except OSError as exc:
+        # ENOENT in an existing folder: a virtual file system (/proc) that takes no files
+        why = "it takes no new files" if exc.errno == errno.ENOENT else exc.strerror or exc
         raise OutputError(
-            f"{option} {shown}: cannot create files in {folder} ({exc.strerror or exc}); "
+            f"{option} {shown}: cannot create files in {folder} ({why}); "
             "choose a folder you can write to"
         ) from None
     os.close(fd)
     os.unlink(probe)
 
 
+def _names_fit(path: Path, base: Path, option: str, shown: str) -> None:
+    """Raise if a component of ``path`` below ``base`` is longer than the file system allows."""
+    try:
+        limit = os.pathconf(base, "PC_NAME_MAX")
+    except (OSError, ValueError):
+        return
+    for part in path.parts[len(base.parts) if base != Path(".") else 0 :]:
+        if len(os.fsencode(part)) > limit:
+            raise OutputError(
+                f"{option} {shown}: the name {part[:20]}... is longer than the {limit} bytes "
+                "the file system allows; choose a shorter name"
+            )
+
+
 def _ancestor_is_dir(path: Path, option: str, shown: str) -> Path:
     """The nearest existing ancestor of ``path``, which must be a directory."""
     base = nearest_existing(path.parent)
-    if not base.is_dir():
-        kind = "a file" if base.is_file() else "not a folder"
+    if not os.path.isdir(base):
+        kind = "a file" if os.path.isfile(base) else "not a folder"
         raise OutputError(f"{option} {shown}: {base} is {kind}; choose a path outside it")
     return base
 
@@ -73,15 +90,14 @@ def check_output_file(path: str | os.PathLike[str], force: bool, option: str = "
     OutputError
         One line naming ``option``, the path and the fix.
     """
-    text = _text(path, option)
+    text = _text(path, option, "file")
     p = Path(text)
-    if text.endswith(("/", os.sep)) or p.is_dir():
+    if text.endswith(("/", os.sep)) or os.path.isdir(p):
         raise OutputError(
-            f"{option} {text}: is a folder; give the name of a file, e.g. {option} "
-            f"{p / 'name'}"
+            f"{option} {text}: is a folder; give the name of a file, e.g. {option} {p / 'name'}"
         )
     if os.path.lexists(p):
-        if not p.is_file():
+        if not os.path.isfile(p):
             raise OutputError(
                 f"{option} {text}: exists and is not a regular file; choose another path"
             )
@@ -92,11 +108,12 @@ def check_output_file(path: str | os.PathLike[str], force: bool, option: str = "
         return p
     base = _ancestor_is_dir(p, option, text)
     parent = p.parent
-    if not parent.is_dir():
+    if not os.path.isdir(parent):
         raise OutputError(
             f"{option} {text}: folder {parent} does not exist; create it first "
             f"(mkdir -p {parent}) or choose another path"
         )
+    _names_fit(p, base, option, text)
     _writable_dir(base, option, text)
     return p
 
@@ -114,15 +131,14 @@ def check_output_dir(path: str | os.PathLike[str], option: str = "-o") -> Path:
     OutputError
         One line naming ``option``, the path and the fix.
     """
-    text = _text(path, option)
+    text = _text(path, option, "folder")
     p = Path(text)
     if os.path.lexists(p):
-        if not p.is_dir():
-            raise OutputError(
-                f"{option} {text}: exists and is not a folder; choose another path"
-            )
+        if not os.path.isdir(p):
+            raise OutputError(f"{option} {text}: exists and is not a folder; choose another path")
         _writable_dir(p, option, text)
         return p
     base = _ancestor_is_dir(p, option, text)
+    _names_fit(p, base, option, text)
     _writable_dir(base, option, text)
     return p

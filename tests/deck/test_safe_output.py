@@ -12,7 +12,9 @@ from tests.deck.conftest import case_text
 
 from tribodem.cli import main
 from tribodem.deck import rundir
-from tribodem.deck.runfiles import ANALYSIS_FILES, GENERATED, owned_files
+from tribodem.deck.runfiles import ANALYSIS_FILES, GENERATED, LOG_NAME, owned_files
+
+LOG = LOG_NAME
 
 # what simulate and analyse write into a run (names of the deck template and the pipeline)
 SIMULATED = {
@@ -168,7 +170,9 @@ def test_a_run_json_without_manifest_gets_this_versions_rule(case, tmp_path):
     (run / "run.json").write_text(json.dumps(info))
     _write(run, SIMULATED | USER)
     assert _deck(case, run, "--force") == 0
-    assert set(_tree(run)) == set(json.loads((run / "run.json").read_text())["written"]["files"]) | set(USER)
+    assert set(_tree(run)) == set(
+        json.loads((run / "run.json").read_text())["written"]["files"]
+    ) | set(USER)
 
 
 def test_a_user_file_where_the_new_run_writes_is_refused(case, tmp_path, capsys):
@@ -238,3 +242,34 @@ def test_the_generated_patterns_cover_the_analysis(tmp_path, rng):
     assert written <= {f"analysis/{n}" for n in ANALYSIS_FILES}
     info = {"tribodem_version": "x", "written": {"files": [], "patterns": list(GENERATED)}}
     assert written <= set(owned_files(run, info))
+
+
+def test_run_with_the_reference_engine_follows_the_same_rules(case, tmp_path, monkeypatch, capsys):
+    """``tribodem run --engine reference`` renders through the same writer: a non-run folder is
+    refused, ``--force`` keeps the user's files and removes what the engine wrote."""
+    import tribodem.refdem.run as refrun
+
+    calls = []
+
+    def engine(run_dir, report=None, **kwargs):  # writes what the reference engine writes
+        calls.append(Path(run_dir))
+        n = len(calls)
+        _write(Path(run_dir), {LOG: f"call {n}", f"post/dump.{n}00.txt": "frame", "done.txt": ""})
+        raise KeyboardInterrupt  # stop before the analysis
+
+    monkeypatch.setattr(refrun, "simulate_reference", engine)
+    thesis = tmp_path / "thesis"
+    _write(thesis, {"analysis/chapter3.tex": "text"})
+    argv = ["run", str(case), "--engine", "reference", "--quiet", "--force", "-o"]
+    assert main([*argv, str(thesis)]) != 0
+    assert "not a tribodem run" in _one_line_error(capsys.readouterr().err)
+    assert _tree(thesis) == {"analysis/chapter3.tex": b"text"} and not calls
+
+    run = tmp_path / "run"
+    assert main([*argv, str(run)]) == 130 and calls == [run]
+    rendered = set(json.loads((run / "run.json").read_text())["written"]["files"])
+    _write(run, USER)
+    assert main([*argv, str(run)]) == 130 and calls == [run, run]
+    assert set(_tree(run)) == rendered | set(USER) | {LOG, "post/dump.200.txt", "done.txt"}
+    assert (run / LOG).read_text() == "call 2"
+    assert (run / "analysis/notes.txt").read_text() == USER["analysis/notes.txt"]

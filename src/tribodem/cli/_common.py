@@ -1,27 +1,14 @@
-"""Helpers shared by subcommand modules: output-file safety and JSON printing."""
+"""Helpers shared by subcommand modules: JSON printing (output paths: :mod:`tribodem.outpaths`)."""
 
 from __future__ import annotations
 
 import json
 import math
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from tribodem.errors import TribodemError
-
-__all__ = ["check_output", "dump_json", "to_jsonable"]
-
-
-def check_output(path: str | Path, force: bool, option: str = "-o") -> Path:
-    """Refuse to overwrite an existing file unless ``force``; return the path."""
-    path = Path(path)
-    if path.exists() and not force:
-        raise TribodemError(f"{option} {path}: exists; pass --force to overwrite it")
-    if not path.parent.exists():
-        raise TribodemError(f"{option} {path}: directory {path.parent} does not exist")
-    return path
+__all__ = ["dump_json", "to_jsonable"]
 
 
 def to_jsonable(value: Any) -> Any:

@@ -32,10 +32,11 @@ def handler(args: argparse.Namespace) -> int:
     import sys
 
     from tribodem.analysis.compare import comparison_table, format_table, load_run_summary
-    from tribodem.cli._common import check_output, dump_json
+    from tribodem.cli._common import dump_json
+    from tribodem.outpaths import check_output_file
 
-    out = check_output(args.output, args.force)
-    csv = check_output(args.csv, args.force, option="--csv") if args.csv else None
+    out = check_output_file(args.output, args.force)
+    csv = check_output_file(args.csv, args.force, option="--csv") if args.csv is not None else None
     runs = [
         load_run_summary(r, args.reanalyse, progress=None if args.json else sys.stderr)
         for r in args.runs

@@ -29,16 +29,17 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def handler(args: argparse.Namespace) -> int:
-    from tribodem.cli._common import check_output, dump_json
+    from tribodem.cli._common import dump_json
     from tribodem.errors import TribodemError
     from tribodem.mesh.drum import make_drum, write_ascii_stl
+    from tribodem.outpaths import check_output_file
 
     if args.diameter > 0.5 or args.length > 0.5:
         raise TribodemError(
             f"--diameter {args.diameter} / --length {args.length}: values are in "
             "metres (3 mm is 3e-3); check the units"
         )
-    out = check_output(args.output, args.force)
+    out = check_output_file(args.output, args.force)
     drum = make_drum(args.diameter, args.length, args.triangles, args.segments)
     write_ascii_stl(drum.mesh, out)
     rec: dict[str, Any] = {

@@ -50,7 +50,10 @@ def handler(args: argparse.Namespace) -> int:
     """Run the experiment and print it."""
     from tribodem.cli._common import dump_json
     from tribodem.impact import impact_experiment, parse_overrides
+    from tribodem.outpaths import check_output_dir
 
+    if args.workdir is not None:
+        check_output_dir(args.workdir, "--workdir")
     params = parse_overrides(args.overrides)
     result = impact_experiment(
         args.diameter,

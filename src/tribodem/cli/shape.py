@@ -101,24 +101,23 @@ def _print_list() -> None:
 
 def handler(args: argparse.Namespace) -> int:
     import time
-    from pathlib import Path
 
-    from tribodem.cli._common import check_output, dump_json
+    from tribodem.cli._common import dump_json
     from tribodem.errors import TribodemError
     from tribodem.mesh.shapes import PRESETS, make_shape
+    from tribodem.outpaths import check_output_file
 
     if args.list:
         _print_list()
         return 0
     label, spec = _targets(args)
-    if not args.output:
+    if args.output is None:
         raise TribodemError("shape: -o OUT is required (.stl, .obj or .ply)")
-    out = Path(args.output)
+    out = check_output_file(args.output, args.force)
     if out.suffix.lower() not in _FORMATS:
         raise TribodemError(
             f"-o {out}: unknown mesh format {out.suffix!r}; use one of {', '.join(_FORMATS)}"
         )
-    check_output(out, args.force)
     start = time.perf_counter()
     mesh = make_shape(spec, seed=args.seed)
     seconds = time.perf_counter() - start

@@ -53,10 +53,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def handler(args: argparse.Namespace) -> int:
     import json
 
-    from tribodem.cli._common import check_output, dump_json
+    from tribodem.cli._common import dump_json
     from tribodem.constants import DEFAULT_DENSITY
     from tribodem.errors import TribodemError
     from tribodem.mesh.io import load_mesh
+    from tribodem.outpaths import check_output_file
     from tribodem.spheretree import (
         DEFAULT_FIT,
         DEFAULT_SEEDS,
@@ -69,8 +70,12 @@ def handler(args: argparse.Namespace) -> int:
     density = DEFAULT_DENSITY if args.density is None else args.density
     if not density > 0:
         raise TribodemError(f"--density must be positive [kg/m³], got {density}")
-    out = check_output(args.output, args.force) if args.output else None
-    tpl = check_output(args.template, args.force, "--template") if args.template else None
+    out = check_output_file(args.output, args.force) if args.output is not None else None
+    tpl = (
+        check_output_file(args.template, args.force, "--template")
+        if args.template is not None
+        else None
+    )
     mesh = load_mesh(args.mesh, scale=args.scale)
     tree = build_sphere_tree(
         mesh,
