@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import sys
 
@@ -163,7 +164,23 @@ def test_compare_marks_a_fit_that_is_not_ok(tmp_path, capsys):
     run = _run(tmp_path, overshoots=5)
     _analyse(run)
     capsys.readouterr()
-    assert main(["compare", str(run.run_dir)]) == 0
+    assert main(["compare", str(run.run_dir), "-o", str(tmp_path / "compare.png")]) == 0
     out = capsys.readouterr().out
     row = next(ln for ln in out.splitlines() if ln.startswith("synthetic"))
     assert "!" in row and "! fit not ok" in out
+
+
+def test_dumps_missing_before_the_end_of_a_finished_run(tmp_path):
+    run = _run(tmp_path)
+    stride = int(run.steps[1] - run.steps[0])
+    manifest = json.loads((run.run_dir / "run.json").read_text())
+    # the run went on 2.5 strides past its last dump: two dumps were never read
+    manifest.update(status="done", end_step=int(run.steps[-1]) + 5 * stride // 2)
+    (run.run_dir / "run.json").write_text(json.dumps(manifest))
+    with pytest.warns(DumpWarning) as rec:
+        fit = _analyse(run)
+    msgs = [str(w.message) for w in rec]
+    assert any(re.search(r"2 dump\(s\) missing .* and the end of the run", m) for m in msgs)
+    assert fit["dumps_missing"] == 2
+    # the log ends at the last dump as well: its rows up to the end are missing too
+    assert fit["thermo_rows_missing"] >= 2 and any("thermo row(s) missing" in m for m in msgs)

@@ -60,9 +60,10 @@ def _more(items: Sequence[str]) -> str:
 
 
 def _end_step(run: RunData) -> int | None:
-    """The last step of a complete run (run.json ``end_step``), else None."""
+    """The last step of a finished run (run.json ``end_step`` with ``status`` ``complete``
+    (LIGGGHTS) or ``done`` (reference engine)), else None."""
     raw = run.manifest.raw
-    return _int(raw.get("end_step")) if raw.get("status") == "complete" else None
+    return _int(raw.get("end_step")) if raw.get("status") in ("complete", "done") else None
 
 
 def _dump_checks(run: RunData, steps: np.ndarray, out: RunChecks) -> None:
@@ -78,7 +79,8 @@ def _dump_checks(run: RunData, steps: np.ndarray, out: RunChecks) -> None:
     interval = _int(run.manifest.raw.get("dump_steps"))
     if interval is None and seen.size > 2:
         interval = int(np.median(np.diff(seen)))
-    gaps = step_gaps(seen, interval or 0, _end_step(run))
+    end = _end_step(run)
+    gaps = step_gaps(seen, interval or 0, end)
     out.counts["dumps_missing"] = sum(n for *_, n in gaps)
     if not gaps:
         return
@@ -86,7 +88,9 @@ def _dump_checks(run: RunData, steps: np.ndarray, out: RunChecks) -> None:
 
     def name(step: int) -> str:
         p = by_step.get(step)
-        return Path(p).name if p is not None else f"step {step}"
+        if p is not None:
+            return Path(p).name
+        return f"the end of the run (step {step})" if step == end else f"step {step}"
 
     spans = [f"{n} between {name(a)} and {name(b)}" for a, b, n in gaps]
     folder = Path(run.paths[0]).parent
