@@ -37,7 +37,8 @@ def test_liggghts_errors_are_extracted_once_in_order():
 def test_mpi_launcher():
     assert mpi_launcher(1) == []
     cmd = mpi_launcher(2)
-    assert cmd[-2:] == ["-np", "2"] and "--oversubscribe" in cmd
+    assert cmd[-2:] == ["-np", "2"] and "--oversubscribe" not in cmd
+    assert "--oversubscribe" in mpi_launcher(2, oversubscribe=True)
     assert ("--allow-run-as-root" in cmd) == (os.geteuid() == 0)
     with pytest.raises(EngineError):
         mpi_launcher(0)

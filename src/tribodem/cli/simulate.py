@@ -12,10 +12,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         description="Run the deck of a run directory through liggghts-tribo "
         "(under mpirun when --np > 1), printing simulated time, steps/s and ETA. "
         "Records charge_start_step in RUN/run.json. On failure prints LIGGGHTS' "
-        "own error and exits non-zero; --resume continues from the last restart.",
+        "own error and exits non-zero; --resume continues from the last restart. "
+        "Ctrl-C or SIGTERM stops the engine, sets run.json status 'interrupted' and "
+        "exits 130 / 143.",
     )
     p.add_argument("run", help="run directory written by `tribodem deck`")
-    p.add_argument("--np", type=int, default=1, dest="nprocs", metavar="N", help="MPI ranks (1)")
+    add_rank_arguments(p)
     p.add_argument(
         "--resume", action="store_true", help="continue from the newest file in RUN/restart/"
     )
@@ -23,15 +25,41 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=handler)
 
 
-def run_simulation(run: str, nprocs: int, resume: bool, quiet: bool) -> int:
+def add_rank_arguments(p: argparse.ArgumentParser) -> None:
+    """``--np N`` and ``--oversubscribe`` (shared by ``simulate`` and ``run``)."""
+    p.add_argument("--np", type=int, default=1, dest="nprocs", metavar="N", help="MPI ranks (1)")
+    p.add_argument(
+        "--oversubscribe",
+        action="store_true",
+        help="allow --np above the cores this process may use (mpirun --oversubscribe; slower)",
+    )
+
+
+def check_np(nprocs: int, oversubscribe: bool, warn: bool = True) -> None:
+    """Refuse ``--np`` above the available cores without ``--oversubscribe`` (usage error);
+    with it, print a warning to stderr (when ``warn``)."""
+    import sys
+
+    from tribodem.engine.run import check_ranks
+    from tribodem.errors import EngineError, TribodemError
+
+    try:
+        warning = check_ranks(nprocs, oversubscribe, hint="lower --np or pass --oversubscribe")
+    except EngineError as exc:
+        raise TribodemError(str(exc)) from None
+    if warning and warn:
+        print(f"tribodem: warning: {warning} (--oversubscribe)", file=sys.stderr)
+
+
+def run_simulation(
+    run: str, nprocs: int, resume: bool, quiet: bool, oversubscribe: bool = False
+) -> int:
     """Simulate and print a summary (shared by ``simulate`` and ``run``)."""
     import sys
 
     from tribodem.deck.simulate import print_progress, simulate
-    from tribodem.errors import TribodemError
 
-    if nprocs < 1:
-        raise TribodemError(f"--np {nprocs}: must be >= 1")
+    check_np(nprocs, oversubscribe)
     every = 1.0 if sys.stderr.isatty() else 15.0  # a redirected log gets fewer lines
     res = simulate(
         run,
@@ -39,6 +67,7 @@ def run_simulation(run: str, nprocs: int, resume: bool, quiet: bool) -> int:
         resume=resume,
         report=None if quiet else print_progress,
         report_every=every,
+        oversubscribe=oversubscribe,
     )
     how = f" (resumed from {res.resumed_from})" if res.resumed_from else ""
     print(
@@ -49,4 +78,4 @@ def run_simulation(run: str, nprocs: int, resume: bool, quiet: bool) -> int:
 
 
 def handler(args: argparse.Namespace) -> int:
-    return run_simulation(args.run, args.nprocs, args.resume, args.quiet)
+    return run_simulation(args.run, args.nprocs, args.resume, args.quiet, args.oversubscribe)

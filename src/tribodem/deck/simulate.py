@@ -10,16 +10,26 @@ The deck prints marker lines this module reads from LIGGGHTS' stdout as they com
 plus the thermo rows (step first). ``charge_start_step`` goes into ``run.json`` the
 moment it is known. stdout is kept in ``log.stdout`` and LIGGGHTS writes
 ``log.liggghts`` (appended to on resume). A failed run raises
-:class:`~tribodem.errors.EngineError` with LIGGGHTS' own ``ERROR`` lines.
+:class:`~tribodem.errors.EngineError` with LIGGGHTS' own ``ERROR`` lines, or the signal
+that killed the engine and the resume command.
+
+Signals: SIGINT (Ctrl-C) and SIGTERM (``kill``, a batch system's stop) terminate the
+engine (SIGTERM to mpirun or the driver, SIGKILL after :data:`TERMINATE_WAIT` s; the
+forced restart LIGGGHTS then writes is deleted: resume uses ``restart/``), set
+``run.json`` ``status`` to ``interrupted`` and raise :class:`SimulationInterrupted`, whose
+message names ``tribodem simulate RUN --resume`` (exit code 128 + signal number).
 """
 
 from __future__ import annotations
 
 import re
+import signal
 import subprocess
 import sys
+import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -28,11 +38,14 @@ from tribodem.deck.rundir import LOG_NAME, read_manifest, rerender_command, upda
 from tribodem.errors import EngineError
 
 __all__ = [
+    "TERMINATE_WAIT",
     "Progress",
+    "SimulationInterrupted",
     "SimulationResult",
     "latest_restart",
     "print_progress",
     "restart_points",
+    "resume_command",
     "simulate",
 ]
 
@@ -41,7 +54,55 @@ _SETTLED_RE = re.compile(r"^tribodem: settled; charge starts at step (\d+)")
 _ROTATE_RE = re.compile(r"^tribodem: rotating from step (\d+) to (\d+)")
 _DONE_RE = re.compile(r"^tribodem: done at step (\d+)")
 _RESTART_RE = re.compile(r"^tribodem\.(\d+)\.restart$")
+_MPI_SIGNAL_RE = re.compile(r"exited on signal (\d+)")
 STDOUT_NAME = "log.stdout"
+FORCED_RESTART_GLOB = "restart_forced_liggghts_*.data"
+"""Restart files LIGGGHTS 3.8's own SIGINT/SIGTERM handler writes into the working folder."""
+TERMINATE_WAIT = 10.0
+"""Seconds an interrupted engine gets to stop after SIGTERM before it is killed [s]."""
+
+
+class SimulationInterrupted(EngineError):
+    """``tribodem simulate`` stopped by SIGINT or SIGTERM; exit code 128 + the signal."""
+
+    def __init__(self, message: str, signum: int) -> None:
+        super().__init__(message)
+        self.signum = signum
+        self.exit_code = 128 + signum
+
+
+class _Terminated(BaseException):
+    """Raised in the main thread by the SIGTERM handler (like KeyboardInterrupt for SIGINT)."""
+
+
+def _on_sigterm(signum: int, frame: object) -> None:
+    raise _Terminated(signum)
+
+
+@contextmanager
+def _sigterm_raises() -> Iterator[None]:
+    """While inside, SIGTERM raises :class:`_Terminated` (main thread only)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _signal_name(signum: int) -> str:
+    try:
+        return signal.Signals(signum).name
+    except ValueError:
+        return f"signal {signum}"
+
+
+def resume_command(run_dir: Path, nprocs: int = 1) -> str:
+    """The command that continues ``run_dir``: ``tribodem simulate RUN --resume [--np N]``."""
+    np_arg = f" --np {nprocs}" if nprocs > 1 else ""
+    return f"tribodem simulate {run_dir} --resume{np_arg}"
 
 
 @dataclass
@@ -142,10 +203,12 @@ def _thermo_step(line: str) -> int | None:
     return int(toks[0])
 
 
-def _command(run_dir: Path, nprocs: int, resume: tuple[Path, int, int] | None) -> list[str]:
+def _command(
+    run_dir: Path, nprocs: int, resume: tuple[Path, int, int] | None, oversubscribe: bool = False
+) -> list[str]:
     from tribodem.engine import find_driver, mpi_launcher
 
-    cmd = [*mpi_launcher(nprocs), str(find_driver()), "-in", DECK_NAME]
+    cmd = [*mpi_launcher(nprocs, oversubscribe), str(find_driver()), "-in", DECK_NAME]
     if resume is None:
         return [*cmd, "-log", LOG_NAME]
     restart, _step, charge_start = resume
@@ -189,6 +252,7 @@ def _launch(
     errors: list[str] = []
     tail: list[str] = []
     last_report = 0.0
+    launched = time.time()
     try:
         with (
             open(run_dir / STDOUT_NAME, mode, encoding="utf-8") as out,
@@ -214,15 +278,15 @@ def _launch(
                     if timeout is not None and now - progress.wall_start > timeout:
                         raise EngineError(
                             f"{run_dir}: stopped after the {timeout} s timeout; "
-                            "continue with tribodem simulate --resume"
+                            f"continue with `tribodem simulate {run_dir} --resume`"
                         )
                     if report is not None and now - last_report > report_every:
                         report(progress)
                         last_report = now
                 rc = proc.wait()
             except BaseException:
-                proc.kill()
-                proc.wait()
+                _stop(proc)
+                _remove_forced_restarts(run_dir, launched)
                 update_manifest(run_dir, status="interrupted")
                 raise
     except FileNotFoundError as exc:
@@ -232,6 +296,47 @@ def _launch(
     return rc, errors, tail
 
 
+def _stop(proc: subprocess.Popen[str]) -> None:
+    """Stop the engine: SIGTERM (mpirun passes it to its ranks), SIGKILL if still running
+    after :data:`TERMINATE_WAIT` s."""
+    if proc.poll() is not None:
+        return
+    try:
+        proc.terminate()
+        proc.wait(timeout=TERMINATE_WAIT)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
+    except BaseException:  # a second Ctrl-C or SIGTERM while waiting
+        proc.kill()
+        proc.wait()
+        raise
+
+
+def _remove_forced_restarts(run_dir: Path, since: float) -> None:
+    """Delete the ``restart_forced_liggghts_<step>.data`` LIGGGHTS 3.8 writes when it quits
+    on SIGINT/SIGTERM (resume uses ``restart/``; these would be stray files in the run)."""
+    for p in run_dir.glob(FORCED_RESTART_GLOB):
+        try:
+            if p.stat().st_mtime >= since - 1.0:
+                p.unlink()
+        except OSError:
+            pass
+
+
+def _engine_signal(rc: int, tail: list[str], nprocs: int) -> int | None:
+    """The signal that killed the engine: a negative exit code (the driver), or mpirun's
+    'exited on signal N' line / exit code 128 + N."""
+    if rc < 0:
+        return -rc
+    for line in reversed(tail):
+        if m := _MPI_SIGNAL_RE.search(line):
+            return int(m.group(1))
+    if nprocs > 1 and 128 < rc < 128 + 65:
+        return rc - 128
+    return None
+
+
 def simulate(
     run_dir: str | Path,
     nprocs: int = 1,
@@ -239,6 +344,7 @@ def simulate(
     report: Callable[..., None] | None = print_progress,
     report_every: float = 2.0,
     timeout: float | None = None,
+    oversubscribe: bool = False,
 ) -> SimulationResult:
     """Run ``run_dir/in.tribodem`` and record the charge start in ``run.json``.
 
@@ -254,13 +360,43 @@ def simulate(
         ``report(progress, final=False)`` called at most every ``report_every`` s.
     timeout : float, optional
         Wall seconds after which the run is stopped (EngineError).
+    oversubscribe : bool
+        Allow more ranks than available cores (mpirun ``--oversubscribe``).
 
     Raises
     ------
+    SimulationInterrupted
+        On SIGINT or SIGTERM (the engine is stopped, run.json says ``interrupted``).
     EngineError
-        If the run exists and is not resumed, the driver is missing, or LIGGGHTS fails.
+        If the run exists and is not resumed, ``nprocs`` exceeds the cores without
+        ``oversubscribe``, the driver is missing, or LIGGGHTS fails or is killed.
     """
+    from tribodem.engine.run import check_ranks
+
     run_dir = Path(run_dir).resolve()
+    check_ranks(nprocs, oversubscribe, hint="lower --np or pass --oversubscribe")
+    with _sigterm_raises():
+        try:
+            return _simulate(run_dir, nprocs, resume, report, report_every, timeout, oversubscribe)
+        except (KeyboardInterrupt, _Terminated) as exc:
+            signum = signal.SIGINT if isinstance(exc, KeyboardInterrupt) else signal.SIGTERM
+            raise SimulationInterrupted(
+                f"{run_dir}: interrupted by {_signal_name(signum)}; the engine was stopped and "
+                f"run.json says 'interrupted'; continue with `{resume_command(run_dir, nprocs)}`",
+                int(signum),
+            ) from None
+
+
+def _simulate(
+    run_dir: Path,
+    nprocs: int,
+    resume: bool,
+    report: Callable[..., None] | None,
+    report_every: float,
+    timeout: float | None,
+    oversubscribe: bool,
+) -> SimulationResult:
+    """:func:`simulate` without the signal handling."""
     info = read_manifest(run_dir)
     if (run_dir / "done.txt").is_file():
         raise EngineError(
@@ -272,7 +408,8 @@ def simulate(
     if started and not resume:
         raise EngineError(
             f"{run_dir}: already started ({LOG_NAME} exists); continue it with "
-            f"--resume, or re-render with `{rerender_command(run_dir, info)}`"
+            f"`{resume_command(run_dir, nprocs)}`, or re-render with "
+            f"`{rerender_command(run_dir, info)}`"
         )
     start = _read_int(run_dir / "charge_start.txt")
     points = restart_points(run_dir) if resume and start is not None else []
@@ -281,7 +418,7 @@ def simulate(
         point = (points[0][0], points[0][1], start) if points and start is not None else None
         if point is not None:
             progress.charge_start, progress.phase = point[2], "rotating"
-        cmd = _command(run_dir, nprocs, point)
+        cmd = _command(run_dir, nprocs, point, oversubscribe)
         update_manifest(run_dir, status="running", nprocs=nprocs)
         rc, errors, tail = _launch(
             cmd, run_dir, "a" if point is not None else "w", progress, report, report_every, timeout
@@ -299,6 +436,12 @@ def simulate(
             continue
         break
     wall = time.monotonic() - progress.wall_start
+    if rc != 0 and not errors and (signum := _engine_signal(rc, tail, nprocs)) is not None:
+        update_manifest(run_dir, status="failed")
+        raise EngineError(
+            f"{run_dir}: LIGGGHTS was killed by {_signal_name(signum)} (exit {rc}); continue "
+            f"with `{resume_command(run_dir, nprocs)}`; output in {run_dir / STDOUT_NAME}"
+        )
     if rc != 0 or errors:
         update_manifest(run_dir, status="failed")
         detail = "; ".join(errors) if errors else " | ".join(tail[-4:])
@@ -312,7 +455,8 @@ def simulate(
         update_manifest(run_dir, status="failed")
         raise EngineError(
             f"{run_dir}: LIGGGHTS exited without reaching the end of the deck "
-            f"(last output: {' | '.join(tail[-3:])})"
+            f"(last output: {' | '.join(tail[-3:])}); continue with "
+            f"`{resume_command(run_dir, nprocs)}`"
         )
     if report is not None:
         report(progress, final=True)

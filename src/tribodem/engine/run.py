@@ -17,7 +17,14 @@ from pathlib import Path
 from tribodem.engine.plugin import find_driver
 from tribodem.errors import EngineError
 
-__all__ = ["RunResult", "liggghts_errors", "mpi_launcher", "run_deck"]
+__all__ = [
+    "RunResult",
+    "available_cores",
+    "check_ranks",
+    "liggghts_errors",
+    "mpi_launcher",
+    "run_deck",
+]
 
 _ERROR_RE = re.compile(r"^(ERROR[^:]*:.*)$", re.MULTILINE)
 
@@ -57,11 +64,48 @@ def liggghts_errors(text: str) -> list[str]:
     return seen
 
 
-def mpi_launcher(nprocs: int) -> list[str]:
+def available_cores() -> int:
+    """Cores this process may run on (``os.sched_getaffinity``; ``os.cpu_count`` elsewhere)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
+def check_ranks(nprocs: int, oversubscribe: bool = False, hint: str = "lower --np") -> str | None:
+    """Refuse more MPI ranks than :func:`available_cores` unless ``oversubscribe``.
+
+    Returns
+    -------
+    str or None
+        A warning to show when ranks will share cores (``oversubscribe`` given), else None.
+
+    Raises
+    ------
+    EngineError
+        ``nprocs`` < 1, or above the available cores without ``oversubscribe``; the message
+        ends with ``hint``.
+    """
+    if nprocs < 1:
+        raise EngineError(f"--np {nprocs}: must be >= 1")
+    cores = available_cores()
+    if nprocs <= cores:
+        return None
+    text = (
+        f"--np {nprocs}: more MPI ranks than the {cores} core(s) this process may use "
+        "(os.sched_getaffinity); ranks would share cores and run slower than "
+        f"--np {cores}"
+    )
+    if not oversubscribe:
+        raise EngineError(f"{text}; {hint}")
+    return text
+
+
+def mpi_launcher(nprocs: int, oversubscribe: bool = False) -> list[str]:
     """Return the ``mpirun`` prefix for ``nprocs`` ranks ([] for one rank).
 
-    Adds ``--allow-run-as-root`` when running as root and ``--oversubscribe``
-    (the machine may have fewer free cores than ranks).
+    Adds ``--allow-run-as-root`` when running as root and, when ``oversubscribe``, mpirun's
+    ``--oversubscribe`` (more ranks than cores; see :func:`check_ranks`).
     """
     if nprocs < 1:
         raise EngineError(f"nprocs={nprocs}: must be >= 1")
@@ -73,7 +117,9 @@ def mpi_launcher(nprocs: int) -> list[str]:
     cmd = [mpirun]
     if hasattr(os, "geteuid") and os.geteuid() == 0:
         cmd.append("--allow-run-as-root")
-    cmd += ["--oversubscribe", "-np", str(nprocs)]
+    if oversubscribe:
+        cmd.append("--oversubscribe")
+    cmd += ["-np", str(nprocs)]
     return cmd
 
 
@@ -86,6 +132,7 @@ def run_deck(
     extra_args: Sequence[str] = (),
     timeout: float | None = None,
     driver: Path | None = None,
+    oversubscribe: bool = False,
 ) -> RunResult:
     """Run ``deck`` with ``liggghts-tribo -in deck -log log`` in ``workdir``.
 
@@ -108,19 +155,23 @@ def run_deck(
         Seconds before the run is killed.
     driver : Path, optional
         Driver executable; default :func:`tribodem.engine.find_driver`.
+    oversubscribe : bool
+        Allow more ranks than available cores (:func:`check_ranks`).
 
     Raises
     ------
     EngineError
-        If the driver is missing, the run times out, or LIGGGHTS fails; the
-        message carries LIGGGHTS' own ``ERROR`` text.
+        If ``nprocs`` exceeds the cores (without ``oversubscribe``), the driver is
+        missing, the run times out, or LIGGGHTS fails; the message carries LIGGGHTS' own
+        ``ERROR`` text.
     """
     deck = Path(deck).resolve()
     if not deck.is_file():
         raise EngineError(f"deck {deck}: no such file")
     cwd = Path(workdir).resolve() if workdir else deck.parent
+    check_ranks(nprocs, oversubscribe)
     exe = driver or find_driver()
-    cmd = [*mpi_launcher(nprocs), str(exe), "-in", str(deck), "-log", log]
+    cmd = [*mpi_launcher(nprocs, oversubscribe), str(exe), "-in", str(deck), "-log", log]
     for name, value in (variables or {}).items():
         cmd += ["-var", str(name), str(value)]
     cmd += list(extra_args)
