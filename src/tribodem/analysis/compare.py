@@ -148,7 +148,7 @@ def load_run_summary(
         analyse_run(run_dir, figures=False, progress=progress)
     try:
         rec = json.loads(fit_path.read_text())
-    except json.JSONDecodeError as exc:
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:  # binary: not text either
         raise DumpError(f"{fit_path}: not valid JSON ({exc}); re-run tribodem analyse") from None
     ts = pd.read_csv(ts_path)
     types = tuple(_type_summary(m.particle_types[k]) for k in sorted(m.particle_types))

@@ -108,7 +108,7 @@ def load_manifest(run_dir: str | Path) -> RunManifest:
         raise CaseError(f"{path}: no run.json; point tribodem at a run directory")
     try:
         raw = json.loads(path.read_text())
-    except json.JSONDecodeError as exc:
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:  # binary: not text either
         raise CaseError(f"{path}: not valid JSON ({exc}); regenerate it") from None
     where = str(path)
     timestep = float(_need(raw, "timestep", where, (int, float)))

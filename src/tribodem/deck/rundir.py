@@ -144,7 +144,7 @@ def read_manifest(run_dir: str | Path) -> dict[str, Any]:
         )
     try:
         return json.loads(path.read_text())
-    except json.JSONDecodeError as exc:
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:  # binary: not text either
         raise CaseError(
             f"{path}: not valid JSON ({exc}); tribodem cannot tell which files the run "
             f"wrote: render the case into a new folder (`tribodem deck CASE -o NEW`)"
