@@ -56,3 +56,17 @@ def test_latin1_and_binary_obj_mesh(tmp_path):
     obj.write_bytes(bytes(range(128, 256)))
     with pytest.raises(MeshError, match="byte 0x80 at offset 0"):
         load_mesh(obj)
+
+
+def test_latin1_ascii_stl_names_the_byte(tmp_path):
+    from tribodem.mesh.io import load_mesh
+
+    stl = tmp_path / "latin.stl"
+    text = "solid caf\u00e9\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n"
+    stl.write_bytes((text + "vertex 0 1 0\nendloop\nendfacet\nendsolid\n").encode("latin-1"))
+    try:
+        load_mesh(stl)
+    except MeshError as exc:  # without charset_normalizer trimesh cannot read it
+        assert "latin.stl" in str(exc) and "\n" not in str(exc)
+        if "UTF-8" in str(exc):
+            assert "byte 0xe9 at offset 9 is not UTF-8" in str(exc)

@@ -58,23 +58,21 @@ def load_mesh(path: str | Path, scale: float = 1.0, check_size: bool = True) -> 
         raise MeshError(f"{path}: the file is empty; re-export the mesh")
     if not (np.isfinite(scale) and scale > 0):
         raise MeshError(f"{path}: --scale must be a positive number, got {scale}")
-    if path.suffix.lower() == ".obj":  # a text format: say where it is not UTF-8
-        data = path.read_bytes()
-        try:
-            data.decode("utf-8")
-        except UnicodeDecodeError as exc:
-            raise MeshError(
-                f"{path}: OBJ is a text format, but byte 0x{data[exc.start]:02x} at offset "
-                f"{exc.start} is not UTF-8 (a binary file, or Latin-1 text); re-export it, or "
-                "convert it with `iconv -f latin1 -t utf-8`"
-            ) from None
+    if path.suffix.lower() == ".obj" and (bad := _not_utf8(path)):  # OBJ is always text
+        raise MeshError(
+            f"{path}: OBJ is a text format, but {bad} (a binary file, or Latin-1 text); "
+            "re-export it, or convert it with `iconv -f latin1 -t utf-8`"
+        )
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             loaded = trimesh.load(path, force="mesh", process=False)
     except Exception as exc:  # trimesh raises many kinds for corrupt files
+        why = str(exc)
+        if "charset_normalizer" in why:  # trimesh's fallback for text that is not UTF-8
+            why = f"ASCII text, but {_not_utf8(path) or 'not UTF-8'}"
         raise MeshError(
-            f"{path}: cannot be read as {path.suffix[1:].upper()} ({exc}); "
+            f"{path}: cannot be read as {path.suffix[1:].upper()} ({why}); "
             "re-export it as STL, OBJ or PLY"
         ) from None
     if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
@@ -85,6 +83,16 @@ def load_mesh(path: str | Path, scale: float = 1.0, check_size: bool = True) -> 
         process=False,
     )
     return validate_mesh(mesh, name=str(path), check_size=check_size)
+
+
+def _not_utf8(path: Path) -> str:
+    """'byte 0x.. at offset N is not UTF-8' for the first such byte of ``path``, or ''."""
+    data = path.read_bytes()
+    try:
+        data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        return f"byte 0x{data[exc.start]:02x} at offset {exc.start} is not UTF-8"
+    return ""
 
 
 def validate_mesh(
