@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import importlib.util
+
 import pytest
 
 from tribodem.case import load_case
@@ -64,9 +66,7 @@ def test_latin1_ascii_stl_names_the_byte(tmp_path):
     stl = tmp_path / "latin.stl"
     text = "solid caf\u00e9\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n"
     stl.write_bytes((text + "vertex 0 1 0\nendloop\nendfacet\nendsolid\n").encode("latin-1"))
-    try:
+    if importlib.util.find_spec("charset_normalizer") is not None:
+        pytest.skip("trimesh decodes Latin-1 text with charset_normalizer installed")
+    with pytest.raises(MeshError, match=r"latin\.stl: .*byte 0xe9 at offset 9 is not UTF-8"):
         load_mesh(stl)
-    except MeshError as exc:  # without charset_normalizer trimesh cannot read it
-        assert "latin.stl" in str(exc) and "\n" not in str(exc)
-        if "UTF-8" in str(exc):
-            assert "byte 0xe9 at offset 9 is not UTF-8" in str(exc)
