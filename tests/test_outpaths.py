@@ -58,6 +58,8 @@ BAD_FILES = [
 
 @pytest.mark.parametrize(("path", "why"), BAD_FILES)
 def test_bad_output_files(place, path, why):
+    if path.startswith("/proc") and not os.path.isdir("/proc"):
+        pytest.skip("no /proc on this system")
     with pytest.raises(OutputError, match=why) as exc:
         check_output_file(path, force=True)
     shown = path if path.strip() else repr(path)
@@ -123,6 +125,8 @@ def mesh_file(place):
 
 @pytest.mark.parametrize(("path", "why"), BAD_FILES)
 def test_every_command_refuses_a_bad_file(place, mesh_file, capsys, path, why):
+    if path.startswith("/proc") and not os.path.isdir("/proc"):
+        pytest.skip("no /proc on this system")
     before = _snapshot(place)
     commands = [
         ["drum", "-o", path, "--force"],
@@ -147,6 +151,8 @@ def test_every_command_refuses_a_bad_file(place, mesh_file, capsys, path, why):
     ],
 )
 def test_deck_run_and_impact_refuse_a_bad_folder(place, mesh_file, capsys, path, why):
+    if path.startswith("/proc") and not os.path.isdir("/proc"):
+        pytest.skip("no /proc on this system")
     case = place / "c.toml"
     case.write_text(case_text(mesh_file))
     before = _snapshot(place)
