@@ -7,6 +7,7 @@ from LIGGGHTS' own first dump (step 1, after insertion), read at full precision.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -113,6 +114,73 @@ def v_groove(half: float, width: float, tilt_deg: float) -> np.ndarray:
     c, d = (half, 0.0, 0.0), (-half, 0.0, 0.0)
     e, f = (half, width, lift), (-half, width, lift)
     return np.array([[a, b, c], [a, c, d], [d, c, e], [d, e, f]])
+
+
+def polygon_drum(radius: float, half_length: float, sides: int) -> np.ndarray:
+    """Open prism of ``sides`` facets about x, one facet flat at the bottom (its middle at
+    angle -90° about x), inward normals [m]."""
+    tris = []
+    for k in range(sides):
+        a0 = -0.5 * math.pi + (k - 0.5) * 2.0 * math.pi / sides
+        a1 = a0 + 2.0 * math.pi / sides
+        p0 = (radius * math.cos(a0), radius * math.sin(a0))
+        p1 = (radius * math.cos(a1), radius * math.sin(a1))
+        a, b = (-half_length, *p0), (half_length, *p0)
+        c, d = (half_length, *p1), (-half_length, *p1)
+        tris += [[a, c, b], [a, d, c]]
+    return np.array(tris)
+
+
+def dumbbell(r: float) -> tuple[np.ndarray, float, tuple[float, float, float]]:
+    """Two spheres of radius ``r`` on the x axis, 1.8 r apart (axle along x): spheres, mass
+    and principal moments (axle smallest; the two others split by 2 % to fix the frame)."""
+    spheres = np.array([[-0.9 * r, 0.0, 0.0, r], [0.9 * r, 0.0, 0.0, r]])
+    m1 = 1500.0 * 4.0 / 3.0 * math.pi * r**3
+    i_axis = 2 * 0.4 * m1 * r * r
+    i_perp = i_axis + 2 * m1 * (0.9 * r) ** 2
+    return spheres, 2 * m1, (i_axis, i_perp, 1.02 * i_perp)
+
+
+def carried_dumbbell(
+    motion: str, renewal: float, r: float = 1e-4, sides: int = 12, omega: float = 150.0
+) -> Setup:
+    """A dumbbell in the middle of the bottom facet of a ``sides``-gon drum of
+    circumradius 12 r turning at ``omega`` [rad/s] about x (``motion`` "rotate": the mesh
+    turns; "surface": it stays put with that surface velocity), moving and spinning with
+    the wall (v = Ω × r, ω = Ω), no gravity: the centrifugal force presses it on. It
+    starts 1 nm off the facet, so that its contact (and tangential history) begins after
+    the reference has taken over from LIGGGHTS' step-1 dump; it lands at ~1e-4 m/s."""
+    rd = 12 * r
+    spheres, mass, moments = dumbbell(r)
+    youngs = (1e7, 1e8)
+    floor = rd * math.cos(math.pi / sides)  # distance of a facet from the axis [m]
+    z = -(floor - r - 1e-9)
+    wall = ((0.0, 0.0, 0.0), (1.0, 0.0, 0.0), omega)
+    return Setup(
+        spheres=spheres,
+        mass=mass,
+        moments=moments,
+        bodies=(
+            Body(
+                (0.0, 0.0, z),
+                (0.0, -omega * z, 0.0),
+                (1.0, 0.0, 0.0, 0.0),
+                omega=(omega, 0.0, 0.0),
+            ),
+        ),
+        youngs=youngs,
+        restitution=0.3,
+        friction=0.5,
+        timestep=5e-7,
+        steps=20000,
+        dump_every=4000,
+        gravity=False,
+        wall_triangles=polygon_drum(rd, 6 * r, sides),
+        k_s=0.002,
+        rolling_renewal=renewal,
+        wall_rotation=wall if motion == "rotate" else None,
+        wall_spin=wall if motion == "surface" else None,
+    )
 
 
 def _stl(path: Path, tris: np.ndarray) -> None:

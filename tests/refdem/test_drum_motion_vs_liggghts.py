@@ -14,7 +14,16 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from liggghts_scenes import Body, Setup, read_dumps, reference_scene, write_deck
+from liggghts_scenes import (
+    Body,
+    Setup,
+    carried_dumbbell,
+    dumbbell,
+    polygon_drum,
+    read_dumps,
+    reference_scene,
+    write_deck,
+)
 
 from tribodem.refdem import Simulation
 
@@ -24,6 +33,7 @@ R = 1e-4  # primary-sphere radius [m]
 SIDES = 12  # facets of the drum: 30° each, one flat at the bottom
 RD = 12 * R  # drum circumradius [m]
 AXIS = ((0.0, 0.0, 0.0), (1.0, 0.0, 0.0))  # origin [m], axis of the drum
+STEPS_CARRY = 20000  # at 5e-7 s and 150 rad/s the drum turns 1.5 rad (86°), past 3 vertices
 
 
 @pytest.fixture(scope="module")
@@ -35,30 +45,6 @@ def driver():
         return find_driver()
     except EngineError as exc:
         pytest.skip(f"liggghts-tribo not built: {exc}")
-
-
-def _polygon_drum(radius: float, half_length: float, sides: int) -> np.ndarray:
-    """Open prism of ``sides`` facets about x, one facet flat at the bottom (its middle at
-    angle -90° about x), inward normals [m]."""
-    tris = []
-    for k in range(sides):
-        a0 = -0.5 * math.pi + (k - 0.5) * 2.0 * math.pi / sides
-        a1 = a0 + 2.0 * math.pi / sides
-        p0 = (radius * math.cos(a0), radius * math.sin(a0))
-        p1 = (radius * math.cos(a1), radius * math.sin(a1))
-        a, b = (-half_length, *p0), (half_length, *p0)
-        c, d = (half_length, *p1), (-half_length, *p1)
-        tris += [[a, c, b], [a, d, c]]
-    return np.array(tris)
-
-
-def _dumbbell() -> tuple[np.ndarray, float, tuple[float, float, float]]:
-    """Two spheres of radius R on the x axis, 1.8 R apart (axle along the drum axis)."""
-    spheres = np.array([[-0.9 * R, 0.0, 0.0, R], [0.9 * R, 0.0, 0.0, R]])
-    m1 = 1500.0 * 4.0 / 3.0 * math.pi * R**3
-    i_axis = 2 * 0.4 * m1 * R * R
-    i_perp = i_axis + 2 * m1 * (0.9 * R) ** 2
-    return spheres, 2 * m1, (i_axis, i_perp, 1.02 * i_perp)
 
 
 def _run_both(setup: Setup, tmp_path, driver):
@@ -91,45 +77,6 @@ def _compare(dumps, ref) -> None:
 
 
 # ---------------------------------------------------------------- carried without slip
-OMEGA_CARRY = 150.0  # [rad/s]: centrifugal ~25 m/s² holds the particle, no gravity
-STEPS_CARRY = 20000  # at 5e-7 s: the drum turns 1.5 rad (86°), past 3 facet vertices
-
-
-def _carried(motion: str, renewal: float) -> Setup:
-    """A dumbbell in the middle of the bottom facet, moving and spinning with the wall
-    (v = Ω × r, ω = Ω), no gravity: centrifugal force presses it on. It starts 1 nm off
-    the facet, so that its contact (and tangential history) begins after the reference
-    has taken over from LIGGGHTS' step-1 dump; it lands at ~1e-4 m/s and stays."""
-    spheres, mass, moments = _dumbbell()
-    youngs = (1e7, 1e8)
-    floor = RD * math.cos(math.pi / SIDES)  # distance of a facet from the axis [m]
-    z = -(floor - R - 1e-9)
-    wall = (*AXIS, OMEGA_CARRY)
-    return Setup(
-        spheres=spheres,
-        mass=mass,
-        moments=moments,
-        bodies=(
-            Body(
-                (0.0, 0.0, z),
-                (0.0, -OMEGA_CARRY * z, 0.0),
-                (1.0, 0.0, 0.0, 0.0),
-                omega=(OMEGA_CARRY, 0.0, 0.0),
-            ),
-        ),
-        youngs=youngs,
-        restitution=0.3,
-        friction=0.5,
-        timestep=5e-7,
-        steps=STEPS_CARRY,
-        dump_every=STEPS_CARRY // 5,
-        gravity=False,
-        wall_triangles=_polygon_drum(RD, 6 * R, SIDES),
-        k_s=0.002,
-        rolling_renewal=renewal,
-        wall_rotation=wall if motion == "rotate" else None,
-        wall_spin=wall if motion == "surface" else None,
-    )
 
 
 def _vertices_passed(x: np.ndarray) -> int:
@@ -148,7 +95,7 @@ def test_a_particle_carried_by_the_wall(motion, renewal, tmp_path, driver):
     the static mesh with the surface velocity it passes facet vertices, and each kicks it
     off the wall: one completed collision per vertex (the last one's kick may still be
     under way at the end), in both engines."""
-    setup = _carried(motion, renewal)
+    setup = carried_dumbbell(motion, renewal)
     dumps, ref, sim = _run_both(setup, tmp_path, driver)
     _compare(dumps, ref)
     last = dumps[max(dumps)]
@@ -172,7 +119,7 @@ def test_dumbbell_in_a_rotating_drum(tmp_path, driver):
     dragged and rolls, the facets turn under it (51 wall collisions, renewals included).
     Tangential histories on a moving mesh, the wall velocity ω × r and the rolling
     renewal (Ω_wall = 0 on a moving mesh: its normals turn) agree with LIGGGHTS."""
-    spheres, mass, moments = _dumbbell()
+    spheres, mass, moments = dumbbell(R)
     z_floor = -RD * math.cos(math.pi / SIDES)
     setup = Setup(
         spheres=spheres,
@@ -186,7 +133,7 @@ def test_dumbbell_in_a_rotating_drum(tmp_path, driver):
         steps=30000,
         dump_every=5000,
         gravity=True,
-        wall_triangles=_polygon_drum(RD, 6 * R, SIDES),
+        wall_triangles=polygon_drum(RD, 6 * R, SIDES),
         k_s=0.002,
         rolling_renewal=0.5,
         wall_rotation=(*AXIS, 100.0),
