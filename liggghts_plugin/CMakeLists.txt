@@ -38,7 +38,7 @@ endif()
 
 # Compile definitions that must match Debian's build of libliggghts.so.  Do NOT add
 # SUPERQUADRIC_ACTIVE_FLAG, NONSPHERICAL_ACTIVE_FLAG or LIGGGHTS_DEBUG: they change
-# class layouts (see shared/LIGGGHTS-NOTES.md).
+# class layouts (checked at configure time by cmake/abi_check.cpp).
 set(TRIBO_LIGGGHTS_DEFS LAMMPS_SMALLBIG OMPI_SKIP_MPICXX)
 
 # ---------------------------------------------------------------------------

@@ -4,7 +4,7 @@
    Per collision (first touch to separation) of a primary sphere with a
    primary sphere of another body, or with a wall mesh, the largest Hertz
    contact area S_m is tracked and the charge
-       dq = k_s S_m dV                         (shared/SPEC.md section 4)
+       dq = k_s S_m dV                         (docs/model.md)
    moves once, at separation.  The law itself is in tribocharge_kernel.h;
    this file only moves data.
 
@@ -84,7 +84,12 @@ const int COL_NPAIR = 2;
 const int COL_LAST_AREA = 3;
 const int COL_LAST_OVERLAP = 4;
 const int N_OUTPUT_COLS = 5;
-const int N_GLOBAL_FIXED = 6;
+// global vector (0-based here, f_tribo[k+1] in a deck): [0..5] charges, counts, gain record,
+// [6] wall renewals, [7] pair renewals, then the charge of each mesh, so every fixed column
+// keeps its index whatever n_meshes is (src/tribodem/tribo_columns.py names them)
+const int IDX_WALL_RENEW = 6;
+const int IDX_PAIR_RENEW = 7;
+const int N_GLOBAL_FIXED = 8;
 const double RESTART_VERSION = 1.0;     // global restart layout without renewal counts
 const double RESTART_VERSION_RENEW = 2.0;  // ... with the renewal counts appended
 const int N_RENEW = 4;                    // renewal doubles per mesh and per partner slot
@@ -97,7 +102,13 @@ inline bool touched_renewal(const double *rs)
 {
   return rs[1] * rs[1] + rs[2] * rs[2] + rs[3] * rs[3] > 2.0;
 }
-// paper values (Pei et al. 2015, Table 3 / SPEC 4), used when a keyword is omitted
+/* rolling renewal, wall contacts: the overlap-weighted sum of the unit vectors to the touched
+   facets defines no direction when it cancels (a sphere between opposite facets of one mesh,
+   e.g. centred in a thin slot): if |sum| <= NORMAL_CANCEL * (sum of the overlaps), or it is
+   not finite, the step makes no rolling update (L, the stored normal and the renewal check are
+   left alone; S_m still grows).  Same rule in the reference DEM (docs/refdem.md). */
+const double NORMAL_CANCEL = 1e-10;
+// paper values (Pei et al. 2015, Table 3), used when a keyword is omitted
 const double DEFAULT_GAP_WALL = 130e-9;      // [m]
 const double DEFAULT_GAP_PARTICLE = 260e-9;  // [m]
 const double DEFAULT_IMAGE_FACTOR = 2.0;     // conductive wall [1]
@@ -147,7 +158,7 @@ FixTribocharge::FixTribocharge(LAMMPS *lmp, int narg, char **arg) :
   create_attribute = 1;
   comm_forward = 1;
   vector_flag = 1;
-  size_vector = N_GLOBAL_FIXED + nmesh_ + 2;  // + wall and pair renewals
+  size_vector = N_GLOBAL_FIXED + nmesh_;  // + the charge of each mesh
   global_freq = 1;
   extvector = 0;
   peratom_flag = 1;
@@ -446,7 +457,7 @@ void FixTribocharge::init()
       warned_no_history_ = true;
     }
 
-  // contact-area correction for reduced stiffness (SPEC 4, last bullet)
+  // contact-area correction for reduced stiffness (docs/model.md)
   const int n1 = ntypes_ + 1;
   pair_factor_.assign(n1 * n1, 1.0);
   uniform_pair_factor_ = 1.0;
@@ -559,6 +570,24 @@ void FixTribocharge::update_wall_spin()
     tribodem::surface_angular_velocity(meshes_[m], &wall_spin_[3 * m]);
 }
 
+/* ----------------------------------------------------------------------
+   an error found by this rank alone (per-atom or per-contact code, where other
+   ranks may not take the same branch): Error::one aborts the whole job without a
+   collective call.  It prints only on a rank with a screen (rank 0), so the
+   message goes to stderr on the others.
+------------------------------------------------------------------------- */
+
+void FixTribocharge::error_one(const char *file, int line, const char *msg)
+{
+  char text[768];
+  std::snprintf(text, sizeof(text), "Fix %s (id %s): %s", style, id, msg);
+  if (screen == NULL) {
+    std::fprintf(stderr, "ERROR on proc %d: %s (%s:%d)\n", comm->me, text, file, line);
+    std::fflush(stderr);
+  }
+  error->one(file, line, text);
+}
+
 /* ---------------------------------------------------------------------- */
 
 void FixTribocharge::tally_gain(double g, bool count_overshoot)
@@ -582,10 +611,9 @@ __attribute__((always_inline)) inline void FixTribocharge::record_partner(int i,
     }
   if (np >= MAXPARTNER) {
     char msg[256];
-    std::snprintf(msg, sizeof(msg),
-                  "fix tribocharge: atom %d touches more than %d spheres at once",
+    std::snprintf(msg, sizeof(msg), "atom %d touches more than %d spheres at once",
                   atom->tag[i], MAXPARTNER);
-    error->one(FLERR, msg);
+    error_one(FLERR, msg);
   }
   slot[0] = tag_j;
   slot[1] = area;
@@ -618,7 +646,8 @@ int FixTribocharge::record_partner_slot(int i, double tag_j, double area, bool &
 /* ----------------------------------------------------------------------
    rolling renewal of the running collision of local sphere s with sphere
    `other` (local or ghost): n is the unit normal from sphere lo to sphere hi
-   (lo, hi = s and other ordered by tag); after the area update of this step
+   (lo, hi = s and other ordered by tag), NULL if undefined (coincident centres:
+   only S_m is updated); after the area update of this step
 ------------------------------------------------------------------------- */
 
 void FixTribocharge::renew_partner(int s, int other, double tag_other, double area,
@@ -626,6 +655,7 @@ void FixTribocharge::renew_partner(int s, int other, double tag_other, double ar
 {
   bool is_new = false;
   const int k = record_partner_slot(s, tag_other, area, is_new);
+  if (n == NULL) return;  // no normal this step: L and the stored normal are left alone
   double *row = state_[s];
   double *rs = row + col_pair_renew_ + N_RENEW * k;
   if (is_new || (rs[1] == 0.0 && rs[2] == 0.0 && rs[3] == 0.0)) {
@@ -732,10 +762,12 @@ void FixTribocharge::pair_contacts()
         // normals, so both owners of a pair take the same renewal decisions)
         const int lo = tag[i] < tag[j] ? i : j, hi = tag[i] < tag[j] ? j : i;
         const double dist = std::sqrt(rsq);
+        // coincident centres define no normal: the pair makes no rolling update this step
         const double n[3] = {(x[hi][0] - x[lo][0]) / dist, (x[hi][1] - x[lo][1]) / dist,
                              (x[hi][2] - x[lo][2]) / dist};
-        if (i < nlocal) renew_partner(i, j, static_cast<double>(tag[j]), area, n, lo, hi);
-        if (j < nlocal) renew_partner(j, i, static_cast<double>(tag[i]), area, n, lo, hi);
+        const double *nv = dist > 0.0 ? n : NULL;
+        if (i < nlocal) renew_partner(i, j, static_cast<double>(tag[j]), area, nv, lo, hi);
+        if (j < nlocal) renew_partner(j, i, static_cast<double>(tag[i]), area, nv, lo, hi);
       }
     }
   }
@@ -851,7 +883,7 @@ void FixTribocharge::wall_contacts(int m)
   if (hist == NULL) {
     // no contact history: visit every triangle's neighbour atoms
     wall_overlap_.assign(nlocal, 0.0);
-    if (RENEW) wall_normal_.assign(3 * nlocal, 0.0);
+    if (RENEW) wall_normal_.assign(4 * nlocal, 0.0);
     FixNeighlistMesh *nl = meshes_[m]->meshNeighlist();
     const int ntri = mesh->sizeLocal() + mesh->sizeGhost();
     for (int itri = 0; itri < ntri; itri++) {
@@ -865,7 +897,8 @@ void FixTribocharge::wall_contacts(int m)
         if (RENEW && dn < 0.0) {
           const double w = -dn / std::sqrt(delta[0] * delta[0] + delta[1] * delta[1] +
                                            delta[2] * delta[2]);
-          for (int d = 0; d < 3; d++) wall_normal_[3 * i + d] += w * delta[d];
+          for (int d = 0; d < 3; d++) wall_normal_[4 * i + d] += w * delta[d];
+          wall_normal_[4 * i + 3] += -dn;  // the sum of the weights (overlaps) [m]
         }
       }
     }
@@ -889,6 +922,7 @@ void FixTribocharge::wall_contacts(int m)
   for (int i = 0; i < nlocal; i++) {
     double overlap = 0.0;
     double nsum[3] = {0.0, 0.0, 0.0};
+    double wsum = 0.0;  // sum of the overlaps of the touched facets [m] (renewal)
     if (hist) {
       if (hist->n_partner(i) == 0 && !(flags_[i][0] & bit)) continue;  // the common case
       if (!all && !(mask[i] & groupbit)) continue;
@@ -909,14 +943,17 @@ void FixTribocharge::wall_contacts(int m)
             const double w = -dn / std::sqrt(delta[0] * delta[0] + delta[1] * delta[1] +
                                              delta[2] * delta[2]);
             for (int d = 0; d < 3; d++) nsum[d] += w * delta[d];
+            wsum += -dn;
           }
         }
       }
     } else {
       if (!all && !(mask[i] & groupbit)) continue;
       overlap = wall_overlap_[i];
-      if (RENEW)
-        for (int d = 0; d < 3; d++) nsum[d] = wall_normal_[3 * i + d];
+      if (RENEW) {
+        for (int d = 0; d < 3; d++) nsum[d] = wall_normal_[4 * i + d];
+        wsum = wall_normal_[4 * i + 3];
+      }
     }
 
     double *row = state_[i];
@@ -925,9 +962,12 @@ void FixTribocharge::wall_contacts(int m)
       const double area = tk::hertz_area(radius[i], overlap) * wall_factor_[m * n1 + type[i]];
       if (area > row[col_wall_area_ + m]) row[col_wall_area_ + m] = area;
       if (overlap > row[col_wall_overlap_ + m]) row[col_wall_overlap_ + m] = overlap;
-      if (RENEW) {
+      const double len = RENEW ? std::sqrt(nsum[0] * nsum[0] + nsum[1] * nsum[1] +
+                                           nsum[2] * nsum[2])
+                               : 0.0;
+      // an undefined mean normal (opposite facets cancel, NORMAL_CANCEL): no rolling update
+      if (RENEW && len > NORMAL_CANCEL * wsum && std::isfinite(len)) {
         double *rs = row + col_wall_renew_ + N_RENEW * m;
-        const double len = std::sqrt(nsum[0] * nsum[0] + nsum[1] * nsum[1] + nsum[2] * nsum[2]);
         const double n[3] = {nsum[0] / len, nsum[1] / len, nsum[2] / len};
         const double mark = touched_renewal(rs) ? 2.0 : 1.0;  // hybrid: flag in |n|
         if (rs[1] == 0.0 && rs[2] == 0.0 && rs[3] == 0.0) {
@@ -1009,9 +1049,9 @@ void FixTribocharge::reduce_globals()
 }
 
 /* ----------------------------------------------------------------------
-   [1] wall charge [C], [2] particle charge [C], [3] wall collisions,
-   [4] pair collisions, [5] largest gain, [6] transfers with g > 1,
-   [6+m] charge of mesh m [C], [6+M+1] wall renewals, [6+M+2] pair renewals
+   f_tribo[k] (n = k - 1): [1] wall charge [C], [2] particle charge [C], [3] wall
+   collisions, [4] pair collisions, [5] largest gain, [6] transfers with g > 1,
+   [7] wall renewals, [8] pair renewals, [8+m] charge of mesh m = 1..M [C]
 ------------------------------------------------------------------------- */
 
 double FixTribocharge::compute_vector(int n)
@@ -1028,9 +1068,9 @@ double FixTribocharge::compute_vector(int n)
     case 3: return reduced_[nmesh_ + 2];
     case 4: return reduced_[nmesh_ + 4];
     case 5: return reduced_[nmesh_ + 3];
-    default:
-      if (n - N_GLOBAL_FIXED < nmesh_) return reduced_[n - N_GLOBAL_FIXED];
-      return reduced_[nmesh_ + 5 + (n - N_GLOBAL_FIXED - nmesh_)];  // renewals
+    case IDX_WALL_RENEW: return reduced_[nmesh_ + 5];
+    case IDX_PAIR_RENEW: return reduced_[nmesh_ + 6];
+    default: return reduced_[n - N_GLOBAL_FIXED];  // mesh charges
   }
 }
 
@@ -1137,10 +1177,15 @@ void FixTribocharge::unpack_restart(int nlocal, int nth)
   // missing from the file starts at zero (each running contact stores its normal first),
   // renewal state in the file is dropped when the fix now runs without renewal
   const int n_renew = ncol_base_ + N_RENEW * (nmesh_ + MAXPARTNER);
-  if (n != ncol_base_ && n != n_renew)
-    error->fix_error(FLERR, this,
-                     "restart file holds per-atom data of another layout (a different "
-                     "'n_meshes' or plugin version); re-declare the fix with the same 'n_meshes'");
+  if (n != ncol_base_ && n != n_renew) {
+    // per atom and per rank (a rank may hold no atom): abort from here, no collective call
+    char msg[512];
+    std::snprintf(msg, sizeof(msg),
+                  "restart file holds per-atom data of another layout for atom %d (%d values, "
+                  "expected %d or %d: a different 'n_meshes' or plugin version); re-declare the "
+                  "fix with the same 'n_meshes'", atom->tag[nlocal], n, ncol_base_, n_renew);
+    error_one(FLERR, msg);
+  }
   const int ncopy = std::min(n, ncol_);
   std::memcpy(state_[nlocal], &extra[nlocal][m + 1], sizeof(double) * ncopy);
   std::fill(state_[nlocal] + ncopy, state_[nlocal] + ncol_, 0.0);

@@ -2,7 +2,7 @@
    tribodem: fix tribocharge for Debian's LIGGGHTS 3.8 (units si).
 
    Condenser model of contact electrification per primary sphere
-   (shared/SPEC.md section 4; docs/fix_tribocharge.md).  Registered at run
+   (docs/model.md; docs/fix_tribocharge.md).  Registered at run
    time by tribo_register.cpp (Debian's library cannot be rebuilt, so the
    FixStyle line below only documents the style name).
 ------------------------------------------------------------------------- */
@@ -107,7 +107,9 @@ class FixTribocharge : public Fix {
   std::vector<std::pair<int, double> > transfers_;  // (local atom, dq [C]) of this step
   double n_lost_part_;              // collisions dropped because the partner vanished
   std::vector<double> wall_overlap_;  // current largest overlap per local atom, no-history path
-  std::vector<double> wall_normal_;   // overlap-weighted contact normal, no-history path, renewal
+  // no-history path, renewal: per local atom the overlap-weighted normal sum (3) and the sum
+  // of the overlaps [m] (1)
+  std::vector<double> wall_normal_;
   // rolling renewal: Omega_wall of each mesh (3 per mesh) [rad/s], the surface angular velocity
   // of a static mesh with `surface_ang_vel` (else 0), refreshed every step (it may be a variable)
   std::vector<double> wall_spin_;
@@ -140,6 +142,7 @@ class FixTribocharge : public Fix {
   int flags_from_row(int i) const;
   void end_pair_collisions();
   void tally_gain(double g, bool count_overshoot);
+  void error_one(const char *file, int line, const char *msg);
   void reduce_globals();
 };
 

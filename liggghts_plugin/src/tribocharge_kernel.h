@@ -3,7 +3,7 @@
    stateless functions (units si).  No LIGGGHTS includes, so a C++ test,
    the Python reference and the fix check the same numbers.
 
-   Model: shared/SPEC.md section 4, after Pei, Wu & Adams (2015), Powder
+   Model: docs/model.md, after Pei, Wu & Adams (2015), Powder
    Technol. 285:110-122, eqs. (8)-(11); geometric approach to equilibrium
    after Matsusaka et al. (2000).
 
@@ -35,7 +35,7 @@ inline double effective_modulus(double e1, double nu1, double e2, double nu2)
   return 1.0 / ((1.0 - nu1 * nu1) / e1 + (1.0 - nu2 * nu2) / e2);
 }
 
-/* Hertz contact area S = pi a^2 with a^2 = R* delta [m^2] (SPEC 4). */
+/* Hertz contact area S = pi a^2 with a^2 = R* delta [m^2] (docs/model.md). */
 inline double hertz_area(double r_eff, double overlap)
 {
   return PI * r_eff * overlap;
@@ -43,7 +43,7 @@ inline double hertz_area(double r_eff, double overlap)
 
 /* Exponent p of the contact area's modulus dependence S ~ E*^(-p):
    impact (binary collision, delta_max ~ E*^(-2/5)) or quasi-static
-   (a^2 ~ (F R* / E*)^(2/3) at given force).  SPEC 4, last bullet. */
+   (a^2 ~ (F R* / E*)^(2/3) at given force).  docs/model.md. */
 static constexpr double AREA_EXPONENT_IMPACT = 0.4;
 static constexpr double AREA_EXPONENT_QUASISTATIC = 2.0 / 3.0;
 

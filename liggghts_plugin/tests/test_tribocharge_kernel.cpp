@@ -18,10 +18,10 @@ static void check(const char *what, double got, double want, double rtol)
 
 int main()
 {
-  // SPEC 4: equilibrium with the drum 6.13e-6 C/m^2
+  // the paper: equilibrium with the drum 6.13e-6 C/m^2
   const double sigma = tk::equilibrium_charge_density(4.70 - 4.52, 130e-9, 2.0);
   check("equilibrium sigma [C/m^2]", sigma, 8.8541878128e-12 * 0.18 / (2.0 * 130e-9), 1e-13);
-  check("equilibrium sigma vs SPEC 6.13e-6", sigma, 6.13e-6, 1e-3);
+  check("equilibrium sigma vs the paper 6.13e-6", sigma, 6.13e-6, 1e-3);
 
   // one wall transfer moves the fraction g of the way to equilibrium
   const double a_sp = 5.03e-7, area = 1e-10, k_s = 0.02, q0 = 1e-13;

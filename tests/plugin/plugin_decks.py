@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from tribodem.tribo_columns import RENEWAL_FIELDS, f_tribo, global_column, global_size
+
 HEADER = """atom_style granular
 atom_modify map array
 boundary f f f
@@ -23,6 +25,16 @@ DUMP = (
     'dump_modify d first yes format "%d %d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g"\n'
 )
 """Per-atom dump with full precision (charge in column f_tribo[1])."""
+
+
+RENEWALS = " ".join(global_column(n) for n in RENEWAL_FIELDS)
+"""Thermo keywords of the wall and pair renewal counts (f_tribo[7], f_tribo[8], for any
+number of meshes)."""
+
+
+def global_columns(nmesh: int) -> str:
+    """Thermo keywords of the whole global vector of a fix with ``nmesh`` meshes."""
+    return " ".join(f_tribo(k) for k in range(1, global_size(nmesh) + 1))
 
 
 def num(x: float) -> str:
@@ -232,8 +244,7 @@ def box_deck(
         "wall_work_function 4.70 "
         f"stiffness_correction {stiffness} youngs_real 8.7e9 2.1e11 "
         f"{tribo_extra}\n"
-        "thermo_style custom step atoms f_tribo[1] f_tribo[2] f_tribo[3] f_tribo[4] "
-        "f_tribo[5] f_tribo[6] f_tribo[8] f_tribo[9]\n"
+        f"thermo_style custom step atoms {global_columns(1)}\n"
         "thermo_modify format float %.17g\nthermo 1000\n"
     )
     if omega_dump:
@@ -465,8 +476,8 @@ def rolling_plate_deck(
         + "fix hold all freeze\n"
         + "variable ox equal omegax[1]\nvariable oy equal omegay[1]\nvariable oz equal omegaz[1]\n"
         + "variable px equal x[1]\nvariable pz equal z[1]\n"
-        + "thermo_style custom step f_tribo[1] f_tribo[2] f_tribo[3] f_tribo[5] f_tribo[8] "
-        + "f_tribo[9] v_px v_pz v_ox v_oy v_oz\n"
+        + f"thermo_style custom step f_tribo[1] f_tribo[2] f_tribo[3] f_tribo[5] {RENEWALS} "
+        + "v_px v_pz v_ox v_oy v_oz\n"
         + f"thermo_modify format float %.17g\nthermo {steps}\n"
         + f"run {steps}\n"
         + "displace_atoms all move 0 0 2e-4 units box\n"
@@ -519,7 +530,7 @@ def spinning_pair_deck(
         + f"variable q0 atom (id==1)*{num(q0)}\n"
         + f"fix tribo all tribocharge k_s {num(k_s)} work_function 4.52 4.70 "
         + f"a_sp {num(a_sp)} {num(a_sp)} gap_particle 260e-9 initial_charge v_q0 {tribo_extra}\n"
-        + "thermo_style custom step f_tribo[2] f_tribo[4] f_tribo[5] f_tribo[7] f_tribo[8]\n"
+        + f"thermo_style custom step f_tribo[2] f_tribo[4] f_tribo[5] {RENEWALS}\n"
         + f"thermo_modify format float %.17g\nthermo {steps}\n"
         + f"dump d all custom {steps} post/dump.*.txt id type radius f_tribo[1] f_tribo[2] "
         + "f_tribo[3]\n"
@@ -530,5 +541,110 @@ def spinning_pair_deck(
         + f"run {steps}\n"
     )
     path = workdir / "in.pair"
+    path.write_text(deck, encoding="ascii")
+    return path
+
+
+# ----------------------------------------------------------------------------- a sphere in a slot
+
+
+def _slot_plate(z: float) -> list[tuple[tuple[float, float, float], ...]]:
+    """One large triangle in the plane at height ``z`` [m]; its face holds |x| <= 3 mm at
+    y = 0. The same vertex order at every height (LIGGGHTS orients the normal by it)."""
+    return [((-4e-3, -1e-3, z), (4e-3, -1e-3, z), (0.0, 3e-3, z))]
+
+
+SLOT_EXIT = 4.5e-3
+"""x shift [m] that takes the slot's sphere off both plates (their faces end at |x| = 3 mm)."""
+
+
+def slot_deck(
+    workdir: Path,
+    stage: str,
+    tribo_extra: str,
+    half_gap: float,
+    spin: float,
+    timestep: float,
+    steps_centred: int,
+    steps_shifted: int,
+    shift: float,
+    two_meshes: bool = False,
+    k_s: float = 0.02,
+    a_sp: float = 5.03e-7,
+) -> Path:
+    """A sphere of radius :data:`ROLL_RADIUS` centred between two parallel plates at
+    z = ±``half_gap`` [m] (< R: it touches both with the same overlap R - half_gap), at
+    rest and spinning with (0, ``spin``, 0) [rad/s]; no friction and ``fix freeze``
+    (position, overlap and spin stay exactly constant). Both plates are one mesh
+    ``slot`` (the overlap-weighted wall normal cancels), or with ``two_meshes`` the
+    meshes ``lower`` and ``upper``.
+
+    ``stage="full"``: ``run steps_centred``, ``write_restart slot.restart``; then, if
+    ``steps_shifted`` > 0, the sphere is moved up by ``shift`` [m] (it may touch the upper
+    plate only) and ``run steps_shifted``; then moved by :data:`SLOT_EXIT` along x, off
+    both plates, and ``run 2`` ends the contact (the separation transfer).
+    ``stage="restart"``: reads ``slot.restart`` and does what follows it in ``full``.
+    Thermo: step, the whole global vector (``f_tribo[1..]``) and ``v_pz``, every
+    ``steps_centred`` steps and at the end of each run.
+    """
+    r = ROLL_RADIUS
+    if two_meshes:
+        write_stl(workdir / "lower.stl", _slot_plate(-half_gap))
+        write_stl(workdir / "upper.stl", _slot_plate(half_gap))
+        ids, files = ["lower", "upper"], ["lower.stl", "upper.stl"]
+    else:
+        write_stl(workdir / "slot.stl", _slot_plate(-half_gap) + _slot_plate(half_gap))
+        ids, files = ["slot"], ["slot.stl"]
+    meshes = "".join(
+        f"fix {i} all mesh/surface file {f} type 2\n" for i, f in zip(ids, files, strict=True)
+    )
+    n = len(ids)
+    # skin > half_gap: with fix freeze and the 5e-5 m skin of the other decks, LIGGGHTS left
+    # the lower plate (centre 0.2 mm away, in another bin) out of the mesh contact history
+    physics = (
+        f"neighbor {num(1.25 * half_gap)} bin\nneigh_modify delay 0\nhard_particles yes\n"
+        + materials((8.7e9, 2.1e11), 0.9, 0.0)
+        + "pair_style gran model hertz tangential history\npair_coeff * *\n"
+        + f"timestep {num(timestep)}\n"
+        + meshes
+        + f"fix wall all wall/gran model hertz tangential history mesh n_meshes {n} "
+        + f"meshes {' '.join(ids)}\n"
+        + f"fix tribo all tribocharge k_s {num(k_s)} work_function 4.52 4.70 "
+        + f"a_sp {num(a_sp)} {num(a_sp)} n_meshes {n} meshes {' '.join(ids)} "
+        + f"wall_work_function {' '.join(['4.70'] * n)} {tribo_extra}\n"
+        + "fix integr all nve/sphere\n"
+        + "fix hold all freeze\n"
+        + "variable pz equal z[1]\n"
+        + f"thermo_style custom step {global_columns(n)} v_pz\n"
+        + f"thermo_modify format float %.17g\nthermo {steps_centred}\n"
+    )
+    after = ""
+    if steps_shifted > 0:
+        after += f"displace_atoms all move 0 0 {num(shift)} units box\nrun {steps_shifted}\n"
+    after += f"displace_atoms all move {num(SLOT_EXIT)} 0 0 units box\nrun 2\n"
+    if stage == "full":
+        write_sphere_data(
+            workdir / "slot.data",
+            (-5e-3, 5e-3, -1.2e-3, 3.2e-3, -1e-3, 1e-3),
+            [(1, r, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0, spin, 0.0))],
+        )
+        deck = (
+            HEADER
+            + "read_data slot.data\n"
+            + physics
+            + f"run {steps_centred}\n"
+            + "write_restart slot.restart\n"
+            + after
+        )
+        path = workdir / "in.slot"
+    else:
+        deck = (
+            "atom_modify map array\nread_restart slot.restart\n"
+            + "newton off\ncommunicate single vel yes\n"
+            + physics
+            + "run 0\n"  # consumes the per-atom restart data (displace_atoms refuses before)
+            + after
+        )
+        path = workdir / "in.slot_restart"
     path.write_text(deck, encoding="ascii")
     return path

@@ -62,7 +62,7 @@ def test_soft_sphere_impacts_charge_as_hertz_and_the_condenser(driver, tmp_path,
     k_s, dphi, xi, z = 1e-4, 4.70 - 4.52, 2.0, 130e-9
     a_sp = math.pi * DIAMETER**2
     q_inf = EPS0 * dphi / (xi * z) * a_sp  # q∞ = A_sp ε0 Δφ / (ξ z)
-    g = k_s * area * xi * z / (EPS0 * a_sp)  # per-impact gain (SPEC §4)
+    g = k_s * area * xi * z / (EPS0 * a_sp)  # per-impact gain (docs/model.md)
     first = rec["impacts"][0]
     print(
         f"E = 1e6 Pa: overlap {first['max_overlap']:.6e} m (Hertz {delta:.6e}), "

@@ -2,10 +2,19 @@
 
 from __future__ import annotations
 
+import struct
 import subprocess
+from pathlib import Path
 
 import pytest
-from plugin_decks import GOOD_TRIBO, plate_deck
+from plugin_decks import (
+    GOOD_TRIBO,
+    HEADER,
+    materials,
+    plate_deck,
+    write_sphere_data,
+    write_stl,
+)
 
 from tribodem.engine import run_deck
 from tribodem.engine.plugin import default_build_dir
@@ -77,3 +86,66 @@ def test_charge_kernel_unit_test(driver):
     print(proc.stdout)
     assert proc.returncode == 0
     assert "0 failure(s)" in proc.stdout
+
+
+Q_MARK = 1.2345678901234567e-13
+"""Initial charge [C] that marks the fix's per-atom restart row in the file."""
+
+
+def _restart_decks(work: Path) -> tuple[Path, Path]:
+    """``in.write``: one sphere above a plate (no contact), ``run 1``, ``write_restart``;
+    ``in.read``: read it back and re-declare the fix, ``run 1``."""
+    write_stl(work / "plate.stl", [((-1e-3, -1e-3, 0.0), (1e-3, -1e-3, 0.0), (0.0, 1e-3, 0.0))])
+    write_sphere_data(
+        work / "sphere.data",
+        (-1e-3, 1e-3, -1e-3, 1e-3, -2e-4, 1e-3),
+        [(1, 2e-4, (0.0, 0.0, 5e-4), (0.0,) * 6)],
+    )
+    physics = (
+        "neighbor 5e-5 bin\nneigh_modify delay 0\nhard_particles yes\n"
+        + materials((8.7e9, 2.1e11), 0.9, 0.5)
+        + "pair_style gran model hertz tangential history\npair_coeff * *\ntimestep 1e-8\n"
+        + "fix plate all mesh/surface file plate.stl type 2\n"
+        + "fix wall all wall/gran model hertz tangential history mesh n_meshes 1 meshes plate\n"
+        + GOOD_TRIBO
+        + " initial_charge v_q0\nfix integr all nve/sphere\n"
+    )
+    write = work / "in.write"
+    write.write_text(
+        HEADER
+        + "read_data sphere.data\n"
+        + f"variable q0 atom {Q_MARK!r}\n"
+        + physics
+        + "run 1\nwrite_restart bad.restart\n",
+        encoding="ascii",
+    )
+    read = work / "in.read"
+    read.write_text(
+        "atom_modify map array\nread_restart bad.restart\nnewton off\n"
+        + "communicate single vel yes\n"
+        + f"variable q0 atom {Q_MARK!r}\n"
+        + physics
+        + "run 1\n",
+        encoding="ascii",
+    )
+    return write, read
+
+
+def test_restart_row_of_another_layout_stops_every_rank_without_hanging(tmp_path, driver):
+    """The per-atom restart check runs per atom on the rank that holds it; on 2 ranks with
+    one atom the other rank never reaches it. It must abort the job (Error::one), not wait
+    in the barrier of Error::all: the run ends with the message, well within the timeout."""
+    write, read = _restart_decks(tmp_path)
+    run_deck(write, driver=driver)
+    data = (tmp_path / "bad.restart").read_bytes()
+    # the fix's row: its length + 1 (40 + 1 values with one mesh, no renewal), then q
+    row = struct.pack("<dd", 41.0, Q_MARK)
+    assert data.count(row) == 1
+    (tmp_path / "bad.restart").write_bytes(data.replace(row, struct.pack("<dd", 39.0, Q_MARK)))
+    with pytest.raises(EngineError) as info:
+        run_deck(read, nprocs=2, timeout=120, driver=driver)
+    text = str(info.value)
+    print(text.split("; see ")[0])
+    assert "exceeded" not in text  # not the timeout: the job stopped
+    assert "Fix tribocharge (id tribo): restart file holds per-atom data of another layout" in text
+    assert "for atom 1 (38 values, expected 40 or 108" in text

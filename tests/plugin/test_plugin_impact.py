@@ -1,4 +1,4 @@
-"""Single-sphere impacts under liggghts-tribo against Hertz theory (SPEC §4)."""
+"""Single-sphere impacts under liggghts-tribo against Hertz theory (docs/model.md)."""
 
 from __future__ import annotations
 

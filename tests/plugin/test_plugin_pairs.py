@@ -1,4 +1,4 @@
-"""Sphere-sphere charging between two multisphere bodies (SPEC §4)."""
+"""Sphere-sphere charging between two multisphere bodies (docs/model.md)."""
 
 from __future__ import annotations
 

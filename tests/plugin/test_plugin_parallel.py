@@ -3,7 +3,7 @@
 40 bodies of 8 spheres bounce in a closed box (wall and pair charging). One run on one
 rank writes a restart file and continues; the restart is then run again on one and on
 two ranks. Insertion differs between rank counts, so ranks are compared from one
-restart file (shared/LIGGGHTS-NOTES.md).
+restart file.
 """
 
 from __future__ import annotations

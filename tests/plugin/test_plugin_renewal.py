@@ -26,6 +26,12 @@ from plugin_decks import (
 
 from tribodem.engine import run_deck
 from tribodem.physics import charge as charge_law
+from tribodem.tribo_columns import global_column, printed
+
+# thermo headers of the renewal counts, f_tribo[7] and f_tribo[8] whatever the number of
+# meshes (LIGGGHTS prints f_tribo[k] as tribo[k])
+WALL_RENEW = printed(global_column("wall_renewals"))
+PAIR_RENEW = printed(global_column("pair_renewals"))
 
 pytestmark = pytest.mark.liggghts
 
@@ -76,14 +82,14 @@ def test_rolling_sphere_on_plate_matches_analytic_renewals(tmp_path, driver):
 
     on = _roll(tmp_path, "on", f"rolling_renewal {FACTOR!r}")
     off = _roll(tmp_path, "off", "")
-    renewals = on["tribo[8]"]
+    renewals = on[WALL_RENEW]
     print(
         f"F = {FACTOR}, 2a = {two_a:.6e} m, v T = {VELOCITY * t_roll:.6e} m: renewals "
         f"fix {renewals:.0f}, floor(vT/(F 2a)) = {analytic}, stepped rule {stepped}; g = {g:.6f}"
     )
     assert analytic >= 10
     assert renewals == analytic == stepped
-    assert on["tribo[9]"] == 0  # no pair renewals
+    assert on[PAIR_RENEW] == 0  # no pair renewals
     assert on["tribo[3]"] == analytic + 1  # renewals + the separation, as collisions
     k = analytic + 1
     q_expected = q_inf * (1.0 - (1.0 - g) ** k)
@@ -92,7 +98,7 @@ def test_rolling_sphere_on_plate_matches_analytic_renewals(tmp_path, driver):
     assert on["tribo[5]"] == pytest.approx(g, rel=1e-12)
     assert on["tribo[1]"] == -on["tribo[2]"]
     # without the keyword: one collision, one transfer, whatever the rolled length
-    assert off["tribo[3]"] == 1 and off["tribo[8]"] == 0
+    assert off["tribo[3]"] == 1 and off[WALL_RENEW] == 0
     assert off["tribo[2]"] == pytest.approx(q_inf * g, rel=1e-12)
 
 
@@ -133,14 +139,14 @@ def test_spinning_pair_renews_with_the_faster_surface(tmp_path, driver):
     travel = max(r * math.sqrt((DT * w) ** 2) for r, w in zip(PAIR_RADII, spins, strict=True))
     stepped = _rolled_count(PAIR_STEPS, travel, PAIR_FACTOR * two_a)
     g = float(charge_law.pair_gain(PAIR_KS, area, 260e-9, PAIR_ASP, PAIR_ASP))
-    n_renew = rows[-1]["tribo[8]"]
+    n_renew = rows[-1][PAIR_RENEW]
     print(
         f"surface speeds {speeds} m/s, 2a = {two_a:.6e} m: pair renewals fix {n_renew:.0f}, "
         f"floor(vT/(F 2a)) = {analytic}, stepped {stepped}; pair gain g = {g:.6f}"
     )
     assert analytic >= 10
     assert n_renew == analytic == stepped
-    assert rows[-1]["tribo[7]"] == 0  # no wall renewals
+    assert rows[-1][WALL_RENEW] == 0  # no wall renewals
     assert rows[-1]["tribo[4]"] == analytic + 1  # each pair once: renewals + separation
     assert atoms[1]["f_tribo[3]"] == atoms[2]["f_tribo[3]"] == analytic + 1
     q1, q2 = atoms[1]["f_tribo[1]"], atoms[2]["f_tribo[1]"]
@@ -189,7 +195,7 @@ def test_factor_zero_is_bit_identical_to_no_keyword(tmp_path, driver):
     assert a_rows[-1]["tribo[3]"] > 20 and a_rows[-1]["tribo[4]"] > 20
     assert a_rows == z_rows  # every thermo value, bit for bit
     assert a_atoms == z_atoms  # every dumped value (charges at %.17g), bit for bit
-    assert a_rows[-1]["tribo[8]"] == 0 and a_rows[-1]["tribo[9]"] == 0
+    assert a_rows[-1][WALL_RENEW] == 0 and a_rows[-1][PAIR_RENEW] == 0
 
 
 @pytest.fixture(scope="module")
@@ -219,11 +225,11 @@ def test_renewal_conserves_charge_on_two_ranks(renewal_box):
     )
     last = rows[-1]
     print(
-        f"2 ranks: wall collisions {last['tribo[3]']:.0f} ({last['tribo[8]']:.0f} renewals), "
-        f"pair {last['tribo[4]']:.0f} ({last['tribo[9]']:.0f} renewals); worst "
+        f"2 ranks: wall collisions {last['tribo[3]']:.0f} ({last[WALL_RENEW]:.0f} renewals), "
+        f"pair {last['tribo[4]']:.0f} ({last[PAIR_RENEW]:.0f} renewals); worst "
         f"|wall + particles|/(|wall| + |particles|) = {worst:.2e}"
     )
-    assert last["tribo[8]"] > 20 and last["tribo[9]"] > 20
+    assert last[WALL_RENEW] > 20 and last[PAIR_RENEW] > 20
     assert worst <= 1e-15
     assert _array(atoms, "f_tribo[1]").sum() == pytest.approx(last["tribo[2]"], rel=1e-12)
 
@@ -238,9 +244,9 @@ def test_renewal_restart_on_two_ranks_reproduces_the_continuous_run(renewal_box)
     for column in ("f_tribo[2]", "f_tribo[3]"):
         assert np.array_equal(_array(atoms, column), _array(ref, column))
     assert dq <= 1e-12
-    last_ref = [r for r in thermo_rows(ref_out) if "tribo[8]" in r][-1]
-    last = [r for r in thermo_rows(out) if "tribo[8]" in r][-1]
-    for key in ("tribo[3]", "tribo[4]", "tribo[8]", "tribo[9]"):
+    last_ref = [r for r in thermo_rows(ref_out) if WALL_RENEW in r][-1]
+    last = [r for r in thermo_rows(out) if WALL_RENEW in r][-1]
+    for key in ("tribo[3]", "tribo[4]", WALL_RENEW, PAIR_RENEW):
         assert last[key] == last_ref[key], key
 
 
@@ -267,7 +273,7 @@ def _restart(root, src, name, extra, nprocs=1):
     shutil.copytree(src / "restart", work / "restart")
     shutil.copy(src / "box.stl", work / "box.stl")
     deck = box_deck(work, "restart", steps_after=1500, tribo_extra=extra)
-    rows = [r for r in thermo_rows(run_deck(deck, nprocs=nprocs).stdout) if "tribo[8]" in r]
+    rows = [r for r in thermo_rows(run_deck(deck, nprocs=nprocs).stdout) if WALL_RENEW in r]
     return rows
 
 
@@ -279,15 +285,15 @@ def test_restart_files_switch_renewal_on_and_off(tmp_path, renewal_box):
     _, _, renewing = renewal_box["continuous"]
     off = _restart(tmp_path, renewing, "off", "")
     print(
-        f"F = 0 file, run with F = 1: renewals {on[0]['tribo[8]']:.0f} -> {on[-1]['tribo[8]']:.0f}"
-        f" (wall), {on[0]['tribo[9]']:.0f} -> {on[-1]['tribo[9]']:.0f} (pair); F = 1 file, run "
-        f"with F = 0: {off[0]['tribo[8]']:.0f} -> {off[-1]['tribo[8]']:.0f}, "
-        f"{off[0]['tribo[9]']:.0f} -> {off[-1]['tribo[9]']:.0f}"
+        f"F = 0 file, run with F = 1: renewals {on[0][WALL_RENEW]:.0f} -> {on[-1][WALL_RENEW]:.0f}"
+        f" (wall), {on[0][PAIR_RENEW]:.0f} -> {on[-1][PAIR_RENEW]:.0f} (pair); F = 1 file, run "
+        f"with F = 0: {off[0][WALL_RENEW]:.0f} -> {off[-1][WALL_RENEW]:.0f}, "
+        f"{off[0][PAIR_RENEW]:.0f} -> {off[-1][PAIR_RENEW]:.0f}"
     )
-    assert on[0]["tribo[8]"] == on[0]["tribo[9]"] == 0
-    assert on[-1]["tribo[8]"] > 5 and on[-1]["tribo[9]"] > 5
-    assert off[0]["tribo[8]"] > 5 and off[0]["tribo[9]"] > 5  # restored from the file
-    assert off[-1]["tribo[8]"] == off[0]["tribo[8]"] and off[-1]["tribo[9]"] == off[0]["tribo[9]"]
+    assert on[0][WALL_RENEW] == on[0][PAIR_RENEW] == 0
+    assert on[-1][WALL_RENEW] > 5 and on[-1][PAIR_RENEW] > 5
+    assert off[0][WALL_RENEW] > 5 and off[0][PAIR_RENEW] > 5  # restored from the file
+    assert off[-1][WALL_RENEW] == off[0][WALL_RENEW] and off[-1][PAIR_RENEW] == off[0][PAIR_RENEW]
     assert off[-1]["tribo[3]"] > off[0]["tribo[3]"]  # collisions go on, without renewal
     for rows in (on, off):
         r = rows[-1]
@@ -365,7 +371,7 @@ def test_sphere_turning_with_a_surface_velocity_wall_makes_no_renewals(tmp_path,
         rows[name], out = _spin_on_plate(tmp_path, name.replace(" ", "_"), w_sphere, w_wall)
         if w_wall is not None:
             assert "has surface_ang_vel (axis 0 1 0" in out
-        n = rows[name]["tribo[8]"]
+        n = rows[name][WALL_RENEW]
         print(
             f"{name}: sphere omega {w_sphere:g}, wall {w_wall}: wall renewals {n:.0f} "
             f"(stepped rule {stepped[name]}), collisions {rows[name]['tribo[3]']:.0f}"
@@ -375,7 +381,7 @@ def test_sphere_turning_with_a_surface_velocity_wall_makes_no_renewals(tmp_path,
     assert stepped["against"] == twice
     for name, row in rows.items():
         k = stepped[name]
-        assert row["tribo[8]"] == k, name
+        assert row[WALL_RENEW] == k, name
         assert row["tribo[3]"] == k + 1, name  # renewals + the separation
         assert row["tribo[2]"] == pytest.approx(q_inf * (1.0 - (1.0 - g) ** (k + 1)), rel=1e-12)
         assert row["tribo[1]"] == -row["tribo[2]"]
@@ -391,7 +397,7 @@ def test_surface_velocity_wall_without_renewal_is_one_collision(tmp_path, driver
     q_inf = float(charge_law.equilibrium_charge_density(DPHI, 130e-9, 2.0)) * A_SP
     row, out = _spin_on_plate(tmp_path, "off", 0.0, SPIN, factor=0.0)
     assert "has surface_ang_vel" not in out
-    assert row["tribo[3]"] == 1 and row["tribo[8]"] == 0
+    assert row["tribo[3]"] == 1 and row[WALL_RENEW] == 0
     assert row["tribo[2]"] == pytest.approx(q_inf * g, rel=1e-12)
 
 
@@ -406,7 +412,7 @@ NU = 0.3
 
 
 def _estar(e1: float, e2: float) -> float:
-    """E* = 1/((1-nu^2)/E1 + (1-nu^2)/E2) [Pa] (SPEC 4), Poisson ratio 0.3 on both sides."""
+    """E* = 1/((1-nu^2)/E1 + (1-nu^2)/E2) [Pa] (docs/model.md), Poisson ratio 0.3 on both sides."""
     return 1.0 / ((1.0 - NU * NU) / e1 + (1.0 - NU * NU) / e2)
 
 
@@ -457,18 +463,18 @@ def test_hybrid_renewals_use_the_quasistatic_area_and_a_plain_collision_the_impa
     q_expected = q_inf * (1.0 - (1.0 - g_qs) ** k)
     print(
         f"hybrid at E x 1e-3: quasi-static factor {F_QUASI:.6e}, impact {F_IMPACT:.6e}; "
-        f"renewals fix {on['tribo[8]']:.0f}, floor(vT/(F 2a_qs)) = {analytic}, stepped {stepped}; "
+        f"renewals fix {on[WALL_RENEW]:.0f}, floor(vT/(F 2a_qs)) = {analytic}, stepped {stepped}; "
         f"q fix {on['tribo[2]']:.15e} C, analytic {q_expected:.15e} C; plain collision q "
         f"{plain['tribo[2]']:.15e} C vs q_inf g_imp {q_inf * g_imp:.15e} C"
     )
     assert analytic >= 10
-    assert on["tribo[8]"] == analytic == stepped
+    assert on[WALL_RENEW] == analytic == stepped
     assert on["tribo[3]"] == k  # renewals + the separation
     # every transfer (the renewals and the separation after them) with the quasi-static area
     assert on["tribo[2]"] == pytest.approx(q_expected, rel=1e-12)
     assert on["tribo[5]"] == pytest.approx(g_qs, rel=1e-12)
     # no renewal: one plain collision, impact-corrected
-    assert plain["tribo[8]"] == 0 and plain["tribo[3]"] == 1
+    assert plain[WALL_RENEW] == 0 and plain["tribo[3]"] == 1
     assert plain["tribo[2]"] == pytest.approx(q_inf * g_imp, rel=1e-12)
     assert plain["tribo[5]"] == pytest.approx(g_imp, rel=1e-12)
 
@@ -501,18 +507,18 @@ def test_hybrid_with_renewal_restarts_on_two_ranks_like_the_continuous_run(tmp_p
     )
     res2 = run_deck(deck, nprocs=2)
     atoms = read_last_dump(np2 / "post")
-    last_ref = [r for r in thermo_rows(res.stdout) if "tribo[8]" in r][-1]
-    last = [r for r in thermo_rows(res2.stdout) if "tribo[8]" in r][-1]
+    last_ref = [r for r in thermo_rows(res.stdout) if WALL_RENEW in r][-1]
+    last = [r for r in thermo_rows(res2.stdout) if WALL_RENEW in r][-1]
     q_ref, q = _array(ref, "f_tribo[1]"), _array(atoms, "f_tribo[1]")
     dq = np.abs(q - q_ref).max() / np.abs(q_ref).max()
     print(
         f"hybrid + renewal, restart on 2 ranks vs continuous: max |dq|/max|q| = {dq:.2e}, "
-        f"wall renewals {last_ref['tribo[8]']:.0f}, pair renewals {last_ref['tribo[9]']:.0f}"
+        f"wall renewals {last_ref[WALL_RENEW]:.0f}, pair renewals {last_ref[PAIR_RENEW]:.0f}"
     )
-    assert last_ref["tribo[8]"] > 0
+    assert last_ref[WALL_RENEW] > 0
     assert sorted(ref) == sorted(atoms)
     for column in ("f_tribo[2]", "f_tribo[3]"):
         assert np.array_equal(_array(atoms, column), _array(ref, column))
     assert dq <= 1e-12
-    for key in ("tribo[3]", "tribo[4]", "tribo[8]", "tribo[9]"):
+    for key in ("tribo[3]", "tribo[4]", WALL_RENEW, PAIR_RENEW):
         assert last[key] == last_ref[key], key

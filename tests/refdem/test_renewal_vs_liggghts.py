@@ -4,7 +4,7 @@ Same scenes and tolerances as test_vs_liggghts.py: the reference starts from LIG
 first dump and both codes integrate the same equations, so trajectories agree to
 round-off; the per-sphere collision counts (renewals included) must be identical at
 every dump and the charges agree to 1e-9 relative. The renewal counts of the global
-vector ([6+M+1] wall, [6+M+2] pair) are read from the thermo output.
+vector ([7] wall, [8] pair, for any number of meshes) are read from the thermo output.
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ from liggghts_scenes import (
 )
 
 from tribodem.refdem import Simulation
+from tribodem.tribo_columns import RENEWAL_FIELDS, global_column, global_size
 
 pytestmark = pytest.mark.liggghts
 
@@ -52,10 +53,9 @@ def _both(setup: Setup, tmp_path, driver):
     run_deck(deck, workdir=tmp_path, driver=driver)
     dumps = read_dumps(tmp_path / "post")
     log = read_thermo(tmp_path / "log.liggghts")
-    nmesh = 0 if setup.wall_triangles is None else 1
     thermo = {}
-    for k in (7 + nmesh, 8 + nmesh) if setup.rolling_renewal else ():
-        st, val = log.series(f"f_tribo[{k}]")
+    for name in RENEWAL_FIELDS if setup.rolling_renewal else ():
+        st, val = log.series(global_column(name))
         for s, v in zip(st, val, strict=True):
             thermo.setdefault(int(s), []).append(float(v))
     steps = sorted(dumps)
@@ -78,13 +78,14 @@ def _compare(dumps, thermo, ref, nmesh: int, xtol: float = 1e-9, qtol: float = 1
             f"step {step}: |dx|/r = {np.abs(x - lig[:, 3:6]).max() / R:.2e}, "
             f"|dq|/q = {np.abs(q - lig[:, 10]).max() / scale:.2e}, wall "
             f"{nwall.sum():.0f} / {lig[:, 11].sum():.0f}, pair {npair.sum():.0f} / "
-            f"{lig[:, 12].sum():.0f}, renewals {gv[6 + nmesh :]} / {thermo.get(step)}"
+            f"{lig[:, 12].sum():.0f}, renewals {gv[6:8]} / {thermo.get(step)}"
         )
         assert np.abs(x - lig[:, 3:6]).max() < xtol * R, step
         assert np.array_equal(nwall, lig[:, 11]), step
         assert np.array_equal(npair, lig[:, 12]), step
         assert np.allclose(q, lig[:, 10], rtol=qtol, atol=qtol * scale), step
-        assert gv[6 + nmesh :] == thermo[step], step
+        assert gv[6:8] == thermo[step], step  # f_tribo[7], f_tribo[8]
+        assert len(gv) == global_size(nmesh), step
 
 
 def _dumbbell() -> tuple[np.ndarray, float, tuple[float, float, float]]:

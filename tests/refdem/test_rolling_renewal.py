@@ -19,6 +19,7 @@ from tribodem.refdem import BodyTemplate, ChargeModel, Material, Scene, Simulati
 from tribodem.refdem.builders import plane_wall, sphere_template
 from tribodem.refdem.charging import ChargeTracker
 from tribodem.refdem.rigid import quat_to_matrix
+from tribodem.tribo_columns import GLOBAL_INDEX, MESH_CHARGE_OFFSET, global_size
 
 PHI_P, PHI_W = 4.52, 4.70
 GAP_W, GAP_P, XI = 130e-9, 260e-9, 2.0
@@ -104,9 +105,11 @@ def test_sphere_rolling_on_a_plate_renews_every_F_contact_diameters(factor):
     assert tr.q[0] == pytest.approx(q_inf * (1.0 - (1.0 - g) ** k), rel=1e-12)
     assert tr.wall_charge[0] == pytest.approx(-tr.q[0], rel=1e-14)
     assert tr.gain_max == pytest.approx(g, rel=1e-14)
-    gv = tr.global_vector()
-    assert gv[2] == k and gv[6] == tr.wall_charge[0]  # [7] = charge of mesh 1
-    assert gv[7] == expected and gv[8] == 0.0  # wall, pair renewals
+    gv = tr.global_vector()  # f_tribo[k] = gv[k - 1], names of tribodem.tribo_columns
+    assert gv[GLOBAL_INDEX["wall_collisions"] - 1] == k
+    assert gv[MESH_CHARGE_OFFSET + 1 - 1] == tr.wall_charge[0]  # f_tribo[9]: mesh 1
+    assert gv[6] == expected and gv[7] == 0.0  # f_tribo[7], [8]: wall, pair renewals
+    assert len(gv) == global_size(1)
 
 
 def test_sphere_sliding_without_rotation_never_renews():
@@ -250,7 +253,7 @@ def test_two_spheres_rolling_on_each_other_renew_with_the_larger_travel():
     qi, qj = charges(k)
     assert tr.q == pytest.approx([qi, qj, 0.0], rel=1e-12, abs=1e-12 * abs(q0).max())
     assert tr.q.sum() == pytest.approx(q0.sum(), rel=1e-13)
-    assert tr.global_vector()[6:] == [0.0, float(k - 1)]  # no meshes: wall, pair renewals
+    assert tr.global_vector()[6:] == [0.0, float(k - 1)]  # f_tribo[7], [8]: renewals
 
 
 def _box_of_clumps(factor: float, stiffness: str = "none") -> Simulation:

@@ -45,6 +45,10 @@ def test_reference_run_directory_serves_the_analysis(tmp_path, capsys, renewal):
     data = RunData(run)
     frames = list(data.frames())
     assert frames[0].step == res.charge_start_step and frames[-1].step == res.end_step
+    # one instant per row: the charge starts on a dump step, every dump has a thermo row
+    assert res.charge_start_step % manifest["dump_steps"] == 0
+    steps = np.array([f.step for f in frames])
+    assert np.isin(steps, data.thermo_series("wall_charge")[0]).all()
     last = frames[-1]
     assert last.q.shape == (12,)
     # thermo: particle charge equals the dumped sum, the wall holds the opposite charge
@@ -60,17 +64,22 @@ def test_reference_run_directory_serves_the_analysis(tmp_path, capsys, renewal):
     assert np.all(last.q <= q_inf * (1 + 1e-9))
     assert math.isfinite(float(last.q.sum()))
     # collision counts: the dumped per-sphere wall collisions sum to thermo f_tribo[3];
-    # with rolling renewal the deck's renewal columns f_tribo[8], f_tribo[9] follow
+    # with rolling renewal the deck's renewal columns f_tribo[7], f_tribo[8] follow
     from tribodem.analysis.dump import iter_dump_frames
     from tribodem.analysis.thermo import read_thermo
 
     log = read_thermo(run / "log.liggghts")
-    n_wall = log.series("f_tribo[3]")[1][-1]
+    cols = manifest["thermo_columns"]
+    n_wall = log.series(cols["wall_collisions"])[1][-1]
     dumped = next(iter(iter_dump_frames([run / "post" / f"dump.{res.end_step}.txt"])))
-    assert n_wall == dumped["f_tribo[2]"].sum() > 0
-    assert log.has("f_tribo[8]") == (renewal > 0) == log.has("f_tribo[9]")
+    assert n_wall == dumped[manifest["dump_columns"]["wall_collisions"]].sum() > 0
+    assert ("wall_renewals" in cols) == (renewal > 0) == ("pair_renewals" in cols)
+    assert log.has("f_tribo[7]") == (renewal > 0) == log.has("f_tribo[8]")
     if renewal > 0:
-        renew_wall = log.series("f_tribo[8]")[1][-1]
+        assert (cols["wall_renewals"], cols["pair_renewals"]) == ("f_tribo[7]", "f_tribo[8]")
+        renew_wall = log.series(cols["wall_renewals"])[1][-1]
         assert 0 < renew_wall <= n_wall  # settled spheres roll on the turning drum
-        assert log.series("f_tribo[9]")[1][-1] <= log.series("f_tribo[4]")[1][-1]
+        assert (
+            log.series(cols["pair_renewals"])[1][-1] <= log.series(cols["pair_collisions"])[1][-1]
+        )
     capsys.readouterr()

@@ -17,9 +17,10 @@ import numpy as np
 
 from tribodem import __version__
 from tribodem.case.resolve import ResolvedCase
-from tribodem.constants import GRAVITY
+from tribodem.constants import DUMP_COLUMNS, GRAVITY
 from tribodem.resources import templates_dir
 from tribodem.spheretree.export import inertia6
+from tribodem.tribo_columns import drum_thermo_keywords
 
 __all__ = ["DECK_NAME", "TEMPLATE_DIR", "deck_context", "num", "prime_seeds", "render_deck"]
 
@@ -141,12 +142,12 @@ def deck_context(
         "box": [-hx, hx, -hr, hr, -hr, hr],
         "drum_stl": DRUM_STL,
         "omega": drum.omega,
-        "rpm": drum.rpm,
         # drum.motion "rotate" at rpm > 0: fix move/mesh rotate with period 60/rpm s
         # (a drum at rest has no move/mesh: a period must be finite)
         "move_mesh": drum.motion == "rotate" and drum.rpm > 0.0,
         "surface_velocity": drum.motion == "surface",
         "period": drum.period if drum.rpm > 0.0 else 0.0,
+        "rpm": drum.rpm,
         "kinds": kinds,
         "ntry": NTRY,
         "any_single": any(k["single"] for k in kinds),
@@ -171,6 +172,9 @@ def deck_context(
         "gain_cap": gain_cap,
         # 0: the keyword is left out (decks of cases without renewal stay as they were)
         "rolling_renewal": c.charge.rolling_renewal,
+        # output names of fix tribocharge, from tribodem.tribo_columns
+        "thermo_keywords": drum_thermo_keywords(renewal=c.charge.rolling_renewal > 0),
+        "dump_columns": list(DUMP_COLUMNS),
         "dump_steps": res.dump_steps,
         "restart_steps": res.restart_steps,
         "rotate_steps": res.rotate_steps,

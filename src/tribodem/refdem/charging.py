@@ -1,9 +1,10 @@
 """Per-primary-sphere condenser charging, with the semantics of ``fix tribocharge``.
 
-SPEC §4: per collision (first touch to separation) of primary sphere i with a
-surface j the largest Hertz contact area S_m = π R* δ (times the optional
-stiffness correction) is tracked; at separation i gains Δq = k_s S_m ΔV and j
-loses it. As in the LIGGGHTS fix (``liggghts_plugin/src/fix_tribocharge.cpp``):
+The condenser model (docs/fix_tribocharge.md): per collision (first touch to
+separation) of primary sphere i with a surface j the largest Hertz contact area
+S_m = π R* δ (times the optional stiffness correction) is tracked; at separation
+i gains Δq = k_s S_m ΔV and j loses it. As in the LIGGGHTS fix
+(``liggghts_plugin/src/fix_tribocharge.cpp``):
 
 - one wall collision per (sphere, mesh): the overlap is the largest over the
   triangles the sphere touches, the collision ends in the first step with no
@@ -28,7 +29,11 @@ and dn = n(now) - n(previous step),
 
 when L >= F 2a, a = √(S/π) with S the current (corrected) contact area, the
 charge moves exactly as at a separation with the S_m since the contact began
-or the last renewal, counts as one collision, and S_m := S, L := 0. F = 0:
+or the last renewal, counts as one collision, and S_m := S, L := 0. A step in which
+the contact has no normal (a wall contact whose overlap-weighted facet normals cancel,
+e.g. a sphere centred between opposite facets: :func:`mean_wall_normal`) makes no
+rolling update: L and the stored normal are kept and no renewal is due (a contact
+without a stored normal starts at L = 0 at its next step with one). F = 0:
 none of this runs (bit-identical to the SPEC model). For a wall that is a static
 mesh with a surface angular velocity Ω_wall (LIGGGHTS ``surface_ang_vel``), ω_i is
 ω_i - Ω_wall (renewal rule, Amendment 1: its facets do not turn, so they stand for
@@ -55,7 +60,7 @@ from tribodem.physics.charge import pair_gain, pair_transfer, transfer_gain, wal
 from tribodem.refdem._vector import cross
 from tribodem.refdem.scene import ChargeModel
 
-__all__ = ["ChargeTracker", "rolled_length"]
+__all__ = ["NORMAL_CANCEL", "ChargeTracker", "mean_wall_normal", "rolled_length"]
 
 Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -66,6 +71,29 @@ def _cap_scale(gain: Array, cap: float) -> Array:
     if cap <= 0.0:
         return np.ones_like(gain)
     return np.where(gain > cap, cap / np.where(gain > 0.0, gain, 1.0), 1.0)
+
+
+NORMAL_CANCEL = 1e-10
+"""A wall contact's overlap-weighted normal sum |Σ δ_c n_c| at or below this fraction of
+Σ δ_c defines no direction (opposite facets cancel, e.g. a sphere centred in a thin slot)
+[-]; as ``NORMAL_CANCEL`` of ``fix tribocharge``."""
+
+
+def mean_wall_normal(nsum: Array, weight: Array) -> Array:
+    """Unit contact normals nsum / |nsum| (k, 3) [-] from the overlap-weighted sums
+    ``nsum`` = Σ δ_c n_c (k, 3) [m] and ``weight`` = Σ δ_c (k,) [m]; rows where the sum
+    cancels (|nsum| <= :data:`NORMAL_CANCEL` · weight, or not finite) are zero, which
+    the tracker reads as "no normal this step" (docs/refdem.md, rolling renewal)."""
+    length = np.sqrt(np.einsum("ij,ij->i", nsum, nsum))
+    ok = np.isfinite(length) & (length > NORMAL_CANCEL * weight)
+    out = np.zeros_like(nsum)
+    out[ok] = nsum[ok] / length[ok, None]
+    return out
+
+
+def _defined(normal: Array) -> NDArray[np.bool_]:
+    """Rows of ``normal`` (k, 3) that give a direction: finite and not all zero."""
+    return np.isfinite(normal).all(axis=1) & (normal != 0.0).any(axis=1)
 
 
 def rolled_length(radius: Array, dn: Array, omega: Array, n_now: Array, dt: float) -> Array:
@@ -254,6 +282,9 @@ class ChargeTracker:
                 self.pair_touched[ended] = False
         self._pair_transfer(ci[ended], cj[ended], area)
         self.pair_area[ended] = 0.0
+        if self.renewal > 0.0:  # the next collision of the pair starts afresh
+            self.pair_rolled[ended] = 0.0
+            self.pair_normal[ended] = 0.0
 
     def _factors(self, factors: tuple[Array, Array] | None, size: int) -> tuple[Array, Array]:
         """(impact, quasi-static) area factors [-]: ``factors`` under the hybrid
@@ -301,16 +332,20 @@ class ChargeTracker:
     ) -> tuple[IntArray, IntArray]:
         """Advance the rolled length of contacts ``sel`` (indices into ``running``).
 
-        Contacts with no running collision (``running`` = 0: first step) start at
-        L = 0; the others add ``travel`` [m]. Every contact stores ``normal`` as
-        its previous normal. Returns the contacts due for a renewal (L >= F 2a,
-        a = √(S/π)) as indices into ``running`` and into ``sel``.
+        Contacts with no running collision (``running`` = 0: first step) or no stored
+        normal yet start at L = 0; the others add ``travel`` [m]. Every contact stores
+        ``normal`` as its previous normal. A contact whose ``normal`` gives no direction
+        (a zero row: the wall normals cancelled; or not finite) is left alone this step:
+        L and the stored normal are kept and it is not due (as ``fix tribocharge``).
+        Returns the contacts due for a renewal (L >= F 2a, a = √(S/π)) as indices into
+        ``running`` and into ``sel``.
         """
-        going = running[sel] > 0.0
+        valid = _defined(normal)
+        going = (running[sel] > 0.0) & (prev_normal[sel] != 0.0).any(axis=1)
         add = np.where(going, travel, 0.0)
-        rolled[sel] = np.where(going, rolled[sel] + add, 0.0)
-        prev_normal[sel] = normal
-        due = going & (rolled[sel] >= self.renewal * 2.0 * np.sqrt(area_now / math.pi))
+        rolled[sel] = np.where(valid, np.where(going, rolled[sel] + add, 0.0), rolled[sel])
+        prev_normal[sel] = np.where(valid[:, None], normal, prev_normal[sel])
+        due = valid & going & (rolled[sel] >= self.renewal * 2.0 * np.sqrt(area_now / math.pi))
         now = np.flatnonzero(due)
         return sel[now], now
 
@@ -388,6 +423,9 @@ class ChargeTracker:
         self.last_overlap[ended] = deepest[ended]
         running[ended] = 0.0
         deepest[ended] = 0.0
+        if self.renewal > 0.0:  # the next collision starts afresh
+            self.wall_rolled[mesh][ended] = 0.0
+            self.wall_normal[mesh][ended] = 0.0
 
     def _wall_transfer(self, mesh: int, s: IntArray, area: Array) -> None:
         """Move charge from ``mesh`` to spheres ``s`` (unique) with S_m ``area`` [m²]."""
@@ -419,10 +457,11 @@ class ChargeTracker:
 
     # ------------------------------------------------------------------
     def global_vector(self) -> list[float]:
-        """``f_tribo[1..8+M]`` in the order of ``fix tribocharge``: wall charge,
-        particle charge [C], wall and pair collisions (renewals included), largest
-        gain, transfers with g > 1, the charge of each of the M meshes [C], wall
-        renewals, pair renewals (each pair once) [count]."""
+        """``f_tribo[1..8+M]`` in the order of ``fix tribocharge``
+        (:mod:`tribodem.tribo_columns`): wall charge, particle charge [C], wall and pair
+        collisions (renewals included), largest gain, transfers with g > 1, wall
+        renewals, pair renewals (each pair once) [count], then the charge of each of the
+        M meshes [C]."""
         return [
             float(self.wall_charge.sum()),
             float(self.q.sum()),
@@ -430,7 +469,7 @@ class ChargeTracker:
             float(self.total_pair_collisions),
             self.gain_max,
             float(self.n_overshoot),
-            *(float(c) for c in self.wall_charge),
             float(self.total_wall_renewals),
             float(self.total_pair_renewals),
+            *(float(c) for c in self.wall_charge),
         ]

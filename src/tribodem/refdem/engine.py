@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 
 from tribodem.errors import EngineError
 from tribodem.refdem._vector import cross
-from tribodem.refdem.charging import ChargeTracker
+from tribodem.refdem.charging import ChargeTracker, mean_wall_normal
 from tribodem.refdem.contact import (
     beta_from_restitution,
     hertz_mindlin,
@@ -436,7 +436,9 @@ class Simulation:
         Σ δ_c (-e_n,c) / |Σ δ_c (-e_n,c)| over its contacts with the mesh (as
         ``fix tribocharge`` takes it over the touched facets), and its ω relative to
         the wall's surface rotation, ω - Ω_wall (:meth:`WallSet.surface_spin`: nonzero
-        only for a static mesh with a surface angular velocity).
+        only for a static mesh with a surface angular velocity). Where that sum cancels
+        (opposite facets, :func:`~tribodem.refdem.charging.mean_wall_normal`) the normal
+        is zero and the tracker makes no rolling update for the sphere this step.
         """
         assert self.tracker is not None
         for k in range(self.walls.n):
@@ -455,7 +457,7 @@ class Simulation:
                 continue
             if sk.size:
                 nsum = np.add.reduceat(-dk[:, None] * en[sel], start, axis=0)
-                normal = nsum / np.sqrt(np.einsum("ij,ij->i", nsum, nsum))[:, None]
+                normal = mean_wall_normal(nsum, np.add.reduceat(dk, start))
             else:
                 normal = np.zeros((0, 3))
             # spin relative to a static mesh's surface rotation (renewal rule, Amendment 1)

@@ -11,10 +11,13 @@ deck's two phases, and writes what the LIGGGHTS engine writes:
    charge model on, for ``rotate_steps``.
 
 Outputs: ``log.liggghts`` (thermo blocks; the rotation block has the deck's columns
-``Step Time Atoms KinEng c_vmax f_tribo[1..6] v_tcharge``, with ``f_tribo[8..9]``, the
-wall and pair renewals, before ``v_tcharge`` when ``[charge] rolling_renewal`` > 0),
+``Step Time Atoms KinEng c_vmax f_tribo[1..6] v_tcharge``, with ``f_tribo[7..8]``, the
+wall and pair renewals, before ``v_tcharge`` when ``[charge] rolling_renewal`` > 0; names
+from :mod:`tribodem.tribo_columns`),
 ``post/dump.<step>.txt`` every ``dump_steps`` (absolute step multiples, plus the first
-rotation step, as ``dump_modify first yes``), ``charge_start.txt``, ``done.txt`` and
+rotation step, as ``dump_modify first yes``, and the last; settling runs on to a multiple
+of ``dump_steps``, so the charge starts on a dump step and every dump has a thermo row),
+``charge_start.txt``, ``done.txt`` and
 ``run.json`` with ``engine = "reference"`` and ``charge_start_step``. KinEng is the
 bodies' kinetic energy (translational + rotational) [J].
 """
@@ -33,6 +36,12 @@ from tribodem.errors import CaseError
 from tribodem.refdem.case_scene import scene_from_case, scene_from_dump
 from tribodem.refdem.engine import Simulation
 from tribodem.refdem.output import ThermoLog, write_dump
+from tribodem.tribo_columns import (
+    GLOBAL_INDEX,
+    drum_thermo_fields,
+    drum_thermo_keywords,
+    log_header,
+)
 
 __all__ = ["ReferenceResult", "simulate_reference"]
 
@@ -61,10 +70,9 @@ def _thermo_row(sim: Simulation, charging: bool, charge_start: int) -> list[floa
     ke = sum(sim.kinetic_energy())
     row = [float(sim.step_count), sim.time, float(sim.nspheres), ke, sim.max_sphere_speed()]
     if charging and sim.tracker is not None:
-        gv = sim.tracker.global_vector()
-        row += gv[:6]  # the deck's thermo columns f_tribo[1..6] (+ the renewal counts)
-        if sim.tracker.renewal > 0.0:
-            row += gv[6 + sim.walls.n :]
+        gv = sim.tracker.global_vector()  # f_tribo[k] is gv[k - 1]
+        fields = drum_thermo_fields(renewal=sim.tracker.renewal > 0.0)
+        row += [gv[GLOBAL_INDEX[name] - 1] for name in fields]
         row.append((sim.step_count - charge_start) * sim.dt)
     return row
 
@@ -157,6 +165,10 @@ def simulate_reference(
                     f"(largest speed {vmax!r} m/s); rotating anyway"
                 )
                 break
+        if start_from is None:  # settle on to a dump step, as the deck: one instant per row
+            for _ in range(-sim.step_count % res.dump_steps // thermo):
+                sim.step(thermo)
+                log.row(_thermo_row(sim, False, 0))
         log.end(time.monotonic() - t_phase, sim.step_count, sim.nspheres)
 
         start = sim.step_count
@@ -167,16 +179,8 @@ def simulate_reference(
         sim.start_charging()
         end = start + res.rotate_steps
         log.line(f"tribodem: rotating from step {start} to {end} ({c.run.duration!r} s)")
-        renewals = []  # the deck prints the wall and pair renewals [6+M+1], [6+M+2] too
-        if sim.tracker is not None and sim.tracker.renewal > 0.0:
-            renewals = [f"f_tribo[{7 + sim.walls.n + k}]" for k in range(2)]
-        cols = (
-            ["Step", "Time", "Atoms", "KinEng", "c_vmax"]
-            + [f"f_tribo[{k}]" for k in range(1, 7)]
-            + renewals
-            + ["v_tcharge"]
-        )
-        log.begin(cols, start)
+        renewal = sim.tracker is not None and sim.tracker.renewal > 0.0
+        log.begin(log_header(drum_thermo_keywords(renewal)), start)  # the deck's columns
         log.row(_thermo_row(sim, True, start))
         write_dump(sim, run_dir / "post" / f"dump.{start}.txt", box)
         t_phase = time.monotonic()
