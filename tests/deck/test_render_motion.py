@@ -15,7 +15,9 @@ WALLS = "fix walls all wall/gran model hertz tangential history mesh n_meshes 1 
 
 
 def _deck(make_resolved, *overrides: str) -> str:
-    return render_deck(deck_context(make_resolved(overrides=list(overrides)), ["particles/a.spheres"]))
+    return render_deck(
+        deck_context(make_resolved(overrides=list(overrides)), ["particles/a.spheres"])
+    )
 
 
 def _sections(deck: str) -> tuple[str, str, str]:
@@ -64,3 +66,13 @@ def test_unknown_motion_is_refused_with_the_choices(make_resolved):
 
 def test_default_motion_is_rotate(make_resolved):
     assert make_resolved().case.drum.motion == "rotate"
+
+
+def test_the_cost_estimate_charges_the_turning_mesh(make_resolved):
+    from tribodem.deck.cost import ATOM_COST, ROTATING_MESH_FACTOR, STEP_OVERHEAD, estimate_seconds
+
+    rot, srf = make_resolved(), make_resolved(overrides=["drum.motion=surface"])
+    per_step = STEP_OVERHEAD + ATOM_COST * rot.natoms
+    extra = (ROTATING_MESH_FACTOR - 1.0) * rot.rotate_steps * per_step
+    assert estimate_seconds(rot) - estimate_seconds(srf) == pytest.approx(extra, rel=1e-12)
+    assert ROTATING_MESH_FACTOR > 1.0
