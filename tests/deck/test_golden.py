@@ -28,7 +28,7 @@ def _render(tmp_path: Path, motion: str = "surface") -> str:
     mesh = trimesh.creation.icosphere(subdivisions=2, radius=1.0)
     mesh.apply_scale((1.2e-4, 1.0e-4, 0.8e-4))
     mesh.export(tmp_path / "ellipsoid.stl")
-    text = """[case]
+    text = f"""[case]
 name = "golden"
 seed = 7
 [[particles]]
