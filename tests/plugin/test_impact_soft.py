@@ -8,7 +8,7 @@ import math
 import pytest
 
 from tribodem.cli import main
-from tribodem.impact import _deck_context, parse_overrides, render_impact_deck
+from tribodem.impact import impact_deck_context, parse_overrides, plan_impacts, render_impact_deck
 
 DIAMETER = 4e-4  # [m]
 VELOCITY = 1.0  # [m/s]
@@ -18,7 +18,8 @@ SOFT = ["youngs_particle=1e6", "k_s=1e-4"]
 
 
 def _deck(overrides: list[str]) -> str:
-    return render_impact_deck(_deck_context(DIAMETER, VELOCITY, 1, 1.0, parse_overrides(overrides)))
+    plan = plan_impacts(DIAMETER, VELOCITY, params=parse_overrides(overrides))
+    return render_impact_deck(impact_deck_context(plan))
 
 
 def _lines(deck: str, word: str) -> list[str]:
