@@ -79,8 +79,10 @@ def test_settles_on_the_criterion_then_charges(make_resolved, tmp_path):
     assert manifest["charge_start_step"] == start == out.charge_start_step
     assert manifest["status"] == "complete"
     assert out.end_step == start + res.rotate_steps
-    # the settling checks ran every settle_check_steps from the end of insertion
-    assert start == res.settle_check_steps * (1 + len(checks))
+    # the settling checks ran every settle_check_steps from the end of insertion, then the
+    # bed settled on to the next multiple of the dump interval (one instant per row)
+    settled = res.settle_check_steps * (1 + len(checks))
+    assert start == -(-settled // res.dump_steps) * res.dump_steps
     dumps = sorted((run / "post").glob("dump.*.txt"), key=lambda p: int(p.name.split(".")[1]))
     step0, cols, data = _dump(dumps[0])
     assert step0 == start and cols == DUMP_COLUMNS and len(data) == 12 * 4

@@ -255,7 +255,7 @@ def _launch(
     launched = time.time()
     try:
         with (
-            open(run_dir / STDOUT_NAME, mode, encoding="utf-8") as out,
+            open(run_dir / STDOUT_NAME, mode, buffering=1, encoding="utf-8") as out,
             subprocess.Popen(
                 cmd,
                 cwd=run_dir,
