@@ -58,3 +58,56 @@ def test_blocks_rows_and_series(tmp_path):
 def test_missing_log(tmp_path):
     with pytest.raises(DumpError, match="log not found"):
         read_thermo(tmp_path / "log.liggghts")
+
+
+# A run killed after step 600 and resumed from its restart at step 400 (`tribodem simulate
+# --resume` appends to the log): the abandoned rows 500-600 differ from the continued ones;
+# then killed again before step 800 and resumed from 700.
+RESUMED = """Step Time Atoms tribo[1] tribo[2]
+     300   0.003  320   -1e-12 1e-12
+     400   0.004  320   -2e-12 2e-12
+     500   0.005  320   -9e-12 9e-12
+     600   0.006  320   -9e-12 9e-12
+     7
+Reading restart file ...
+Step Time Atoms tribo[1] tribo[2]
+     400   0      320   -2e-12 2e-12
+     500   0.001  320   -3e-12 3e-12
+     600   0.002  320   -4e-12 4e-12
+     700   0.003  320   -5e-12 5e-12
+     800   0.004  320   -8e-12 8e-12
+Step Time Atoms tribo[1] tribo[2]
+     700   0      320   -5e-12 5e-12
+     800   0.001  320   -6e-12 6e-12
+Loop time of 1.0 on 1 procs for 100 steps with 320 atoms
+"""
+
+
+def test_resumed_rows_replace_the_abandoned_ones(tmp_path):
+    path = tmp_path / "log.liggghts"
+    path.write_text(RESUMED)
+    log = read_thermo(path)
+    assert [b.data.shape[0] for b in log.blocks] == [4, 5, 2]
+    assert log.superseded_from("f_tribo[1]") == [400, 700, np.inf]
+    steps, wall = log.series("f_tribo[1]")
+    np.testing.assert_array_equal(steps, [300, 400, 500, 600, 700, 800])
+    np.testing.assert_array_equal(wall, -1e-12 * np.arange(1, 7))
+    _, part = log.series("f_tribo[2]")
+    np.testing.assert_array_equal(part, -wall)
+
+
+def test_synthetic_resumed_run_has_one_instant_per_row(tmp_path, rng):
+    from tribodem.analysis.pipeline import analyse_run
+    from tribodem.analysis.synthetic import write_synthetic_run
+
+    run = write_synthetic_run(tmp_path / "r", rng, n_frames=12, resumed_at=7)
+    text = (run.run_dir / "log.liggghts").read_text()
+    assert text.count(f"\n{int(run.log_steps[9]):8d} ") == 2  # a repeated, abandoned row
+    log = read_thermo(run.run_dir / "log.liggghts")
+    steps, wall = log.series("f_tribo[1]")
+    np.testing.assert_array_equal(steps, run.log_steps)
+    np.testing.assert_allclose(wall, run.wall_charge, rtol=1e-8)  # 9 digits in the log
+    ts = analyse_run(run.run_dir, figures=False).timeseries.results
+    np.testing.assert_array_equal(ts.step, run.steps)
+    q = ts.particle_charge
+    assert np.all(np.abs(q + ts.wall_charge) <= 1e-8 * np.abs(q))

@@ -204,11 +204,13 @@ def analyse_run(
     out.mkdir(exist_ok=True)
     files: list[Path] = []
 
-    def save_csv(df: pd.DataFrame, name: str) -> None:
-        df.to_csv(out / name, index=False, float_format="%.9g")
+    def save_csv(df: pd.DataFrame, name: str, float_format: str = "%.9g") -> None:
+        df.to_csv(out / name, index=False, float_format=float_format)
         files.append(out / name)
 
-    save_csv(r.table, "timeseries.csv")
+    # 12 digits: particle_charge (dump, 10 digits per sphere) and wall_charge (thermo, 16)
+    # of one row cancel to ~1e-10 of the charge; 9 digits would round that away unevenly
+    save_csv(r.table, "timeseries.csv", "%.12g")
     save_csv(maps.grid_table(), "polar_grid.csv")
     save_csv(maps.cells_table(), "polar_maps.csv")
     save_csv(maps.radial_table(), "radial_profile.csv")

@@ -98,6 +98,7 @@ def write_synthetic_run(
     settle_frames: int = 2,
     case_name: str = "synthetic",
     overshoots: int = 0,
+    resumed_at: int | None = None,
 ) -> SyntheticRun:
     """Write a synthetic run directory.
 
@@ -118,9 +119,16 @@ def write_synthetic_run(
     overshoots : int
         Transfers with gain g > 1 the log's ``f_tribo[6]`` counter reaches at the end
         (it rises linearly from 0 at the charge start).
+    resumed_at : int, optional
+        Log row (index into ``log_steps``) of a restart the run was resumed from: the log
+        then holds a killed segment whose rows after that one are off by 10 % (an
+        abandoned trajectory, its last row cut short), followed by the resumed run from
+        that row on with the true values (``wall_charge``), as ``tribodem simulate
+        --resume`` appends it.
 
-    The manifest records ``dump_steps`` (the stride) and ``thermo_steps`` (half of it), as
-    ``tribodem deck`` does.
+    The manifest records ``dump_steps`` (the stride) and ``thermo_steps`` (half of it when
+    the stride is even, else the stride: every dump step has a thermo row), as ``tribodem
+    deck`` does.
     """
     run_dir = Path(run_dir)
     (run_dir / "post").mkdir(parents=True, exist_ok=True)
@@ -180,6 +188,7 @@ def write_synthetic_run(
         sigma * area * n_particles,
         n_atoms,
         overshoots,
+        resumed_at,
     )
     manifest = {
         "case_name": case_name,
@@ -221,7 +230,7 @@ def write_synthetic_run(
         "charge": {"k_s": 0.02, "gap_wall": 130e-9, "gap_particle": 260e-9, "image_factor": 2.0},
     }
     manifest["dump_steps"] = int(stride)
-    manifest["thermo_steps"] = max(1, int(stride) // 2)
+    manifest["thermo_steps"] = _thermo_stride(int(stride))
     manifest["thermo_columns"]["overshoots"] = OVERSHOOT_COLUMN  # type: ignore[index]
     (run_dir / "run.json").write_text(json.dumps(manifest, indent=2))
     return SyntheticRun(run_dir, times, steps, sigma, charges, pos, area, mass, log_steps, wall)
@@ -244,6 +253,11 @@ def _bed_positions(rng: np.random.Generator, n: int, nsph: int, radius: float) -
     return pos
 
 
+def _thermo_stride(stride: int) -> int:
+    """Thermo rows every half dump stride when it is even, else every stride."""
+    return stride // 2 if stride % 2 == 0 else stride
+
+
 def _write_log(
     path: Path,
     steps: np.ndarray,
@@ -253,9 +267,11 @@ def _write_log(
     particle_q: np.ndarray,
     natoms: int,
     overshoots: int = 0,
+    resumed_at: int | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """A LIGGGHTS-like log: a settling run, then the charging run sampled at half stride
-    (wall charge, particle charge and the overshoot counter)."""
+    (wall charge, particle charge and the overshoot counter); with ``resumed_at``, a killed
+    segment and the resumed run (see :func:`write_synthetic_run`)."""
     lines = [
         "LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0)",
         "units si",
@@ -272,14 +288,26 @@ def _write_log(
         + " ",
     ]
     lines[-1] += f"  {OVERSHOOT_COLUMN} "
-    half = max(1, stride // 2)
+    half = _thermo_stride(stride)
     log_steps = np.arange(start, steps[-1] + 1, half)
     span = max(int(steps[-1]) - start, 1)
     count = np.rint(overshoots * (log_steps - start) / span).astype(np.int64)
     pq = np.interp(log_steps, steps, particle_q)
     wall = -pq
-    for k, (s, w, p, n) in enumerate(zip(log_steps, wall, pq, count, strict=True)):
-        lines.append(f"{s:8d} {s * dt:10.6g} {natoms:8d} {w:.9g} {p:.9g} {n} ")
+    header = lines[-1]
+
+    def row(k: int, off: float = 1.0) -> str:
+        s, w, q = log_steps[k], wall[k] * off, pq[k] * off
+        return f"{s:8d} {s * dt:10.6g} {natoms:8d} {w:.9g} {q:.9g} {count[k]} "
+
+    if resumed_at is not None:
+        kill = min(resumed_at + 4, len(log_steps) - 1)
+        lines += [row(k) for k in range(resumed_at + 1)]
+        lines += [row(k, 1.1) for k in range(resumed_at + 1, kill)]
+        lines.append(row(kill, 1.1)[:20])  # the row being written when the run was killed
+        lines += [f"Reading restart file ... (step {log_steps[resumed_at]})", "", header]
+    for k in range(resumed_at or 0, len(log_steps)):
+        lines.append(row(k))
         if k == 2:
             lines.append("WARNING: fix tribocharge: transfer gain g = 1.2 > 1 (overshoot)")
     lines.append(f"Loop time of 12.0 on 1 procs for {steps[-1] - start} steps with {natoms} atoms")

@@ -95,11 +95,26 @@ class ThermoLog:
         """Whether some block has column ``name`` (case-insensitive)."""
         return any(b.index(name) is not None for b in self.blocks)
 
+    def superseded_from(self, name: str | None = None, step_name: str = "Step") -> list[float]:
+        """Per block, the step from which its rows are superseded by a later block: the
+        smallest first step of the later blocks with rows (and with column ``name``, if
+        given); inf for none."""
+        cut, out = np.inf, []
+        for b in reversed(self.blocks):
+            out.append(cut)
+            s = b.index(step_name)
+            if s is not None and b.data.shape[0] and (name is None or b.index(name) is not None):
+                cut = min(cut, float(b.data[0, s]))
+        return out[::-1]
+
     def series(self, name: str, step_name: str = "Step") -> tuple[np.ndarray, np.ndarray]:
         """Return ``(steps, values)`` of column ``name`` over all blocks that have it.
 
-        Rows are sorted by step; a step printed twice (the last row of one run and the
-        first of the next) keeps its first occurrence.
+        Rows are sorted by step. A block with this column that starts at step s supersedes
+        every row of the blocks before it at steps >= s (:meth:`superseded_from`): the
+        first row of a ``run`` repeats the last of the one before, and a resumed run (log
+        appended to) starts again at its restart step, so the continued trajectory's rows
+        win over the abandoned ones of the killed run.
 
         Raises
         ------
@@ -107,12 +122,14 @@ class ThermoLog:
             If no block has the column.
         """
         steps, vals = [], []
-        for b in self.blocks:
+        cutoffs = self.superseded_from(name, step_name)
+        for b, cut in zip(self.blocks, cutoffs, strict=True):
             i, s = b.index(name), b.index(step_name)
             if i is None or s is None:
                 continue
-            steps.append(b.data[:, s])
-            vals.append(b.data[:, i])
+            keep = b.data[:, s] < cut
+            steps.append(b.data[keep, s])
+            vals.append(b.data[keep, i])
         if not steps:
             have = sorted({c for b in self.blocks for c in b.columns})
             raise DumpError(
