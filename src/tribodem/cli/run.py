@@ -22,7 +22,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         metavar="RUN",
         help="run directory (default: runs/<case name>)",
     )
-    p.add_argument("--np", type=int, default=1, dest="nprocs", metavar="N", help="MPI ranks (1)")
+    from tribodem.cli.simulate import add_rank_arguments
+
+    add_rank_arguments(p)
     p.add_argument("--quiet", action="store_true", help="no progress lines and no advice warnings")
     p.add_argument(
         "--engine",
@@ -39,13 +41,15 @@ def handler(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from tribodem.cli.deck import case_overrides, render_case
-    from tribodem.cli.simulate import run_simulation
+    from tribodem.cli.simulate import check_np, run_simulation
 
     if args.output is None:
         from tribodem.case import load_case
 
         name = load_case(args.case, overrides=case_overrides(args)).name
         args.output = str(Path("runs") / name)  # created by render_case, parents included
+    if getattr(args, "engine", "liggghts") != "reference":
+        check_np(args.nprocs, args.oversubscribe, warn=False)  # before rendering anything
     render_case(args, args.output, max(args.nprocs, 1))
     if getattr(args, "engine", "liggghts") == "reference":
         from tribodem.refdem.run import simulate_reference
@@ -56,7 +60,13 @@ def handler(args: argparse.Namespace) -> int:
             f"{r.charge_start_step} to {r.end_step}, {r.wall_time:.1f} s wall time"
         )
     else:
-        run_simulation(args.output, args.nprocs, resume=False, quiet=args.quiet)
+        run_simulation(
+            args.output,
+            args.nprocs,
+            resume=False,
+            quiet=args.quiet,
+            oversubscribe=args.oversubscribe,
+        )
     if importlib.util.find_spec("tribodem.cli.analyse") is None:
         print(f"tribodem run: analysis not available; the run is in {args.output}")
         return 0
