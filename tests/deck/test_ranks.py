@@ -16,6 +16,13 @@ from tribodem.errors import EngineError
 @pytest.fixture
 def two_cores(monkeypatch):
     monkeypatch.setattr(engine_run.os, "sched_getaffinity", lambda pid: {0, 1}, raising=False)
+    monkeypatch.delenv("SLURM_NTASKS", raising=False)
+
+
+def test_a_slurm_allocation_counts_its_tasks(two_cores, monkeypatch):
+    monkeypatch.setenv("SLURM_NTASKS", "64")  # e.g. two nodes of 32 cores
+    assert engine_run.available_cores() == 64
+    assert engine_run.check_ranks(64) is None
 
 
 def test_ranks_above_the_cores_need_oversubscribe(two_cores):

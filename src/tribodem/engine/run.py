@@ -65,11 +65,14 @@ def liggghts_errors(text: str) -> list[str]:
 
 
 def available_cores() -> int:
-    """Cores this process may run on (``os.sched_getaffinity``; ``os.cpu_count`` elsewhere)."""
+    """Cores this process may run on (``os.sched_getaffinity``; ``os.cpu_count`` elsewhere),
+    or the tasks of a SLURM allocation (``$SLURM_NTASKS``, which may span nodes) if more."""
     try:
-        return len(os.sched_getaffinity(0))
+        local = len(os.sched_getaffinity(0))
     except AttributeError:  # pragma: no cover - not Linux
-        return os.cpu_count() or 1
+        local = os.cpu_count() or 1
+    tasks = os.environ.get("SLURM_NTASKS", "")
+    return max(local, int(tasks)) if tasks.isdigit() else local
 
 
 def check_ranks(nprocs: int, oversubscribe: bool = False, hint: str = "lower --np") -> str | None:
