@@ -34,6 +34,8 @@ COMMANDS: list[str] = [
     "run",
     "spheres",
     "advise",
+    "estimate",
+    "sweep",
 ]
 """Subcommand modules, in the order ``--help`` lists them."""
 

@@ -1,53 +1,201 @@
-"""Rough wall-time estimate of a run, from costs measured on this (shared, 2-core) machine.
+"""Cost of a run: steps, memory, wall time and core-hours, from costs measured on this machine.
 
-One rank, fix tribocharge on, a step costs about ``STEP_OVERHEAD + ATOM_COST · N`` seconds
-for N primary spheres (the fixed part is mesh and multisphere bookkeeping). Measured here
-while other jobs shared the machine (load 5-8 on 2 cores): 2,400 spheres of
-pei2015-dmax-I, 10,000 rotation steps from the settled bed, 1.08 ms/step (CPU time);
-cases/quick.toml, 320 spheres, 637,774 steps in 200 s, 0.31 ms/step. On a quiet machine
-LIGGGHTS-NOTES has 0.47 ms/step at 2,400 spheres (with the first fix prototype), about
-half. A dense bed of large spheres (pei2015-sphere) ran at 0.54 ms/step for 300 spheres,
-twice the model. Two ranks were 1.4× faster at 2,400 spheres on a quiet machine
-(LIGGGHTS-NOTES) but slower than one on the shared machine, so extra ranks only divide the
-per-sphere part, with that efficiency. Settling is not known in advance: its simulated time
-is taken as :data:`SETTLE_GUESS` (at most ``run.settle_max_time``). Those costs are of the
-static drum mesh (``[drum] motion = "surface"``); a turning mesh (``"rotate"``) makes the
-rotation steps :data:`ROTATING_MESH_FACTOR` times dearer (docs/fix_tribocharge.md, Drum
-motion: 1.58-1.72× for 320 spheres, 1.30-1.67× for 2,400, one bed each).
+Single rank. With fix tribocharge on, a step costs about ``STEP_OVERHEAD + ATOM_COST · N``
+seconds for N primary spheres (the fixed part is mesh and multisphere bookkeeping). These
+constants were measured here while other jobs shared the 2-core machine (load 5-8):
+2,400 spheres of pei2015-dmax-I, 10,000 rotation steps from the settled bed, 1.08 ms/step
+(CPU time); cases/quick.toml, 320 spheres, 637,774 steps in 200 s, 0.31 ms/step. A dense
+bed of large spheres (pei2015-sphere) ran at 0.54 ms/step for 300 spheres, twice the
+model. They are of the static drum mesh (``[drum] motion = "surface"``); a turning mesh
+(``"rotate"``) makes the rotation steps :data:`ROTATING_MESH_FACTOR` times dearer
+(docs/fix_tribocharge.md, Drum motion: 1.58-1.72× for 320 spheres, 1.30-1.67× for 2,400,
+one bed each). Settling is not known in advance: its simulated time is taken as
+:data:`SETTLE_GUESS` (at least the free-fall time, at most ``run.settle_max_time``).
+
+Check on a lighter load (1.7-2.4), rotating mesh, 2,003 steps from one settled bed of
+cases/pei2015-dmax-III.toml (2,400 spheres): 1.04, 1.13 and 1.66 ms/step on one rank,
+against 1.74 ms/step of this model; cases/quick.toml (320 spheres): 0.29-0.48 ms/step
+against 0.46. The model errs on the slow side by up to 1.7× on a quiet machine.
+
+Several ranks. Only the per-sphere part is divided among the P ranks, and every rank also
+works on its ghost atoms (copies of its neighbours' spheres within the cut-off)::
+
+    t_P = STEP_OVERHEAD + ATOM_COST · n · (1 + GHOST_COST · g_P(n)),   n = N / P,
+    g_P(n) = GHOST_FACE · faces(P) · n^(-1/3),   faces(P) = min(6, log2 P),
+
+g_P is the ghost-shell volume of a subdomain against its bulk (ghosts per owned sphere;
+a subdomain of n spheres has side ∝ n^(1/3), and P ranks cut it on ``faces(P)`` faces, 6
+for a 3-D grid), and E(P) = t_1 / (P t_P) the parallel efficiency. Measured here
+(``python benchmarks/bench_rank_efficiency.py cases/pei2015-dmax-III.toml --steps 2000
+--repeat 3``, 2,003 rotation steps from one settled restart, resumed at 1 and 2 ranks
+alternately, LIGGGHTS' ``Loop time``, load 1.7-2.4): 1.044 ms/step on one rank, 0.623
+ms/step on two (best of 3 each), speed-up 1.68, **E(2) = 0.84** (:data:`PARALLEL_EFFICIENCY`);
+207 ghost atoms per rank at 1,200 owned (g = 0.173, hence :data:`GHOST_FACE`), and
+:data:`GHOST_COST` makes the model give that E(2). The other 2-rank runs, with a third
+process on a core, took 2-7 ms/step: two ranks need two free cores. The quick case
+(320 spheres, 160 per rank, 34 ghosts) ran slower on two ranks than on one (0.61 against
+0.29 ms/step, best of 3), where the model says E(2) = 0.62: below a few hundred spheres
+per rank a shared machine's latency, not modelled, dominates. Beyond 2 ranks the model
+is a projection: the undivided STEP_OVERHEAD bounds the speed-up (Amdahl) and the ghost
+term grows as n^(-1/3); it assumes a processor grid that spreads the bed evenly (the atom
+imbalance of a bed in the lower half of the drum is not in it).
+
+Memory per rank: ``MEMORY_BASE + MEMORY_PER_ATOM · n (1 + g_P(n))`` [bytes], from the
+peak resident size (VmHWM) of liggghts-tribo here: 51.0 MB at 2,400 spheres and 46.6 MB
+at 320 (one rank), 47.1 and 44.5 MB per rank at two.
 """
 
 from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from typing import Any
 
 from tribodem.case.resolve import ResolvedCase
 
 __all__ = [
     "ATOM_COST",
+    "GHOST_COST",
+    "GHOST_FACE",
+    "MEMORY_BASE",
+    "MEMORY_PER_ATOM",
     "PARALLEL_EFFICIENCY",
     "ROTATING_MESH_FACTOR",
     "SETTLE_GUESS",
     "STEP_OVERHEAD",
+    "CostEstimate",
+    "estimate",
     "estimate_seconds",
+    "ghost_ratio",
+    "step_seconds",
+    "useful_ranks",
 ]
 
 STEP_OVERHEAD = 1.5e-4
 """Fixed cost of one step on one rank [s] (504-triangle drum, fix multisphere)."""
 ATOM_COST = 3.9e-7
 """Cost per primary sphere per step on one rank [s]."""
-PARALLEL_EFFICIENCY = 0.7
-"""Speed-up of the per-sphere part per rank relative to ideal (1.4× at two ranks) [-]."""
-SETTLE_GUESS = 0.3
-"""Simulated settling time assumed by the estimate [s]."""
 ROTATING_MESH_FACTOR = 1.6
 """Cost of a rotation step with ``fix move/mesh`` relative to the static mesh [-]."""
+SETTLE_GUESS = 0.3
+"""Simulated settling time assumed by the estimate [s]."""
+PARALLEL_EFFICIENCY = 0.84
+"""Measured E(2) = t_1 / (2 t_2) of the 300-particle paper case (2,400 spheres) [-]."""
+GHOST_FACE = 0.1725 * 1200.0 ** (1.0 / 3.0)
+"""Ghosts per owned sphere across one cut face, times n^(1/3): 207 ghosts at 1,200 owned [-]."""
+GHOST_COST = (
+    ((STEP_OVERHEAD + ATOM_COST * 2400) / (2.0 * PARALLEL_EFFICIENCY) - STEP_OVERHEAD)
+    / (ATOM_COST * 1200)
+    - 1.0
+) / 0.1725
+"""Cost of a ghost sphere relative to an owned one, fitted to the measured E(2) [-]."""
+MEMORY_BASE = 45.9e6
+"""Resident size of one liggghts-tribo rank without particles [bytes]."""
+MEMORY_PER_ATOM = 2.1e3
+"""Resident bytes per owned or ghost sphere (atoms, neighbours, bodies, fix arrays) [bytes]."""
+
+
+def ghost_ratio(atoms_per_rank: float, nprocs: int) -> float:
+    """g_P(n) = GHOST_FACE · min(6, log2 P) · n^(-1/3): ghosts per owned sphere (0 for P = 1)."""
+    if nprocs <= 1:
+        return 0.0
+    faces = min(6.0, math.log2(nprocs))
+    return GHOST_FACE * faces / max(atoms_per_rank, 1.0) ** (1.0 / 3.0)
+
+
+def step_seconds(natoms: int, nprocs: int = 1) -> float:
+    """t_P = STEP_OVERHEAD + ATOM_COST · n (1 + GHOST_COST g_P(n)), n = N/P: one static-mesh
+    step on ``nprocs`` ranks [s]."""
+    n = natoms / nprocs
+    return STEP_OVERHEAD + ATOM_COST * n * (1.0 + GHOST_COST * ghost_ratio(n, nprocs))
+
+
+def useful_ranks(natoms: int, min_efficiency: float = 0.5, limit: int = 2**20) -> int:
+    """The largest power of two P ≤ ``limit`` at which ``natoms`` spheres still run with
+    E(P) ≥ ``min_efficiency`` (where strong scaling stops in this model; 1 if none)."""
+    t1, best, p = step_seconds(natoms, 1), 1, 2
+    while p <= limit and t1 / (p * step_seconds(natoms, p)) >= min_efficiency:
+        best, p = p, 2 * p
+    return best
+
+
+@dataclass(frozen=True)
+class CostEstimate:
+    """Estimated cost of one run on ``nprocs`` ranks (SI units; memory in bytes)."""
+
+    nprocs: int
+    timestep: float
+    """DEM timestep [s]."""
+    settle_time: float
+    """Simulated settling time assumed (:data:`SETTLE_GUESS`, clipped) [s]."""
+    settle_steps: int
+    rotate_steps: int
+    particles: int
+    spheres: int
+    atoms_per_rank: float
+    ghost_ratio: float
+    """Ghost spheres per owned sphere on a rank (:func:`ghost_ratio`) [-]."""
+    efficiency: float
+    """E(P) = t_1 / (P t_P) [-]."""
+    rotating_mesh: bool
+    seconds_per_step: float
+    """Static-mesh step on ``nprocs`` ranks [s] (rotation steps cost ROTATING_MESH_FACTOR ×)."""
+    wall_seconds: float
+    core_hours: float
+    memory_per_rank: float
+    memory_total: float
+    useful_ranks: int
+    """Most ranks (a power of two) with E ≥ 0.5 (:func:`useful_ranks`)."""
+
+    @property
+    def steps(self) -> int:
+        """Settling plus rotation steps."""
+        return self.settle_steps + self.rotate_steps
+
+    def record(self) -> dict[str, Any]:
+        """Every field, plus ``steps``, as a JSON-able dict."""
+        return {**asdict(self), "steps": self.steps}
+
+
+def estimate(res: ResolvedCase, nprocs: int = 1) -> CostEstimate:
+    """Steps, memory, wall time and core-hours of ``res`` on ``nprocs`` ranks.
+
+    wall = (settle_steps + F · rotate_steps) · t_P, F = :data:`ROTATING_MESH_FACTOR` for a
+    turning mesh (else 1), t_P from :func:`step_seconds`; core-hours = wall · P / 3600.
+    """
+    if nprocs < 1:
+        raise ValueError(f"nprocs={nprocs}: must be >= 1")
+    settle = min(max(SETTLE_GUESS, res.settle_min_time), res.case.run.settle_max_time)
+    drum = res.case.drum
+    rotating = drum.motion == "rotate" and drum.rpm > 0.0
+    turning = ROTATING_MESH_FACTOR if rotating else 1.0
+    settle_steps, rotate_steps = res.steps(settle), res.rotate_steps
+    n = res.natoms / nprocs
+    g = ghost_ratio(n, nprocs)
+    t_p = step_seconds(res.natoms, nprocs)
+    wall = (settle_steps + turning * rotate_steps) * t_p
+    per_rank = MEMORY_BASE + MEMORY_PER_ATOM * n * (1.0 + g)
+    return CostEstimate(
+        nprocs=nprocs,
+        timestep=res.timestep,
+        settle_time=settle,
+        settle_steps=settle_steps,
+        rotate_steps=rotate_steps,
+        particles=sum(k.kind.count for k in res.kinds),
+        spheres=res.natoms,
+        atoms_per_rank=n,
+        ghost_ratio=g,
+        efficiency=step_seconds(res.natoms, 1) / (nprocs * t_p),
+        rotating_mesh=rotating,
+        seconds_per_step=t_p,
+        wall_seconds=wall,
+        core_hours=wall * nprocs / 3600.0,
+        memory_per_rank=per_rank,
+        memory_total=per_rank * nprocs,
+        useful_ranks=useful_ranks(res.natoms),
+    )
 
 
 def estimate_seconds(res: ResolvedCase, nprocs: int = 1) -> float:
-    """Estimated wall time of insertion, settling and rotation [s]."""
-    settle = min(max(SETTLE_GUESS, res.settle_min_time), res.case.run.settle_max_time)
-    drum = res.case.drum
-    turning = ROTATING_MESH_FACTOR if drum.motion == "rotate" and drum.rpm > 0.0 else 1.0
-    steps = turning * res.rotate_steps + res.steps(settle)
-    per_atom = ATOM_COST * res.natoms
-    if nprocs > 1:
-        per_atom /= PARALLEL_EFFICIENCY * nprocs
-    return steps * (STEP_OVERHEAD + per_atom)
+    """Estimated wall time of insertion, settling and rotation [s] (:func:`estimate`)."""
+    return estimate(res, nprocs).wall_seconds
