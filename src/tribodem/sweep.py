@@ -449,8 +449,8 @@ def run_local(
             report(f"[{done}/{len(points)}] {pt['dir']}: {status} ({wall:.1f} s){tail}")
 
     pool = ThreadPoolExecutor(max_workers=max(1, jobs))
+    futures: dict[Any, dict[str, Any]] = {}
     try:
-        futures = {}
         for pt in todo:
             futures[pool.submit(_run_point, sweep_dir, pt, nprocs, oversubscribe, procs)] = pt
         for fut in as_completed(futures):

@@ -202,3 +202,46 @@ def test_a_failed_point_is_recorded_and_the_others_go_on(case_file, tmp_path, ca
     assert recorded[1]["status"] == "analysed"
     table = pd.read_csv(out / "sweep.csv")
     assert list(table["status"]) == ["failed", "analysed"]
+
+
+@pytest.mark.liggghts
+def test_a_requeued_task_resumes_its_point_from_the_newest_restart(case_file, tmp_path):
+    """Task 0 of sweep.slurm (run by bash, as sbatch would) stopped by SIGTERM after its first
+    periodic restart, like a SLURM time-out or pre-emption, then run again."""
+    import os
+    import signal
+    import time
+
+    from tribodem.engine import find_driver
+    from tribodem.errors import EngineError
+
+    try:
+        find_driver()
+    except EngineError as exc:
+        pytest.skip(f"liggghts-tribo not built: {exc}")
+    out = tmp_path / "sw"
+    sets = ["--set", "run.duration=0.06", "--set", "run.restart_interval=0.01"]
+    assert main(["sweep", str(case_file), "--beds", "2", "-o", str(out), "--quiet", *sets]) == 0
+    run = out / json.loads((out / SWEEP_JSON).read_text())["points"][0]["dir"]
+    env = {**os.environ, "SLURM_ARRAY_TASK_ID": "0"}
+    task = ["bash", str(out / SWEEP_SLURM)]
+    proc = subprocess.Popen(
+        task,
+        env=env,
+        start_new_session=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.monotonic() + 60
+    while not list((run / "restart").glob("tribodem.*.restart")) and proc.poll() is None:
+        assert time.monotonic() < deadline
+        time.sleep(0.2)
+    os.killpg(proc.pid, signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode != 0 and "interrupted by SIGTERM" in err
+    assert json.loads((run / "run.json").read_text())["status"] == "interrupted"
+    again = subprocess.run(task, env=env, capture_output=True, text=True, timeout=120)
+    assert again.returncode == 0, again.stderr
+    assert "(resumed from tribodem." in again.stdout
+    assert (run / "done.txt").is_file() and (run / "analysis" / "fit.json").is_file()

@@ -93,10 +93,10 @@ def _render(args: argparse.Namespace) -> int:
 
     if not args.output:
         raise TribodemError(f"{args.target}: rendering a sweep needs -o DIR (a new folder)")
-    if not args.vary:
+    if not args.vary and args.beds < 2:
         raise TribodemError(
             f"{args.target}: give at least one --vary TABLE.KEY=V1,V2 (e.g. "
-            "--vary run.stiffness_scale=1e-4,3e-4)"
+            "--vary run.stiffness_scale=1e-4,3e-4), or --beds B >= 2 for an ensemble of beds"
         )
     if args.local or args.gather:
         raise TribodemError(
