@@ -23,7 +23,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "points here (tribodem simulate --resume, then analyse; finished points are "
         "skipped, a failed point does not stop the others) and gathers them; --gather writes "
         "DIR/sweep.csv, one row per point with the varied keys as columns (k_c, its stderr, "
-        "sigma_inf, ok, data problems); neither prints the status of every point.",
+        "sigma_inf, ok, data problems); neither prints the status of every point. "
+        "--local exits 1 when a point failed (recorded in sweep.json with its error).",
     )
     p.add_argument("target", metavar="CASE|DIR", help="case file (.toml) or rendered sweep folder")
     g = p.add_argument_group("rendering (CASE)")
