@@ -1,7 +1,8 @@
 """A small drum in both engines from the same settled bed: statistical agreement.
 
 LIGGGHTS settles 40 eight-sphere particles (cases/quick.toml, E × 1e-4) and rotates them
-for 0.04 s; the reference starts from LIGGGHTS' charge-start dump. Contact chaos and the
+for 0.04 s; the reference starts from LIGGGHTS' settled bed (``post/bed.txt``, 17 digits).
+Contact chaos and the
 tangential histories the dump does not hold decorrelate the trajectories within
 milliseconds, so only statistics can agree (for both drum motions: the static mesh with
 a surface velocity, and the mesh turning from the charge start): the cumulative wall- and
@@ -68,10 +69,18 @@ def test_small_drum_statistics_agree(motion, tmp_path, capsys):
                 f" wall {a['f_tribo[2]'].sum():.0f} / {b['f_tribo[2]'].sum():.0f}, "
                 f"pair {a['f_tribo[3]'].sum() / 2:.0f} / {b['f_tribo[3]'].sum() / 2:.0f}"
             )
-    first, last = lig[steps[0]], ref[steps[0]]
-    assert np.allclose(
-        [first["x"], first["y"], first["z"]], [last["x"], last["y"], last["z"]], rtol=0, atol=1e-12
-    )  # the same bed
+    # the same bed: the reference took LIGGGHTS' full-precision post/bed.txt, and both
+    # engines print their first frame at %.10g (10 significant digits); so each value
+    # agrees to one unit in its 10th digit (a rounding boundary); the rigid-body refit adds
+    # ~1e-16 of the column's largest value (1e-12 of it allowed: a near-zero velocity
+    # component prints finer than the fit resolves it)
+    a0, b0 = lig[steps[0]], ref[steps[0]]
+    (bed,) = iter_dump_frames([runs["liggghts"] / "post" / "bed.txt"])
+    assert bed.step == steps[0] and np.array_equal(bed["id"], a0["id"])
+    for col in ("x", "y", "z", "vx", "vy", "vz"):
+        x, y = np.asarray(a0[col]), np.asarray(b0[col])
+        digit = 10.0 ** (np.floor(np.log10(np.maximum(np.abs(x), 1e-300))) - 9)
+        assert np.all(np.abs(x - y) <= digit + 1e-12 * np.abs(x).max()), col
     a, b = lig[steps[-1]], ref[steps[-1]]
     for col in ("f_tribo[1]", "f_tribo[2]", "f_tribo[3]"):
         sa, sb = a[col].sum(), b[col].sum()

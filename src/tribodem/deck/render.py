@@ -18,6 +18,7 @@ import numpy as np
 from tribodem import __version__
 from tribodem.case.resolve import ResolvedCase
 from tribodem.constants import DUMP_COLUMNS, GRAVITY
+from tribodem.deck.runfiles import BED_COLUMNS, BED_DUMP
 from tribodem.resources import templates_dir
 from tribodem.spheretree.export import inertia6
 from tribodem.tribo_columns import drum_thermo_keywords
@@ -181,6 +182,9 @@ def deck_context(
         "duration": c.run.duration,
         "vtk": c.run.vtk,
         "dump_format": " ".join(["%d"] * 3 + ["%.10g"] * 10),
+        "bed_dump": BED_DUMP,
+        "bed_columns": list(BED_COLUMNS),
+        "bed_format": " ".join(["%d"] * 3 + ["%.17g"] * (len(BED_COLUMNS) - 3)),
     }
 
 

@@ -53,6 +53,8 @@ from tribodem.outpaths import check_output_dir
 
 __all__ = [
     "ANALYSIS_FILES",
+    "BED_COLUMNS",
+    "BED_DUMP",
     "GENERATED",
     "LOG_NAME",
     "MANIFEST",
@@ -65,6 +67,11 @@ __all__ = [
 
 MANIFEST = "run.json"
 LOG_NAME = "log.liggghts"
+BED_DUMP = "post/bed.txt"
+"""The settled bed at the charge start, every value at 17 significant digits (full double
+precision): what ``tribodem run --engine reference`` takes over with ``start_from``."""
+BED_COLUMNS = ("id", "mol", "type", "x", "y", "z", "vx", "vy", "vz", "radius")
+"""Per-atom columns of :data:`BED_DUMP` (SI units)."""
 ANALYSIS_FILES = (
     "timeseries.csv",
     "polar_grid.csv",
@@ -89,6 +96,7 @@ GENERATED = (
     "done.txt",
     "slurm-*.out",
     "post/dump.*.txt",
+    BED_DUMP,
     "post/vtk/particles_*.vtk",
     "restart/settled.restart",
     "restart/tribodem.*.restart",

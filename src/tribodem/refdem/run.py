@@ -78,9 +78,11 @@ def _thermo_row(sim: Simulation, charging: bool, charge_start: int) -> list[floa
 
 
 def _first_rotation_frame(run: Path):
-    """The dump frame of another run at its charge start (its settled bed)."""
+    """The frame of another run at its charge start (its settled bed): its full-precision
+    ``post/bed.txt`` when it has one, else its charge-start dump (10 digits)."""
     from tribodem.analysis.dump import iter_dump_frames, sorted_dump_paths
     from tribodem.deck.rundir import read_manifest
+    from tribodem.deck.runfiles import BED_DUMP
 
     man = read_manifest(run)
     if "charge_start_step" not in man:
@@ -88,6 +90,11 @@ def _first_rotation_frame(run: Path):
             f"--start-from {run}: run.json has no charge_start_step; the run has not settled yet"
         )
     start = int(man["charge_start_step"])
+    bed = run / BED_DUMP
+    if bed.is_file():  # the same instant at full precision
+        frame = next(iter_dump_frames([bed]), None)
+        if frame is not None and frame.step == start:
+            return frame
     for frame in iter_dump_frames(sorted_dump_paths(run.glob(man["dump_glob"]))):
         if frame.step == start:
             return frame
