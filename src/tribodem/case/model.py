@@ -156,6 +156,10 @@ class ChargeModel:
         Rolling-renewal factor F [-]: while a contact endures, its rolled surface length
         L += R |dn - dt ω × n| per step (pair: the larger of both spheres); at L ≥ F·2a,
         a = √(S/π), the charge moves as at a separation (docs/fix_tribocharge.md). 0: off.
+    law : str
+        Charge law (docs/model.md#charge-laws): ``"collision"`` (Eq. 4 once per
+        collision) or ``"fresh_area"`` (Δq = k_s ΔS_fresh ΔV per step,
+        docs/model.md#fresh-area-law).
     """
 
     k_s: float
@@ -165,6 +169,7 @@ class ChargeModel:
     stiffness_correction: str
     gain_cap: float
     rolling_renewal: float = 0.0
+    law: str = "collision"
 
 
 @dataclass(frozen=True)
@@ -260,7 +265,13 @@ class Case:
 
     @property
     def area_correction(self) -> str:
-        """Stiffness correction the fix applies: ``"none"`` unless the modulus is reduced."""
+        """Stiffness correction the fix applies: ``"none"`` unless the modulus is reduced.
+
+        Under ``law = "fresh_area"`` always ``"impact"`` (docs/model.md#inputs-per-step: S
+        impact-corrected, a from the force at the real modulus, so the engines need the
+        real moduli; at stiffness_scale 1 both factors are exactly 1)."""
+        if self.charge.law == "fresh_area":
+            return "impact"
         return "none" if self.run.stiffness_scale == 1.0 else self.charge.stiffness_correction
 
     def sim_modulus(self, real: float) -> float:

@@ -300,6 +300,16 @@ CHARGE = {
         "fix tribocharge rolling_renewal)",
         low=0.0,
     ),
+    "law": _F(
+        "str",
+        "collision",
+        "-",
+        "charge law (docs/model.md#charge-laws): collision (Eq. 4 once per collision, the "
+        "paper's) or fresh_area (charge in proportion to the contact area new to the contact "
+        "episode, growth plus rolled band; needs stiffness_correction impact, no rolling "
+        "renewal; fix tribocharge law)",
+        choices=("collision", "fresh_area"),
+    ),
 }
 
 RUN = {

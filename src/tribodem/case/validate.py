@@ -225,6 +225,30 @@ def _dummy_kind() -> dict[str, Any]:
     return {f: None for f in ParticleKind.__dataclass_fields__}
 
 
+def _check_law(col: _Collector, charge_t: dict[str, Any]) -> None:
+    """The fresh-area law's combinations (docs/model.md#fresh-area-law): it uses the impact
+    correction while loading (and a from the force at the real modulus), and rolling
+    renewal is a device of the collision law."""
+    if charge_t.get("law") != "fresh_area":
+        return
+    renewal = charge_t.get("rolling_renewal")
+    if renewal is not None and renewal > 0.0:
+        col.add(
+            "[charge]",
+            f'law = "fresh_area" with rolling_renewal = {renewal:g}: renewal belongs to the '
+            "collision law (the fresh area already counts rolling); set rolling_renewal = 0 "
+            'or law = "collision"',
+        )
+    corr = charge_t.get("stiffness_correction")
+    if corr is not None and corr != "impact":
+        col.add(
+            "[charge]",
+            f'law = "fresh_area" with stiffness_correction = "{corr}": the law uses the impact '
+            "correction while loading and a from the force at the real modulus; set "
+            'stiffness_correction = "impact" (or leave it out)',
+        )
+
+
 def build_case(
     doc: dict[str, Any],
     source: str = "",
@@ -300,6 +324,7 @@ def build_case(
     drum_t = _check_table(col, "drum", "[drum]", doc.get("drum", {}))
     charge_t = _check_table(col, "charge", "[charge]", doc.get("charge", {}))
     run_t = _check_table(col, "run", "[run]", doc.get("run", {}))
+    _check_law(col, charge_t)
     if {"settle_min_time", "settle_max_time"} <= run_t.keys() and run_t["settle_min_time"] >= run_t[
         "settle_max_time"
     ]:

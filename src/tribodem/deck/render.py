@@ -173,6 +173,9 @@ def deck_context(
         "gain_cap": gain_cap,
         # 0: the keyword is left out (decks of cases without renewal stay as they were)
         "rolling_renewal": c.charge.rolling_renewal,
+        # "collision": no keyword (collision decks stay as they were); "fresh_area": law
+        # fresh_area, with stiffness_correction impact and youngs_real (Case.area_correction)
+        "law": c.charge.law,
         # output names of fix tribocharge, from tribodem.tribo_columns
         "thermo_keywords": drum_thermo_keywords(renewal=c.charge.rolling_renewal > 0),
         "dump_columns": list(DUMP_COLUMNS),

@@ -131,6 +131,7 @@ def manifest(res: ResolvedCase) -> dict[str, Any]:
             "stiffness_correction": c.area_correction,
             "gain_cap": c.charge.gain_cap,
             "rolling_renewal": c.charge.rolling_renewal,
+            "law": c.charge.law,
         },
     }
 
