@@ -10,6 +10,7 @@ import pytest
 import trimesh
 
 from tribodem.cli import COMMANDS, build_parser, main
+from tribodem.errors import EXIT_FAILURE
 
 
 def test_every_subcommand_has_handler_and_help(capsys):
@@ -70,7 +71,7 @@ def test_describe_bad_mesh_is_one_line_error(tmp_path):
         capture_output=True,
         text=True,
     )
-    assert proc.returncode == 2
+    assert proc.returncode == EXIT_FAILURE
     assert "Traceback" not in proc.stderr
     assert str(path) in proc.stderr and "empty" in proc.stderr
 
@@ -82,9 +83,9 @@ def test_drum_cli_refuses_overwrite(tmp_path, capsys):
     assert rec["triangles"] == 504 and rec["watertight"]
     assert main(["drum", "-o", str(out)]) == 2
     assert "--force" in capsys.readouterr().err
-    assert main(["drum", "--triangles", "503", "-o", str(tmp_path / "x.stl")]) == 2
+    assert main(["drum", "--triangles", "503", "-o", str(tmp_path / "x.stl")]) == EXIT_FAILURE
 
 
 def test_drum_cli_catches_mm_units(tmp_path, capsys):
-    assert main(["drum", "--diameter", "3", "-o", str(tmp_path / "d.stl")]) == 2
+    assert main(["drum", "--diameter", "3", "-o", str(tmp_path / "d.stl")]) == EXIT_FAILURE
     assert "metres" in capsys.readouterr().err

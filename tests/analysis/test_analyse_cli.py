@@ -11,6 +11,7 @@ import pytest
 
 from tribodem.analysis.synthetic import write_synthetic_run
 from tribodem.cli import main
+from tribodem.errors import EXIT_FAILURE
 
 K_C, SIGMA_INF = 0.9, 6.13e-6
 
@@ -158,7 +159,7 @@ def test_json_output_and_one_file_gzip_layout(tmp_path, capsys):
 
 
 def test_bad_run_dir_is_a_one_line_error(tmp_path, capsys):
-    assert main(["analyse", str(tmp_path), "--quiet"]) == 2
+    assert main(["analyse", str(tmp_path), "--quiet"]) == EXIT_FAILURE
     err = capsys.readouterr().err
     assert "run.json" in err and "Traceback" not in err and err.count("\n") == 1
 

@@ -8,7 +8,7 @@ import pytest
 
 from tribodem.case import load_case
 from tribodem.cli import main
-from tribodem.errors import CaseError, MeshError
+from tribodem.errors import EXIT_FAILURE, CaseError, MeshError
 
 CASE = '[case]\nname = "enc"\ndescription = "{}"\n'
 
@@ -24,7 +24,7 @@ def test_latin1_case_file(tmp_path, capsys):
     text = CASE.format("drum in a caf\u00e9")
     path.write_bytes(text.encode("latin-1"))
     offset = text.index("\u00e9")  # ASCII before it: byte offset = character offset
-    assert main(["deck", str(path), "-o", str(tmp_path / "r")]) == 2
+    assert main(["deck", str(path), "-o", str(tmp_path / "r")]) == EXIT_FAILURE
     line = _one_error_line(capsys.readouterr().err)
     assert f"{path}: not UTF-8 text (byte 0xe9 at offset {offset})" in line
     assert "iconv" in line and not (tmp_path / "r").exists()
@@ -34,7 +34,7 @@ def test_binary_case_file(tmp_path, capsys):
     path = tmp_path / "binary.toml"
     path.write_bytes(b"[case]\n\x00\x01\x02\xff\xfe" * 10)
     for cmd in (["deck", str(path), "-o", str(tmp_path / "r")], ["advise", str(path)]):
-        assert main(cmd) == 2
+        assert main(cmd) == EXIT_FAILURE
         line = _one_error_line(capsys.readouterr().err)
         assert f"{path}: a binary file (NUL byte at offset 7), not a TOML case file" in line
 

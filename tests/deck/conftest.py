@@ -52,5 +52,3 @@ def make_resolved(particle_stl, tmp_path):
         return resolve_case(case)
 
     return _make
-
-

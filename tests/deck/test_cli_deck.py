@@ -14,7 +14,7 @@ from tests.deck.conftest import case_text
 
 from tribodem.cli import build_parser, main
 from tribodem.deck.rundir import rerender_command
-from tribodem.errors import EngineError
+from tribodem.errors import EXIT_FAILURE, EXIT_USAGE, EngineError
 
 UNSTABLE = 'timestep = "0.5 rayleigh"'  # above the 0.3 t_R limit
 
@@ -46,7 +46,7 @@ def _deck(case, run, *flags):
 def test_unstable_timestep_needs_force_timestep_not_force(case_file, tmp_path, capsys):
     case, run = case_file(UNSTABLE), tmp_path / "run"
     for flags in ((), ("--force",)):
-        assert _deck(case, run, *flags) == 2
+        assert _deck(case, run, *flags) == EXIT_FAILURE
         err = capsys.readouterr().err
         assert "[run] timestep = '0.5 rayleigh'" in err and "above the stable limit" in err
         assert "--force-timestep" in err and "--set run.force_timestep=true" in err
@@ -77,7 +77,7 @@ def test_refusal_message_carries_the_limit_it_computed(case_file, tmp_path, caps
     assert _deck(case, tmp_path / "ok", "--force-timestep") == 0
     m = _manifest(tmp_path / "ok")
     capsys.readouterr()
-    assert _deck(case, tmp_path / "refused") == 2
+    assert _deck(case, tmp_path / "refused") == EXIT_FAILURE
     err = capsys.readouterr().err
     assert f"{m['timestep']:.3g} s is above the stable limit {m['timestep_limit']:.3g} s" in err
 
@@ -87,7 +87,7 @@ def test_force_replaces_only_and_keeps_the_case_stable(case_file, tmp_path, caps
     assert _deck(case, run) == 0
     (run / "log.liggghts").write_text("old run")
     # --force-timestep does not replace a run directory
-    assert _deck(case, run, "--force-timestep") == 2
+    assert _deck(case, run, "--force-timestep") == EXIT_USAGE
     err = capsys.readouterr().err
     assert "already holds a run" in err and "--force" in err
     assert (run / "log.liggghts").read_text() == "old run"
@@ -101,7 +101,7 @@ def test_both_flags_replace_an_unstable_run(case_file, tmp_path):
     case, run = case_file(UNSTABLE), tmp_path / "run"
     assert _deck(case, run, "--force-timestep") == 0
     (run / "log.liggghts").write_text("old run")
-    assert _deck(case, run, "--force") == 2  # replacing is allowed, the timestep is not
+    assert _deck(case, run, "--force") == EXIT_FAILURE  # replacing is allowed, the timestep is not
     assert (run / "log.liggghts").exists()
     assert _deck(case, run, "--force", "--force-timestep") == 0
     assert not (run / "log.liggghts").exists()
@@ -125,10 +125,10 @@ def test_unstable_timestep_and_overfill_are_reported_together(
 ):
     # ellipsoid V = 4/3 π 120·100·80 µm³ = 4.02e-12 m³; 6000 of them fill > 0.5 of the drum
     case = case_file(UNSTABLE, count=6000)
-    assert _deck(case, tmp_path / "run") == 2
+    assert _deck(case, tmp_path / "run") == EXIT_FAILURE
     err = capsys.readouterr().err
     assert "--force-timestep" in err and "fill ratio" in err
-    assert _deck(case, tmp_path / "run", "--force-timestep") == 2
+    assert _deck(case, tmp_path / "run", "--force-timestep") == EXIT_FAILURE
     err = capsys.readouterr().err
     assert "fill ratio" in err and "stable limit" not in err
     # the fill it reports: N V_p / V_drum, V_drum within 0.1 % of π R² L (504 facets)
@@ -143,7 +143,10 @@ def test_run_has_both_flags_and_refuses_before_simulating(case_file, tmp_path, c
     args = build_parser().parse_args(["run", "x.toml", "--force"])
     assert args.force and not args.force_timestep
     run = tmp_path / "run"
-    assert main(["run", str(case_file(UNSTABLE)), "-o", str(run), "--force", "--quiet"]) == 2
+    assert (
+        main(["run", str(case_file(UNSTABLE)), "-o", str(run), "--force", "--quiet"])
+        == EXIT_FAILURE
+    )
     assert "--force-timestep" in capsys.readouterr().err
     assert not (run / "log.liggghts").exists()
 
@@ -271,9 +274,9 @@ def test_run_quiet_silences_the_advice(case_file, table, tmp_path, capsys):
 
 
 def test_quick_case_prints_no_gain_warning(tmp_path, capsys, monkeypatch):
-    from tribodem.advise import DEFAULT_TABLE, load_table
-
     from pathlib import Path
+
+    from tribodem.advise import DEFAULT_TABLE, load_table
 
     quick = Path(__file__).resolve().parents[2] / "cases" / "quick.toml"
     assert main(["deck", str(quick), "-o", str(tmp_path / "quick")]) == 0

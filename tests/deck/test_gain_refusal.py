@@ -12,6 +12,7 @@ from tribodem.advise import applied_gain, case_wall_gain, gain_problem
 from tribodem.case import load_case, resolve_case
 from tribodem.cli import main
 from tribodem.deck.rundir import rerender_command
+from tribodem.errors import EXIT_FAILURE
 
 CALIBRATION = 0.25
 
@@ -50,7 +51,7 @@ def test_k_s_10_is_refused_and_force_gain_renders(case, table, tmp_path, capsys)
     assert g > 2  # g ∝ k_s: 500 × the paper's k_s = 0.02
     assert _gain(case, "charge.k_s=0.02") == pytest.approx(g / 500, rel=1e-12)
     run = tmp_path / "r"
-    assert main(["deck", str(case), "-o", str(run), "--set", "charge.k_s=10"]) == 2
+    assert main(["deck", str(case), "-o", str(run), "--set", "charge.k_s=10"]) == EXIT_FAILURE
     line = _error_line(capsys.readouterr().err)
     assert line.startswith(f"tribodem deck: error: {case}: predicted largest transfer gain")
     assert f"g ≈ {g:.3g} > 2" in line and "charge.k_s = 10" in line
@@ -112,7 +113,7 @@ def test_no_table_no_calibration_no_refusal(case, tmp_path, monkeypatch):
 def test_run_is_refused_before_simulating(case, table, tmp_path, capsys, engine):
     run = tmp_path / engine
     argv = ["run", str(case), "-o", str(run), "--engine", engine, "--set", "charge.k_s=10"]
-    assert main(argv) == 2
+    assert main(argv) == EXIT_FAILURE
     line = _error_line(capsys.readouterr().err)
     assert line.startswith("tribodem run: error: ") and "--force-gain" in line
     assert not (run / "run.json").exists()

@@ -10,7 +10,7 @@ import pytest
 from tribodem.cli import main
 from tribodem.deck.simulate import _engine_signal, resume_command
 from tribodem.engine import run as engine_run
-from tribodem.errors import EngineError
+from tribodem.errors import UsageError
 
 
 @pytest.fixture
@@ -28,10 +28,10 @@ def test_a_slurm_allocation_counts_its_tasks(two_cores, monkeypatch):
 def test_ranks_above_the_cores_need_oversubscribe(two_cores):
     assert engine_run.available_cores() == 2
     assert engine_run.check_ranks(2) is None
-    with pytest.raises(EngineError, match=r"--np 3: more MPI ranks than the 2 core\(s\).*lower"):
+    with pytest.raises(UsageError, match=r"--np 3: more MPI ranks than the 2 core\(s\).*lower"):
         engine_run.check_ranks(3)
     assert "--np 3" in (engine_run.check_ranks(3, oversubscribe=True) or "")
-    with pytest.raises(EngineError, match="must be >= 1"):
+    with pytest.raises(UsageError, match="must be >= 1"):
         engine_run.check_ranks(0)
 
 

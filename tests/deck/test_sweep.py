@@ -131,7 +131,7 @@ def test_render_refuses_a_folder_in_use_and_a_point_the_deck_refuses(case_file, 
         ]
     )
     err = capsys.readouterr().err
-    assert rc == 2 and "sweep point p001" in err and "above the stable limit" in err
+    assert rc == 1 and "sweep point p001" in err and "above the stable limit" in err
     assert not bad.exists()  # nothing is written when a point is refused
 
 

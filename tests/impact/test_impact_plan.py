@@ -10,7 +10,7 @@ import pytest
 
 import tribodem
 from tribodem.cli import main
-from tribodem.errors import CaseError
+from tribodem.errors import EXIT_FAILURE, CaseError
 from tribodem.impact import (
     ImpactParameters,
     analytic_first_impact,
@@ -77,7 +77,7 @@ def test_nan_override_is_a_case_error():
 
 def test_nan_cli_writes_no_deck(tmp_path, capsys):
     argv = ["impact", "--diameter", "4e-4", "--velocity", "0.1", "--workdir", str(tmp_path / "w")]
-    assert main([*argv, "--set", "work_function_wall=nan"]) == 2
+    assert main([*argv, "--set", "work_function_wall=nan"]) == EXIT_FAILURE
     assert "work_function_wall=nan: must be a finite number" in capsys.readouterr().err
     assert not (tmp_path / "w" / "in.impact").exists()
 

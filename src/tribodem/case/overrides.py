@@ -16,7 +16,7 @@ from typing import Any
 
 from tribodem.case.schema import SCHEMA, TABLES
 from tribodem.case.validate import suggest
-from tribodem.errors import CaseError
+from tribodem.errors import OverrideError
 
 __all__ = ["apply_overrides", "parse_value"]
 
@@ -40,7 +40,7 @@ def _select_kinds(opt: str, kinds: list[dict[str, Any]], selector: str) -> list[
     if selector.isdigit():
         i = int(selector)
         if not 1 <= i <= len(kinds):
-            raise CaseError(
+            raise OverrideError(
                 f"--set {opt}: particle kind #{i} does not exist; the case has "
                 f"{len(kinds)} (numbered from 1)"
             )
@@ -49,7 +49,7 @@ def _select_kinds(opt: str, kinds: list[dict[str, Any]], selector: str) -> list[
     if not named:
         names = [str(k.get("name")) for k in kinds if k.get("name")]
         listed = ", ".join(names) or "(none named)"
-        raise CaseError(
+        raise OverrideError(
             f"--set {opt}: no particle kind named {selector!r}"
             f"{suggest(selector, names)}; use particles.<number>.key or one of: "
             f"{listed}"
@@ -62,29 +62,29 @@ def apply_overrides(doc: dict[str, Any], overrides: Sequence[str]) -> dict[str, 
 
     Raises
     ------
-    CaseError
+    OverrideError
         For a malformed override, an unknown table or key (with the nearest one), or
         an index that names no particle kind.
     """
     doc = copy.deepcopy(doc)
     for opt in overrides:
         if "=" not in opt:
-            raise CaseError(f"--set {opt!r}: expected table.key=value, e.g. --set drum.rpm=20")
+            raise OverrideError(f"--set {opt!r}: expected table.key=value, e.g. --set drum.rpm=20")
         lhs, text = opt.split("=", 1)
         path = lhs.strip().split(".")
         if len(path) not in (2, 3) or not all(path):
-            raise CaseError(
+            raise OverrideError(
                 f"--set {opt!r}: expected table.key=value (or particles.N.key=value),"
                 " e.g. --set run.duration=1.0"
             )
         table, key = path[0], path[-1]
         if table not in SCHEMA:
-            raise CaseError(
+            raise OverrideError(
                 f"--set {opt}: unknown table {table!r}{suggest(table, TABLES)}; "
                 f"tables: {', '.join(TABLES)}"
             )
         if key not in SCHEMA[table]:
-            raise CaseError(
+            raise OverrideError(
                 f"--set {opt}: unknown key {key!r} in [{table}]"
                 f"{suggest(key, list(SCHEMA[table]))}; keys: "
                 f"{', '.join(SCHEMA[table])}"
@@ -93,17 +93,17 @@ def apply_overrides(doc: dict[str, Any], overrides: Sequence[str]) -> dict[str, 
         if table == "particles":
             kinds = _kinds(doc)
             if not kinds:
-                raise CaseError(f"--set {opt}: the case has no [particles] table to change")
+                raise OverrideError(f"--set {opt}: the case has no [particles] table to change")
             targets = _select_kinds(opt, kinds, path[1]) if len(path) == 3 else kinds
             for kind in targets:
                 kind[key] = value
         else:
             if len(path) == 3:
-                raise CaseError(
+                raise OverrideError(
                     f"--set {opt}: only particles takes an index; write {table}.{key}=..."
                 )
             tbl = doc.setdefault(table, {})
             if not isinstance(tbl, dict):
-                raise CaseError(f"--set {opt}: [{table}] is not a table in the case file")
+                raise OverrideError(f"--set {opt}: [{table}] is not a table in the case file")
             tbl[key] = value
     return doc

@@ -7,7 +7,8 @@ name to :data:`COMMANDS`. Heavy imports (numpy, trimesh, matplotlib) stay inside
 handlers so ``tribodem --help`` is fast.
 
 Only this module catches :class:`tribodem.errors.TribodemError`: it prints the
-one-line message to stderr and returns the error's exit code (no traceback).
+one-line message to stderr and returns the error's exit code (no traceback): 1 for a
+command that ran and failed, 2 for a wrong command line (:mod:`tribodem.errors`).
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ import warnings
 from collections.abc import Sequence
 
 from tribodem import __version__
-from tribodem.errors import TribodemError
+from tribodem.errors import EXIT_USAGE, TribodemError
 
 COMMANDS: list[str] = [
     "describe",
@@ -64,9 +65,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
-        parser.print_help()
-        return 1
-    warnings.formatwarning = _format_warning
+        parser.print_help(sys.stderr)
+        return EXIT_USAGE
+    previous, warnings.formatwarning = warnings.formatwarning, _format_warning
     try:
         return int(args.func(args) or 0)
     except TribodemError as exc:
@@ -75,6 +76,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"tribodem {args.command}: interrupted", file=sys.stderr)
         return 130
+    finally:
+        warnings.formatwarning = previous  # the CLI's one-line format, only while it runs
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from tribodem.engine.plugin import find_driver
-from tribodem.errors import EngineError
+from tribodem.errors import EngineError, UsageError
 
 __all__ = [
     "RunResult",
@@ -85,12 +85,12 @@ def check_ranks(nprocs: int, oversubscribe: bool = False, hint: str = "lower --n
 
     Raises
     ------
-    EngineError
+    UsageError
         ``nprocs`` < 1, or above the available cores without ``oversubscribe``; the message
         ends with ``hint``.
     """
     if nprocs < 1:
-        raise EngineError(f"--np {nprocs}: must be >= 1")
+        raise UsageError(f"--np {nprocs}: must be >= 1")
     cores = available_cores()
     if nprocs <= cores:
         return None
@@ -100,7 +100,7 @@ def check_ranks(nprocs: int, oversubscribe: bool = False, hint: str = "lower --n
         f"--np {cores}"
     )
     if not oversubscribe:
-        raise EngineError(f"{text}; {hint}")
+        raise UsageError(f"{text}; {hint}")
     return text
 
 
