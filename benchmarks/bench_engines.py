@@ -10,7 +10,7 @@ Usage::
 
     python benchmarks/bench_engines.py [--particles 300] [--duration 0.005] [--keep DIR]
 
-Defaults follow shared/LIGGGHTS-NOTES.md's cost measurement: cases/quick.toml's
+Defaults follow docs/liggghts.md's cost measurement: cases/quick.toml's
 pei2015-dmax-III particles, 8 spheres each, E × 1e-3, dt = 0.15 Rayleigh times.
 """
 

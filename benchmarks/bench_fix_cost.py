@@ -1,4 +1,4 @@
-"""Cost of fix tribocharge in the paper's drum: 300 bodies x 8 spheres (SPEC §3).
+"""Cost of fix tribocharge in the paper's drum: 300 bodies x 8 spheres (docs/model.md#dem-contact).
 
 Settles 300 cube-corner 8-sphere bodies in the 3 mm x 5 mm, 504-triangle drum once
 (without the fix), writes one restart file, then runs the same rotating-drum deck from

@@ -4,7 +4,7 @@ Scene (cases/quick.toml): 40 pei2015-dmax-III particles, 8 primary spheres, E ×
 with the impact area correction, the paper's drum at 30 rpm, ``--duration`` s of
 rotation. All points restart from one settled bed (the k_s = 0.02 point), so only the
 charge model differs. Per transfer the charge moves the fraction
-g = k_s S_m ξ z / (ε0 A_sp) of the way to equilibrium (SPEC §4): g ∝ k_s, so
+g = k_s S_m ξ z / (ε0 A_sp) of the way to equilibrium (docs/model.md#condenser-model): g ∝ k_s, so
 ``f_tribo[5]`` (largest g so far) scales with the factor; g > 1 overshoots, g > 2
 diverges.
 

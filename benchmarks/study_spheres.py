@@ -4,7 +4,7 @@ Scene (cases/quick.toml): 40 pei2015-dmax-III particles, E × 1e-4 with the impa
 correction, 30 rpm, ``--duration`` s, dt = 0.15 of the Rayleigh time of the smallest
 primary sphere (so dt shrinks as the sphere tree refines). N = 1 is one sphere of the
 volume-equivalent diameter D_v (what a single-sphere model of the particle would be);
-A_sp = A_p / N throughout (SPEC §4).
+A_sp = A_p / N throughout (docs/model.md#condenser-model).
 
 Measured: the shape error of the sphere union against the polyhedron
 (:func:`tribodem.spheretree.report.fit_report`: volume error, IoU, largest outward and

@@ -5,7 +5,7 @@ drum at 30 rpm, dt = 0.15 of the Rayleigh time at the DEM modulus (so the cost p
 simulated second grows as scale^(-1/2)). For each stiffness scale the bed is settled
 once (``stiffness_correction = impact``) and the other corrections restart from it
 (charging plays no part in settling). A bed settled soft cannot be restarted stiffer
-(LIGGGHTS-NOTES), so every scale settles its own bed.
+(docs/liggghts.md), so every scale settles its own bed.
 
 Corrections (docs/fix_tribocharge.md): ``none`` (the simulated contact area, inflated as
 scale^(-2/5) for an impact, scale^(-2/3) for an enduring contact), ``impact``

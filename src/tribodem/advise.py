@@ -29,7 +29,8 @@ larger, since smaller differences cannot be told from chance:
   energy drift ≤ ``drift_limit_per_s`` (conservative scene), and no run failed (lost
   atoms). The advice is the largest sound fraction.
 - **gain**: the largest per-transfer gain of a case is predicted as
-  ``calibration × g_Hertz`` with g_Hertz = k_s S_m ξ z / (ε0 A_sp) (SPEC §4) for a wall
+  ``calibration × g_Hertz`` with g_Hertz = k_s S_m ξ z / (ε0 A_sp) (docs/model.md#condenser-model)
+  for a wall
   impact of the whole particle at the characteristic speed max(ω D/2, √(2 g D)) on its
   largest primary sphere, S_m the Hertz area after the case's stiffness correction, and
   ``calibration`` the measured largest g over g_Hertz of the study scene. g > 1
@@ -80,9 +81,10 @@ RAYLEIGH_LIMIT = 0.3
 """The deck's stable-timestep limit (tribodem.case.resolve.RAYLEIGH_LIMIT): above it the
 advice adds ``run.force_timestep=true``."""
 GAIN_OVERSHOOT = 1.0
-"""Per-transfer gain above which a transfer overshoots equilibrium [-] (SPEC §4)."""
+"""Per-transfer gain above which a transfer overshoots equilibrium [-]
+(docs/model.md#condenser-model)."""
 GAIN_DIVERGE = 2.0
-"""Per-transfer gain above which repeated transfers diverge [-] (SPEC §4)."""
+"""Per-transfer gain above which repeated transfers diverge [-] (docs/model.md#condenser-model)."""
 
 
 @dataclass(frozen=True)
@@ -105,7 +107,7 @@ class CaseSettings:
     sphere_shape : bool
         Whether every kind is a sphere.
     rolling_renewal : float
-        ``[charge] rolling_renewal`` F (0: the SPEC model); with F > 0 the stiffness advice
+        ``[charge] rolling_renewal`` F (0: the collision law); with F > 0 the stiffness advice
         comes from the chart measured with renewal (``stiffness_renewal``).
     gain_cap : float
         ``[charge] gain_cap`` G: the fix applies at most the gain G per transfer (0: no cap).
@@ -291,7 +293,8 @@ def wall_gain_hertz(
 ) -> float:
     """Per-transfer gain g = k_s S_m ξ z / (ε0 A_sp) of one Hertz wall impact [-].
 
-    S_m = π R δ_max, δ_max = (15 m v² / (16 E* √R))^(2/5) (SPEC §4) at the DEM modulus
+    S_m = π R δ_max, δ_max = (15 m v² / (16 E* √R))^(2/5) (docs/model.md#condenser-model) at the
+    DEM modulus
     E × ``stiffness_scale``, then multiplied by the fix's area correction
     (``impact``: (E*_sim/E*_real)^(2/5), ``quasistatic``: ^(2/3), ``none``: 1;
     ``hybrid`` as ``impact``: the largest g is a plain collision's).

@@ -91,7 +91,7 @@ def test_fit_json(analysed):
     assert rec["t_span"] == pytest.approx(analysed.times[-1])
     assert rec["extrapolated"] is False  # 5 s × 0.9 /s = 4.5 time constants
     fixed = rec["fixed_sigma_inf"]
-    # run.json: ΔW = 4.70 − 4.52 V, ξ = 2, z = 130 nm (SPEC §4)
+    # run.json: ΔW = 4.70 − 4.52 V, ξ = 2, z = 130 nm (docs/model.md#condenser-model)
     assert fixed["sigma_inf"] == pytest.approx(8.8541878128e-12 * 0.18 / (2 * 130e-9), rel=1e-9)
     assert fixed["k_c"] == pytest.approx(K_C, rel=0.05)
     assert rec["charge_conservation_error"] < 0.02

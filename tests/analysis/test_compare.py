@@ -25,7 +25,7 @@ K_C = 0.9
 
 
 def _zeta(v: float, a: float) -> float:
-    """Sphericity π^(1/3) (6 V)^(2/3) / A (SPEC §1)."""
+    """Sphericity π^(1/3) (6 V)^(2/3) / A (docs/model.md#particle-shape)."""
     return math.pi ** (1 / 3) * (6 * v) ** (2 / 3) / a
 
 

@@ -10,7 +10,8 @@ import pytest
 from tribodem.analysis import charging_curve, fit_charging
 from tribodem.constants import EPSILON_0
 
-SIGMA_INF = EPSILON_0 * 0.18 / (2 * 130e-9)  # SPEC §4 equilibrium, 6.13e-6 C/m²
+SIGMA_INF = EPSILON_0 * 0.18 / (2 * 130e-9)  # docs/model.md#condenser-model equilibrium, 6.13e-6
+# C/m²
 
 
 @pytest.mark.parametrize("k_c", [0.29, 0.54, 1.28])

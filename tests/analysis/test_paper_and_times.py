@@ -9,7 +9,7 @@ from tribodem.analysis.pipeline import PAPER_MAP_TIMES, choose_map_times
 
 
 def test_paper_rows_match_spec():
-    # SPEC §5: Table 4 (same D_max) and Table 5 (same D_v)
+    # docs/model.md#analyses: Table 4 (same D_max) and Table 5 (same D_v)
     assert [PAPER[f"pei2015-dmax-{i}"].k_c for i in ("I", "II", "III", "IV")] == [
         0.29,
         0.36,

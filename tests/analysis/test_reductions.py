@@ -1,4 +1,5 @@
-"""Per-frame reductions: primary-sphere index, particle sums, τ (SPEC §5) on hand-built sets."""
+"""Per-frame reductions: primary-sphere index, particle sums, τ (docs/model.md#analyses) on
+hand-built sets."""
 
 from __future__ import annotations
 

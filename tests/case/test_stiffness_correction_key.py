@@ -1,4 +1,4 @@
-"""The ``[charge] stiffness_correction`` choice ``hybrid`` (renewal_rule.md, Amendment 2)."""
+"""The ``[charge] stiffness_correction`` choice ``hybrid`` (docs/model.md#hybrid-correction)."""
 
 from __future__ import annotations
 

@@ -179,7 +179,7 @@ EPS0 = 8.8541878128e-12  # [F/m]
 
 
 def _gain_per_k_s_by_hand(run) -> float:
-    """g / k_s of a wall impact (SPEC §4) from the rendered run alone.
+    """g / k_s of a wall impact (docs/model.md#condenser-model) from the rendered run alone.
 
     Whole-particle mass on its largest primary sphere at max(ω D/2, √(2 g D)); with the
     impact correction the area is that of the real modulus: S = π R δ_max(E*_real),

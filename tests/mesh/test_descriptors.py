@@ -1,4 +1,4 @@
-"""Descriptors (SPEC §1) against closed forms."""
+"""Descriptors (docs/model.md#particle-shape) against closed forms."""
 
 from __future__ import annotations
 

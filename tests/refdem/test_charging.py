@@ -1,4 +1,5 @@
-"""Condenser charging in the reference DEM against SPEC §4 and tribodem.physics.charge."""
+"""Condenser charging in the reference DEM against docs/model.md#condenser-model and
+tribodem.physics.charge."""
 
 from __future__ import annotations
 
@@ -83,7 +84,8 @@ def test_single_wall_impact_moves_k_s_S_m_dV():
     expected = wall_transfer(0.0, A_SP, area, 1e-4, PHI_W - PHI_P, GAP_W, XI)
     tr = sim.tracker
     assert tr.q[0] == pytest.approx(float(expected), rel=1e-12)
-    assert tr.q[0] > 0.0  # φ_wall > φ_particle: the particle charges positive (SPEC §4)
+    assert tr.q[0] > 0.0  # φ_wall > φ_particle: the particle charges positive
+    # (docs/model.md#condenser-model)
     assert tr.wall_charge[0] == pytest.approx(-tr.q[0], rel=1e-15)
     assert tr.n_wall[0] == 1 and tr.total_wall_collisions == 1
     # S_m is the Hertz area of the analytic peak overlap
@@ -133,7 +135,8 @@ def test_gain_guard_caps_overshooting_transfers():
 
 
 def test_stiffness_correction_scales_area_by_modulus_ratio():
-    """'impact' correction: S_real = S_sim (E*_sim/E*_real)^(2/5) (SPEC §4)."""
+    """'impact' correction: S_real = S_sim (E*_sim/E*_real)^(2/5)
+    (docs/model.md#condenser-model)."""
     plain = _bouncer(1e-4, ceiling=False)
     corrected = _bouncer(
         1e-4, ceiling=False, stiffness_correction="impact", youngs_real={1: 100 * E, 2: 100 * E}

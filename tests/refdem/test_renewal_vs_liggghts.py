@@ -244,7 +244,7 @@ def test_dumbbell_in_a_surface_velocity_drum(tmp_path, driver, monkeypatch):
     """A static 12-facet drum (open prism about x) with surface_ang_vel about its axis,
     as the drum decks use it: a dumbbell (axle along x) dropped on the bottom facet is
     dragged and rolls, climbs across a valley onto the next facet and rocks back. With
-    Amendment 1 both codes count the wall travel with omega - Omega_wall: counts identical
+    the surface-wall rule both codes count the wall travel with omega - Omega_wall: counts identical
     at every dump, charges to 1e-6 (tilted facets, as in the V-groove tests). The same
     reference run without the amendment (Omega_wall forced to 0) counts other renewals."""
     rd, sides = 12 * R, 12
@@ -284,7 +284,7 @@ def test_dumbbell_in_a_surface_velocity_drum(tmp_path, driver, monkeypatch):
     old = Simulation(reference_scene(setup, dumps[steps[0]]), skin=0.3 * R)
     old.step(steps[-1] - steps[0])
     print(
-        f"wall renewals: with Amendment 1 {tr.total_wall_renewals}, without "
+        f"wall renewals: with the surface-wall rule {tr.total_wall_renewals}, without "
         f"{old.tracker.total_wall_renewals}; LIGGGHTS {thermo[steps[-1]][0]:.0f}"
     )
     assert np.abs(old.x - sim.x).max() < 1e-7 * R  # the same motion
@@ -292,7 +292,7 @@ def test_dumbbell_in_a_surface_velocity_drum(tmp_path, driver, monkeypatch):
 
 
 # ---------------------------------------------------------------- stiffness_correction hybrid
-# (renewal rule, Amendment 2) at E x 1e-3: plain collisions impact-corrected, segments that
+# (docs/model.md#hybrid-correction) at E x 1e-3: plain collisions impact-corrected, segments that
 # touched a renewal quasi-static, the renewal length from the quasi-static area.
 
 

@@ -430,7 +430,7 @@ def _spinning_on_a_plate(sphere_spin: float, wall_spin: float, steps: int) -> Si
 
 
 def test_ball_turning_with_a_surface_velocity_wall_makes_no_renewals():
-    """Amendment 1: against a static mesh with a surface angular velocity Ω_wall the
+    """the surface-wall rule: against a static mesh with a surface angular velocity Ω_wall the
     travel is R |dn - dt (ω - Ω_wall) × n|. A ball spinning with the wall (ω = Ω_wall,
     flat plate: dn = 0) never renews; the same ball on the plate without surface velocity
     rolls R Ω t through its contact (the old rule), as does a ball at rest on the
@@ -462,7 +462,7 @@ def test_ball_turning_with_a_surface_velocity_wall_makes_no_renewals():
 
 
 def test_hybrid_renews_with_the_quasistatic_area_and_a_plain_collision_takes_the_impact_one():
-    """Renewal rule, Amendment 2, on the tracker: areas come uncorrected with the impact
+    """docs/model.md#hybrid-correction, on the tracker: areas come uncorrected with the impact
     and quasi-static factors. Rolling at constant overlap renews every
     ceil(F 2a_qs / (v dt)) steps (a_qs = √(S f_qs / π)) and every transfer of that
     contact, the separation after the renewals included, has g(S f_qs); a later contact

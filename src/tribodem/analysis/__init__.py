@@ -1,6 +1,6 @@
 """Charge analysis of tribodem runs: dump/log parsing, reductions, fits and figures.
 
-Public surface (SPEC §5; Pei, Wu & Adams 2015 §§3-4):
+Public surface (docs/model.md#analyses; Pei, Wu & Adams 2015 §§3-4):
 
 - parsing: :func:`iter_dump_frames`, :func:`read_dump`, :func:`read_thermo`,
   :func:`load_manifest`;

@@ -4,7 +4,8 @@ A run may hold several particle types (``run.json`` ``particle_types``). Its siz
 shape in the table are those of the whole bed (:func:`bed_descriptors`): the
 area-weighted Sauter diameter D_32 = 6 Σ N_i V_i / Σ N_i A_i and the area-weighted
 sphericity ζ = Σ N_i ζ_i A_i / Σ N_i A_i (the area of the volume-equivalent spheres over
-the particles' area; SPEC §1), both equal to the single type's values for one type.
+the particles' area; docs/model.md#particle-shape), both equal to the single type's values for one
+type.
 """
 
 from __future__ import annotations
@@ -81,7 +82,7 @@ def bed_descriptors(types: Sequence[TypeSummary]) -> tuple[float, float]:
 
     D_32 = 6 Σ N_i V_i / Σ N_i A_i (Sauter diameter of all the particles together) and
     ζ = Σ N_i ζ_i A_i / Σ N_i A_i, with N_i particles of volume V_i, area A_i and
-    sphericity ζ_i per type (SPEC §1). One type gives its own 6 V/A and ζ.
+    sphericity ζ_i per type (docs/model.md#particle-shape). One type gives its own 6 V/A and ζ.
     """
     area = sum(t.count * t.area for t in types)
     d32 = 6.0 * sum(t.count * t.volume for t in types) / area

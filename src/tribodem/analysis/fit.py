@@ -1,4 +1,4 @@
-"""Fit of the charging curve σ_p(t) (Pei et al. 2015 eq. 9; SPEC §5).
+"""Fit of the charging curve σ_p(t) (Pei et al. 2015 eq. 9; docs/model.md#analyses).
 
     σ_p(t) = σ_p0 e^(−k_c t) + σ_p∞ (1 − e^(−k_c t))
 
@@ -186,7 +186,7 @@ def fit_charging(t: np.ndarray, sigma: np.ndarray, sigma_inf: float | None = Non
         Mean surface charge density σ_p [C/m²].
     sigma_inf : float, optional
         Hold σ_∞ at this value [C/m²] and fit only k_c and σ_0 (e.g. the analytic
-        equilibrium ε0 ΔW/(ξ z), SPEC §4).
+        equilibrium ε0 ΔW/(ξ z), docs/model.md#condenser-model).
 
     Returns
     -------

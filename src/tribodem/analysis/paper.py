@@ -1,8 +1,8 @@
-"""Reference values of Pei, Wu & Adams (2015), Tables 1, 2, 4 and 5 (SPEC §§1, 5).
+"""Reference values of Pei, Wu & Adams (2015), Tables 1, 2, 4 and 5 (docs/model.md§1, 5).
 
 Keyed by tribodem's case names. k_c [1/s], D_32 [m], sphericity ζ [-]. Table 5 gives no
 sphericity (NaN). The paper reports no fitted σ_∞; every case should approach the
-analytic ε0 ΔW/(ξ z) = 6.13e-6 C/m² (SPEC §4).
+analytic ε0 ΔW/(ξ z) = 6.13e-6 C/m² (docs/model.md#condenser-model).
 """
 
 from __future__ import annotations

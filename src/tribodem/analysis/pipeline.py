@@ -72,7 +72,8 @@ class AnalysisSummary:
 
 
 def analytic_sigma_inf(run: RunData) -> float | None:
-    """Equilibrium σ_∞ = ε0 ΔW/(ξ z) from run.json (SPEC §4) [C/m²], or None if incomplete.
+    """Equilibrium σ_∞ = ε0 ΔW/(ξ z) from run.json (docs/model.md#condenser-model) [C/m²], or None
+    if incomplete.
 
     ΔW = drum ``work_function`` − particle ``work_function`` (first particle type),
     ξ = ``charge.image_factor``, z = ``charge.gap_wall``.
@@ -293,7 +294,8 @@ def _fit_record(
 def _charge_checks(run: RunData, steps: np.ndarray, dump_q: np.ndarray) -> dict[str, Any]:
     """Charge bookkeeping, relative to the largest particle charge.
 
-    ``charge_conservation_error``: max |Q_wall + Q_particles| over the thermo rows (SPEC §4,
+    ``charge_conservation_error``: max |Q_wall + Q_particles| over the thermo rows
+    (docs/model.md#condenser-model,
     the drum loses what the particles gain); ``dump_vs_log_charge_error``: max |Σq(dump) −
     Q_particles(log)| over dump steps that are also thermo steps (no interpolation).
     """

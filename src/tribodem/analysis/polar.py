@@ -1,4 +1,5 @@
-"""Polar charge map of the drum cross-section (Pei et al. 2015 Fig. 10, eq. 8; SPEC §5).
+"""Polar charge map of the drum cross-section (Pei et al. 2015 Fig. 10, eq. 8;
+docs/model.md#analyses).
 
 Primary-sphere centres are projected along the drum axis x onto the y-z plane; a disc of
 radius R about ``centre`` is split into ``n_radial`` rings of equal width and

@@ -1,6 +1,6 @@
 """Per-frame reductions on primary-sphere arrays (pure functions, SI units).
 
-Implements the quantities of SPEC §5: total charge, mean surface charge density
+Implements the quantities of docs/model.md#analyses: total charge, mean surface charge density
 σ_p = Σq / ΣA_p, charge-to-mass ratio, charge per particle, and the relative
 intra-particle charge deviation τ (Pei et al. 2015, eq. 10).
 """
@@ -113,7 +113,7 @@ def particle_totals(
 
 
 def intra_particle_deviation(q: np.ndarray, index: np.ndarray) -> tuple[float, np.ndarray]:
-    """Relative intra-particle charge deviation τ (Pei et al. 2015 eq. 10; SPEC §5).
+    """Relative intra-particle charge deviation τ (Pei et al. 2015 eq. 10; docs/model.md#analyses).
 
     τ = sqrt( (1/n_sp) Σ_i (q̄_si − q̄_s)² ) / |q̄_s|, where q̄_si is the mean charge of
     the primary spheres with index i over all particles and q̄_s the mean over all

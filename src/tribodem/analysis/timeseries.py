@@ -1,4 +1,5 @@
-"""Charge time series of a run: Σq, wall charge, σ_p, q/m, τ, charge per particle (SPEC §5)."""
+"""Charge time series of a run: Σq, wall charge, σ_p, q/m, τ, charge per particle
+(docs/model.md#analyses)."""
 
 from __future__ import annotations
 

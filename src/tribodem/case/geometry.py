@@ -1,8 +1,9 @@
 """Particle geometry of one case kind: mesh, descriptors, mass properties, primary spheres.
 
-Mass and inertia come from the polyhedron (Mirtich 1996, SPEC §1), never from the
+Mass and inertia come from the polyhedron (Mirtich 1996, docs/model.md#particle-shape), never from
+the
 sphere union; the primary spheres come from :func:`tribodem.spheretree.build_sphere_tree`
-(SPEC §2) in the polyhedron's centre-of-mass frame. A kind with ``spheres = 1`` is one
+(docs/spheretree.md) in the polyhedron's centre-of-mass frame. A kind with ``spheres = 1`` is one
 sphere of the volume-equivalent diameter D_v at the centre of mass.
 
 Sphere-tree fits take seconds to tens of seconds, so each fit is cached on disk under
@@ -44,7 +45,7 @@ class KindGeometry:
     mesh : trimesh.Trimesh
         The polyhedron, translated so its centre of mass is the origin [m].
     descriptors : Descriptors
-        V_p, A_p, D_max, D_32, sphericity, D_v (SPEC §1).
+        V_p, A_p, D_max, D_32, sphericity, D_v (docs/model.md#particle-shape).
     inertia_per_density : (3, 3) float
         Polyhedron inertia tensor about the centre of mass at unit density [m⁵],
         products with a minus sign (I_xy = −∫ x y dV).
@@ -64,7 +65,7 @@ class KindGeometry:
 
     @property
     def a_sp(self) -> float:
-        """Charged area per primary sphere A_sp = A_p / n_p [m²] (SPEC §4)."""
+        """Charged area per primary sphere A_sp = A_p / n_p [m²] (docs/model.md#condenser-model)."""
         return self.descriptors.area / self.nspheres
 
     @property

@@ -4,11 +4,13 @@
 (:mod:`tribodem.case.geometry`) and the drum mesh, then computes what the deck and the
 analyses need and refuses cases that cannot run:
 
-- the timestep limit (SPEC §3): ``dt ≤ RAYLEIGH_LIMIT · t_R`` with t_R the Rayleigh time
+- the timestep limit (docs/model.md#dem-contact): ``dt ≤ RAYLEIGH_LIMIT · t_R`` with t_R the
+Rayleigh time
   of the smallest primary sphere at the DEM modulus (Thornton 2015 eq. 2.55), and
   ``dt ≤ t_c / HERTZ_MIN_STEPS`` with t_c the Hertz contact time of a particle hitting
   the wall (or another particle) at the characteristic speed max(ω D/2, √(2 g D));
-- the fill (SPEC §1): N V_p / V_drum below :data:`MAX_FILL`, and each particle smaller
+- the fill (docs/model.md#particle-shape): N V_p / V_drum below :data:`MAX_FILL`, and each particle
+smaller
   than the drum.
 """
 
@@ -204,7 +206,7 @@ class ResolvedCase:
 
     @property
     def fill_ratio(self) -> float:
-        """N V_p / V_drum with the polygonal drum volume [-] (SPEC §1)."""
+        """N V_p / V_drum with the polygonal drum volume [-] (docs/model.md#particle-shape)."""
         return self.particle_volume / self.drum_mesh.volume
 
     @property

@@ -79,7 +79,7 @@ def case_overrides(args: argparse.Namespace) -> list[str]:
 def unstable_timestep_message(res: ResolvedCase) -> str:
     """One line: the timestep of ``res`` is above its stable limit, and how to fix or force it.
 
-    The limit is min(0.3 t_R, t_c / 10) (SPEC §3, ``tribodem.case.resolve``).
+    The limit is min(0.3 t_R, t_c / 10) (docs/model.md#dem-contact, ``tribodem.case.resolve``).
     """
     from tribodem.case.resolve import HERTZ_MIN_STEPS, RAYLEIGH_LIMIT
 

@@ -11,7 +11,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "describe",
         help="shape descriptors and mass properties of a particle mesh",
-        description="Volume, area, D_max, D_32, sphericity, D_v (SPEC §1) and the "
+        description="Volume, area, D_max, D_32, sphericity, D_v (docs/model.md#particle-shape) "
+        "and the "
         "Mirtich mass properties of a closed particle mesh. SI units.",
     )
     p.add_argument("mesh", help="particle mesh (STL, OBJ or PLY), in metres unless --scale")

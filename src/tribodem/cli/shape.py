@@ -20,7 +20,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "shape",
         help="generate an irregular particle mesh with target D_max, volume and area",
         description="Generate a watertight irregular particle (4,500 triangles) whose D_max and "
-        "volume equal the targets and whose area is within 0.1 % (SPEC §1). Targets: a "
+        "volume equal the targets and whose area is within 0.1 % (docs/model.md#particle-shape). "
+        "Targets: a "
         "preset (--list) and/or --dmax, --volume, --area, which override the preset's values. "
         "Prints achieved descriptors next to the targets. SI units.",
     )

@@ -1,4 +1,4 @@
-"""Shape descriptors of a particle (SPEC §1): size, sphericity, fill ratio."""
+"""Shape descriptors of a particle (docs/model.md#particle-shape): size, sphericity, fill ratio."""
 
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ __all__ = ["Descriptors", "descriptors", "fill_ratio", "max_diameter"]
 
 @dataclass(frozen=True)
 class Descriptors:
-    """Descriptors of a closed particle mesh (SPEC §1 table).
+    """Descriptors of a closed particle mesh (docs/model.md#particle-shape table).
 
     Attributes
     ----------
@@ -63,7 +63,7 @@ def max_diameter(points: ArrayLike) -> float:
 
 
 def descriptors(mesh: trimesh.Trimesh) -> Descriptors:
-    """Descriptors of a closed, outward-oriented mesh in metres (SPEC §1)."""
+    """Descriptors of a closed, outward-oriented mesh in metres (docs/model.md#particle-shape)."""
     volume = mass_properties(mesh.vertices, mesh.faces).volume
     area = float(mesh.area)
     return Descriptors(
@@ -77,5 +77,5 @@ def descriptors(mesh: trimesh.Trimesh) -> Descriptors:
 
 
 def fill_ratio(count: int, particle_volume: float, drum_volume: float) -> float:
-    """Fill ratio N · V_p / V_drum [-] (SPEC §1)."""
+    """Fill ratio N · V_p / V_drum [-] (docs/model.md#particle-shape)."""
     return count * particle_volume / drum_volume

@@ -76,7 +76,7 @@ def shape_ratios(vertices: NDArray[np.float64], faces: NDArray[np.int64]) -> tup
     """Scale-free shape ratios (ρ, ψ) of a closed mesh.
 
     ρ = D_max / D_v with D_v = (6 V / π)^(1/3), and the sphericity
-    ψ = π^(1/3) (6 V)^(2/3) / A (SPEC §1). Both are invariant under uniform
+    ψ = π^(1/3) (6 V)^(2/3) / A (docs/model.md#particle-shape). Both are invariant under uniform
     scaling, so a shape that matches them is scaled once to the target volume.
     """
     volume, area = volume_area(vertices, faces)

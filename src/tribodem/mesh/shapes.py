@@ -1,4 +1,5 @@
-"""Irregular particle meshes that hit target descriptors (issue 2 item 6, SPEC §1).
+"""Irregular particle meshes that hit target descriptors (issue 2 item 6,
+docs/model.md#particle-shape).
 
 ``make_shape(name_or_targets, seed)`` returns a closed, outward triangle mesh
 (4,500 triangles) whose D_max and volume equal the targets to ~1e-12 and whose
@@ -86,7 +87,7 @@ class ShapeTarget:
 
     @property
     def implied_sphericity(self) -> float:
-        """π^(1/3) (6 V)^(2/3) / A of the targets [-] (SPEC §1)."""
+        """π^(1/3) (6 V)^(2/3) / A of the targets [-] (docs/model.md#particle-shape)."""
         return math.pi ** (1.0 / 3.0) * (6.0 * self.volume) ** (2.0 / 3.0) / self.area
 
     @property

@@ -1,4 +1,5 @@
-"""The condenser model of contact electrification (SPEC §4; Pei et al. 2015 eqs. 1-8).
+"""The condenser model of contact electrification (docs/model.md#condenser-model; Pei et al. 2015
+eqs. 1-8).
 
 Per collision of a primary sphere i with a surface j, sphere i gains
 ``Δq = k_s · S_m · ΔV`` and j loses it. All functions are pure and vectorise
@@ -32,7 +33,7 @@ _CORRECTION_EXPONENT = {"none": 0.0, "impact": 0.4, "quasistatic": 2.0 / 3.0}
 def equilibrium_charge_density(dphi: ArrayLike, gap: float, image_factor: float = 2.0):
     """Surface charge density at which wall contacts stop charging [C/m²].
 
-    σ_∞ = ε0 ΔW / (ξ z) (ΔV = 0 in SPEC §4); 6.13e-6 C/m² for the paper
+    σ_∞ = ε0 ΔW / (ξ z) (ΔV = 0 in docs/model.md#condenser-model); 6.13e-6 C/m² for the paper
     (ΔW = 0.18 V, ξ = 2, z = 130 nm).
     """
     return EPSILON_0 * np.asarray(dphi, dtype=float) / (image_factor * gap)
@@ -50,7 +51,7 @@ def transfer_gain(k_s: float, area: ArrayLike, gap: float, image_factor: float, 
 def pair_gain(k_s: float, area: ArrayLike, gap: float, a_i: ArrayLike, a_j: ArrayLike):
     """Fraction of the charge-density difference closed by one pair transfer [-].
 
-    g = k_s S_m z/ε0 (1/A_i + 1/A_j), from the sphere-sphere ΔV of SPEC §4.
+    g = k_s S_m z/ε0 (1/A_i + 1/A_j), from the sphere-sphere ΔV of docs/model.md#condenser-model.
     """
     return (
         k_s * np.asarray(area) * gap / EPSILON_0 * (1.0 / np.asarray(a_i) + 1.0 / np.asarray(a_j))
@@ -60,7 +61,7 @@ def pair_gain(k_s: float, area: ArrayLike, gap: float, a_i: ArrayLike, a_j: Arra
 def wall_transfer(q, a_sp, area, k_s: float, dphi: float, gap: float, image_factor: float = 2.0):
     """Charge a primary sphere gains from one wall collision [C].
 
-    Δq = k_s S_m [ (φ_wall − φ_p) − ξ z/ε0 · q/A_sp ] (SPEC §4), with
+    Δq = k_s S_m [ (φ_wall − φ_p) − ξ z/ε0 · q/A_sp ] (docs/model.md#condenser-model), with
     ``dphi`` = φ_wall − φ_particle [V], ``q`` the sphere's charge before [C],
     ``a_sp`` its share of the particle surface [m²], ``area`` = S_m [m²].
     """
@@ -71,7 +72,7 @@ def wall_transfer(q, a_sp, area, k_s: float, dphi: float, gap: float, image_fact
 def pair_transfer(q_i, a_i, q_j, a_j, area, k_s: float, dphi: float = 0.0, gap: float = 260e-9):
     """Charge sphere i gains from sphere j in one collision [C] (j loses it).
 
-    Δq_i = k_s S_m [ (φ_j − φ_i) − z/ε0 (q_i/A_i − q_j/A_j) ] (SPEC §4), with
+    Δq_i = k_s S_m [ (φ_j − φ_i) − z/ε0 (q_i/A_i − q_j/A_j) ] (docs/model.md#condenser-model), with
     ``dphi`` = φ_j − φ_i [V]; no image factor between particles.
     """
     sigma_i = np.asarray(q_i, dtype=float) / np.asarray(a_i)

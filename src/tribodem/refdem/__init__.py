@@ -2,7 +2,7 @@
 
 Multi-sphere rigid bodies with the polyhedron's mass properties, Hertz-Mindlin
 contacts with LIGGGHTS 3.8's damping and history, rotating triangle-mesh
-walls and the condenser charge model of SPEC §4 (docs/refdem.md).
+walls and the condenser charge model of docs/model.md#condenser-model (docs/refdem.md).
 """
 
 from tribodem.refdem.engine import Simulation

@@ -55,7 +55,7 @@ class BodyTemplate:
     atom_type: int
     """LIGGGHTS atom type of the primary spheres."""
     a_sp: float = 0.0
-    """Charged area per primary sphere A_sp = A_p / n_p [m²] (SPEC §4)."""
+    """Charged area per primary sphere A_sp = A_p / n_p [m²] (docs/model.md#condenser-model)."""
     work_function: float = 0.0
     """Work function φ of the particle material [V]."""
     frame: Array = field(default_factory=lambda: np.eye(3))
@@ -127,7 +127,8 @@ StiffnessCorrection = Literal["none", "impact", "quasistatic", "hybrid"]
 
 @dataclass(frozen=True)
 class ChargeModel:
-    """Parameters of the condenser model, as ``fix tribocharge`` takes them (SPEC §4)."""
+    """Parameters of the condenser model, as ``fix tribocharge`` takes them
+    (docs/model.md#condenser-model)."""
 
     k_s: float
     """Charge transfer coefficient [C m⁻² V⁻¹]."""
@@ -141,7 +142,7 @@ class ChargeModel:
     """Largest gain applied (a transfer with g > cap is scaled by cap/g); 0: none."""
     stiffness_correction: StiffnessCorrection = "none"
     """Area correction for a reduced modulus: ``impact`` (S x (E*_sim/E*_real)^(2/5)),
-    ``quasistatic`` (^(2/3)), ``hybrid`` (renewal rule, Amendment 2: S_m uncorrected per
+    ``quasistatic`` (^(2/3)), ``hybrid`` (docs/model.md#hybrid-correction: S_m uncorrected per
     contact segment, impact factor for a plain collision, quasi-static for a segment that
     touched a renewal; the renewal length from the quasi-static area) or ``none``."""
     youngs_real: dict[int, float] | None = None
@@ -149,7 +150,11 @@ class ChargeModel:
     rolling_renewal: float = 0.0
     """Rolling-renewal factor F [-]: an enduring contact also transfers (and counts a
     collision) each time F contact diameters 2a of surface have rolled through it
-    (``fix tribocharge rolling_renewal F``); 0: off, the SPEC §4 model."""
+    (``fix tribocharge rolling_renewal F``); 0: off, the docs/model.md#condenser-model model."""
+    law: Literal["collision", "fresh_area"] = "collision"
+    """Charge law (docs/model.md#charge-laws): ``collision`` (Eq. 4 once per collision) or
+    ``fresh_area`` (Δq = k_s ΔS_fresh ΔV each step, docs/model.md#fresh-area-law; needs
+    ``stiffness_correction`` ``impact`` or ``none`` and no rolling renewal)."""
 
 
 @dataclass

@@ -249,9 +249,10 @@ class WallSet:
         return out
 
     def surface_spin(self, k: int) -> Array:
-        """Ω_wall (3,) [rad/s] of mesh k for the rolling renewal (renewal rule, Amendment
-        1): ω times the unit axis for a static mesh with a surface angular velocity (its
-        facets stand for the wall in the co-rotating frame), zero for a moving mesh."""
+        """Ω_wall (3,) [rad/s] of mesh k for the rolling renewal
+        (docs/model.md#walls-with-a-surface-angular-velocity): ω times the unit axis for a
+        static mesh with a surface angular velocity (its facets stand for the wall in the
+        co-rotating frame), zero for a moving mesh."""
         if self.moves[k] or self.omega[k] == 0.0:
             return np.zeros(3)
         return self.omega[k] * self.axis[k]

@@ -1,6 +1,6 @@
 """Build a multi-sphere approximation of a polyhedron: the public entry point.
 
-Pipeline (SPEC §2; Bradshaw & O'Sullivan 2004): surface seeds → Voronoi
+Pipeline (docs/spheretree.md; Bradshaw & O'Sullivan 2004): surface seeds → Voronoi
 vertices inside the mesh → medial spheres → greedy coverage with one adaptive
 refinement round → merge optimisation to exactly N → optionally the
 volume-matching refinement. All fitting happens in normalised units (lengths

@@ -9,7 +9,7 @@ the inscribed/circumscribed unions bound the tessellation error rigorously
 (``*_bounds``). A Monte-Carlo estimate (uniform points, winding-number /
 ray-parity inside test) cross-checks volume and IoU with its standard error.
 
-Metrics (SPEC §2): volume error (V_U − V_P)/V_P; IoU = |U∩P| / |U∪P|;
+Metrics (docs/spheretree.md): volume error (V_U − V_P)/V_P; IoU = |U∩P| / |U∪P|;
 coverage = fraction of area-uniform surface samples of P inside U; max_out =
 largest distance from the union's boundary outside P to P's surface [m];
 max_in = largest distance from a surface point of P outside U to U [m]

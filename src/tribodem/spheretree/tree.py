@@ -61,7 +61,7 @@ class SphereTree:
 
     @property
     def a_sp(self) -> float:
-        """Surface area per primary sphere A_sp = A_p / N [m²] (SPEC §4)."""
+        """Surface area per primary sphere A_sp = A_p / N [m²] (docs/model.md#condenser-model)."""
         return self.area / self.nspheres
 
     @cached_property
