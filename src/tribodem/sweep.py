@@ -41,7 +41,7 @@ from pathlib import Path
 from typing import Any
 
 from tribodem import __version__
-from tribodem.errors import CaseError, OutputError
+from tribodem.errors import CaseError, OutputError, OverrideError, UsageError
 
 __all__ = [
     "SWEEP_CSV",
@@ -80,24 +80,26 @@ def parse_vary(text: str) -> Vary:
 
     Raises
     ------
-    CaseError
+    OverrideError
         No ``=``, an empty key or value, or a value given twice.
     """
     if "=" not in text:
-        raise CaseError(
+        raise OverrideError(
             f"--vary {text!r}: expected TABLE.KEY=V1,V2,..., e.g. "
             "--vary run.stiffness_scale=1e-4,3e-4"
         )
     key, rhs = (s.strip() for s in text.split("=", 1))
     values = tuple(v.strip() for v in rhs.split(","))
     if not key or not all(values):
-        raise CaseError(
+        raise OverrideError(
             f"--vary {text!r}: empty key or value; write TABLE.KEY=V1,V2,... (values "
             "separated by commas, none empty)"
         )
     dupes = sorted({v for v in values if values.count(v) > 1})
     if dupes:
-        raise CaseError(f"--vary {text!r}: value {dupes[0]!r} given twice; list each value once")
+        raise OverrideError(
+            f"--vary {text!r}: value {dupes[0]!r} given twice; list each value once"
+        )
     return Vary(key, values)
 
 
@@ -114,10 +116,13 @@ def plan_points(vary: Sequence[Vary], beds: int, base_seed: int) -> list[dict[st
     ``case.seed`` only when there are several beds).
     """
     keys = [v.key for v in vary]
-    if len(set(keys)) != len(keys):
-        raise CaseError(f"--vary: key {keys[0]!r} given twice; list all its values in one --vary")
+    twice = sorted({k for k in keys if keys.count(k) > 1})
+    if twice:
+        raise OverrideError(
+            f"--vary: key {twice[0]!r} given twice; list all its values in one --vary"
+        )
     if beds > 1 and "case.seed" in keys:
-        raise CaseError("--vary case.seed with --beds > 1: beds set the seed; use one of them")
+        raise OverrideError("--vary case.seed with --beds > 1: beds set the seed; use one of them")
     points: list[dict[str, Any]] = []
     combos = list(itertools.product(*(v.values for v in vary))) or [()]
     for combo in combos:
@@ -178,8 +183,10 @@ def render_sweep(
 
     Raises
     ------
+    OverrideError
+        A bad ``--vary``/``--set`` key (a usage error).
     CaseError
-        A bad ``--vary``/``--set`` key or value, or a point the deck refuses.
+        A bad value, or a point the deck refuses.
     OutputError
         ``out`` is not a new or empty folder.
     """
@@ -188,7 +195,7 @@ def render_sweep(
     from tribodem.deck.cost import estimate
 
     if beds < 1:
-        raise CaseError(f"--beds {beds}: must be >= 1")
+        raise UsageError(f"--beds {beds}: must be >= 1")
     out = Path(out)
     existed = _check_new_dir(out)
     base = load_case(case_path, overrides=list(base_overrides))
@@ -200,7 +207,8 @@ def render_sweep(
             res = resolve_case(load_case(case_path, overrides=sets), check=False)
             check_case(res, force_gain=force_gain)
         except CaseError as exc:
-            raise CaseError(f"sweep point {pt['dir']} ({', '.join(sets)}): {exc}") from None
+            # same class (a bad --vary key stays a usage error), the point named
+            raise type(exc)(f"sweep point {pt['dir']} ({', '.join(sets)}): {exc}") from None
         resolved.append(res)
         pt["overrides"] = sets
         pt["estimate_seconds"] = estimate(res, nprocs).wall_seconds

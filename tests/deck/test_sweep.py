@@ -15,7 +15,7 @@ import pytest
 from tests.deck.conftest import case_text
 
 from tribodem.cli import main
-from tribodem.errors import CaseError
+from tribodem.errors import OverrideError
 from tribodem.sweep import SWEEP_JSON, SWEEP_SLURM, gather, parse_vary, plan_points
 
 FAST_RUN = """settle_velocity = 1e-2
@@ -57,7 +57,7 @@ def test_parse_vary_splits_the_values_and_refuses_bad_ones():
     v = parse_vary("run.stiffness_scale = 1e-4, 3e-4")
     assert v.key == "run.stiffness_scale" and v.values == ("1e-4", "3e-4")
     for bad in ("run.stiffness_scale", "run.stiffness_scale=1e-4,", "=1", "drum.rpm=10,10"):
-        with pytest.raises(CaseError, match="--vary"):
+        with pytest.raises(OverrideError, match="--vary"):
             parse_vary(bad)
 
 
@@ -133,6 +133,9 @@ def test_render_refuses_a_folder_in_use_and_a_point_the_deck_refuses(case_file, 
     err = capsys.readouterr().err
     assert rc == 1 and "sweep point p001" in err and "above the stable limit" in err
     assert not bad.exists()  # nothing is written when a point is refused
+    rc = main(["sweep", str(case_file), "--vary", "run.no_such_key=1,2", "-o", str(bad)])
+    err = capsys.readouterr().err
+    assert rc == 2 and "unknown key 'no_such_key'" in err and not bad.exists()
 
 
 def test_gather_of_a_rendered_sweep_lists_every_point_not_analysed(case_file, tmp_path):

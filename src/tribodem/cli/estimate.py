@@ -74,10 +74,10 @@ def handler(args: argparse.Namespace) -> int:
     from tribodem.case import load_case, resolve_case
     from tribodem.cli._common import dump_json
     from tribodem.deck.cost import estimate
-    from tribodem.errors import TribodemError
+    from tribodem.errors import UsageError
 
     if args.nprocs < 1:
-        raise TribodemError(f"--np {args.nprocs}: must be >= 1")
+        raise UsageError(f"--np {args.nprocs}: must be >= 1")
     case = load_case(args.case, overrides=args.overrides)
     res = resolve_case(case, check=False)
     e = estimate(res, args.nprocs)

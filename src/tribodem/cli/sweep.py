@@ -89,24 +89,24 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def _render(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from tribodem.errors import TribodemError
+    from tribodem.errors import UsageError
     from tribodem.sweep import SWEEP_JSON, SWEEP_SLURM, parse_vary, render_sweep
 
     if not args.output:
-        raise TribodemError(f"{args.target}: rendering a sweep needs -o DIR (a new folder)")
+        raise UsageError(f"{args.target}: rendering a sweep needs -o DIR (a new folder)")
     if not args.vary and args.beds < 2:
-        raise TribodemError(
+        raise UsageError(
             f"{args.target}: give at least one --vary TABLE.KEY=V1,V2 (e.g. "
             "--vary run.stiffness_scale=1e-4,3e-4), or --beds B >= 2 for an ensemble of beds"
         )
     if args.local or args.gather:
-        raise TribodemError(
+        raise UsageError(
             "--local and --gather take a rendered sweep folder, not a case file; render with "
             "-o DIR first, then `tribodem sweep DIR --local`"
         )
     nprocs = args.nprocs or 1
     if nprocs < 1:
-        raise TribodemError(f"--np {nprocs}: must be >= 1")
+        raise UsageError(f"--np {nprocs}: must be >= 1")
     overrides = list(args.overrides)
     if args.force_timestep:
         overrides.append("run.force_timestep=true")
@@ -157,13 +157,13 @@ def _write_csv(args: argparse.Namespace, progress) -> int:
 def _check_cores(jobs: int, nprocs: int, oversubscribe: bool) -> None:
     """Refuse J × N ranks above the cores this process may use, unless ``oversubscribe``."""
     from tribodem.engine.run import available_cores
-    from tribodem.errors import TribodemError
+    from tribodem.errors import UsageError
 
     if nprocs < 1:
-        raise TribodemError(f"--np {nprocs}: must be >= 1")
+        raise UsageError(f"--np {nprocs}: must be >= 1")
     cores = available_cores()
     if jobs * nprocs > cores and not oversubscribe:
-        raise TribodemError(
+        raise UsageError(
             f"-j {jobs} × --np {nprocs} = {jobs * nprocs} ranks at once, more than the "
             f"{cores} core(s) this process may use; lower -j or --np, or pass --oversubscribe"
         )
@@ -173,26 +173,26 @@ def handler(args: argparse.Namespace) -> int:
     import sys
     from pathlib import Path
 
-    from tribodem.errors import TribodemError
+    from tribodem.errors import UsageError
     from tribodem.sweep import SWEEP_JSON, load_sweep, point_status, run_local
 
     target = Path(args.target)
     if not target.is_dir():
         return _render(args)
     if args.vary or args.output:
-        raise TribodemError(
+        raise UsageError(
             f"{target}: is a folder; --vary and -o render a sweep from a case file "
             f"(tribodem sweep CASE --vary ... -o DIR)"
         )
     if not (target / SWEEP_JSON).is_file():
-        raise TribodemError(
+        raise UsageError(
             f"{target}: no {SWEEP_JSON}; render a sweep with `tribodem sweep CASE --vary "
             f"KEY=V1,V2 -o {target}`"
         )
     manifest = load_sweep(target)
     if args.local:
         if args.jobs < 1:
-            raise TribodemError(f"-j {args.jobs}: must be >= 1")
+            raise UsageError(f"-j {args.jobs}: must be >= 1")
         nprocs = args.nprocs or int(manifest.get("nprocs", 1))
         _check_cores(args.jobs, nprocs, args.oversubscribe)
         counts = run_local(

@@ -12,10 +12,11 @@ model. They are of the static drum mesh (``[drum] motion = "surface"``); a turni
 one bed each). Settling is not known in advance: its simulated time is taken as
 :data:`SETTLE_GUESS` (at least the free-fall time, at most ``run.settle_max_time``).
 
-Check on a lighter load (1.7-2.4), rotating mesh, 2,003 steps from one settled bed of
-cases/pei2015-dmax-III.toml (2,400 spheres): 1.04, 1.13 and 1.66 ms/step on one rank,
-against 1.74 ms/step of this model; cases/quick.toml (320 spheres): 0.29-0.48 ms/step
-against 0.46. The model errs on the slow side by up to 1.7× on a quiet machine.
+Check on a lighter load (0.8-2.5 on the 2 cores), rotating mesh, 2,003 steps from one
+settled bed of cases/pei2015-dmax-III.toml (2,400 spheres): 0.97-1.66 ms/step on one rank
+(14 runs, median 1.08), against 1.74 ms/step of this model; cases/quick.toml (320
+spheres): 0.29-0.48 ms/step against 0.46. The model errs on the slow side, by up to 1.7×
+on a quiet machine.
 
 Several ranks. Only the per-sphere part is divided among the P ranks, and every rank also
 works on its ghost atoms (copies of its neighbours' spheres within the cut-off)::
@@ -25,19 +26,22 @@ works on its ghost atoms (copies of its neighbours' spheres within the cut-off):
 
 g_P is the ghost-shell volume of a subdomain against its bulk (ghosts per owned sphere;
 a subdomain of n spheres has side ∝ n^(1/3), and P ranks cut it on ``faces(P)`` faces, 6
-for a 3-D grid), and E(P) = t_1 / (P t_P) the parallel efficiency. Measured here
-(``python benchmarks/bench_rank_efficiency.py cases/pei2015-dmax-III.toml --steps 2000
---repeat 3``, 2,003 rotation steps from one settled restart, resumed at 1 and 2 ranks
-alternately, LIGGGHTS' ``Loop time``, load 1.7-2.4): 1.044 ms/step on one rank, 0.623
-ms/step on two (best of 3 each), speed-up 1.68, **E(2) = 0.84** (:data:`PARALLEL_EFFICIENCY`);
-207 ghost atoms per rank at 1,200 owned (g = 0.173, hence :data:`GHOST_FACE`), and
-:data:`GHOST_COST` makes the model give that E(2). The other 2-rank runs, with a third
-process on a core, took 2-7 ms/step: two ranks need two free cores. The quick case
-(320 spheres, 160 per rank, 34 ghosts) ran slower on two ranks than on one (0.61 against
-0.29 ms/step, best of 3), where the model says E(2) = 0.62: below a few hundred spheres
-per rank a shared machine's latency, not modelled, dominates. Beyond 2 ranks the model
-is a projection: the undivided STEP_OVERHEAD bounds the speed-up (Amdahl) and the ghost
-term grows as n^(-1/3); it assumes a processor grid that spreads the bed evenly (the atom
+for a 3-D grid), and E(P) = t_1 / (P t_P) the parallel efficiency. Measured here with
+
+    python benchmarks/bench_rank_efficiency.py cases/pei2015-dmax-III.toml --steps 2000
+
+(2,003 rotation steps from one settled restart, resumed at 1 and 2 ranks back to back,
+LIGGGHTS' ``Loop time``): three pairs run while no other job held a core gave
+E(2) = t_1 / (2 t_2) = 0.84 (1.044 / 0.623 ms), 0.67 (1.120 / 0.831) and 0.63 (1.467 /
+1.169); the median, **E(2) = 0.67** (speed-up 1.35), is :data:`PARALLEL_EFFICIENCY`. 207
+ghost atoms per rank at 1,200 owned (g = 0.173) give :data:`GHOST_FACE`, and
+:data:`GHOST_COST` makes the model give that E(2): a ghost costs about 2.4 owned spheres,
+standing for all of the communication. The 11 other 2-rank runs, with a third process on
+a core, took 2.0-7.3 ms/step (E(2) = 0.07-0.27): two ranks need two free cores. The quick
+case (320 spheres, 160 per rank, 34 ghosts) ran slower on two ranks than on one (0.61
+against 0.29 ms/step, best of 3; the model says E(2) = 0.52). Beyond 2 ranks the model is
+a projection: the undivided STEP_OVERHEAD bounds the speed-up (Amdahl) and the ghost term
+grows as n^(-1/3); it assumes a processor grid that spreads the bed evenly (the atom
 imbalance of a bed in the lower half of the drum is not in it).
 
 Memory per rank: ``MEMORY_BASE + MEMORY_PER_ATOM · n (1 + g_P(n))`` [bytes], from the
@@ -79,8 +83,8 @@ ROTATING_MESH_FACTOR = 1.6
 """Cost of a rotation step with ``fix move/mesh`` relative to the static mesh [-]."""
 SETTLE_GUESS = 0.3
 """Simulated settling time assumed by the estimate [s]."""
-PARALLEL_EFFICIENCY = 0.84
-"""Measured E(2) = t_1 / (2 t_2) of the 300-particle paper case (2,400 spheres) [-]."""
+PARALLEL_EFFICIENCY = 0.67
+"""Measured E(2) = t_1 / (2 t_2) of the 300-particle paper case (2,400 spheres), median [-]."""
 GHOST_FACE = 0.1725 * 1200.0 ** (1.0 / 3.0)
 """Ghosts per owned sphere across one cut face, times n^(1/3): 207 ghosts at 1,200 owned [-]."""
 GHOST_COST = (
