@@ -191,6 +191,7 @@ def scene_from_case(
             stiffness_correction=c.area_correction,
             youngs_real=youngs_real,
             rolling_renewal=ch.rolling_renewal,
+            law=ch.law,
         )
     from tribodem.constants import GRAVITY
 

@@ -46,6 +46,21 @@ A contact segment is first touch -> separation (a plain collision: impact factor
 that touched a renewal (first touch -> renewal, renewal -> renewal, renewal -> separation:
 quasi-static factor); S_m is scaled at the transfer, and the renewal length 2a uses the
 quasi-static-corrected current area. With F = 0 this is ``impact`` bit for bit.
+
+``ChargeModel.law = "fresh_area"`` (docs/model.md#fresh-area-law): instead of the collision
+bookkeeping above, every touching (sphere, partner) contact calls
+:func:`tribodem.physics.fresh_area.fresh_area_step` each step with the inputs of
+docs/model.md#inputs-per-step (the engine computes them: S impact-corrected, a from the
+elastic Hertz force at the real modulus, p = R_i n̂ in the sphere's body frame), a contact
+that did not touch is closed (:func:`~tribodem.physics.fresh_area.fresh_area_close`), and
+Δq = :func:`~tribodem.physics.fresh_area.fresh_area_charge` moves with the charges at the
+start of the step, each pair once (Δq_j = −Δq_i). Partner ids: the other sphere's index
+(pairs), ``nspheres + mesh`` (walls). Episode memory: a pair's episode is dropped when the
+pair leaves the candidate (neighbour) list (:meth:`ChargeTracker.remap_pairs`), a wall
+episode is kept per (sphere, mesh) for the whole run. Counters: a new episode counts as a
+collision (wall: per sphere; pair: per sphere and once per pair); the gain of a step is
+that of its fresh area, g = k_s ΔS_fresh ξ z/(ε0 A_sp) (pair: k_s ΔS_fresh z (1/A_i +
+1/A_j)/ε0), and ``gain_cap`` scales a step's Δq by cap/g where g > cap.
 """
 
 from __future__ import annotations
@@ -57,6 +72,13 @@ from numpy.typing import NDArray
 
 from tribodem.errors import EngineError
 from tribodem.physics.charge import pair_gain, pair_transfer, transfer_gain, wall_transfer
+from tribodem.physics.fresh_area import (
+    S_MAX,
+    fresh_area_charge,
+    fresh_area_close,
+    fresh_area_state,
+    fresh_area_step,
+)
 from tribodem.refdem._vector import cross
 from tribodem.refdem.scene import ChargeModel
 
@@ -187,6 +209,26 @@ class ChargeTracker:
         self.wall_touched = np.zeros((nmesh, n), dtype=bool)
         self.pair_touched = np.zeros(0, dtype=bool)
 
+        law = getattr(model, "law", "collision")
+        if law not in ("collision", "fresh_area"):
+            raise EngineError(
+                f"reference charge model: law = {law!r}; give 'collision' or 'fresh_area'"
+            )
+        self.law: str = law
+        """Charge law: ``collision`` or ``fresh_area`` (module docstring)."""
+        if law == "fresh_area" and (f > 0.0 or self.hybrid):
+            raise EngineError(
+                "reference charge model: law 'fresh_area' with rolling_renewal "
+                f"{f!r} and stiffness_correction {model.stiffness_correction!r}; the law needs "
+                "rolling_renewal 0 and stiffness_correction 'impact' (or 'none')"
+            )
+        # fresh-area episodes (physics.fresh_area state lists): per mesh {sphere: state},
+        # per pair {candidate key: state}; the keys of the episodes open at the last step
+        self.fresh_wall: list[dict[int, list[float]]] = [{} for _ in range(nmesh)]
+        self.fresh_pair: dict[int, list[float]] = {}
+        self._fresh_wall_open: list[set[int]] = [set() for _ in range(nmesh)]
+        self._fresh_pair_open: set[int] = set()
+
     # ------------------------------------------------------------------
     def remap_pairs(self, new_keys: IntArray) -> None:
         """Carry running pair collisions over to a rebuilt candidate list (sorted keys)."""
@@ -207,6 +249,10 @@ class ChargeTracker:
                 touched[hit] = self.pair_touched[pos[hit]]
         self.pair_area = area
         self.pair_keys = new_keys
+        if self.law == "fresh_area":  # a pair that left the list forgets its episode
+            keep = set(new_keys.tolist())
+            self.fresh_pair = {k: v for k, v in self.fresh_pair.items() if k in keep}
+            self._fresh_pair_open &= keep
         if renew:
             self.pair_rolled, self.pair_normal, self.pair_touched = rolled, normal, touched
 
@@ -445,6 +491,126 @@ class ChargeTracker:
         self.wall_charge[mesh] -= float(dq.sum())
         self.n_wall[s] += 1.0
         self.total_wall_collisions += int(s.size)
+        self._tally(gain)
+
+    # ------------------------------------------------------------------ fresh-area law
+    def fresh_pairs(
+        self,
+        keys: IntArray,
+        i: IntArray,
+        j: IntArray,
+        area: Array,
+        radius: Array,
+        point_i: Array,
+        point_j: Array,
+    ) -> None:
+        """Fresh-area step of the touching pairs (docs/model.md#fresh-area-law).
+
+        ``keys`` (k,) their candidate keys i·n + j, ``i``, ``j`` (k,) sphere indices,
+        ``area`` (k,) impact-corrected S [m²], ``radius`` (k,) a from the elastic force at
+        the real modulus [m], ``point_i``, ``point_j`` (k, 3) each sphere's contact point
+        R n̂ in its own body frame [m]. Open pairs that are not in ``keys`` are closed.
+        """
+        m = self.model
+        dv = pair_transfer(
+            self.q[i],
+            self.a_sp[i],
+            self.q[j],
+            self.a_sp[j],
+            1.0,
+            1.0,
+            dphi=self.phi[j] - self.phi[i],
+            gap=m.gap_particle,
+        )  # ΔV_i [V] at the start of the step (k_s = S = 1)
+        dq = np.zeros(keys.size)
+        fresh = np.zeros(keys.size)
+        new = np.zeros(keys.size, dtype=bool)
+        states, touched = self.fresh_pair, set()
+        for c, key in enumerate(keys.tolist()):
+            state = states.get(key)
+            if state is None:
+                state = states[key] = fresh_area_state()
+            st = fresh_area_step(
+                state,
+                int(j[c]),
+                float(area[c]),
+                float(radius[c]),
+                point_i[c].tolist(),
+                point_j[c].tolist(),
+                float(dv[c]),
+            )
+            dq[c] = fresh_area_charge(m.k_s, st, float(dv[c]))
+            fresh[c] = st.fresh
+            new[c] = st.new_episode
+            touched.add(key)
+        for key in self._fresh_pair_open - touched:
+            fresh_area_close(states[key])
+        self._fresh_pair_open = touched
+        if keys.size == 0:
+            return
+        gain = pair_gain(m.k_s, fresh, m.gap_particle, self.a_sp[i], self.a_sp[j])
+        dq = dq * _cap_scale(gain, m.gain_cap)
+        n = self._dq.shape[0]
+        self._dq += np.bincount(i, dq, minlength=n) - np.bincount(j, dq, minlength=n)
+        self.n_pair += np.bincount(i[new], minlength=n) + np.bincount(j[new], minlength=n)
+        self.total_pair_collisions += int(np.count_nonzero(new))
+        self._tally(gain)
+
+    def fresh_walls(
+        self, mesh: int, spheres: IntArray, area: Array, radius: Array, point: Array
+    ) -> None:
+        """Fresh-area step of the spheres touching wall ``mesh`` (docs/model.md#fresh-area-law).
+
+        ``spheres`` (k,) unique, ``area`` (k,) impact-corrected S, the largest over the
+        touched facets [m²], ``radius`` (k,) a from the elastic force at the real modulus
+        [m], ``point`` (k, 3) the contact point R n̂ in the sphere's body frame (for a
+        static mesh with a surface angular velocity, in the drum's co-rotating frame) [m].
+        Spheres whose episode with the mesh was open and that do not touch it are closed.
+        """
+        m = self.model
+        partner = self.q.size + mesh  # the mesh's reserved id (sphere ids are 0 .. n-1)
+        dv = wall_transfer(
+            self.q[spheres],
+            self.a_sp[spheres],
+            1.0,
+            1.0,
+            self.wall_phi[mesh] - self.phi[spheres],
+            m.gap_wall,
+            m.image_factor,
+        )  # ΔV_i [V] at the start of the step (k_s = S = 1)
+        dq = np.zeros(spheres.size)
+        fresh = np.zeros(spheres.size)
+        new = np.zeros(spheres.size, dtype=bool)
+        states, touched = self.fresh_wall[mesh], set()
+        for c, s in enumerate(spheres.tolist()):
+            state = states.get(s)
+            if state is None:
+                state = states[s] = fresh_area_state()
+            st = fresh_area_step(
+                state,
+                partner,
+                float(area[c]),
+                float(radius[c]),
+                point[c].tolist(),
+                None,
+                float(dv[c]),
+            )
+            dq[c] = fresh_area_charge(m.k_s, st, float(dv[c]))
+            fresh[c] = st.fresh
+            new[c] = st.new_episode
+            touched.add(s)
+        for s in self._fresh_wall_open[mesh] - touched:
+            fresh_area_close(states[s])
+            self.last_area[s] = states[s][S_MAX]
+        self._fresh_wall_open[mesh] = touched
+        if spheres.size == 0:
+            return
+        gain = transfer_gain(m.k_s, fresh, m.gap_wall, m.image_factor, self.a_sp[spheres])
+        dq = dq * _cap_scale(gain, m.gain_cap)
+        self._dq[spheres] += dq
+        self.wall_charge[mesh] -= float(dq.sum())
+        self.n_wall[spheres[new]] += 1.0
+        self.total_wall_collisions += int(np.count_nonzero(new))
         self._tally(gain)
 
     def end_step(self) -> None:

@@ -14,7 +14,14 @@ One :meth:`Simulation.step` follows LIGGGHTS 3.8's Verlet order with one
    v_cm += dt/2 F/M, L += dt/2 T, ω from L.
 
 The charge and collision counters behave like ``fix tribocharge``
-(:mod:`tribodem.refdem.charging`).
+(:mod:`tribodem.refdem.charging`). Under the fresh-area law (``ChargeModel.law``) the
+engine hands every touching contact's inputs to the tracker each step
+(docs/model.md#inputs-per-step): S = π R* δ (E*_sim/E*_real)^(2/5), a = √(R* δ)
+(E*_sim/E*_real)^(1/3) (the elastic Hertz force's contact radius at the real modulus),
+p = R_i Q_iᵀ n̂ with Q_i the body's rotation matrix (a static mesh with a surface angular
+velocity: p = R_i Q_iᵀ R_wall(t) n̂, R_wall(t) the rotation by Ω_wall t about the drum
+axis, t counted from the first step it turns). The engine has no restart files, so the
+episode state lives only in memory.
 """
 
 from __future__ import annotations
@@ -41,6 +48,14 @@ from tribodem.refdem.wallset import WallSet
 __all__ = ["Simulation"]
 
 Array = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+
+def _axis_rotation(axis: Array, angle: float) -> Array:
+    """Rotation matrix (3, 3) about unit ``axis`` by ``angle`` [rad] (Rodrigues)."""
+    k = np.asarray(axis, dtype=float)
+    kx = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return np.eye(3) + math.sin(angle) * kx + (1.0 - math.cos(angle)) * kx @ kx
 
 
 class Simulation:
@@ -92,6 +107,9 @@ class Simulation:
 
         self._build_type_tables()
         self.walls = WallSet(scene.walls)
+        self.surface_angle = np.zeros(self.walls.n)
+        """Ω_wall t of each static mesh with a surface angular velocity [rad] (fresh-area
+        law: the co-rotating frame of its contact points); 0 for moving meshes."""
         self._set_x()
         self.v = self.sphere_velocities()
         self.pair_i = self.pair_j = np.zeros(0, dtype=np.int64)
@@ -129,6 +147,9 @@ class Simulation:
         # tracker scales each transfer by one of these two tables
         self.area_factor_impact = np.ones((nt, nt))
         self.area_factor_quasi = np.ones((nt, nt))
+        # fresh-area law: a = √(R* δ) (E*_sim/E*_real)^(1/3), the elastic force's contact
+        # radius at the real modulus (docs/model.md#inputs-per-step)
+        self.radius_factor = np.ones((nt, nt))
         ch = sc.charge
         exponent = {"none": 0.0, "impact": 0.4, "quasistatic": 2.0 / 3.0}
         hybrid = ch is not None and ch.stiffness_correction == "hybrid"
@@ -160,6 +181,7 @@ class Simulation:
                     real = youngs_modulus_eff(
                         ch.youngs_real[a], ma.poisson_ratio, ch.youngs_real[b], mb.poisson_ratio
                     )
+                    self.radius_factor[a, b] = (real / self.y_eff[a, b]) ** (-1.0 / 3.0)
                     if hybrid:
                         self.area_factor_impact[a, b] = (real / self.y_eff[a, b]) ** (-0.4)
                         self.area_factor_quasi[a, b] = (real / self.y_eff[a, b]) ** (-2.0 / 3.0)
@@ -292,6 +314,7 @@ class Simulation:
         tracker = self.tracker
         track = self.charging and update_history and tracker is not None
         renew = track and tracker is not None and tracker.renewal > 0.0
+        fresh = track and tracker is not None and tracker.law == "fresh_area"
         if track:
             assert tracker is not None
             tracker.begin_step()
@@ -344,7 +367,12 @@ class Simulation:
             if track and tracker is not None and tracker.hybrid
             else None
         )
-        if tracker is not None and renew and idx.size:
+        if tracker is not None and fresh:
+            if idx.size:
+                self._fresh_pair_inputs(tracker, idx, en, deltan, area)
+            else:
+                self._fresh_pair_inputs(tracker, idx, np.zeros((0, 3)), area, area)
+        elif tracker is not None and renew and idx.size:
             # rolling renewal: normal from i to j, body ω of both spheres
             tracker.pairs(
                 pi, pj, touch, idx, area, -en, omega_s[ii], omega_s[jj], ri, rj, factors=hyb
@@ -387,14 +415,21 @@ class Simulation:
                 ends_s.append(s)
                 ends_f.append(res.force_i)
                 ends_t.append(res.torque_i)
-                if track:
+                if fresh:
+                    self._fresh_wall_inputs(s, wl.mesh[wt[c]], wc.deltan, af, wc.en)
+                    walls_done = True
+                elif track:
                     self._wall_charging(
                         s, wl.mesh[wt[c]], wc.deltan, af, wc.en if renew else None, omega_s
                     )
                     walls_done = True
             self.wall_shear = new_wshear
         if tracker is not None and track:
-            if not walls_done:
+            if not walls_done and fresh:
+                empty = np.zeros(0, dtype=np.int64)
+                for k in range(self.walls.n):
+                    tracker.fresh_walls(k, empty, np.zeros(0), np.zeros(0), np.zeros((0, 3)))
+            elif not walls_done:
                 for k in range(self.walls.n):
                     tracker.walls(
                         k,
@@ -464,6 +499,80 @@ class Simulation:
             spin = omega_s[us] - self.walls.surface_spin(k)
             self.tracker.walls(k, us, area, dmax, normal, spin, self.radius[us], factors=hyb)
 
+    def _body_points(self, s: IntArray, normal: Array) -> Array:
+        """Contact points R_s Q_sᵀ n̂ (k, 3) in the bodies' frames [m] of spheres ``s`` with
+        unit vectors ``normal`` (k, 3) from their centres towards the contacts (space)."""
+        return self.radius[s, None] * np.einsum("kji,kj->ki", self.rot[self.body[s]], normal)
+
+    def _fresh_pair_inputs(
+        self, tracker: ChargeTracker, idx: IntArray, en: Array, deltan: Array, area: Array
+    ) -> None:
+        """Fresh-area inputs of the touching candidates ``idx`` (unit vectors ``en`` from
+        j to i, overlaps ``deltan`` [m], impact-corrected ``area`` [m²]) ->
+        :meth:`ChargeTracker.fresh_pairs`."""
+        pi, pj = self.pair_i[idx], self.pair_j[idx]
+        if idx.size == 0:  # nothing touches: only the open episodes close
+            empty = np.zeros(0)
+            tracker.fresh_pairs(pi, pi, pj, empty, empty, np.zeros((0, 3)), np.zeros((0, 3)))
+            return
+        ri, rj = self.radius[pi], self.radius[pj]
+        reff = ri * rj / (ri + rj)
+        rf = self.radius_factor[self.atom_type[pi], self.atom_type[pj]]
+        tracker.fresh_pairs(
+            pi * self.nspheres + pj,
+            pi,
+            pj,
+            area,
+            np.sqrt(reff * deltan) * rf,
+            self._body_points(pi, -en),
+            self._body_points(pj, en),
+        )
+
+    def _fresh_wall_inputs(
+        self, s: IntArray, mesh: IntArray, deltan: Array, af: Array, en: Array
+    ) -> None:
+        """Fresh-area inputs per (sphere, mesh) -> :meth:`ChargeTracker.fresh_walls`.
+
+        Contacts sorted by sphere: S = π R δ_max af (the largest over the facets), a from
+        δ_max, n̂ the overlap-weighted mean of the unit vectors towards the facets' closest
+        points (:func:`mean_wall_normal`; where it cancels, the deepest facet's). On a
+        static mesh with a surface angular velocity n̂ is turned by R_wall(Ω_wall t) into
+        the drum's co-rotating frame first (docs/model.md#inputs-per-step).
+        """
+        assert self.tracker is not None
+        wl = self.walls
+        for k in range(wl.n):
+            sel = mesh == k
+            sk, dk, ak, ek = s[sel], deltan[sel], af[sel], en[sel]
+            if sk.size == 0:
+                empty = np.zeros(0)
+                self.tracker.fresh_walls(k, sk, empty, empty, np.zeros((0, 3)))
+                continue
+            start = np.flatnonzero(np.r_[True, sk[1:] != sk[:-1]])
+            dmax = np.maximum.reduceat(dk, start)
+            us = sk[start]
+            rad = self.radius[us]
+            normal = mean_wall_normal(
+                np.add.reduceat(-dk[:, None] * ek, start, axis=0), np.add.reduceat(dk, start)
+            )
+            lost = ~(normal != 0.0).any(axis=1)
+            if lost.any():  # opposite facets cancel: the deepest facet's direction
+                ends = [*start[1:].tolist(), sk.size]
+                deepest = np.array(
+                    [int(np.argmax(dk[a:b])) + a for a, b in zip(start, ends, strict=True)]
+                )
+                normal[lost] = -ek[deepest[lost]]
+            if self.surface_angle[k] != 0.0:
+                normal = normal @ _axis_rotation(wl.axis[k], self.surface_angle[k]).T
+            rf = self.radius_factor[self.atom_type[us], wl.walls[k].atom_type]
+            self.tracker.fresh_walls(
+                k,
+                us,
+                math.pi * rad * dmax * ak[start],
+                np.sqrt(rad * dmax) * rf,
+                self._body_points(us, normal),
+            )
+
     def _hybrid_wall_factors(self, mesh: int) -> tuple[Array, Array] | None:
         """Impact and quasi-static area factors (n,) of every sphere against wall ``mesh``
         under ``stiffness_correction hybrid`` [-]; None for the other modes."""
@@ -493,6 +602,7 @@ class Simulation:
             self._set_x()
             self.v = self.sphere_velocities()
             self.walls.advance(dt)
+            self.surface_angle += dt * np.where(self.walls.moves, 0.0, self.walls.omega)
             self.step_count += 1
             self.time += dt
             self._check_lists()
