@@ -49,6 +49,7 @@ __all__ = [
     "SWEEP_LOG",
     "SWEEP_SLURM",
     "Vary",
+    "expand_sweeps",
     "gather",
     "job_array_script",
     "load_sweep",
@@ -478,6 +479,30 @@ def run_local(
     for pt in points:
         counts[pt["status"]] = counts.get(pt["status"], 0) + 1
     return counts
+
+
+def expand_sweeps(paths: Sequence[str | Path]) -> list[Path]:
+    """``paths`` with every sweep folder replaced by its simulated points, in order.
+
+    Raises
+    ------
+    CaseError
+        A sweep folder none of whose points is simulated yet.
+    """
+    out: list[Path] = []
+    for path in map(Path, paths):
+        if not (path / SWEEP_JSON).is_file():
+            out.append(path)
+            continue
+        points = [path / p["dir"] for p in load_sweep(path)["points"]]
+        done = [run for run in points if point_status(run) in DONE_STATUSES]
+        if not done:
+            raise CaseError(
+                f"{path}: no point of this sweep is simulated yet; run them with "
+                f"`tribodem sweep {path} --local` or `sbatch {path / SWEEP_SLURM}`"
+            )
+        out += done
+    return out
 
 
 def gather(sweep_dir: str | Path, progress: Any = None) -> Any:

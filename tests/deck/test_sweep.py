@@ -15,7 +15,7 @@ import pytest
 from tests.deck.conftest import case_text
 
 from tribodem.cli import main
-from tribodem.errors import OverrideError
+from tribodem.errors import CaseError, OverrideError
 from tribodem.sweep import SWEEP_JSON, SWEEP_SLURM, gather, parse_vary, plan_points
 
 FAST_RUN = """settle_velocity = 1e-2
@@ -176,6 +176,10 @@ def test_local_runs_two_at_a_time_skips_finished_points_and_gathers(case_file, t
     assert (by_seed == 2).all()
     assert main(["sweep", str(out), "--local", "-j", "2"]) == 0  # everything done: skipped
     assert capsys.readouterr().out.count("already analysed, skipped") == 4
+    compared = tmp_path / "compare.csv"
+    assert main(["compare", str(out), "-o", str(tmp_path / "c.png"), "--csv", str(compared)]) == 0
+    rows = pd.read_csv(compared)  # tribodem compare DIR: the same points, the same k_c
+    assert list(rows["k_c"]) == pytest.approx(list(table["k_c"]), rel=1e-12)
 
 
 @pytest.mark.liggghts
@@ -248,3 +252,19 @@ def test_a_requeued_task_resumes_its_point_from_the_newest_restart(case_file, tm
     assert again.returncode == 0, again.stderr
     assert "(resumed from tribodem." in again.stdout
     assert (run / "done.txt").is_file() and (run / "analysis" / "fit.json").is_file()
+
+
+def test_compare_of_a_sweep_folder_is_its_simulated_points(case_file, tmp_path, capsys):
+    from tribodem.sweep import expand_sweeps
+
+    out = tmp_path / "sw"
+    assert _render(case_file, out) == 0
+    pts = json.loads((out / SWEEP_JSON).read_text())["points"]
+    with pytest.raises(CaseError, match="no point of this sweep is simulated yet"):
+        expand_sweeps([out])
+    for p in pts[1::2]:  # pretend points 1 and 3 finished
+        (out / p["dir"] / "done.txt").write_text("1\n")
+    other = tmp_path / "some-run"
+    assert expand_sweeps([other, out]) == [other, out / pts[1]["dir"], out / pts[3]["dir"]]
+    assert main(["compare", str(out), "-o", str(tmp_path / "c.png")]) == 1  # no dumps to read
+    assert "Traceback" not in capsys.readouterr().err

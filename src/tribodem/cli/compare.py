@@ -17,7 +17,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "D_32 and sphericity are those of the whole bed, area-weighted: "
         "D_32 = 6 sum(N V) / sum(N A).",
     )
-    p.add_argument("runs", nargs="+", help="run directories")
+    p.add_argument(
+        "runs",
+        nargs="+",
+        help="run directories; a sweep folder (tribodem sweep) stands for its simulated points",
+    )
     p.add_argument("-o", "--output", default="compare.png", help="PNG (default compare.png)")
     p.add_argument("--force", action="store_true", help="overwrite --output and --csv")
     p.add_argument("--json", action="store_true", help="print the table as JSON records")
@@ -37,9 +41,11 @@ def handler(args: argparse.Namespace) -> int:
 
     out = check_output_file(args.output, args.force)
     csv = check_output_file(args.csv, args.force, option="--csv") if args.csv is not None else None
+    from tribodem.sweep import expand_sweeps
+
     runs = [
         load_run_summary(r, args.reanalyse, progress=None if args.json else sys.stderr)
-        for r in args.runs
+        for r in expand_sweeps(args.runs)
     ]
     table = comparison_table(runs)
     from tribodem.analysis import plot
