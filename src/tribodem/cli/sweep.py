@@ -87,6 +87,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def _render(args: argparse.Namespace) -> int:
+    import sys
     from pathlib import Path
 
     from tribodem.errors import UsageError
@@ -110,6 +111,12 @@ def _render(args: argparse.Namespace) -> int:
     overrides = list(args.overrides)
     if args.force_timestep:
         overrides.append("run.force_timestep=true")
+    if not args.quiet:
+        print(
+            "tribodem: building the geometry of every point (a new sphere-tree fit, one per "
+            "seed, takes up to a minute, then it is cached)",
+            file=sys.stderr,
+        )
     manifest = render_sweep(
         args.target,
         [parse_vary(v) for v in args.vary],
