@@ -127,14 +127,17 @@ def _render(args: argparse.Namespace) -> int:
         force_gain=args.force_gain,
         report=None if args.quiet else print,
     )
+    from tribodem.engine.run import available_cores
+
     out = Path(args.output)
     n = len(manifest["points"])
+    jobs = max(1, available_cores() // nprocs)
     longest = max(p["estimate_seconds"] for p in manifest["points"])
     print(
         f"wrote {out}: {n} point(s) ({out / SWEEP_JSON}), job array {out / SWEEP_SLURM} "
         f"(--array=0-{n - 1}, {nprocs} rank(s) each; longest point estimated "
         f"{longest / 60:.1f} min); run it with `sbatch {out / SWEEP_SLURM}` or "
-        f"`tribodem sweep {out} --local -j 2`"
+        f"`tribodem sweep {out} --local -j {jobs}`"
     )
     return 0
 
