@@ -73,7 +73,8 @@ class ParticleKind:
 
 @dataclass(frozen=True)
 class Drum:
-    """The ``[drum]`` table: a closed cylinder about x rotating at ``rpm`` (SPEC §3).
+    """The ``[drum]`` table: a closed cylinder about x rotating at ``rpm``
+    (docs/model.md#drum-and-drum-motion).
 
     Attributes
     ----------
@@ -135,7 +136,7 @@ class Drum:
 
 @dataclass(frozen=True)
 class ChargeModel:
-    """The ``[charge]`` table (SPEC §4).
+    """The ``[charge]`` table (docs/model.md#condenser-model).
 
     Attributes
     ----------
@@ -148,7 +149,7 @@ class ChargeModel:
     stiffness_correction : str
         ``"impact"``, ``"quasistatic"``, ``"hybrid"`` (impact for a plain collision,
         quasi-static for a contact segment that touched a rolling renewal;
-        renewal_rule.md, Amendment 2) or ``"none"``; applied only when the DEM
+        docs/model.md#hybrid-correction) or ``"none"``; applied only when the DEM
         modulus is reduced (see :attr:`Case.area_correction`).
     gain_cap : float
         Largest gain applied per transfer (0: no cap) [-].

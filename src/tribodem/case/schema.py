@@ -296,8 +296,8 @@ CHARGE = {
         0.0,
         "",
         "rolling renewal factor F: an enduring contact counts as a new collision each time "
-        "F contact diameters 2a of surface have rolled through it (0: off, the SPEC model; "
-        "fix tribocharge rolling_renewal)",
+        "F contact diameters 2a of surface have rolled through it (0: off, the paper's "
+        "collision law; fix tribocharge rolling_renewal)",
         low=0.0,
     ),
     "law": _F(

@@ -34,12 +34,13 @@ the contact has no normal (a wall contact whose overlap-weighted facet normals c
 e.g. a sphere centred between opposite facets: :func:`mean_wall_normal`) makes no
 rolling update: L and the stored normal are kept and no renewal is due (a contact
 without a stored normal starts at L = 0 at its next step with one). F = 0:
-none of this runs (bit-identical to the SPEC model). For a wall that is a static
-mesh with a surface angular velocity Ω_wall (LIGGGHTS ``surface_ang_vel``), ω_i is
-ω_i - Ω_wall (renewal rule, Amendment 1: its facets do not turn, so they stand for
-the wall in its co-rotating frame); the engine passes that difference as ``omega``.
+none of this runs (bit-identical to the plain collision law, docs/model.md#collision-law).
+For a wall that is a static mesh with a surface angular velocity Ω_wall (LIGGGHTS
+``surface_ang_vel``), ω_i is ω_i - Ω_wall (docs/model.md#walls-with-a-surface-angular-velocity:
+its facets do not turn, so they stand for the wall in its co-rotating frame); the engine
+passes that difference as ``omega``.
 
-``stiffness_correction = "hybrid"`` (renewal rule, Amendment 2; as ``fix tribocharge
+``stiffness_correction = "hybrid"`` (docs/model.md#hybrid-correction; as ``fix tribocharge
 stiffness_correction hybrid``): the engine hands over UNcorrected areas plus, per contact,
 the impact factor (E*_sim/E*_real)^(2/5) and the quasi-static one ^(2/3) (``factors``).
 A contact segment is first touch -> separation (a plain collision: impact factor) or one

@@ -143,7 +143,7 @@ class Simulation:
         self.beta = np.zeros((nt, nt))
         self.mu = np.zeros((nt, nt))
         self.area_factor = np.ones((nt, nt))
-        # hybrid (renewal rule, Amendment 2): areas stay uncorrected (area_factor 1) and the
+        # hybrid (docs/model.md#hybrid-correction): areas stay uncorrected (area_factor 1) and the
         # tracker scales each transfer by one of these two tables
         self.area_factor_impact = np.ones((nt, nt))
         self.area_factor_quasi = np.ones((nt, nt))
@@ -495,7 +495,8 @@ class Simulation:
                 normal = mean_wall_normal(nsum, np.add.reduceat(dk, start))
             else:
                 normal = np.zeros((0, 3))
-            # spin relative to a static mesh's surface rotation (renewal rule, Amendment 1)
+            # spin relative to a static mesh's surface rotation
+            # (docs/model.md#walls-with-a-surface-angular-velocity)
             spin = omega_s[us] - self.walls.surface_spin(k)
             self.tracker.walls(k, us, area, dmax, normal, spin, self.radius[us], factors=hyb)
 
