@@ -66,16 +66,19 @@
 #include "memory.h"
 #include "modify.h"
 #include "neigh_list.h"
+#include "neighbor.h"
 #include "pair.h"
 #include "tri_mesh.h"
 #include "update.h"
 #include "variable.h"
 
+#include "fresh_area_kernel.h"
 #include "tribo_mesh_access.h"
 #include "tribocharge_kernel.h"
 
 using namespace LAMMPS_NS;
 namespace tk = tribodem::kernel;
+namespace fa = tribodem::fresh;
 
 namespace {
 const int COL_Q = 0;
@@ -92,6 +95,8 @@ const int IDX_PAIR_RENEW = 7;
 const int N_GLOBAL_FIXED = 8;
 const double RESTART_VERSION = 1.0;     // global restart layout without renewal counts
 const double RESTART_VERSION_RENEW = 2.0;  // ... with the renewal counts appended
+const double RESTART_VERSION_FRESH = 3.0;  // ... and the meshes' frame quaternions (law fresh_area)
+const int N_QUAT = 4;                     // doubles of a quaternion
 const int N_RENEW = 4;                    // renewal doubles per mesh and per partner slot
 
 /* stiffness_correction hybrid: a contact that renewed at least once stores its previous
@@ -120,10 +125,11 @@ FixTribocharge::FixTribocharge(LAMMPS *lmp, int narg, char **arg) :
   Fix(lmp, narg, arg),
   k_s_(-1.0), gap_wall_(DEFAULT_GAP_WALL), gap_pair_(DEFAULT_GAP_PARTICLE),
   image_factor_(DEFAULT_IMAGE_FACTOR), gain_cap_(0.0), renew_factor_(0.0), renew_(false),
-  stiffness_mode_(STIFF_NONE),
+  fresh_(false), stiffness_mode_(STIFF_NONE),
   ntypes_(0), nmesh_(0), init_charge_pending_(false), fix_ms_(NULL), warned_no_history_(false),
   ncol_(0), nmax_(0), col_wall_area_(0), col_wall_overlap_(0), col_npartner_(0), col_partner_(0),
-  ncol_base_(0), col_wall_renew_(0), col_pair_renew_(0), state_(NULL), flags_(NULL),
+  ncol_base_(0), col_wall_renew_(0), col_pair_renew_(0), col_quat_(0), col_fresh_wall_(0),
+  col_fresh_pair_(0), state_(NULL), flags_(NULL),
   n_wall_base_(0.0), n_wall_part_(0.0), n_pair_base_(0.0), n_pair_part_(0.0),
   gmax_base_(0.0), gmax_part_(0.0), n_over_base_(0.0), n_over_part_(0.0),
   n_wall_renew_base_(0.0), n_wall_renew_part_(0.0), n_pair_renew_base_(0.0),
@@ -149,6 +155,13 @@ FixTribocharge::FixTribocharge(LAMMPS *lmp, int narg, char **arg) :
     col_pair_renew_ = col_wall_renew_ + N_RENEW * nmesh_;
     ncol_ = col_pair_renew_ + N_RENEW * MAXPARTNER;
   }
+  if (fresh_) {
+    col_quat_ = ncol_base_;
+    col_fresh_wall_ = col_quat_ + N_QUAT;
+    col_fresh_pair_ = col_fresh_wall_ + fa::STATE_SIZE * nmesh_;
+    ncol_ = col_fresh_pair_ + fa::STATE_SIZE * MAXPARTNER;
+  }
+  wall_quat_.assign(N_QUAT * nmesh_, 0.0);  // zero: the identity (fresh_area_kernel.h)
 
   wall_charge_base_.assign(nmesh_, 0.0);
   wall_charge_part_.assign(nmesh_, 0.0);
@@ -156,7 +169,7 @@ FixTribocharge::FixTribocharge(LAMMPS *lmp, int narg, char **arg) :
   restart_global = 1;
   restart_peratom = 1;
   create_attribute = 1;
-  comm_forward = 1;
+  comm_forward = fresh_ ? 1 + N_QUAT : 1;  // charge (and the orientation quaternion)
   vector_flag = 1;
   size_vector = N_GLOBAL_FIXED + nmesh_;  // + the charge of each mesh
   global_freq = 1;
@@ -319,6 +332,16 @@ void FixTribocharge::parse_args(int narg, char **arg)
         error->fix_error(FLERR, this, msg);
       }
       iarg += 2;
+    } else if (std::strcmp(kw, "law") == 0) {
+      const char *v = iarg + 1 < narg ? arg[iarg + 1] : "";
+      if (std::strcmp(v, "collision") == 0) fresh_ = false;
+      else if (std::strcmp(v, "fresh_area") == 0) fresh_ = true;
+      else {
+        std::snprintf(msg, sizeof(msg),
+                      "keyword 'law' expects 'collision' or 'fresh_area', got '%s'", v);
+        error->fix_error(FLERR, this, msg);
+      }
+      iarg += 2;
     } else if (std::strcmp(kw, "gain_cap") == 0) {
       if (iarg + 1 < narg && std::strcmp(arg[iarg + 1], "none") == 0) gain_cap_ = 0.0;
       else gain_cap_ = parse_double(arg, iarg + 1, narg, kw, "dimensionless, or 'none'", true);
@@ -327,7 +350,7 @@ void FixTribocharge::parse_args(int narg, char **arg)
       std::snprintf(msg, sizeof(msg),
                     "unknown keyword '%s' (allowed: k_s work_function a_sp gap_wall "
                     "gap_particle image_factor n_meshes meshes wall_work_function "
-                    "stiffness_correction youngs_real gain_cap initial_charge rolling_renewal)",
+                    "stiffness_correction youngs_real gain_cap initial_charge rolling_renewal law)",
                     kw);
       error->fix_error(FLERR, this, msg);
     }
@@ -348,6 +371,10 @@ void FixTribocharge::parse_args(int narg, char **arg)
     error->fix_error(FLERR, this,
                      "'stiffness_correction impact|quasistatic|hybrid' needs 'youngs_real' (Pa, one "
                      "value per atom type)");
+  if (fresh_ && renew_factor_ > 0.0)
+    error->fix_error(FLERR, this,
+                     "'law fresh_area' counts rolling itself; drop 'rolling_renewal' (or use "
+                     "'law collision')");
   if (stiffness_mode_ == STIFF_NONE && have_e_real)
     error->fix_error(FLERR, this,
                      "'youngs_real' is given but 'stiffness_correction' is 'none'; add "
@@ -389,6 +416,8 @@ void FixTribocharge::init()
     error->fix_error(FLERR, this, "requires 'atom_modify map array' (partners are found by tag)");
   if (atom->ntypes != ntypes_)
     error->fix_error(FLERR, this, "number of atom types changed since the fix was defined");
+  if (fresh_ && !atom->omega_flag)
+    error->fix_error(FLERR, this, "'law fresh_area' needs per-atom omega (atom_style granular)");
   if (renew_ && !atom->omega_flag)
     error->fix_error(FLERR, this, "'rolling_renewal' needs per-atom omega (atom_style granular)");
   if (renew_ && !comm->ghost_velocity)
@@ -463,13 +492,22 @@ void FixTribocharge::init()
   uniform_pair_factor_ = 1.0;
   wall_factor_.assign(nmesh_ * n1, 1.0);
   hybrid_ = stiffness_mode_ == STIFF_HYBRID;
+  // law fresh_area: S with the impact factor, a^2 with the quasi-static one, whatever the
+  // mode (none: the simulated modulus is the real one, both factors 1)
+  const bool both = hybrid_ || fresh_;
+  if (fresh_) {
+    pair_fimp_.assign(n1 * n1, 1.0);
+    pair_fqs_.assign(n1 * n1, 1.0);
+    wall_fimp_.assign(nmesh_ * n1, 1.0);
+    wall_fqs_.assign(nmesh_ * n1, 1.0);
+  }
   if (stiffness_mode_ != STIFF_NONE) {
     FixPropertyGlobal *pr = static_cast<FixPropertyGlobal *>(modify->find_fix_property(
       "poissonsRatio", "property/global", "peratomtype", ntypes_, 0, style));
     const double *nu = pr->get_values();
     // one table per exponent: hybrid needs both, the other modes one (in pair_factor_)
-    for (int pass = 0; pass < (hybrid_ ? 2 : 1); pass++) {
-      const bool impact = hybrid_ ? pass == 0 : stiffness_mode_ == STIFF_IMPACT;
+    for (int pass = 0; pass < (both ? 2 : 1); pass++) {
+      const bool impact = both ? pass == 0 : stiffness_mode_ == STIFF_IMPACT;
       const double p = impact ? tk::AREA_EXPONENT_IMPACT : tk::AREA_EXPONENT_QUASISTATIC;
       std::vector<double> pf(n1 * n1, 1.0), wf(nmesh_ * n1, 1.0);
       for (int ti = 1; ti <= ntypes_; ti++)
@@ -484,7 +522,7 @@ void FixTribocharge::init()
         const int tw = meshes_[m]->atomTypeWall();
         for (int t = 1; t <= ntypes_; t++) wf[m * n1 + t] = pf[t * n1 + tw];
       }
-      if (!hybrid_) {
+      if (!both) {
         pair_factor_ = pf;
         wall_factor_ = wf;
       } else if (impact) {
@@ -537,18 +575,26 @@ void FixTribocharge::setup(int)
 
 void FixTribocharge::post_force(int)
 {
+  if (fresh_) {
+    update_wall_spin();
+    integrate_orientations();  // then sent to the ghosts with the charges
+  }
   comm->forward_comm_fix(this);  // ghost charges as of the start of this step
   transfers_.clear();
 
-  if (renew_) {
+  if (fresh_) {
+    pair_contacts_fresh();
+    end_fresh_pairs();
+    for (int m = 0; m < nmesh_; m++) wall_contacts<false, true>(m);
+  } else if (renew_) {
     update_wall_spin();
     pair_contacts<true>();
     end_pair_collisions();
-    for (int m = 0; m < nmesh_; m++) wall_contacts<true>(m);
+    for (int m = 0; m < nmesh_; m++) wall_contacts<true, false>(m);
   } else {
     pair_contacts<false>();
     end_pair_collisions();
-    for (int m = 0; m < nmesh_; m++) wall_contacts<false>(m);
+    for (int m = 0; m < nmesh_; m++) wall_contacts<false, false>(m);
   }
 
   // every transfer of this step used the charges of its start; apply them now
@@ -866,7 +912,7 @@ __attribute__((always_inline)) inline void FixTribocharge::wall_transfer_now(int
    sphere centre to the closest points of the touched facets as the normal
 ------------------------------------------------------------------------- */
 
-template <bool RENEW>
+template <bool RENEW, bool FRESH>
 void FixTribocharge::wall_contacts(int m)
 {
   const int nlocal = atom->nlocal;
@@ -883,7 +929,7 @@ void FixTribocharge::wall_contacts(int m)
   if (hist == NULL) {
     // no contact history: visit every triangle's neighbour atoms
     wall_overlap_.assign(nlocal, 0.0);
-    if (RENEW) wall_normal_.assign(4 * nlocal, 0.0);
+    if (RENEW || FRESH) wall_normal_.assign(4 * nlocal, 0.0);
     FixNeighlistMesh *nl = meshes_[m]->meshNeighlist();
     const int ntri = mesh->sizeLocal() + mesh->sizeGhost();
     for (int itri = 0; itri < ntri; itri++) {
@@ -894,7 +940,7 @@ void FixTribocharge::wall_contacts(int m)
         const double dn = mesh->resolveTriSphereContactBary(i, itri, radius[i], x[i], delta,
                                                              bary, barysign, true);
         if (dn < 0.0 && -dn > wall_overlap_[i]) wall_overlap_[i] = -dn;
-        if (RENEW && dn < 0.0) {
+        if ((RENEW || FRESH) && dn < 0.0) {
           const double w = -dn / std::sqrt(delta[0] * delta[0] + delta[1] * delta[1] +
                                            delta[2] * delta[2]);
           for (int d = 0; d < 3; d++) wall_normal_[4 * i + d] += w * delta[d];
@@ -939,7 +985,7 @@ void FixTribocharge::wall_contacts(int m)
           const double dn = mesh->resolveTriSphereContactBary(i, itri, radius[i], x[i], delta,
                                                                bary, barysign, true);
           if (dn < 0.0 && -dn > overlap) overlap = -dn;
-          if (RENEW && dn < 0.0) {
+          if ((RENEW || FRESH) && dn < 0.0) {
             const double w = -dn / std::sqrt(delta[0] * delta[0] + delta[1] * delta[1] +
                                              delta[2] * delta[2]);
             for (int d = 0; d < 3; d++) nsum[d] += w * delta[d];
@@ -950,12 +996,16 @@ void FixTribocharge::wall_contacts(int m)
     } else {
       if (!all && !(mask[i] & groupbit)) continue;
       overlap = wall_overlap_[i];
-      if (RENEW) {
+      if (RENEW || FRESH) {
         for (int d = 0; d < 3; d++) nsum[d] = wall_normal_[4 * i + d];
         wsum = wall_normal_[4 * i + 3];
       }
     }
 
+    if (FRESH) {
+      fresh_wall(i, m, overlap, nsum, wsum);
+      continue;
+    }
     double *row = state_[i];
     if (overlap > 0.0) {
       flags_[i][0] |= bit;
@@ -1012,6 +1062,232 @@ void FixTribocharge::wall_contacts(int m)
     }
   }
 }
+
+/* ----------------------------------------------------------------------
+   law fresh_area: the orientation quaternion of every local sphere and the
+   co-rotating frame of every mesh, q <- normalize(q + dt/2 (0, omega) q), with
+   the sphere's omega of this step (the half-step value after the initial
+   integration) and the mesh's Omega_wall (0 but for `surface_ang_vel`)
+------------------------------------------------------------------------- */
+
+void FixTribocharge::integrate_orientations()
+{
+  const double dt = update->dt;
+  double **omega = atom->omega;
+  for (int i = 0; i < atom->nlocal; i++) fa::quat_integrate(state_[i] + col_quat_, omega[i], dt);
+  for (int m = 0; m < nmesh_; m++)
+    fa::quat_integrate(&wall_quat_[N_QUAT * m], &wall_spin_[3 * m], dt);
+}
+
+/* ----------------------------------------------------------------------
+   law fresh_area: sphere-sphere contacts between different bodies.  For each
+   touching pair, S = pi R* delta f_imp and a = sqrt(R* delta f_qs) (the real
+   modulus, docs/model.md "Inputs per step"), computed with operands symmetric
+   in i and j so that the two owners of a pair take bit-identical steps
+------------------------------------------------------------------------- */
+
+void FixTribocharge::pair_contacts_fresh()
+{
+  const int nlocal = atom->nlocal;
+  const bool all = igroup == 0;
+  for (int i = 0; i < nlocal; i++) flags_[i][1] = 0;
+  NeighList *list = force->pair->list;
+  if (list == NULL) return;
+  double **x = atom->x;
+  double *radius = atom->radius;
+  int *type = atom->type;
+  int *mask = atom->mask;
+  const int n1 = ntypes_ + 1;
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    if (!all && !(mask[i] & groupbit)) continue;
+    const int *jlist = list->firstneigh[i];
+    const int jnum = list->numneigh[i];
+    const int body_i = fix_ms_ ? fix_ms_->belongs_to(i) : -1;
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      if (!all && !(mask[j] & groupbit)) continue;
+      const double dx = x[i][0] - x[j][0];
+      const double dy = x[i][1] - x[j][1];
+      const double dz = x[i][2] - x[j][2];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      const double radsum = radius[i] + radius[j];
+      if (rsq >= radsum * radsum || rsq == 0.0) continue;  // coincident centres: no normal
+      if (fix_ms_ && body_i >= 0 && fix_ms_->belongs_to(j) == body_i) continue;
+      const double dist = std::sqrt(rsq);
+      const double overlap = radsum - dist;
+      const double rstar = tk::effective_radius(radius[i], radius[j]);
+      const int t = type[i] * n1 + type[j];
+      const double area = tk::hertz_area(rstar, overlap) * pair_fimp_[t];
+      const double a = std::sqrt(rstar * overlap * pair_fqs_[t]);
+      if (i < nlocal) fresh_pair_side(i, j, area, a, dist);
+      if (j < nlocal) fresh_pair_side(j, i, area, a, dist);
+    }
+  }
+}
+
+/* ----------------------------------------------------------------------
+   one step of the episode of local sphere s with sphere o (local or ghost):
+   points R n in each sphere's body frame, dV_s with the charges at the start
+   of the step, dq_s = k_s (dS_grow dV_run + dS_travel dV_s) (fresh_area_kernel.h)
+------------------------------------------------------------------------- */
+
+void FixTribocharge::fresh_pair_side(int s, int o, double area, double a, double dist)
+{
+  double **x = atom->x;
+  double *radius = atom->radius;
+  const double tag_o = static_cast<double>(atom->tag[o]);
+  double *row = state_[s];
+  int np = flags_[s][0] & 0xff;
+  int k = 0;
+  double *st = row + col_fresh_pair_;
+  for (; k < np; k++, st += fa::STATE_SIZE)
+    if (st[fa::PARTNER] == tag_o) break;
+  if (k == np) {
+    if (np < MAXPARTNER) {
+      np++;
+    } else {
+      // every slot is taken: reuse a closed episode (its partner is near but not touching)
+      st = row + col_fresh_pair_;
+      for (k = 0; k < np; k++, st += fa::STATE_SIZE)
+        if (st[fa::OPEN] != 1.0) break;
+      if (k == np) {
+        char msg[256];
+        std::snprintf(msg, sizeof(msg), "atom %d touches more than %d spheres at once",
+                      atom->tag[s], MAXPARTNER);
+        error_one(FLERR, msg);
+      }
+    }
+    fa::fresh_area_init(st);
+    row[col_npartner_] = np;
+    flags_[s][0] = (flags_[s][0] & ~0xff) | np;
+  }
+  flags_[s][1] |= 1 << k;
+  const double n_s[3] = {(x[o][0] - x[s][0]) / dist, (x[o][1] - x[s][1]) / dist,
+                         (x[o][2] - x[s][2]) / dist};
+  const double n_o[3] = {(x[s][0] - x[o][0]) / dist, (x[s][1] - x[o][1]) / dist,
+                         (x[s][2] - x[o][2]) / dist};
+  double p_s[3], p_o[3];
+  fa::body_point(row + col_quat_, radius[s], n_s, p_s);
+  fa::body_point(state_[o] + col_quat_, radius[o], n_o, p_o);
+  const int ts = atom->type[s], to = atom->type[o];
+  const double dv = tk::pair_transfer(row[COL_Q], a_sp_[ts], phi_type_[ts], state_[o][COL_Q],
+                                      a_sp_[to], phi_type_[to], 1.0, 1.0, gap_pair_);
+  const fa::Step step = fa::fresh_area_step(st, tag_o, area, a, p_s, p_o, dv);
+  if (step.new_episode) {
+    row[COL_NPAIR] += 1.0;
+    n_pair_part_ += 1.0;  // both spheres count it: halved in reduce_globals
+  }
+  const double fresh = step.grow + step.travel;
+  if (fresh > 0.0) {
+    const double g = tk::pair_gain(k_s_, fresh, gap_pair_, a_sp_[ts], a_sp_[to]);
+    const double dq = fa::fresh_area_charge(k_s_, step, dv) * tk::gain_cap_scale(g, gain_cap_);
+    transfers_.push_back(std::make_pair(s, dq));
+    tally_gain(g, atom->tag[s] < atom->tag[o]);  // count each pair once
+  }
+}
+
+/* ----------------------------------------------------------------------
+   law fresh_area: an episode whose pair did not touch this step is closed; it
+   is dropped once the pair has left the neighbour list's reach (centres
+   farther apart than r_i + r_j + skin, or the partner not on this rank)
+------------------------------------------------------------------------- */
+
+void FixTribocharge::end_fresh_pairs()
+{
+  const int nlocal = atom->nlocal;
+  double **x = atom->x;
+  double *radius = atom->radius;
+  const double skin = neighbor->skin;
+  for (int i = 0; i < nlocal; i++) {
+    int np = flags_[i][0] & 0xff;
+    if (np == 0) continue;
+    unsigned int seen = static_cast<unsigned int>(flags_[i][1]);
+    if (seen == (1u << np) - 1u) continue;  // all still in contact
+    double *row = state_[i];
+    for (int k = np - 1; k >= 0; k--) {
+      if ((seen >> k) & 1u) continue;
+      double *st = row + col_fresh_pair_ + fa::STATE_SIZE * k;
+      fa::fresh_area_close(st);
+      const int j = atom->map(static_cast<int>(st[fa::PARTNER]));
+      if (j >= 0) {
+        const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+        const double reach = radius[i] + radius[j] + skin;
+        if (dx * dx + dy * dy + dz * dz <= reach * reach) continue;  // kept
+      }
+      // drop slot k: move the last slot (already examined) into it
+      double *last = row + col_fresh_pair_ + fa::STATE_SIZE * (np - 1);
+      if (last != st) std::memcpy(st, last, sizeof(double) * fa::STATE_SIZE);
+      std::fill(last, last + fa::STATE_SIZE, 0.0);
+      if ((seen >> (np - 1)) & 1u) seen |= 1u << k;
+      else seen &= ~(1u << k);
+      seen &= ~(1u << (np - 1));
+      np--;
+    }
+    row[col_npartner_] = np;
+    flags_[i][0] = (flags_[i][0] & ~0xff) | np;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   law fresh_area: the episode of local sphere i with mesh m (partner id m + 1).
+   overlap: the largest over the touched facets [m] (0: not touching); nsum,
+   wsum: the overlap-weighted sum of the unit vectors to the facets' closest
+   points and the sum of the overlaps.  With `surface_ang_vel` the normal is
+   taken in the mesh's co-rotating frame, p = R Q_i^T R_wall(t) n
+------------------------------------------------------------------------- */
+
+void FixTribocharge::fresh_wall(int i, int m, double overlap, const double *nsum, double wsum)
+{
+  double *row = state_[i];
+  double *st = row + col_fresh_wall_ + fa::STATE_SIZE * m;
+  const int bit = 1 << (8 + m);
+  if (!(overlap > 0.0)) {
+    if (flags_[i][0] & bit) {  // separation
+      fa::fresh_area_close(st);
+      row[COL_LAST_AREA] = row[col_wall_area_ + m];
+      row[COL_LAST_OVERLAP] = row[col_wall_overlap_ + m];
+      row[col_wall_area_ + m] = 0.0;
+      row[col_wall_overlap_ + m] = 0.0;
+      flags_[i][0] &= ~bit;
+    }
+    return;
+  }
+  flags_[i][0] |= bit;
+  const double r = atom->radius[i];
+  const int ti = atom->type[i], t = m * (ntypes_ + 1) + ti;
+  const double area = tk::hertz_area(r, overlap) * wall_fimp_[t];
+  const double a = std::sqrt(r * overlap * wall_fqs_[t]);
+  double p[3] = {st[fa::POINT], st[fa::POINT + 1], st[fa::POINT + 2]};
+  const double len = std::sqrt(nsum[0] * nsum[0] + nsum[1] * nsum[1] + nsum[2] * nsum[2]);
+  // an undefined mean normal (opposite facets cancel): the point of the last step stays
+  if (len > NORMAL_CANCEL * wsum && std::isfinite(len)) {
+    const double n[3] = {nsum[0] / len, nsum[1] / len, nsum[2] / len};
+    double n_frame[3];
+    fa::quat_rotate(&wall_quat_[N_QUAT * m], n, n_frame);  // identity but for surface_ang_vel
+    fa::body_point(row + col_quat_, r, n_frame, p);
+  }
+  const double dv = tk::wall_transfer(row[COL_Q], a_sp_[ti], 1.0, 1.0,
+                                      phi_mesh_[m] - phi_type_[ti], gap_wall_, image_factor_);
+  // partner id m + 1: a state never used (all zero) starts a new episode
+  const fa::Step step = fa::fresh_area_step(st, m + 1.0, area, a, p, NULL, dv);
+  if (step.new_episode) {
+    row[COL_NWALL] += 1.0;
+    n_wall_part_ += 1.0;
+  }
+  row[col_wall_area_ + m] = st[fa::S_MAX];
+  if (overlap > row[col_wall_overlap_ + m]) row[col_wall_overlap_ + m] = overlap;
+  const double fresh = step.grow + step.travel;
+  if (fresh > 0.0) {
+    const double g = tk::wall_gain(k_s_, fresh, gap_wall_, image_factor_, a_sp_[ti]);
+    const double dq = fa::fresh_area_charge(k_s_, step, dv) * tk::gain_cap_scale(g, gain_cap_);
+    transfers_.push_back(std::make_pair(i, dq));
+    wall_charge_part_[m] -= dq;
+    tally_gain(g, true);
+  }
+}
+
+/* ---------------------------------------------------------------------- */
 
 /* ---------------------------------------------------------------------- */
 
@@ -1177,18 +1453,27 @@ void FixTribocharge::unpack_restart(int nlocal, int nth)
   // missing from the file starts at zero (each running contact stores its normal first),
   // renewal state in the file is dropped when the fix now runs without renewal
   const int n_renew = ncol_base_ + N_RENEW * (nmesh_ + MAXPARTNER);
-  if (n != ncol_base_ && n != n_renew) {
+  const int n_fresh = ncol_base_ + N_QUAT + fa::STATE_SIZE * (nmesh_ + MAXPARTNER);
+  if (n != ncol_base_ && n != n_renew && n != n_fresh) {
     // per atom and per rank (a rank may hold no atom): abort from here, no collective call
     char msg[512];
     std::snprintf(msg, sizeof(msg),
                   "restart file holds per-atom data of another layout for atom %d (%d values, "
-                  "expected %d or %d: a different 'n_meshes' or plugin version); re-declare the "
-                  "fix with the same 'n_meshes'", atom->tag[nlocal], n, ncol_base_, n_renew);
+                  "expected %d, %d or %d: a different 'n_meshes' or plugin version); re-declare "
+                  "the fix with the same 'n_meshes'", atom->tag[nlocal], n, ncol_base_, n_renew,
+                  n_fresh);
     error_one(FLERR, msg);
   }
-  const int ncopy = std::min(n, ncol_);
+  // the columns after ncol_base_ only when the file has this fix's layout (renewal state,
+  // or the fresh-area quaternion and episodes), else they start at zero
+  const int ncopy = n == ncol_ ? ncol_ : ncol_base_;
   std::memcpy(state_[nlocal], &extra[nlocal][m + 1], sizeof(double) * ncopy);
   std::fill(state_[nlocal] + ncopy, state_[nlocal] + ncol_, 0.0);
+  if ((n == n_fresh) != fresh_) {
+    // the law changed at the restart: running collisions and episodes are dropped (the
+    // collision law's partner slots and the fresh-area episodes share col_npartner_)
+    std::fill(state_[nlocal] + col_wall_area_, state_[nlocal] + ncol_base_, 0.0);
+  }
   flags_[nlocal][0] = flags_from_row(nlocal);
   flags_[nlocal][1] = 0;
 }
@@ -1217,8 +1502,10 @@ void FixTribocharge::write_restart(FILE *fp)
   reduce_globals();  // collective: Modify::write_restart calls every rank
   std::vector<double> list;
   // without renewal counts the layout of version 1 (files as before rolling_renewal)
-  const bool renew_counts = reduced_[nmesh_ + 5] != 0.0 || reduced_[nmesh_ + 6] != 0.0;
-  list.push_back(renew_counts ? RESTART_VERSION_RENEW : RESTART_VERSION);
+  const bool renew_counts =
+    fresh_ || reduced_[nmesh_ + 5] != 0.0 || reduced_[nmesh_ + 6] != 0.0;
+  list.push_back(fresh_ ? RESTART_VERSION_FRESH
+                        : (renew_counts ? RESTART_VERSION_RENEW : RESTART_VERSION));
   list.push_back(nmesh_);
   for (int m = 0; m < nmesh_; m++) list.push_back(reduced_[m]);
   list.push_back(reduced_[nmesh_ + 1]);
@@ -1229,6 +1516,8 @@ void FixTribocharge::write_restart(FILE *fp)
     list.push_back(reduced_[nmesh_ + 5]);
     list.push_back(reduced_[nmesh_ + 6]);
   }
+  if (fresh_)  // law fresh_area: each mesh's co-rotating frame (identical on every rank)
+    for (int k = 0; k < N_QUAT * nmesh_; k++) list.push_back(wall_quat_[k]);
   if (comm->me == 0) {
     const int size = static_cast<int>(list.size() * sizeof(double));
     std::fwrite(&size, sizeof(int), 1, fp);
@@ -1241,7 +1530,8 @@ void FixTribocharge::write_restart(FILE *fp)
 void FixTribocharge::restart(char *buf)
 {
   double *list = reinterpret_cast<double *>(buf);
-  if (list[0] != RESTART_VERSION && list[0] != RESTART_VERSION_RENEW)
+  if (list[0] != RESTART_VERSION && list[0] != RESTART_VERSION_RENEW &&
+      list[0] != RESTART_VERSION_FRESH)
     error->fix_error(FLERR, this, "restart data written by an incompatible version");
   if (static_cast<int>(list[1]) != nmesh_)
     error->fix_error(FLERR, this,
@@ -1257,10 +1547,13 @@ void FixTribocharge::restart(char *buf)
   gmax_base_ = list[k++];
   n_over_base_ = list[k++];
   n_wall_renew_base_ = n_pair_renew_base_ = 0.0;
-  if (list[0] == RESTART_VERSION_RENEW) {
+  if (list[0] == RESTART_VERSION_RENEW || list[0] == RESTART_VERSION_FRESH) {
     n_wall_renew_base_ = list[k++];
     n_pair_renew_base_ = list[k++];
   }
+  wall_quat_.assign(N_QUAT * nmesh_, 0.0);
+  if (list[0] == RESTART_VERSION_FRESH && fresh_)
+    for (int q = 0; q < N_QUAT * nmesh_; q++) wall_quat_[q] = list[k++];
   n_wall_part_ = n_pair_part_ = gmax_part_ = n_over_part_ = 0.0;
   n_wall_renew_part_ = n_pair_renew_part_ = 0.0;
   n_over_warned_ = static_cast<bigint>(n_over_base_);
@@ -1272,6 +1565,15 @@ void FixTribocharge::restart(char *buf)
 
 int FixTribocharge::pack_comm(int n, int *list, double *buf, int, int *)
 {
+  if (fresh_) {  // charge and orientation quaternion
+    for (int k = 0; k < n; k++) {
+      const double *row = state_[list[k]];
+      double *b = buf + (1 + N_QUAT) * k;
+      b[0] = row[COL_Q];
+      for (int c = 0; c < N_QUAT; c++) b[1 + c] = row[col_quat_ + c];
+    }
+    return 1 + N_QUAT;
+  }
   for (int k = 0; k < n; k++) buf[k] = state_[list[k]][COL_Q];
   return 1;  // LIGGGHTS 3.8: values per atom, not the total
 }
@@ -1280,6 +1582,15 @@ int FixTribocharge::pack_comm(int n, int *list, double *buf, int, int *)
 
 void FixTribocharge::unpack_comm(int n, int first, double *buf)
 {
+  if (fresh_) {
+    for (int k = 0; k < n; k++) {
+      double *row = state_[first + k];
+      const double *b = buf + (1 + N_QUAT) * k;
+      row[COL_Q] = b[0];
+      for (int c = 0; c < N_QUAT; c++) row[col_quat_ + c] = b[1 + c];
+    }
+    return;
+  }
   for (int k = 0; k < n; k++) state_[first + k][COL_Q] = buf[k];
 }
 

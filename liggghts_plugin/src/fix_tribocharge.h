@@ -67,6 +67,7 @@ class FixTribocharge : public Fix {
   double gain_cap_;     // largest gain applied, <= 0: no cap [1]
   double renew_factor_; // rolling renewal factor F (0: off) [1]
   bool renew_;          // renew_factor_ > 0: per-contact rolled length is tracked
+  bool fresh_;          // law fresh_area (else the collision law)
   int stiffness_mode_;
   int ntypes_;
   std::vector<double> phi_type_;   // work function per atom type [V], index 1..ntypes
@@ -99,6 +100,10 @@ class FixTribocharge : public Fix {
   // rolled length L [m], previous contact normal n (3) [1] (0 0 0: not yet stored)
   int ncol_base_;   // row length without the renewal columns (the layout of F = 0)
   int col_wall_renew_, col_pair_renew_;
+  // law fresh_area only (fresh_): orientation quaternion (4) [1], then one episode state
+  // (fresh_area_kernel.h, 12 doubles) per mesh m and per pair slot k
+  int col_quat_, col_fresh_wall_, col_fresh_pair_;
+  std::vector<double> wall_quat_;  // per mesh: the co-rotating frame's quaternion (4) [1]
   double **state_;
   // compact per-atom state next to each other: [0] mirror of the row, bits 0-7 running pair
   // collisions, bit 8+m running wall collision with mesh m (rebuilt from rows on arrival);
@@ -132,7 +137,12 @@ class FixTribocharge : public Fix {
                       bool positive);
   double estar_sim(int ti, int tj);
   template <bool RENEW> void pair_contacts();
-  template <bool RENEW> void wall_contacts(int imesh);
+  template <bool RENEW, bool FRESH> void wall_contacts(int imesh);
+  void integrate_orientations();
+  void pair_contacts_fresh();
+  void fresh_pair_side(int s, int o, double area, double a, double dist);
+  void end_fresh_pairs();
+  void fresh_wall(int i, int m, double overlap, const double *nsum, double wsum);
   void record_partner(int i, double tag_j, double area);
   int record_partner_slot(int i, double tag_j, double area, bool &is_new);
   void renew_partner(int s, int other, double tag_other, double area, const double *n, int lo,

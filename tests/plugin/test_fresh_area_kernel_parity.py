@@ -1,0 +1,94 @@
+"""The C++ fresh-area kernel (liggghts_plugin/src/fresh_area_kernel.h) against the Python
+state machine (tribodem.physics.fresh_area) on random contact sequences, via ctypes: the
+same episode decisions and states, and fresh areas and charges to one rounding (Python's
+``x ** 2`` is libm's pow, which differs from C++'s x * x in the last bit now and then)."""
+
+from __future__ import annotations
+
+import ctypes
+import math
+import random
+
+import pytest
+
+from tribodem.physics.fresh_area import (
+    STATE_SIZE,
+    fresh_area_charge,
+    fresh_area_close,
+    fresh_area_state,
+    fresh_area_step,
+)
+
+Vec3 = ctypes.c_double * 3
+State = ctypes.c_double * STATE_SIZE
+Out = ctypes.c_double * 4
+
+
+@pytest.fixture(scope="module")
+def capi(driver):
+    path = driver.parent / "libtribo_fresh_area_capi.so"
+    if not path.is_file():
+        pytest.skip(f"{path} is not built (cmake --build of liggghts_plugin builds it)")
+    lib = ctypes.CDLL(str(path))
+    d, p = ctypes.c_double, ctypes.POINTER(ctypes.c_double)
+    lib.tribo_fresh_area_step.argtypes = [p, d, d, d, p, p, d, p]
+    lib.tribo_fresh_area_close.argtypes = [p]
+    lib.tribo_fresh_area_charge.argtypes = [d, d, d, d, d]
+    lib.tribo_fresh_area_charge.restype = d
+    lib.tribo_quat_integrate.argtypes = [p, p, d]
+    lib.tribo_body_point.argtypes = [p, d, p, p]
+    return lib
+
+
+def test_random_contact_sequences_match_python(capi):
+    rng = random.Random(20151)
+    r = 1e-4
+    episodes = 0
+    for trial in range(40):
+        py = fresh_area_state()
+        cc = State(*py)
+        partners = [0, 3, 5]
+        point = [0.0, 0.0, -r]
+        for _ in range(300):
+            if rng.random() < 0.15:
+                fresh_area_close(py)
+                capi.tribo_fresh_area_close(cc)
+                continue
+            partner = rng.choice(partners) if rng.random() < 0.1 else partners[trial % 3]
+            area = rng.choice([0.0, rng.uniform(0.0, 4e-10)])
+            radius = math.sqrt(area / math.pi) * rng.uniform(0.8, 1.2)
+            point = [c + rng.gauss(0.0, 3e-7) for c in point]
+            wall = partner == 0
+            other = None if wall else [rng.uniform(-r, r) for _ in range(3)]
+            dv = rng.uniform(-0.3, 0.3)
+            step = fresh_area_step(py, partner, area, radius, point, other, dv)
+            out = Out()
+            capi.tribo_fresh_area_step(
+                cc, float(partner), area, radius, Vec3(*point), None if wall else Vec3(*other),
+                dv, out,
+            )
+            assert (out[0], out[2], bool(out[3])) == (step.grow, step.dv_run, step.new_episode)
+            assert out[1] == pytest.approx(step.travel, rel=1e-15, abs=0.0)
+            assert list(cc) == py  # S_max, points, dV_run, flags: exact copies
+            k_s = 0.02
+            assert capi.tribo_fresh_area_charge(k_s, out[0], out[1], out[2], dv) == pytest.approx(
+                fresh_area_charge(k_s, step, dv), rel=1e-14, abs=1e-300
+            )
+            episodes += step.new_episode
+    assert episodes > 40  # new episodes (other partner, far re-contacts) did happen
+
+
+def test_quaternion_rolls_the_body_point_by_omega_dt(capi):
+    """One step of q <- normalize(q + dt/2 (0, w) q) turns the body-frame point of a fixed
+    space-frame normal by |w x n| dt (to first order), here w = 1e4 rad/s about y."""
+    q = (ctypes.c_double * 4)(1.0, 0.0, 0.0, 0.0)
+    n, p0, p1 = Vec3(0.0, 0.0, -1.0), Vec3(), Vec3()
+    r, dt, w = 1e-4, 1e-7, 1e4
+    capi.tribo_body_point(q, r, n, p0)
+    capi.tribo_quat_integrate(q, Vec3(0.0, w, 0.0), dt)
+    capi.tribo_body_point(q, r, n, p1)
+    moved = math.dist(p0, p1)
+    assert math.sqrt(sum(v * v for v in q)) == pytest.approx(1.0, abs=1e-15)
+    assert moved == pytest.approx(r * w * dt, rel=1e-6)
+    # body frame: the point moves against the rotation (+x for a spin about +y, n = -z)
+    assert p1[0] > 0.0
