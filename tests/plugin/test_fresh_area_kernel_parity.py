@@ -89,6 +89,6 @@ def test_quaternion_rolls_the_body_point_by_omega_dt(capi):
     capi.tribo_body_point(q, r, n, p1)
     moved = math.dist(p0, p1)
     assert math.sqrt(sum(v * v for v in q)) == pytest.approx(1.0, abs=1e-15)
-    assert moved == pytest.approx(r * w * dt, rel=1e-6)
+    assert moved == pytest.approx(r * w * dt, rel=1e-6, abs=0.0)
     # body frame: the point moves against the rotation (+x for a spin about +y, n = -z)
     assert p1[0] > 0.0

@@ -29,6 +29,9 @@ from tribodem.physics.hertz import effective_modulus, hertz_max_overlap
 
 pytestmark = pytest.mark.liggghts
 
+# every pytest.approx of a charge gives abs=0.0: its default abs=1e-12 is larger than the
+# charges of these tests (1e-15 .. 1e-12 C) and would accept anything
+
 E_P, E_W, NU = 8.7e9, 2.1e11, 0.3  # real moduli of sphere and wall [Pa], Poisson [1]
 K_S, DPHI, GAP, XI = 0.02, 4.70 - 4.52, 130e-9, 2.0  # [C m^-2 V^-1], [V], [m], [1]
 A_SP = 5.03e-7  # [m^2]
@@ -98,7 +101,7 @@ def test_one_impact_moves_eq4_with_the_real_peak_area(tmp_path, driver, scale):
     )
     assert row["tribo[3]"] == 1  # one episode
     # the sampled peak overlap misses the true one by O((pi/steps)^2 / 2) ~ 3e-7
-    assert row["tribo[2]"] == pytest.approx(eq4, rel=2e-6)
+    assert row["tribo[2]"] == pytest.approx(eq4, rel=2e-6, abs=0.0)
     assert row["tribo[1]"] == -row["tribo[2]"]
 
 
@@ -162,7 +165,7 @@ def test_rolling_charge_is_independent_of_the_stiffness_scale(tmp_path, driver):
             f"stepped rule {q_ref:.12e} C"
         )
         assert rolled["tribo[3]"] == 1  # one episode however far it rolls
-        assert rolled["tribo[2]"] == pytest.approx(q_ref, rel=1e-6)
+        assert rolled["tribo[2]"] == pytest.approx(q_ref, rel=1e-6, abs=0.0)
         assert rows[-1]["tribo[2]"] == rolled["tribo[2]"]  # the lift-off adds nothing
     spread = max(charges.values()) / min(charges.values()) - 1.0
     print(f"spread of the rolled charge over the scales 1e-4 .. 1: {spread:.2e}")
@@ -185,8 +188,8 @@ def test_sphere_carried_by_a_surface_velocity_wall_gains_only_its_first_area(tmp
         f"carried: q = {carried[-1]['tribo[2]']:.12e} C (first area {q_first:.12e}); plain "
         f"plate: {plain[-1]['tribo[2]']:.12e} C (rolled {q_roll:.12e})"
     )
-    assert carried[-1]["tribo[2]"] == pytest.approx(q_first, rel=1e-6)
-    assert plain[-1]["tribo[2]"] == pytest.approx(q_roll, rel=1e-6)
+    assert carried[-1]["tribo[2]"] == pytest.approx(q_first, rel=1e-6, abs=0.0)
+    assert plain[-1]["tribo[2]"] == pytest.approx(q_roll, rel=1e-6, abs=0.0)
 
 
 # ---------------------------------------------------------------- restart continuity
@@ -238,7 +241,7 @@ def test_restart_carries_episodes_and_orientations(tmp_path, driver, case):
         f"{q_res['tribo[2]']:.15e}; S_0 counted again would add ~{q_first:.3e} C"
     )
     assert q_split == q_cont
-    assert q_res["tribo[2]"] == pytest.approx(q_cont, rel=1e-13)
+    assert q_res["tribo[2]"] == pytest.approx(q_cont, rel=1e-13, abs=0.0)
     assert q_first > 1e5 * 1e-13 * q_cont  # a dropped episode would fail the test
     assert q_res["tribo[3]"] == 1  # the episode goes on: no new one after the restart
 
@@ -289,7 +292,8 @@ def test_fresh_area_conserves_charge_on_one_and_two_ranks(fresh_box):
         )
         assert last["tribo[3]"] > 20 and last["tribo[4]"] > 20
         assert worst <= 1e-15
-        assert _column(atoms, "f_tribo[1]").sum() == pytest.approx(last["tribo[2]"], rel=1e-12)
+        q = _column(atoms, "f_tribo[1]")
+        assert q.sum() == pytest.approx(last["tribo[2]"], rel=0.0, abs=1e-13 * np.abs(q).sum())
     assert "on 2 procs" in fresh_box["np2"][1]
 
 
