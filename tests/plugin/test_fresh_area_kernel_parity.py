@@ -8,6 +8,7 @@ from __future__ import annotations
 import ctypes
 import math
 import random
+import subprocess
 
 import pytest
 
@@ -64,8 +65,14 @@ def test_random_contact_sequences_match_python(capi):
             step = fresh_area_step(py, partner, area, radius, point, other, dv)
             out = Out()
             capi.tribo_fresh_area_step(
-                cc, float(partner), area, radius, Vec3(*point), None if wall else Vec3(*other),
-                dv, out,
+                cc,
+                float(partner),
+                area,
+                radius,
+                Vec3(*point),
+                None if wall else Vec3(*other),
+                dv,
+                out,
             )
             assert (out[0], out[2], bool(out[3])) == (step.grow, step.dv_run, step.new_episode)
             assert out[1] == pytest.approx(step.travel, rel=1e-15, abs=0.0)
@@ -92,3 +99,15 @@ def test_quaternion_rolls_the_body_point_by_omega_dt(capi):
     assert moved == pytest.approx(r * w * dt, rel=1e-6, abs=0.0)
     # body frame: the point moves against the rotation (+x for a spin about +y, n = -z)
     assert p1[0] > 0.0
+
+
+def test_fresh_area_kernel_unit_test(driver):
+    """The C++ unit test of fresh_area_kernel.h built next to the driver (closed forms:
+    one impact = S_m and Eq. 4, chatter adds nothing, rolling = S_0 + 2 a L)."""
+    exe = driver.parent / "test_fresh_area_kernel"
+    if not exe.is_file():
+        pytest.skip(f"{exe} is not built (cmake --build of liggghts_plugin builds it)")
+    proc = subprocess.run([str(exe)], capture_output=True, text=True, check=False)
+    print(proc.stdout)
+    assert proc.returncode == 0
+    assert "0 failure(s)" in proc.stdout

@@ -58,6 +58,13 @@ CASES = [
     (GOOD_TRIBO, {"tribo_first": True}, "must be defined after every fix wall/gran"),
     (GOOD_TRIBO + " rolling_renewal -1", {}, "keyword 'rolling_renewal' must be >= 0"),
     (GOOD_TRIBO + " rolling_renewal x", {}, "keyword 'rolling_renewal' expects a number"),
+    (GOOD_TRIBO + " law sometimes", {}, "keyword 'law' expects 'collision' or 'fresh_area', got"),
+    (GOOD_TRIBO + " law", {}, "keyword 'law' expects 'collision' or 'fresh_area', got ''"),
+    (
+        GOOD_TRIBO + " law fresh_area rolling_renewal 1",
+        {},
+        "'law fresh_area' counts rolling itself; drop 'rolling_renewal'",
+    ),
 ]
 
 

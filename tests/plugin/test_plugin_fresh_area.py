@@ -51,9 +51,19 @@ IMPACT_R = 2e-4  # [m]
 IMPACT_V = 0.5  # [m/s]
 
 
-def _impact(work, scale: float, steps_per_contact: int = 4000) -> tuple[dict, float, float]:
-    """A sphere hitting a plate head-on at IMPACT_V, restitution 1, no gravity, at the
-    stiffness scale; returns the last thermo row, the real S_m [m^2] and the contact time."""
+def _impact(
+    work,
+    scale: float,
+    steps_per_contact: int = 4000,
+    law: str = FRESH,
+    gravity: float = 0.0,
+    restitution: float = 1.0,
+    duration: float | None = None,
+) -> tuple[list[dict], float, float]:
+    """A sphere hitting a plate head-on at IMPACT_V, no friction, at the stiffness scale
+    (``gravity`` [m/s^2] pulls it back for more bounces, ``duration`` [s] is added to the
+    one impact's time); returns the thermo rows (every ``steps_per_contact`` steps), the
+    real S_m [m^2] of an impact at IMPACT_V and the contact time [s]."""
     r = IMPACT_R
     mass = 1500.0 * 4.0 / 3.0 * math.pi * r**3
     es = _estar(scale)
@@ -61,39 +71,45 @@ def _impact(work, scale: float, steps_per_contact: int = 4000) -> tuple[dict, fl
     t_c = 2.94 * d_max / IMPACT_V  # Hertz contact time
     dt = t_c / steps_per_contact
     gap = 0.1 * d_max
-    steps = int((2 * gap / IMPACT_V + 1.5 * t_c) / dt)
+    steps = int(((duration or 0.0) + 2 * gap / IMPACT_V + 1.5 * t_c) / dt)
     write_stl(
         work / "plate.stl",
-        [((-1e-3, -1e-3, 0), (1e-3, -1e-3, 0), (1e-3, 1e-3, 0)),
-         ((-1e-3, -1e-3, 0), (1e-3, 1e-3, 0), (-1e-3, 1e-3, 0))],
+        [
+            ((-1e-3, -1e-3, 0), (1e-3, -1e-3, 0), (1e-3, 1e-3, 0)),
+            ((-1e-3, -1e-3, 0), (1e-3, 1e-3, 0), (-1e-3, 1e-3, 0)),
+        ],
     )
     deck = (
         HEADER
         + "region domain block -1e-3 1e-3 -1e-3 1e-3 -2e-4 1e-3 units box\ncreate_box 2 domain\n"
         + "neighbor 5e-5 bin\nneigh_modify delay 0\nhard_particles yes\n"
-        + materials((scale * E_P, scale * E_W), 1.0, 0.0)
+        + materials((scale * E_P, scale * E_W), restitution, 0.0)
         + "pair_style gran model hertz tangential history\npair_coeff * *\n"
         + f"timestep {num(dt)}\n"
         + "fix plate all mesh/surface file plate.stl type 2\n"
         + "fix wall all wall/gran model hertz tangential history mesh n_meshes 1 meshes plate\n"
         + f"fix tribo all tribocharge k_s {num(K_S)} work_function 4.52 4.70 "
         + f"a_sp {num(A_SP)} {num(A_SP)} n_meshes 1 meshes plate wall_work_function 4.70 "
-        + f"{FRESH}\n"
+        + f"{law}\n"
         + f"create_atoms 1 single 0 0 {num(r + gap)} units box\n"
         + f"set atom 1 diameter {num(2 * r)} density 1500\n"
         + f"velocity all set 0 0 {num(-IMPACT_V)}\n"
         + "fix integr all nve/sphere\n"
-        + "thermo_style custom step f_tribo[1] f_tribo[2] f_tribo[3] f_tribo[5]\n"
-        + f"thermo_modify format float %.17g\nthermo {steps}\nrun {steps}\n"
+        + (f"fix grav all gravity {num(gravity)} vector 0 0 -1\n" if gravity else "")
+        + "variable pz equal z[1]\n"
+        + "thermo_style custom step f_tribo[1] f_tribo[2] f_tribo[3] f_tribo[5] v_pz\n"
+        + f"thermo_modify format float %.17g\nthermo {steps_per_contact}\nrun {steps}\n"
     )
     (work / "in.impact").write_text(deck, encoding="ascii")
     s_real = math.pi * r * hertz_max_overlap(mass, IMPACT_V, _estar(1.0), r)
-    return _last(run_deck(work / "in.impact").stdout), s_real, t_c
+    rows = [r for r in thermo_rows(run_deck(work / "in.impact").stdout) if "tribo[2]" in r]
+    return rows, s_real, t_c
 
 
 @pytest.mark.parametrize("scale", [1e-3, 1e-1])
 def test_one_impact_moves_eq4_with_the_real_peak_area(tmp_path, driver, scale):
-    row, s_real, t_c = _impact(tmp_path, scale)
+    rows, s_real, t_c = _impact(tmp_path, scale)
+    row = rows[-1]
     eq4 = float(charge_law.wall_transfer(0.0, A_SP, s_real, K_S, DPHI, GAP, XI))
     print(
         f"E x {scale:g}: t_c = {t_c:.3e} s, q = {row['tribo[2]']:.12e} C, Eq. 4 with the real "
@@ -103,6 +119,32 @@ def test_one_impact_moves_eq4_with_the_real_peak_area(tmp_path, driver, scale):
     # the sampled peak overlap misses the true one by O((pi/steps)^2 / 2) ~ 3e-7
     assert row["tribo[2]"] == pytest.approx(eq4, rel=2e-6, abs=0.0)
     assert row["tribo[1]"] == -row["tribo[2]"]
+
+
+def test_bouncing_sphere_charges_only_at_its_first_contact(tmp_path, driver):
+    """Pulled back by gravity, restitution 0.8, no spin: the sphere re-touches the same
+    spot with ever smaller areas, so one episode and no charge after the first contact,
+    where the collision law counts (and charges) every bounce."""
+    kw = {"gravity": 2000.0, "restitution": 0.8, "duration": 1.5e-3, "steps_per_contact": 500}
+    (tmp_path / "fresh").mkdir()
+    (tmp_path / "collision").mkdir()
+    fresh, _, _ = _impact(tmp_path / "fresh", 1e-3, **kw)
+    plain, _, _ = _impact(
+        tmp_path / "collision",
+        1e-3,
+        law=f"stiffness_correction impact youngs_real {E_P!r} {E_W!r}",
+        **kw,
+    )
+    # the first row after the first contact (charged, back above the plate)
+    first = next(r for r in fresh if r["tribo[2]"] != 0.0 and r["pz"] > IMPACT_R)
+    print(
+        f"collision law: {plain[-1]['tribo[3]']:.0f} collisions, q = {plain[-1]['tribo[2]']:.6e} C;"
+        f" fresh area: {fresh[-1]['tribo[3]']:.0f} episode(s), q after the first contact "
+        f"{first['tribo[2]']:.15e} C, at the end {fresh[-1]['tribo[2]']:.15e} C"
+    )
+    assert plain[-1]["tribo[3]"] >= 4  # it did bounce
+    assert fresh[-1]["tribo[3]"] == 1
+    assert fresh[-1]["tribo[2]"] == first["tribo[2]"]
 
 
 # ---------------------------------------------------------------- rolling on a plate
@@ -234,7 +276,7 @@ def test_restart_carries_episodes_and_orientations(tmp_path, driver, case):
     q_cont = [r for r in cont if r["Step"] == ROLL_STEPS][-1]["tribo[2]"]
     q_split = [r for r in split if r["Step"] == ROLL_STEPS][-1]["tribo[2]"]
     q_res = [r for r in resumed if r["Step"] == ROLL_STEPS][-1]
-    _, a, s0 = _rolled_charge(1e-2)
+    _, _, s0 = _rolled_charge(1e-2)
     q_first = float(charge_law.wall_transfer(0.0, A_SP, s0, K_S, DPHI, GAP, XI))
     print(
         f"{case}: continuous {q_cont:.15e} C, with write_restart {q_split:.15e}, resumed "
@@ -255,7 +297,9 @@ def fresh_box(tmp_path_factory, driver):
     root = tmp_path_factory.mktemp("freshbox")
     work = root / "cont"
     work.mkdir()
-    box_deck(work, "init", steps_before=BOX_STEPS, steps_after=BOX_STEPS, tribo_extra="law fresh_area")
+    box_deck(
+        work, "init", steps_before=BOX_STEPS, steps_after=BOX_STEPS, tribo_extra="law fresh_area"
+    )
     res = run_deck(work / "in.box_init")
     np2 = root / "np2"
     np2.mkdir()
@@ -272,8 +316,7 @@ def fresh_box(tmp_path_factory, driver):
 def _worst_imbalance(stdout: str) -> float:
     rows = [r for r in thermo_rows(stdout) if "tribo[1]" in r and r["tribo[2]"] != 0]
     return max(
-        abs(r["tribo[1]"] + r["tribo[2]"]) / (abs(r["tribo[1]"]) + abs(r["tribo[2]"]))
-        for r in rows
+        abs(r["tribo[1]"] + r["tribo[2]"]) / (abs(r["tribo[1]"]) + abs(r["tribo[2]"])) for r in rows
     )
 
 
@@ -308,3 +351,19 @@ def test_fresh_area_restart_on_two_ranks_reproduces_the_continuous_run(fresh_box
         assert np.array_equal(_column(atoms, column), _column(ref, column))
     for key in ("tribo[3]", "tribo[4]"):
         assert _last(out)[key] == _last(ref_out)[key], key
+
+
+def test_law_collision_is_bit_identical_to_no_keyword(tmp_path, driver):
+    runs = {}
+    for name, extra in (("absent", ""), ("collision", "law collision")):
+        work = tmp_path / name
+        work.mkdir()
+        box_deck(work, "init", steps_before=1500, steps_after=1500, tribo_extra=extra)
+        res = run_deck(work / "in.box_init")
+        rows = [r for r in thermo_rows(res.stdout) if "tribo[1]" in r]
+        runs[name] = (read_last_dump(work / "post"), rows)
+    (a_atoms, a_rows), (c_atoms, c_rows) = runs["absent"], runs["collision"]
+    print(f"wall collisions {a_rows[-1]['tribo[3]']:.0f}, pair {a_rows[-1]['tribo[4]']:.0f}")
+    assert a_rows[-1]["tribo[3]"] > 20 and a_rows[-1]["tribo[4]"] > 20
+    assert a_rows == c_rows  # every thermo value, bit for bit
+    assert a_atoms == c_atoms  # every dumped value (charges at %.17g), bit for bit
