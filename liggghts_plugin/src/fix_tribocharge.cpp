@@ -27,6 +27,17 @@
        + 1..3: its contact normal of the previous step (0 0 0: none yet; 2n with
        stiffness_correction hybrid once the contact has renewed) |
      col_pair_renew_ + 4k: the same for partner slot k (normal from the lower to the higher tag)
+   and, only with law fresh_area (fresh_; excludes rolling renewal):
+     col_quat_ + 0..3: orientation quaternion (w x y z), integrated from omega each step |
+     col_fresh_wall_ + 12m: episode state of mesh m (fresh_area_kernel.h, partner id m+1) |
+     col_fresh_pair_ + 12k: episode state of pair slot k (partner tag in its field PARTNER),
+       col_npartner_ counting the slots in use
+
+   law fresh_area (docs/fix_tribocharge.md): every touching contact each step calls
+   fresh_area_step with S = pi R* delta f_imp and a = sqrt(R* delta f_qs) (real modulus), the
+   contact point R Q^T n in the body frame (walls with surface_ang_vel: the co-rotating
+   frame), dV from the charges at the start of the step; dq = k_s (dS_grow dV_run +
+   dS_travel dV) at once.  Pair episodes are dropped beyond r_i + r_j + skin.
 
    Rolling renewal (keyword rolling_renewal F): each step a contact persists, the surface
    rolled through it, L += R |dn - dt (omega x n)| (pair: the larger of both spheres), and
