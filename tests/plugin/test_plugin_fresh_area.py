@@ -19,13 +19,14 @@ from plugin_decks import (
     read_last_dump,
     rolling_plate_deck,
     thermo_rows,
+    two_body_deck,
     write_stl,
 )
 
 from tribodem.constants import EPSILON_0
 from tribodem.engine import run_deck
 from tribodem.physics import charge as charge_law
-from tribodem.physics.hertz import effective_modulus, hertz_max_overlap
+from tribodem.physics.hertz import effective_modulus, hertz_max_overlap, rayleigh_time
 
 pytestmark = pytest.mark.liggghts
 
@@ -367,3 +368,52 @@ def test_law_collision_is_bit_identical_to_no_keyword(tmp_path, driver):
     assert a_rows[-1]["tribo[3]"] > 20 and a_rows[-1]["tribo[4]"] > 20
     assert a_rows == c_rows  # every thermo value, bit for bit
     assert a_atoms == c_atoms  # every dumped value (charges at %.17g), bit for bit
+
+
+# ------------------------------------------- pair episodes: kept near, dropped out of reach
+PAIR_R = 1e-4  # primary sphere radius [m]
+PAIR_KS, PAIR_ASP, PAIR_Q0 = 0.005, 6.3e-8, 1e-13  # [C m^-2 V^-1], [m^2], [C]
+
+
+def _two_bodies(work, gap_radii: float, steps: int, law: str) -> dict:
+    """Two 2-sphere bodies meeting head-on again and again between two plates (no spin,
+    the same spots meet), ``gap_radii`` r apart at the start; returns the dumped atoms."""
+    work.mkdir()
+    dt = 0.05 * rayleigh_time(PAIR_R, 1500.0, 8.7e9, NU)
+    case = two_body_deck(
+        work, PAIR_R, 0.5, PAIR_Q0, PAIR_KS, PAIR_ASP, steps, gap_radii * PAIR_R, dt
+    )
+    text = case["deck"].read_text(encoding="ascii")
+    case["deck"].write_text(text.replace("initial_charge v_qinit", f"initial_charge v_qinit {law}"))
+    run_deck(case["deck"])
+    return read_last_dump(work / "post")
+
+
+def test_pair_episode_is_kept_within_reach_and_dropped_beyond(tmp_path, driver):
+    """Bodies that stay within the neighbour list's reach (gap 0.02 r < skin 0.3 r) between
+    meetings continue one episode: only the first meeting charges. Bodies that part by more
+    than the skin start a new episode at every meeting, which then charges like the
+    collision law's collision (same area, f = 1 without a stiffness correction)."""
+    near = _two_bodies(tmp_path / "near", 0.02, 6000, "law fresh_area")
+    near_c = _two_bodies(tmp_path / "near_c", 0.02, 6000, "law collision")
+    far = _two_bodies(tmp_path / "far", 0.6, 60000, "law fresh_area")
+    far_c = _two_bodies(tmp_path / "far_c", 0.6, 60000, "law collision")
+    for name, atoms in (("near", near), ("near_c", near_c), ("far", far), ("far_c", far_c)):
+        print(
+            f"{name}: meetings/episodes {atoms[1]['f_tribo[3]']:.0f}, "
+            f"q1 {atoms[1]['f_tribo[1]']:.6e}"
+        )
+    assert near_c[1]["f_tribo[3]"] >= 3 and far_c[1]["f_tribo[3]"] >= 2
+    assert near[1]["f_tribo[3]"] == near[4]["f_tribo[3]"] == 1
+    # kept: the later meetings add only travel (the bodies, inserted within 1e-3 r of the
+    # axis, meet slightly off-centre and turn a little), far less than one more meeting
+    first = _two_bodies(tmp_path / "first", 0.02, 600, "law fresh_area")[1]["f_tribo[1]"]
+    assert abs(near[1]["f_tribo[1]"] - first) < 1e-2 * (PAIR_Q0 - first)
+    # dropped: every meeting a new episode, charging as the collision law's collision (its
+    # travel is some 1e-5 of the transfer)
+    assert far[1]["f_tribo[3]"] == far[4]["f_tribo[3]"] == far_c[1]["f_tribo[3]"]
+    assert far[1]["f_tribo[1]"] == pytest.approx(far_c[1]["f_tribo[1]"], rel=1e-4, abs=0.0)
+    for atoms in (near, far):
+        assert atoms[1]["f_tribo[1]"] + atoms[4]["f_tribo[1]"] == pytest.approx(
+            PAIR_Q0, rel=1e-12, abs=0.0
+        )
