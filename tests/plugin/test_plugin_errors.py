@@ -58,6 +58,13 @@ CASES = [
     (GOOD_TRIBO, {"tribo_first": True}, "must be defined after every fix wall/gran"),
     (GOOD_TRIBO + " rolling_renewal -1", {}, "keyword 'rolling_renewal' must be >= 0"),
     (GOOD_TRIBO + " rolling_renewal x", {}, "keyword 'rolling_renewal' expects a number"),
+    (GOOD_TRIBO + " law sometimes", {}, "keyword 'law' expects 'collision' or 'fresh_area', got"),
+    (GOOD_TRIBO + " law", {}, "keyword 'law' expects 'collision' or 'fresh_area', got ''"),
+    (
+        GOOD_TRIBO + " law fresh_area rolling_renewal 1",
+        {},
+        "'law fresh_area' counts rolling itself; drop 'rolling_renewal'",
+    ),
 ]
 
 
@@ -148,4 +155,4 @@ def test_restart_row_of_another_layout_stops_every_rank_without_hanging(tmp_path
     print(text.split("; see ")[0])
     assert "exceeded" not in text  # not the timeout: the job stopped
     assert "Fix tribocharge (id tribo): restart file holds per-atom data of another layout" in text
-    assert "for atom 1 (38 values, expected 40 or 108" in text
+    assert "for atom 1 (38 values, expected 40, 108 or 248" in text
