@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import functools
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -97,6 +98,53 @@ def test_one_impact_moves_eq4_with_the_real_peak_area(scale):
     assert tr.total_wall_collisions == 1 and tr.n_wall[0] == 1.0
     assert tr.wall_charge[0] == -tr.q[0]
     assert tr.fresh_wall[0][0][0] == 0.0  # the episode is closed (kept for a re-contact)
+
+
+@pytest.mark.parametrize("scale", [1e-4, 1e-2])
+def test_one_pair_impact_moves_eq4_with_the_real_peak_area(scale):
+    """Two spheres (φ 4.52 and 4.61 V, one precharged) meet head on at 0.1 m/s, undamped and
+    frictionless: sphere 0 gains k_s S_m ΔV_0 (Eq. 4, pair form), S_m = π R* δ_max(E*_real)
+    with R* = R/2, m* = m/2, to 1e-6; sphere 1 loses exactly that; one episode, which is
+    dropped when the pair leaves the neighbour list."""
+    from tribodem.physics.charge import pair_transfer
+    from tribodem.physics.hertz import hertz_contact_time
+
+    speed, q0, phi_1 = 0.1, 3.0e-15, 4.61
+    e_pp = effective_modulus(scale * E_P, NU, scale * E_P, NU)
+    t_c = hertz_contact_time(MASS / 2.0, speed, e_pp, R / 2.0)
+    templates = [
+        sphere_template(R, RHO, a_sp=A_SP, work_function=PHI_P),
+        sphere_template(R, RHO, a_sp=A_SP, work_function=phi_1),
+    ]
+    scene = Scene(
+        templates=templates,
+        body_template=np.array([0, 1]),
+        position=np.array([[0.0, 0.0, 0.0], [2.0 * R + 1e-10, 0.0, 0.0]]),
+        quaternion=normalize(np.array([[0.3, 0.5, -0.2, 0.7], [0.9, -0.1, 0.3, 0.2]])),
+        velocity=np.array([[speed / 2.0, 0.0, 0.0], [-speed / 2.0, 0.0, 0.0]]),
+        walls=[],
+        timestep=t_c / 2000.0,
+        materials={1: Material(scale * E_P, NU)},
+        restitution={(1, 1): 1.0},
+        friction={(1, 1): 0.0},
+        gravity=(0.0, 0.0, 0.0),
+        charge=replace(_model(), youngs_real={1: E_P}),
+        charge_initial=np.array([q0, 0.0]),
+    )
+    sim = Simulation(scene)
+    sim.step(2200)
+    tr = sim.tracker
+    s_m = hertz_contact_area(
+        R / 2.0, hertz_max_overlap(MASS / 2.0, speed, effective_modulus(E_P, NU, E_P, NU), R / 2.0)
+    )
+    dq = float(pair_transfer(q0, A_SP, 0.0, A_SP, s_m, 0.02, dphi=phi_1 - PHI_P))
+    assert tr.q[0] - q0 == pytest.approx(dq, rel=1e-6, abs=0.0)
+    assert tr.q[0] + tr.q[1] == pytest.approx(q0, rel=1e-14, abs=0.0)  # conserved
+    assert tr.total_pair_collisions == 1 and list(tr.n_pair) == [1.0, 1.0]
+    assert len(tr.fresh_pair) == 1  # the closed episode is kept while the pair is listed
+    sim.set_body_state(1, np.array([10.0 * R, 0.0, 0.0]), sim.vcm[1].copy())  # list rebuilt
+    sim.step()
+    assert sim.pair_i.size == 0 and tr.fresh_pair == {}
 
 
 # ---------------------------------------------------------------- (b) rolling on a plate
@@ -266,3 +314,40 @@ def test_a_carried_sphere_charges_the_same_on_a_rotating_and_a_surface_velocity_
     a = state[4]  # a at the last step [m]
     s_max = state[3]
     assert 2.0 * a * R * omega * steps * surf.dt > 0.2 * s_max
+
+
+# ---------------------------------------------------------------- the CLI, end to end
+def test_tribodem_run_with_the_fresh_area_law_on_the_reference_engine(tmp_path, capsys):
+    """``tribodem run cases/quick.toml --engine reference --set charge.law=fresh_area``
+    (small): the deck passes ``law fresh_area``, run.json records it, the analysis runs,
+    and the charge the particles gain is what the wall lost."""
+    import json
+    from pathlib import Path
+
+    from tribodem.analysis.base import RunData
+    from tribodem.cli import main
+
+    root = Path(__file__).resolve().parents[2]
+    run = tmp_path / "run"
+    sets = [
+        "charge.law=fresh_area",
+        "particles.shape=sphere",
+        "particles.spheres=1",
+        "particles.count=12",
+        "run.duration=0.01",
+        "run.settle_max_time=0.03",
+        "run.dump_interval=0.005",
+    ]
+    argv = ["run", str(root / "cases" / "quick.toml"), "--engine", "reference", "-o", str(run)]
+    for s in sets:
+        argv += ["--set", s]
+    assert main(argv) == 0
+    manifest = json.loads((run / "run.json").read_text())
+    assert manifest["charge"]["law"] == "fresh_area" and manifest["status"] == "done"
+    assert "    law fresh_area &\n" in (run / "in.tribodem").read_text()
+    assert (run / "analysis" / "fit.json").is_file()
+    data = RunData(run)
+    end = np.array([manifest["end_step"]])
+    q_p = data.thermo_at("particle_charge", end)[0]
+    q_w = data.thermo_at("wall_charge", end)[0]
+    assert q_p > 0.0 and abs(q_p + q_w) <= 1e-12 * q_p
