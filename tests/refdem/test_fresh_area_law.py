@@ -351,3 +351,24 @@ def test_tribodem_run_with_the_fresh_area_law_on_the_reference_engine(tmp_path, 
     q_p = data.thermo_at("particle_charge", end)[0]
     q_w = data.thermo_at("wall_charge", end)[0]
     assert q_p > 0.0 and abs(q_p + q_w) <= 1e-12 * q_p
+
+
+@pytest.mark.parametrize(
+    ("changes", "words"),
+    [
+        ({"law": "fresh"}, ("law", "'fresh'", "fresh_area")),
+        ({"rolling_renewal": 1.0}, ("rolling_renewal 1.0", "fresh_area")),
+        ({"stiffness_correction": "quasistatic"}, ("'quasistatic'", "'impact'")),
+        ({"stiffness_correction": "hybrid"}, ("'hybrid'", "'impact'")),
+    ],
+)
+def test_the_tracker_refuses_what_the_law_does_not_define(changes, words):
+    from tribodem.errors import EngineError
+    from tribodem.refdem.charging import ChargeTracker
+
+    model = replace(_model(), **changes)
+    one = np.ones(1)
+    with pytest.raises(EngineError) as info:
+        ChargeTracker(model, one, one, one, dt=1e-6)
+    msg = str(info.value)
+    assert "\n" not in msg and all(w in msg for w in words)

@@ -217,10 +217,11 @@ class ChargeTracker:
             )
         self.law: str = law
         """Charge law: ``collision`` or ``fresh_area`` (module docstring)."""
-        if law == "fresh_area" and (f > 0.0 or self.hybrid):
+        corr = getattr(model, "stiffness_correction", "none")
+        if law == "fresh_area" and (f > 0.0 or corr not in ("impact", "none")):
             raise EngineError(
                 "reference charge model: law 'fresh_area' with rolling_renewal "
-                f"{f!r} and stiffness_correction {model.stiffness_correction!r}; the law needs "
+                f"{f!r} and stiffness_correction {corr!r}; the law needs "
                 "rolling_renewal 0 and stiffness_correction 'impact' (or 'none')"
             )
         # fresh-area episodes (physics.fresh_area state lists): per mesh {sphere: state},
