@@ -17,7 +17,9 @@ import pytest
 from liggghts_scenes import (
     Body,
     Setup,
+    dumbbell,
     oblique_clump_pair,
+    polygon_drum,
     read_dumps,
     reference_scene,
     v_groove,
@@ -88,16 +90,6 @@ def _compare(dumps, thermo, ref, nmesh: int, xtol: float = 1e-9, qtol: float = 1
         assert len(gv) == global_size(nmesh), step
 
 
-def _dumbbell() -> tuple[np.ndarray, float, tuple[float, float, float]]:
-    """Two spheres of radius R on the x axis, 1.8 R apart: spheres, mass, principal
-    moments (axle smallest; the two others split by 2 % to fix the principal frame)."""
-    spheres = np.array([[-0.9 * R, 0.0, 0.0, R], [0.9 * R, 0.0, 0.0, R]])
-    m1 = 1500.0 * 4.0 / 3.0 * math.pi * R**3
-    i_axis = 2 * 0.4 * m1 * R * R
-    i_perp = i_axis + 2 * m1 * (0.9 * R) ** 2
-    return spheres, 2 * m1, (i_axis, i_perp, 1.02 * i_perp)
-
-
 def _plate_setup() -> Setup:
     """The dumbbell of :func:`test_dumbbell_rolling_on_a_charging_plate`."""
     half = 35 * R  # inside the deck box of ±40 R
@@ -107,7 +99,7 @@ def _plate_setup() -> Setup:
             [[-half, -half, 0.0], [half, half, 0.0], [-half, half, 0.0]],
         ]
     )
-    spheres, mass, moments = _dumbbell()
+    spheres, mass, moments = dumbbell(R)
     setup = Setup(
         spheres=spheres,
         mass=mass,
@@ -164,7 +156,7 @@ def test_dumbbell_rolling_across_a_v_groove(tmp_path, driver):
     lift = width * math.tan(math.radians(4.0))
     tris = v_groove(35 * R, width, 4.0)
     y0 = -3 * R
-    spheres, mass, moments = _dumbbell()
+    spheres, mass, moments = dumbbell(R)
     setup = Setup(
         spheres=spheres,
         mass=mass,
@@ -223,23 +215,6 @@ def test_ball_rolling_along_a_v_groove_on_both_faces(tmp_path, driver):
     _compare(dumps, thermo, ref, nmesh=1, xtol=1e-7, qtol=1e-6)
 
 
-def _polygon_drum(radius: float, half_length: float, sides: int) -> np.ndarray:
-    """Open prism of ``sides`` facets about the x axis, one facet flat at the bottom
-    (z = -radius cos(pi/sides)), inward normals (the STL winding) [m]."""
-    tris = []
-    for k in range(sides):
-        a0 = -0.5 * math.pi + (k - 0.5) * 2.0 * math.pi / sides
-        a1 = a0 + 2.0 * math.pi / sides
-        p0 = (radius * math.cos(a0), radius * math.sin(a0))
-        p1 = (radius * math.cos(a1), radius * math.sin(a1))
-        a = (-half_length, *p0)
-        b = (half_length, *p0)
-        c = (half_length, *p1)
-        d = (-half_length, *p1)
-        tris += [[a, c, b], [a, d, c]]
-    return np.array(tris)
-
-
 def test_dumbbell_in_a_surface_velocity_drum(tmp_path, driver, monkeypatch):
     """A static 12-facet drum (open prism about x) with surface_ang_vel about its axis,
     as the drum decks use it: a dumbbell (axle along x) dropped on the bottom facet is
@@ -248,8 +223,8 @@ def test_dumbbell_in_a_surface_velocity_drum(tmp_path, driver, monkeypatch):
     at every dump, charges to 1e-6 (tilted facets, as in the V-groove tests). The same
     reference run without the amendment (Omega_wall forced to 0) counts other renewals."""
     rd, sides = 12 * R, 12
-    tris = _polygon_drum(rd, 6 * R, sides)
-    spheres, mass, moments = _dumbbell()
+    tris = polygon_drum(rd, 6 * R, sides)
+    spheres, mass, moments = dumbbell(R)
     z_floor = -rd * math.cos(math.pi / sides)
     omega_wall = 100.0  # [rad/s]: the facets move at ~ 0.12 m/s
     setup = Setup(
