@@ -35,23 +35,25 @@ def test_one_rank_wall_time_by_hand(make_resolved):
         n = res.natoms
         per_step = cost.STEP_OVERHEAD + cost.ATOM_COST * n
         wall = (e.settle_steps + factor * e.rotate_steps) * per_step
-        assert e.wall_seconds == pytest.approx(wall, rel=1e-12)
-        assert e.core_hours == pytest.approx(wall / 3600.0, rel=1e-12)
+        assert e.wall_seconds == pytest.approx(wall, rel=1e-12, abs=0)
+        assert e.core_hours == pytest.approx(wall / 3600.0, rel=1e-12, abs=0)
         assert e.efficiency == 1.0 and e.ghost_ratio == 0.0
-        assert e.memory_per_rank == pytest.approx(cost.MEMORY_BASE + cost.MEMORY_PER_ATOM * n)
+        assert e.memory_per_rank == pytest.approx(
+            cost.MEMORY_BASE + cost.MEMORY_PER_ATOM * n, abs=0
+        )
         assert e.rotating_mesh is (motion == "rotate")
         assert cost.estimate_seconds(res) == e.wall_seconds
 
 
 def test_the_model_gives_the_measured_two_rank_figures():
-    # 2,400 spheres, 1,200 per rank: 207 ghosts per rank, E(2) = 0.84 (module docstring)
-    assert ghost_ratio(1200, 2) == pytest.approx(207 / 1200, rel=1e-12)
+    # 2,400 spheres, 1,200 per rank: 207 ghosts per rank, E(2) = 0.67 (module docstring)
+    assert ghost_ratio(1200, 2) == pytest.approx(207 / 1200, rel=1e-12, abs=0)
     t1, t2 = step_seconds(2400, 1), step_seconds(2400, 2)
-    assert t1 / (2 * t2) == pytest.approx(cost.PARALLEL_EFFICIENCY, rel=1e-12)
+    assert t1 / (2 * t2) == pytest.approx(cost.PARALLEL_EFFICIENCY, rel=1e-12, abs=0)
     # memory per rank against the peak resident sizes measured (within 3 %)
     for natoms, nprocs, ghosts, measured in ((2400, 1, 0, 51.0e6), (320, 1, 0, 46.6e6)):
         model = cost.MEMORY_BASE + cost.MEMORY_PER_ATOM * (natoms / nprocs + ghosts)
-        assert model == pytest.approx(measured, rel=0.03)
+        assert model == pytest.approx(measured, rel=0.03, abs=0)
 
 
 def test_several_ranks_by_hand(make_resolved):
@@ -62,14 +64,14 @@ def test_several_ranks_by_hand(make_resolved):
         n = n_total / p
         g = cost.GHOST_FACE * min(6.0, math.log2(p)) / n ** (1 / 3)
         t = cost.STEP_OVERHEAD + cost.ATOM_COST * n * (1 + cost.GHOST_COST * g)
-        assert e.ghost_ratio == pytest.approx(g, rel=1e-12)
-        assert e.seconds_per_step == pytest.approx(t, rel=1e-12)
-        assert e.wall_seconds == pytest.approx(e.steps * t, rel=1e-12)
-        assert e.core_hours == pytest.approx(e.steps * t * p / 3600, rel=1e-12)
-        assert e.efficiency == pytest.approx(step_seconds(n_total) / (p * t), rel=1e-12)
+        assert e.ghost_ratio == pytest.approx(g, rel=1e-12, abs=0)
+        assert e.seconds_per_step == pytest.approx(t, rel=1e-12, abs=0)
+        assert e.wall_seconds == pytest.approx(e.steps * t, rel=1e-12, abs=0)
+        assert e.core_hours == pytest.approx(e.steps * t * p / 3600, rel=1e-12, abs=0)
+        assert e.efficiency == pytest.approx(step_seconds(n_total) / (p * t), rel=1e-12, abs=0)
         per_rank = cost.MEMORY_BASE + cost.MEMORY_PER_ATOM * n * (1 + g)
-        assert e.memory_per_rank == pytest.approx(per_rank, rel=1e-12)
-        assert e.memory_total == pytest.approx(p * per_rank, rel=1e-12)
+        assert e.memory_per_rank == pytest.approx(per_rank, rel=1e-12, abs=0)
+        assert e.memory_total == pytest.approx(p * per_rank, rel=1e-12, abs=0)
 
 
 def test_useful_ranks_is_where_the_efficiency_falls_below_one_half():
@@ -93,9 +95,9 @@ def test_cli_json_is_the_estimate(case_file, make_resolved, capsys):
     rec = json.loads(capsys.readouterr().out)
     e = estimate(make_resolved(), 4)
     assert rec["nprocs"] == 4 and rec["steps"] == e.steps and rec["spheres"] == e.spheres
-    assert rec["wall_seconds"] == pytest.approx(e.wall_seconds, rel=1e-12)
-    assert rec["core_hours"] == pytest.approx(e.core_hours, rel=1e-12)
-    assert rec["memory_total"] == pytest.approx(e.memory_total, rel=1e-12)
+    assert rec["wall_seconds"] == pytest.approx(e.wall_seconds, rel=1e-12, abs=0)
+    assert rec["core_hours"] == pytest.approx(e.core_hours, rel=1e-12, abs=0)
+    assert rec["memory_total"] == pytest.approx(e.memory_total, rel=1e-12, abs=0)
     assert main(["estimate", str(case_file), "--json", "--set", "run.duration=0.02"]) == 0
     longer = json.loads(capsys.readouterr().out)
     assert longer["rotate_steps"] == round(0.02 / e.timestep) == 2 * e.rotate_steps

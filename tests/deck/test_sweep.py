@@ -100,7 +100,7 @@ def test_render_writes_four_distinct_runs_a_manifest_and_a_job_array(case_file, 
         ]
         for p in pts
     }
-    assert dts["1e-3"] / dts["2e-3"] == pytest.approx(2**0.5, rel=1e-9)
+    assert dts["1e-3"] / dts["2e-3"] == pytest.approx(2**0.5, rel=1e-9, abs=0)
 
     script = (out / SWEEP_SLURM).read_text()
     assert subprocess.run(["bash", "-n", str(out / SWEEP_SLURM)]).returncode == 0
@@ -179,7 +179,7 @@ def test_local_runs_two_at_a_time_skips_finished_points_and_gathers(case_file, t
     compared = tmp_path / "compare.csv"
     assert main(["compare", str(out), "-o", str(tmp_path / "c.png"), "--csv", str(compared)]) == 0
     rows = pd.read_csv(compared)  # tribodem compare DIR: the same points, the same k_c
-    assert list(rows["k_c"]) == pytest.approx(list(table["k_c"]), rel=1e-12)
+    assert list(rows["k_c"]) == pytest.approx(list(table["k_c"]), rel=1e-12, abs=0)
 
 
 @pytest.mark.liggghts
