@@ -131,20 +131,20 @@ def test_wall_gain_matches_hand_formula_and_impact_correction_restores_real_modu
     )
     g_real = wall_gain_hertz(**args, stiffness_scale=1.0, correction="none")
     hand = _gain_by_hand(0.02, 4.5e-8, 1e-4, 2.76e-8, 0.24, 8.7e9, 0.3, 2.1e11, 0.3, 130e-9, 2)
-    assert g_real == pytest.approx(hand, rel=1e-12)
+    assert g_real == pytest.approx(hand, rel=1e-12, abs=0)
     # impact correction: S_m (E × s) × s^(2/5) is the real-modulus area exactly
     for s in (1e-4, 1e-2):
         assert wall_gain_hertz(**args, stiffness_scale=s, correction="impact") == pytest.approx(
-            g_real, rel=1e-12
+            g_real, rel=1e-12, abs=0
         )
         # uncorrected: the soft contact area is s^(-2/5) larger
         assert wall_gain_hertz(**args, stiffness_scale=s, correction="none") == pytest.approx(
-            g_real * s**-0.4, rel=1e-12
+            g_real * s**-0.4, rel=1e-12, abs=0
         )
         # quasistatic: s^(-2/5) · s^(2/3) = s^(4/15)
         assert wall_gain_hertz(
             **args, stiffness_scale=s, correction="quasistatic"
-        ) == pytest.approx(g_real * s ** (4 / 15), rel=1e-12)
+        ) == pytest.approx(g_real * s ** (4 / 15), rel=1e-12, abs=0)
 
 
 def _table(**gain):
@@ -180,7 +180,7 @@ def _case(**kw):
 def test_advise_sound_case_has_no_warnings_and_suggests_savings():
     adv = advise(_case(), _table(calibration=0.2))
     assert (adv.nspheres, adv.stiffness_scale, adv.dt_fraction) == (4, 1e-2, 0.15)
-    assert adv.predicted_gain == pytest.approx(0.2)
+    assert adv.predicted_gain == pytest.approx(0.2, rel=1e-6, abs=0)
     assert adv.warnings == ()
     assert adv.overrides() == ["particles.spheres=4"]
 
@@ -238,7 +238,9 @@ def test_cli_advise_on_a_sphere_case(tmp_path, capsys):
     args = parser.parse_args(["advise", str(case), "--table", str(table), "--json"])
     assert args.func(args) == 0
     rec = json.loads(capsys.readouterr().out)
-    assert rec["case"]["nspheres"] == 1 and rec["case"]["dt_fraction"] == pytest.approx(0.4)
+    assert rec["case"]["nspheres"] == 1 and rec["case"]["dt_fraction"] == pytest.approx(
+        0.4, rel=1e-6, abs=0
+    )
     text = " ".join(rec["warnings"])
     assert rec["case"]["sphere_shape"] is True
     assert "particles.spheres" not in text and "failure point 0.2" in text
@@ -266,7 +268,7 @@ def test_tolerance_widens_to_twice_the_run_to_run_scatter():
     # k_c at N = 2 is 7.5 % off: outside 5 %, inside 2 × 4 % = 8 %
     table["noise_relative_std"] = 0.04
     adv = advise(_case(), table)
-    assert adv.detail["tolerance"] == pytest.approx(0.08)
+    assert adv.detail["tolerance"] == pytest.approx(0.08, rel=1e-6, abs=0)
     assert adv.nspheres == 2
     assert any("scatter" in n for n in adv.notes)
     table["noise_relative_std"] = 0.01  # below half the tolerance: 5 % stays
@@ -297,7 +299,7 @@ def test_rolling_renewal_takes_the_stiffness_chart_measured_with_renewal():
     renew = advise(_case(stiffness_scale=1e-3, rolling_renewal=1.0), table)
     assert plain.detail["stiffness_chart"] == "stiffness"
     assert renew.detail["stiffness_chart"] == "stiffness_renewal"
-    assert renew.stiffness_scale == pytest.approx(1e-3)
+    assert renew.stiffness_scale == pytest.approx(1e-3, rel=1e-6, abs=0)
     assert not any("stiffness_scale" in w for w in renew.warnings)
     assert any("rolling renewal" in n for n in renew.notes)
     soft = advise(_case(stiffness_scale=1e-4, rolling_renewal=1.0), table)

@@ -58,8 +58,10 @@ def test_describe_json_keys_and_values(tmp_path, capsys):
         "principal_axes",
     ):
         assert key in rec
-    assert rec["mass"] == pytest.approx(2000 * a * b * c, rel=1e-6)
-    assert rec["inertia"][0][0] == pytest.approx(rec["mass"] / 12 * (b * b + c * c), rel=1e-6)
+    assert rec["mass"] == pytest.approx(2000 * a * b * c, rel=1e-6, abs=0)
+    assert rec["inertia"][0][0] == pytest.approx(
+        rec["mass"] / 12 * (b * b + c * c), rel=1e-6, abs=0
+    )
     assert len(rec["principal_axes"]) == 3
 
 

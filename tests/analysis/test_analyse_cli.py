@@ -85,15 +85,17 @@ def test_fit_json(analysed):
         "charge_conservation_error",
     ):
         assert key in rec
-    assert rec["k_c"] == pytest.approx(K_C, rel=0.05)
+    assert rec["k_c"] == pytest.approx(K_C, rel=0.05, abs=0)
     assert abs(rec["k_c"] - K_C) < 4 * rec["k_c_stderr"]
-    assert rec["sigma_inf"] == pytest.approx(SIGMA_INF, rel=0.02)
-    assert rec["t_span"] == pytest.approx(analysed.times[-1])
+    assert rec["sigma_inf"] == pytest.approx(SIGMA_INF, rel=0.02, abs=0)
+    assert rec["t_span"] == pytest.approx(analysed.times[-1], rel=1e-6, abs=0)
     assert rec["extrapolated"] is False  # 5 s × 0.9 /s = 4.5 time constants
     fixed = rec["fixed_sigma_inf"]
     # run.json: ΔW = 4.70 − 4.52 V, ξ = 2, z = 130 nm (docs/model.md#condenser-model)
-    assert fixed["sigma_inf"] == pytest.approx(8.8541878128e-12 * 0.18 / (2 * 130e-9), rel=1e-9)
-    assert fixed["k_c"] == pytest.approx(K_C, rel=0.05)
+    assert fixed["sigma_inf"] == pytest.approx(
+        8.8541878128e-12 * 0.18 / (2 * 130e-9), rel=1e-9, abs=0
+    )
+    assert fixed["k_c"] == pytest.approx(K_C, rel=0.05, abs=0)
     assert rec["charge_conservation_error"] < 0.02
 
 
@@ -153,7 +155,7 @@ def test_json_output_and_one_file_gzip_layout(tmp_path, capsys):
         == 0
     )
     rec = json.loads(capsys.readouterr().out)
-    assert rec["k_c"] == pytest.approx(K_C, rel=1e-4)  # noise-free data
+    assert rec["k_c"] == pytest.approx(K_C, rel=1e-4, abs=0)  # noise-free data
     cells = pd.read_csv(run.run_dir / "analysis/polar_maps.csv")
     assert len(cells) == 20 * 4 * 10
 
@@ -200,7 +202,7 @@ def test_compare_prints_paper_values(analysed, tmp_path, capsys):
     )
     recs = json.loads(capsys.readouterr().out)
     assert [r["paper_k_c"] for r in recs] == [0.43, 1.28]
-    assert recs[1]["k_c"] == pytest.approx(1.3, rel=1e-4)
+    assert recs[1]["k_c"] == pytest.approx(1.3, rel=1e-4, abs=0)
 
 
 def test_manifest_errors(tmp_path):

@@ -90,15 +90,21 @@ def test_bed_descriptors_by_hand():
     a = TypeSummary(1, "a", "pei2015-dmax-I", 40, 3.6e-7, 1.8e-11, 6 * 1.8e-11 / 3.6e-7, 0.9)
     b = TypeSummary(2, "b", "sphere", 10, A2, V2, D2, 1.0)
     d32, zeta = bed_descriptors([a, b])
-    assert d32 == pytest.approx(6 * (40 * 1.8e-11 + 10 * V2) / (40 * 3.6e-7 + 10 * A2), rel=1e-12)
-    assert zeta == pytest.approx((40 * 0.9 * 3.6e-7 + 10 * A2) / (40 * 3.6e-7 + 10 * A2))
+    assert d32 == pytest.approx(
+        6 * (40 * 1.8e-11 + 10 * V2) / (40 * 3.6e-7 + 10 * A2), rel=1e-12, abs=0
+    )
+    assert zeta == pytest.approx(
+        (40 * 0.9 * 3.6e-7 + 10 * A2) / (40 * 3.6e-7 + 10 * A2), rel=1e-6, abs=0
+    )
     # one type: its own 6 V / A and ζ; the count does not matter
-    assert bed_descriptors([a]) == pytest.approx((a.d32, 0.9), rel=1e-12)
+    assert bed_descriptors([a]) == pytest.approx((a.d32, 0.9), rel=1e-12, abs=0)
     # spheres of two sizes: 6 Σ N V / Σ N A is the Sauter mean Σ N d³ / Σ N d²
     c = TypeSummary(3, "c", "sphere", 30, math.pi * 1e-8, math.pi * 1e-12 / 6, 1e-4, 1.0)
     d32, zeta = bed_descriptors([b, c])
-    assert d32 == pytest.approx((10 * D2**3 + 30 * 1e-12) / (10 * D2**2 + 30 * 1e-8), rel=1e-12)
-    assert zeta == pytest.approx(1.0, rel=1e-12)
+    assert d32 == pytest.approx(
+        (10 * D2**3 + 30 * 1e-12) / (10 * D2**2 + 30 * 1e-8), rel=1e-12, abs=0
+    )
+    assert zeta == pytest.approx(1.0, rel=1e-12, abs=0)
 
 
 def test_table_engine_types_and_bed_values(runs):
@@ -108,16 +114,20 @@ def test_table_engine_types_and_bed_values(runs):
     assert list(table["n_types"]) == [1, 2, 1]
     single = json.loads((runs["single"].run_dir / "run.json").read_text())["particle_types"]["1"]
     v1, a1, n1 = single["volume"], single["area"], single["count"]
-    assert table["d32"][0] == pytest.approx(6 * v1 / a1, rel=1e-12)
+    assert table["d32"][0] == pytest.approx(6 * v1 / a1, rel=1e-12, abs=0)
     assert table["sphericity"][0] == single["sphericity"]
-    assert table["d32"][1] == pytest.approx(6 * (n1 * v1 + N2 * V2) / (n1 * a1 + N2 * A2))
+    assert table["d32"][1] == pytest.approx(
+        6 * (n1 * v1 + N2 * V2) / (n1 * a1 + N2 * A2), rel=1e-6, abs=0
+    )
     zeta1 = _zeta(v1, a1)
     assert table["sphericity"][1] == pytest.approx(
-        (n1 * zeta1 * a1 + N2 * 1.0 * A2) / (n1 * a1 + N2 * A2), rel=1e-12
+        (n1 * zeta1 * a1 + N2 * 1.0 * A2) / (n1 * a1 + N2 * A2), rel=1e-12, abs=0
     )
-    assert table["d32"][2] == pytest.approx(single["d32"], rel=1e-12)  # no volume: D_32 itself
+    assert table["d32"][2] == pytest.approx(
+        single["d32"], rel=1e-12, abs=0
+    )  # no volume: D_32 itself
     assert table["types"][1] == ("synthetic (pei2015-dmax-III) × 12; ball (sphere) × 15")
-    assert table["k_c"][1] == pytest.approx(1.2, rel=1e-3)
+    assert table["k_c"][1] == pytest.approx(1.2, rel=1e-3, abs=0)
     text = format_table(table)
     rows = {ln.split()[0]: ln.split() for ln in text.splitlines() if ln.startswith("cmp-")}
     assert rows["cmp-mixed"][1] == "liggghts" and rows["cmp-old"][1] == "unknown"

@@ -23,13 +23,13 @@ def test_recovers_parameters_from_noisy_data(k_c):
     fit = fit_charging(t, y)
     assert fit.ok and not fit.sigma_inf_fixed
     # 1 % noise on 120 points: k_c to a few %, σ_∞ to ~1 %; and within 4 standard errors
-    assert fit.k_c == pytest.approx(k_c, rel=0.06)
-    assert fit.sigma_inf == pytest.approx(SIGMA_INF, rel=0.03)
+    assert fit.k_c == pytest.approx(k_c, rel=0.06, abs=0)
+    assert fit.sigma_inf == pytest.approx(SIGMA_INF, rel=0.03, abs=0)
     assert abs(fit.k_c - k_c) < 4 * fit.k_c_stderr
     assert abs(fit.sigma_inf - SIGMA_INF) < 4 * fit.sigma_inf_stderr
     assert abs(fit.sigma_0 - 2e-8) < 4 * fit.sigma_0_stderr
     assert fit.r2 > 0.99
-    assert fit.t_span == pytest.approx(5.0)
+    assert fit.t_span == pytest.approx(5.0, rel=1e-6, abs=0)
     assert fit.extrapolated == (5.0 * k_c < 3.0)
 
 
@@ -49,13 +49,13 @@ def test_exact_data_and_fixed_sigma_inf():
     t = np.linspace(0.0, 8.0, 50)
     y = charging_curve(t, 0.43, 1e-7, SIGMA_INF)
     fit = fit_charging(t, y)
-    assert fit.k_c == pytest.approx(0.43, rel=1e-6)
-    assert fit.sigma_inf == pytest.approx(SIGMA_INF, rel=1e-6)
-    assert fit.sigma_0 == pytest.approx(1e-7, rel=1e-4)
+    assert fit.k_c == pytest.approx(0.43, rel=1e-6, abs=0)
+    assert fit.sigma_inf == pytest.approx(SIGMA_INF, rel=1e-6, abs=0)
+    assert fit.sigma_0 == pytest.approx(1e-7, rel=1e-4, abs=0)
     assert not fit.extrapolated  # 8 s × 0.43 = 3.4 time constants
     fixed = fit_charging(t, y, sigma_inf=SIGMA_INF)
     assert fixed.sigma_inf_fixed and fixed.sigma_inf == SIGMA_INF and fixed.sigma_inf_stderr == 0
-    assert fixed.k_c == pytest.approx(0.43, rel=1e-6)
+    assert fixed.k_c == pytest.approx(0.43, rel=1e-6, abs=0)
     # a wrong fixed σ_∞ must show up as a worse fit
     wrong = fit_charging(t, y, sigma_inf=0.7 * SIGMA_INF)
     assert wrong.r2 < fixed.r2
@@ -65,7 +65,7 @@ def test_short_series_is_flagged_extrapolated():
     t = np.linspace(0.0, 1.0, 40)
     fit = fit_charging(t, charging_curve(t, 0.3, 0.0, SIGMA_INF))
     assert fit.ok and fit.extrapolated and "extrapolated" in fit.message
-    assert fit.k_c == pytest.approx(0.3, rel=1e-4)
+    assert fit.k_c == pytest.approx(0.3, rel=1e-4, abs=0)
 
 
 def test_degenerate_inputs_do_not_raise():
@@ -78,7 +78,7 @@ def test_degenerate_inputs_do_not_raise():
     assert not fit.ok
     t = np.linspace(0, 1, 10)
     fit = fit_charging(np.append(t, np.nan), np.append(charging_curve(t, 2.0, 0, 1e-6), 1.0))
-    assert fit.n_points == 10 and fit.k_c == pytest.approx(2.0, rel=1e-4)
+    assert fit.n_points == 10 and fit.k_c == pytest.approx(2.0, rel=1e-4, abs=0)
     d = fit_charging([0.0, 1.0], [0.0, 1e-6]).to_dict()
     assert d["k_c"] is None and d["ok"] is False
 

@@ -38,7 +38,7 @@ def test_one_crossing_from_a_charged_start_is_ok():
     y = charging_curve(t, 0.8, -0.5 * SIGMA_INF, SIGMA_INF)
     assert sign_changes(y) == (1, 1)
     fit = fit_charging(t, y)
-    assert fit.ok and fit.k_c == pytest.approx(0.8, rel=1e-6)
+    assert fit.ok and fit.k_c == pytest.approx(0.8, rel=1e-6, abs=0)
 
 
 def test_noise_near_zero_is_not_a_sign_change():

@@ -133,5 +133,5 @@ def test_polar_map_of_a_real_liggghts_run(liggghts_run):
     inside = np.hypot(y, z) <= 1.5e-3
     for step, group in cells.groupby("step"):
         expect = 1e-15 * step / 1000 * ids[inside].sum()
-        assert group["charge"].sum() == pytest.approx(expect, rel=1e-5)
+        assert group["charge"].sum() == pytest.approx(expect, rel=1e-5, abs=0)
         assert group["count"].sum() == inside.sum()

@@ -22,7 +22,7 @@ from tribodem.analysis.plot import figure_charge_maps, si_scale
 )
 def test_si_scale(value, factor, unit):
     f, u = si_scale(np.array([value, -value / 2]), "C")
-    assert u == unit and f == pytest.approx(factor)
+    assert u == unit and f == pytest.approx(factor, rel=1e-6, abs=0)
     assert value == 0 or 1 <= abs(value) * f < 1000
 
 
@@ -35,4 +35,4 @@ def test_charge_maps_share_one_colour_scale(rng):
     limits = {(m.norm.vmin, m.norm.vmax) for m in meshes}
     assert len(limits) == 1
     vmin, vmax = limits.pop()
-    assert vmin == 0.0 and vmax == pytest.approx(sigma.max() * 1e6)  # µC/m²
+    assert vmin == 0.0 and vmax == pytest.approx(sigma.max() * 1e6, rel=1e-6, abs=0)  # µC/m²

@@ -14,7 +14,7 @@ from tribodem.analysis import PolarGrid, polar_charge_map
 def test_cell_areas_sum_to_disc_area(nr, nt, radius):
     g = PolarGrid(radius=radius, n_radial=nr, n_angular=nt)
     assert g.cell_areas.shape == (nr, nt)
-    assert g.cell_areas.sum() == pytest.approx(math.pi * radius**2, rel=1e-12)
+    assert g.cell_areas.sum() == pytest.approx(math.pi * radius**2, rel=1e-12, abs=0)
     # ring k of width R/nr: area π R² (2k+1)/nr², shared by nt equal sectors
     k = np.arange(nr)
     np.testing.assert_allclose(g.cell_areas[:, 0], math.pi * radius**2 * (2 * k + 1) / nr**2 / nt)
@@ -30,7 +30,7 @@ def test_points_land_in_the_right_cell():
         z = -0.25 + r * math.sin(math.radians(th))
         m = polar_charge_map(g, np.array([y]), np.array([z]), np.array([2.0]))
         assert m.count[ir, it] == 1 and m.count.sum() == 1
-        assert m.sigma[ir, it] == pytest.approx(2.0 / g.cell_areas[ir, it])
+        assert m.sigma[ir, it] == pytest.approx(2.0 / g.cell_areas[ir, it], rel=1e-6, abs=0)
 
 
 def test_cell_sums_equal_charge_inside_disc(rng):
@@ -39,8 +39,8 @@ def test_cell_sums_equal_charge_inside_disc(rng):
     q = rng.normal(1e-15, 1e-15, 5000)
     m = polar_charge_map(g, y, z, q)
     inside = np.hypot(y, z) <= g.radius
-    assert m.charge.sum() == pytest.approx(q[inside].sum(), rel=1e-12)
-    assert m.charge_outside == pytest.approx(q[~inside].sum(), rel=1e-12)
+    assert m.charge.sum() == pytest.approx(q[inside].sum(), rel=1e-12, abs=0)
+    assert m.charge_outside == pytest.approx(q[~inside].sum(), rel=1e-12, abs=0)
     assert m.count.sum() == inside.sum()
     np.testing.assert_allclose((m.sigma * g.cell_areas).sum(), q[inside].sum(), rtol=1e-12)
     np.testing.assert_allclose(m.radial_sigma * g.ring_areas, m.charge.sum(axis=1))

@@ -46,8 +46,10 @@ def test_particle_sums_and_totals():
     pt = {1: ParticleType(1, "a", 2e-7, 3e-8, 2, {}), 2: ParticleType(2, "b", 5e-7, 7e-8, 2, {})}
     n, area, mass = particle_totals(labels, types, pt)
     assert n == 3
-    assert area == pytest.approx(2 * 2e-7 + 5e-7)  # particles 2, 3 of type 1; particle 1 type 2
-    assert mass == pytest.approx(2 * 3e-8 + 7e-8)
+    assert area == pytest.approx(
+        2 * 2e-7 + 5e-7, rel=1e-6, abs=0
+    )  # particles 2, 3 of type 1; particle 1 type 2
+    assert mass == pytest.approx(2 * 3e-8 + 7e-8, rel=1e-6, abs=0)
     with pytest.raises(DumpError, match=r"atom type 2 is not in run\.json"):
         particle_totals(labels, types, {1: pt[1]})
 
@@ -63,7 +65,7 @@ def test_tau_hand_built():
     tau, q_i = intra_particle_deviation(q.ravel(), idx)
     qs = 20.0 / 6
     expect = math.sqrt(((1 - qs) ** 2 + (3 - qs) ** 2 + (6 - qs) ** 2) / 3) / qs
-    assert tau == pytest.approx(expect, rel=1e-12)
+    assert tau == pytest.approx(expect, rel=1e-12, abs=0)
     np.testing.assert_allclose(q_i, [1e-15, 3e-15, 6e-15])
 
 
@@ -71,8 +73,8 @@ def test_tau_sign_and_degenerate_cases():
     idx = np.array([0, 1, 0, 1])
     q = np.array([1.0, 3.0, 1.0, 3.0])
     tau_pos = intra_particle_deviation(q, idx)[0]
-    assert intra_particle_deviation(-q, idx)[0] == pytest.approx(tau_pos)
-    assert intra_particle_deviation(q, idx)[0] == pytest.approx(1.0 / 2.0)
+    assert intra_particle_deviation(-q, idx)[0] == pytest.approx(tau_pos, rel=1e-6, abs=0)
+    assert intra_particle_deviation(q, idx)[0] == pytest.approx(1.0 / 2.0, rel=1e-6, abs=0)
     assert intra_particle_deviation(np.zeros(4), idx)[0] == 0.0
     assert math.isnan(intra_particle_deviation(np.array([1.0, -1.0]), np.array([0, 1]))[0])
     assert math.isnan(intra_particle_deviation(np.empty(0), np.empty(0, dtype=int))[0])
@@ -82,4 +84,6 @@ def test_tau_sign_and_degenerate_cases():
     )
     np.testing.assert_allclose(q_i, [1.0, 1.0, 5.0])
     qs = 9.0 / 5
-    assert tau == pytest.approx(math.sqrt((2 * (1 - qs) ** 2 + (5 - qs) ** 2) / 3) / qs)
+    assert tau == pytest.approx(
+        math.sqrt((2 * (1 - qs) ** 2 + (5 - qs) ** 2) / 3) / qs, rel=1e-6, abs=0
+    )

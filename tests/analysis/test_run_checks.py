@@ -96,7 +96,7 @@ def test_nan_charge_frame_is_left_out_not_blank(tmp_path):
     np.testing.assert_allclose(ts["sigma_mean"], run.sigma[keep], rtol=1e-7)
     maps = pd.read_csv(run.run_dir / "analysis/polar_maps.csv")
     assert np.isfinite(maps.select_dtypes("number")).all().all()  # no blank frame
-    assert fit["k_c"] == pytest.approx(K_C, rel=1e-4) and fit["ok"] is True
+    assert fit["k_c"] == pytest.approx(K_C, rel=1e-4, abs=0) and fit["ok"] is True
 
 
 def test_damaged_log_rows_are_counted(tmp_path):
@@ -129,7 +129,7 @@ def test_overshoots_make_the_fit_not_ok(tmp_path, capsys):
     assert fit["overshoots"] == 186 and fit["ok"] is False
     assert fit["message"].startswith("186 charge transfers overshot the equilibrium")
     assert fit["fixed_sigma_inf"]["ok"] is False
-    assert fit["k_c"] == pytest.approx(K_C, rel=1e-4)  # the values are kept
+    assert fit["k_c"] == pytest.approx(K_C, rel=1e-4, abs=0)  # the values are kept
     out = capsys.readouterr().out
     assert "NOT OK" in out and "fit not ok: 186 charge transfers overshot" in out
     # with a gain cap of 1 the fix applied g ≤ 1: counted, but nothing overshot

@@ -20,26 +20,28 @@ def test_single_sphere_kind_uses_the_volume_equivalent_sphere(
     res = resolve_case(load_case(write_case()))
     g = res.kinds[0].geometry
     mesh = trimesh.load(particle_stl)
-    assert g.descriptors.volume == pytest.approx(mesh.volume, rel=1e-9)
+    assert g.descriptors.volume == pytest.approx(mesh.volume, rel=1e-9, abs=0)
     assert g.spheres.shape == (1, 4)
-    assert g.spheres[0, 3] == pytest.approx((6 * mesh.volume / math.pi) ** (1 / 3) / 2, rel=1e-9)
+    assert g.spheres[0, 3] == pytest.approx(
+        (6 * mesh.volume / math.pi) ** (1 / 3) / 2, rel=1e-9, abs=0
+    )
     assert np.allclose(g.spheres[0, :3], 0.0)
-    assert g.a_sp == pytest.approx(mesh.area, rel=1e-9)  # A_sp = A_p for one sphere
-    assert res.kinds[0].mass == pytest.approx(1500.0 * mesh.volume, rel=1e-9)
+    assert g.a_sp == pytest.approx(mesh.area, rel=1e-9, abs=0)  # A_sp = A_p for one sphere
+    assert res.kinds[0].mass == pytest.approx(1500.0 * mesh.volume, rel=1e-9, abs=0)
     # the polyhedron's inertia, here close to the solid ellipsoid's m (b² + c²)/5
     _, b, c = ellipsoid_axes
     ixx = res.kinds[0].mass * (b * b + c * c) / 5
-    assert res.kinds[0].inertia[0, 0] == pytest.approx(ixx, rel=0.05)
+    assert res.kinds[0].inertia[0, 0] == pytest.approx(ixx, rel=0.05, abs=0)
 
 
 def test_rayleigh_fraction_becomes_seconds(write_case):
     res = resolve_case(load_case(write_case(extra='timestep = "0.12 rayleigh"\n')))
     g = res.kinds[0].geometry
     t_r = rayleigh_time(g.r_min, 1500.0, 8.7e9 * 1e-3, 0.3)
-    assert res.rayleigh_time == pytest.approx(t_r, rel=1e-12)
-    assert res.timestep == pytest.approx(0.12 * t_r, rel=1e-12)
+    assert res.rayleigh_time == pytest.approx(t_r, rel=1e-12, abs=0)
+    assert res.timestep == pytest.approx(0.12 * t_r, rel=1e-12, abs=0)
     assert res.dump_steps == round(0.05 / res.timestep)
-    assert res.settle_min_time == pytest.approx(math.sqrt(2 * 3e-3 / 9.81))
+    assert res.settle_min_time == pytest.approx(math.sqrt(2 * 3e-3 / 9.81), rel=1e-6, abs=0)
 
 
 def test_timestep_above_the_limit_is_refused_unless_forced(write_case):
@@ -112,7 +114,7 @@ def test_sphere_min_radius_reaches_the_fit(write_case):
         geo = resolve_case(load_case(write_case(), overrides=over)).kinds[0].geometry
         radii[floor] = geo.spheres[:, 3]
         d_v = (6.0 * geo.mesh.volume / np.pi) ** (1.0 / 3.0)
-    assert d_v == pytest.approx(2.0 * (1.2e-4 * 1.0e-4 * 0.8e-4) ** (1 / 3), rel=2e-2)
+    assert d_v == pytest.approx(2.0 * (1.2e-4 * 1.0e-4 * 0.8e-4) ** (1 / 3), rel=2e-2, abs=0)
     assert radii[0.2].min() >= 0.2 * d_v * (1.0 - 1e-6)
     assert radii[0.02].min() < radii[0.2].min()
 

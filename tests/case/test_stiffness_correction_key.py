@@ -46,5 +46,5 @@ def test_advisor_wall_gain_of_hybrid_is_the_impact_one():
     )
     g = {mode: wall_gain_hertz(correction=mode, **args) for mode in ("none", "impact", "hybrid")}
     # S ~ E*^(-2/5) from delta_max, corrected back: g(impact) = g(none) (E*_sim/E*_real)^(2/5)
-    assert g["impact"] == pytest.approx(g["none"] * 1e-3**0.4, rel=1e-12)
+    assert g["impact"] == pytest.approx(g["none"] * 1e-3**0.4, rel=1e-12, abs=0)
     assert g["hybrid"] == g["impact"]

@@ -62,8 +62,8 @@ def test_unstable_timestep_needs_force_timestep_not_force(case_file, tmp_path, c
     t_r = _rayleigh_by_hand(
         p["r_min"], p["density"], p["youngs_modulus"] * m["stiffness_scale"], p["poisson_ratio"]
     )
-    assert m["rayleigh_time"] == pytest.approx(t_r, rel=1e-12)
-    assert m["timestep"] == pytest.approx(0.5 * t_r, rel=1e-12)
+    assert m["rayleigh_time"] == pytest.approx(t_r, rel=1e-12, abs=0)
+    assert m["timestep"] == pytest.approx(0.5 * t_r, rel=1e-12, abs=0)
     assert m["timestep"] > m["timestep_limit"]
     assert m["timestep_limit"] <= 0.3 * t_r * (1 + 1e-12)
     assert f"{m['timestep']:.3g} s is above the stable limit {m['timestep_limit']:.3g} s" in err
@@ -134,7 +134,7 @@ def test_unstable_timestep_and_overfill_are_reported_together(
     # the fill it reports: N V_p / V_drum, V_drum within 0.1 % of π R² L (504 facets)
     v_p = trimesh.load(particle_stl).volume
     fill = float(re.search(r"fill ratio (\S+)", err).group(1))
-    assert fill == pytest.approx(6000 * v_p / (math.pi * 1.5e-3**2 * 5e-3), rel=2e-3)
+    assert fill == pytest.approx(6000 * v_p / (math.pi * 1.5e-3**2 * 5e-3), rel=2e-3, abs=0)
 
 
 def test_run_has_both_flags_and_refuses_before_simulating(case_file, tmp_path, capsys):
@@ -234,7 +234,9 @@ def test_deck_warns_when_the_predicted_gain_diverges(case_file, table, tmp_path,
         # the gain behind the warning is the hand-computed one
         ks = ["--set", f"charge.k_s={g / per_k_s!r}"]
         assert main(["advise", str(case), *ks, "--table", str(table), "--json"]) == 0
-        assert json.loads(capsys.readouterr().out)["predicted_gain"] == pytest.approx(g, rel=1e-9)
+        assert json.loads(capsys.readouterr().out)["predicted_gain"] == pytest.approx(
+            g, rel=1e-9, abs=0
+        )
     # g = 0.5: nothing to say; --quiet silences even g = 3
     assert _deck(case, tmp_path / "g0.5", "--set", f"charge.k_s={0.5 / per_k_s!r}") == 0
     assert _warnings(capsys.readouterr().err) == []

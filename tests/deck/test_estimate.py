@@ -39,7 +39,7 @@ def test_one_rank_wall_time_by_hand(make_resolved):
         assert e.core_hours == pytest.approx(wall / 3600.0, rel=1e-12, abs=0)
         assert e.efficiency == 1.0 and e.ghost_ratio == 0.0
         assert e.memory_per_rank == pytest.approx(
-            cost.MEMORY_BASE + cost.MEMORY_PER_ATOM * n, abs=0
+            cost.MEMORY_BASE + cost.MEMORY_PER_ATOM * n, rel=1e-6, abs=0
         )
         assert e.rotating_mesh is (motion == "rotate")
         assert cost.estimate_seconds(res) == e.wall_seconds

@@ -49,7 +49,7 @@ def _error_line(err: str) -> str:
 def test_k_s_10_is_refused_and_force_gain_renders(case, table, tmp_path, capsys):
     g = _gain(case, "charge.k_s=10")
     assert g > 2  # g ∝ k_s: 500 × the paper's k_s = 0.02
-    assert _gain(case, "charge.k_s=0.02") == pytest.approx(g / 500, rel=1e-12)
+    assert _gain(case, "charge.k_s=0.02") == pytest.approx(g / 500, rel=1e-12, abs=0)
     run = tmp_path / "r"
     assert main(["deck", str(case), "-o", str(run), "--set", "charge.k_s=10"]) == EXIT_FAILURE
     line = _error_line(capsys.readouterr().err)
@@ -88,7 +88,7 @@ def test_soft_contact_area_names_the_stiffness_correction(case, table):
         CALIBRATION * case_wall_gain(res, "impact"),
     )
     # E × 1e-3 without the area correction: S ∝ E*^(-2/5) is 1000^(2/5) ≈ 16 × too large
-    assert g_none / g_impact == pytest.approx(1000**0.4, rel=0.02)
+    assert g_none / g_impact == pytest.approx(1000**0.4, rel=0.02, abs=0)
     if g_none > 2 >= g_impact:
         msg = gain_problem(res)
         assert msg is not None and "charge.stiffness_correction = 'none'" in msg

@@ -180,7 +180,7 @@ def test_a_killed_run_resumes_from_its_last_restart(make_resolved, tmp_path):
     assert first["Step"] == resumed
     # continued, not restarted: time since charge start and the collision count carry over
     assert first["tcharge"] == pytest.approx(
-        (resumed - out.charge_start_step) * res.timestep, rel=1e-6
+        (resumed - out.charge_start_step) * res.timestep, rel=1e-6, abs=0
     )  # 8-digit thermo
     earlier = [r for r in before if "tribo[3]" in r and r["Step"] <= resumed]
     later = [r for r in before if "tribo[3]" in r and r["Step"] >= resumed]

@@ -56,7 +56,7 @@ def test_deck_carries_the_case_values(make_resolved):
     g = res.kinds[0].geometry
     t_r = rayleigh_time(g.r_min, 1500.0, 8.7e6, 0.3)
     step = float(re.search(r"^timestep (\S+)$", deck, re.M).group(1))
-    assert step == pytest.approx(0.15 * t_r, rel=1e-12)
+    assert step == pytest.approx(0.15 * t_r, rel=1e-12, abs=0)
     tribo = re.search(r"^fix tribo all tribocharge (.*?)gain_cap none$", deck, re.M | re.S).group(1)
     assert "work_function 4.52 4.6 4.7 " in tribo
     assert f"a_sp {num(g.a_sp)} {num(res.kinds[1].geometry.a_sp)} " in tribo
@@ -67,7 +67,7 @@ def test_deck_carries_the_case_values(make_resolved):
     assert '"${natoms} >= 17"' in deck  # second kind inserted until all 17 spheres exist
     # drum.motion = "rotate" (the default): the mesh turns once per 60/rpm s
     turn = r"^fix turn all move/mesh mesh drum rotate origin 0 0 0 axis 1 0 0 period (\S+)$"
-    assert float(re.search(turn, deck, re.M).group(1)) == pytest.approx(60 / 30)
+    assert float(re.search(turn, deck, re.M).group(1)) == pytest.approx(60 / 30, rel=1e-6, abs=0)
     assert (
         f"dump dmp all custom {res.dump_steps} post/dump.*.txt id mol type x y z vx vy vz "
         "radius f_tribo[1] f_tribo[2] f_tribo[3]"
@@ -121,7 +121,7 @@ def test_run_directory_contents_and_manifest(make_resolved, tmp_path):
     p = m["particle_types"]["1"]
     d = res.kinds[0].geometry.descriptors
     assert p["area"] == d.area and p["nspheres"] == 1 and p["count"] == 12
-    assert p["a_sp"] == d.area and p["mass"] == pytest.approx(1500 * d.volume)
+    assert p["a_sp"] == d.area and p["mass"] == pytest.approx(1500 * d.volume, rel=1e-6, abs=0)
     assert m["drum"]["triangles"] == 504 and m["charge"]["k_s"] == 0.02
     lines = [
         ln

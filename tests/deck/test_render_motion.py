@@ -74,5 +74,5 @@ def test_the_cost_estimate_charges_the_turning_mesh(make_resolved):
     rot, srf = make_resolved(), make_resolved(overrides=["drum.motion=surface"])
     per_step = STEP_OVERHEAD + ATOM_COST * rot.natoms
     extra = (ROTATING_MESH_FACTOR - 1.0) * rot.rotate_steps * per_step
-    assert estimate_seconds(rot) - estimate_seconds(srf) == pytest.approx(extra, rel=1e-12)
+    assert estimate_seconds(rot) - estimate_seconds(srf) == pytest.approx(extra, rel=1e-12, abs=0)
     assert ROTATING_MESH_FACTOR > 1.0

@@ -38,12 +38,12 @@ def test_plan_matches_hertz_by_hand():
     shear = 8.7e9 / (2 * 1.3)
     t_r = math.pi * r * math.sqrt(1500.0 / shear) / (0.1631 * 0.3 + 0.8766)  # Rayleigh
     dt = 0.02 * t_r
-    assert plan.max_overlap == pytest.approx(delta, rel=1e-12)
-    assert plan.timestep == pytest.approx(dt, rel=1e-12)
-    assert plan.z0 == pytest.approx(r + 2 * delta, rel=1e-12)
+    assert plan.max_overlap == pytest.approx(delta, rel=1e-12, abs=0)
+    assert plan.timestep == pytest.approx(dt, rel=1e-12, abs=0)
+    assert plan.z0 == pytest.approx(r + 2 * delta, rel=1e-12, abs=0)
     assert plan.steps == math.ceil((2 * delta / VELOCITY + 2 * t_c) / dt) + 10
-    assert plan.plate_half == pytest.approx(5 * DIAMETER, rel=1e-15)
-    assert plan.a_sp == pytest.approx(math.pi * DIAMETER**2, rel=1e-15)
+    assert plan.plate_half == pytest.approx(5 * DIAMETER, rel=1e-15, abs=0)
+    assert plan.a_sp == pytest.approx(math.pi * DIAMETER**2, rel=1e-15, abs=0)
     assert analytic_first_impact(DIAMETER, VELOCITY, p)["max_overlap"] == plan.max_overlap
 
 
@@ -57,7 +57,7 @@ def test_both_engines_take_the_plan():
     assert scene.restitution[(1, 2)] == ctx["restitution"] == 0.7
     assert scene.templates[0].a_sp == ctx["a_sp"] == plan.a_sp
     corners = scene.walls[0].vertices[:, :2]
-    assert abs(corners).max() == pytest.approx(ctx["box"]["xhi"], rel=1e-15)
+    assert abs(corners).max() == pytest.approx(ctx["box"]["xhi"], rel=1e-15, abs=0)
 
 
 def test_reference_first_impact_matches_hertz():
@@ -65,7 +65,7 @@ def test_reference_first_impact_matches_hertz():
     row = reference_impacts(DIAMETER, VELOCITY, impacts=1, params=p)[0]
     ana = analytic_first_impact(DIAMETER, VELOCITY, p)
     for key in ("charge", "max_overlap", "max_area"):
-        assert row[key] == pytest.approx(ana[key], rel=5e-3)
+        assert row[key] == pytest.approx(ana[key], rel=5e-3, abs=0)
 
 
 def test_nan_override_is_a_case_error():

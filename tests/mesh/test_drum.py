@@ -20,12 +20,14 @@ def test_paper_drum():
     assert (d.segments, d.rings) == (126, 1)
     # Volume of an inscribed n-gon prism: n/2 R² sin(2π/n) L
     expect = 0.5 * 126 * 1.5e-3**2 * math.sin(2 * math.pi / 126) * 5e-3
-    assert d.volume == pytest.approx(expect, rel=1e-12)
-    assert d.area_deficit == pytest.approx(1 - expect / d.cylinder_volume, rel=1e-9)
-    assert d.max_radial_gap == pytest.approx(1.5e-3 * (1 - math.cos(math.pi / 126)), rel=1e-12)
+    assert d.volume == pytest.approx(expect, rel=1e-12, abs=0)
+    assert d.area_deficit == pytest.approx(1 - expect / d.cylinder_volume, rel=1e-9, abs=0)
+    assert d.max_radial_gap == pytest.approx(
+        1.5e-3 * (1 - math.cos(math.pi / 126)), rel=1e-12, abs=0
+    )
     # axis x, centred: the bounding box is symmetric about the origin
     np.testing.assert_allclose(m.bounds[0], -m.bounds[1], atol=1e-15)
-    assert m.bounds[1][0] == pytest.approx(2.5e-3)
+    assert m.bounds[1][0] == pytest.approx(2.5e-3, rel=1e-6, abs=0)
 
 
 def test_normals_point_outward():
@@ -58,4 +60,4 @@ def test_ascii_stl_roundtrip(tmp_path):
     assert path.read_text().startswith("solid drum")
     back = load_mesh(path, check_size=False)
     assert len(back.faces) == 504
-    assert back.volume == pytest.approx(d.volume, rel=1e-12)
+    assert back.volume == pytest.approx(d.volume, rel=1e-12, abs=0)

@@ -22,7 +22,10 @@ def test_formats_load_same_volume(tmp_path, suffix):
     mesh.export(path)
     loaded = load_mesh(path)
     assert loaded.is_watertight
-    assert loaded.volume == pytest.approx(mesh.volume, rel=1e-6)
+    # trimesh writes OBJ coordinates to 8 decimal places (1e-8 m on a 2e-4 m sphere: 5e-5
+    # of a coordinate, up to ~1.5e-4 of the volume); STL float32 and PLY keep ~1e-7
+    rel = 2e-4 if suffix == "obj" else 1e-6
+    assert loaded.volume == pytest.approx(mesh.volume, rel=rel, abs=0)
 
 
 def test_ascii_and_binary_stl(tmp_path):
@@ -31,15 +34,15 @@ def test_ascii_and_binary_stl(tmp_path):
     mesh.export(tmp_path / "b.stl")  # trimesh writes binary STL
     assert (tmp_path / "a.stl").read_text().startswith("solid")
     va, vb = load_mesh(tmp_path / "a.stl").volume, load_mesh(tmp_path / "b.stl").volume
-    assert va == pytest.approx(mesh.volume, rel=1e-12)
-    assert vb == pytest.approx(mesh.volume, rel=1e-6)  # binary STL is float32
+    assert va == pytest.approx(mesh.volume, rel=1e-12, abs=0)
+    assert vb == pytest.approx(mesh.volume, rel=1e-6, abs=0)  # binary STL is float32
 
 
 def test_scale_converts_mm(tmp_path):
     mesh = _box(0.2)  # a file written in mm
     mesh.export(tmp_path / "mm.stl")
     loaded = load_mesh(tmp_path / "mm.stl", scale=1e-3)
-    assert loaded.volume == pytest.approx(mesh.volume * 1e-9, rel=1e-6)
+    assert loaded.volume == pytest.approx(mesh.volume * 1e-9, rel=1e-6, abs=0)
 
 
 def test_missing_file(tmp_path):
@@ -114,7 +117,7 @@ def test_inside_out_is_repaired_with_warning(tmp_path):
     box.export(path)
     with pytest.warns(UserWarning, match="inside-out"):
         mesh = load_mesh(path)
-    assert mesh.volume == pytest.approx(-box.volume, rel=1e-9) and mesh.volume > 0
+    assert mesh.volume == pytest.approx(-box.volume, rel=1e-9, abs=0) and mesh.volume > 0
 
 
 @pytest.mark.parametrize("size", [0.05, 1e-7])

@@ -25,7 +25,7 @@ def test_box_closed_form():
     a, b, c = 2e-4, 3e-4, 5e-4
     mp = mass_properties(*_arrays(trimesh.creation.box((a, b, c))), density=RHO)
     m = RHO * a * b * c
-    assert mp.volume == pytest.approx(a * b * c, rel=1e-12)
+    assert mp.volume == pytest.approx(a * b * c, rel=1e-12, abs=0)
     expected = m / 12.0 * np.diag([b * b + c * c, a * a + c * c, a * a + b * b])
     np.testing.assert_allclose(mp.inertia, expected, rtol=1e-12, atol=1e-12 * expected.max())
     np.testing.assert_allclose(mp.center_of_mass, 0.0, atol=1e-18)
@@ -43,7 +43,7 @@ def test_tetrahedron_closed_form():
     v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], dtype=float)
     f = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
     mp = mass_properties(v, f, density=1.0)
-    assert mp.volume == pytest.approx(1.0 / 6.0, rel=1e-14)
+    assert mp.volume == pytest.approx(1.0 / 6.0, rel=1e-14, abs=0)
     np.testing.assert_allclose(mp.center_of_mass, 0.25, rtol=1e-14)
     x2, xy = 1.0 / 60.0, 1.0 / 120.0
     j_origin = np.array([[2 * x2, -xy, -xy], [-xy, 2 * x2, -xy], [-xy, -xy, 2 * x2]])
@@ -60,7 +60,7 @@ def test_fine_sphere_converges_to_closed_form():
     mesh = trimesh.creation.icosphere(subdivisions=6, radius=r)
     mp = mass_properties(*_arrays(mesh), density=RHO)
     v = 4.0 / 3.0 * math.pi * r**3
-    assert mp.volume == pytest.approx(v, rel=2e-4)
+    assert mp.volume == pytest.approx(v, rel=2e-4, abs=0)
     np.testing.assert_allclose(mp.principal_moments, 0.4 * RHO * v * r * r, rtol=3e-4)
 
 
@@ -78,7 +78,7 @@ def test_against_trimesh_rotated_and_off_origin(shape, offset, rng):
     mesh = _rotated(base, rng, offset)
     mp = mass_properties(*_arrays(mesh), density=RHO)
     ref = trimesh.triangles.mass_properties(mesh.triangles, density=RHO)
-    assert mp.volume == pytest.approx(ref.volume, rel=1e-9)
+    assert mp.volume == pytest.approx(ref.volume, rel=1e-9, abs=0)
     scale = np.abs(ref.inertia).max()
     np.testing.assert_allclose(mp.inertia, ref.inertia, rtol=0, atol=1e-9 * scale)
     size = np.ptp(mesh.vertices, axis=0).max()

@@ -63,9 +63,9 @@ def quadric_residual(mesh: trimesh.Trimesh) -> float:
 @pytest.mark.parametrize("name", list(PRESETS))
 def test_preset_hits_targets(name: str) -> None:
     mesh, target = shape(name), PRESETS[name]
-    assert mesh.volume == pytest.approx(target.volume, rel=EXACT)
-    assert brute_dmax(mesh) == pytest.approx(target.dmax, rel=EXACT)
-    assert mesh.area == pytest.approx(target.area, rel=AREA_TOL)
+    assert mesh.volume == pytest.approx(target.volume, rel=EXACT, abs=0)
+    assert brute_dmax(mesh) == pytest.approx(target.dmax, rel=EXACT, abs=0)
+    assert mesh.area == pytest.approx(target.area, rel=AREA_TOL, abs=0)
 
 
 @pytest.mark.parametrize("name", list(PRESETS))
@@ -90,7 +90,7 @@ def test_presets_match_paper_tables() -> None:
     for name in IRREGULAR:
         t = PRESETS[name]
         if name != "pei2015-dv-I":  # the paper's row is inconsistent (6V/A = 3.24e-4 m)
-            assert t.implied_d32 == pytest.approx(t.d32, rel=0.006)
+            assert t.implied_d32 == pytest.approx(t.d32, rel=0.006, abs=0)
         if t.sphericity is not None:
             assert t.implied_sphericity == pytest.approx(t.sphericity, abs=0.004)
     dv1 = PRESETS["pei2015-dv-I"]
@@ -100,13 +100,13 @@ def test_presets_match_paper_tables() -> None:
 def test_sphere_preset_is_the_ball_of_0_4_mm() -> None:
     mesh = shape("sphere")
     d = 4e-4
-    assert mesh.volume == pytest.approx(math.pi / 6 * d**3, rel=1e-12)
+    assert mesh.volume == pytest.approx(math.pi / 6 * d**3, rel=1e-12, abs=0)
     r = np.linalg.norm(mesh.vertices, axis=1)
     assert r.max() - r.min() < 1e-12 * r.max()  # all vertices on one sphere
-    assert brute_dmax(mesh) == pytest.approx(2 * r.max(), rel=1e-14)
+    assert brute_dmax(mesh) == pytest.approx(2 * r.max(), rel=1e-14, abs=0)
     # inscribed polyhedron with the ball's volume: slightly larger circumradius
     assert 0 < brute_dmax(mesh) / d - 1 < 1e-3
-    assert mesh.area == pytest.approx(math.pi * d**2, rel=2e-3)
+    assert mesh.area == pytest.approx(math.pi * d**2, rel=2e-3, abs=0)
     again = make_shape(PRESETS["sphere"], seed=5)  # the preset's target, any seed
     assert np.array_equal(again.vertices, mesh.vertices)
 
@@ -138,7 +138,7 @@ def test_seed_determinism(name: str) -> None:
     other = shape(name, seed=8)
     size = PRESETS[name].dmax
     assert np.abs(other.vertices - a.vertices).max() > 0.05 * size
-    assert other.volume == pytest.approx(a.volume, rel=EXACT)  # same targets, new shape
+    assert other.volume == pytest.approx(a.volume, rel=EXACT, abs=0)  # same targets, new shape
 
 
 def test_custom_targets() -> None:
@@ -146,9 +146,9 @@ def test_custom_targets() -> None:
     a_ball = math.pi ** (1 / 3) * (6 * volume) ** (2 / 3)
     targets = {"dmax": dmax, "volume": volume, "area": 1.06 * a_ball}
     mesh = make_shape(targets, seed=2)
-    assert mesh.volume == pytest.approx(volume, rel=EXACT)
-    assert brute_dmax(mesh) == pytest.approx(dmax, rel=EXACT)
-    assert mesh.area == pytest.approx(1.06 * a_ball, rel=AREA_TOL)
+    assert mesh.volume == pytest.approx(volume, rel=EXACT, abs=0)
+    assert brute_dmax(mesh) == pytest.approx(dmax, rel=EXACT, abs=0)
+    assert mesh.area == pytest.approx(1.06 * a_ball, rel=AREA_TOL, abs=0)
     same = make_shape(ShapeTarget(**targets), seed=2)
     assert np.array_equal(same.vertices, mesh.vertices)
 
@@ -207,9 +207,9 @@ def test_cli_json_and_file(tmp_path, capsys) -> None:
     # The file, read back independently (binary STL stores float32: ~1e-7).
     back = trimesh.load(out, force="mesh")
     assert back.is_watertight
-    assert back.volume == pytest.approx(target.volume, rel=1e-6)
-    assert float(pdist(back.vertices).max()) == pytest.approx(target.dmax, rel=1e-6)
-    assert rec["achieved"]["area"] == pytest.approx(back.area, rel=1e-6)
+    assert back.volume == pytest.approx(target.volume, rel=1e-6, abs=0)
+    assert float(pdist(back.vertices).max()) == pytest.approx(target.dmax, rel=1e-6, abs=0)
+    assert rec["achieved"]["area"] == pytest.approx(back.area, rel=1e-6, abs=0)
 
 
 def test_cli_refuses_overwrite_and_formats(tmp_path, capsys) -> None:
@@ -221,7 +221,7 @@ def test_cli_refuses_overwrite_and_formats(tmp_path, capsys) -> None:
     text = capsys.readouterr().out
     assert "target" in text and "achieved" in text and "d_max" in text
     back = trimesh.load(out, force="mesh", process=False)  # OBJ keeps full precision
-    assert back.volume == pytest.approx(PRESETS["pei2015-dv-I"].volume, rel=1e-12)
+    assert back.volume == pytest.approx(PRESETS["pei2015-dv-I"].volume, rel=1e-12, abs=0)
     assert main(["shape", "pei2015-dv-I", "-o", str(tmp_path / "p.xyz")]) != 0
     assert "unknown mesh format" in capsys.readouterr().err
 
@@ -233,7 +233,7 @@ def test_cli_custom_and_errors(tmp_path, capsys) -> None:
     rec = json.loads(capsys.readouterr().out)
     assert rec["name"] == "custom" and abs(rec["rel_error"]["d_max"]) < EXACT
     back = trimesh.load(out, force="mesh", process=False)
-    assert back.volume == pytest.approx(2e-11, rel=1e-6)
+    assert back.volume == pytest.approx(2e-11, rel=1e-6, abs=0)
     # a preset with one override
     out2 = tmp_path / "o.stl"
     assert main(["shape", "pei2015-dv-II", "--dmax", "3.8e-4", "-o", str(out2), "--json"]) == 0

@@ -86,11 +86,11 @@ def test_impact_fresh_area_is_real_peak_area_and_charge_is_eq4(scale):
             total += st.fresh
             q += fresh_area_charge(K_S, st, dv)
         tr.end_step()
-    assert total == pytest.approx(s_real, rel=1e-12)
+    assert total == pytest.approx(s_real, rel=1e-12, abs=0)
     eq4 = wall_transfer(q0, a_sp, s_real, K_S, DPHI, GAP, XI)
     gain = K_S * s_real * XI * GAP / (EPSILON_0 * a_sp)
-    assert gain == pytest.approx(0.3)  # a sizeable gain: the ΔV rule matters
-    assert q - q0 == pytest.approx(float(eq4), rel=1e-12)
+    assert gain == pytest.approx(0.3, rel=1e-6, abs=0)  # a sizeable gain: the ΔV rule matters
+    assert q - q0 == pytest.approx(float(eq4), rel=1e-12, abs=0)
 
 
 def test_unfrozen_dv_would_not_give_eq4():
@@ -106,7 +106,7 @@ def test_unfrozen_dv_would_not_give_eq4():
         prev = max(prev, s)
     gain = K_S * s_m * XI * GAP / (EPSILON_0 * a_sp)
     q_eq = EPSILON_0 * DPHI * a_sp / (XI * GAP)
-    assert q == pytest.approx(q_eq * (1.0 - math.exp(-gain)), rel=1e-3)
+    assert q == pytest.approx(q_eq * (1.0 - math.exp(-gain)), rel=1e-3, abs=0)
     assert abs(q / float(wall_transfer(0.0, a_sp, s_m, K_S, DPHI, GAP, XI)) - 1.0) > 0.05
 
 
@@ -128,8 +128,8 @@ def test_pair_impact_is_eq4_and_conserves_charge_exactly():
         q_i, q_j = q_i + dq_i, q_j + dq_j
         tr.end_step()
     eq4 = pair_transfer(q_i0, a_i, q_j0, a_j, max(areas), K_S, 0.0, zp)
-    assert q_i - q_i0 == pytest.approx(float(eq4), rel=1e-12)
-    assert (q_i - q_i0) / (q_j0 - q_j) == pytest.approx(1.0, rel=1e-12)  # increments: exact
+    assert q_i - q_i0 == pytest.approx(float(eq4), rel=1e-12, abs=0)
+    assert (q_i - q_i0) / (q_j0 - q_j) == pytest.approx(1.0, rel=1e-12, abs=0)  # increments: exact
 
 
 # ------------------------------------------------------- (b) rolling without slip on a plate
@@ -158,7 +158,7 @@ def test_rolling_fresh_area_is_start_area_plus_swept_band_at_every_stiffness():
     totals, overlaps = [], []
     for scale in SCALES:
         total, s0, overlap = rolled_fresh_area(scale, distance, 2000)
-        assert total == pytest.approx(s0 + 2.0 * a_force * distance, rel=1e-3)  # δ/R, S_0
+        assert total == pytest.approx(s0 + 2.0 * a_force * distance, rel=1e-3, abs=0)  # δ/R, S_0
         totals.append(total)
         overlaps.append(overlap)
     assert max(overlaps) / min(overlaps) > 400.0  # the DEM contacts differ ...
@@ -169,7 +169,7 @@ def test_rolling_with_the_dem_radius_would_depend_on_stiffness():
     """Travel with the simulated a = √(R δ) instead of the force's real-modulus a grows
     as scale^(−1/3): why the travel uses a from the force."""
     bands = [2.0 * math.sqrt(R * rolled_fresh_area(s, 1e-3, 10)[2]) for s in (1e-4, 1.0)]
-    assert bands[0] / bands[1] == pytest.approx(1e4 ** (1.0 / 3.0), rel=1e-9)
+    assert bands[0] / bands[1] == pytest.approx(1e4 ** (1.0 / 3.0), rel=1e-9, abs=0)
 
 
 def test_rolling_charge_approaches_equilibrium_exponentially_in_the_swept_area():
@@ -191,7 +191,7 @@ def test_rolling_charge_approaches_equilibrium_exponentially_in_the_swept_area()
     q_eq = EPSILON_0 * DPHI * a_sp / (XI * GAP)
     decay = math.exp(-K_S * XI * GAP * swept / (EPSILON_0 * a_sp))
     assert 1.0 < -math.log(decay) < 3.0
-    assert q_eq - q == pytest.approx((q_eq - q1) * decay, rel=1e-3)
+    assert q_eq - q == pytest.approx((q_eq - q1) * decay, rel=1e-3, abs=0)
 
 
 # ------------------------------------------------------------------ (c) chatter, re-contact
@@ -231,7 +231,7 @@ def test_recontact_within_two_a_continues_farther_starts_a_new_episode():
     st = tr.step(1, WALL, 0.25 * s0, math.sqrt(0.25 * s0 / math.pi), shifted)
     tr.end_step()
     assert not st.new_episode and st.grow == 0.0
-    assert st.travel == pytest.approx((0.9**0.5 + 0.5) * a0 * dist, rel=1e-12)
+    assert st.travel == pytest.approx((0.9**0.5 + 0.5) * a0 * dist, rel=1e-12, abs=0)
     # farther than 2a from the last point: a new episode, its whole area is fresh
     for _ in range(3):
         tr.begin_step()

@@ -70,11 +70,11 @@ def test_soft_sphere_impacts_charge_as_hertz_and_the_condenser(driver, tmp_path,
         f"dq {first['charge']:.6e} C (k_s S dV {k_s * area * dphi:.6e}), g = {g:.4f}"
     )
     assert 0.05 < g < 1.0
-    assert first["max_overlap"] == pytest.approx(delta, rel=5e-3)
-    assert first["max_area"] == pytest.approx(area, rel=5e-3)
-    assert first["charge"] == pytest.approx(k_s * area * dphi, rel=5e-3)  # q0 = 0
-    assert rec["analytic"]["charge"] == pytest.approx(k_s * area * dphi, rel=1e-9)
-    assert rec["q_inf"] == pytest.approx(q_inf, rel=1e-9)
+    assert first["max_overlap"] == pytest.approx(delta, rel=5e-3, abs=0)
+    assert first["max_area"] == pytest.approx(area, rel=5e-3, abs=0)
+    assert first["charge"] == pytest.approx(k_s * area * dphi, rel=5e-3, abs=0)  # q0 = 0
+    assert rec["analytic"]["charge"] == pytest.approx(k_s * area * dphi, rel=1e-9, abs=0)
+    assert rec["q_inf"] == pytest.approx(q_inf, rel=1e-9, abs=0)
     # each impact closes the fraction g of the gap to q∞: q_k = q∞ (1 − (1 − g)^k)
     for k, row in enumerate(rec["impacts"], start=1):
-        assert row["charge"] == pytest.approx(q_inf * (1 - (1 - g) ** k), rel=1e-2)
+        assert row["charge"] == pytest.approx(q_inf * (1 - (1 - g) ** k), rel=1e-2, abs=0)

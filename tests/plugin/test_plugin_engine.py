@@ -55,7 +55,7 @@ def test_impact_cli_json_keys(driver, capsys):
     assert len(out["impacts"]) == 2
     for row in [*out["impacts"], out["analytic"]]:
         assert set(row) == {"charge", "max_overlap", "max_area"}
-    assert out["impacts"][0]["charge"] == pytest.approx(out["analytic"]["charge"], rel=5e-3)
+    assert out["impacts"][0]["charge"] == pytest.approx(out["analytic"]["charge"], rel=5e-3, abs=0)
 
 
 def test_impact_cli_rejects_unknown_override(capsys):

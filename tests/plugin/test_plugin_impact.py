@@ -39,7 +39,7 @@ def test_single_impact_matches_hertz(driver):
     # the charge is k_s S_m dV of the area the fix itself reports (q0 = 0)
     expected = 0.02 * sim["max_area"] * (4.70 - 4.52)
     print(f"charge from reported area {expected:.12e} vs {sim['charge']:.12e}")
-    assert sim["charge"] == pytest.approx(expected, rel=1e-12)
+    assert sim["charge"] == pytest.approx(expected, rel=1e-12, abs=0)
 
 
 def test_repeated_impacts_approach_q_inf_geometrically(driver):
@@ -68,10 +68,10 @@ def test_repeated_impacts_approach_q_inf_geometrically(driver):
             f"impact {k}: q = {row['charge']:.9e}  (q_inf-q_k)/(q_inf-q_k-1) = {ratio:.6f}"
             f"  1-g = {1 - g:.6f}  recursion {q_rec:.9e}"
         )
-        assert ratio == pytest.approx(1.0 - g, rel=5e-3)
-        assert row["charge"] == pytest.approx(q_rec, rel=1e-10)
+        assert ratio == pytest.approx(1.0 - g, rel=5e-3, abs=0)
+        assert row["charge"] == pytest.approx(q_rec, rel=1e-10, abs=0)
         q_prev = row["charge"]
-    assert q_inf - q_prev == pytest.approx(q_inf * (1.0 - g) ** n, rel=5e-2)
+    assert q_inf - q_prev == pytest.approx(q_inf * (1.0 - g) ** n, rel=5e-2, abs=0)
 
 
 def test_damped_impacts_charge_with_their_own_area(driver):
@@ -82,9 +82,9 @@ def test_damped_impacts_charge_with_their_own_area(driver):
     # damping dissipates energy on loading: smaller overlap than the undamped Hertz one
     assert first["max_overlap"] < ana["max_overlap"]
     assert first["max_area"] == pytest.approx(
-        math.pi * 0.5 * DIAMETER * first["max_overlap"], rel=1e-12
+        math.pi * 0.5 * DIAMETER * first["max_overlap"], rel=1e-12, abs=0
     )
-    assert first["charge"] == pytest.approx(0.02 * first["max_area"] * 0.18, rel=1e-12)
+    assert first["charge"] == pytest.approx(0.02 * first["max_area"] * 0.18, rel=1e-12, abs=0)
 
 
 def test_stiffness_correction_recovers_real_modulus_area(driver):
@@ -105,8 +105,8 @@ def test_stiffness_correction_recovers_real_modulus_area(driver):
         f"E/1000 with impact correction: dq {row['charge']:.6e} C, full-stiffness Hertz "
         f"{real['charge']:.6e} C, uncorrected {soft['charge']:.6e} C"
     )
-    assert row["charge"] == pytest.approx(real["charge"], rel=5e-3)
-    assert row["max_overlap"] == pytest.approx(soft["max_overlap"], rel=5e-3)
+    assert row["charge"] == pytest.approx(real["charge"], rel=5e-3, abs=0)
+    assert row["max_overlap"] == pytest.approx(soft["max_overlap"], rel=5e-3, abs=0)
 
 
 def replace_params(params: ImpactParameters) -> ImpactParameters:
@@ -124,7 +124,7 @@ def test_gain_guard_counts_overshoot_and_caps(driver):
         f"overshoots = {last['overshoots']:.0f}"
     )
     assert g > 1.0
-    assert last["gain"] == pytest.approx(g, rel=5e-3)
+    assert last["gain"] == pytest.approx(g, rel=5e-3, abs=0)
     assert last["overshoots"] == 3
     assert "transfers had gain g > 1" in run.stdout
     q_inf = q_infinity(DIAMETER, params)
@@ -133,6 +133,6 @@ def test_gain_guard_counts_overshoot_and_caps(driver):
         DIAMETER, VELOCITY, impacts=2, params=parse_overrides(["gain_cap=1"], params)
     )
     print(f"gain_cap 1: q1 = {capped.rows[0]['charge']:.12e}, q_inf = {q_inf:.12e}")
-    assert capped.rows[0]["charge"] == pytest.approx(q_inf, rel=1e-9)
-    assert capped.rows[1]["charge"] == pytest.approx(q_inf, rel=1e-9)
+    assert capped.rows[0]["charge"] == pytest.approx(q_inf, rel=1e-9, abs=0)
+    assert capped.rows[1]["charge"] == pytest.approx(q_inf, rel=1e-9, abs=0)
     assert capped.rows[-1]["overshoots"] == 2  # g is reported uncapped

@@ -43,8 +43,8 @@ def test_two_bodies_equalise_and_own_spheres_never_exchange(tmp_path, driver):
     assert q[2] == 0.0 and q[3] == 0.0
     assert atoms[2]["f_tribo[3]"] == 0 and atoms[3]["f_tribo[3]"] == 0
     # conservation and geometric equalisation of the charge densities
-    assert q[1] + q[4] == pytest.approx(Q0, rel=1e-12)
+    assert q[1] + q[4] == pytest.approx(Q0, rel=1e-12, abs=0)
     ratio = (q[1] - q[4]) / Q0
     print(f"(q1 - q4)/q0 = {ratio:.6e}, (1-g)^n = {(1 - g) ** n:.6e}")
-    assert ratio == pytest.approx((1.0 - g) ** n, rel=5e-3)
+    assert ratio == pytest.approx((1.0 - g) ** n, rel=5e-3, abs=0)
     assert 0.0 < ratio < 0.1

@@ -63,7 +63,7 @@ def test_charge_is_conserved(box_runs, run):
     )
     assert rows[-1][key_p] > 0  # the drum (higher work function) charges particles positive
     assert worst <= 1e-12
-    assert q.sum() == pytest.approx(rows[-1][key_p], rel=1e-12)
+    assert q.sum() == pytest.approx(rows[-1][key_p], rel=1e-12, abs=0)
 
 
 def test_enough_collisions_to_matter(box_runs):

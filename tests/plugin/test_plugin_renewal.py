@@ -94,12 +94,12 @@ def test_rolling_sphere_on_plate_matches_analytic_renewals(tmp_path, driver):
     k = analytic + 1
     q_expected = q_inf * (1.0 - (1.0 - g) ** k)
     print(f"q after {k} transfers: fix {on['tribo[2]']:.15e} C, analytic {q_expected:.15e} C")
-    assert on["tribo[2]"] == pytest.approx(q_expected, rel=1e-12)
-    assert on["tribo[5]"] == pytest.approx(g, rel=1e-12)
+    assert on["tribo[2]"] == pytest.approx(q_expected, rel=1e-12, abs=0)
+    assert on["tribo[5]"] == pytest.approx(g, rel=1e-12, abs=0)
     assert on["tribo[1]"] == -on["tribo[2]"]
     # without the keyword: one collision, one transfer, whatever the rolled length
     assert off["tribo[3]"] == 1 and off[WALL_RENEW] == 0
-    assert off["tribo[2]"] == pytest.approx(q_inf * g, rel=1e-12)
+    assert off["tribo[2]"] == pytest.approx(q_inf * g, rel=1e-12, abs=0)
 
 
 PAIR_RADII = (1e-4, 1.5e-4)  # [m]
@@ -151,10 +151,10 @@ def test_spinning_pair_renews_with_the_faster_surface(tmp_path, driver):
     assert atoms[1]["f_tribo[3]"] == atoms[2]["f_tribo[3]"] == analytic + 1
     q1, q2 = atoms[1]["f_tribo[1]"], atoms[2]["f_tribo[1]"]
     print(f"q1 = {q1:.15e} C, q2 = {q2:.15e} C, (q1 - q2)/q0 = {(q1 - q2) / Q0:.12f}")
-    assert q1 + q2 == pytest.approx(Q0, rel=1e-14)
+    assert q1 + q2 == pytest.approx(Q0, rel=1e-14, abs=0)
     # equal A_sp: the charge difference shrinks by (1 - g) per transfer
-    assert (q1 - q2) / Q0 == pytest.approx((1.0 - g) ** (analytic + 1), rel=1e-12)
-    assert rows[-1]["tribo[5]"] == pytest.approx(g, rel=1e-12)
+    assert (q1 - q2) / Q0 == pytest.approx((1.0 - g) ** (analytic + 1), rel=1e-12, abs=0)
+    assert rows[-1]["tribo[5]"] == pytest.approx(g, rel=1e-12, abs=0)
 
 
 # ---------------------------------------------------------------- box of 40 bodies
@@ -231,7 +231,7 @@ def test_renewal_conserves_charge_on_two_ranks(renewal_box):
     )
     assert last[WALL_RENEW] > 20 and last[PAIR_RENEW] > 20
     assert worst <= 1e-15
-    assert _array(atoms, "f_tribo[1]").sum() == pytest.approx(last["tribo[2]"], rel=1e-12)
+    assert _array(atoms, "f_tribo[1]").sum() == pytest.approx(last["tribo[2]"], rel=1e-12, abs=0)
 
 
 def test_renewal_restart_on_two_ranks_reproduces_the_continuous_run(renewal_box):
@@ -383,7 +383,9 @@ def test_sphere_turning_with_a_surface_velocity_wall_makes_no_renewals(tmp_path,
         k = stepped[name]
         assert row[WALL_RENEW] == k, name
         assert row["tribo[3]"] == k + 1, name  # renewals + the separation
-        assert row["tribo[2]"] == pytest.approx(q_inf * (1.0 - (1.0 - g) ** (k + 1)), rel=1e-12)
+        assert row["tribo[2]"] == pytest.approx(
+            q_inf * (1.0 - (1.0 - g) ** (k + 1)), rel=1e-12, abs=0
+        )
         assert row["tribo[1]"] == -row["tribo[2]"]
     # the sphere was held: spin, position and overlap as set
     assert rows["carried"]["oy"] == SPIN and rows["carried"]["px"] == -1e-3
@@ -398,7 +400,7 @@ def test_surface_velocity_wall_without_renewal_is_one_collision(tmp_path, driver
     row, out = _spin_on_plate(tmp_path, "off", 0.0, SPIN, factor=0.0)
     assert "has surface_ang_vel" not in out
     assert row["tribo[3]"] == 1 and row[WALL_RENEW] == 0
-    assert row["tribo[2]"] == pytest.approx(q_inf * g, rel=1e-12)
+    assert row["tribo[2]"] == pytest.approx(q_inf * g, rel=1e-12, abs=0)
 
 
 # ---------------------------------------------------------------- stiffness_correction hybrid
@@ -471,12 +473,12 @@ def test_hybrid_renewals_use_the_quasistatic_area_and_a_plain_collision_the_impa
     assert on[WALL_RENEW] == analytic == stepped
     assert on["tribo[3]"] == k  # renewals + the separation
     # every transfer (the renewals and the separation after them) with the quasi-static area
-    assert on["tribo[2]"] == pytest.approx(q_expected, rel=1e-12)
-    assert on["tribo[5]"] == pytest.approx(g_qs, rel=1e-12)
+    assert on["tribo[2]"] == pytest.approx(q_expected, rel=1e-12, abs=0)
+    assert on["tribo[5]"] == pytest.approx(g_qs, rel=1e-12, abs=0)
     # no renewal: one plain collision, impact-corrected
     assert plain[WALL_RENEW] == 0 and plain["tribo[3]"] == 1
-    assert plain["tribo[2]"] == pytest.approx(q_inf * g_imp, rel=1e-12)
-    assert plain["tribo[5]"] == pytest.approx(g_imp, rel=1e-12)
+    assert plain["tribo[2]"] == pytest.approx(q_inf * g_imp, rel=1e-12, abs=0)
+    assert plain["tribo[5]"] == pytest.approx(g_imp, rel=1e-12, abs=0)
 
 
 def test_hybrid_without_renewal_is_bit_identical_to_impact(tmp_path, driver):

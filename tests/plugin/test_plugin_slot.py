@@ -135,9 +135,9 @@ def test_centred_sphere_makes_no_rolling_update_and_then_renews_as_a_fresh_conta
         assert last[col("wall_collisions")] == k + 1
         assert last[col("pair_renewals")] == 0
         # overlap from positions near 2e-4 m: about 1e-12 relative round-off in S
-        assert last[col("particle_charge")] == pytest.approx(q, rel=1e-10)
+        assert last[col("particle_charge")] == pytest.approx(q, rel=1e-10, abs=0)
         assert last[col("wall_charge")] == -last[col("particle_charge")]
-        assert last[col("max_gain")] == pytest.approx(g, rel=1e-10)
+        assert last[col("max_gain")] == pytest.approx(g, rel=1e-10, abs=0)
     # the restart written while centred continues exactly as the run that went on
     assert restarted[N_CENTRED + N_SHIFTED + 2] == full[N_CENTRED + N_SHIFTED + 2]
 
@@ -170,6 +170,6 @@ def test_two_meshes_renew_each_contact_and_keep_the_renewal_columns(tmp_path, dr
     assert last[col("wall_renewals")] == 2 * k
     assert last[col("pair_renewals")] == 0
     assert last[col("wall_collisions")] == 2 * (k + 1)
-    assert last[col("particle_charge")] == pytest.approx(q, rel=1e-10)
-    assert last[lower] == last[upper] == pytest.approx(-q / 2.0, rel=1e-10)
-    assert last[lower] + last[upper] == pytest.approx(last[col("wall_charge")], rel=1e-15)
+    assert last[col("particle_charge")] == pytest.approx(q, rel=1e-10, abs=0)
+    assert last[lower] == last[upper] == pytest.approx(-q / 2.0, rel=1e-10, abs=0)
+    assert last[lower] + last[upper] == pytest.approx(last[col("wall_charge")], rel=1e-15, abs=0)

@@ -29,6 +29,6 @@ def test_edge_face_and_no_history_paths_agree(tmp_path, driver):
         print(f"{name}: q = {row['tribo[2]']:.15e} C, wall collisions {row['tribo[3]']:.0f}")
     assert edge["tribo[3]"] == face["tribo[3]"] == slow["tribo[3]"] == 1
     assert edge["tribo[2]"] > 0
-    assert edge["tribo[2]"] == pytest.approx(face["tribo[2]"], rel=1e-9)
-    assert slow["tribo[2]"] == pytest.approx(edge["tribo[2]"], rel=1e-12)
+    assert edge["tribo[2]"] == pytest.approx(face["tribo[2]"], rel=1e-9, abs=0)
+    assert slow["tribo[2]"] == pytest.approx(edge["tribo[2]"], rel=1e-12, abs=0)
     assert edge["tribo[1]"] == -edge["tribo[2]"]

@@ -83,18 +83,18 @@ def test_single_wall_impact_moves_k_s_S_m_dV():
     area = math.pi * R * delta
     expected = wall_transfer(0.0, A_SP, area, 1e-4, PHI_W - PHI_P, GAP_W, XI)
     tr = sim.tracker
-    assert tr.q[0] == pytest.approx(float(expected), rel=1e-12)
+    assert tr.q[0] == pytest.approx(float(expected), rel=1e-12, abs=0)
     assert tr.q[0] > 0.0  # φ_wall > φ_particle: the particle charges positive
     # (docs/model.md#condenser-model)
-    assert tr.wall_charge[0] == pytest.approx(-tr.q[0], rel=1e-15)
+    assert tr.wall_charge[0] == pytest.approx(-tr.q[0], rel=1e-15, abs=0)
     assert tr.n_wall[0] == 1 and tr.total_wall_collisions == 1
     # S_m is the Hertz area of the analytic peak overlap
     m_eff = sim.mass[0]
     assert delta == pytest.approx(
-        hertz_max_overlap(m_eff, V0, effective_modulus(E, NU, E, NU), R), rel=2e-3
+        hertz_max_overlap(m_eff, V0, effective_modulus(E, NU, E, NU), R), rel=2e-3, abs=0
     )
     g = tr.gain_max
-    assert g == pytest.approx(float(transfer_gain(1e-4, area, GAP_W, XI, A_SP)), rel=1e-12)
+    assert g == pytest.approx(float(transfer_gain(1e-4, area, GAP_W, XI, A_SP)), rel=1e-12, abs=0)
 
 
 def test_repeated_impacts_approach_equilibrium_geometrically():
@@ -129,8 +129,8 @@ def test_gain_guard_caps_overshooting_transfers():
     q_inf = float(equilibrium_charge_density(PHI_W - PHI_P, GAP_W, XI)) * A_SP
     g = free.tracker.gain_max
     assert g > 2.0
-    assert free.tracker.q[0] == pytest.approx(g * q_inf, rel=1e-9)
-    assert capped.tracker.q[0] == pytest.approx(q_inf, rel=1e-9)
+    assert free.tracker.q[0] == pytest.approx(g * q_inf, rel=1e-9, abs=0)
+    assert capped.tracker.q[0] == pytest.approx(q_inf, rel=1e-9, abs=0)
     assert free.tracker.n_overshoot == capped.tracker.n_overshoot == 1
 
 
@@ -144,7 +144,7 @@ def test_stiffness_correction_scales_area_by_modulus_ratio():
     for sim in (plain, corrected):
         _largest_overlap_of_next_impact(sim)
     ratio = corrected.tracker.q[0] / plain.tracker.q[0]
-    assert ratio == pytest.approx(100.0**-0.4, rel=1e-12)
+    assert ratio == pytest.approx(100.0**-0.4, rel=1e-12, abs=0)
 
 
 def test_pair_collision_transfers_by_charge_density_difference():
@@ -175,12 +175,12 @@ def test_pair_collision_transfers_by_charge_density_difference():
     area = math.pi * (R / 2) * deepest
     dq = float(pair_transfer(q0[0], A_SP, q0[1], A_SP, area, 1e-3, gap=260e-9))
     assert dq < 0.0
-    assert sim.tracker.q == pytest.approx(q0 + np.array([dq, -dq]), rel=1e-12)
-    assert sim.tracker.q.sum() == pytest.approx(q0.sum(), rel=1e-14)
+    assert sim.tracker.q == pytest.approx(q0 + np.array([dq, -dq]), rel=1e-12, abs=0)
+    assert sim.tracker.q.sum() == pytest.approx(q0.sum(), rel=1e-14, abs=0)
     assert sim.tracker.total_pair_collisions == 1
     assert np.array_equal(sim.tracker.n_pair, [1.0, 1.0])
     expected_gain = 1e-3 * area * 260e-9 / EPSILON_0 * 2.0 / A_SP
-    assert sim.tracker.gain_max == pytest.approx(expected_gain, rel=1e-12)
+    assert sim.tracker.gain_max == pytest.approx(expected_gain, rel=1e-12, abs=0)
 
 
 def test_charge_is_conserved_in_a_box_of_clumps():

@@ -27,12 +27,12 @@ def test_scene_from_case_turns_the_mesh_for_rotate(motion, moves):
     res = resolve_case(load_case(root / "cases" / "quick.toml", [*sets, f"drum.motion={motion}"]))
     (wall,) = scene_from_case(res, rotating=True).walls
     assert wall.move_mesh is moves
-    assert wall.angular_velocity == pytest.approx(2.0 * math.pi * 30.0 / 60.0, rel=1e-15)
+    assert wall.angular_velocity == pytest.approx(2.0 * math.pi * 30.0 / 60.0, rel=1e-15, abs=0)
     sim = Simulation(scene_from_case(res), charging=False)  # settling: the drum at rest
     sim.set_wall_rotation(res.case.drum.omega)
     sim.step(10)
     turned = 10 * res.timestep * res.case.drum.omega
-    assert sim.walls.angle[0] == (pytest.approx(turned, rel=1e-12) if moves else 0.0)
+    assert sim.walls.angle[0] == (pytest.approx(turned, rel=1e-12, abs=0) if moves else 0.0)
 
 
 def _first_rows(setup) -> np.ndarray:

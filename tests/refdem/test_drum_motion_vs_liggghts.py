@@ -141,7 +141,7 @@ def test_dumbbell_in_a_rotating_drum(tmp_path, driver):
     dumps, ref, sim = _run_both(setup, tmp_path, driver)
     _compare(dumps, ref)
     assert sim.tracker.total_wall_renewals >= 10
-    assert sim.walls.angle[0] == pytest.approx(100.0 * 1e-7 * (max(dumps) - 1), rel=1e-12)
+    assert sim.walls.angle[0] == pytest.approx(100.0 * 1e-7 * (max(dumps) - 1), rel=1e-12, abs=0)
     # the same drop on the static mesh with the surface velocity differs (it is not the
     # same physics: the facets do not turn)
     static = Simulation(

@@ -88,14 +88,14 @@ def test_elastic_impact_matches_hertz(walls):
 
     overlap, duration = _run_impact(sim, gap)
     # dt is ~1/1300 of the contact time: sampling and O(dt²) errors are < 1e-4
-    assert overlap == pytest.approx(hertz_max_overlap(m_eff, V0, e_eff, r_eff), rel=2e-3)
+    assert overlap == pytest.approx(hertz_max_overlap(m_eff, V0, e_eff, r_eff), rel=2e-3, abs=0)
     assert duration == pytest.approx(
         hertz_contact_time(m_eff, V0, e_eff, r_eff), abs=2 * sim.dt, rel=2e-3
     )
     # e = 1: all kinetic energy comes back
     trans, rot = sim.kinetic_energy()
     ke0 = 0.5 * m * V0**2 if walls else 2 * 0.5 * m * (V0 / 2) ** 2
-    assert trans + rot == pytest.approx(ke0, rel=1e-6)
+    assert trans + rot == pytest.approx(ke0, rel=1e-6, abs=0)
 
 
 @pytest.mark.parametrize("e", [0.3, 0.6, 0.9])
@@ -107,7 +107,7 @@ def test_restitution_of_liggghts_damping(e):
     _run_impact(sim, lambda s: s.xcm[0, 2] - R)
     for _ in range(20):
         sim.step()
-    assert sim.vcm[0, 2] / V0 == pytest.approx(e, rel=1e-2)
+    assert sim.vcm[0, 2] / V0 == pytest.approx(e, rel=1e-2, abs=0)
 
 
 def test_oblique_impact_respects_coulomb_limit():
@@ -120,7 +120,7 @@ def test_oblique_impact_respects_coulomb_limit():
     m = sim.mass[0]
     normal_impulse = m * (sim.vcm[0, 2] + V0)
     tangential_impulse = m * (2.0 - sim.vcm[0, 0])
-    assert tangential_impulse == pytest.approx(0.1 * normal_impulse, rel=1e-3)
+    assert tangential_impulse == pytest.approx(0.1 * normal_impulse, rel=1e-3, abs=0)
     # friction acts along -x at the contact radius c = R - δ/2 below the centre
     # (LIGGGHTS' lever arm): torque (0, c F_t, 0), so R (1 - δ_max/2R) ≤ I ω_y / J_t ≤ R
     moment = 0.4 * m * R * R
@@ -134,4 +134,4 @@ def test_hertz_max_overlap_formula_is_energy_balance():
     m, es = 1e-5, 5e6
     dmax = hertz_max_overlap(m, V0, es, R)
     work = 4.0 / 3.0 * es * math.sqrt(R) * dmax**2.5 / 2.5
-    assert work == pytest.approx(0.5 * m * V0 * V0, rel=1e-12)
+    assert work == pytest.approx(0.5 * m * V0 * V0, rel=1e-12, abs=0)

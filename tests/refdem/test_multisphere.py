@@ -64,10 +64,10 @@ def test_torque_free_symmetric_top_precesses_at_euler_rate():
     expected = rate * nsteps * dt  # body-frame ω turns by +Ω t from the x axis
     angle = math.atan2(wb[1], wb[0])
     assert np.allclose(sim.angmom, l0, rtol=0, atol=1e-24)
-    assert wb[2] == pytest.approx(50.0, rel=1e-6)
-    assert math.hypot(wb[0], wb[1]) == pytest.approx(30.0, rel=1e-6)
+    assert wb[2] == pytest.approx(50.0, rel=1e-6, abs=0)
+    assert math.hypot(wb[0], wb[1]) == pytest.approx(30.0, rel=1e-6, abs=0)
     assert (angle - expected + math.pi) % (2 * math.pi) - math.pi == pytest.approx(0.0, abs=1e-4)
-    assert sim.kinetic_energy()[1] == pytest.approx(ke0, rel=1e-6)
+    assert sim.kinetic_energy()[1] == pytest.approx(ke0, rel=1e-6, abs=0)
 
 
 def test_elastic_frictionless_clump_collision_conserves_energy_and_momenta():
@@ -107,7 +107,7 @@ def test_elastic_frictionless_clump_collision_conserves_energy_and_momenta():
     assert abs(sim.vcm[0, 0] - 0.5) > 0.05
     assert np.allclose(p1, p0, rtol=0, atol=1e-12 * np.abs(p0).max())
     assert np.allclose(l1, l0, rtol=0, atol=1e-9 * np.abs(l0).max())
-    assert sum(sim.kinetic_energy()) == pytest.approx(ke0, rel=1e-6)
+    assert sum(sim.kinetic_energy()) == pytest.approx(ke0, rel=1e-6, abs=0)
 
 
 def test_tetrahedral_clump_settles_at_hertz_static_height():

@@ -127,7 +127,7 @@ def test_dumbbell_rolling_on_a_charging_plate(tmp_path, driver):
     tr = sim.tracker
     assert tr.total_wall_renewals >= 10  # it rolled through many contact diameters
     assert np.all(tr.wall_renewals >= 5)  # on both spheres
-    assert abs(sim.omega[0, 0]) * R == pytest.approx(abs(sim.vcm[0, 1]), rel=0.02)  # rolls
+    assert abs(sim.omega[0, 0]) * R == pytest.approx(abs(sim.vcm[0, 1]), rel=0.02, abs=0)  # rolls
     _compare(dumps, thermo, ref, nmesh=1)
 
 
@@ -142,7 +142,7 @@ def test_two_clumps_spinning_past_each_other_renew_the_pair_contact(tmp_path, dr
     dumps, thermo, ref, sim = _both(_pair_setup(), tmp_path, driver)
     assert sim.tracker.total_pair_renewals >= 2
     _compare(dumps, thermo, ref, nmesh=0)
-    assert sim.charges().sum() == pytest.approx(3e-13, rel=1e-12)
+    assert sim.charges().sum() == pytest.approx(3e-13, rel=1e-12, abs=0)
 
 
 def test_dumbbell_rolling_across_a_v_groove(tmp_path, driver):
@@ -327,4 +327,4 @@ def test_hybrid_clumps_pair_renewals_match_liggghts(tmp_path, driver):
     dumps, thermo, ref, sim = _both(setup, tmp_path, driver)
     assert sim.tracker.total_pair_renewals >= 2
     _compare(dumps, thermo, ref, nmesh=0)
-    assert sim.charges().sum() == pytest.approx(3e-13, rel=1e-12)
+    assert sim.charges().sum() == pytest.approx(3e-13, rel=1e-12, abs=0)

@@ -96,15 +96,15 @@ def test_sphere_rolling_on_a_plate_renews_every_F_contact_diameters(factor):
         assert done == (step // per_renewal if step else 0)
         since = 0 if step == 0 or step % per_renewal == 0 else since + 1
         assert tr.wall_rolled[0, 0] == pytest.approx(since * STEP_TRAVEL, rel=1e-12, abs=0)
-        assert tr.q[0] == pytest.approx(q_inf * (1.0 - (1.0 - g) ** done), rel=1e-12)
+        assert tr.q[0] == pytest.approx(q_inf * (1.0 - (1.0 - g) ** done), rel=1e-12, abs=0)
     assert tr.total_wall_renewals == expected
     _wall_step(tr, False, 0.0, 0.0, normal, omega, R_ROLL)  # separation
     k = expected + 1
     assert tr.total_wall_collisions == k and tr.n_wall[0] == k
     assert tr.wall_renewals[0] == expected
-    assert tr.q[0] == pytest.approx(q_inf * (1.0 - (1.0 - g) ** k), rel=1e-12)
-    assert tr.wall_charge[0] == pytest.approx(-tr.q[0], rel=1e-14)
-    assert tr.gain_max == pytest.approx(g, rel=1e-14)
+    assert tr.q[0] == pytest.approx(q_inf * (1.0 - (1.0 - g) ** k), rel=1e-12, abs=0)
+    assert tr.wall_charge[0] == pytest.approx(-tr.q[0], rel=1e-14, abs=0)
+    assert tr.gain_max == pytest.approx(g, rel=1e-14, abs=0)
     gv = tr.global_vector()  # f_tribo[k] = gv[k - 1], names of tribodem.tribo_columns
     assert gv[GLOBAL_INDEX["wall_collisions"] - 1] == k
     assert gv[MESH_CHARGE_OFFSET + 1 - 1] == tr.wall_charge[0]  # f_tribo[9]: mesh 1
@@ -128,7 +128,7 @@ def test_sphere_sliding_without_rotation_never_renews():
     g = float(transfer_gain(2e-3, areas.max(), GAP_W, XI, a_sp))
     q_inf = a_sp * float(equilibrium_charge_density(PHI_W - PHI_P, GAP_W, XI))
     assert tr.total_wall_collisions == 1 and tr.total_wall_renewals == 0
-    assert tr.q[0] == pytest.approx(g * q_inf, rel=1e-12)
+    assert tr.q[0] == pytest.approx(g * q_inf, rel=1e-12, abs=0)
 
 
 def test_sphere_sliding_on_a_frictionless_plate_in_the_engine_never_renews():
@@ -252,7 +252,7 @@ def test_two_spheres_rolling_on_each_other_renew_with_the_larger_travel():
     )
     qi, qj = charges(k)
     assert tr.q == pytest.approx([qi, qj, 0.0], rel=1e-12, abs=1e-12 * abs(q0).max())
-    assert tr.q.sum() == pytest.approx(q0.sum(), rel=1e-13)
+    assert tr.q.sum() == pytest.approx(q0.sum(), rel=1e-13, abs=0)
     assert tr.global_vector()[6:] == [0.0, float(k - 1)]  # f_tribo[7], [8]: renewals
 
 
@@ -374,8 +374,8 @@ def test_ball_rolling_down_an_incline_renews_as_its_rotation_says():
     t = 8000 * dt
     accel = 5.0 / 7.0 * grav * math.sin(theta)
     dist = sim.xcm[0, 0] + 3e-3
-    assert dist == pytest.approx(0.5 * accel * t * t, rel=0.02)
-    assert sim.vcm[0, 0] == pytest.approx(sim.omega[0, 1] * (r - 0.5 * delta_s), rel=1e-3)
+    assert dist == pytest.approx(0.5 * accel * t * t, rel=0.02, abs=0)
+    assert sim.vcm[0, 0] == pytest.approx(sim.omega[0, 1] * (r - 0.5 * delta_s), rel=1e-3, abs=0)
     a_s = math.sqrt(r * delta_s)
     assert len(gaps) == pytest.approx(dist / (factor * 2.0 * a_s), abs=1.5)
     assert len(gaps) > 20 and tr.total_wall_collisions == tr.total_wall_renewals
@@ -515,8 +515,8 @@ def test_hybrid_renews_with_the_quasistatic_area_and_a_plain_collision_takes_the
     k = 6
     assert tr.total_wall_collisions == k
     q_k = q_inf * (1.0 - (1.0 - g_qs) ** k)
-    assert tr.q[0] == pytest.approx(q_k, rel=1e-12)
-    assert tr.last_area[0] == pytest.approx(area * f_qs, rel=1e-15)
+    assert tr.q[0] == pytest.approx(q_k, rel=1e-12, abs=0)
+    assert tr.last_area[0] == pytest.approx(area * f_qs, rel=1e-15, abs=0)
     # a new contact that never rolls (no spin, fixed normal): a plain collision
     for _ in range(3):
         step(True, np.zeros(3))
@@ -524,9 +524,9 @@ def test_hybrid_renews_with_the_quasistatic_area_and_a_plain_collision_takes_the
     assert tr.total_wall_renewals == 5 and tr.total_wall_collisions == k + 1
     q_plain = q_k + g_imp * (q_inf - q_k)
     print(f"hybrid tracker: q after the plain collision {tr.q[0]:.15e} C, expected {q_plain:.15e}")
-    assert tr.q[0] == pytest.approx(q_plain, rel=1e-12)
-    assert tr.last_area[0] == pytest.approx(area * f_imp, rel=1e-15)
-    assert tr.gain_max == pytest.approx(max(g_qs, g_imp), rel=1e-14)
+    assert tr.q[0] == pytest.approx(q_plain, rel=1e-12, abs=0)
+    assert tr.last_area[0] == pytest.approx(area * f_imp, rel=1e-15, abs=0)
+    assert tr.gain_max == pytest.approx(max(g_qs, g_imp), rel=1e-14, abs=0)
 
 
 def test_hybrid_without_renewal_is_impact_bit_for_bit():

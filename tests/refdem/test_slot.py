@@ -103,8 +103,8 @@ def test_centred_contact_waits_and_then_renews_as_a_fresh_contact():
     print(f"renewals {tr.total_wall_renewals} (expected {k}), q {tr.q[0]:.15e} C ({q:.15e} C)")
     assert k >= 20
     assert tr.total_wall_renewals == k and tr.total_wall_collisions == k + 1
-    assert tr.q[0] == pytest.approx(q, rel=1e-12)
-    assert tr.wall_charge[0] == pytest.approx(-tr.q[0], rel=1e-14)
+    assert tr.q[0] == pytest.approx(q, rel=1e-12, abs=0)
+    assert tr.wall_charge[0] == pytest.approx(-tr.q[0], rel=1e-14, abs=0)
     # separated: the state is cleared for the next collision
     assert not tr.wall_normal.any() and tr.wall_rolled[0, 0] == 0.0
 
@@ -163,6 +163,6 @@ def test_engine_slides_a_sphere_through_a_slot_without_nan_and_charges_once():
     print(f"{touching} touching steps, x = {sim.x[0, 0]:.4e} m: q = {tr.q[0]:.15e} C ({dq:.15e})")
     assert touching > 9000  # about 1.9 mm at 2 m/s, dt = 0.1 us
     assert tr.total_wall_collisions == 1 and tr.total_wall_renewals == 0
-    assert tr.last_area[0] == pytest.approx(area, rel=1e-12)
-    assert tr.q[0] == pytest.approx(dq, rel=1e-12)
+    assert tr.last_area[0] == pytest.approx(area, rel=1e-12, abs=0)
+    assert tr.q[0] == pytest.approx(dq, rel=1e-12, abs=0)
     assert tr.wall_charge[0] == -tr.q[0]

@@ -84,7 +84,7 @@ def test_impact_experiment_agrees_to_round_off(restitution):
     )
     for ra, rb in zip(a["impacts"], b["impacts"], strict=True):
         for key in ("charge", "max_overlap", "max_area"):
-            assert ra[key] == pytest.approx(rb[key], rel=1e-12)
+            assert ra[key] == pytest.approx(rb[key], rel=1e-12, abs=0)
 
 
 def test_two_clumps_oblique_collision(tmp_path, driver):
@@ -107,7 +107,7 @@ def test_two_clumps_oblique_collision(tmp_path, driver):
         assert np.abs(v - lig[:, 6:9]).max() < 1e-7, step
         assert np.allclose(q, lig[:, 10], rtol=1e-7, atol=1e-7 * 1e-13), step
         assert np.array_equal(npair, lig[:, 12]), step
-    assert q.sum() == pytest.approx(3e-13, rel=1e-12)
+    assert q.sum() == pytest.approx(3e-13, rel=1e-12, abs=0)
     assert np.count_nonzero(q[3:]) >= 1  # charge moved to the second body
 
 

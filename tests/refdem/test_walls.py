@@ -101,8 +101,8 @@ def test_ball_on_a_rotating_turntable_circles_at_two_sevenths():
     t, angle = np.array(t), np.unwrap(angle)
     late = t > 0.02  # after the initial slip
     rate = np.polyfit(t[late], angle[late], 1)[0]
-    assert rate == pytest.approx(2.0 * omega / 7.0, rel=5e-3)
-    assert sim.walls.angle[0] == pytest.approx(omega * sim.time, rel=1e-12)
+    assert rate == pytest.approx(2.0 * omega / 7.0, rel=5e-3, abs=0)
+    assert sim.walls.angle[0] == pytest.approx(omega * sim.time, rel=1e-12, abs=0)
 
 
 def _spinning_plate(move_mesh: bool, omega: float = 7.0, height: float = 2e-3):

@@ -32,7 +32,7 @@ def test_ball_at_n1_is_the_ball(ball, fit):
         assert r_mesh * 0.999 <= tree.radii[0] <= r_mesh * 1.03
     else:  # the ball of the tessellation's volume
         v = mass_properties(ball.vertices, ball.faces).volume
-        assert tree.radii[0] == pytest.approx(np.cbrt(3 * v / (4 * np.pi)), rel=3e-3)
+        assert tree.radii[0] == pytest.approx(np.cbrt(3 * v / (4 * np.pi)), rel=3e-3, abs=0)
 
 
 def test_exact_n_and_body_frame(ellipsoid):
@@ -160,4 +160,4 @@ def test_more_spheres_than_the_medial_axis_supports(ball):
     assert rep.iou > 0.97 and abs(rep.volume_error) < 0.01
     cover = build_sphere_tree(ball, 64, fit="cover", **FAST)
     assert_sound(cover, 64)  # inner medial spheres fill up the count
-    assert cover.radii.max() == pytest.approx(1e-3, rel=2e-3)  # the covering one
+    assert cover.radii.max() == pytest.approx(1e-3, rel=2e-3, abs=0)  # the covering one

@@ -35,12 +35,12 @@ def test_template_mass_inertia_and_area(tree, ellipsoid, tmp_path):
     rho = 1500.0
     info = write_liggghts_template(tree, tmp_path / "p.spheres", density=rho)
     mp = mass_properties(ellipsoid.vertices, ellipsoid.faces, density=rho)
-    assert info.mass == pytest.approx(mp.mass, rel=1e-12)
+    assert info.mass == pytest.approx(mp.mass, rel=1e-12, abs=0)
     i = mp.inertia
     assert info.inertia == pytest.approx(
-        (i[0, 0], i[0, 1], i[0, 2], i[1, 1], i[1, 2], i[2, 2]), rel=1e-12
+        (i[0, 0], i[0, 1], i[0, 2], i[1, 1], i[1, 2], i[2, 2]), rel=1e-12, abs=0
     )
-    assert info.a_sp == pytest.approx(ellipsoid.area / 3, rel=1e-12)
+    assert info.a_sp == pytest.approx(ellipsoid.area / 3, rel=1e-12, abs=0)
     args = info.fix_arguments(template_type=2)
     assert "nspheres 3 " in args and " type 2 " in args and args.endswith("use_density")
     assert repr(info.mass) in args  # full precision

@@ -33,7 +33,7 @@ def test_two_sphere_union_volume(r1, r2, d):
     exact = lens_union(r1, r2, d)
     est, lo, hi = sphere_union_volume(np.array([[0, 0, 0], [d, 0, 0]]), np.array([r1, r2]))
     assert lo <= exact <= hi  # rigorous tessellation bounds bracket the truth
-    assert est == pytest.approx(exact, rel=1e-3)
+    assert est == pytest.approx(exact, rel=1e-3, abs=0)
 
 
 def _tree(mesh: trimesh.Trimesh, centers, radii) -> SphereTree:
@@ -62,10 +62,10 @@ def test_inscribed_ball_in_cube():
     assert abs(rep.volume_union_mc - v_ball) < 5 * rep.volume_union_mc_stderr
     assert rep.coverage == 0.0
     assert rep.max_out == 0.0
-    assert rep.max_in == pytest.approx(a * np.sqrt(3) - r, rel=1e-6)  # the corners
+    assert rep.max_in == pytest.approx(a * np.sqrt(3) - r, rel=1e-6, abs=0)  # the corners
     # inertia: ball (2/5) V r² vs cube (2/3) a² V on the diagonal, unit density
     i_ball, i_cube = 0.4 * v_ball * r**2, 2 / 3 * a**2 * v_cube
-    assert rep.inertia_error == pytest.approx(abs(i_ball - i_cube) / i_cube, rel=3e-3)
+    assert rep.inertia_error == pytest.approx(abs(i_ball - i_cube) / i_cube, rel=3e-3, abs=0)
 
 
 def test_circumscribing_ball_of_cube():
@@ -75,8 +75,8 @@ def test_circumscribing_ball_of_cube():
     rep = fit_report(_tree(cube, [0, 0, 0], r), cube, samples=40_000, mc_samples=20_000)
     assert rep.coverage == 1.0 and rep.max_in == 0.0
     # the farthest point of the ball from the cube lies over a face centre: r − a
-    assert rep.max_out == pytest.approx(r - a, rel=2e-3)
-    assert rep.iou == pytest.approx(8 * a**3 / (4 / 3 * np.pi * r**3), rel=1e-3)
+    assert rep.max_out == pytest.approx(r - a, rel=2e-3, abs=0)
+    assert rep.iou == pytest.approx(8 * a**3 / (4 / 3 * np.pi * r**3), rel=1e-3, abs=0)
 
 
 def test_report_is_unit_and_translation_invariant():
@@ -85,7 +85,7 @@ def test_report_is_unit_and_translation_invariant():
     small = box.copy().apply_scale(1e-4).apply_translation([3e-4, -1e-4, 2e-4])
     tree = _tree(small, [[-0.4e-4, 0, 0], [0.4e-4, 0, 0]], [0.45e-4, 0.45e-4])
     rep2 = fit_report(tree, small)
-    assert rep2.iou == pytest.approx(rep1.iou, rel=1e-6)
+    assert rep2.iou == pytest.approx(rep1.iou, rel=1e-6, abs=0)
     assert rep2.volume_error == pytest.approx(rep1.volume_error, rel=1e-6, abs=1e-9)
-    assert rep2.max_in == pytest.approx(rep1.max_in * 1e-4, rel=1e-6)
-    assert rep2.inertia_error == pytest.approx(rep1.inertia_error, rel=1e-6)
+    assert rep2.max_in == pytest.approx(rep1.max_in * 1e-4, rel=1e-6, abs=0)
+    assert rep2.inertia_error == pytest.approx(rep1.inertia_error, rel=1e-6, abs=0)
