@@ -25,7 +25,7 @@ from tribodem.engine import run_deck
 
 RADIUS = 8.5e-5  # primary sphere radius [m]
 OFFSET = 6.5e-5  # cube-corner offset of the sphere centres [m]; D_max ~ 0.40 mm
-VOLUME = 1.84e-11  # particle III volume (SPEC Table 1) [m^3]
+VOLUME = 1.84e-11  # particle III volume (the paper's Table 1) [m^3]
 DENSITY = 1500.0  # [kg/m^3]
 A_SP = 3.63e-7 / 8  # A_p / n_p of particle III [m^2]
 

@@ -43,12 +43,12 @@
    rolled through it, L += R |dn - dt (omega x n)| (pair: the larger of both spheres), and
    when L >= F 2a (a = sqrt(S/pi), S the current area) the charge moves as at a separation
    with the S_m so far, then S_m = S, L = 0.  With F = 0 none of this code runs.
-   stiffness_correction hybrid (Amendment 2): S_m is kept uncorrected and scaled at the
-   transfer, by the impact factor for a plain collision and by the quasi-static one for a
+   stiffness_correction hybrid (docs/model.md#hybrid-correction): S_m is kept uncorrected
+   and scaled at the transfer, by the impact factor for a plain collision and by the quasi-static one for a
    segment that touched a renewal (flag: the stored previous normal of a renewed contact
    is 2n, see touched_renewal); the renewal length uses the quasi-static-corrected area.
-   Wall contacts with a static mesh that has `surface_ang_vel` (renewal_rule.md,
-   Amendment 1): omega is replaced by omega - Omega_wall, Omega_wall = W a/|a| read from
+   Wall contacts with a static mesh that has `surface_ang_vel`
+   (docs/model.md#walls-with-a-surface-angular-velocity): omega is replaced by omega - Omega_wall, Omega_wall = W a/|a| read from
    the fix mesh/surface (tribo_mesh_access.h); its facets stand for the drum in the
    co-rotating frame.  Moving meshes (fix move/mesh) and `surface_vel`: Omega_wall = 0.
 ------------------------------------------------------------------------- */
@@ -1035,7 +1035,7 @@ void FixTribocharge::wall_contacts(int m)
           rs[0] = 0.0;  // first step of the contact: only store n
         } else {
           const double dn[3] = {n[0] - rs[1] / mark, n[1] - rs[2] / mark, n[2] - rs[3] / mark};
-          // spin relative to the wall's surface rotation (Amendment 1; 0 for most meshes)
+          // spin relative to the wall's surface rotation (the surface-wall rule; 0 for most meshes)
           const double *wi = atom->omega[i], *ws = &wall_spin_[3 * m];
           const double rel[3] = {wi[0] - ws[0], wi[1] - ws[1], wi[2] - ws[2]};
           rs[0] += tk::surface_travel(radius[i], dn, update->dt, rel, n);

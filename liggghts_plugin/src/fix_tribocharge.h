@@ -85,7 +85,7 @@ class FixTribocharge : public Fix {
   std::vector<double> pair_factor_;   // area correction, (ntypes+1)^2, symmetric
   double uniform_pair_factor_;        // the factor when it is the same for all pairs, else -1
   std::vector<double> wall_factor_;   // area correction, nmesh x (ntypes+1)
-  // hybrid only (renewal_rule.md, Amendment 2): S_m is stored uncorrected (the factors
+  // hybrid only (docs/model.md#hybrid-correction): S_m is stored uncorrected (the factors
   // above are 1) and scaled at the transfer: impact factor for a plain collision,
   // quasi-static factor for a segment that touched a renewal; same layouts as above
   bool hybrid_;

@@ -302,7 +302,8 @@ def test_restart_files_switch_renewal_on_and_off(tmp_path, renewal_box):
         )
 
 
-# ------------------------------------------- walls with a surface angular velocity (Amendment 1)
+# ------------------------------------------- walls with a surface angular velocity
+# (docs/model.md#walls-with-a-surface-angular-velocity)
 
 SPIN = VELOCITY / ROLL_RADIUS  # [rad/s]: R * SPIN = 1 m/s, the surface speed of the roll above
 
@@ -338,7 +339,7 @@ def _spin_on_plate(tmp_path, name, sphere_spin, wall, factor=FACTOR):
 
 
 def test_sphere_turning_with_a_surface_velocity_wall_makes_no_renewals(tmp_path, driver):
-    """Amendment 1: the travel through a contact with a static mesh that has
+    """The surface-wall rule: the travel through a contact with a static mesh that has
     surface_ang_vel Omega_wall is R |dn - dt (omega - Omega_wall) x n|. A sphere spinning
     with the wall (omega = Omega_wall, a flat facet: dn = 0) makes none; the same sphere on
     the plate without surface velocity rolls R*Omega*t through the contact (the old rule);
@@ -404,7 +405,7 @@ def test_surface_velocity_wall_without_renewal_is_one_collision(tmp_path, driver
 
 
 # ---------------------------------------------------------------- stiffness_correction hybrid
-# (renewal_rule.md, Amendment 2): S_m uncorrected per segment, scaled at the transfer by the
+# (docs/model.md#hybrid-correction): S_m uncorrected per segment, scaled at the transfer by the
 # impact factor (plain collision) or the quasi-static one (a segment that touched a renewal);
 # the renewal length from the quasi-static-corrected area.
 
