@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from tribodem.cli.options import add_set_option
+
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
@@ -19,14 +21,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "timestep above the stable fraction, ...). SI units.",
     )
     p.add_argument("case", help="case file (.toml), e.g. cases/pei2015-dmax-I.toml")
-    p.add_argument(
-        "--set",
-        dest="overrides",
-        action="append",
-        default=[],
-        metavar="TABLE.KEY=VALUE",
-        help="override one case value (repeatable)",
-    )
+    add_set_option(p)
     p.add_argument(
         "--table",
         default=None,

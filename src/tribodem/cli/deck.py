@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from typing import TYPE_CHECKING
 
+from tribodem.cli.options import add_set_option
+
 if TYPE_CHECKING:
     from tribodem.case.resolve import ResolvedCase
 
@@ -13,13 +15,9 @@ def add_case_arguments(p: argparse.ArgumentParser) -> None:
     """CASE, ``--set``, ``--force``, ``--force-timestep`` and ``--force-gain`` (shared by
     deck and run)."""
     p.add_argument("case", help="case file (.toml), e.g. cases/quick.toml")
-    p.add_argument(
-        "--set",
-        dest="overrides",
-        action="append",
-        default=[],
-        metavar="TABLE.KEY=VALUE",
-        help="override one case value before validation (repeatable), e.g. "
+    add_set_option(
+        p,
+        "override one case value before validation (repeatable), e.g. "
         "--set drum.rpm=20 --set particles.count=50; recorded in RUN/case.toml and "
         "run.json",
     )

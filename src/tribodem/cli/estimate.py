@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from tribodem.cli.options import add_set_option
+
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
@@ -15,13 +17,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "on this machine (model and figures: tribodem.deck.cost). Nothing is written.",
     )
     p.add_argument("case", help="case file (.toml), e.g. cases/pei2015-dmax-III.toml")
-    p.add_argument(
-        "--set",
-        dest="overrides",
-        action="append",
-        default=[],
-        metavar="TABLE.KEY=VALUE",
-        help="override one case value (repeatable), as for tribodem deck",
+    add_set_option(
+        p,
+        "override one case value (repeatable), as for tribodem deck",
     )
     p.add_argument("--np", type=int, default=1, dest="nprocs", metavar="N", help="MPI ranks (1)")
     p.add_argument("--json", action="store_true", help="print the estimate as JSON")

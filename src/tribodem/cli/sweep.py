@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import argparse
 
+from tribodem.cli.options import add_set_option
+
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
@@ -39,13 +41,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     g.add_argument(
         "--beds", type=int, default=1, metavar="B", help="beds per point (seeds case.seed + 0..B-1)"
     )
-    g.add_argument(
-        "--set",
-        dest="overrides",
-        action="append",
-        default=[],
-        metavar="TABLE.KEY=VALUE",
-        help="override a case value in every point (repeatable)",
+    add_set_option(
+        g,
+        "override a case value in every point (repeatable)",
     )
     g.add_argument("-o", "--output", metavar="DIR", help="sweep folder to create (new or empty)")
     g.add_argument(
