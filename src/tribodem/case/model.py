@@ -197,6 +197,8 @@ class RunControl:
         Output periods [s] (thermo 0: a tenth of the dump period).
     vtk : bool
         Also write VTK dumps.
+    processors : str
+        ``"auto"`` or a LIGGGHTS ``processors`` grid ``"Px Py Pz"`` (tribodem.deck.grid).
     """
 
     settle_velocity: float
@@ -212,6 +214,7 @@ class RunControl:
     restart_interval: float
     thermo_interval: float
     vtk: bool
+    processors: str = "auto"
 
     @property
     def timestep_spec(self) -> str | float:

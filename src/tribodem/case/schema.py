@@ -390,6 +390,13 @@ RUN = {
         low=0.0,
     ),
     "vtk": _F("bool", False, "-", "also write VTK dumps (post/vtk/) for ParaView"),
+    "processors": _F(
+        "str",
+        "auto",
+        "-",
+        "MPI processor grid: auto (tribodem.deck.grid picks it for the bed and the rank "
+        'count, docs/scaling.md) or LIGGGHTS\' "Px Py Pz" (integers or *, e.g. "4 1 1")',
+    ),
 }
 
 SCHEMA: dict[str, dict[str, Field]] = {

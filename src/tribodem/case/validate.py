@@ -29,6 +29,7 @@ FALLBACK_PRESETS = tuple(
 
 _NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 _TIMESTEP_RE = re.compile(r"^\s*([0-9.eE+-]+)\s*(rayleigh|t_?r)\s*$", re.IGNORECASE)
+_PROCESSORS_RE = re.compile(r"^\s*(auto|(?:[1-9][0-9]*|\*)(?:\s+(?:[1-9][0-9]*|\*)){2})\s*$")
 
 
 def known_presets() -> tuple[str, ...]:
@@ -325,6 +326,12 @@ def build_case(
     charge_t = _check_table(col, "charge", "[charge]", doc.get("charge", {}))
     run_t = _check_table(col, "run", "[run]", doc.get("run", {}))
     _check_law(col, charge_t)
+    if "processors" in run_t and not _PROCESSORS_RE.match(run_t["processors"]):
+        col.add(
+            "[run]",
+            f"processors = {_fmt(run_t.pop('processors'))}: must be \"auto\" or three "
+            'grid counts Px Py Pz (positive integers or *), e.g. "4 1 1" or "* * 1"',
+        )
     if {"settle_min_time", "settle_max_time"} <= run_t.keys() and run_t["settle_min_time"] >= run_t[
         "settle_max_time"
     ]:
