@@ -524,6 +524,29 @@ def refit(run_dir: Path, t_max: float, sigma_inf: float | None) -> dict[str, Any
     }
 
 
+def figure(ncols: int, size: tuple[float, float] = (13, 4.2)) -> tuple[Any, Any]:
+    """A row of ``ncols`` axes on the non-interactive Agg backend: (figure, axes)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt.subplots(1, ncols, figsize=size)
+
+
+def save_figure(fig: Any, out: Path, title: str, footnote: str | None = None) -> None:
+    """Title, optional footnote (e.g. the command that made the figure), tight layout,
+    write ``out`` at 110 dpi and close the figure."""
+    import matplotlib.pyplot as plt
+
+    fig.suptitle(title, fontsize=9)
+    if footnote:
+        fig.text(0.005, 0.005, footnote, fontsize=6.5, color="0.35", ha="left", va="bottom")
+    fig.tight_layout(rect=(0, 0.035 if footnote else 0, 1, 1))
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
 def mark_off(ax: Any, x: float, y: float) -> None:
     """A red ✗ on the point (x, y) of a chart: k_c off by more than the tolerance."""
     ax.annotate("✗", (x, y), color="tab:red", fontsize=12, ha="center", va="center")

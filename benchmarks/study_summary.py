@@ -1,11 +1,16 @@
 """Collect the study charts into the table ``tribodem advise`` reads (issue 8 item 3).
 
-Reads ``docs/results/{spheres,stiffness,timestep}.csv`` and ``gain.csv`` (whichever
-exist) and writes the package's ``src/tribodem/data/advise_table.json`` (what
-``tribodem advise`` reads, shipped in the wheel) in the layout documented in
-:mod:`tribodem.advise`. k_c is the fit with σ_∞ fixed (over the common span for the
-stiffness sweep). The gain calibration is the measured largest g of the k_s = 0.02
-point divided by g_Hertz of the same scene (:func:`tribodem.advise.settings_from_case`).
+Reads ``docs/results/{spheres,stiffness,timestep}.csv``, ``gain.csv`` and the
+convergence charts ``convergence_{stiffness,spheres}.json`` of
+``benchmarks/study_convergence.py`` (whichever exist) and writes the package's
+``src/tribodem/data/advise_table.json`` (what ``tribodem advise`` reads, shipped in the
+wheel) in the layout documented in :mod:`tribodem.advise`. k_c is the fit with σ_∞
+fixed (over the common span for the stiffness sweep). The gain calibration is the
+measured largest g of the k_s = 0.02 point divided by g_Hertz of the same scene
+(:func:`tribodem.advise.settings_from_case`). The convergence charts go in per charge
+law (``convergence``: law → chart → one series per scene, each point with the bed mean
+of k_c over the common span, the paired ratio to the series' cheap reference and the
+bed count).
 
     python benchmarks/study_summary.py
 """
@@ -20,10 +25,9 @@ from pathlib import Path
 from typing import Any
 
 import pandas as pd
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
 from study_common import DEFAULT_OUT, QUICK, REPO, machine_note
+
+from tribodem.advise import KC_TOLERANCE
 
 TABLE = REPO / "src" / "tribodem" / "data" / "advise_table.json"
 """The advise table of the package (tribodem.resources.advise_table)."""
@@ -44,7 +48,7 @@ def _read(path: Path) -> pd.DataFrame | None:
 def build(out: Path) -> dict[str, Any]:
     """The advise table from the CSVs in ``out``."""
     table: dict[str, Any] = {
-        "tolerance": 0.05,
+        "tolerance": KC_TOLERANCE,
         "scene": "cases/quick.toml (40 pei2015-dmax-III particles, drum 3 mm x 5 mm, 30 rpm)",
         "machine": machine_note(),
     }
@@ -127,7 +131,48 @@ def build(out: Path) -> dict[str, Any]:
                     for r in gn.itertuples()
                 ],
             }
+    _convergence(table, out)
     return table
+
+
+def _convergence(table: dict[str, Any], out: Path) -> None:
+    """``table["convergence"][law][chart]``: the series of ``convergence_<chart>.json``,
+    those with the most values first."""
+    for chart, key, vary in (
+        ("stiffness", "scale", "stiffness_scale"),
+        ("spheres", "n", "nspheres"),
+    ):
+        path = out / f"convergence_{chart}.json"
+        if not path.is_file():
+            continue
+        doc = json.loads(path.read_text())
+        for s in sorted(doc.get("series", []), key=lambda s: -len(s.get("points", []))):
+            entry = {
+                "scene": s.get("scene"),
+                "sphere_shape": bool(s.get("sphere_shape")),
+                "held": s.get("held"),
+                "span": _num(s.get("span")),
+                "scatter": _num(s.get("scatter")),
+                "reference": s.get("reference"),
+                "converged": (s.get("verdict") or {}).get("converged"),
+                "command": doc.get("command"),
+                "points": [
+                    {
+                        key: p[vary],
+                        "k_c": _num(p.get("k_c_common")),
+                        "k_c_sd": _num(p.get("k_c_common_sd")),
+                        "beds": p.get("beds"),
+                        "ratio": _num(p.get("ratio_common")),
+                        "ratio_sem": _num(p.get("ratio_common_sem")),
+                        "pairs": p.get("pairs_common"),
+                        "status": "ok" if _num(p.get("ratio_common")) is not None else "no ratio",
+                        "wall_time": _num(p.get("wall_time")),
+                    }
+                    for p in s.get("points", [])
+                ],
+            }
+            law = table.setdefault("convergence", {}).setdefault(s.get("law"), {})
+            law.setdefault(chart, []).append(entry)
 
 
 def _stiffness(table: dict[str, Any], key: str, st: pd.DataFrame | None) -> None:
@@ -158,7 +203,9 @@ def main(argv: list[str] | None = None) -> int:
     path = a.table
     path.write_text(json.dumps(table, indent=1) + "\n")
     parts = [
-        k for k in ("spheres", "stiffness", "stiffness_renewal", "timestep", "gain") if k in table
+        k
+        for k in ("spheres", "stiffness", "stiffness_renewal", "timestep", "gain", "convergence")
+        if k in table
     ]
     print(f"wrote {path}: {', '.join(parts)}")
     return 0

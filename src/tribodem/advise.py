@@ -14,9 +14,25 @@ how the charging rate k_c moves with each shortcut. Its results are a small JSON
  "gain":      {"calibration": ..., "scene_k_s": 0.02}}
 ```
 
-The rule (:func:`advise`), each part independent. The tolerance is ``tolerance`` (5 %),
-or twice the measured run-to-run scatter of k_c (``noise_relative_std``) when that is
-larger, since smaller differences cannot be told from chance:
+Per charge law, the convergence charts of ``benchmarks/study_convergence.py`` (the
+``convergence_{stiffness,spheres}.json`` files of ``docs/results/``) add one list of series
+per chart, one series per measured scene; each point holds the bed mean of k_c over the
+chart's common span, its bed scatter and ``ratio``, the paired-by-seed ratio of k_c to the
+series' cheap reference (softest scale, smallest N):
+
+```
+ "convergence": {"fresh_area": {
+     "stiffness": [{"scene": "quick", "sphere_shape": false, "scatter": 0.17, "span": 0.2,
+                    "points": [{"scale": 1e-4, "k_c": ..., "ratio": 1.0, "beds": 3,
+                                "status": "ok"}, ...]}],
+     "spheres":   [{"scene": "quick", ..., "points": [{"n": 4, "ratio": ...}, ...]}]},
+   "collision": {...}}
+```
+
+The rule (:func:`advise`), each part independent. The tolerance is ``tolerance``
+(:data:`KC_TOLERANCE`, 5 %), or twice the measured run-to-run scatter of k_c
+(``noise_relative_std``) when that is larger, since smaller differences cannot be told
+from chance (:func:`effective_tolerance`):
 
 - **spheres N**: the reference is the largest N that ran; walking down from it, N is
   sound while every N from it up to the reference has |k_c / k_c,ref − 1| ≤ tolerance.
@@ -24,6 +40,14 @@ larger, since smaller differences cannot be told from chance:
 - **stiffness scale** (per area correction): the reference is the stiffest scale that
   ran; the advice is the softest scale such that it and every stiffer measured scale keep
   k_c within the tolerance.
+- **charge law fresh_area** (``[charge] law``): N and the stiffness scale come from the
+  fresh-area convergence charts instead (the series of the case's kind: spheres or
+  multi-sphere particles), by the same two rules applied to the paired ratios, with the
+  tolerance widened to twice the series' own bed scatter (``scatter``, the relative
+  standard deviation of k_c over the beds of its reference point). A missing chart gives
+  no advice and a note; a chart with no cheaper point within the tolerance is noted as not
+  converged. The timestep advice stays the one of the timestep chart (collision law).
+  The collision law keeps the charts above.
 - **timestep fraction** dt / t_R: the reference is the smallest fraction; a fraction is
   sound while every fraction up to it has k_c within the tolerance (drum scene) and an
   energy drift ≤ ``drift_limit_per_s`` (conservative scene), and no run failed (lost
@@ -60,12 +84,16 @@ from tribodem.errors import CaseError
 
 __all__ = [
     "DEFAULT_TABLE",
+    "KC_TOLERANCE",
     "Advice",
     "CaseSettings",
     "advise",
     "case_warnings",
     "cheapest_spheres",
+    "convergence_series",
+    "effective_tolerance",
     "gain_problem",
+    "judge_chart",
     "largest_timestep",
     "load_table",
     "predicted_gain",
@@ -77,6 +105,9 @@ __all__ = [
 DEFAULT_TABLE = resources.advise_table()
 """The measured table shipped with tribodem (``tribodem/data/advise_table.json``, written by
 ``benchmarks/study_summary.py``)."""
+KC_TOLERANCE = 0.05
+"""Accepted relative deviation of k_c from the converged value [-] (issue 8: 5 %); the one
+definition, imported by the study drivers of ``benchmarks/``."""
 RAYLEIGH_LIMIT = 0.3
 """The deck's stable-timestep limit (tribodem.case.resolve.RAYLEIGH_LIMIT): above it the
 advice adds ``run.force_timestep=true``."""
@@ -111,6 +142,9 @@ class CaseSettings:
         comes from the chart measured with renewal (``stiffness_renewal``).
     gain_cap : float
         ``[charge] gain_cap`` G: the fix applies at most the gain G per transfer (0: no cap).
+    law : str
+        ``[charge] law``: ``collision`` or ``fresh_area`` (N and stiffness advice from the
+        fresh-area convergence charts).
     """
 
     name: str
@@ -122,6 +156,7 @@ class CaseSettings:
     sphere_shape: bool = False
     rolling_renewal: float = 0.0
     gain_cap: float = 0.0
+    law: str = "collision"
 
 
 @dataclass(frozen=True)
@@ -229,6 +264,68 @@ def softest_stiffness(
         best = float(p["scale"])
     failing += [float(p["scale"]) for p in ok if not _within(p["k_c"], ref["k_c"], tol)]
     return best, float(ref["scale"]), sorted(set(failing))
+
+
+def effective_tolerance(tol: float, scatter: Any) -> float:
+    """max(``tol``, 2 × ``scatter``): differences below twice the measured relative
+    run-to-run scatter of k_c cannot be told from chance [-] (``scatter`` None or not
+    finite: ``tol``)."""
+    if isinstance(scatter, (int, float)) and math.isfinite(scatter) and 2.0 * scatter > tol:
+        return 2.0 * float(scatter)
+    return float(tol)
+
+
+def judge_chart(points: Sequence[Mapping[str, Any]], key: str, tol: float) -> dict[str, Any]:
+    """The rule of :func:`cheapest_spheres` (``key`` ``n``) or :func:`softest_stiffness`
+    (``key`` ``scale``) on one chart, as a record.
+
+    Returns
+    -------
+    dict
+        ``pick`` (the cheapest sound value), ``reference`` (largest N, stiffest scale),
+        ``failing`` (values outside ``tol`` of the reference, or failed), ``off`` (finished
+        values outside ``tol``), ``converged`` (finished values exist and none is off),
+        ``tolerance``.
+    """
+    pick: float | None
+    ref: float | None
+    failing: list[Any]
+    if key == "n":
+        pick, ref, failing = cheapest_spheres(points, tol)
+    elif key == "scale":
+        pick, ref, failing = softest_stiffness(points, tol)
+    else:
+        raise ValueError(f"judge_chart: key {key!r}; use 'n' or 'scale'")
+    bad = {float(p[key]) for p in points if not _ok(p)}
+    off = [x for x in failing if float(x) not in bad]
+    return {
+        "pick": pick,
+        "reference": ref,
+        "failing": failing,
+        "off": off,
+        "converged": pick is not None and not off,
+        "tolerance": tol,
+    }
+
+
+def convergence_series(
+    table: Mapping[str, Any], law: str, chart: str, sphere_shape: bool
+) -> dict[str, Any] | None:
+    """The series of ``table["convergence"][law][chart]`` for a case's kind of particle
+    (the series whose ``sphere_shape`` matches, else the first one; None: no chart)."""
+    series = ((table.get("convergence") or {}).get(law) or {}).get(chart) or []
+    if not series:
+        return None
+    same = [x for x in series if bool(x.get("sphere_shape")) == sphere_shape]
+    return dict((same or series)[0])
+
+
+def _ratio_points(series: Mapping[str, Any], key: str) -> list[dict[str, Any]]:
+    """The points of a convergence series with ``k_c`` = the paired ratio (what is compared)."""
+    return [
+        {key: p[key], "k_c": p.get("ratio"), "status": p.get("status", "ok")}
+        for p in series.get("points", [])
+    ]
 
 
 def largest_timestep(
@@ -353,6 +450,7 @@ def settings_from_case(res: Any) -> CaseSettings:
         sphere_shape=all(k.kind.shape == "sphere" for k in res.kinds),
         rolling_renewal=c.charge.rolling_renewal,
         gain_cap=c.charge.gain_cap,
+        law=c.charge.law,
     )
 
 
@@ -441,66 +539,34 @@ def load_table(path: str | Path | None = None) -> dict[str, Any]:
 
 def advise(case: CaseSettings, table: Mapping[str, Any]) -> Advice:
     """Apply the rule of the module docstring to ``case``."""
-    tol = float(table.get("tolerance", 0.05))
+    base = float(table.get("tolerance", KC_TOLERANCE))
     warn: list[str] = []
     notes: list[str] = [
         f"charts measured on {table.get('scene', 'the study scene')}; for "
         "another scene they are an extrapolation"
     ]
     noise = table.get("noise_relative_std")
-    if isinstance(noise, (int, float)) and math.isfinite(noise) and 2.0 * noise > tol:
+    tol = effective_tolerance(base, noise)
+    if tol > base:
         notes.append(
             f"run-to-run scatter of k_c is {noise:.1%}: differences below 2 × that "
-            f"({2 * noise:.1%}) are not resolved, so that is the tolerance used "
-            f"instead of {tol:.0%}"
+            f"({tol:.1%}) are not resolved, so that is the tolerance used "
+            f"instead of {base:.0%}"
         )
-        tol = 2.0 * float(noise)
     detail: dict[str, Any] = {"tolerance": tol}
-
-    n, n_ref, n_fail = cheapest_spheres(table.get("spheres", []), tol)
-    detail.update(nspheres_reference=n_ref, nspheres_failing=n_fail)
-    if n is not None and n == n_ref and not case.sphere_shape:
-        notes.append(
-            f"k_c is not converged in N: no measured N below {n_ref} is within "
-            f"{tol:.0%} of N = {n_ref}, so N = {n_ref} itself may not be converged"
-        )
-    if case.sphere_shape:
-        notes.append("the particles are spheres: one primary sphere is exact, N does not apply")
-    elif n is not None and case.nspheres < n:
-        warn.append(
-            f"particles.spheres = {case.nspheres}: below N = {n}, the fewest spheres "
-            f"whose k_c stays within {tol:.0%} of N = {n_ref}"
-        )
-
-    # the stiffness dependence differs in kind with rolling renewal (docs/results.md §2e)
-    chart = "stiffness_renewal" if case.rolling_renewal > 0 else "stiffness"
-    stiff = table.get(chart, {}).get(case.correction, [])
-    s, s_ref, s_fail = softest_stiffness(stiff, tol)
-    detail.update(stiffness_reference=s_ref, stiffness_failing=s_fail, stiffness_chart=chart)
-    if case.rolling_renewal > 0:
-        notes.append(
-            f"charge.rolling_renewal = {case.rolling_renewal:g}: stiffness advice from the "
-            "chart measured with rolling renewal (F = 1)"
-        )
-    if s is None:
-        notes.append(f"no stiffness measurement with correction {case.correction!r}")
-    elif s == s_ref and len([p for p in stiff if _ok(p)]) > 1:
-        notes.append(
-            f"k_c is not converged in stiffness: no measured scale softer than "
-            f"{s_ref:g} is within {tol:.0%} of it (correction {case.correction!r})"
-        )
-    if s is not None and case.stiffness_scale < s * (1 - 1e-9):
-        warn.append(
-            f"run.stiffness_scale = {case.stiffness_scale:g} with correction "
-            f"{case.correction!r}: softer than {s:g}, the softest scale measured to keep "
-            f"k_c within {tol:.0%} of E × {s_ref:g}"
-        )
+    if case.law == "fresh_area":
+        n, s = _fresh_area(case, table, base, detail, warn, notes)
+    else:
+        n = _spheres_collision(case, table, tol, detail, warn, notes)
+        s = _stiffness_collision(case, table, tol, detail, warn, notes)
 
     ts = table.get("timestep", {})
     f, f_fail, why = largest_timestep(
         ts.get("drum", []), ts.get("energy", []), tol, float(ts.get("drift_limit_per_s", 0.01))
     )
     detail.update(dt_first_failure=f_fail, dt_failure_reason=why)
+    if case.law == "fresh_area" and (ts.get("drum") or ts.get("energy")):
+        notes.append("timestep advice from the timestep chart, measured with the collision law")
     if f_fail is not None and case.dt_fraction >= f_fail * (1 - 1e-9):
         warn.append(
             f"run.timestep = {case.dt_fraction:.3g} t_R: at or past the failure point "
@@ -536,6 +602,153 @@ def advise(case: CaseSettings, table: Mapping[str, Any]) -> Advice:
         notes=tuple(notes),
         detail=detail,
     )
+
+
+def _spheres_warning(
+    case: CaseSettings, n: int | None, n_ref: int | None, tol: float, warn: list[str]
+) -> None:
+    if n is not None and not case.sphere_shape and case.nspheres < n:
+        warn.append(
+            f"particles.spheres = {case.nspheres}: below N = {n}, the fewest spheres "
+            f"whose k_c stays within {tol:.0%} of N = {n_ref}"
+        )
+
+
+def _stiffness_warning(
+    case: CaseSettings, s: float | None, s_ref: float | None, tol: float, warn: list[str]
+) -> None:
+    if s is not None and case.stiffness_scale < s * (1 - 1e-9):
+        warn.append(
+            f"run.stiffness_scale = {case.stiffness_scale:g} with correction "
+            f"{case.correction!r}: softer than {s:g}, the softest scale measured to keep "
+            f"k_c within {tol:.0%} of E × {s_ref:g}"
+        )
+
+
+def _spheres_collision(
+    case: CaseSettings,
+    table: Mapping[str, Any],
+    tol: float,
+    detail: dict[str, Any],
+    warn: list[str],
+    notes: list[str],
+) -> int | None:
+    """N advice from the ``spheres`` chart (collision law)."""
+    n, n_ref, n_fail = cheapest_spheres(table.get("spheres", []), tol)
+    detail.update(nspheres_reference=n_ref, nspheres_failing=n_fail)
+    if n is not None and n == n_ref and not case.sphere_shape:
+        notes.append(
+            f"k_c is not converged in N: no measured N below {n_ref} is within "
+            f"{tol:.0%} of N = {n_ref}, so N = {n_ref} itself may not be converged"
+        )
+    if case.sphere_shape:
+        notes.append("the particles are spheres: one primary sphere is exact, N does not apply")
+    _spheres_warning(case, n, n_ref, tol, warn)
+    return n
+
+
+def _stiffness_collision(
+    case: CaseSettings,
+    table: Mapping[str, Any],
+    tol: float,
+    detail: dict[str, Any],
+    warn: list[str],
+    notes: list[str],
+) -> float | None:
+    """Stiffness advice from the ``stiffness`` (or ``stiffness_renewal``) chart."""
+    # the stiffness dependence differs in kind with rolling renewal (docs/results.md §2e)
+    chart = "stiffness_renewal" if case.rolling_renewal > 0 else "stiffness"
+    stiff = table.get(chart, {}).get(case.correction, [])
+    s, s_ref, s_fail = softest_stiffness(stiff, tol)
+    detail.update(stiffness_reference=s_ref, stiffness_failing=s_fail, stiffness_chart=chart)
+    if case.rolling_renewal > 0:
+        notes.append(
+            f"charge.rolling_renewal = {case.rolling_renewal:g}: stiffness advice from the "
+            "chart measured with rolling renewal (F = 1)"
+        )
+    if s is None:
+        notes.append(f"no stiffness measurement with correction {case.correction!r}")
+    elif s == s_ref and len([p for p in stiff if _ok(p)]) > 1:
+        notes.append(
+            f"k_c is not converged in stiffness: no measured scale softer than "
+            f"{s_ref:g} is within {tol:.0%} of it (correction {case.correction!r})"
+        )
+    _stiffness_warning(case, s, s_ref, tol, warn)
+    return s
+
+
+def _fresh_area(
+    case: CaseSettings,
+    table: Mapping[str, Any],
+    base: float,
+    detail: dict[str, Any],
+    warn: list[str],
+    notes: list[str],
+) -> tuple[int | None, float | None]:
+    """N and stiffness advice from the fresh-area convergence charts."""
+    law = "fresh_area"
+    n: int | None = None
+    if case.sphere_shape:
+        notes.append("the particles are spheres: one primary sphere is exact, N does not apply")
+        detail.update(nspheres_reference=None, nspheres_failing=[])
+    else:
+        sp = convergence_series(table, law, "spheres", False)
+        if sp is None:
+            notes.append(
+                "no fresh-area chart of N in the table (benchmarks/study_convergence.py): "
+                "no N advice under charge.law = fresh_area"
+            )
+            detail.update(nspheres_reference=None, nspheres_failing=[])
+        else:
+            tol_n = effective_tolerance(base, sp.get("scatter"))
+            v = judge_chart(_ratio_points(sp, "n"), "n", tol_n)
+            n, n_ref = v["pick"], v["reference"]
+            detail.update(
+                nspheres_reference=n_ref,
+                nspheres_failing=v["failing"],
+                nspheres_tolerance=tol_n,
+                nspheres_chart=f"convergence.{law}.spheres ({sp.get('scene')})",
+            )
+            if n is not None and n == n_ref:
+                notes.append(
+                    f"fresh-area k_c is not converged in N: no measured N below {n_ref} is "
+                    f"within {tol_n:.0%} of N = {n_ref} (paired by bed)"
+                )
+            _spheres_warning(case, n, n_ref, tol_n, warn)
+    st = convergence_series(table, law, "stiffness", case.sphere_shape)
+    if st is None:
+        notes.append(
+            "no fresh-area chart of the stiffness scale in the table "
+            "(benchmarks/study_convergence.py): no stiffness advice under charge.law = fresh_area"
+        )
+        detail.update(stiffness_reference=None, stiffness_failing=[], stiffness_chart=None)
+        return n, None
+    tol_s = effective_tolerance(base, st.get("scatter"))
+    pts = _ratio_points(st, "scale")
+    v = judge_chart(pts, "scale", tol_s)
+    s, s_ref = v["pick"], v["reference"]
+    detail.update(
+        stiffness_reference=s_ref,
+        stiffness_failing=v["failing"],
+        stiffness_tolerance=tol_s,
+        stiffness_chart=f"convergence.{law}.stiffness ({st.get('scene')})",
+    )
+    if bool(st.get("sphere_shape")) != case.sphere_shape:
+        kind = "spheres" if st.get("sphere_shape") else "multi-sphere particles"
+        notes.append(f"fresh-area stiffness chart measured on {kind} only ({st.get('scene')})")
+    if tol_s > base:
+        notes.append(
+            f"bed scatter of the fresh-area k_c is {st.get('scatter'):.1%} "
+            f"({st.get('scene')}, first {st.get('span', float('nan')):.3g} s): stiffness "
+            f"tolerance {tol_s:.0%}"
+        )
+    if s is not None and s == s_ref and len([p for p in pts if _ok(p)]) > 1:
+        notes.append(
+            f"fresh-area k_c is not converged in stiffness: no measured scale softer than "
+            f"{s_ref:g} is within {tol_s:.0%} of it (paired by bed)"
+        )
+    _stiffness_warning(case, s, s_ref, tol_s, warn)
+    return n, s
 
 
 def case_warnings(res: Any, table: str | Path | None = None) -> tuple[str, ...]:
