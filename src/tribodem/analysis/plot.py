@@ -2,19 +2,20 @@
 
 Plot functions take results and an ``Axes`` and draw; they compute nothing beyond unit
 scaling for display (C → nC, C/m² → µC/m², C/kg → µC/kg) and never call ``show()``.
-The ``figure_*`` helpers compose them into the figures ``tribodem analyse`` saves.
+The ``figure_*`` helpers compose them into the figures ``tribodem analyse`` saves: each is
+a :class:`matplotlib.figure.Figure` with its own Agg canvas, so ``savefig`` works headless
+and importing this module leaves the process's matplotlib backend alone (no
+``matplotlib.use``, no pyplot).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-
-import matplotlib
-
-matplotlib.use("Agg")
+from typing import Any
 
 import numpy as np
 from matplotlib.axes import Axes
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import Normalize, TwoSlopeNorm
 from matplotlib.figure import Figure
 
@@ -41,6 +42,13 @@ __all__ = [
 NANO, MICRO = 1e9, 1e6
 CMAP = "viridis"
 _PREFIXES = ((1e-15, "f"), (1e-12, "p"), (1e-9, "n"), (1e-6, "µ"), (1e-3, "m"), (1.0, ""))
+
+
+def _figure(**kwargs: Any) -> Figure:
+    """A :class:`~matplotlib.figure.Figure` drawn by its own Agg canvas (headless, no pyplot)."""
+    fig = Figure(**kwargs)
+    FigureCanvasAgg(fig)
+    return fig
 
 
 def si_scale(values: np.ndarray, unit: str) -> tuple[float, str]:
@@ -255,7 +263,7 @@ def figure_charge_maps(
     """Polar σ_g maps at chosen times sharing one colour scale (Figs 11-12)."""
     n = len(times)
     rows, cols = _map_grid(n)
-    fig = Figure(figsize=(3.4 * cols + 1.2, 3.4 * rows + 0.6), layout="constrained")
+    fig = _figure(figsize=(3.4 * cols + 1.2, 3.4 * rows + 0.6), layout="constrained")
     norm = _norm(np.asarray(sigma) * MICRO)
     mesh = None
     for k, (t, s) in enumerate(zip(times, sigma, strict=True)):
@@ -271,7 +279,7 @@ def figure_sphere_maps(frames: Sequence[SphereFrame], radius: float, title: str 
     """Primary-sphere charge scatter at chosen times (Fig. 8), one colour scale."""
     n = len(frames)
     rows, cols = _map_grid(n)
-    fig = Figure(figsize=(3.3 * cols + 1.2, 3.3 * rows + 0.6), layout="constrained")
+    fig = _figure(figsize=(3.3 * cols + 1.2, 3.3 * rows + 0.6), layout="constrained")
     norm = _norm(np.concatenate([f.q for f in frames]) * 1e15)
     sc = None
     for k, f in enumerate(frames):
@@ -287,7 +295,7 @@ def figure_charging(
     table, fit: ChargingFit | None, fit_fixed: ChargingFit | None = None, title: str = ""
 ) -> Figure:
     """Total charge, q/m and σ_p with the eq. 9 fit (Figs 13, 14, 15)."""
-    fig = Figure(figsize=(13, 4), layout="constrained")
+    fig = _figure(figsize=(13, 4), layout="constrained")
     axs = fig.subplots(1, 3)
     t = table["time"].to_numpy()
     q = table["particle_charge"].to_numpy()
@@ -352,7 +360,7 @@ def _fit_label(fit: ChargingFit | None, fixed: bool = False) -> str:
 
 def figure_tau(t: np.ndarray, tau: np.ndarray, title: str = "") -> Figure:
     """τ(t) (Fig. 18)."""
-    fig = Figure(figsize=(6, 4), layout="constrained")
+    fig = _figure(figsize=(6, 4), layout="constrained")
     ax = fig.subplots()
     plot_tau(ax, t, tau, label="τ")
     ax.legend(fontsize=8)
@@ -367,7 +375,7 @@ def figure_primary_charge(
     title: str = "",
 ) -> Figure:
     """Charge per primary-sphere index for a few particles (Fig. 17)."""
-    fig = Figure(figsize=(6.5, 4.2), layout="constrained")
+    fig = _figure(figsize=(6.5, 4.2), layout="constrained")
     ax = fig.subplots()
     plot_primary_charge(ax, frame, mean_by_index, labels)
     ax.legend(fontsize=7, ncol=2)
@@ -383,7 +391,7 @@ def figure_radial_profile(
     title: str = "",
 ) -> Figure:
     """Radial profiles at several times: ring σ and mean charge per primary sphere."""
-    fig = Figure(figsize=(11, 4), layout="constrained")
+    fig = _figure(figsize=(11, 4), layout="constrained")
     axs = fig.subplots(1, 2)
     plot_radial_profile(axs[0], grid, times, radial_sigma)
     axs[0].set_title("Σq per ring / ring area", fontsize=10)
@@ -408,7 +416,7 @@ def figure_compare(
 ) -> Figure:
     """σ_p(t) of several runs with their fits (Figs 15-16) and, given ``tau`` (one array
     per run, same times), their τ(t) beside it (Fig. 18)."""
-    fig = Figure(figsize=(13 if tau is not None else 7, 4.5), layout="constrained")
+    fig = _figure(figsize=(13 if tau is not None else 7, 4.5), layout="constrained")
     axs = fig.subplots(1, 2 if tau is not None else 1, squeeze=False)[0]
     markers = "osd^v<>ph*"
     for k, (label, t, sigma, fit) in enumerate(series):

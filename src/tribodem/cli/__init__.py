@@ -17,7 +17,8 @@ import argparse
 import importlib
 import sys
 import warnings
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 
 from tribodem import __version__
 from tribodem.errors import EXIT_USAGE, TribodemError
@@ -45,6 +46,20 @@ def _format_warning(message, category, filename, lineno, line=None):
     return f"tribodem: warning: {message}\n"
 
 
+@contextmanager
+def cli_warning_format() -> Iterator[None]:
+    """Print warnings as one ``tribodem: warning: MESSAGE`` line while the block runs, then
+    restore the previous ``warnings.formatwarning`` (also on an exception), so a program
+    that calls :func:`main` keeps its own format. Filters and ``showwarning`` are untouched
+    (``pytest.warns`` and ``warnings.catch_warnings(record=True)`` still see the warnings)."""
+    previous = warnings.formatwarning
+    warnings.formatwarning = _format_warning
+    try:
+        yield
+    finally:
+        warnings.formatwarning = previous
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Return the top-level parser with every subcommand in :data:`COMMANDS` added."""
     parser = argparse.ArgumentParser(
@@ -67,17 +82,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not getattr(args, "func", None):
         parser.print_help(sys.stderr)
         return EXIT_USAGE
-    previous, warnings.formatwarning = warnings.formatwarning, _format_warning
     try:
-        return int(args.func(args) or 0)
+        with cli_warning_format():  # the one-line format only while the command runs
+            return int(args.func(args) or 0)
     except TribodemError as exc:
         print(f"tribodem {args.command}: error: {exc}", file=sys.stderr)
         return exc.exit_code
     except KeyboardInterrupt:
         print(f"tribodem {args.command}: interrupted", file=sys.stderr)
         return 130
-    finally:
-        warnings.formatwarning = previous  # the CLI's one-line format, only while it runs
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import TYPE_CHECKING
 
-from tribodem.cli.options import add_set_option
+from tribodem.cli.options import add_json_option, add_set_option
 
 if TYPE_CHECKING:
     from tribodem.case.resolve import ResolvedCase
@@ -64,6 +64,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         metavar="N",
         help="MPI ranks the SLURM script requests (4)",
     )
+    add_json_option(p, "run_dir, case_name, status, steps, ... and the cost estimate")
     p.set_defaults(func=handler)
 
 
@@ -133,7 +134,7 @@ def check_case(res: ResolvedCase, force_gain: bool = False) -> None:
         raise CaseError("\n  ".join(problems))
 
 
-def render_case(args: argparse.Namespace, run_dir: str, nprocs: int) -> object:
+def render_case(args: argparse.Namespace, run_dir: str, nprocs: int) -> ResolvedCase:
     """Load, resolve and write the case of ``args`` into ``run_dir``; print a summary.
 
     ``--force`` only replaces an existing run directory; a timestep above the stable
@@ -206,6 +207,42 @@ def print_advice_warnings(res: ResolvedCase, args: argparse.Namespace) -> None:
         )
 
 
+DECK_KEYS = (
+    "case_name",
+    "engine",
+    "status",
+    "timestep",
+    "rayleigh_time",
+    "timestep_limit",
+    "duration",
+    "rotate_steps",
+    "dump_steps",
+    "natoms",
+    "fill_ratio",
+)
+"""The ``run.json`` keys ``tribodem deck --json`` repeats (same names, same values)."""
+
+
+def deck_record(res: ResolvedCase, run_dir: str) -> dict[str, object]:
+    """``tribodem deck --json``: ``run_dir``, the :data:`DECK_KEYS` of ``RUN/run.json`` and
+    ``estimate``, the one-rank cost estimate (the keys of ``tribodem estimate --json``:
+    ``steps``, ``wall_seconds`` ...)."""
+    from tribodem.deck.cost import estimate
+    from tribodem.deck.rundir import read_manifest
+
+    info: dict[str, object] = dict(read_manifest(run_dir))
+    return {
+        "run_dir": str(run_dir),
+        **{k: info[k] for k in DECK_KEYS if k in info},
+        "estimate": estimate(res, 1).record(),
+    }
+
+
 def handler(args: argparse.Namespace) -> int:
-    render_case(args, args.output, args.slurm_tasks)
+    from tribodem.cli._common import dump_json, stdout_for_json
+
+    with stdout_for_json(args.json) as stdout:
+        res = render_case(args, args.output, args.slurm_tasks)
+    if args.json:
+        print(dump_json(deck_record(res, args.output)), file=stdout)
     return 0

@@ -3,6 +3,29 @@
 from __future__ import annotations
 
 import argparse
+from typing import Any
+
+from tribodem.cli.options import add_json_option
+
+FIT_KEYS = (
+    "k_c",
+    "k_c_stderr",
+    "sigma_0",
+    "sigma_0_stderr",
+    "sigma_inf",
+    "sigma_inf_stderr",
+    "r2",
+    "t_span",
+    "n_points",
+    "extrapolated",
+    "sigma_inf_fixed",
+    "ok",
+    "message",
+    "fixed_sigma_inf",
+    "data_problems",
+)
+"""The ``RUN/analysis/fit.json`` keys ``tribodem run --json`` repeats: the eq. 9 fit
+(:class:`tribodem.analysis.fit.ChargingFit`), the fit with σ_∞ fixed and the data problems."""
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -33,15 +56,35 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="DEM engine: LIGGGHTS + fix tribocharge, or the pure-numpy reference "
         "(tribodem.refdem, one core)",
     )
+    add_json_option(p, "run_dir, status, steps, wall_time and the k_c fit keys of fit.json")
     p.set_defaults(func=handler)
 
 
+def _progress(line: str) -> None:
+    """Progress of the reference engine: stderr, as the LIGGGHTS path's."""
+    import sys
+
+    print(line, file=sys.stderr, flush=True)
+
+
 def handler(args: argparse.Namespace) -> int:
+    from tribodem.cli._common import dump_json, stdout_for_json
+
+    with stdout_for_json(args.json) as stdout:
+        rec, code = _run(args)
+    if args.json:
+        print(dump_json(rec), file=stdout)
+    return code
+
+
+def _run(args: argparse.Namespace) -> tuple[dict[str, Any], int]:
+    """Deck, simulate, analyse; (the ``--json`` record, exit code)."""
     import importlib.util
+    import json
     from pathlib import Path
 
     from tribodem.cli.deck import case_overrides, render_case
-    from tribodem.cli.simulate import check_np, run_simulation
+    from tribodem.cli.simulate import check_np, run_simulation, simulation_record
 
     if args.output is None:
         from tribodem.case import load_case
@@ -54,24 +97,33 @@ def handler(args: argparse.Namespace) -> int:
     if getattr(args, "engine", "liggghts") == "reference":
         from tribodem.refdem.run import simulate_reference
 
-        r = simulate_reference(args.output, report=None if args.quiet else print)
+        r = simulate_reference(args.output, report=None if args.quiet else _progress)
         print(
             f"simulated {args.output} with the reference engine: charge from step "
             f"{r.charge_start_step} to {r.end_step}, {r.wall_time:.1f} s wall time"
         )
+        rec = simulation_record(args.output, r.charge_start_step, r.end_step, r.wall_time, 1)
     else:
-        run_simulation(
+        res = run_simulation(
             args.output,
             args.nprocs,
             resume=False,
             quiet=args.quiet,
             oversubscribe=args.oversubscribe,
         )
+        rec = simulation_record(
+            args.output, res.charge_start_step, res.end_step, res.wall_time, args.nprocs
+        )
     if importlib.util.find_spec("tribodem.cli.analyse") is None:
         print(f"tribodem run: analysis not available; the run is in {args.output}")
-        return 0
+        return rec, 0
     from tribodem.cli import build_parser
 
     argv = ["analyse", args.output] + (["--quiet"] if args.quiet else [])
     sub = build_parser().parse_args(argv)
-    return int(sub.func(sub) or 0)
+    code = int(sub.func(sub) or 0)
+    fit_json = Path(args.output) / "analysis" / "fit.json"
+    if fit_json.is_file():
+        fit = json.loads(fit_json.read_text())
+        rec.update({k: fit[k] for k in FIT_KEYS if k in fit})
+    return rec, code

@@ -3,6 +3,12 @@
 from __future__ import annotations
 
 import argparse
+from typing import TYPE_CHECKING, Any
+
+from tribodem.cli.options import add_json_option
+
+if TYPE_CHECKING:
+    from tribodem.deck.simulate import SimulationResult
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -22,6 +28,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "--resume", action="store_true", help="continue from the newest file in RUN/restart/"
     )
     p.add_argument("--quiet", action="store_true", help="no progress lines")
+    add_json_option(p, "run_dir, status, charge_start_step, end_step, wall_time ...")
     p.set_defaults(func=handler)
 
 
@@ -53,8 +60,9 @@ def check_np(nprocs: int, oversubscribe: bool, warn: bool = True) -> None:
 
 def run_simulation(
     run: str, nprocs: int, resume: bool, quiet: bool, oversubscribe: bool = False
-) -> int:
-    """Simulate and print a summary (shared by ``simulate`` and ``run``)."""
+) -> SimulationResult:
+    """Simulate, print progress on stderr and a summary on stdout (shared by ``simulate``
+    and ``run``)."""
     import sys
 
     from tribodem.deck.simulate import print_progress, simulate
@@ -74,8 +82,48 @@ def run_simulation(
         f"simulated {run}{how}: charge from step {res.charge_start_step} to {res.end_step}, "
         f"{res.wall_time:.1f} s wall time on {nprocs} rank(s)"
     )
-    return 0
+    return res
+
+
+def simulation_record(
+    run: str,
+    charge_start_step: int,
+    end_step: int,
+    wall_time: float,
+    nprocs: int,
+    resumed_from: str | None = None,
+) -> dict[str, Any]:
+    """The ``--json`` object of ``simulate`` (and the start of ``run``'s): ``run_dir``,
+    ``engine`` and ``status`` from ``RUN/run.json``, then ``charge_start_step``,
+    ``end_step``, ``wall_time`` [s], ``nprocs`` and ``resumed_from`` (run.json's names)."""
+    from tribodem.deck.rundir import read_manifest
+
+    info = read_manifest(run)
+    return {
+        "run_dir": str(run),
+        "engine": info.get("engine"),
+        "status": info.get("status"),
+        "charge_start_step": charge_start_step,
+        "end_step": end_step,
+        "wall_time": wall_time,
+        "nprocs": nprocs,
+        "resumed_from": resumed_from,
+    }
 
 
 def handler(args: argparse.Namespace) -> int:
-    return run_simulation(args.run, args.nprocs, args.resume, args.quiet, args.oversubscribe)
+    from tribodem.cli._common import dump_json, stdout_for_json
+
+    with stdout_for_json(args.json) as stdout:
+        res = run_simulation(args.run, args.nprocs, args.resume, args.quiet, args.oversubscribe)
+    if args.json:
+        rec = simulation_record(
+            args.run,
+            res.charge_start_step,
+            res.end_step,
+            res.wall_time,
+            args.nprocs,
+            res.resumed_from,
+        )
+        print(dump_json(rec), file=stdout)
+    return 0

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from tribodem.cli.options import add_deprecated_alias
+
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
@@ -42,7 +44,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         default=None,
         help="density [kg/m³] for the template's mass and inertia (default 1500)",
     )
-    p.add_argument("--rng", type=int, default=0, help="random seed of the surface sampling")
+    p.add_argument(
+        "--seed",
+        type=int,
+        default=0,
+        metavar="S",
+        help="random seed of the surface sampling (default 0)",
+    )
+    add_deprecated_alias(p, "--rng", "--seed", dest="seed", type=int)
     p.add_argument("-o", "--output", help="write the JSON record here")
     p.add_argument("--template", help="also write the LIGGGHTS sphere file (x y z r per line) here")
     p.add_argument("--force", action="store_true", help="overwrite existing output files")
@@ -82,7 +91,7 @@ def handler(args: argparse.Namespace) -> int:
         args.nspheres,
         fit=args.fit or DEFAULT_FIT,
         seeds=DEFAULT_SEEDS if args.seeds is None else args.seeds,
-        rng=args.rng,
+        rng=args.seed,
     )
     report = fit_report(tree, mesh)
     rec = tree_to_dict(tree, report)
