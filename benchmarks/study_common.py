@@ -500,6 +500,60 @@ def collect(points: list[Point], sweep_dir: Path) -> list[dict[str, Any]]:
     return out
 
 
+def kc_tolerance(out: Path = DEFAULT_OUT) -> float:
+    """The k_c tolerance of ``tribodem advise``: max(KC_TOLERANCE, 2 × the relative
+    run-to-run scatter of ``out/noise.json``) (:func:`tribodem.advise.effective_tolerance`)."""
+    from tribodem.advise import KC_TOLERANCE, effective_tolerance
+
+    noise = out / "noise.json"
+    scatter = json.loads(noise.read_text()).get("relative_std") if noise.is_file() else None
+    return effective_tolerance(KC_TOLERANCE, scatter)
+
+
+def run_or_collect(
+    a: argparse.Namespace, pts: list[Point], sweep: Path, every: bool = False
+) -> list[dict[str, Any]] | None:
+    """The records of a driver's points (the options of :func:`common_args`).
+
+    ``--dry-run``: list the points, return None. ``--plot-only``: the finished points;
+    else run them. ``every``: add every other finished point of the sweep folder (other
+    values or spans from earlier calls).
+    """
+    if a.dry_run:
+        for q in pts:
+            print(q.name, q.overrides, q.settle_from or "")
+        return None
+    recs = collect(pts, sweep) if a.plot_only else run_points(pts, sweep, a.engine, a.jobs, a.force)
+    if every and sweep.is_dir():
+        seen = {r["point"] for r in recs}
+        for f in sorted(sweep.glob("*/study.json")):
+            r = json.loads(f.read_text())
+            if r["point"] not in seen:
+                recs.append(r)
+    return recs
+
+
+def write_results(
+    out: Path,
+    name: str,
+    recs: list[dict[str, Any]],
+    columns: list[str],
+    summary: dict[str, Any],
+    plot: Any = None,
+) -> None:
+    """``out/name.csv`` (``columns`` of the records), ``out/name.json`` (``summary`` and the
+    machine) and, with ``plot(recs, path)``, ``out/name.png``; print what was written."""
+    out.mkdir(parents=True, exist_ok=True)
+    write_csv(recs, out / f"{name}.csv", columns)
+    doc = {**summary, "machine": machine_note()}
+    (out / f"{name}.json").write_text(json.dumps(doc, indent=2, default=str) + "\n")
+    files = [f"{name}.csv", f"{name}.json"]
+    if plot is not None:
+        plot(recs, out / f"{name}.png")
+        files.append(f"{name}.png")
+    print(f"wrote {out}/{', '.join(files)}: {summary}")
+
+
 def refit(run_dir: Path, t_max: float, sigma_inf: float | None) -> dict[str, Any]:
     """Refit eq. 9 to the first ``t_max`` seconds of a run's σ_p(t) (analysis/timeseries.csv).
 

@@ -18,23 +18,23 @@ k_c ∝ k_s and σ_∞ stays at the analytic value; the chart marks where that f
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from study_common import (
     QUICK,
     QUICK_SPHERES,
     Point,
-    collect,
     common_args,
+    figure,
     finite,
     machine_note,
-    run_points,
-    write_csv,
+    run_or_collect,
+    save_figure,
+    write_results,
 )
+
+from tribodem.advise import KC_TOLERANCE
 
 K_S_PAPER = 0.02
 """The paper's accelerated k_s [C m⁻² V⁻¹]."""
@@ -103,9 +103,9 @@ def failure_points(recs: list[dict]) -> dict[str, float | None]:
     """Smallest k_s factor where each criterion fails.
 
     ``gain_above_1`` / ``gain_above_2``: largest g over 1 (overshoot) / 2 (divergence);
-    ``not_proportional``: k_c (σ_∞ fixed) / k_s more than 5 % below that of the smallest
-    k_s (the linear regime g ≪ 1); ``bed_overshoot``: σ_p at the end more than 5 % above
-    the analytic σ_∞.
+    ``not_proportional``: k_c (σ_∞ fixed) / k_s more than
+    :data:`tribodem.advise.KC_TOLERANCE` (5 %) below that of the smallest k_s (the linear
+    regime g ≪ 1); ``bed_overshoot``: σ_p at the end more than that above the analytic σ_∞.
     """
     ok = sorted((r for r in recs if r.get("status") == "ok"), key=lambda r: r["k_s_factor"])
 
@@ -121,12 +121,13 @@ def failure_points(recs: list[dict]) -> dict[str, float | None]:
             lambda r: (
                 slope is not None
                 and finite(r.get("k_c_fixed"))
-                and r["k_c_fixed"] / (slope * r["k_s"]) < 0.95
+                and r["k_c_fixed"] / (slope * r["k_s"]) < 1 - KC_TOLERANCE
             )
         ),
         "bed_overshoot": first(
             lambda r: (
-                finite(r.get("sigma_final")) and r["sigma_final"] > 1.05 * r["sigma_inf_analytic"]
+                finite(r.get("sigma_final"))
+                and r["sigma_final"] > (1 + KC_TOLERANCE) * r["sigma_inf_analytic"]
             )
         ),
     }
@@ -134,17 +135,12 @@ def failure_points(recs: list[dict]) -> dict[str, float | None]:
 
 def plot(recs: list[dict], out: Path) -> None:
     """Three panels against k_s: k_c (with the k_c ∝ k_s line), σ, largest gain."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     ok = sorted((r for r in recs if r.get("status") == "ok"), key=lambda r: r["k_s"])
     bad = [r for r in recs if r.get("status") != "ok"]
     if not ok:
         print("gain: no finished point to plot")
         return
-    fig, axs = plt.subplots(1, 3, figsize=(13, 4.2))
+    fig, axs = figure(3)
     ks = [r["k_s"] for r in ok]
     base = next((r for r in ok if r["k_s_factor"] == 1.0), None)
     ax = axs[0]
@@ -239,14 +235,12 @@ def plot(recs: list[dict], out: Path) -> None:
             a.axvline(r.get("k_s") or K_S_PAPER * r.get("k_s_factor", 1), color="tab:red", lw=1.5)
         a.legend(fontsize=7, loc="best")
     m = (ok or recs or [{}])[0].get("machine", machine_note())
-    fig.suptitle(
+    save_figure(
+        fig,
+        out,
         f"k_s sweep: 40 × pei2015-dmax-III (8 spheres), E×1e-4 + impact area "
         f"correction, {ok[0]['duration'] if ok else '?'} s at 30 rpm; {m.get('cpu')}",
-        fontsize=9,
     )
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -262,31 +256,18 @@ def main(argv: list[str] | None = None) -> int:
     factors = tuple(float(x) for x in a.factors.split(","))
     pts = points(a.duration, factors)
     sweep = a.runs / "gain"
-    if a.dry_run:
-        for q in pts:
-            print(q.name, q.overrides, q.settle_from)
+    recs = run_or_collect(a, pts, sweep)
+    if recs is None:
         return 0
-    recs = collect(pts, sweep) if a.plot_only else run_points(pts, sweep, a.engine, a.jobs, a.force)
     recs = [r for r in recs if r.get("role") != "settle"]
-    a.out.mkdir(parents=True, exist_ok=True)
-    write_csv(recs, a.out / "gain.csv", COLUMNS)
-    fails = failure_points(recs)
-    (a.out / "gain.json").write_text(
-        json.dumps(
-            {
-                "scene": "cases/quick.toml",
-                "duration": a.duration,
-                "k_s_paper": K_S_PAPER,
-                "failure_factor": fails,
-                "max_gain_per_k_s": _gain_slope(recs),
-                "machine": machine_note(),
-            },
-            indent=2,
-        )
-        + "\n"
-    )
-    plot(recs, a.out / "gain.png")
-    print(f"wrote {a.out}/gain.csv, gain.png, gain.json; failures (k_s/0.02): {fails}")
+    summary = {
+        "scene": "cases/quick.toml",
+        "duration": a.duration,
+        "k_s_paper": K_S_PAPER,
+        "failure_factor": failure_points(recs),
+        "max_gain_per_k_s": _gain_slope(recs),
+    }
+    write_results(a.out, "gain", recs, COLUMNS, summary, plot)
     return 0
 
 

@@ -14,23 +14,17 @@ relative to the mean: differences below about twice this cannot be told from cha
 
 from __future__ import annotations
 
-import json
 import statistics
 import sys
-from pathlib import Path
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from study_common import (
     QUICK,
     QUICK_SPHERES,
     Point,
-    collect,
     common_args,
     finite,
-    machine_note,
-    run_points,
-    write_csv,
+    run_or_collect,
+    write_results,
 )
 
 COLUMNS = [
@@ -75,11 +69,9 @@ def main(argv: list[str] | None = None) -> int:
     a = p.parse_args(argv)
     pts = points(a.beds, a.duration)
     sweep = a.runs / "noise"
-    if a.dry_run:
-        for q in pts:
-            print(q.name, q.overrides)
+    recs = run_or_collect(a, pts, sweep)
+    if recs is None:
         return 0
-    recs = collect(pts, sweep) if a.plot_only else run_points(pts, sweep, a.engine, a.jobs, a.force)
     # two settings can end settling at the same check and give the same bed: count it once
     kc = sorted(
         {r["k_c_fixed"] for r in recs if r.get("status") == "ok" and finite(r.get("k_c_fixed"))}
@@ -91,12 +83,8 @@ def main(argv: list[str] | None = None) -> int:
         "k_c": kc,
         "mean": statistics.fmean(kc) if kc else None,
         "relative_std": (statistics.stdev(kc) / statistics.fmean(kc) if len(kc) > 1 else None),
-        "machine": machine_note(),
     }
-    a.out.mkdir(parents=True, exist_ok=True)
-    write_csv(recs, a.out / "noise.csv", COLUMNS)
-    (a.out / "noise.json").write_text(json.dumps(summary, indent=2) + "\n")
-    print(f"wrote {a.out}/noise.csv, noise.json: {summary}")
+    write_results(a.out, "noise", recs, COLUMNS, summary)
     return 0
 
 

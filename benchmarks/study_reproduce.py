@@ -32,8 +32,6 @@ import sys
 from pathlib import Path
 from typing import Any
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
 from study_common import (
     REPO,
     Point,

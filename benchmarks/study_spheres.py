@@ -9,8 +9,10 @@ A_sp = A_p / N throughout (docs/model.md#condenser-model).
 Measured: the shape error of the sphere union against the polyhedron
 (:func:`tribodem.spheretree.report.fit_report`: volume error, IoU, largest outward and
 inward deviation relative to D_max), wall time per simulated second, and k_c with σ_∞
-fixed. The converged k_c is that of the largest N that ran; a point fails when its k_c
-leaves ±5 % of it.
+fixed. The converged k_c is that of the largest N that ran; the judgement is the rule of
+``tribodem advise`` (:func:`tribodem.advise.judge_chart`): the cheapest N is the smallest
+whose k_c, and that of every larger N, stays within the tolerance of it (5 %, or twice the
+run-to-run scatter of ``noise.json``); a point fails when its k_c leaves the tolerance.
 
     python benchmarks/study_spheres.py --counts 1,2,4,8,16,32 --duration 1.0
     python benchmarks/study_spheres.py --plot-only
@@ -24,23 +26,24 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
 from study_common import (
     QUICK,
     Point,
     common_args,
+    figure,
     finite,
+    kc_tolerance,
     machine_note,
     mark_failures,
     mark_off,
-    run_points,
-    write_csv,
+    run_or_collect,
+    save_figure,
+    write_results,
 )
 
+from tribodem.advise import judge_chart
+
 COUNTS = (1, 2, 4, 8, 16, 32)
-KC_TOLERANCE = 0.05
 COLUMNS = [
     "point",
     "status",
@@ -115,40 +118,29 @@ def shape_error(run_dir: Path) -> dict[str, float]:
     }
 
 
-def judge(recs: list[dict[str, Any]]) -> dict[str, Any]:
-    """Converged k_c (largest N that ran) and the N within ±5 % of it."""
-    ok = sorted(
-        (r for r in recs if r.get("status") == "ok" and finite(r.get("k_c_fixed"))),
-        key=lambda r: r["nspheres"],
-    )
-    if not ok:
+def judge(recs: list[dict[str, Any]], tol: float | None = None) -> dict[str, Any]:
+    """Converged k_c (largest N that ran) and the cheapest N by the rule of tribodem advise
+    (:func:`tribodem.advise.judge_chart`; ``tol`` default :func:`study_common.kc_tolerance`).
+    Sets ``k_c_deviation`` and, outside the tolerance, ``judgement`` on the records."""
+    tol = kc_tolerance() if tol is None else tol
+    pts = [{"n": r["nspheres"], "k_c": r.get("k_c_fixed"), "status": r.get("status")} for r in recs]
+    v = judge_chart(pts, "n", tol)
+    if v["reference"] is None:
         return {}
-    ref = ok[-1]
-    good = []
+    ok = [r for r in recs if r.get("status") == "ok" and finite(r.get("k_c_fixed"))]
+    ref = next(r for r in ok if r["nspheres"] == v["reference"])
     for r in ok:
         r["k_c_deviation"] = r["k_c_fixed"] / ref["k_c_fixed"] - 1
-        if abs(r["k_c_deviation"]) <= KC_TOLERANCE:
-            good.append(r["nspheres"])
-        else:
+        if r["nspheres"] in v["off"]:
             r["judgement"] = f"k_c {r['k_c_deviation']:+.0%}"
-    return {
-        "reference_n": ref["nspheres"],
-        "k_c_reference": ref["k_c_fixed"],
-        "within_5pct": good,
-        "cheapest_within_5pct": min(good) if good else None,
-    }
+    return {"reference_n": v["reference"], "k_c_reference": ref["k_c_fixed"], **v}
 
 
 def plot(recs: list[dict[str, Any]], out: Path) -> None:
     """Shape error, cost and k_c against N."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     rows = sorted(recs, key=lambda r: r["nspheres"])
     ok = [r for r in rows if r.get("status") == "ok"]
-    fig, axs = plt.subplots(1, 3, figsize=(13, 4.2))
+    fig, axs = figure(3)
     n = [r["nspheres"] for r in rows if finite(r.get("volume_error"))]
     axs[0].plot(
         n,
@@ -191,14 +183,14 @@ def plot(recs: list[dict[str, Any]], out: Path) -> None:
         fmt="o-",
         label="k_c (σ_∞ fixed)",
     )
-    v = judge(recs)
+    v = judge(recs, kc_tolerance(out.parent))
     if v:
-        k0 = v["k_c_reference"]
+        k0, tol = v["k_c_reference"], v["tolerance"]
         axs[2].axhspan(
-            k0 * (1 - KC_TOLERANCE),
-            k0 * (1 + KC_TOLERANCE),
+            k0 * (1 - tol),
+            k0 * (1 + tol),
             color="0.9",
-            label=f"±5 % of N = {v['reference_n']}",
+            label=f"±{tol:.0%} of N = {v['reference_n']}",
         )
     for r in kc:
         if r.get("judgement"):
@@ -215,14 +207,12 @@ def plot(recs: list[dict[str, Any]], out: Path) -> None:
         a.legend(fontsize=7)
     m = (recs or [{}])[0].get("machine", machine_note())
     dur = ok[0]["duration"] if ok else "?"
-    fig.suptitle(
+    save_figure(
+        fig,
+        out,
         f"spheres per particle (40 × pei2015-dmax-III, E×1e-4 + impact correction, "
         f"{dur} s at 30 rpm, dt = 0.15 t_R); {m.get('cpu')}",
-        fontsize=9,
     )
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -232,16 +222,9 @@ def main(argv: list[str] | None = None) -> int:
     a = p.parse_args(argv)
     pts = points(tuple(int(x) for x in a.counts.split(",")), a.duration)
     sweep = a.runs / "spheres"
-    if a.dry_run:
-        for q in pts:
-            print(q.name, q.overrides)
+    recs = run_or_collect(a, pts, sweep, every=True)
+    if recs is None:
         return 0
-    recs = [] if a.plot_only else run_points(pts, sweep, a.engine, a.jobs, a.force)
-    seen = {r["point"] for r in recs}
-    for d in sorted(sweep.glob("*/study.json")) if sweep.is_dir() else []:
-        r = json.loads(d.read_text())
-        if r["point"] not in seen:
-            recs.append(r)
     for r in recs:
         if not finite(r.get("volume_error")) and (sweep / r["point"] / "run.json").is_file():
             try:
@@ -249,23 +232,9 @@ def main(argv: list[str] | None = None) -> int:
                 (sweep / r["point"] / "study.json").write_text(json.dumps(r, indent=2, default=str))
             except Exception as exc:
                 r["shape_error_failure"] = str(exc)
-    verdict = judge(recs)
-    a.out.mkdir(parents=True, exist_ok=True)
-    write_csv(sorted(recs, key=lambda r: r["nspheres"]), a.out / "spheres.csv", COLUMNS)
-    (a.out / "spheres.json").write_text(
-        json.dumps(
-            {
-                "scene": "cases/quick.toml",
-                **verdict,
-                "k_c_tolerance": KC_TOLERANCE,
-                "machine": machine_note(),
-            },
-            indent=2,
-        )
-        + "\n"
-    )
-    plot(recs, a.out / "spheres.png")
-    print(f"wrote {a.out}/spheres.csv, spheres.png, spheres.json: {verdict}")
+    recs.sort(key=lambda r: r["nspheres"])
+    verdict = judge(recs, kc_tolerance(a.out))
+    write_results(a.out, "spheres", recs, COLUMNS, {"scene": "cases/quick.toml", **verdict}, plot)
     return 0
 
 

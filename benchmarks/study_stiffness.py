@@ -13,8 +13,11 @@ scale^(-2/5) for an impact, scale^(-2/3) for an enduring contact), ``impact``
 
 Measured: k_c with σ_∞ fixed, over the full span and refitted over a common span
 (``--common-span``) so that the short stiff runs compare with the long soft ones; σ_p at
-the end; wall time per simulated second. A point fails when its k_c leaves ±5 % of the
-stiffest point with the same correction that ran (the converged value).
+the end; wall time per simulated second. The judgement is the rule of ``tribodem advise``
+(:func:`tribodem.advise.judge_chart`): per correction, the softest scale whose k_c, and
+that of every stiffer scale, stays within the tolerance (5 %, or twice the run-to-run
+scatter of ``noise.json``) of the stiffest point that ran (the converged value); a point
+fails when its k_c leaves the tolerance.
 
     python benchmarks/study_stiffness.py --scales 1e-4,1e-3,1e-2 --duration 1.0
     python benchmarks/study_stiffness.py --scales 1e-1 --duration 0.1   # short stiff point
@@ -23,12 +26,9 @@ stiffest point with the same correction that ran (the converged value).
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 from typing import Any
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from study_common import (
     QUICK,
@@ -36,17 +36,21 @@ from study_common import (
     Point,
     add_extra,
     common_args,
+    figure,
     finite,
+    kc_tolerance,
     machine_note,
     mark_off,
     refit,
-    run_points,
-    write_csv,
+    run_or_collect,
+    save_figure,
+    write_results,
 )
+
+from tribodem.advise import judge_chart
 
 SCALES = (1e-4, 1e-3, 1e-2, 1e-1, 1.0)
 CORRECTIONS = ("impact", "none", "quasistatic", "hybrid")
-KC_TOLERANCE = 0.05
 COLUMNS = [
     "point",
     "status",
@@ -122,47 +126,35 @@ def add_common(recs: list[dict[str, Any]], runs: Path, span: float | None) -> fl
     return common
 
 
-def judge(recs: list[dict[str, Any]]) -> dict[str, Any]:
-    """Per correction: reference (stiffest finished) k_c and the scales within ±5 % of it."""
+def judge(recs: list[dict[str, Any]], tol: float | None = None) -> dict[str, Any]:
+    """Per correction: the reference (stiffest finished) k_c over the common span and the
+    softest sound scale by the rule of tribodem advise (:func:`tribodem.advise.judge_chart`;
+    ``tol`` default :func:`study_common.kc_tolerance`). Sets ``k_c_deviation`` and, outside
+    the tolerance, ``judgement`` on the records."""
+    tol = kc_tolerance() if tol is None else tol
     out: dict[str, Any] = {}
     for c in CORRECTIONS:
-        rows = sorted(
-            (
-                r
-                for r in recs
-                if r.get("correction") == c
-                and r.get("status") == "ok"
-                and finite(r.get("k_c_common"))
-            ),
-            key=lambda r: -r["stiffness_scale"],
-        )
+        rows = [
+            r
+            for r in recs
+            if r.get("correction") == c and r.get("status") == "ok" and finite(r.get("k_c_common"))
+        ]
         if not rows:
             continue
-        ref = rows[0]
-        good, bad = [], []
+        pts = [{"scale": r["stiffness_scale"], "k_c": r["k_c_common"]} for r in rows]
+        v = judge_chart(pts, "scale", tol)
+        ref = next(r for r in rows if r["stiffness_scale"] == v["reference"])
         for r in rows:
-            dev = r["k_c_common"] / ref["k_c_common"] - 1
-            r["k_c_deviation"] = dev
-            (good if abs(dev) <= KC_TOLERANCE else bad).append(r["stiffness_scale"])
-            if abs(dev) > KC_TOLERANCE:
+            r["k_c_deviation"] = dev = r["k_c_common"] / ref["k_c_common"] - 1
+            if r["stiffness_scale"] in v["off"]:
                 r["judgement"] = f"k_c {dev:+.0%} vs E×{ref['stiffness_scale']:g}"
-        out[c] = {
-            "reference_scale": ref["stiffness_scale"],
-            "k_c_reference": ref["k_c_common"],
-            "within_5pct": sorted(good),
-            "outside_5pct": sorted(bad),
-        }
+        out[c] = {"reference_scale": v["reference"], "k_c_reference": ref["k_c_common"], **v}
     return out
 
 
 def plot(recs: list[dict[str, Any]], out: Path) -> None:
     """k_c (common span), collision counts, cost and largest gain against the scale."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axs = plt.subplots(1, 3, figsize=(13, 4.2))
+    fig, axs = figure(3)
     styles = {"impact": "o-", "none": "s--", "quasistatic": "^:", "hybrid": "d-."}
     for c in CORRECTIONS:
         rows = sorted(
@@ -232,15 +224,13 @@ def plot(recs: list[dict[str, Any]], out: Path) -> None:
         a.legend(fontsize=7)
     m = (recs or [{}])[0].get("machine", machine_note())
     extra = (recs or [{}])[0].get("extra")
-    fig.suptitle(
+    save_figure(
+        fig,
+        out,
         "stiffness sweep (40 × pei2015-dmax-III, 8 spheres, 30 rpm, dt = 0.15 t_R"
         f"{'; ' + extra if extra else ''}; ✗: "
-        f"k_c off by > 5 % of the stiffest run); {m.get('cpu')}",
-        fontsize=9,
+        f"k_c off by > {kc_tolerance(out.parent):.0%} of the stiffest run); {m.get('cpu')}",
     )
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -263,37 +253,15 @@ def main(argv: list[str] | None = None) -> int:
     corr = tuple(a.corrections.split(","))
     pts = add_extra(points(scales, a.duration, corr), a.extra)
     sweep = a.runs / "stiffness"
-    if a.dry_run:
-        for q in pts:
-            print(q.name, q.overrides, q.settle_from)
-        return 0
-    recs = [] if a.plot_only else run_points(pts, sweep, a.engine, a.jobs, a.force)
     # every finished point of the sweep (other scales/durations from earlier calls too)
-    seen = {r["point"] for r in recs}
-    for d in sorted(sweep.glob("*/study.json")) if sweep.is_dir() else []:
-        r = json.loads(d.read_text())
-        if r["point"] not in seen:
-            recs.append(r)
+    recs = run_or_collect(a, pts, sweep, every=True)
+    if recs is None:
+        return 0
     recs.sort(key=lambda r: (r.get("correction", ""), r.get("stiffness_scale", 0)))
     common = add_common(recs, sweep, a.common_span)
-    verdict = judge(recs)
-    a.out.mkdir(parents=True, exist_ok=True)
-    write_csv(recs, a.out / "stiffness.csv", COLUMNS)
-    (a.out / "stiffness.json").write_text(
-        json.dumps(
-            {
-                "scene": "cases/quick.toml",
-                "common_span": common,
-                "verdict": verdict,
-                "k_c_tolerance": KC_TOLERANCE,
-                "machine": machine_note(),
-            },
-            indent=2,
-        )
-        + "\n"
-    )
-    plot(recs, a.out / "stiffness.png")
-    print(f"wrote {a.out}/stiffness.csv, stiffness.png, stiffness.json: {verdict}")
+    verdict = judge(recs, kc_tolerance(a.out))
+    summary = {"scene": "cases/quick.toml", "common_span": common, "verdict": verdict}
+    write_results(a.out, "stiffness", recs, COLUMNS, summary, plot)
     return 0
 
 

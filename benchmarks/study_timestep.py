@@ -18,7 +18,9 @@ fixed, the largest sphere speed, lost atoms (the deck aborts on a lost atom), wa
 time per simulated second.
 
 A point fails when LIGGGHTS stops (lost atoms), the energy drift exceeds
-:data:`DRIFT_LIMIT`, or k_c leaves ±5 % of the smallest-dt value.
+:data:`DRIFT_LIMIT`, or k_c leaves the tolerance (5 %, or twice the run-to-run scatter of
+``noise.json``) of the smallest-dt value; the largest sound fraction is the rule of
+``tribodem advise`` (:func:`tribodem.advise.largest_timestep`).
 
     python benchmarks/study_timestep.py            # both scenes, chart docs/results/timestep.png
     python benchmarks/study_timestep.py --plot-only
@@ -32,21 +34,23 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
 from study_common import (
     QUICK,
     QUICK_SPHERES,
     Point,
     collect,
     common_args,
+    figure,
     finite,
+    kc_tolerance,
     machine_note,
     mark_failures,
-    run_points,
-    write_csv,
+    run_or_collect,
+    save_figure,
+    write_results,
 )
+
+from tribodem.advise import largest_timestep
 
 FRACTIONS = (0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.7, 1.0, 2.0, 4.0)
 """dt / t_Rayleigh of the points (the issue asks 0.05-0.5; 0.7-4 look for the break)."""
@@ -55,8 +59,6 @@ DRIFT_LIMIT = 0.25
 N m g D in the 0.2 s of the energy scene. The scene's drift at dt ≤ 0.2 t_R is 0.001-0.06
 per second, made of single events (two bodies gaining energy in one 5 ms frame), not of a
 steady dt-dependent drift, so the limit sits well above that floor."""
-KC_TOLERANCE = 0.05
-"""Accepted relative deviation of k_c from the finest-dt point [-]."""
 GRAVITY = 9.81
 COLUMNS = [
     "point",
@@ -320,9 +322,13 @@ def add_energy(rec: dict[str, Any], run_dir: Path) -> None:
     )
 
 
-def judge(recs: list[dict[str, Any]]) -> dict[str, Any]:
-    """Largest sound fraction of each criterion, and the first failing one."""
-    out: dict[str, Any] = {}
+def judge(recs: list[dict[str, Any]], tol: float | None = None) -> dict[str, Any]:
+    """Largest sound fraction by the rule of tribodem advise
+    (:func:`tribodem.advise.largest_timestep`; ``tol`` default
+    :func:`study_common.kc_tolerance`), the first failing fraction of each criterion, and
+    ``judgement`` on the failing records."""
+    tol = kc_tolerance() if tol is None else tol
+    out: dict[str, Any] = {"tolerance": tol}
     en = sorted((r for r in recs if r.get("scene") == "energy"), key=lambda r: r["fraction"])
     bad_e = [
         r["fraction"]
@@ -339,26 +345,31 @@ def judge(recs: list[dict[str, Any]]) -> dict[str, Any]:
         if r.get("status") != "ok" or not finite(r.get("k_c_fixed")):
             bad_d.append(r["fraction"])
             r["judgement"] = r.get("failure") or "no k_c"
-        elif ref and abs(r["k_c_fixed"] / ref["k_c_fixed"] - 1) > KC_TOLERANCE:
+        elif ref and abs(r["k_c_fixed"] / ref["k_c_fixed"] - 1) > tol:
             bad_d.append(r["fraction"])
-            r["judgement"] = "k_c off by > 5 %"
+            r["judgement"] = f"k_c off by > {tol:.0%}"
     out["drum_first_failure"] = min(bad_d) if bad_d else None
     out["k_c_reference"] = ref["k_c_fixed"] if ref else None
     out["k_c_reference_fraction"] = ref["fraction"] if ref else None
-    firsts = [x for x in (out["energy_first_failure"], out["drum_first_failure"]) if x]
-    sound = [f for f in FRACTIONS if not firsts or f < min(firsts)]
-    out["largest_sound_fraction"] = max(sound) if sound else None
+    drum = [
+        {"fraction": r["fraction"], "k_c": r.get("k_c_fixed"), "status": r.get("status")}
+        for r in dr
+    ]
+    energy = [
+        {"fraction": r["fraction"], "drift_per_s": r.get("energy_drift_per_s"), "status": "ok"}
+        if r.get("status") == "ok"
+        else {"fraction": r["fraction"], "status": "failed", "failure": r.get("failure")}
+        for r in en
+    ]
+    best, first, why = largest_timestep(drum, energy, tol, DRIFT_LIMIT)
+    out.update(largest_sound_fraction=best, first_failure=first, failure_reason=why)
     return out
 
 
 def plot(recs: list[dict[str, Any]], out: Path) -> None:
     """Energy drift, k_c and cost against dt / t_R, failures marked."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axs = plt.subplots(1, 3, figsize=(13, 4.2))
+    fig, axs = figure(3)
+    tol = kc_tolerance(out.parent)
     en = sorted((r for r in recs if r.get("scene") == "energy"), key=lambda r: r["fraction"])
     dr = sorted((r for r in recs if r.get("scene") == "drum"), key=lambda r: r["fraction"])
     ok_e = [r for r in en if finite(r.get("energy_drift_per_s"))]
@@ -393,9 +404,7 @@ def plot(recs: list[dict[str, Any]], out: Path) -> None:
     )
     if ok_d:
         k0 = ok_d[0]["k_c_fixed"]
-        ax.axhspan(
-            k0 * (1 - KC_TOLERANCE), k0 * (1 + KC_TOLERANCE), color="0.9", label="±5 % of finest dt"
-        )
+        ax.axhspan(k0 * (1 - tol), k0 * (1 + tol), color="0.9", label=f"±{tol:.0%} of finest dt")
     ax.set(xlabel="dt / t_Rayleigh", ylabel="k_c [1/s]", title="charging drum, 30 rpm")
     ax = axs[2]
     ax.plot(
@@ -411,7 +420,7 @@ def plot(recs: list[dict[str, Any]], out: Path) -> None:
         label="drum: largest sphere speed [m/s]",
     )
     ax.set(yscale="log", xlabel="dt / t_Rayleigh", title="cost and largest speed")
-    verdict = judge(recs)
+    verdict = judge(recs, tol)
     for a in axs:
         a.set_xscale("log")
         a.axvline(0.3, color="0.5", lw=0.8, ls="-.")
@@ -424,15 +433,13 @@ def plot(recs: list[dict[str, Any]], out: Path) -> None:
             why = f"{r['scene']}: {r.get('failure') or r.get('judgement')}"
             mark_failures(axs[0 if r["scene"] == "energy" else 1], [r["fraction"]], 0.97, [why])
     m = (recs or [{}])[0].get("machine", machine_note())
-    fig.suptitle(
+    save_figure(
+        fig,
+        out,
         f"timestep sweep (40 × pei2015-dmax-III, 8 spheres, E×1e-4; grey line: "
         f"tribodem's 0.3 limit); largest sound fraction "
         f"{verdict['largest_sound_fraction']}; {m.get('cpu')}",
-        fontsize=9,
     )
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -445,37 +452,19 @@ def main(argv: list[str] | None = None) -> int:
     if a.scene != "both":
         pts = [q for q in pts if q.values["scene"] == a.scene]
     sweep = a.runs / "timestep"
-    if a.dry_run:
-        for q in pts:
-            print(q.name, q.overrides, q.settle_from)
+    recs = run_or_collect(a, pts, sweep)
+    if recs is None:
         return 0
-    recs = collect(pts, sweep) if a.plot_only else run_points(pts, sweep, a.engine, a.jobs, a.force)
     if a.scene != "both":
         others = [q for q in points(a.duration, a.energy_duration) if q.values["scene"] != a.scene]
         recs += collect(others, sweep)
     recs = [r for r in recs if r.get("scene") != "settle"]
     for r in recs:
         add_energy(r, sweep / r["point"])
-    verdict = judge(recs)
-    a.out.mkdir(parents=True, exist_ok=True)
-    write_csv(
-        sorted(recs, key=lambda r: (r["scene"], r["fraction"])), a.out / "timestep.csv", COLUMNS
-    )
-    (a.out / "timestep.json").write_text(
-        json.dumps(
-            {
-                "scene": "cases/quick.toml",
-                **verdict,
-                "drift_limit_per_s": DRIFT_LIMIT,
-                "k_c_tolerance": KC_TOLERANCE,
-                "machine": machine_note(),
-            },
-            indent=2,
-        )
-        + "\n"
-    )
-    plot(recs, a.out / "timestep.png")
-    print(f"wrote {a.out}/timestep.csv, timestep.png, timestep.json: {verdict}")
+    recs.sort(key=lambda r: (r["scene"], r["fraction"]))
+    verdict = judge(recs, kc_tolerance(a.out))
+    summary = {"scene": "cases/quick.toml", **verdict, "drift_limit_per_s": DRIFT_LIMIT}
+    write_results(a.out, "timestep", recs, COLUMNS, summary, plot)
     return 0
 
 

@@ -8,9 +8,12 @@ import math
 import pytest
 
 from tribodem.advise import (
+    KC_TOLERANCE,
     CaseSettings,
     advise,
     cheapest_spheres,
+    effective_tolerance,
+    judge_chart,
     largest_timestep,
     load_table,
     predicted_gain,
@@ -304,3 +307,134 @@ def test_rolling_renewal_takes_the_stiffness_chart_measured_with_renewal():
     assert any("rolling renewal" in n for n in renew.notes)
     soft = advise(_case(stiffness_scale=1e-4, rolling_renewal=1.0), table)
     assert any("run.stiffness_scale = 0.0001" in w for w in soft.warnings)
+
+
+def _convergence(scatter=0.02, sphere=None):
+    """Fresh-area charts: k_c / k_c(cheap end) per N and per scale, known picks.
+
+    N: ratios 1.00, 1.12, 1.10, 1.11 at N = 4, 8, 16, 32; against N = 32, N = 16 is −0.9 %,
+    N = 8 +0.9 %, N = 4 −9.9 %. Scale: 0.93, 0.97, 1.00, 1.01, 1.00 from 1e-4 to 1; against
+    E, 1e-1 +1 %, 1e-2 0, 1e-3 −3 %, 1e-4 −7 %.
+    """
+    n_ratio = {4: 1.00, 8: 1.12, 16: 1.10, 32: 1.11}
+    s_ratio = dict(zip(SCALES, (0.93, 0.97, 1.00, 1.01, 1.00), strict=True))
+    series = {
+        "stiffness": [
+            {
+                "scene": "quick",
+                "sphere_shape": False,
+                "scatter": scatter,
+                "span": 0.2,
+                "points": [{"scale": s, "ratio": q, "status": "ok"} for s, q in s_ratio.items()],
+            }
+        ],
+        "spheres": [
+            {
+                "scene": "quick",
+                "sphere_shape": False,
+                "scatter": scatter,
+                "points": [{"n": n, "ratio": q, "status": "ok"} for n, q in n_ratio.items()],
+            }
+        ],
+    }
+    if sphere is not None:
+        series["stiffness"].append(
+            {
+                "scene": "pei2015-sphere",
+                "sphere_shape": True,
+                "scatter": 0.0,
+                "points": [{"scale": s, "ratio": q} for s, q in sphere.items()],
+            }
+        )
+    table = _table(calibration=0.2)
+    table["convergence"] = {"fresh_area": series}
+    return table
+
+
+def test_fresh_area_law_takes_n_and_stiffness_from_the_fresh_area_charts():
+    table = _convergence()
+    fresh = advise(_case(nspheres=4, stiffness_scale=1e-4, law="fresh_area"), table)
+    assert (fresh.nspheres, fresh.stiffness_scale) == (8, 1e-3)
+    assert fresh.detail["nspheres_reference"] == 32 and fresh.detail["stiffness_reference"] == 1.0
+    assert fresh.detail["nspheres_failing"] == [4] and fresh.detail["stiffness_failing"] == [1e-4]
+    assert any("particles.spheres = 4: below N = 8" in w for w in fresh.warnings)
+    assert any("run.stiffness_scale = 0.0001" in w for w in fresh.warnings)
+    assert fresh.overrides()[:2] == ["particles.spheres=8", "run.stiffness_scale=0.001"]
+    assert any("collision law" in n for n in fresh.notes)  # the timestep chart's law
+    # the collision law keeps today's charts (N = 4, E × 1e-2 in _table)
+    plain = advise(_case(nspheres=4, stiffness_scale=1e-4), table)
+    assert (plain.nspheres, plain.stiffness_scale) == (4, 1e-2)
+    assert plain.detail["stiffness_chart"] == "stiffness"
+
+
+def test_fresh_area_tolerance_widens_to_twice_the_chart_scatter():
+    # scatter 4 %: tolerance 8 %, so E × 1e-4 (−7 %) passes; N = 4 (−9.9 %) still fails
+    adv = advise(_case(law="fresh_area"), _convergence(scatter=0.04))
+    assert adv.detail["stiffness_tolerance"] == pytest.approx(0.08, rel=1e-12, abs=0)
+    assert (adv.nspheres, adv.stiffness_scale) == (8, 1e-4)
+    assert any("bed scatter" in n for n in adv.notes)
+
+
+def test_fresh_area_missing_and_unconverged_charts_are_said():
+    table = _table(calibration=0.2)
+    adv = advise(_case(law="fresh_area"), table)
+    assert adv.nspheres is None and adv.stiffness_scale is None
+    assert any("no fresh-area chart of N" in n for n in adv.notes)
+    assert any("no fresh-area chart of the stiffness" in n for n in adv.notes)
+    assert adv.overrides() == []  # no advice, nothing to apply
+    # k_c falls 20 % per decade: only the stiffest is within 5 % of itself
+    table = _convergence()
+    pts = table["convergence"]["fresh_area"]["stiffness"][0]["points"]
+    for p in pts:
+        p["ratio"] = 0.8 ** math.log10(p["scale"] / 1e-4)
+    adv = advise(_case(law="fresh_area", stiffness_scale=1e-2), table)
+    assert adv.stiffness_scale == 1.0
+    assert any("not converged in stiffness" in n for n in adv.notes)
+
+
+def test_fresh_area_sphere_case_uses_the_sphere_series():
+    sphere = {1e-4: 1.0, 1e-3: 1.02, 1e-2: 1.2}  # the sphere: sound only at 1e-2
+    table = _convergence(sphere=sphere)
+    adv = advise(_case(nspheres=1, sphere_shape=True, law="fresh_area"), table)
+    assert adv.stiffness_scale == 1e-2 and adv.nspheres is None
+    assert "pei2015-sphere" in adv.detail["stiffness_chart"]
+    assert any("N does not apply" in n for n in adv.notes)
+    multi = advise(_case(law="fresh_area"), table)
+    assert multi.stiffness_scale == 1e-3 and "quick" in multi.detail["stiffness_chart"]
+
+
+def test_judge_chart_separates_failed_runs_from_values_off_the_tolerance():
+    pts = [
+        {"n": 4, "k_c": 0.80},
+        {"n": 8, "k_c": 0.99},
+        {"n": 16, "k_c": None, "status": "failed"},
+        {"n": 32, "k_c": 1.00},
+    ]
+    v = judge_chart(pts, "n", 0.05)
+    assert (v["pick"], v["reference"]) == (8, 32)
+    assert v["failing"] == [4, 16] and v["off"] == [4] and v["converged"] is False
+    assert effective_tolerance(0.05, 0.03) == pytest.approx(0.06, rel=1e-12, abs=0)
+    assert effective_tolerance(0.05, None) == 0.05 == KC_TOLERANCE
+    with pytest.raises(ValueError, match="key"):
+        judge_chart(pts, "dt", 0.05)
+
+
+def test_cli_advise_reads_the_charge_law_of_the_case(tmp_path, capsys):
+    import argparse
+
+    from tribodem.cli import advise as cli
+
+    table = tmp_path / "t.json"
+    table.write_text(json.dumps(_convergence()))
+    case = tmp_path / "c.toml"
+    case.write_text(
+        '[case]\nname = "fa"\n[particles]\nshape = "pei2015-dmax-III"\ncount = 5\n'
+        'spheres = 4\n[charge]\nlaw = "fresh_area"\n[run]\nstiffness_scale = 1e-4\n'
+    )
+    parser = argparse.ArgumentParser()
+    cli.add_parser(parser.add_subparsers())
+    args = parser.parse_args(["advise", str(case), "--table", str(table)])
+    assert args.func(args) == 0
+    out = capsys.readouterr().out
+    assert "law fresh_area" in out
+    assert "spheres per particle  8" in out and "stiffness scale       0.001" in out

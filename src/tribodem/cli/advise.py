@@ -16,7 +16,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "tribodem.advise to the measured study charts (the table shipped with tribodem, "
         "tribodem/data/advise_table.json): "
         "the fewest primary spheres, the softest stiffness scale and the largest timestep "
-        "fraction whose k_c stays within the tolerance of the converged value, and a "
+        "fraction whose k_c stays within the tolerance of the converged value (under "
+        "charge.law = fresh_area, N and the stiffness scale from the fresh-area convergence "
+        "charts of benchmarks/study_convergence.py), and a "
         "warning for every setting past a failure point (predicted gain g > 1 or 2, "
         "timestep above the stable fraction, ...). SI units.",
     )
@@ -47,19 +49,20 @@ def handler(args: argparse.Namespace) -> int:
     else:
         c = adv.case
         print(
-            f"case {c.name}: N = {c.nspheres}, stiffness scale {c.stiffness_scale:g} "
-            f"(correction {c.correction}), dt = {c.dt_fraction:.3g} t_R, "
+            f"case {c.name}: law {c.law}, N = {c.nspheres}, stiffness scale "
+            f"{c.stiffness_scale:g} (correction {c.correction}), dt = {c.dt_fraction:.3g} t_R, "
             f"predicted largest gain {_g(adv.predicted_gain)}"
         )
         tol = adv.detail["tolerance"]
         print(f"cheapest settings keeping k_c within {tol:.0%} of converged:")
         print(
             f"  spheres per particle  {_v(adv.nspheres)}  (reference N = "
-            f"{_v(adv.detail.get('nspheres_reference'))})"
+            f"{_v(adv.detail.get('nspheres_reference'))}{_chart(adv.detail, 'nspheres')})"
         )
         print(
             f"  stiffness scale       {_v(adv.stiffness_scale)}  (reference "
-            f"{_v(adv.detail.get('stiffness_reference'))}, correction {c.correction})"
+            f"{_v(adv.detail.get('stiffness_reference'))}, correction {c.correction}"
+            f"{_chart(adv.detail, 'stiffness')})"
         )
         print(
             f"  timestep / t_R        {_v(adv.dt_fraction)}  (first failure "
@@ -74,6 +77,14 @@ def handler(args: argparse.Namespace) -> int:
         for n in adv.notes:
             print(f"note: {n}")
     return 1 if args.strict and adv.warnings else 0
+
+
+def _chart(detail: dict[str, object], part: str) -> str:
+    """``, within T of CHART`` when the advice came from a convergence chart."""
+    tol, chart = detail.get(f"{part}_tolerance"), detail.get(f"{part}_chart")
+    if not isinstance(tol, float) or not isinstance(chart, str):
+        return ""
+    return f", within {tol:.0%}, {chart}"
 
 
 def _v(x: object) -> str:
