@@ -1,10 +1,13 @@
-"""Physical constants and the paper's reference numbers (SI units).
+"""Physical constants (SI units).
 
-Sources: CODATA 2018 for ε0; Pei, Wu & Adams (2015), Powder Technol. 285:110-122,
-Tables 1-5 (see docs/model.md).
+Sources: CODATA 2018 for ε0 (see docs/model.md). The paper's default values (Pei, Wu &
+Adams 2015, Table 3) live in the case schema only (:data:`tribodem.case.schema.SCHEMA`).
 """
 
-from tribodem.tribo_columns import dump_columns
+from tribodem.run_layout import DUMP_COLUMNS
+
+__all__ = ["DUMP_COLUMNS", "EPSILON_0", "GRAVITY"]  # and DEFAULT_DENSITY (__getattr__)
+# DUMP_COLUMNS is re-exported from its owner, tribodem.run_layout (the run directory's schema)
 
 EPSILON_0 = 8.8541878128e-12
 """Vacuum permittivity ε0 [F/m] (CODATA 2018)."""
@@ -12,22 +15,13 @@ EPSILON_0 = 8.8541878128e-12
 GRAVITY = 9.81
 """Standard gravity [m/s²], acting along -z in every deck."""
 
-DEFAULT_DENSITY = 1500.0
-"""Particle density of the paper [kg/m³] (Table 3)."""
 
-DUMP_COLUMNS = (
-    "id",
-    "mol",
-    "type",
-    "x",
-    "y",
-    "z",
-    "vx",
-    "vy",
-    "vz",
-    "radius",
-    *dump_columns(),
-)
-"""Columns of a run directory's ``post/dump.*.txt`` (the run-directory contract;
-``templates/drum.j2`` writes the same list). SI units; the ``f_tribo`` columns are
-named in :mod:`tribodem.tribo_columns` (charge [C], wall and pair collisions)."""
+def __getattr__(name: str) -> float:
+    """``DEFAULT_DENSITY`` [kg/m³]: the case schema's ``particles.density`` default, looked
+    up on use (the schema's package imports this module, so it cannot be imported here).
+    Prefer ``SCHEMA["particles"]["density"].default``."""
+    if name == "DEFAULT_DENSITY":
+        from tribodem.case.schema import SCHEMA
+
+        return float(SCHEMA["particles"]["density"].default)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -355,9 +355,11 @@ fi
 
 def point_status(run_dir: Path) -> str:
     """``analysed``, ``complete``, or the ``run.json`` status of a point (``missing`` if none)."""
+    from tribodem.run_layout import RunJsonError, load_run_json
+
     try:
-        status = str(json.loads((run_dir / "run.json").read_text()).get("status", "rendered"))
-    except (OSError, json.JSONDecodeError, UnicodeDecodeError):
+        status = str(load_run_json(run_dir).get("status", "rendered"))
+    except RunJsonError:
         return "missing"
     if (run_dir / "done.txt").is_file():
         status = "complete"

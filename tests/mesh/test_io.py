@@ -7,8 +7,7 @@ import pytest
 import trimesh
 
 from tribodem.errors import MeshError
-from tribodem.mesh.drum import write_ascii_stl
-from tribodem.mesh.io import load_mesh
+from tribodem.mesh.io import load_mesh, write_ascii_stl
 
 
 def _box(size=2e-4) -> trimesh.Trimesh:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from tribodem.mesh.io import write_ascii_stl
 from tribodem.tribo_columns import RENEWAL_FIELDS, f_tribo, global_column, global_size
 
 HEADER = """atom_style granular
@@ -62,14 +63,8 @@ def materials(youngs: tuple[float, float], restitution: float, friction: float) 
 
 
 def write_stl(path: Path, triangles: list[tuple[tuple[float, float, float], ...]]) -> None:
-    """ASCII STL (LIGGGHTS reads only ASCII); normals are recomputed by LIGGGHTS."""
-    lines = ["solid walls"]
-    for tri in triangles:
-        lines += ["facet normal 0 0 0", "outer loop"]
-        lines += [f"vertex {num(p[0])} {num(p[1])} {num(p[2])}" for p in tri]
-        lines += ["endloop", "endfacet"]
-    lines.append("endsolid walls")
-    path.write_text("\n".join(lines) + "\n", encoding="ascii")
+    """ASCII STL (LIGGGHTS reads only ASCII; :func:`tribodem.mesh.io.write_ascii_stl`)."""
+    write_ascii_stl(triangles, path, name="walls")
 
 
 def square_x(x: float, half: float) -> list[tuple[tuple[float, float, float], ...]]:

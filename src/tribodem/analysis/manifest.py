@@ -1,14 +1,14 @@
 """The ``run.json`` manifest of a run directory, as the analysis needs it.
 
-See the shared contract (run directory layout): ``dump_glob``, ``log``, ``timestep``
-[s], ``charge_start_step``, ``thermo_columns``, ``dump_columns`` and
-``particle_types`` (atom type -> ``area`` A_p [m²], ``mass`` [kg], ``nspheres`` ...).
-Analysis time is t = (step − charge_start_step) · timestep [s].
+The file is read by :func:`tribodem.run_layout.load_run_json` (the one reader; the keys:
+:class:`tribodem.run_layout.RunJson`); this module checks what the analysis needs:
+``dump_glob``, ``log``, ``timestep`` [s], ``charge_start_step``, ``thermo_columns``,
+``dump_columns`` and ``particle_types`` (atom type -> ``area`` A_p [m²], ``mass`` [kg],
+``nspheres`` ...). Analysis time is t = (step − charge_start_step) · timestep [s].
 """
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -17,18 +17,16 @@ from typing import Any
 import numpy as np
 
 from tribodem.errors import CaseError
-from tribodem.tribo_columns import dump_column_map, global_column
+from tribodem.run_layout import (
+    DEFAULT_DUMP_COLUMNS,
+    DEFAULT_THERMO_COLUMNS,
+    DUMP_GLOB,
+    LOG_NAME,
+    MANIFEST,
+    load_run_json,
+)
 
 __all__ = ["ParticleType", "RunManifest", "load_manifest"]
-
-DEFAULT_THERMO_COLUMNS = {
-    "time": "time",
-    "wall_charge": global_column("wall_charge"),
-    "particle_charge": global_column("particle_charge"),
-}
-"""Thermo columns of a ``run.json`` without ``thermo_columns`` (names: tribodem.tribo_columns)."""
-DEFAULT_DUMP_COLUMNS = dump_column_map()
-"""Dump columns of a ``run.json`` without ``dump_columns``."""
 
 
 @dataclass(frozen=True)
@@ -103,13 +101,10 @@ def load_manifest(run_dir: str | Path) -> RunManifest:
         If the file is missing, not JSON, or lacks a key the analysis needs.
     """
     run_dir = Path(run_dir)
-    path = run_dir / "run.json"
-    if not path.is_file():
-        raise CaseError(f"{path}: no run.json; point tribodem at a run directory")
-    try:
-        raw = json.loads(path.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:  # binary: not text either
-        raise CaseError(f"{path}: not valid JSON ({exc}); regenerate it") from None
+    path = run_dir / MANIFEST
+    raw: dict[str, Any] = dict(
+        load_run_json(run_dir, fix="point tribodem at a run directory, or render it again")
+    )
     where = str(path)
     timestep = float(_need(raw, "timestep", where, (int, float)))
     if "charge_start_step" not in raw:
@@ -144,8 +139,8 @@ def load_manifest(run_dir: str | Path) -> RunManifest:
         run_dir=run_dir,
         raw=raw,
         case_name=str(raw.get("case_name", run_dir.name)),
-        dump_glob=str(raw.get("dump_glob", "post/dump.*.txt")),
-        log=str(raw.get("log", "log.liggghts")),
+        dump_glob=str(raw.get("dump_glob", DUMP_GLOB)),
+        log=str(raw.get("log", LOG_NAME)),
         timestep=timestep,
         charge_start_step=int(charge_start),
         thermo_columns={**DEFAULT_THERMO_COLUMNS, **raw.get("thermo_columns", {})},

@@ -9,14 +9,22 @@ from __future__ import annotations
 
 import gzip as _gzip
 import io
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from tribodem.analysis.fit import charging_curve
-from tribodem.constants import DUMP_COLUMNS
+from tribodem.case.schema import SCHEMA
+from tribodem.run_layout import (
+    DEFAULT_THERMO_COLUMNS,
+    DUMP_COLUMNS,
+    LOG_NAME,
+    POST_DIR,
+    RunJson,
+    dump_file,
+    save_run_json,
+)
 from tribodem.tribo_columns import dump_column_map, global_column
 
 __all__ = ["DUMP_COLUMNS", "SyntheticRun", "format_frame", "write_synthetic_run"]
@@ -94,7 +102,7 @@ def write_synthetic_run(
     single_file: bool = False,
     timestep: float = 1e-5,
     charge_start_step: int = 5000,
-    drum_radius: float = 1.5e-3,
+    drum_radius: float = 0.5 * SCHEMA["drum"]["diameter"].default,
     settle_frames: int = 2,
     case_name: str = "synthetic",
     overshoots: int = 0,
@@ -131,8 +139,8 @@ def write_synthetic_run(
     deck`` does.
     """
     run_dir = Path(run_dir)
-    (run_dir / "post").mkdir(parents=True, exist_ok=True)
-    area, mass = 3.63e-7, 1.84e-11 * 1500.0
+    (run_dir / POST_DIR).mkdir(parents=True, exist_ok=True)
+    area, mass = 3.63e-7, 1.84e-11 * SCHEMA["particles"]["density"].default
     stride = max(1, round(t_end / max(n_frames - 1, 1) / timestep))
     steps = charge_start_step + stride * np.arange(n_frames)
     times = (steps - charge_start_step) * timestep
@@ -164,7 +172,7 @@ def write_synthetic_run(
     frames += [(int(s), charges[k].ravel()) for k, s in enumerate(steps)]
     suffix = ".gz" if compress else ""
     opener = _gzip.open if compress else open
-    big = opener(run_dir / f"post/dump.all.txt{suffix}", "wb") if single_file else None
+    big = opener(run_dir / POST_DIR / f"dump.all.txt{suffix}", "wb") if single_file else None
     try:
         for s, q in frames:
             data = base.copy()
@@ -174,13 +182,13 @@ def write_synthetic_run(
             if big is not None:
                 big.write(text)
             else:
-                with opener(run_dir / f"post/dump.{s}.txt{suffix}", "wb") as fh:
+                with opener(run_dir / f"{dump_file(s)}{suffix}", "wb") as fh:
                     fh.write(text)
     finally:
         if big is not None:
             big.close()
     log_steps, wall = _write_log(
-        run_dir / "log.liggghts",
+        run_dir / LOG_NAME,
         steps,
         charge_start_step,
         stride,
@@ -190,18 +198,15 @@ def write_synthetic_run(
         overshoots,
         resumed_at,
     )
-    manifest = {
+    drum, charge = SCHEMA["drum"], SCHEMA["charge"]
+    manifest: RunJson = {
         "case_name": case_name,
         "engine": "reference",
         "dump_glob": f"post/dump.*.txt{suffix}",
-        "log": "log.liggghts",
+        "log": LOG_NAME,
         "timestep": timestep,
         "charge_start_step": charge_start_step,
-        "thermo_columns": {
-            "time": "time",
-            "wall_charge": global_column("wall_charge"),
-            "particle_charge": global_column("particle_charge"),
-        },
+        "thermo_columns": {**DEFAULT_THERMO_COLUMNS, "overshoots": OVERSHOOT_COLUMN},
         "dump_columns": dump_column_map(),
         "particle_types": {
             "1": {
@@ -217,22 +222,20 @@ def write_synthetic_run(
                 "d_max": 4e-4,
                 "dv": 3.27e-4,
                 "a_sp": area / nspheres,
-                "work_function": 4.52,
+                "work_function": SCHEMA["particles"]["work_function"].default,
             }
         },
         "drum": {
             "diameter": 2 * drum_radius,
-            "length": 5e-3,
-            "triangles": 504,
-            "rpm": 30.0,
-            "work_function": 4.70,
+            **{k: drum[k].default for k in ("length", "triangles", "rpm", "work_function")},
         },
-        "charge": {"k_s": 0.02, "gap_wall": 130e-9, "gap_particle": 260e-9, "image_factor": 2.0},
+        "charge": {
+            k: charge[k].default for k in ("k_s", "gap_wall", "gap_particle", "image_factor")
+        },
+        "dump_steps": int(stride),
+        "thermo_steps": _thermo_stride(int(stride)),
     }
-    manifest["dump_steps"] = int(stride)
-    manifest["thermo_steps"] = _thermo_stride(int(stride))
-    manifest["thermo_columns"]["overshoots"] = OVERSHOOT_COLUMN  # type: ignore[index]
-    (run_dir / "run.json").write_text(json.dumps(manifest, indent=2))
+    save_run_json(run_dir, manifest)
     return SyntheticRun(run_dir, times, steps, sigma, charges, pos, area, mass, log_steps, wall)
 
 

@@ -11,26 +11,38 @@ replaces only the files the run wrote (the rule: :mod:`tribodem.deck.runfiles`).
 from __future__ import annotations
 
 import datetime as _dt
-import json
 import os
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 from tribodem import __version__
 from tribodem.case.resolve import ResolvedCase
 from tribodem.case.to_toml import case_to_toml
-from tribodem.deck.render import DECK_NAME, DRUM_STL, deck_context, render_deck
-from tribodem.deck.runfiles import (
-    GENERATED,
-    LOG_NAME,
-    MANIFEST,
-    publish_run,
-    run_dir_owned,
-    written_record,
-)
+from tribodem.deck.render import deck_context, render_deck
+from tribodem.deck.runfiles import GENERATED, publish_run, run_dir_owned, written_record
 from tribodem.deck.slurm import slurm_script
 from tribodem.errors import CaseError
-from tribodem.mesh.drum import write_ascii_stl
+from tribodem.mesh.io import write_ascii_stl
+from tribodem.run_layout import (
+    CASE_FILE,
+    DECK_NAME,
+    DRUM_STL,
+    DUMP_GLOB,
+    LOG_NAME,
+    MANIFEST,
+    PARTICLES_DIR,
+    POST_DIR,
+    RESTART_DIR,
+    SLURM_SCRIPT,
+    VTK_DIR,
+    RunJson,
+    load_run_json,
+    particle_stl,
+    save_run_json,
+    spheres_file,
+    update_run_json,
+)
 from tribodem.tribo_columns import dump_column_map, thermo_column_map
 
 __all__ = [
@@ -57,7 +69,7 @@ def _spheres_text(res_kind) -> str:
     return "\n".join(lines) + "\n"
 
 
-def manifest(res: ResolvedCase) -> dict[str, Any]:
+def manifest(res: ResolvedCase) -> RunJson:
     """The ``run.json`` content of a freshly rendered run (before any simulation)."""
     c = res.case
     ptypes = {}
@@ -81,7 +93,7 @@ def manifest(res: ResolvedCase) -> dict[str, Any]:
             "youngs_modulus": k.kind.youngs_modulus,
             "poisson_ratio": k.kind.poisson_ratio,
             "r_min": k.geometry.r_min,
-            "spheres_file": f"particles/{k.kind.name}.spheres",
+            "spheres_file": spheres_file(k.kind.name),
             "inertia": k.inertia.tolist(),
         }
     return {
@@ -94,7 +106,7 @@ def manifest(res: ResolvedCase) -> dict[str, Any]:
         "overrides": list(c.overrides),
         "description": c.description,
         "deck": DECK_NAME,
-        "dump_glob": "post/dump.*.txt",
+        "dump_glob": DUMP_GLOB,
         "log": LOG_NAME,
         "timestep": res.timestep,
         "rayleigh_time": res.rayleigh_time,
@@ -136,23 +148,15 @@ def manifest(res: ResolvedCase) -> dict[str, Any]:
     }
 
 
-def read_manifest(run_dir: str | Path) -> dict[str, Any]:
-    """``run_dir/run.json`` as a dict (CaseError if missing or not JSON)."""
-    path = Path(run_dir) / MANIFEST
-    if not path.is_file():
-        raise CaseError(
-            f"{run_dir}: no {MANIFEST}; render the run first with `tribodem deck CASE -o {run_dir}`"
-        )
-    try:
-        return json.loads(path.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:  # binary: not text either
-        raise CaseError(
-            f"{path}: not valid JSON ({exc}); tribodem cannot tell which files the run "
-            f"wrote: render the case into a new folder (`tribodem deck CASE -o NEW`)"
-        ) from None
+def read_manifest(run_dir: str | Path) -> RunJson:
+    """``run_dir/run.json`` (:func:`tribodem.run_layout.load_run_json`; CaseError if it is
+    missing, not JSON or has a field of the wrong type)."""
+    return load_run_json(
+        run_dir, fix=f"render the run first with `tribodem deck CASE -o {run_dir}`"
+    )
 
 
-def rerender_command(run_dir: str | Path, info: dict[str, Any] | None = None) -> str:
+def rerender_command(run_dir: str | Path, info: Mapping[str, Any] | None = None) -> str:
     """The ``tribodem deck ... --force`` command that renders ``run_dir`` again.
 
     It repeats the case file and the ``--set`` overrides of ``run.json``, and adds
@@ -168,6 +172,7 @@ def rerender_command(run_dir: str | Path, info: dict[str, Any] | None = None) ->
             info = read_manifest(run_dir)
         except CaseError:
             info = {}
+    assert info is not None
     overrides = [str(o) for o in info.get("overrides") or []]
     words = ["tribodem", "deck", str(info.get("source") or "CASE"), "-o", str(run_dir), "--force"]
     for o in overrides:
@@ -182,15 +187,11 @@ def rerender_command(run_dir: str | Path, info: dict[str, Any] | None = None) ->
     return " ".join(shlex.quote(w) for w in words)
 
 
-def update_manifest(run_dir: str | Path, **changes: Any) -> dict[str, Any]:
+def update_manifest(run_dir: str | Path, **changes: Any) -> RunJson:
     """Merge ``changes`` into ``run.json`` (written atomically); return the new content."""
-    data = read_manifest(run_dir)
-    data.update(changes)
-    path = Path(run_dir) / MANIFEST
-    tmp = path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(data, indent=2) + "\n")
-    tmp.replace(path)
-    return data
+    return update_run_json(
+        run_dir, fix=f"render the run first with `tribodem deck CASE -o {run_dir}`", **changes
+    )
 
 
 def check_run_dir(run_dir: str | Path, force: bool) -> list[str]:
@@ -209,28 +210,28 @@ def check_run_dir(run_dir: str | Path, force: bool) -> list[str]:
 def _render(res: ResolvedCase, out: Path, final: Path, nprocs: int) -> None:
     """Write every file of the run into the empty folder ``out``; ``final`` is where the
     run will live (named in ``job.slurm``); ``run.json`` last, with the files written."""
-    for sub in ("post", "restart", "particles"):
+    for sub in (POST_DIR, RESTART_DIR, PARTICLES_DIR):
         (out / sub).mkdir()
     if res.case.run.vtk:
-        (out / "post" / "vtk").mkdir()
+        (out / VTK_DIR).mkdir()
     spheres_files = []
     for k in res.kinds:
-        rel = f"particles/{k.kind.name}.spheres"
+        rel = spheres_file(k.kind.name)
         (out / rel).write_text(_spheres_text(k))
-        write_ascii_stl(k.geometry.mesh, out / "particles" / f"{k.kind.name}.stl", name=k.kind.name)
+        write_ascii_stl(k.geometry.mesh, out / particle_stl(k.kind.name), name=k.kind.name)
         spheres_files.append(rel)
     write_ascii_stl(res.drum_mesh.mesh, out / DRUM_STL)
-    (out / "case.toml").write_text(
+    (out / CASE_FILE).write_text(
         case_to_toml(
             res.case, header=f"tribodem {__version__}: resolved case (every key, defaults included)"
         )
     )
     (out / DECK_NAME).write_text(render_deck(deck_context(res, spheres_files, log_file=LOG_NAME)))
-    (out / "job.slurm").write_text(slurm_script(res, final.resolve(), nprocs=nprocs))
+    (out / SLURM_SCRIPT).write_text(slurm_script(res, final.resolve(), nprocs=nprocs))
     files = [p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()]
     data = manifest(res)
     data["written"] = written_record([*files, MANIFEST])
-    (out / MANIFEST).write_text(json.dumps(data, indent=2) + "\n")
+    save_run_json(out, data)
 
 
 def write_run_dir(

@@ -40,7 +40,6 @@ from __future__ import annotations
 
 import contextlib
 import glob
-import json
 import os
 import shutil
 import tempfile
@@ -50,6 +49,31 @@ from typing import Any
 
 from tribodem.errors import OutputError
 from tribodem.outpaths import check_output_dir
+from tribodem.run_layout import (
+    ANALYSIS_DIR,
+    ANALYSIS_FILES,
+    BED_COLUMNS,
+    BED_DUMP,
+    CASE_FILE,
+    CHARGE_START_FILE,
+    DECK_NAME,
+    DONE_FILE,
+    DRUM_STL,
+    DUMP_GLOB,
+    LOG_NAME,
+    MANIFEST,
+    PARTICLES_DIR,
+    PERIODIC_RESTART_GLOB,
+    POST_DIR,
+    RESTART_DIR,
+    SETTLED_RESTART,
+    SLURM_SCRIPT,
+    STDOUT_NAME,
+    VTK_DIR,
+    VTK_GLOB,
+    RunJsonError,
+    load_run_json,
+)
 
 __all__ = [
     "ANALYSIS_FILES",
@@ -65,47 +89,24 @@ __all__ = [
     "written_record",
 ]
 
-MANIFEST = "run.json"
-LOG_NAME = "log.liggghts"
-BED_DUMP = "post/bed.txt"
-"""The settled bed at the charge start, every value at 17 significant digits (full double
-precision): what ``tribodem run --engine reference`` takes over with ``start_from``."""
-BED_COLUMNS = ("id", "mol", "type", "x", "y", "z", "vx", "vy", "vz", "radius")
-"""Per-atom columns of :data:`BED_DUMP` (SI units)."""
-ANALYSIS_FILES = (
-    "timeseries.csv",
-    "polar_grid.csv",
-    "polar_maps.csv",
-    "radial_profile.csv",
-    "charge_by_index.csv",
-    "particle_charges.csv",
-    "fit.json",
-    "charge_maps.png",
-    "sphere_maps.png",
-    "charging.png",
-    "tau.png",
-    "primary_charge.png",
-    "radial_profile.png",
-)
-"""What ``tribodem analyse`` writes into ``RUN/analysis/``."""
 GENERATED = (
     f"{MANIFEST}.tmp",
     LOG_NAME,
-    "log.stdout",
-    "charge_start.txt",
-    "done.txt",
+    STDOUT_NAME,
+    CHARGE_START_FILE,
+    DONE_FILE,
     "slurm-*.out",
-    "post/dump.*.txt",
+    DUMP_GLOB,
     BED_DUMP,
-    "post/vtk/particles_*.vtk",
-    "restart/settled.restart",
-    "restart/tribodem.*.restart",
-    *(f"analysis/{name}" for name in ANALYSIS_FILES),
+    VTK_GLOB,
+    SETTLED_RESTART,
+    PERIODIC_RESTART_GLOB,
+    *(f"{ANALYSIS_DIR}/{name}" for name in ANALYSIS_FILES),
 )
 """Patterns of the files the steps after ``tribodem deck`` write into a run."""
-OWNED_DIRS = ("analysis", "particles", "post", "post/vtk", "restart")
+OWNED_DIRS = (ANALYSIS_DIR, PARTICLES_DIR, POST_DIR, VTK_DIR, RESTART_DIR)
 """Folders tribodem creates in a run (removed by ``--force`` only when left empty)."""
-_LEGACY_FILES = (MANIFEST, "case.toml", "in.tribodem", "drum.stl", "job.slurm")
+_LEGACY_FILES = (MANIFEST, CASE_FILE, DECK_NAME, DRUM_STL, SLURM_SCRIPT)
 _RENDER_PREFIX = ".tribodem-render-"
 _OLD_PREFIX = ".tribodem-old-"
 
@@ -159,15 +160,19 @@ def owned_files(run_dir: Path, info: dict[str, Any]) -> list[str]:
 
 
 def _tribodem_manifest(run_dir: Path, shown: str, option: str) -> dict[str, Any]:
-    path = run_dir / MANIFEST
     try:
-        info = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise OutputError(
-            f"{option} {shown}: {MANIFEST} is unreadable ({exc}), so tribodem cannot tell "
-            "which files the run wrote; choose another directory (or clear this one yourself)"
-        ) from None
-    if not isinstance(info, dict) or "tribodem_version" not in info:
+        info: dict[str, Any] = dict(load_run_json(run_dir))
+    except RunJsonError as exc:
+        if exc.reason == "object":
+            info = {}  # valid JSON but no object: not tribodem's (below)
+        else:
+            what = f"field {exc.field!r} {exc.problem}" if exc.field else exc.problem
+            raise OutputError(
+                f"{option} {shown}: {MANIFEST} is unreadable ({what}), so tribodem cannot "
+                "tell which files the run wrote; choose another directory (or clear this one "
+                "yourself)"
+            ) from None
+    if "tribodem_version" not in info:
         raise OutputError(
             f"{option} {shown}: its {MANIFEST} was not written by tribodem; tribodem only "
             "replaces a run it rendered: choose another directory"

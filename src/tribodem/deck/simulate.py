@@ -33,9 +33,9 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
-from tribodem.deck.render import DECK_NAME
-from tribodem.deck.rundir import LOG_NAME, read_manifest, rerender_command, update_manifest
+from tribodem.deck.rundir import read_manifest, rerender_command, update_manifest
 from tribodem.errors import EngineError
+from tribodem.run_layout import DECK_NAME, LOG_NAME, STDOUT_NAME
 
 __all__ = [
     "TERMINATE_WAIT",
@@ -55,7 +55,6 @@ _ROTATE_RE = re.compile(r"^tribodem: rotating from step (\d+) to (\d+)")
 _DONE_RE = re.compile(r"^tribodem: done at step (\d+)")
 _RESTART_RE = re.compile(r"^tribodem\.(\d+)\.restart$")
 _MPI_SIGNAL_RE = re.compile(r"exited on signal (\d+)")
-STDOUT_NAME = "log.stdout"
 FORCED_RESTART_GLOB = "restart_forced_liggghts_*.data"
 """Restart files LIGGGHTS 3.8's own SIGINT/SIGTERM handler writes into the working folder."""
 TERMINATE_WAIT = 10.0

@@ -9,8 +9,8 @@ from pathlib import Path
 
 from tribodem.case.resolve import ResolvedCase
 from tribodem.deck.cost import estimate_seconds
-from tribodem.deck.render import DECK_NAME
 from tribodem.errors import EngineError
+from tribodem.run_layout import DECK_NAME
 
 __all__ = ["slurm_script", "slurm_time"]
 

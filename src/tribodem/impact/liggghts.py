@@ -15,10 +15,11 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-from tribodem.deck.render import HARD_MODULUS, SOFT_MODULUS, num, render_deck
+from tribodem.deck.render import HARD_MODULUS, SOFT_MODULUS, render_deck
 from tribodem.engine import run_deck
 from tribodem.errors import EngineError
 from tribodem.impact.plan import ImpactPlan
+from tribodem.mesh.io import ascii_stl
 
 __all__ = [
     "IMPACT_DECK",
@@ -42,16 +43,10 @@ _IMPACT_RE = re.compile(r"^TRIBODEM_IMPACT((?:\s+\S+){7})\s*$", re.M)
 
 
 def plate_stl(half: float) -> str:
-    """ASCII STL of the square plate z = 0, |x|, |y| <= ``half`` [m], normal +z."""
-    v = [(-half, -half), (half, -half), (half, half), (-half, half)]
-    tris = [(v[0], v[1], v[2]), (v[0], v[2], v[3])]
-    lines = ["solid plate"]
-    for tri in tris:
-        lines += ["facet normal 0 0 1", "outer loop"]
-        lines += [f"vertex {num(x)} {num(y)} 0" for x, y in tri]
-        lines += ["endloop", "endfacet"]
-    lines.append("endsolid plate")
-    return "\n".join(lines) + "\n"
+    """ASCII STL of the square plate z = 0, |x|, |y| <= ``half`` [m], normal +z
+    (:func:`tribodem.mesh.io.ascii_stl`)."""
+    v = [(-half, -half, 0.0), (half, -half, 0.0), (half, half, 0.0), (-half, half, 0.0)]
+    return ascii_stl([(v[0], v[1], v[2]), (v[0], v[2], v[3])], name="plate")
 
 
 def impact_deck_context(plan: ImpactPlan) -> dict[str, Any]:

@@ -19,6 +19,7 @@ import math
 from dataclasses import dataclass, fields, replace
 from typing import Any
 
+from tribodem.case.schema import SCHEMA
 from tribodem.errors import CaseError
 from tribodem.physics import charge as charge_law
 from tribodem.physics import hertz
@@ -51,6 +52,7 @@ PLATE_HALF_DIAMETERS = 5.0
 SKIN_RADII = 0.5
 """Neighbour skin in sphere radii [-]."""
 
+_PARTICLE, _WALL, _CHARGE = SCHEMA["particles"], SCHEMA["drum"], SCHEMA["charge"]
 _STRING_FIELDS = ("stiffness_correction", "gain_cap")
 _OPTIONAL_FIELDS = ("a_sp", "youngs_real_particle", "youngs_real_wall")
 
@@ -59,25 +61,26 @@ _OPTIONAL_FIELDS = ("a_sp", "youngs_real_particle", "youngs_real_wall")
 class ImpactParameters:
     """Materials, charge law and numerics of the impact experiment (SI units).
 
-    Defaults are the paper's (Pei et al. 2015, Table 3). ``a_sp`` None means the whole
-    sphere surface π D². ``timestep_fraction`` is the timestep as a fraction of the
-    particle's Rayleigh time. ``stiffness_correction`` is ``none``, ``impact`` or
-    ``quasistatic`` (docs/fix_tribocharge.md); ``youngs_real_*`` None means the simulated
-    modulus. ``gain_cap`` is ``none`` or a number.
+    Defaults are the paper's (Pei et al. 2015, Table 3), from the case schema
+    (:data:`tribodem.case.schema.SCHEMA`: particles, drum as the plate, charge).
+    ``a_sp`` None means the whole sphere surface π D². ``timestep_fraction`` is the
+    timestep as a fraction of the particle's Rayleigh time. ``stiffness_correction`` is
+    ``none``, ``impact`` or ``quasistatic`` (docs/fix_tribocharge.md); ``youngs_real_*``
+    None means the simulated modulus. ``gain_cap`` is ``none`` or a number.
     """
 
-    youngs_particle: float = 8.7e9
-    poisson_particle: float = 0.3
-    density: float = 1500.0
-    youngs_wall: float = 2.1e11
-    poisson_wall: float = 0.3
-    friction: float = 0.5
-    k_s: float = 0.02
-    work_function_particle: float = 4.52
-    work_function_wall: float = 4.70
-    gap_wall: float = 130e-9
-    gap_particle: float = 260e-9
-    image_factor: float = 2.0
+    youngs_particle: float = _PARTICLE["youngs_modulus"].default
+    poisson_particle: float = _PARTICLE["poisson_ratio"].default
+    density: float = _PARTICLE["density"].default
+    youngs_wall: float = _WALL["youngs_modulus"].default
+    poisson_wall: float = _WALL["poisson_ratio"].default
+    friction: float = _WALL["friction"].default
+    k_s: float = _CHARGE["k_s"].default
+    work_function_particle: float = _PARTICLE["work_function"].default
+    work_function_wall: float = _WALL["work_function"].default
+    gap_wall: float = _CHARGE["gap_wall"].default
+    gap_particle: float = _CHARGE["gap_particle"].default
+    image_factor: float = _CHARGE["image_factor"].default
     a_sp: float | None = None
     timestep_fraction: float = 0.02
     stiffness_correction: charge_law.CorrectionMode = "none"

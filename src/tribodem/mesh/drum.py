@@ -1,4 +1,5 @@
-"""The rotating drum: a closed polygonal cylinder about the x axis, as ASCII STL.
+"""The rotating drum: a closed polygonal cylinder about the x axis (written as ASCII STL by
+:func:`tribodem.mesh.io.write_ascii_stl`).
 
 The side is ``segments`` × ``rings`` quads split into two triangles each and
 each end cap is a fan of ``segments`` triangles around its centre, so a drum
@@ -10,12 +11,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import trimesh
 
 from tribodem.errors import MeshError
+from tribodem.mesh.io import write_ascii_stl  # the one STL writer, re-exported for callers
 
 __all__ = ["DrumMesh", "drum_layouts", "make_drum", "write_ascii_stl"]
 
@@ -74,7 +75,7 @@ def _possible_near(triangles: int) -> str:
 
 
 def make_drum(
-    diameter: float, length: float, triangles: int = 504, segments: int | None = None
+    diameter: float, length: float, triangles: int, segments: int | None = None
 ) -> DrumMesh:
     """Build the drum mesh.
 
@@ -136,19 +137,3 @@ def make_drum(
         max_radial_gap=r * (1.0 - math.cos(math.pi / n)),
         area_deficit=1.0 - poly_area / (math.pi * r * r),
     )
-
-
-def write_ascii_stl(mesh: trimesh.Trimesh, path: str | Path, name: str = "drum") -> None:
-    """Write ``mesh`` as ASCII STL (the only STL Debian's LIGGGHTS reads), full precision."""
-    tri = mesh.triangles
-    normals = mesh.face_normals
-    lines = [f"solid {name}"]
-    for nrm, (p, q, s) in zip(normals, tri, strict=True):
-        lines.append(f"  facet normal {nrm[0]:.17g} {nrm[1]:.17g} {nrm[2]:.17g}")
-        lines.append("    outer loop")
-        for v in (p, q, s):
-            lines.append(f"      vertex {v[0]:.17g} {v[1]:.17g} {v[2]:.17g}")
-        lines.append("    endloop")
-        lines.append("  endfacet")
-    lines.append(f"endsolid {name}")
-    Path(path).write_text("\n".join(lines) + "\n")

@@ -1,21 +1,25 @@
-"""Reading particle meshes (STL ASCII/binary, OBJ, PLY) with validation.
+"""Reading particle meshes (STL ASCII/binary, OBJ, PLY) with validation; writing ASCII STL.
 
 Every problem a user can fix raises :class:`~tribodem.errors.MeshError` with
 one line naming the file, what is wrong and what to do; repairs that cannot
 change the shape (an inside-out mesh) are made with a warning.
+
+:func:`write_ascii_stl` (text: :func:`ascii_stl`) is the package's one STL writer: the
+drum, the particle polyhedra of a run, the impact plate and the test scenes' walls.
 """
 
 from __future__ import annotations
 
 import warnings
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import trimesh
 
 from tribodem.errors import MeshError
 
-__all__ = ["SIZE_RANGE", "load_mesh", "validate_mesh"]
+__all__ = ["SIZE_RANGE", "ascii_stl", "load_mesh", "validate_mesh", "write_ascii_stl"]
 
 SUPPORTED = (".stl", ".obj", ".ply")
 
@@ -147,3 +151,47 @@ def validate_mesh(
                 stacklevel=2,
             )
     return mesh
+
+
+def _unit_normals(tri: np.ndarray) -> np.ndarray:
+    """Unit normals n = (b − a) × (c − a) / |…| of triangles (n, 3, 3); 0 for a degenerate one."""
+    n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    length = np.linalg.norm(n, axis=1, keepdims=True)
+    return np.divide(n, length, out=np.zeros_like(n), where=length > 0)
+
+
+def ascii_stl(triangles: Any, name: str = "mesh", normals: Any = None) -> str:
+    """ASCII STL text of ``triangles`` ((n, 3, 3) vertices [m]), every number at 17
+    significant digits (the doubles exactly).
+
+    ``normals`` (n, 3) are the facet normals written; None: the unit normals of the
+    vertex order (right-hand rule; ``0 0 0`` for a degenerate triangle). LIGGGHTS
+    recomputes normals from the vertices either way.
+    """
+    tri = np.asarray(triangles, dtype=np.float64).reshape(-1, 3, 3)
+    if not np.isfinite(tri).all():
+        raise MeshError(f"STL {name}: a vertex is NaN or infinite; fix the geometry that made it")
+    nrm = _unit_normals(tri) if normals is None else np.asarray(normals, dtype=np.float64)
+    lines = [f"solid {name}"]
+    for n, (p, q, s) in zip(nrm, tri, strict=True):
+        lines.append(f"  facet normal {n[0]:.17g} {n[1]:.17g} {n[2]:.17g}")
+        lines.append("    outer loop")
+        for v in (p, q, s):
+            lines.append(f"      vertex {v[0]:.17g} {v[1]:.17g} {v[2]:.17g}")
+        lines.append("    endloop")
+        lines.append("  endfacet")
+    lines.append(f"endsolid {name}")
+    return "\n".join(lines) + "\n"
+
+
+def write_ascii_stl(mesh: trimesh.Trimesh | Any, path: str | Path, name: str = "drum") -> None:
+    """Write ``mesh`` as ASCII STL (the only STL Debian's LIGGGHTS reads), full precision.
+
+    ``mesh`` is a :class:`trimesh.Trimesh` (its ``face_normals`` are written) or
+    triangles (n, 3, 3) [m] (normals from the vertex order); see :func:`ascii_stl`.
+    """
+    if isinstance(mesh, trimesh.Trimesh):
+        text = ascii_stl(mesh.triangles, name, mesh.face_normals)
+    else:
+        text = ascii_stl(mesh, name)
+    Path(path).write_text(text, encoding="utf-8")

@@ -14,8 +14,8 @@ from typing import TextIO
 
 import numpy as np
 
-from tribodem.constants import DUMP_COLUMNS
 from tribodem.refdem.engine import Simulation
+from tribodem.run_layout import DUMP_COLUMNS
 
 __all__ = ["DUMP_COLUMNS", "ThermoLog", "write_dump"]
 

@@ -36,6 +36,18 @@ from tribodem.errors import CaseError
 from tribodem.refdem.case_scene import scene_from_case, scene_from_dump
 from tribodem.refdem.engine import Simulation
 from tribodem.refdem.output import ThermoLog, write_dump
+from tribodem.run_layout import (
+    BED_DUMP,
+    CASE_FILE,
+    CHARGE_START_FILE,
+    DONE_FILE,
+    DUMP_GLOB,
+    LOG_NAME,
+    POST_DIR,
+    dump_file,
+    load_run_json,
+    update_run_json,
+)
 from tribodem.tribo_columns import (
     GLOBAL_INDEX,
     drum_thermo_fields,
@@ -81,10 +93,8 @@ def _first_rotation_frame(run: Path):
     """The frame of another run at its charge start (its settled bed): its full-precision
     ``post/bed.txt`` when it has one, else its charge-start dump (10 digits)."""
     from tribodem.analysis.dump import iter_dump_frames, sorted_dump_paths
-    from tribodem.deck.rundir import read_manifest
-    from tribodem.deck.runfiles import BED_DUMP
 
-    man = read_manifest(run)
+    man = load_run_json(run, fix="pass --start-from a run directory tribodem rendered")
     if "charge_start_step" not in man:
         raise CaseError(
             f"--start-from {run}: run.json has no charge_start_step; the run has not settled yet"
@@ -95,7 +105,7 @@ def _first_rotation_frame(run: Path):
         frame = next(iter_dump_frames([bed]), None)
         if frame is not None and frame.step == start:
             return frame
-    for frame in iter_dump_frames(sorted_dump_paths(run.glob(man["dump_glob"]))):
+    for frame in iter_dump_frames(sorted_dump_paths(run.glob(man.get("dump_glob", DUMP_GLOB)))):
         if frame.step == start:
             return frame
     raise CaseError(f"--start-from {run}: no dump at its charge start step {start}")
@@ -121,10 +131,9 @@ def simulate_reference(
     """
     from tribodem.case import load_case, resolve_case
     from tribodem.deck.render import BOX_MARGIN
-    from tribodem.deck.rundir import LOG_NAME, update_manifest
 
     run_dir = Path(run_dir)
-    case_file = run_dir / "case.toml"
+    case_file = run_dir / CASE_FILE
     if not case_file.is_file():
         raise CaseError(
             f"{run_dir}: no case.toml; render the run first with `tribodem deck CASE -o {run_dir}`"
@@ -141,8 +150,8 @@ def simulate_reference(
     margin = BOX_MARGIN * c.drum.diameter
     hx, hr = 0.5 * c.drum.length + margin, c.drum.radius + margin
     box = np.array([[-hx, hx], [-hr, hr], [-hr, hr]])
-    update_manifest(run_dir, engine="reference", status="running", nprocs=1)
-    (run_dir / "post").mkdir(exist_ok=True)
+    update_run_json(run_dir, engine="reference", status="running", nprocs=1)
+    (run_dir / POST_DIR).mkdir(exist_ok=True)
     thermo, check = res.thermo_steps, res.settle_check_steps
     wall0 = time.monotonic()
     last_report = wall0
@@ -179,8 +188,8 @@ def simulate_reference(
         log.end(time.monotonic() - t_phase, sim.step_count, sim.nspheres)
 
         start = sim.step_count
-        (run_dir / "charge_start.txt").write_text(f"{start}\n")
-        update_manifest(run_dir, charge_start_step=start)
+        (run_dir / CHARGE_START_FILE).write_text(f"{start}\n")
+        update_run_json(run_dir, charge_start_step=start)
         log.line(f"tribodem: settled; charge starts at step {start}")
         sim.set_wall_rotation(c.drum.omega)
         sim.start_charging()
@@ -189,7 +198,7 @@ def simulate_reference(
         renewal = sim.tracker is not None and sim.tracker.renewal > 0.0
         log.begin(log_header(drum_thermo_keywords(renewal)), start)  # the deck's columns
         log.row(_thermo_row(sim, True, start))
-        write_dump(sim, run_dir / "post" / f"dump.{start}.txt", box)
+        write_dump(sim, run_dir / dump_file(start), box)
         t_phase = time.monotonic()
         cpu_phase = time.process_time()
         dump = res.dump_steps
@@ -201,7 +210,7 @@ def simulate_reference(
             if s % thermo == 0 or s == end:
                 log.row(_thermo_row(sim, True, start))
             if s % dump == 0 or s == end:
-                write_dump(sim, run_dir / "post" / f"dump.{s}.txt", box)
+                write_dump(sim, run_dir / dump_file(s), box)
             if report and time.monotonic() - last_report > report_every:
                 frac = (s - start) / max(1, end - start)
                 rate = (s - start) / max(1e-9, time.monotonic() - t_phase)
@@ -214,10 +223,10 @@ def simulate_reference(
         rot_cpu = time.process_time() - cpu_phase
         log.end(rot_time, sim.step_count, sim.nspheres)
         log.line(f"tribodem: done at step {end}")
-    (run_dir / "done.txt").write_text(f"{end}\n")
+    (run_dir / DONE_FILE).write_text(f"{end}\n")
     wall = time.monotonic() - wall0
     rate = sim.nspheres * (end - start) / rot_time if rot_time > 0 else float("nan")
-    update_manifest(
+    update_run_json(
         run_dir,
         status="done",
         end_step=end,

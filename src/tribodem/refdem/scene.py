@@ -16,6 +16,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from tribodem.case.schema import SCHEMA
 from tribodem.errors import EngineError
 from tribodem.refdem.rigid import quat_from_matrix, quat_multiply
 
@@ -132,11 +133,11 @@ class ChargeModel:
 
     k_s: float
     """Charge transfer coefficient [C m⁻² V⁻¹]."""
-    gap_wall: float = 130e-9
-    """Cut-off gap z sphere-wall [m]."""
-    gap_particle: float = 260e-9
-    """Cut-off gap z sphere-sphere [m]."""
-    image_factor: float = 2.0
+    gap_wall: float = SCHEMA["charge"]["gap_wall"].default
+    """Cut-off gap z sphere-wall [m] (default: the case schema's)."""
+    gap_particle: float = SCHEMA["charge"]["gap_particle"].default
+    """Cut-off gap z sphere-sphere [m] (default: the case schema's)."""
+    image_factor: float = SCHEMA["charge"]["image_factor"].default
     """ξ for sphere-wall transfers [-]."""
     gain_cap: float = 0.0
     """Largest gain applied (a transfer with g > cap is scaled by cap/g); 0: none."""
