@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from tribodem.mesh.io import write_ascii_stl
 from tribodem.refdem import BodyTemplate, ChargeModel, Material, Scene, WallMesh
 
 HEADER = """atom_style granular
@@ -184,13 +185,7 @@ def carried_dumbbell(
 
 
 def _stl(path: Path, tris: np.ndarray) -> None:
-    lines = ["solid walls"]
-    for t in tris:
-        lines += ["facet normal 0 0 0", "outer loop"]
-        lines += [f"vertex {num(p[0])} {num(p[1])} {num(p[2])}" for p in t]
-        lines += ["endloop", "endfacet"]
-    lines.append("endsolid walls")
-    path.write_text("\n".join(lines) + "\n", encoding="ascii")
+    write_ascii_stl(np.asarray(tris), path, name="walls")
 
 
 def write_deck(setup: Setup, workdir: Path) -> Path:

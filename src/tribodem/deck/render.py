@@ -17,9 +17,16 @@ import numpy as np
 
 from tribodem import __version__
 from tribodem.case.resolve import ResolvedCase
-from tribodem.constants import DUMP_COLUMNS, GRAVITY
-from tribodem.deck.runfiles import BED_COLUMNS, BED_DUMP
+from tribodem.constants import GRAVITY
 from tribodem.resources import templates_dir
+from tribodem.run_layout import (
+    BED_COLUMNS,
+    BED_DUMP,
+    DECK_NAME,
+    DRUM_STL,
+    DUMP_COLUMNS,
+    LOG_NAME,
+)
 from tribodem.spheretree.export import inertia6
 from tribodem.tribo_columns import drum_thermo_keywords
 
@@ -27,10 +34,6 @@ __all__ = ["DECK_NAME", "TEMPLATE_DIR", "deck_context", "num", "prime_seeds", "r
 
 TEMPLATE_DIR = templates_dir()
 """Deck templates shipped in the package (the top-level ``templates/``)."""
-DECK_NAME = "in.tribodem"
-"""File name of the rendered deck in a run directory."""
-DRUM_STL = "drum.stl"
-"""File name of the drum wall mesh in a run directory."""
 NTRY = 100000
 """Monte-Carlo samples of ``particletemplate/multisphere`` (bounding volume only: mass and
 inertia are given)."""
@@ -85,7 +88,7 @@ def _pair_matrix(values: Sequence[float], wall: float) -> list[float]:
 
 
 def deck_context(
-    res: ResolvedCase, spheres_files: Sequence[str], log_file: str = "log.liggghts"
+    res: ResolvedCase, spheres_files: Sequence[str], log_file: str = LOG_NAME
 ) -> dict[str, Any]:
     """Every value ``templates/drum.j2`` substitutes, computed from ``res`` (SI units)."""
     c, drum = res.case, res.case.drum
