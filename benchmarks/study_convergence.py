@@ -373,6 +373,17 @@ def plot(chart: str, series: list[dict[str, Any]], out: Path, command: str) -> N
                 if p.get(f"judgement_{fit}") == "off":
                     mark_off(axs[0], p[vary] * (1.06 if fit == "full" else 1.0), p[f"k_c_{fit}"])
                     mark_off(axs[1], p[vary] * (1.06 if fit == "full" else 1.0), p[f"ratio_{fit}"])
+        v = s["verdict"]
+        ref_q = next((p["ratio_common"] for p in s["points"] if p[vary] == v["reference"]), None)
+        if ref_q:
+            tol = v["tolerance"]
+            axs[1].axhspan(
+                ref_q * (1 - tol),
+                ref_q * (1 + tol),
+                color=colour,
+                alpha=0.12,
+                label=f"±{tol:.0%} of {v['reference']:g} (first {s['span']:.3g} s)",
+            )
         for p in s["points"]:
             if p["beds"] < 3:
                 axs[0].annotate(
@@ -383,7 +394,6 @@ def plot(chart: str, series: list[dict[str, Any]], out: Path, command: str) -> N
                     fontsize=7,
                     color=colour,
                 )
-    axs[1].axhspan(1 - KC_TOLERANCE, 1 + KC_TOLERANCE, color="0.9", label="±5 %")
     axs[1].axhline(1.0, color="0.5", lw=0.8)
     xlabel = "stiffness scale E_DEM / E" if chart == "stiffness" else "spheres per particle N"
     ref = "softest scale" if chart == "stiffness" else "smallest N"
