@@ -20,11 +20,15 @@ mean ± sem over the seeds both share (the ratio of the means when none is share
 
 Judgement (the rule of ``tribodem advise``, :func:`tribodem.advise.judge_chart` on the
 paired ratios): the tolerance is 5 % (:data:`tribodem.advise.KC_TOLERANCE`) or twice the
-relative bed scatter of the reference when that is larger (issue 14: "within 5 % (or 2 ×
-the measured scatter)"); a value fails when it or any more expensive one leaves the
-tolerance of the most expensive value (stiffest scale, largest N). Over the common span,
-and again over each run's own span (``full``) among the values run as long as the
-reference. Failures are marked ✗ on the plots.
+measured scatter when that is larger (issue 14: "within 5 % (or 2 × the measured
+scatter)"); a value fails when it or any more expensive one leaves the tolerance of the
+most expensive value (stiffest scale, largest N). The scatter (``--scatter``) is by
+default that of the paired comparison, the largest relative sem of the paired ratios of
+the series (:func:`paired_scatter`; the beds' own scatter cancels in a ratio of the same
+bed); ``--scatter beds`` takes the relative bed standard deviation of the reference
+instead (a 17 % bed scatter then accepts a 34 % shift). Over the common span, and again
+over each run's own span (``full``) among the values run as long as the reference.
+Failures are marked ✗ on the plots.
 
 Writes ``OUT/convergence_{stiffness,spheres}.{csv,json,png}`` and
 ``OUT/convergence_runs.csv`` (one row per run).
@@ -258,7 +262,21 @@ def paired_ratio(
     return ratio, abs(ratio) * rel, 0
 
 
-def summarise(chart: str, name: str, runs: list[dict[str, Any]]) -> dict[str, Any]:
+def paired_scatter(points: list[dict[str, Any]], fit: str) -> float | None:
+    """The largest relative sem of the paired ratios ``ratio_<fit>`` of a series (values
+    with ≥ 2 shared seeds, the reference itself left out: its ratio is 1 exactly); None
+    when there is none."""
+    rel = [
+        p[f"ratio_{fit}_sem"] / abs(p[f"ratio_{fit}"])
+        for p in points[1:]
+        if finite(p.get(f"ratio_{fit}_sem")) and p.get(f"ratio_{fit}")
+    ]
+    return max(rel) if rel else None
+
+
+def summarise(
+    chart: str, name: str, runs: list[dict[str, Any]], scatter: str = "paired"
+) -> dict[str, Any]:
     """Per value of the varied key: mean, scatter, beds, paired ratio and the judgement."""
     vary, key, held = CHARTS[chart]
     by: dict[float, list[dict[str, Any]]] = {}
@@ -299,7 +317,11 @@ def summarise(chart: str, name: str, runs: list[dict[str, Any]]) -> dict[str, An
         points.append(row)
     verdicts = {}
     for fit in ("common", "full"):
-        tol = effective_tolerance(KC_TOLERANCE, points[0][f"k_c_{fit}_rel_sd"])
+        beds = points[0][f"k_c_{fit}_rel_sd"]
+        spread = paired_scatter(points, fit) if scatter == "paired" else beds
+        if spread is None:  # no value shares two seeds with the reference: the beds' scatter
+            spread = beds
+        tol = effective_tolerance(KC_TOLERANCE, spread)
         pts = [
             {key: p[vary], "k_c": p[f"ratio_{fit}"]}
             for p in points
@@ -315,7 +337,7 @@ def summarise(chart: str, name: str, runs: list[dict[str, Any]]) -> dict[str, An
                 continue
             p[f"deviation_{fit}"] = q / ref_q - 1
             p[f"judgement_{fit}"] = "off" if p[vary] in v["off"] else "ok"
-        verdicts[fit] = {**v, "within_5pct": strict}
+        verdicts[fit] = {**v, "scatter": spread, "within_5pct": strict}
     return {
         "name": name,
         "scene": first["scene"],
@@ -327,15 +349,19 @@ def summarise(chart: str, name: str, runs: list[dict[str, Any]]) -> dict[str, An
         "rolling_renewal": first.get("rolling_renewal"),
         "span": first.get("common_span"),
         "reference": values[0],
-        "scatter": points[0]["k_c_common_rel_sd"],
-        "scatter_full": points[0]["k_c_full_rel_sd"],
+        "scatter": verdicts["common"]["scatter"],
+        "scatter_kind": scatter,
+        "bed_scatter": points[0]["k_c_common_rel_sd"],
+        "bed_scatter_full": points[0]["k_c_full_rel_sd"],
         "verdict": verdicts["common"],
         "verdict_full": verdicts["full"],
         "points": points,
     }
 
 
-def plot(chart: str, series: list[dict[str, Any]], out: Path, command: str) -> None:
+def plot(
+    chart: str, series: list[dict[str, Any]], out: Path, command: str, scatter: str = "paired"
+) -> None:
     """k_c (bed mean, error bars = bed sd) and the paired ratio against the varied key:
     common-span fits solid, each run's own span dashed; ✗ where the judgement fails."""
     vary, _, _ = CHARTS[chart]
@@ -397,6 +423,9 @@ def plot(chart: str, series: list[dict[str, Any]], out: Path, command: str) -> N
     axs[1].axhline(1.0, color="0.5", lw=0.8)
     xlabel = "stiffness scale E_DEM / E" if chart == "stiffness" else "spheres per particle N"
     ref = "softest scale" if chart == "stiffness" else "smallest N"
+    scatter_text = (
+        "largest sem of the paired ratios" if scatter == "paired" else f"bed scatter of the {ref}"
+    )
     axs[0].set(
         xscale="log", xlabel=xlabel, ylabel="k_c [1/s], σ_∞ fixed", title="k_c (bed mean ± sd)"
     )
@@ -415,7 +444,7 @@ def plot(chart: str, series: list[dict[str, Any]], out: Path, command: str) -> N
         fig,
         out,
         f"k_c against {'the stiffness scale' if chart == 'stiffness' else 'N'} "
-        f"(issue 14); tolerance max(5 %, 2 × bed scatter of the {ref}); "
+        f"(issue 14); tolerance max(5 %, 2 × {scatter_text}); "
         f"{machine_note().get('cpu')}",
         footnote=f"made by: {command}",
     )
@@ -428,6 +457,7 @@ def write(
     out: Path,
     command: str,
     pending: list[str],
+    scatter: str = "paired",
 ) -> None:
     """``OUT/convergence_<chart>.{csv,json,png}``."""
     rows = [p for s in series for p in s["points"]]
@@ -436,8 +466,13 @@ def write(
         "chart": chart,
         "command": command,
         "k_c": "k_c with sigma_inf fixed at the analytic value [1/s] (tribodem analyse)",
-        "tolerance_rule": "max(KC_TOLERANCE, 2 x relative bed sd of the reference); "
-        "tribodem.advise.judge_chart on the paired ratios",
+        "tolerance_rule": "max(KC_TOLERANCE, 2 x scatter); scatter "
+        + (
+            "= largest relative sem of the paired ratios of the series"
+            if scatter == "paired"
+            else "= relative bed sd of the reference"
+        )
+        + "; tribodem.advise.judge_chart on the paired ratios",
         "k_c_tolerance": KC_TOLERANCE,
         "series": series,
         "runs_not_analysed": pending,
@@ -445,7 +480,7 @@ def write(
     }
     (out / f"convergence_{chart}.json").write_text(json.dumps(doc, indent=1, default=str) + "\n")
     if series:
-        plot(chart, series, out / f"convergence_{chart}.png", command)
+        plot(chart, series, out / f"convergence_{chart}.png", command, scatter)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -457,6 +492,13 @@ def main(argv: list[str] | None = None) -> int:
         type=float,
         default=None,
         help="common refit span [s] (default: the shortest run span of each chart)",
+    )
+    p.add_argument(
+        "--scatter",
+        choices=["paired", "beds"],
+        default="paired",
+        help="scatter of the tolerance max(5 %%, 2 × scatter): the largest relative sem of "
+        "the paired ratios (default) or the relative bed sd of the reference",
     )
     a = p.parse_args(argv)
     command = "python benchmarks/study_convergence.py " + shlex.join(
@@ -475,8 +517,8 @@ def main(argv: list[str] | None = None) -> int:
         groups = series_of(runs, chart)
         members = [r for rs in groups.values() for r in rs]
         span = add_common(members, a.span)
-        series = [summarise(chart, name, rs) for name, rs in sorted(groups.items())]
-        write(chart, series, runs, a.out, command, pending)
+        series = [summarise(chart, name, rs, a.scatter) for name, rs in sorted(groups.items())]
+        write(chart, series, runs, a.out, command, pending, a.scatter)
         for s in series:
             v = s["verdict"]
             print(

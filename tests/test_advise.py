@@ -372,7 +372,7 @@ def test_fresh_area_tolerance_widens_to_twice_the_chart_scatter():
     adv = advise(_case(law="fresh_area"), _convergence(scatter=0.04))
     assert adv.detail["stiffness_tolerance"] == pytest.approx(0.08, rel=1e-12, abs=0)
     assert (adv.nspheres, adv.stiffness_scale) == (8, 1e-4)
-    assert any("bed scatter" in n for n in adv.notes)
+    assert any("measured scatter" in n for n in adv.notes)
 
 
 def test_fresh_area_missing_and_unconverged_charts_are_said():

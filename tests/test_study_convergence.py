@@ -18,6 +18,7 @@ import pytest
 
 BENCH = Path(__file__).resolve().parents[1] / "benchmarks"
 SIGMA_INF = 6.13e-6  # C/m², the analytic σ_∞ of the quick scene
+KC_TOL = 0.05  # tribodem.advise.KC_TOLERANCE
 
 
 @pytest.fixture(scope="module")
@@ -113,7 +114,10 @@ def test_stiffness_chart_means_ratios_and_judgement(charts):
     ref = [1.00, 1.02, 0.98]
     assert pts[1e-4]["k_c_common"] == pytest.approx(1.0, rel=1e-6, abs=0)
     assert pts[1e-4]["k_c_common_sd"] == pytest.approx(statistics.stdev(ref), rel=1e-5, abs=0)
-    assert series["scatter"] == pytest.approx(0.02, rel=1e-5, abs=0)
+    assert series["bed_scatter"] == pytest.approx(0.02, rel=1e-5, abs=0)
+    # the scatter of the tolerance: the largest relative sem of the paired ratios
+    sems = [pts[s]["ratio_common_sem"] / pts[s]["ratio_common"] for s in (1e-3, 1e-2)]
+    assert series["scatter"] == pytest.approx(max(sems), rel=1e-9, abs=0)
     # the full fits are fit.json's (1.01 k), over 1 s
     assert pts[1e-3]["k_c_full"] == pytest.approx(1.01 * 1.01, rel=1e-12, abs=0)
     q = [1.01 / 1.00, 1.03 / 1.02, 0.99 / 0.98]
@@ -183,3 +187,37 @@ def test_summary_puts_the_charts_into_the_advise_table(charts, study):
     assert (adv.nspheres, adv.stiffness_scale) == (8, 1e-2)
     assert any("particles.spheres = 4" in w for w in adv.warnings)
     assert any("run.stiffness_scale = 0.0001" in w for w in adv.warnings)
+
+
+def _rec(scale, seed, k):
+    return {
+        "scene": "quick",
+        "law": "collision",
+        "stiffness_scale": scale,
+        "nspheres": 8,
+        "seed": seed,
+        "duration": 1.0,
+        "common_span": 1.0,
+        "k_c_common": k,
+        "k_c_fixed": k,
+        "wall_time": 100.0,
+    }
+
+
+def test_paired_scatter_resolves_a_shift_the_bed_scatter_hides(study):
+    # beds scatter by ~14 % but each bed moves by +27-29 % from 1e-4 to 1e-3: paired, the
+    # shift is resolved (sem 0.6 %) and fails 5 %; against 2 × the bed sd (28 %) it would pass
+    soft = {1: 0.37, 2: 0.42, 3: 0.32}
+    move = {1: 1.27, 2: 1.28, 3: 1.29}
+    runs = [_rec(1e-4, s, k) for s, k in soft.items()]
+    runs += [_rec(1e-3, s, k * move[s]) for s, k in soft.items()]
+    paired = study.summarise("stiffness", "x", runs)
+    q = statistics.fmean(move.values())
+    sem = statistics.stdev(move.values()) / math.sqrt(3)
+    assert paired["scatter"] == pytest.approx(sem / q, rel=1e-9, abs=0)
+    assert paired["verdict"]["tolerance"] == KC_TOL
+    assert paired["verdict"]["off"] == [1e-4] and paired["verdict"]["pick"] == 1e-3
+    beds = study.summarise("stiffness", "x", runs, scatter="beds")
+    rel_sd = statistics.stdev(soft.values()) / statistics.fmean(soft.values())
+    assert beds["verdict"]["tolerance"] == pytest.approx(2 * rel_sd, rel=1e-9, abs=0)
+    assert beds["verdict"]["converged"] is True

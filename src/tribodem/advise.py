@@ -22,7 +22,7 @@ series' cheap reference (softest scale, smallest N):
 
 ```
  "convergence": {"fresh_area": {
-     "stiffness": [{"scene": "quick", "sphere_shape": false, "scatter": 0.17, "span": 0.2,
+     "stiffness": [{"scene": "quick", "sphere_shape": false, "scatter": 0.03, "span": 0.2,
                     "points": [{"scale": 1e-4, "k_c": ..., "ratio": 1.0, "beds": 3,
                                 "status": "ok"}, ...]}],
      "spheres":   [{"scene": "quick", ..., "points": [{"n": 4, "ratio": ...}, ...]}]},
@@ -43,10 +43,11 @@ from chance (:func:`effective_tolerance`):
 - **charge law fresh_area** (``[charge] law``): N and the stiffness scale come from the
   fresh-area convergence charts instead (the series of the case's kind: spheres or
   multi-sphere particles), by the same two rules applied to the paired ratios, with the
-  tolerance widened to twice the series' own bed scatter (``scatter``, the relative
-  standard deviation of k_c over the beds of its reference point). A missing chart gives
-  no advice and a note; a chart with no cheaper point within the tolerance is noted as not
-  converged. The timestep advice stays the one of the timestep chart (collision law).
+  tolerance widened to twice the series' measured scatter (``scatter``: by default the
+  largest relative standard error of its paired ratios,
+  ``benchmarks/study_convergence.py``). A missing chart gives no advice and a note; a
+  chart with no cheaper point within the tolerance is noted as not converged. The
+  timestep advice stays the one of the timestep chart (collision law).
   The collision law keeps the charts above.
 - **timestep fraction** dt / t_R: the reference is the smallest fraction; a fraction is
   sound while every fraction up to it has k_c within the tolerance (drum scene) and an
@@ -738,7 +739,7 @@ def _fresh_area(
         notes.append(f"fresh-area stiffness chart measured on {kind} only ({st.get('scene')})")
     if tol_s > base:
         notes.append(
-            f"bed scatter of the fresh-area k_c is {st.get('scatter'):.1%} "
+            f"measured scatter of the fresh-area k_c ratios is {st.get('scatter'):.1%} "
             f"({st.get('scene')}, first {st.get('span', float('nan')):.3g} s): stiffness "
             f"tolerance {tol_s:.0%}"
         )
