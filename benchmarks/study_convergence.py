@@ -94,6 +94,8 @@ RUN_KEYS = (
     "k_c_fixed_err",
     "k_c_common",
     "k_c_common_err",
+    "k_c_common_ok",
+    "k_c_common_t_span",
     "wall_time",
 )
 """Per-run values kept in the JSON of a chart."""
@@ -222,12 +224,14 @@ def add_common(runs: list[dict[str, Any]], span: float | None) -> float | None:
         return None
     common = span if span is not None else min(r["t_span"] for r in ok)
     for r in ok:
-        f = refit(Path(r["run_dir"]), common * (1 + 1e-6), r.get("sigma_inf_analytic"))
+        # frames sit at whole dump steps: within a few timesteps (≪ 1e-3 span) of k × interval
+        f = refit(Path(r["run_dir"]), common * (1 + 1e-3), r.get("sigma_inf_analytic"))
         r.update(
             common_span=common,
             k_c_common=_num(f["k_c"]),
             k_c_common_err=_num(f["k_c_err"]),
             k_c_common_ok=bool(f["ok"]),
+            k_c_common_t_span=_num(f["t_span"]),
         )
     return common
 
