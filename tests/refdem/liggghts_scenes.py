@@ -2,7 +2,9 @@
 
 Bodies are inserted by ``insert/pack`` into tiny boxes with ``orientation constant``,
 so their start differs from the nominal one by < 1e-3 r; the reference engine starts
-from LIGGGHTS' own first dump (step 1, after insertion), read at full precision.
+from LIGGGHTS' own first dump (step 1, after insertion), read at full precision
+(:func:`run_both`). The parity tests (test_*vs_liggghts.py) share the scenes, bodies and
+walls below and the ``driver`` fixture of conftest.py (:func:`liggghts_driver`).
 """
 
 from __future__ import annotations
@@ -12,9 +14,10 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from tribodem.mesh.io import write_ascii_stl
-from tribodem.refdem import BodyTemplate, ChargeModel, Material, Scene, WallMesh
+from tribodem.refdem import BodyTemplate, ChargeModel, Material, Scene, Simulation, WallMesh
 
 HEADER = """atom_style granular
 atom_modify map array
@@ -75,9 +78,9 @@ class Setup:
     youngs_real: tuple[float, float] | None = None
 
 
-def oblique_clump_pair(r: float = 1e-4, **changes) -> Setup:
-    """Two 3-sphere clumps (largest radius ``r``) colliding off-centre and spinning up by
-    friction, body 1 charged; ``changes`` replace fields of the :class:`Setup`."""
+def clump3(r: float) -> tuple[np.ndarray, float, tuple[float, float, float]]:
+    """A 3-sphere clump of largest radius ``r`` [m] (density 1500 kg/m³, spheres' volume):
+    spheres (x y z r about the COM), mass [kg] and diagonal inertia [kg m²]."""
     spheres = np.array(
         [
             [-0.9 * r, 0.0, 0.0, r],
@@ -86,10 +89,58 @@ def oblique_clump_pair(r: float = 1e-4, **changes) -> Setup:
         ]
     )
     mass = 1500.0 * 4.0 / 3.0 * np.pi * float(np.sum(spheres[:, 3] ** 3))
+    return spheres, mass, (0.9 * mass * r * r, 1.3 * mass * r * r, 1.6 * mass * r * r)
+
+
+def on_a_wall(
+    body: tuple[np.ndarray, float, tuple[float, float, float]],
+    start: Body,
+    wall: np.ndarray,
+    steps: int,
+    **changes,
+) -> Setup:
+    """One ``body`` (spheres, mass, moments) starting as ``start`` above the triangles
+    ``wall`` [m] under gravity, run ``steps`` steps of 1e-7 s with the wall-contact
+    tests' values (E 1e7/1e8 Pa, e = 0.3, μ = 0.5, k_s = 0.002, rolling renewal F = 0.5,
+    a dump every 5000 steps); ``changes`` replace fields of the :class:`Setup`."""
+    spheres, mass, moments = body
     setup = Setup(
         spheres=spheres,
         mass=mass,
-        moments=(0.9 * mass * r * r, 1.3 * mass * r * r, 1.6 * mass * r * r),
+        moments=moments,
+        bodies=(start,),
+        youngs=(1e7, 1e8),
+        restitution=0.3,
+        friction=0.5,
+        timestep=1e-7,
+        steps=steps,
+        dump_every=5000,
+        gravity=True,
+        wall_triangles=wall,
+        k_s=0.002,
+        rolling_renewal=0.5,
+    )
+    return replace(setup, **changes)
+
+
+def plate(half: float) -> np.ndarray:
+    """(2, 3, 3) triangles of the square z = 0, |x|, |y| <= ``half`` [m], normal +z."""
+    return np.array(
+        [
+            [[-half, -half, 0.0], [half, -half, 0.0], [half, half, 0.0]],
+            [[-half, -half, 0.0], [half, half, 0.0], [-half, half, 0.0]],
+        ]
+    )
+
+
+def oblique_clump_pair(r: float = 1e-4, **changes) -> Setup:
+    """Two 3-sphere clumps (largest radius ``r``) colliding off-centre and spinning up by
+    friction, body 1 charged; ``changes`` replace fields of the :class:`Setup`."""
+    spheres, mass, moments = clump3(r)
+    setup = Setup(
+        spheres=spheres,
+        mass=mass,
+        moments=moments,
         bodies=(
             Body((-2.4 * r, 0.0, 0.0), (0.5, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0)),
             Body((2.4 * r, 0.5 * r, 0.3 * r), (-0.5, 0.05, 0.0), (0.8, 0.2, -0.3, 0.4)),
@@ -378,14 +429,78 @@ def reference_scene(setup: Setup, first: np.ndarray) -> Scene:
 
 def _rotated(verts: np.ndarray, origin, axis, angle: float) -> np.ndarray:
     """``verts`` (n, 3) turned by ``angle`` [rad] about ``axis`` through ``origin``."""
-    from tribodem.refdem.wallset import _rotation
+    from tribodem.refdem.wallset import axis_rotation
 
     k = np.asarray(axis, dtype=float)
     o = np.asarray(origin, dtype=float)
-    return (verts - o) @ _rotation(k / np.linalg.norm(k), angle).T + o
+    return (verts - o) @ axis_rotation(k / np.linalg.norm(k), angle).T + o
 
 
 def _merge(tris: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     pts = tris.reshape(-1, 3)
     uniq, inv = np.unique(np.round(pts, 15), axis=0, return_inverse=True)
     return uniq, inv.reshape(-1, 3).astype(np.int64)
+
+
+# ---------------------------------------------------------------- running both engines
+
+
+def liggghts_driver():
+    """The ``liggghts-tribo`` driver, or skip the test where it is not built."""
+    from tribodem.engine import find_driver
+    from tribodem.errors import EngineError
+
+    try:
+        return find_driver()
+    except EngineError as exc:
+        pytest.skip(f"liggghts-tribo not built: {exc}")
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """The reference engine at one of LIGGGHTS' dump steps."""
+
+    x: np.ndarray  # (n, 3) sphere centres [m]
+    v: np.ndarray  # (n, 3) sphere velocities [m/s]
+    q: np.ndarray  # (n,) charges [C]
+    n_wall: np.ndarray  # (n,) wall collisions
+    n_pair: np.ndarray  # (n,) pair collisions
+    gv: list[float]  # the global vector f_tribo[1..]
+
+
+@dataclass(frozen=True)
+class Both:
+    """A scene run by LIGGGHTS and followed by the reference from LIGGGHTS' first dump."""
+
+    dumps: dict[int, np.ndarray]  # step -> LIGGGHTS dump (read_dumps)
+    ref: dict[int, Snapshot]  # the later dump steps -> the reference there
+    sim: Simulation  # the reference at the last dump step
+
+
+def run_both(setup: Setup, workdir: Path, driver, skin: float | None = None) -> Both:
+    """Run ``setup`` in LIGGGHTS (deck, log and dumps in ``workdir``), then the reference
+    from its first dump (skin 0.3 of the largest radius unless given), stopping at every
+    later dump step."""
+    from tribodem.engine import run_deck
+
+    deck = write_deck(setup, workdir)
+    run_deck(deck, workdir=workdir, driver=driver)
+    dumps = read_dumps(workdir / "post")
+    steps = sorted(dumps)
+    if skin is None:
+        skin = 0.3 * float(setup.spheres[:, 3].max())
+    sim = Simulation(reference_scene(setup, dumps[steps[0]]), skin=skin)
+    ref = {}
+    for s in steps[1:]:
+        sim.step(s - steps[0] - sim.step_count)
+        tr = sim.tracker
+        assert tr is not None
+        ref[s] = Snapshot(
+            sim.x.copy(),
+            sim.sphere_velocities(),
+            sim.charges(),
+            tr.n_wall.copy(),
+            tr.n_pair.copy(),
+            tr.global_vector(),
+        )
+    return Both(dumps, ref, sim)

@@ -19,6 +19,10 @@ hertz tangential history``, re-derived from LIGGGHTS-PUBLIC's
 
 m* is the effective mass of the two *bodies* (a multisphere primary sphere
 contributes its clump's total mass), and for a wall m* is the body's mass.
+
+The tangential history ξ of a contact lives in its neighbour-list entry; when a list is
+rebuilt, :func:`carry_history` hands each surviving contact its ξ (LIGGGHTS' contact
+history carried over a neighbour-list build).
 """
 
 from __future__ import annotations
@@ -34,6 +38,7 @@ from tribodem.refdem._vector import cross
 __all__ = [
     "ContactForces",
     "beta_from_restitution",
+    "carry_history",
     "hertz_mindlin",
     "shear_modulus_eff",
     "youngs_modulus_eff",
@@ -59,6 +64,18 @@ def beta_from_restitution(e: float) -> float:
     """Damping ratio β = ln e / √(ln² e + π²) [-] as ``createBetaEff`` (0 for e = 1)."""
     le = math.log(e)
     return le / math.sqrt(le * le + math.pi * math.pi)
+
+
+def carry_history(old_keys: NDArray[np.int64], old: Array, keys: NDArray[np.int64]) -> Array:
+    """Histories (k, 3) of the contacts ``keys`` (sorted, unique int keys) of a rebuilt list:
+    ``old`` (m, 3) of the entries ``old_keys`` (sorted, unique) where the key was there
+    before, zero for new contacts."""
+    out = np.zeros((keys.size, 3))
+    if old_keys.size and keys.size:
+        pos = np.minimum(np.searchsorted(old_keys, keys), old_keys.size - 1)
+        hit = old_keys[pos] == keys
+        out[hit] = old[pos[hit]]
+    return out
 
 
 @dataclass

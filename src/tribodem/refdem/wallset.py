@@ -24,13 +24,13 @@ from tribodem.refdem._vector import cross
 from tribodem.refdem.scene import WallMesh
 from tribodem.refdem.walls import REGION_FACE, closest_points, mesh_topology
 
-__all__ = ["WallContacts", "WallSet"]
+__all__ = ["WallContacts", "WallSet", "axis_rotation"]
 
 Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
 
-def _rotation(axis: Array, angle: float) -> Array:
+def axis_rotation(axis: Array, angle: float) -> Array:
     """Rotation matrix about unit ``axis`` by ``angle`` [rad] (Rodrigues)."""
     k = np.asarray(axis, dtype=float)
     kx = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
@@ -96,15 +96,24 @@ class WallSet:
         self.origin = np.array([w.origin for w in self.walls], dtype=float).reshape(-1, 3)
         self.moves = np.array([w.move_mesh for w in self.walls], dtype=bool)
         self.angle = np.zeros(self.n)
+        """Angle each moving mesh has turned by [rad]."""
         self.rot = np.repeat(np.eye(3)[None], self.n, axis=0)
+        self.surface_angle = np.zeros(self.n)
+        """Ω_wall t of each static mesh with a surface angular velocity [rad] (fresh-area
+        law: the co-rotating frame of its contact points); 0 for moving meshes."""
 
     # ------------------------------------------------------------------ motion
     def advance(self, dt: float) -> None:
-        """Turn the moving meshes by ω dt."""
+        """Turn the moving meshes by ω dt; the static ones' surface angles grow by ω dt."""
         for k in range(self.n):
             if self.omega[k] != 0.0 and self.moves[k]:
                 self.angle[k] += self.omega[k] * dt
-                self.rot[k] = _rotation(self.axis[k], self.angle[k])
+                self.rot[k] = axis_rotation(self.axis[k], self.angle[k])
+        self.surface_angle += dt * np.where(self.moves, 0.0, self.omega)
+
+    def surface_rotation(self, k: int) -> Array:
+        """R_wall (3, 3): the rotation by the surface angle of mesh k about its axis."""
+        return axis_rotation(self.axis[k], self.surface_angle[k])
 
     def to_frame(self, x: Array, k: int) -> Array:
         """Space positions (n, 3) into the frame of mesh k: R^T (x - o) + o."""
