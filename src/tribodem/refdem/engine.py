@@ -31,6 +31,8 @@ model's episode state lives only in memory.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -48,6 +50,21 @@ __all__ = ["Simulation"]
 
 Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
+
+
+class _BodyState:
+    """Attribute of a :class:`Simulation` that is the same-named array of its
+    :class:`~tribodem.refdem.integrator.RigidBodies` (``sim.xcm`` is ``sim.bodies.xcm``;
+    assigning it assigns the bodies' array)."""
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    def __get__(self, sim: Simulation, owner: type | None = None) -> NDArray[Any]:
+        return getattr(sim.bodies, self.name)
+
+    def __set__(self, sim: Simulation, value: NDArray[Any]) -> None:
+        setattr(sim.bodies, self.name, value)
 
 
 class Simulation:
@@ -230,68 +247,17 @@ class Simulation:
         """Ω_wall t of each static mesh with a surface angular velocity [rad]."""
         return self.walls.surface_angle
 
-    # the bodies' state, as attributes of the simulation
-    @property
-    def body(self) -> IntArray:
-        """Body of each primary sphere (n,)."""
-        return self.bodies.body
-
-    @property
-    def mass(self) -> Array:
-        """Body masses (nb,) [kg]."""
-        return self.bodies.mass
-
-    @property
-    def moments(self) -> Array:
-        """Principal moments (nb, 3) [kg m²]."""
-        return self.bodies.moments
-
-    @property
-    def xcm(self) -> Array:
-        """Centres of mass (nb, 3) [m]."""
-        return self.bodies.xcm
-
-    @property
-    def vcm(self) -> Array:
-        """Centre-of-mass velocities (nb, 3) [m/s]."""
-        return self.bodies.vcm
-
-    @property
-    def quat(self) -> Array:
-        """Orientations (nb, 4), (w, x, y, z) body -> space."""
-        return self.bodies.quat
-
-    @property
-    def rot(self) -> Array:
-        """Rotation matrices (nb, 3, 3) body -> space."""
-        return self.bodies.rot
-
-    @property
-    def angmom(self) -> Array:
-        """Angular momenta (nb, 3) [kg m²/s]."""
-        return self.bodies.angmom
-
-    @property
-    def omega(self) -> Array:
-        """Angular velocities (nb, 3) [rad/s]."""
-        return self.bodies.omega
-
-    @property
-    def fcm(self) -> Array:
-        """Forces on the bodies, gravity included (nb, 3) [N]."""
-        return self.bodies.fcm
-
-    @property
-    def tcm(self) -> Array:
-        """Torques on the bodies (nb, 3) [N m]."""
-        return self.bodies.tcm
-
-    @property
-    def x(self) -> Array:
-        """Primary-sphere centres (n, 3) [m]."""
-        return self.bodies.x
-
-    @property
-    def v(self) -> Array:
-        """Primary-sphere velocities (n, 3) [m/s] as of the last placement or step."""
-        return self.bodies.v
+    # the bodies' state as attributes of the simulation (RigidBodies documents them)
+    body = _BodyState()
+    mass = _BodyState()
+    moments = _BodyState()
+    xcm = _BodyState()
+    vcm = _BodyState()
+    quat = _BodyState()
+    rot = _BodyState()
+    angmom = _BodyState()
+    omega = _BodyState()
+    fcm = _BodyState()
+    tcm = _BodyState()
+    x = _BodyState()
+    v = _BodyState()
