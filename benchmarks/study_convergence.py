@@ -9,7 +9,9 @@ analytic ε0 ΔW/(ξ z), docs/model.md#analyses) with their standard errors, and
 time of ``run.json``. Every run is then refitted over a common span (default: the
 shortest span among the runs of a chart) with the project's own fit
 (:func:`tribodem.analysis.fit.fit_charging` through ``study_common.refit``, σ_∞ fixed),
-so that 0.2-s stiff runs compare with 1-s soft ones.
+so that 0.2-s stiff runs compare with 1-s soft ones. A fit that is not ``ok`` (the rules
+of :mod:`tribodem.analysis.fit`: e.g. a standard error above k_c) is kept in the run
+records (``*_raw``) but enters no mean, ratio or judgement.
 
 Charts: ``stiffness`` (k_c against E_DEM / E, N held) and ``spheres`` (k_c against N,
 the stiffness scale held). A series is one scene × law (× the held value, the drum motion,
@@ -83,6 +85,8 @@ RUN_COLUMNS = [
     "k_c_fixed",
     "k_c_fixed_err",
     "k_c_fixed_ok",
+    "k_c_fixed_raw",
+    "fit_message",
     "wall_time",
     "overrides",
 ]
@@ -95,6 +99,7 @@ RUN_KEYS = (
     "k_c_common",
     "k_c_common_err",
     "k_c_common_ok",
+    "k_c_common_raw",
     "k_c_common_t_span",
     "wall_time",
 )
@@ -179,9 +184,12 @@ def run_record(sweep: Path, pt: dict[str, Any]) -> dict[str, Any]:
         t_span=_num(fixed.get("t_span", fit.get("t_span"))),
         k_c=_num(fit.get("k_c")),
         k_c_err=_num(fit.get("k_c_stderr")),
-        k_c_fixed=_num(fixed.get("k_c")),
+        # a fit that is not ok (tribodem.analysis.fit rules) does not enter the charts
+        k_c_fixed=_num(fixed.get("k_c")) if fixed.get("ok") else None,
+        k_c_fixed_raw=_num(fixed.get("k_c")),
         k_c_fixed_err=_num(fixed.get("k_c_stderr")),
         k_c_fixed_ok=bool(fixed.get("ok")),
+        fit_message=str(fixed.get("message") or ""),
         sigma_inf_analytic=_num(fixed.get("sigma_inf_analytic")),
         wall_time=_num(man.get("wall_time")),
         overrides=" ".join(man.get("overrides") or []),
@@ -228,7 +236,8 @@ def add_common(runs: list[dict[str, Any]], span: float | None) -> float | None:
         f = refit(Path(r["run_dir"]), common * (1 + 1e-3), r.get("sigma_inf_analytic"))
         r.update(
             common_span=common,
-            k_c_common=_num(f["k_c"]),
+            k_c_common=_num(f["k_c"]) if f["ok"] else None,
+            k_c_common_raw=_num(f["k_c"]),
             k_c_common_err=_num(f["k_c_err"]),
             k_c_common_ok=bool(f["ok"]),
             k_c_common_t_span=_num(f["t_span"]),

@@ -221,3 +221,16 @@ def test_paired_scatter_resolves_a_shift_the_bed_scatter_hides(study):
     rel_sd = statistics.stdev(soft.values()) / statistics.fmean(soft.values())
     assert beds["verdict"]["tolerance"] == pytest.approx(2 * rel_sd, rel=1e-9, abs=0)
     assert beds["verdict"]["converged"] is True
+
+
+def test_a_fit_that_is_not_ok_enters_no_chart(study, tmp_path):
+    _run(tmp_path / "p000", 1.0, 1, 1e-4, 8, 1.0)
+    fit_path = tmp_path / "p000" / "analysis" / "fit.json"
+    fit = json.loads(fit_path.read_text())
+    fit["fixed_sigma_inf"].update(ok=False, message="k_c = 1 ± 2 1/s: not determined")
+    fit_path.write_text(json.dumps(fit))
+    (tmp_path / "p000" / "done.txt").write_text("")
+    rec = study.run_record(tmp_path, {"dir": "p000", "bed": 0})
+    assert rec["status"] == "analysed" and rec["seed"] == 1 and rec["motion"] == "rotate"
+    assert rec["k_c_fixed"] is None and rec["k_c_fixed_raw"] == pytest.approx(1.01, rel=1e-12)
+    assert "not determined" in rec["fit_message"]
