@@ -55,6 +55,15 @@ def format_estimate(name: str, e) -> str:
             f"  ranks        {e.nprocs}: {e.atoms_per_rank:,.0f} spheres per rank, "
             f"{e.ghost_ratio:.2f} ghosts per sphere, efficiency {e.efficiency:.2f}",
             f"  step         {e.seconds_per_step * 1e3:.3g} ms on {e.nprocs} rank(s)",
+            *(
+                [
+                    f"  grid         {e.grid} (tribodem.deck.grid): fullest rank "
+                    f"{e.owned_max:,.0f} spheres (imbalance {e.imbalance:.2f}), up to "
+                    f"{e.ghosts_max:,.0f} ghosts; with them efficiency {e.grid_efficiency:.2f}"
+                ]
+                if e.nprocs > 1
+                else []
+            ),
             f"  wall time    {_duration(e.wall_seconds)}",
             f"  core-hours   {e.core_hours:.3g}",
             f"  memory       {_bytes(e.memory_per_rank)} per rank, {_bytes(e.memory_total)} "

@@ -44,6 +44,13 @@ a projection: the undivided STEP_OVERHEAD bounds the speed-up (Amdahl) and the g
 grows as n^(-1/3); it assumes a processor grid that spreads the bed evenly (the atom
 imbalance of a bed in the lower half of the drum is not in it).
 
+The grid. :func:`estimate` also names the processor grid the ``auto`` deck takes at P ranks
+(:func:`tribodem.deck.grid.choose_grid`) with its fullest rank: owned spheres max n_i, the
+imbalance max n_i / (N/P) and the ghosts g_i of the bed model in tribodem.deck.grid, and
+the efficiency ``grid_efficiency`` = t_1 / (P (STEP_OVERHEAD + ATOM_COST max(n_i +
+GHOST_COST g_i))) that this rank paces (docs/scaling.md). The wall time and core-hours
+stay those of the uniform model above.
+
 Memory per rank: ``MEMORY_BASE + MEMORY_PER_ATOM · n (1 + g_P(n))`` [bytes], from the
 peak resident size (VmHWM) of liggghts-tribo here: 51.0 MB at 2,400 spheres and 46.6 MB
 at 320 (one rank), 47.1 and 44.5 MB per rank at two.
@@ -71,6 +78,7 @@ __all__ = [
     "estimate",
     "estimate_seconds",
     "ghost_ratio",
+    "grid_step_seconds",
     "step_seconds",
     "useful_ranks",
 ]
@@ -150,6 +158,17 @@ class CostEstimate:
     memory_total: float
     useful_ranks: int
     """Most ranks (a power of two) with E ≥ 0.5 (:func:`useful_ranks`)."""
+    grid: str = "1 1 1"
+    """Processor grid the ``auto`` deck takes at ``nprocs`` (:mod:`tribodem.deck.grid`)."""
+    owned_max: float = 0.0
+    """Spheres on the fullest rank of that grid (bed model of :mod:`tribodem.deck.grid`)."""
+    imbalance: float = 1.0
+    """owned_max / (N / P) [-]."""
+    ghosts_max: float = 0.0
+    """Most ghost spheres on one rank of that grid."""
+    grid_efficiency: float = 1.0
+    """E(P) with the grid's fullest rank, t_1 / (P (STEP_OVERHEAD + ATOM_COST max(n + w g)))
+    (:func:`grid_step_seconds`) [-]."""
 
     @property
     def steps(self) -> int:
@@ -159,6 +178,12 @@ class CostEstimate:
     def record(self) -> dict[str, Any]:
         """Every field, plus ``steps``, as a JSON-able dict."""
         return {**asdict(self), "steps": self.steps}
+
+
+def grid_step_seconds(max_work: float) -> float:
+    """STEP_OVERHEAD + ATOM_COST · max_i(n_i + GHOST_COST g_i): a static-mesh step paced by
+    the rank of most work (``max_work`` of :class:`tribodem.deck.grid.GridPrediction`) [s]."""
+    return STEP_OVERHEAD + ATOM_COST * max_work
 
 
 def estimate(res: ResolvedCase, nprocs: int = 1) -> CostEstimate:
@@ -179,6 +204,21 @@ def estimate(res: ResolvedCase, nprocs: int = 1) -> CostEstimate:
     t_p = step_seconds(res.natoms, nprocs)
     wall = (settle_steps + turning * rotate_steps) * t_p
     per_rank = MEMORY_BASE + MEMORY_PER_ATOM * n * (1.0 + g)
+    grid: dict[str, Any] = {}
+    if nprocs > 1:
+        from tribodem.deck.grid import case_bed, choose_grid
+
+        pick = choose_grid(case_bed(res), nprocs, GHOST_COST)
+        grid = {
+            "grid": pick.text(),
+            "owned_max": float(pick.owned.max()),
+            "imbalance": pick.imbalance,
+            "ghosts_max": float(pick.ghosts.max()),
+            "grid_efficiency": step_seconds(res.natoms, 1)
+            / (nprocs * grid_step_seconds(pick.max_work)),
+        }
+    else:
+        grid = {"owned_max": float(res.natoms)}
     return CostEstimate(
         nprocs=nprocs,
         timestep=res.timestep,
@@ -197,6 +237,7 @@ def estimate(res: ResolvedCase, nprocs: int = 1) -> CostEstimate:
         memory_per_rank=per_rank,
         memory_total=per_rank * nprocs,
         useful_ranks=useful_ranks(res.natoms),
+        **grid,
     )
 
 

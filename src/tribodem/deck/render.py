@@ -18,6 +18,7 @@ import numpy as np
 from tribodem import __version__
 from tribodem.case.resolve import ResolvedCase
 from tribodem.constants import GRAVITY
+from tribodem.deck.grid import bed_model, deck_grids, parse_processors
 from tribodem.resources import templates_dir
 from tribodem.run_layout import (
     BED_COLUMNS,
@@ -125,6 +126,10 @@ def deck_context(
     youngs_sim = [c.sim_modulus(k.kind.youngs_modulus) for k in res.kinds] + [
         c.sim_modulus(drum.youngs_modulus)
     ]
+    box = [-hx, hx, -hr, hr, -hr, hr]
+    # run.processors: "Px Py Pz" as given, or "auto": a grid per rank count (tribodem.deck.grid)
+    explicit = parse_processors(c.run.processors)
+    grids = deck_grids(bed_model(res, box, SKIN_FACTOR * r_max)) if explicit is None else []
     return {
         "version": __version__,
         # LIGGGHTS refuses E > 1e9 Pa unless hard_particles, E < 5e6 Pa unless soft_particles
@@ -143,7 +148,9 @@ def deck_context(
         "skin": SKIN_FACTOR * r_max,
         "timestep": res.timestep,
         "gravity": GRAVITY,
-        "box": [-hx, hx, -hr, hr, -hr, hr],
+        "box": box,
+        "processors": " ".join(explicit) if explicit is not None else "",
+        "grids": grids,
         "drum_stl": DRUM_STL,
         "omega": drum.omega,
         # drum.motion "rotate" at rpm > 0: fix move/mesh rotate with period 60/rpm s
