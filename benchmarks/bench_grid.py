@@ -21,6 +21,13 @@ gives the commands.
     python benchmarks/bench_grid.py [CASE] [--lengths 1,2,4] [--grids "auto;2 1 1;1 2 1"]
         [--np 2] [--steps 2000] [--repeat 1] [--set KEY=VALUE ...] [--oversubscribe]
         [--workdir DIR] [--nice 10]
+    python benchmarks/bench_grid.py CASE --project 1,2,64,256,1024 [--set ...]   # model only
+    python benchmarks/bench_grid.py --dumps RUN --grids "2 1 1;1 2 1" [--after 0.5]
+
+``--project`` prints the modelled grid, spheres and ghosts per rank and efficiencies
+(tribodem estimate at each count; nothing runs); ``--dumps RUN`` counts owned and ghost
+atoms per rank of each grid in the dumps of a rotated run (the turning bed), against the
+model.
 """
 
 from __future__ import annotations
