@@ -123,11 +123,13 @@ CHART_COLUMNS = [
     "pairs_common",
     "deviation_common",
     "judgement_common",
+    "duration_full",
     "k_c_full",
     "k_c_full_sd",
     "k_c_full_rel_sd",
     "ratio_full",
     "ratio_full_sem",
+    "pairs_full",
     "deviation_full",
     "judgement_full",
     "tolerance_common",
@@ -315,18 +317,22 @@ def summarise(
             "wall_time": _stats([r["wall_time"] for r in rs if finite(r.get("wall_time"))])[0],
             "runs": [{k: r.get(k) for k in RUN_KEYS} for r in rs],
         }
-        for fit, col in (("common", "k_c_common"), ("full", "k_c_fixed")):
-            vals = [r[col] for r in rs if finite(r.get(col))]
-            m, sd = _stats(vals)
+        # own-span fits: only the runs of the longest span of the value (one span per mean),
+        # compared with the reference's runs of the same span
+        longest = max(r["duration"] for r in rs)
+        own = [r for r in rs if r["duration"] == longest]
+        ref_own = [r for r in ref if r["duration"] == longest]
+        row["duration_full"] = longest
+        for fit, col, use, against in (
+            ("common", "k_c_common", rs, ref),
+            ("full", "k_c_fixed", own, ref_own),
+        ):
+            m, sd = _stats([r[col] for r in use if finite(r.get(col))])
             row[f"k_c_{fit}"], row[f"k_c_{fit}_sd"] = m, sd
             row[f"k_c_{fit}_rel_sd"] = sd / m if m and sd is not None else None
-            same_span = fit == "common" or {r["duration"] for r in rs} <= {
-                r["duration"] for r in ref
-            }
-            q, sem, n = paired_ratio(rs, ref, col) if same_span else (None, None, 0)
+            q, sem, n = paired_ratio(use, against, col) if against else (None, None, 0)
             row[f"ratio_{fit}"], row[f"ratio_{fit}_sem"] = q, sem
-            if fit == "common":
-                row["pairs_common"] = n
+            row[f"pairs_{fit}"] = n
         points.append(row)
     verdicts = {}
     for fit in ("common", "full"):
