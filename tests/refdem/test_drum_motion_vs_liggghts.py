@@ -16,13 +16,13 @@ import numpy as np
 import pytest
 from liggghts_scenes import (
     Body,
-    Setup,
+    Both,
     carried_dumbbell,
     dumbbell,
+    on_a_wall,
     polygon_drum,
-    read_dumps,
     reference_scene,
-    write_deck,
+    run_both,
 )
 
 from tribodem.refdem import Simulation
@@ -36,36 +36,10 @@ AXIS = ((0.0, 0.0, 0.0), (1.0, 0.0, 0.0))  # origin [m], axis of the drum
 STEPS_CARRY = 20000  # at 5e-7 s and 150 rad/s the drum turns 1.5 rad (86°), past 3 vertices
 
 
-@pytest.fixture(scope="module")
-def driver():
-    from tribodem.engine import find_driver
-    from tribodem.errors import EngineError
-
-    try:
-        return find_driver()
-    except EngineError as exc:
-        pytest.skip(f"liggghts-tribo not built: {exc}")
-
-
-def _run_both(setup: Setup, tmp_path, driver):
-    """LIGGGHTS dumps and the reference's (x, q, n_wall) at the dump steps."""
-    from tribodem.engine import run_deck
-
-    deck = write_deck(setup, tmp_path)
-    run_deck(deck, workdir=tmp_path, driver=driver)
-    dumps = read_dumps(tmp_path / "post")
-    steps = sorted(dumps)
-    sim = Simulation(reference_scene(setup, dumps[steps[0]]), skin=0.3 * R)
-    ref = {}
-    for s in steps[1:]:
-        sim.step(s - steps[0] - sim.step_count)
-        ref[s] = (sim.x.copy(), sim.charges(), sim.tracker.n_wall.copy())
-    return dumps, ref, sim
-
-
-def _compare(dumps, ref) -> None:
-    for step, (x, q, nwall) in ref.items():
-        lig = dumps[step]
+def _compare(both: Both) -> None:
+    for step, r in both.ref.items():
+        lig = both.dumps[step]
+        x, q, nwall = r.x, r.q, r.n_wall
         scale = max(np.abs(lig[:, 10]).max(), 1e-300)
         print(
             f"step {step}: |dx|/r = {np.abs(x - lig[:, 3:6]).max() / R:.2e}, |dq|/q = "
@@ -95,9 +69,9 @@ def test_a_particle_carried_by_the_wall(motion, renewal, tmp_path, driver):
     the static mesh with the surface velocity it passes facet vertices, and each kicks it
     off the wall: one completed collision per vertex (the last one's kick may still be
     under way at the end), in both engines."""
-    setup = carried_dumbbell(motion, renewal)
-    dumps, ref, sim = _run_both(setup, tmp_path, driver)
-    _compare(dumps, ref)
+    both = run_both(carried_dumbbell(motion, renewal), tmp_path, driver)
+    dumps, sim = both.dumps, both.sim
+    _compare(both)
     last = dumps[max(dumps)]
     passed = _vertices_passed(last[:, 3:6])
     print(f"{motion}: vertices passed {passed}, wall collisions {last[:, 11]}")
@@ -119,27 +93,13 @@ def test_dumbbell_in_a_rotating_drum(tmp_path, driver):
     dragged and rolls, the facets turn under it (51 wall collisions, renewals included).
     Tangential histories on a moving mesh, the wall velocity ω × r and the rolling
     renewal (Ω_wall = 0 on a moving mesh: its normals turn) agree with LIGGGHTS."""
-    spheres, mass, moments = dumbbell(R)
     z_floor = -RD * math.cos(math.pi / SIDES)
-    setup = Setup(
-        spheres=spheres,
-        mass=mass,
-        moments=moments,
-        bodies=(Body((0.0, 2 * R, z_floor + 1.05 * R), (0.0, 0.0, -0.02), (1.0, 0.0, 0.0, 0.0)),),
-        youngs=(1e7, 1e8),
-        restitution=0.3,
-        friction=0.5,
-        timestep=1e-7,
-        steps=30000,
-        dump_every=5000,
-        gravity=True,
-        wall_triangles=polygon_drum(RD, 6 * R, SIDES),
-        k_s=0.002,
-        rolling_renewal=0.5,
-        wall_rotation=(*AXIS, 100.0),
-    )
-    dumps, ref, sim = _run_both(setup, tmp_path, driver)
-    _compare(dumps, ref)
+    start = Body((0.0, 2 * R, z_floor + 1.05 * R), (0.0, 0.0, -0.02), (1.0, 0.0, 0.0, 0.0))
+    drum = polygon_drum(RD, 6 * R, SIDES)
+    setup = on_a_wall(dumbbell(R), start, drum, 30000, wall_rotation=(*AXIS, 100.0))
+    both = run_both(setup, tmp_path, driver)
+    dumps, sim = both.dumps, both.sim
+    _compare(both)
     assert sim.tracker.total_wall_renewals >= 10
     assert sim.walls.angle[0] == pytest.approx(100.0 * 1e-7 * (max(dumps) - 1), rel=1e-12, abs=0)
     # the same drop on the static mesh with the surface velocity differs (it is not the

@@ -39,16 +39,10 @@ def _frames(run: Path) -> dict:
 
 
 @pytest.mark.parametrize("motion", ["surface", "rotate"])
-def test_small_drum_statistics_agree(motion, tmp_path, capsys):
+def test_small_drum_statistics_agree(motion, tmp_path, capsys, driver):
     from tribodem.deck.simulate import simulate
-    from tribodem.engine import find_driver
-    from tribodem.errors import EngineError
     from tribodem.refdem.run import simulate_reference
 
-    try:
-        find_driver()
-    except EngineError as exc:
-        pytest.skip(f"liggghts-tribo not built: {exc}")
     runs = {}
     for name in ("liggghts", "reference"):
         runs[name] = tmp_path / name

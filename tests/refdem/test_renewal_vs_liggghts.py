@@ -16,14 +16,16 @@ import numpy as np
 import pytest
 from liggghts_scenes import (
     Body,
+    Both,
     Setup,
     dumbbell,
     oblique_clump_pair,
+    on_a_wall,
+    plate,
     polygon_drum,
-    read_dumps,
     reference_scene,
+    run_both,
     v_groove,
-    write_deck,
 )
 
 from tribodem.refdem import Simulation
@@ -34,47 +36,25 @@ pytestmark = pytest.mark.liggghts
 R = 1e-4  # primary-sphere radius [m]
 
 
-@pytest.fixture(scope="module")
-def driver():
-    from tribodem.engine import find_driver
-    from tribodem.errors import EngineError
-
-    try:
-        return find_driver()
-    except EngineError as exc:
-        pytest.skip(f"liggghts-tribo not built: {exc}")
-
-
-def _both(setup: Setup, tmp_path, driver):
-    """LIGGGHTS dumps, its thermo renewal counts per dump step, and the reference's
-    (x, q, n_wall, n_pair, global vector) at the same steps."""
+def _both(setup: Setup, tmp_path, driver) -> tuple[Both, dict[int, list[float]]]:
+    """:func:`run_both` and LIGGGHTS' thermo renewal counts (f_tribo[7], [8]) per dump step."""
     from tribodem.analysis.thermo import read_thermo
-    from tribodem.engine import run_deck
 
-    deck = write_deck(setup, tmp_path)
-    run_deck(deck, workdir=tmp_path, driver=driver)
-    dumps = read_dumps(tmp_path / "post")
+    both = run_both(setup, tmp_path, driver)
     log = read_thermo(tmp_path / "log.liggghts")
-    thermo = {}
+    thermo: dict[int, list[float]] = {}
     for name in RENEWAL_FIELDS if setup.rolling_renewal else ():
         st, val = log.series(global_column(name))
         for s, v in zip(st, val, strict=True):
             thermo.setdefault(int(s), []).append(float(v))
-    steps = sorted(dumps)
-    sim = Simulation(reference_scene(setup, dumps[steps[0]]), skin=0.3 * R)
-    ref = {}
-    for s in steps[1:]:
-        sim.step(s - steps[0] - sim.step_count)
-        tr = sim.tracker
-        ref[s] = (sim.x.copy(), sim.charges(), tr.n_wall.copy(), tr.n_pair.copy())
-        ref[s] += (tr.global_vector(),)
-    return dumps, thermo, ref, sim
+    return both, thermo
 
 
-def _compare(dumps, thermo, ref, nmesh: int, xtol: float = 1e-9, qtol: float = 1e-9) -> None:
+def _compare(both: Both, thermo, nmesh: int, xtol: float = 1e-9, qtol: float = 1e-9) -> None:
     """Positions within ``xtol`` R, charges within ``qtol`` relative, counts identical."""
-    for step, (x, q, nwall, npair, gv) in ref.items():
-        lig = dumps[step]
+    for step, r in both.ref.items():
+        lig = both.dumps[step]
+        x, q, nwall, npair, gv = r.x, r.q, r.n_wall, r.n_pair, r.gv
         scale = max(np.abs(lig[:, 10]).max(), 1e-300)
         print(
             f"step {step}: |dx|/r = {np.abs(x - lig[:, 3:6]).max() / R:.2e}, "
@@ -92,43 +72,21 @@ def _compare(dumps, thermo, ref, nmesh: int, xtol: float = 1e-9, qtol: float = 1
 
 def _plate_setup() -> Setup:
     """The dumbbell of :func:`test_dumbbell_rolling_on_a_charging_plate`."""
-    half = 35 * R  # inside the deck box of ±40 R
-    tris = np.array(
-        [
-            [[-half, -half, 0.0], [half, -half, 0.0], [half, half, 0.0]],
-            [[-half, -half, 0.0], [half, half, 0.0], [-half, half, 0.0]],
-        ]
-    )
-    spheres, mass, moments = dumbbell(R)
-    setup = Setup(
-        spheres=spheres,
-        mass=mass,
-        moments=moments,
-        bodies=(Body((0.0, -20 * R, 1.05 * R), (0.0, 0.06, -0.05), (1.0, 0.0, 0.0, 0.0)),),
-        youngs=(1e7, 1e8),
-        restitution=0.3,
-        friction=0.5,
-        timestep=1e-7,
-        steps=40000,
-        dump_every=5000,
-        gravity=True,
-        wall_triangles=tris,
-        k_s=0.002,
-        rolling_renewal=0.5,
-    )
-    return setup
+    start = Body((0.0, -20 * R, 1.05 * R), (0.0, 0.06, -0.05), (1.0, 0.0, 0.0, 0.0))
+    return on_a_wall(dumbbell(R), start, plate(35 * R), 40000)  # inside the deck box of ±40 R
 
 
 def test_dumbbell_rolling_on_a_charging_plate(tmp_path, driver):
     """A two-sphere clump (axle along x) dropped on a plate with a sideways velocity
     skids, spins up by friction and rolls: both spheres renew their wall contacts
     every F 2a of rolled surface, with the body's ω (LIGGGHTS copies it to the atoms)."""
-    dumps, thermo, ref, sim = _both(_plate_setup(), tmp_path, driver)
+    both, thermo = _both(_plate_setup(), tmp_path, driver)
+    sim = both.sim
     tr = sim.tracker
     assert tr.total_wall_renewals >= 10  # it rolled through many contact diameters
     assert np.all(tr.wall_renewals >= 5)  # on both spheres
     assert abs(sim.omega[0, 0]) * R == pytest.approx(abs(sim.vcm[0, 1]), rel=0.02, abs=0)  # rolls
-    _compare(dumps, thermo, ref, nmesh=1)
+    _compare(both, thermo, nmesh=1)
 
 
 def _pair_setup() -> Setup:
@@ -139,9 +97,10 @@ def _pair_setup() -> Setup:
 def test_two_clumps_spinning_past_each_other_renew_the_pair_contact(tmp_path, driver):
     """The oblique collision of test_vs_liggghts with F = 0.02: the clumps spin up by
     friction during the contact, which renews several times."""
-    dumps, thermo, ref, sim = _both(_pair_setup(), tmp_path, driver)
+    both, thermo = _both(_pair_setup(), tmp_path, driver)
+    sim = both.sim
     assert sim.tracker.total_pair_renewals >= 2
-    _compare(dumps, thermo, ref, nmesh=0)
+    _compare(both, thermo, nmesh=0)
     assert sim.charges().sum() == pytest.approx(3e-13, rel=1e-12, abs=0)
 
 
@@ -154,30 +113,15 @@ def test_dumbbell_rolling_across_a_v_groove(tmp_path, driver):
     last bit), so positions are held to 1e-7 R and charges to 1e-6; counts identical."""
     width = 30 * R
     lift = width * math.tan(math.radians(4.0))
-    tris = v_groove(35 * R, width, 4.0)
     y0 = -3 * R
-    spheres, mass, moments = dumbbell(R)
-    setup = Setup(
-        spheres=spheres,
-        mass=mass,
-        moments=moments,
-        bodies=(Body((0.0, y0, -y0 * lift / width + 1.08 * R), (0.0, 0.1, -0.02), (1, 0, 0, 0)),),
-        youngs=(1e7, 1e8),
-        restitution=0.3,
-        friction=0.5,
-        timestep=1e-7,
-        steps=60000,
-        dump_every=5000,
-        gravity=True,
-        wall_triangles=tris,
-        k_s=0.002,
-        rolling_renewal=0.5,
-    )
-    dumps, thermo, ref, sim = _both(setup, tmp_path, driver)
-    ys = [x[0, 1] for x, *_ in ref.values()]
+    start = Body((0.0, y0, -y0 * lift / width + 1.08 * R), (0.0, 0.1, -0.02), (1, 0, 0, 0))
+    setup = on_a_wall(dumbbell(R), start, v_groove(35 * R, width, 4.0), 60000)
+    both, thermo = _both(setup, tmp_path, driver)
+    sim = both.sim
+    ys = [r.x[0, 1] for r in both.ref.values()]
     assert min(ys) < -R and max(ys) > R  # it crossed the groove
     assert sim.tracker.total_wall_renewals >= 10
-    _compare(dumps, thermo, ref, nmesh=1, xtol=1e-7, qtol=1e-6)
+    _compare(both, thermo, nmesh=1, xtol=1e-7, qtol=1e-6)
 
 
 def test_ball_rolling_along_a_v_groove_on_both_faces(tmp_path, driver):
@@ -187,32 +131,21 @@ def test_ball_rolling_along_a_v_groove_on_both_faces(tmp_path, driver):
     50000 steps, observed) its contact normal is the overlap-weighted mean of the two
     face normals, which sways as it rocks. Observed: positions 2e-11 R, charges 4e-11."""
     tilt = math.radians(10.0)
-    tris = v_groove(35 * R, 20 * R, 10.0)
     m = 1500.0 * 4.0 / 3.0 * math.pi * R**3
     i_ball = 0.4 * m * R * R
-    setup = Setup(
-        spheres=np.array([[0.0, 0.0, 0.0, R], [0.0, 0.0, 0.0, 0.5 * R]]),
-        mass=m,
-        moments=(i_ball, 1.01 * i_ball, 1.02 * i_ball),
-        bodies=(
-            Body((-20 * R, 0.002 * R, 1.01 * R / math.cos(tilt)), (0.05, 0.0, 0.0), (1, 0, 0, 0)),
-        ),
-        youngs=(1e7, 1e8),
-        restitution=0.3,
-        friction=0.5,
-        timestep=1e-7,
-        steps=50000,
-        dump_every=5000,
-        gravity=True,
-        wall_triangles=tris,
-        k_s=0.002,
-        rolling_renewal=0.5,
+    ball = (
+        np.array([[0.0, 0.0, 0.0, R], [0.0, 0.0, 0.0, 0.5 * R]]),
+        m,
+        (i_ball, 1.01 * i_ball, 1.02 * i_ball),
     )
-    dumps, thermo, ref, sim = _both(setup, tmp_path, driver)
+    start = Body((-20 * R, 0.002 * R, 1.01 * R / math.cos(tilt)), (0.05, 0.0, 0.0), (1, 0, 0, 0))
+    setup = on_a_wall(ball, start, v_groove(35 * R, 20 * R, 10.0), 50000)
+    both, thermo = _both(setup, tmp_path, driver)
+    sim = both.sim
     tr = sim.tracker
     assert tr.total_wall_renewals >= 20 and tr.wall_renewals[1] == 0  # inner sphere: none
     assert sim.xcm[0, 0] > -19 * R  # it rolled along the groove
-    _compare(dumps, thermo, ref, nmesh=1, xtol=1e-7, qtol=1e-6)
+    _compare(both, thermo, nmesh=1, xtol=1e-7, qtol=1e-6)
 
 
 def test_dumbbell_in_a_surface_velocity_drum(tmp_path, driver, monkeypatch):
@@ -223,38 +156,24 @@ def test_dumbbell_in_a_surface_velocity_drum(tmp_path, driver, monkeypatch):
     at every dump, charges to 1e-6 (tilted facets, as in the V-groove tests). The same
     reference run without the amendment (Omega_wall forced to 0) counts other renewals."""
     rd, sides = 12 * R, 12
-    tris = polygon_drum(rd, 6 * R, sides)
-    spheres, mass, moments = dumbbell(R)
     z_floor = -rd * math.cos(math.pi / sides)
     omega_wall = 100.0  # [rad/s]: the facets move at ~ 0.12 m/s
-    setup = Setup(
-        spheres=spheres,
-        mass=mass,
-        moments=moments,
-        bodies=(Body((0.0, 2 * R, z_floor + 1.05 * R), (0.0, 0.0, -0.02), (1.0, 0.0, 0.0, 0.0)),),
-        youngs=(1e7, 1e8),
-        restitution=0.3,
-        friction=0.5,
-        timestep=1e-7,
-        steps=60000,
-        dump_every=5000,
-        gravity=True,
-        wall_triangles=tris,
-        k_s=0.002,
-        rolling_renewal=0.5,
-        wall_spin=((0.0, 0.0, 0.0), (1.0, 0.0, 0.0), omega_wall),
-    )
-    dumps, thermo, ref, sim = _both(setup, tmp_path, driver)
+    start = Body((0.0, 2 * R, z_floor + 1.05 * R), (0.0, 0.0, -0.02), (1.0, 0.0, 0.0, 0.0))
+    spin = ((0.0, 0.0, 0.0), (1.0, 0.0, 0.0), omega_wall)
+    setup = on_a_wall(dumbbell(R), start, polygon_drum(rd, 6 * R, sides), 60000, wall_spin=spin)
+    both, thermo = _both(setup, tmp_path, driver)
+    sim = both.sim
     tr = sim.tracker
-    ys = [x[0, 1] for x, *_ in ref.values()]
+    ys = [r.x[0, 1] for r in both.ref.values()]
     print(f"dumbbell y from {min(ys) / R:.2f} R to {max(ys) / R:.2f} R")
     assert max(ys) > rd * math.sin(math.pi / sides)  # beyond the bottom facet's edge
     assert tr.total_wall_renewals >= 10
-    _compare(dumps, thermo, ref, nmesh=1, xtol=1e-7, qtol=1e-6)
+    _compare(both, thermo, nmesh=1, xtol=1e-7, qtol=1e-6)
 
     from tribodem.refdem.wallset import WallSet
 
     monkeypatch.setattr(WallSet, "surface_spin", lambda self, k: np.zeros(3))
+    dumps = both.dumps
     steps = sorted(dumps)
     old = Simulation(reference_scene(setup, dumps[steps[0]]), skin=0.3 * R)
     old.step(steps[-1] - steps[0])
@@ -276,14 +195,15 @@ def test_hybrid_dumbbell_on_a_plate_matches_liggghts(tmp_path, driver):
     from the first impact on (every segment touched a renewal: quasi-static factor, and
     the renewal length from the quasi-static a); both codes agree."""
     setup = dataclasses.replace(_plate_setup(), stiffness="hybrid", youngs_real=(1e10, 1e11))
-    dumps, thermo, ref, sim = _both(setup, tmp_path, driver)
+    both, thermo = _both(setup, tmp_path, driver)
+    sim = both.sim
     tr = sim.tracker
     print(
         f"hybrid plate: wall collisions {tr.total_wall_collisions}, renewals "
         f"{tr.total_wall_renewals}"
     )
     assert tr.total_wall_renewals >= 10
-    _compare(dumps, thermo, ref, nmesh=1)
+    _compare(both, thermo, nmesh=1)
 
 
 def test_hybrid_plain_bounces_take_the_impact_factor_like_liggghts(tmp_path, driver):
@@ -299,10 +219,12 @@ def test_hybrid_plain_bounces_take_the_impact_factor_like_liggghts(tmp_path, dri
         rolling_renewal=10.0,
         bodies=(Body((0.0, -20 * R, 1.05 * R), (0.0, 0.02, -0.3), (1.0, 0.0, 0.0, 0.0)),),
     )
-    dumps, thermo, ref, sim = _both(setup, tmp_path, driver)
+    both, thermo = _both(setup, tmp_path, driver)
+    sim = both.sim
     tr = sim.tracker
     assert tr.total_wall_collisions >= 2 and tr.total_wall_renewals == 0
-    _compare(dumps, thermo, ref, nmesh=1)
+    _compare(both, thermo, nmesh=1)
+    dumps = both.dumps
     steps = sorted(dumps)
     other = {}
     for mode in ("impact", "quasistatic"):
@@ -324,7 +246,8 @@ def test_hybrid_plain_bounces_take_the_impact_factor_like_liggghts(tmp_path, dri
 def test_hybrid_clumps_pair_renewals_match_liggghts(tmp_path, driver):
     """The spinning clumps with ``stiffness_correction hybrid``: a renewed pair contact."""
     setup = dataclasses.replace(_pair_setup(), stiffness="hybrid", youngs_real=(1e10, 1e10))
-    dumps, thermo, ref, sim = _both(setup, tmp_path, driver)
+    both, thermo = _both(setup, tmp_path, driver)
+    sim = both.sim
     assert sim.tracker.total_pair_renewals >= 2
-    _compare(dumps, thermo, ref, nmesh=0)
+    _compare(both, thermo, nmesh=0)
     assert sim.charges().sum() == pytest.approx(3e-13, rel=1e-12, abs=0)

@@ -14,63 +14,13 @@ import math
 
 import numpy as np
 import pytest
-from liggghts_scenes import (
-    Body,
-    Setup,
-    oblique_clump_pair,
-    read_dumps,
-    reference_scene,
-    write_deck,
-)
+from liggghts_scenes import Body, clump3, oblique_clump_pair, on_a_wall, plate, run_both
 
 from tribodem.impact import ImpactParameters, impact_experiment
-from tribodem.refdem import Simulation
 
 pytestmark = pytest.mark.liggghts
 
 R = 1e-4  # largest primary-sphere radius [m]
-SPHERES = np.array(
-    [
-        [-0.9 * R, 0.0, 0.0, R],
-        [0.6 * R, 0.5 * R, 0.0, 0.8 * R],
-        [0.3 * R, -0.5 * R, 0.4 * R, 0.7 * R],
-    ]
-)
-MASS = 1500.0 * 4.0 / 3.0 * math.pi * float(np.sum(SPHERES[:, 3] ** 3))
-MOMENTS = (0.9 * MASS * R * R, 1.3 * MASS * R * R, 1.6 * MASS * R * R)
-
-
-@pytest.fixture(scope="module")
-def driver():
-    from tribodem.engine import find_driver
-    from tribodem.errors import EngineError
-
-    try:
-        return find_driver()
-    except EngineError as exc:
-        pytest.skip(f"liggghts-tribo not built: {exc}")
-
-
-def _both(setup: Setup, tmp_path, driver):
-    from tribodem.engine import run_deck
-
-    deck = write_deck(setup, tmp_path)
-    run_deck(deck, workdir=tmp_path, driver=driver)
-    dumps = read_dumps(tmp_path / "post")
-    steps = sorted(dumps)
-    first = dumps[steps[0]]
-    sim = Simulation(reference_scene(setup, first), skin=0.3 * R)
-    out = {}
-    for s in steps[1:]:
-        sim.step(s - steps[0] - sim.step_count)
-        out[s] = (
-            sim.x.copy(),
-            sim.sphere_velocities(),
-            sim.charges(),
-            sim.tracker.n_wall.copy(),
-            sim.tracker.n_pair.copy(),
-        )
-    return dumps, out
 
 
 @pytest.mark.parametrize("restitution", [1.0, 0.7])
@@ -89,15 +39,16 @@ def test_impact_experiment_agrees_to_round_off(restitution):
 
 def test_two_clumps_oblique_collision(tmp_path, driver):
     """Two 3-sphere clumps, off-centre, spinning up by friction; body 1 charged."""
-    setup = oblique_clump_pair(R)
-    dumps, ref = _both(setup, tmp_path, driver)
+    both = run_both(oblique_clump_pair(R), tmp_path, driver)
+    dumps, ref = both.dumps, both.ref
     last = max(ref)
     lig = dumps[last]
-    q = ref[last][2]
+    q = ref[last].q
     assert lig[:, 12].sum() >= 1  # they collided (pair collisions of atoms)
     assert np.abs(lig[:, 6:9] - dumps[min(dumps)][:, 6:9]).max() > 0.05  # velocities changed
-    for step, (x, v, q, _nwall, npair) in ref.items():
+    for step, r in ref.items():
         lig = dumps[step]
+        x, v, q, npair = r.x, r.v, r.q, r.n_pair
         print(
             f"step {step}: |dx|/r = {np.abs(x - lig[:, 3:6]).max() / R:.2e}, |dv| = "
             f"{np.abs(v - lig[:, 6:9]).max():.2e} m/s, "
@@ -114,35 +65,17 @@ def test_two_clumps_oblique_collision(tmp_path, driver):
 def test_clump_bouncing_on_a_charging_plane(tmp_path, driver):
     """A tilted 3-sphere clump falls on a charging plate, bounces and rocks (gravity,
     friction, e = 0.1): trajectory, wall collisions and charges agree."""
-    half = 30 * R
-    tris = np.array(
-        [
-            [[-half, -half, 0.0], [half, -half, 0.0], [half, half, 0.0]],
-            [[-half, -half, 0.0], [half, half, 0.0], [-half, half, 0.0]],
-        ]
-    )
     q = (math.cos(0.3), 0.3 * math.sin(0.3), 0.9 * math.sin(0.3), 0.3 * math.sin(0.3))
-    setup = Setup(
-        spheres=SPHERES,
-        mass=MASS,
-        moments=MOMENTS,
-        bodies=(Body((0.0, 0.0, 2.5 * R), (0.05, 0.0, -0.3), q),),
-        youngs=(1e7, 1e8),
-        restitution=0.1,
-        friction=0.5,
-        timestep=1e-7,
-        steps=40000,
-        dump_every=5000,
-        gravity=True,
-        wall_triangles=tris,
-        k_s=0.002,
-    )
-    dumps, ref = _both(setup, tmp_path, driver)
+    start = Body((0.0, 0.0, 2.5 * R), (0.05, 0.0, -0.3), q)
+    setup = on_a_wall(clump3(R), start, plate(30 * R), 40000, restitution=0.1, rolling_renewal=0.0)
+    both = run_both(setup, tmp_path, driver)
+    dumps, ref = both.dumps, both.ref
     last = max(ref)
     assert dumps[last][:, 11].sum() >= 4  # several wall collisions, all three spheres
     assert np.all(dumps[last][:, 11] >= 1)
-    for step, (x, _v, q_ref, nwall, _npair) in ref.items():
+    for step, r in ref.items():
         lig = dumps[step]
+        x, q_ref, nwall = r.x, r.q, r.n_wall
         print(
             f"step {step}: |dx|/r = {np.abs(x - lig[:, 3:6]).max() / R:.2e}, |dq|/q = "
             f"{np.abs(q_ref - lig[:, 10]).max() / max(np.abs(lig[:, 10]).max(), 1e-300):.2e}"
