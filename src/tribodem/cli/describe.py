@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import argparse
 
-from tribodem.constants import DEFAULT_DENSITY
+from tribodem.case.schema import SCHEMA
+
+DEFAULT_DENSITY = float(SCHEMA["particles"]["density"].default)
+"""Particle density [kg/m³] when --density is not given: the case schema's default."""
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:

@@ -5,6 +5,11 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from tribodem.case.schema import SCHEMA
+
+_DRUM = SCHEMA["drum"]
+"""The drum's fields of the case schema: the one place their defaults live."""
+
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
@@ -13,9 +18,24 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         description="Closed polygonal cylinder about the x axis centred at the "
         "origin, exactly --triangles triangles (2·n·(k+1)), ASCII STL. SI units.",
     )
-    p.add_argument("--diameter", type=float, default=3e-3, help="inner diameter [m] (3e-3)")
-    p.add_argument("--length", type=float, default=5e-3, help="axial length [m] (5e-3)")
-    p.add_argument("--triangles", type=int, default=504, help="triangle count (504)")
+    p.add_argument(
+        "--diameter",
+        type=float,
+        default=_DRUM["diameter"].default,
+        help=f"inner diameter [m] ({_DRUM['diameter'].default:g})",
+    )
+    p.add_argument(
+        "--length",
+        type=float,
+        default=_DRUM["length"].default,
+        help=f"axial length [m] ({_DRUM['length'].default:g})",
+    )
+    p.add_argument(
+        "--triangles",
+        type=int,
+        default=_DRUM["triangles"].default,
+        help=f"triangle count ({_DRUM['triangles'].default})",
+    )
     p.add_argument(
         "--segments",
         type=int,

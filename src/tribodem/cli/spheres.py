@@ -62,8 +62,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def handler(args: argparse.Namespace) -> int:
     import json
 
+    from tribodem.case.schema import SCHEMA
     from tribodem.cli._common import dump_json
-    from tribodem.constants import DEFAULT_DENSITY
     from tribodem.errors import TribodemError
     from tribodem.mesh.io import load_mesh
     from tribodem.outpaths import check_output_file
@@ -76,7 +76,9 @@ def handler(args: argparse.Namespace) -> int:
         write_liggghts_template,
     )
 
-    density = DEFAULT_DENSITY if args.density is None else args.density
+    density = (
+        float(SCHEMA["particles"]["density"].default) if args.density is None else args.density
+    )
     if not density > 0:
         raise TribodemError(f"--density must be positive [kg/m³], got {density}")
     out = check_output_file(args.output, args.force) if args.output is not None else None
