@@ -75,6 +75,7 @@ RUN_COLUMNS = [
     "nspheres",
     "seed",
     "bed",
+    "bed_key",
     "motion",
     "correction",
     "rolling_renewal",
@@ -93,6 +94,7 @@ RUN_COLUMNS = [
 RUN_KEYS = (
     "point",
     "seed",
+    "bed_key",
     "duration",
     "k_c_fixed",
     "k_c_fixed_err",
@@ -196,6 +198,10 @@ def run_record(sweep: Path, pt: dict[str, Any]) -> dict[str, Any]:
         wall_time=_num(man.get("wall_time")),
         overrides=" ".join(man.get("overrides") or []),
     )
+    # the bed: the seed and the settling overrides (another settle_max_time settles another
+    # bed from the same seed); runs are paired by it
+    settle = sorted(o for o in man.get("overrides") or [] if o.startswith("run.settle"))
+    rec["bed_key"] = " ".join([f"seed={rec['seed']}", *settle])
     return rec
 
 
@@ -257,11 +263,12 @@ def _stats(values: list[float]) -> tuple[float | None, float | None]:
 def paired_ratio(
     point: list[dict[str, Any]], ref: list[dict[str, Any]], col: str
 ) -> tuple[float | None, float | None, int]:
-    """k_c(point) / k_c(reference) paired by seed: (mean, sem, pairs); with no shared seed
+    """k_c(point) / k_c(reference) paired by bed (``bed_key``: seed and settling overrides):
+    (mean, sem, pairs); with no shared bed
     the ratio of the means, its sem from the beds' standard errors of the means
     (pairs 0)."""
-    a = {r["seed"]: r[col] for r in point if finite(r.get(col))}
-    b = {r["seed"]: r[col] for r in ref if finite(r.get(col)) and r[col] != 0}
+    a = {r.get("bed_key", r["seed"]): r[col] for r in point if finite(r.get(col))}
+    b = {r.get("bed_key", r["seed"]): r[col] for r in ref if finite(r.get(col)) and r[col] != 0}
     seeds = sorted(set(a) & set(b))
     if seeds:
         q = [a[s] / b[s] for s in seeds]
