@@ -5,8 +5,9 @@
    primary sphere of another body, or with a wall mesh, the largest Hertz
    contact area S_m is tracked and the charge
        dq = k_s S_m dV                         (docs/model.md)
-   moves once, at separation.  The law itself is in tribocharge_kernel.h;
-   this file only moves data.
+   moves once, at separation.  The law itself is in tribocharge_kernel.h, the
+   per-contact state machine (largest area, renewal, hybrid flag, transfers)
+   in contact_state.h; this file only finds contacts and moves data.
 
    Parallel scheme (newton off is required): a pair with a ghost partner
    appears in the neighbour lists of both owning ranks, so each rank tracks
@@ -23,10 +24,10 @@
      col_npartner_: number of running sphere-sphere collisions |
      col_partner_ + 2k, +2k+1: partner tag, largest area so far [m^2]
    and, only with rolling_renewal F > 0 (ncol_base_ = the row length above):
-     col_wall_renew_ + 4m: rolled length L [m] of the running collision with mesh m,
-       + 1..3: its contact normal of the previous step (0 0 0: none yet; 2n with
-       stiffness_correction hybrid once the contact has renewed) |
-     col_pair_renew_ + 4k: the same for partner slot k (normal from the lower to the higher tag)
+     col_wall_renew_ + 5m: the renewal state (contact_state.h) of the running collision with
+       mesh m: rolled length L [m], contact normal of the previous step (3; 0 0 0: none yet),
+       renewed flag (1: it has renewed, selects the quasi-static factor under hybrid) |
+     col_pair_renew_ + 5k: the same for partner slot k (normal from the lower to the higher tag)
    and, only with law fresh_area (fresh_; excludes rolling renewal):
      col_quat_ + 0..3: orientation quaternion (w x y z), integrated from omega each step |
      col_fresh_wall_ + 12m: episode state of mesh m (fresh_area_kernel.h, partner id m+1) |
@@ -44,9 +45,9 @@
    when L >= F 2a (a = sqrt(S/pi), S the current area) the charge moves as at a separation
    with the S_m so far, then S_m = S, L = 0.  With F = 0 none of this code runs.
    stiffness_correction hybrid (docs/model.md#hybrid-correction): S_m is kept uncorrected
-   and scaled at the transfer, by the impact factor for a plain collision and by the quasi-static one for a
-   segment that touched a renewal (flag: the stored previous normal of a renewed contact
-   is 2n, see touched_renewal); the renewal length uses the quasi-static-corrected area.
+   and scaled at the transfer, by the impact factor for a plain collision and by the
+   quasi-static one for a segment that touched a renewal (the renewed flag of the renewal
+   state); the renewal length uses the quasi-static-corrected area.
    Wall contacts with a static mesh that has `surface_ang_vel`
    (docs/model.md#walls-with-a-surface-angular-velocity): omega is replaced by omega - Omega_wall, Omega_wall = W a/|a| read from
    the fix mesh/surface (tribo_mesh_access.h); its facets stand for the drum in the
@@ -83,6 +84,7 @@
 #include "update.h"
 #include "variable.h"
 
+#include "contact_state.h"
 #include "fresh_area_kernel.h"
 #include "tribo_mesh_access.h"
 #include "tribocharge_kernel.h"
@@ -90,6 +92,7 @@
 using namespace LAMMPS_NS;
 namespace tk = tribodem::kernel;
 namespace fa = tribodem::fresh;
+namespace ct = tribodem::contact;
 
 namespace {
 const int COL_Q = 0;
@@ -108,22 +111,11 @@ const double RESTART_VERSION = 1.0;     // global restart layout without renewal
 const double RESTART_VERSION_RENEW = 2.0;  // ... with the renewal counts appended
 const double RESTART_VERSION_FRESH = 3.0;  // ... and the meshes' frame quaternions (law fresh_area)
 const int N_QUAT = 4;                     // doubles of a quaternion
-const int N_RENEW = 4;                    // renewal doubles per mesh and per partner slot
-
-/* stiffness_correction hybrid: a contact that renewed at least once stores its previous
-   normal scaled by 2 (exact in binary floating point), so the flag "this segment touched a
-   renewal" travels with the row (exchange, restart) without a new column.  rs: the 4
-   renewal doubles of one contact. */
-inline bool touched_renewal(const double *rs)
-{
-  return rs[1] * rs[1] + rs[2] * rs[2] + rs[3] * rs[3] > 2.0;
-}
-/* rolling renewal, wall contacts: the overlap-weighted sum of the unit vectors to the touched
-   facets defines no direction when it cancels (a sphere between opposite facets of one mesh,
-   e.g. centred in a thin slot): if |sum| <= NORMAL_CANCEL * (sum of the overlaps), or it is
-   not finite, the step makes no rolling update (L, the stored normal and the renewal check are
-   left alone; S_m still grows).  Same rule in the reference DEM (docs/refdem.md). */
-const double NORMAL_CANCEL = 1e-10;
+const int N_RENEW = ct::RENEW_SIZE;       // renewal doubles per mesh and per partner slot
+/* per contact in restart files of builds before the renewed flag had its own field: L, then
+   the previous normal, scaled by 2 (exactly) once the contact had renewed under hybrid */
+const int N_RENEW_V1 = 4;
+const int PAIR_SLOT = 2;                  // collision law: partner tag, S_m [m^2]
 // paper values (Pei et al. 2015, Table 3), used when a keyword is omitted
 const double DEFAULT_GAP_WALL = 130e-9;      // [m]
 const double DEFAULT_GAP_PARTICLE = 260e-9;  // [m]
@@ -133,10 +125,7 @@ const double DEFAULT_IMAGE_FACTOR = 2.0;     // conductive wall [1]
 /* ---------------------------------------------------------------------- */
 
 FixTribocharge::FixTribocharge(LAMMPS *lmp, int narg, char **arg) :
-  Fix(lmp, narg, arg),
-  k_s_(-1.0), gap_wall_(DEFAULT_GAP_WALL), gap_pair_(DEFAULT_GAP_PARTICLE),
-  image_factor_(DEFAULT_IMAGE_FACTOR), gain_cap_(0.0), renew_factor_(0.0), renew_(false),
-  fresh_(false), stiffness_mode_(STIFF_NONE),
+  Fix(lmp, narg, arg), renew_(false), fresh_(false), stiffness_mode_(STIFF_NONE),
   ntypes_(0), nmesh_(0), init_charge_pending_(false), fix_ms_(NULL), warned_no_history_(false),
   ncol_(0), nmax_(0), col_wall_area_(0), col_wall_overlap_(0), col_npartner_(0), col_partner_(0),
   ncol_base_(0), col_wall_renew_(0), col_pair_renew_(0), col_quat_(0), col_fresh_wall_(0),
@@ -148,6 +137,13 @@ FixTribocharge::FixTribocharge(LAMMPS *lmp, int narg, char **arg) :
 {
   if (!atom->radius_flag)
     error->fix_error(FLERR, this, "requires per-atom radius (atom_style granular)");
+  law_.k_s = -1.0;
+  law_.gap_wall = DEFAULT_GAP_WALL;
+  law_.gap_pair = DEFAULT_GAP_PARTICLE;
+  law_.image_factor = DEFAULT_IMAGE_FACTOR;
+  law_.gain_cap = 0.0;
+  renewal_.factor = 0.0;
+  renewal_.dt = 0.0;
   n_lost_part_ = 0.0;
   uniform_pair_factor_ = 1.0;
   hybrid_ = false;
@@ -158,9 +154,9 @@ FixTribocharge::FixTribocharge(LAMMPS *lmp, int narg, char **arg) :
   col_wall_overlap_ = col_wall_area_ + nmesh_;
   col_npartner_ = col_wall_overlap_ + nmesh_;
   col_partner_ = col_npartner_ + 1;
-  ncol_base_ = col_partner_ + 2 * MAXPARTNER;
+  ncol_base_ = col_partner_ + PAIR_SLOT * MAXPARTNER;
   ncol_ = ncol_base_;
-  renew_ = renew_factor_ > 0.0;
+  renew_ = renewal_.factor > 0.0;
   if (renew_) {
     col_wall_renew_ = ncol_base_;
     col_pair_renew_ = col_wall_renew_ + N_RENEW * nmesh_;
@@ -237,156 +233,209 @@ double FixTribocharge::parse_double(char **arg, int iarg, int narg, const char *
 
 void FixTribocharge::parse_args(int narg, char **arg)
 {
-  char msg[512];
-  bool have_phi = false, have_asp = false, have_meshes = false, have_phi_mesh = false;
-  bool have_e_real = false;
+  Given given = {false, false, false, false, false};
   phi_type_.assign(ntypes_ + 1, 0.0);
   a_sp_.assign(ntypes_ + 1, 0.0);
   e_real_.assign(ntypes_ + 1, 0.0);
 
   int iarg = 3;
   while (iarg < narg) {
-    const char *kw = arg[iarg];
-    if (std::strcmp(kw, "k_s") == 0) {
-      k_s_ = parse_double(arg, iarg + 1, narg, kw, "C m^-2 V^-1", true);
-      iarg += 2;
-    } else if (std::strcmp(kw, "gap_wall") == 0) {
-      gap_wall_ = parse_double(arg, iarg + 1, narg, kw, "m", true);
-      iarg += 2;
-    } else if (std::strcmp(kw, "gap_particle") == 0) {
-      gap_pair_ = parse_double(arg, iarg + 1, narg, kw, "m", true);
-      iarg += 2;
-    } else if (std::strcmp(kw, "image_factor") == 0) {
-      image_factor_ = parse_double(arg, iarg + 1, narg, kw, "dimensionless", true);
-      iarg += 2;
-    } else if (std::strcmp(kw, "work_function") == 0 || std::strcmp(kw, "a_sp") == 0 ||
-               std::strcmp(kw, "youngs_real") == 0) {
-      const bool is_phi = kw[0] == 'w', is_asp = kw[0] == 'a';
-      const char *unit = is_phi ? "V" : (is_asp ? "m^2" : "Pa");
-      if (iarg + ntypes_ >= narg) {
-        std::snprintf(msg, sizeof(msg),
-                      "keyword '%s' expects %d values (%s), one per atom type", kw, ntypes_,
-                      unit);
-        error->fix_error(FLERR, this, msg);
-      }
-      for (int t = 1; t <= ntypes_; t++) {
-        const double v = parse_double(arg, iarg + t, narg, kw, unit, !is_phi);
-        if (is_phi) phi_type_[t] = v;
-        else if (is_asp) a_sp_[t] = v;
-        else e_real_[t] = v;
-      }
-      if (is_phi) have_phi = true;
-      else if (is_asp) have_asp = true;
-      else have_e_real = true;
-      iarg += 1 + ntypes_;
-    } else if (std::strcmp(kw, "n_meshes") == 0) {
-      const double v = parse_double(arg, iarg + 1, narg, kw, "count", false);
-      if (v < 0 || v != std::floor(v))
-        error->fix_error(FLERR, this, "keyword 'n_meshes' expects a whole number >= 0");
-      nmesh_ = static_cast<int>(v);
-      if (nmesh_ > MAXMESH) {
-        std::snprintf(msg, sizeof(msg), "keyword 'n_meshes' allows at most %d meshes, got %d",
-                      MAXMESH, nmesh_);
-        error->fix_error(FLERR, this, msg);
-      }
-      iarg += 2;
-    } else if (std::strcmp(kw, "meshes") == 0) {
-      if (iarg + nmesh_ >= narg || nmesh_ == 0)
-        error->fix_error(FLERR, this,
-                         "keyword 'meshes' expects the IDs of 'n_meshes' fix mesh/surface; "
-                         "give 'n_meshes N' first");
-      mesh_ids_.clear();
-      for (int m = 0; m < nmesh_; m++) mesh_ids_.push_back(arg[iarg + 1 + m]);
-      have_meshes = true;
-      iarg += 1 + nmesh_;
-    } else if (std::strcmp(kw, "wall_work_function") == 0) {
-      if (iarg + nmesh_ >= narg || nmesh_ == 0)
-        error->fix_error(FLERR, this,
-                         "keyword 'wall_work_function' expects one value (V) per mesh; "
-                         "give 'n_meshes N' first");
-      phi_mesh_.clear();
-      for (int m = 0; m < nmesh_; m++)
-        phi_mesh_.push_back(parse_double(arg, iarg + 1 + m, narg, kw, "V", false));
-      have_phi_mesh = true;
-      iarg += 1 + nmesh_;
-    } else if (std::strcmp(kw, "stiffness_correction") == 0) {
-      if (iarg + 1 >= narg)
-        error->fix_error(FLERR, this,
-                         "keyword 'stiffness_correction' expects 'none', 'impact', "
-                         "'quasistatic' or 'hybrid'");
-      const char *v = arg[iarg + 1];
-      if (std::strcmp(v, "none") == 0) stiffness_mode_ = STIFF_NONE;
-      else if (std::strcmp(v, "impact") == 0) stiffness_mode_ = STIFF_IMPACT;
-      else if (std::strcmp(v, "quasistatic") == 0) stiffness_mode_ = STIFF_QUASISTATIC;
-      else if (std::strcmp(v, "hybrid") == 0) stiffness_mode_ = STIFF_HYBRID;
-      else {
-        std::snprintf(msg, sizeof(msg),
-                      "keyword 'stiffness_correction' expects 'none', 'impact', "
-                      "'quasistatic' or 'hybrid', got '%s'", v);
-        error->fix_error(FLERR, this, msg);
-      }
-      iarg += 2;
-    } else if (std::strcmp(kw, "initial_charge") == 0) {
-      if (iarg + 1 >= narg || std::strncmp(arg[iarg + 1], "v_", 2) != 0)
-        error->fix_error(FLERR, this,
-                         "keyword 'initial_charge' expects v_NAME, an atom-style variable of "
-                         "initial charges (C)");
-      init_charge_name_ = arg[iarg + 1] + 2;
-      init_charge_pending_ = true;
-      iarg += 2;
-    } else if (std::strcmp(kw, "rolling_renewal") == 0) {
-      renew_factor_ = parse_double(arg, iarg + 1, narg, kw, "dimensionless renewal factor F",
-                                   false);
-      if (renew_factor_ < 0.0) {
-        std::snprintf(msg, sizeof(msg),
-                      "keyword 'rolling_renewal' must be >= 0 (0: off), got %s", arg[iarg + 1]);
-        error->fix_error(FLERR, this, msg);
-      }
-      iarg += 2;
-    } else if (std::strcmp(kw, "law") == 0) {
-      const char *v = iarg + 1 < narg ? arg[iarg + 1] : "";
-      if (std::strcmp(v, "collision") == 0) fresh_ = false;
-      else if (std::strcmp(v, "fresh_area") == 0) fresh_ = true;
-      else {
-        std::snprintf(msg, sizeof(msg),
-                      "keyword 'law' expects 'collision' or 'fresh_area', got '%s'", v);
-        error->fix_error(FLERR, this, msg);
-      }
-      iarg += 2;
-    } else if (std::strcmp(kw, "gain_cap") == 0) {
-      if (iarg + 1 < narg && std::strcmp(arg[iarg + 1], "none") == 0) gain_cap_ = 0.0;
-      else gain_cap_ = parse_double(arg, iarg + 1, narg, kw, "dimensionless, or 'none'", true);
-      iarg += 2;
-    } else {
+    int used = parse_number_keyword(arg, iarg, narg);
+    if (!used) used = parse_type_keyword(arg, iarg, narg, given);
+    if (!used) used = parse_mesh_keyword(arg, iarg, narg, given);
+    if (!used) used = parse_mode_keyword(arg, iarg, narg);
+    if (!used) {
+      char msg[512];
       std::snprintf(msg, sizeof(msg),
                     "unknown keyword '%s' (allowed: k_s work_function a_sp gap_wall "
                     "gap_particle image_factor n_meshes meshes wall_work_function "
                     "stiffness_correction youngs_real gain_cap initial_charge rolling_renewal law)",
-                    kw);
+                    arg[iarg]);
       error->fix_error(FLERR, this, msg);
     }
+    iarg += used;
   }
+  check_args(given);
+}
 
-  if (k_s_ <= 0.0) error->fix_error(FLERR, this, "keyword 'k_s' (C m^-2 V^-1) is required");
-  if (!have_phi)
+/* ----------------------------------------------------------------------
+   keywords with one number: k_s, the gaps, image_factor, rolling_renewal, gain_cap;
+   returns the words used (0: not one of them)
+------------------------------------------------------------------------- */
+
+int FixTribocharge::parse_number_keyword(char **arg, int iarg, int narg)
+{
+  const char *kw = arg[iarg];
+  if (std::strcmp(kw, "k_s") == 0) {
+    law_.k_s = parse_double(arg, iarg + 1, narg, kw, "C m^-2 V^-1", true);
+  } else if (std::strcmp(kw, "gap_wall") == 0) {
+    law_.gap_wall = parse_double(arg, iarg + 1, narg, kw, "m", true);
+  } else if (std::strcmp(kw, "gap_particle") == 0) {
+    law_.gap_pair = parse_double(arg, iarg + 1, narg, kw, "m", true);
+  } else if (std::strcmp(kw, "image_factor") == 0) {
+    law_.image_factor = parse_double(arg, iarg + 1, narg, kw, "dimensionless", true);
+  } else if (std::strcmp(kw, "rolling_renewal") == 0) {
+    renewal_.factor = parse_double(arg, iarg + 1, narg, kw, "dimensionless renewal factor F",
+                                   false);
+    if (renewal_.factor < 0.0) {
+      char msg[512];
+      std::snprintf(msg, sizeof(msg),
+                    "keyword 'rolling_renewal' must be >= 0 (0: off), got %s", arg[iarg + 1]);
+      error->fix_error(FLERR, this, msg);
+    }
+  } else if (std::strcmp(kw, "gain_cap") == 0) {
+    if (iarg + 1 < narg && std::strcmp(arg[iarg + 1], "none") == 0) law_.gain_cap = 0.0;
+    else law_.gain_cap = parse_double(arg, iarg + 1, narg, kw, "dimensionless, or 'none'", true);
+  } else {
+    return 0;
+  }
+  return 2;
+}
+
+/* ----------------------------------------------------------------------
+   keywords with one value per atom type: work_function, a_sp, youngs_real
+------------------------------------------------------------------------- */
+
+int FixTribocharge::parse_type_keyword(char **arg, int iarg, int narg, Given &given)
+{
+  const char *kw = arg[iarg];
+  if (std::strcmp(kw, "work_function") != 0 && std::strcmp(kw, "a_sp") != 0 &&
+      std::strcmp(kw, "youngs_real") != 0)
+    return 0;
+  const bool is_phi = kw[0] == 'w', is_asp = kw[0] == 'a';
+  const char *unit = is_phi ? "V" : (is_asp ? "m^2" : "Pa");
+  if (iarg + ntypes_ >= narg) {
+    char msg[512];
+    std::snprintf(msg, sizeof(msg), "keyword '%s' expects %d values (%s), one per atom type",
+                  kw, ntypes_, unit);
+    error->fix_error(FLERR, this, msg);
+  }
+  std::vector<double> &values = is_phi ? phi_type_ : (is_asp ? a_sp_ : e_real_);
+  for (int t = 1; t <= ntypes_; t++)
+    values[t] = parse_double(arg, iarg + t, narg, kw, unit, !is_phi);
+  (is_phi ? given.phi : (is_asp ? given.asp : given.e_real)) = true;
+  return 1 + ntypes_;
+}
+
+/* ----------------------------------------------------------------------
+   wall keywords: n_meshes, meshes, wall_work_function
+------------------------------------------------------------------------- */
+
+int FixTribocharge::parse_mesh_keyword(char **arg, int iarg, int narg, Given &given)
+{
+  const char *kw = arg[iarg];
+  if (std::strcmp(kw, "n_meshes") == 0) {
+    const double v = parse_double(arg, iarg + 1, narg, kw, "count", false);
+    if (v < 0 || v != std::floor(v))
+      error->fix_error(FLERR, this, "keyword 'n_meshes' expects a whole number >= 0");
+    nmesh_ = static_cast<int>(v);
+    if (nmesh_ > MAXMESH) {
+      char msg[512];
+      std::snprintf(msg, sizeof(msg), "keyword 'n_meshes' allows at most %d meshes, got %d",
+                    MAXMESH, nmesh_);
+      error->fix_error(FLERR, this, msg);
+    }
+    return 2;
+  }
+  if (std::strcmp(kw, "meshes") == 0) {
+    if (iarg + nmesh_ >= narg || nmesh_ == 0)
+      error->fix_error(FLERR, this,
+                       "keyword 'meshes' expects the IDs of 'n_meshes' fix mesh/surface; "
+                       "give 'n_meshes N' first");
+    mesh_ids_.clear();
+    for (int m = 0; m < nmesh_; m++) mesh_ids_.push_back(arg[iarg + 1 + m]);
+    given.meshes = true;
+    return 1 + nmesh_;
+  }
+  if (std::strcmp(kw, "wall_work_function") == 0) {
+    if (iarg + nmesh_ >= narg || nmesh_ == 0)
+      error->fix_error(FLERR, this,
+                       "keyword 'wall_work_function' expects one value (V) per mesh; "
+                       "give 'n_meshes N' first");
+    phi_mesh_.clear();
+    for (int m = 0; m < nmesh_; m++)
+      phi_mesh_.push_back(parse_double(arg, iarg + 1 + m, narg, kw, "V", false));
+    given.phi_mesh = true;
+    return 1 + nmesh_;
+  }
+  return 0;
+}
+
+/* ----------------------------------------------------------------------
+   keywords with a word: stiffness_correction, law, initial_charge
+------------------------------------------------------------------------- */
+
+int FixTribocharge::parse_mode_keyword(char **arg, int iarg, int narg)
+{
+  char msg[512];
+  const char *kw = arg[iarg];
+  if (std::strcmp(kw, "stiffness_correction") == 0) {
+    if (iarg + 1 >= narg)
+      error->fix_error(FLERR, this,
+                       "keyword 'stiffness_correction' expects 'none', 'impact', "
+                       "'quasistatic' or 'hybrid'");
+    const char *v = arg[iarg + 1];
+    if (std::strcmp(v, "none") == 0) stiffness_mode_ = STIFF_NONE;
+    else if (std::strcmp(v, "impact") == 0) stiffness_mode_ = STIFF_IMPACT;
+    else if (std::strcmp(v, "quasistatic") == 0) stiffness_mode_ = STIFF_QUASISTATIC;
+    else if (std::strcmp(v, "hybrid") == 0) stiffness_mode_ = STIFF_HYBRID;
+    else {
+      std::snprintf(msg, sizeof(msg),
+                    "keyword 'stiffness_correction' expects 'none', 'impact', "
+                    "'quasistatic' or 'hybrid', got '%s'", v);
+      error->fix_error(FLERR, this, msg);
+    }
+    return 2;
+  }
+  if (std::strcmp(kw, "initial_charge") == 0) {
+    if (iarg + 1 >= narg || std::strncmp(arg[iarg + 1], "v_", 2) != 0)
+      error->fix_error(FLERR, this,
+                       "keyword 'initial_charge' expects v_NAME, an atom-style variable of "
+                       "initial charges (C)");
+    init_charge_name_ = arg[iarg + 1] + 2;
+    init_charge_pending_ = true;
+    return 2;
+  }
+  if (std::strcmp(kw, "law") == 0) {
+    const char *v = iarg + 1 < narg ? arg[iarg + 1] : "";
+    if (std::strcmp(v, "collision") == 0) fresh_ = false;
+    else if (std::strcmp(v, "fresh_area") == 0) fresh_ = true;
+    else {
+      std::snprintf(msg, sizeof(msg),
+                    "keyword 'law' expects 'collision' or 'fresh_area', got '%s'", v);
+      error->fix_error(FLERR, this, msg);
+    }
+    return 2;
+  }
+  return 0;
+}
+
+/* ----------------------------------------------------------------------
+   required keywords and their combinations
+------------------------------------------------------------------------- */
+
+void FixTribocharge::check_args(const Given &given)
+{
+  if (law_.k_s <= 0.0) error->fix_error(FLERR, this, "keyword 'k_s' (C m^-2 V^-1) is required");
+  if (!given.phi)
     error->fix_error(FLERR, this,
                      "keyword 'work_function' (V, one value per atom type) is required");
-  if (!have_asp)
+  if (!given.asp)
     error->fix_error(FLERR, this, "keyword 'a_sp' (m^2, one value per atom type) is required");
-  if (nmesh_ > 0 && !have_meshes)
+  if (nmesh_ > 0 && !given.meshes)
     error->fix_error(FLERR, this, "'n_meshes' > 0 needs 'meshes ID ...'");
-  if (nmesh_ > 0 && !have_phi_mesh)
+  if (nmesh_ > 0 && !given.phi_mesh)
     error->fix_error(FLERR, this,
                      "'n_meshes' > 0 needs 'wall_work_function' (V, one value per mesh)");
-  if (stiffness_mode_ != STIFF_NONE && !have_e_real)
+  if (stiffness_mode_ != STIFF_NONE && !given.e_real)
     error->fix_error(FLERR, this,
                      "'stiffness_correction impact|quasistatic|hybrid' needs 'youngs_real' (Pa, one "
                      "value per atom type)");
-  if (fresh_ && renew_factor_ > 0.0)
+  if (fresh_ && renewal_.factor > 0.0)
     error->fix_error(FLERR, this,
                      "'law fresh_area' counts rolling itself; drop 'rolling_renewal' (or use "
                      "'law collision')");
-  if (stiffness_mode_ == STIFF_NONE && have_e_real)
+  if (stiffness_mode_ == STIFF_NONE && given.e_real)
     error->fix_error(FLERR, this,
                      "'youngs_real' is given but 'stiffness_correction' is 'none'; add "
                      "'stiffness_correction impact' or 'quasistatic'");
@@ -418,7 +467,22 @@ double FixTribocharge::estar_sim(int ti, int tj)
 
 void FixTribocharge::init()
 {
-  char msg[512];
+  check_context();
+  find_multisphere();
+  bind_meshes();
+  if (renew_ && comm->me == 0) report_surface_spin();
+  check_wall_fixes();
+  build_area_factors();
+  reduced_valid_ = false;
+}
+
+/* ----------------------------------------------------------------------
+   what the deck must provide: newton off, a granular pair style, the atom map,
+   omega (and ghost omega for rolling renewal); the atom types unchanged
+------------------------------------------------------------------------- */
+
+void FixTribocharge::check_context()
+{
   if (force->newton_pair)
     error->fix_error(FLERR, this, "requires 'newton off' (each rank updates its own spheres)");
   if (force->pair == NULL || force->pair_match("gran", 0) == NULL)
@@ -435,8 +499,14 @@ void FixTribocharge::init()
     error->fix_error(FLERR, this,
                      "'rolling_renewal' needs the angular velocity of ghost spheres; add "
                      "'communicate single vel yes' before the fix");
+}
 
-  // exactly one fix multisphere, if any: it gives the body of local and ghost atoms
+/* ----------------------------------------------------------------------
+   exactly one fix multisphere, if any: it gives the body of local and ghost atoms
+------------------------------------------------------------------------- */
+
+void FixTribocharge::find_multisphere()
+{
   fix_ms_ = NULL;
   for (int ifix = 0; ifix < modify->nfix; ifix++)
     if (std::strncmp(modify->fix[ifix]->style, "multisphere", 11) == 0) {
@@ -444,10 +514,16 @@ void FixTribocharge::init()
         error->fix_error(FLERR, this, "found more than one fix multisphere; use exactly one");
       fix_ms_ = static_cast<FixMultisphere *>(modify->fix[ifix]);
     }
+}
 
-  // wall meshes: must be fix mesh/surface, and fix wall/gran must run before this fix
+/* ----------------------------------------------------------------------
+   wall meshes: each a fix mesh/surface used by a fix wall/gran
+------------------------------------------------------------------------- */
+
+void FixTribocharge::bind_meshes()
+{
+  char msg[512];
   meshes_.assign(nmesh_, NULL);
-  const int me_index = modify->find_fix(id);
   for (int m = 0; m < nmesh_; m++) {
     const int ifix = modify->find_fix(mesh_ids_[m].c_str());
     if (ifix < 0) {
@@ -468,20 +544,16 @@ void FixTribocharge::init()
       error->fix_error(FLERR, this, msg);
     }
   }
-  if (renew_ && comm->me == 0)
-    for (int m = 0; m < nmesh_; m++) {
-      if (!tribodem::has_surface_ang_vel(meshes_[m])) continue;
-      const double *a = tribodem::surface_axis(meshes_[m]);
-      const char *var = tribodem::surface_omega_variable(meshes_[m]);
-      char rate[256];
-      if (var) std::snprintf(rate, sizeof(rate), "v_%s", var);
-      else std::snprintf(rate, sizeof(rate), "%g", tribodem::surface_omega(meshes_[m]));
-      std::snprintf(msg, sizeof(msg),
-                    "fix tribocharge: mesh '%s' has surface_ang_vel (axis %g %g %g, omega %s "
-                    "rad/s): rolling renewal counts its wall contacts with omega - Omega_wall",
-                    mesh_ids_[m].c_str(), a[0], a[1], a[2], rate);
-      error->message(FLERR, msg);
-    }
+}
+
+/* ----------------------------------------------------------------------
+   every fix wall/gran runs before this fix (it reads their contacts of the same
+   step); a mesh without contact history is warned about once
+------------------------------------------------------------------------- */
+
+void FixTribocharge::check_wall_fixes()
+{
+  const int me_index = modify->find_fix(id);
   int last_wall = -1;
   for (int ifix = 0; ifix < modify->nfix; ifix++)
     if (std::strncmp(modify->fix[ifix]->style, "wall/gran", 9) == 0) last_wall = ifix;
@@ -496,8 +568,38 @@ void FixTribocharge::init()
                             "over all mesh triangles, which is slower");
       warned_no_history_ = true;
     }
+}
 
-  // contact-area correction for reduced stiffness (docs/model.md)
+/* ----------------------------------------------------------------------
+   rolling renewal, rank 0: name the meshes whose wall contacts use omega - Omega_wall
+------------------------------------------------------------------------- */
+
+void FixTribocharge::report_surface_spin()
+{
+  char msg[512];
+  for (int m = 0; m < nmesh_; m++) {
+    if (!tribodem::has_surface_ang_vel(meshes_[m])) continue;
+    const double *a = tribodem::surface_axis(meshes_[m]);
+    const char *var = tribodem::surface_omega_variable(meshes_[m]);
+    char rate[256];
+    if (var) std::snprintf(rate, sizeof(rate), "v_%s", var);
+    else std::snprintf(rate, sizeof(rate), "%g", tribodem::surface_omega(meshes_[m]));
+    std::snprintf(msg, sizeof(msg),
+                  "fix tribocharge: mesh '%s' has surface_ang_vel (axis %g %g %g, omega %s "
+                  "rad/s): rolling renewal counts its wall contacts with omega - Omega_wall",
+                  mesh_ids_[m].c_str(), a[0], a[1], a[2], rate);
+    error->message(FLERR, msg);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   contact-area correction for reduced stiffness (docs/model.md): the factor
+   tables per pair of types and per (mesh, type); hybrid and law fresh_area keep
+   both the impact and the quasi-static table
+------------------------------------------------------------------------- */
+
+void FixTribocharge::build_area_factors()
+{
   const int n1 = ntypes_ + 1;
   pair_factor_.assign(n1 * n1, 1.0);
   uniform_pair_factor_ = 1.0;
@@ -512,44 +614,42 @@ void FixTribocharge::init()
     wall_fimp_.assign(nmesh_ * n1, 1.0);
     wall_fqs_.assign(nmesh_ * n1, 1.0);
   }
-  if (stiffness_mode_ != STIFF_NONE) {
-    FixPropertyGlobal *pr = static_cast<FixPropertyGlobal *>(modify->find_fix_property(
-      "poissonsRatio", "property/global", "peratomtype", ntypes_, 0, style));
-    const double *nu = pr->get_values();
-    // one table per exponent: hybrid needs both, the other modes one (in pair_factor_)
-    for (int pass = 0; pass < (both ? 2 : 1); pass++) {
-      const bool impact = both ? pass == 0 : stiffness_mode_ == STIFF_IMPACT;
-      const double p = impact ? tk::AREA_EXPONENT_IMPACT : tk::AREA_EXPONENT_QUASISTATIC;
-      std::vector<double> pf(n1 * n1, 1.0), wf(nmesh_ * n1, 1.0);
-      for (int ti = 1; ti <= ntypes_; ti++)
-        for (int tj = ti; tj <= ntypes_; tj++) {
-          const double real = tk::effective_modulus(e_real_[ti], nu[ti - 1], e_real_[tj],
-                                                    nu[tj - 1]);
-          const double f = tk::area_correction(real, estar_sim(ti, tj), p);
-          pf[ti * n1 + tj] = f;
-          pf[tj * n1 + ti] = f;
-        }
-      for (int m = 0; m < nmesh_; m++) {
-        const int tw = meshes_[m]->atomTypeWall();
-        for (int t = 1; t <= ntypes_; t++) wf[m * n1 + t] = pf[t * n1 + tw];
-      }
-      if (!both) {
-        pair_factor_ = pf;
-        wall_factor_ = wf;
-      } else if (impact) {
-        pair_fimp_ = pf;
-        wall_fimp_ = wf;
-      } else {
-        pair_fqs_ = pf;
-        wall_fqs_ = wf;
-      }
-    }
-    uniform_pair_factor_ = pair_factor_[1 * n1 + 1];
+  if (stiffness_mode_ == STIFF_NONE) return;
+  FixPropertyGlobal *pr = static_cast<FixPropertyGlobal *>(modify->find_fix_property(
+    "poissonsRatio", "property/global", "peratomtype", ntypes_, 0, style));
+  const double *nu = pr->get_values();
+  // one table per exponent: hybrid needs both, the other modes one (in pair_factor_)
+  for (int pass = 0; pass < (both ? 2 : 1); pass++) {
+    const bool impact = both ? pass == 0 : stiffness_mode_ == STIFF_IMPACT;
+    const double p = impact ? tk::AREA_EXPONENT_IMPACT : tk::AREA_EXPONENT_QUASISTATIC;
+    std::vector<double> pf(n1 * n1, 1.0), wf(nmesh_ * n1, 1.0);
     for (int ti = 1; ti <= ntypes_; ti++)
-      for (int tj = 1; tj <= ntypes_; tj++)
-        if (pair_factor_[ti * n1 + tj] != uniform_pair_factor_) uniform_pair_factor_ = -1.0;
+      for (int tj = ti; tj <= ntypes_; tj++) {
+        const double real = tk::effective_modulus(e_real_[ti], nu[ti - 1], e_real_[tj],
+                                                  nu[tj - 1]);
+        const double f = tk::area_correction(real, estar_sim(ti, tj), p);
+        pf[ti * n1 + tj] = f;
+        pf[tj * n1 + ti] = f;
+      }
+    for (int m = 0; m < nmesh_; m++) {
+      const int tw = meshes_[m]->atomTypeWall();
+      for (int t = 1; t <= ntypes_; t++) wf[m * n1 + t] = pf[t * n1 + tw];
+    }
+    if (!both) {
+      pair_factor_ = pf;
+      wall_factor_ = wf;
+    } else if (impact) {
+      pair_fimp_ = pf;
+      wall_fimp_ = wf;
+    } else {
+      pair_fqs_ = pf;
+      wall_fqs_ = wf;
+    }
   }
-  reduced_valid_ = false;
+  uniform_pair_factor_ = pair_factor_[1 * n1 + 1];
+  for (int ti = 1; ti <= ntypes_; ti++)
+    for (int tj = 1; tj <= ntypes_; tj++)
+      if (pair_factor_[ti * n1 + tj] != uniform_pair_factor_) uniform_pair_factor_ = -1.0;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -592,19 +692,20 @@ void FixTribocharge::post_force(int)
   }
   comm->forward_comm_fix(this);  // ghost charges as of the start of this step
   transfers_.clear();
+  renewal_.dt = update->dt;
 
   if (fresh_) {
     pair_contacts_fresh();
-    end_fresh_pairs();
+    end_pair_contacts();
     for (int m = 0; m < nmesh_; m++) wall_contacts<false, true>(m);
   } else if (renew_) {
     update_wall_spin();
     pair_contacts<true>();
-    end_pair_collisions();
+    end_pair_contacts();
     for (int m = 0; m < nmesh_; m++) wall_contacts<true, false>(m);
   } else {
     pair_contacts<false>();
-    end_pair_collisions();
+    end_pair_contacts();
     for (int m = 0; m < nmesh_; m++) wall_contacts<false, false>(m);
   }
 
@@ -653,108 +754,121 @@ void FixTribocharge::tally_gain(double g, bool count_overshoot)
   if (count_overshoot && g > 1.0) n_over_part_ += 1.0;
 }
 
-/* ---------------------------------------------------------------------- */
-
-__attribute__((always_inline)) inline void FixTribocharge::record_partner(int i, double tag_j, double area)
-{
-  double *row = state_[i];
-  const int np = flags_[i][0] & 0xff;
-  double *slot = row + col_partner_;
-  for (int k = 0; k < np; k++, slot += 2)
-    if (slot[0] == tag_j) {
-      if (area > slot[1]) slot[1] = area;
-      flags_[i][1] |= 1 << k;
-      return;
-    }
-  if (np >= MAXPARTNER) {
-    char msg[256];
-    std::snprintf(msg, sizeof(msg), "atom %d touches more than %d spheres at once",
-                  atom->tag[i], MAXPARTNER);
-    error_one(FLERR, msg);
-  }
-  slot[0] = tag_j;
-  slot[1] = area;
-  flags_[i][1] |= 1 << np;
-  row[col_npartner_] = np + 1;
-  flags_[i][0] = (flags_[i][0] & ~0xff) | (np + 1);
-}
-
 /* ----------------------------------------------------------------------
-   record_partner for the renewal path: returns the slot index, is_new = created now
+   the pair slot of local sphere s for partner tag_o, the one partner search of
+   both laws: found, or a new one (collision law: S_m = 0 and the renewal state
+   cleared; fresh_area: an episode in its initial state, reusing a closed one when
+   all MAXPARTNER slots are taken); marked as in contact this step
 ------------------------------------------------------------------------- */
 
-int FixTribocharge::record_partner_slot(int i, double tag_j, double area, bool &is_new)
+int FixTribocharge::pair_slot(int s, double tag_o)
 {
-  double *row = state_[i];
-  const int np = flags_[i][0] & 0xff;
-  double *slot = row + col_partner_;
-  for (int k = 0; k < np; k++, slot += 2)
-    if (slot[0] == tag_j) {
-      if (area > slot[1]) slot[1] = area;
-      flags_[i][1] |= 1 << k;
-      is_new = false;
-      return k;
-    }
-  record_partner(i, tag_j, area);
-  is_new = true;
-  return np;
-}
-
-/* ----------------------------------------------------------------------
-   rolling renewal of the running collision of local sphere s with sphere
-   `other` (local or ghost): n is the unit normal from sphere lo to sphere hi
-   (lo, hi = s and other ordered by tag), NULL if undefined (coincident centres:
-   only S_m is updated); after the area update of this step
-------------------------------------------------------------------------- */
-
-void FixTribocharge::renew_partner(int s, int other, double tag_other, double area,
-                                   const double *n, int lo, int hi)
-{
-  bool is_new = false;
-  const int k = record_partner_slot(s, tag_other, area, is_new);
-  if (n == NULL) return;  // no normal this step: L and the stored normal are left alone
   double *row = state_[s];
-  double *rs = row + col_pair_renew_ + N_RENEW * k;
-  if (is_new || (rs[1] == 0.0 && rs[2] == 0.0 && rs[3] == 0.0)) {
-    // first step of the contact (or a state restarted without renewal): only store n
-    rs[0] = 0.0;
-    rs[1] = n[0];
-    rs[2] = n[1];
-    rs[3] = n[2];
+  int np = flags_[s][0] & 0xff;
+  const int stride = fresh_ ? fa::STATE_SIZE : PAIR_SLOT;
+  double *first = row + (fresh_ ? col_fresh_pair_ : col_partner_);
+  int k = ct::find_partner(first, np, stride, fresh_ ? fa::PARTNER : 0, tag_o);
+  if (k == np) {
+    if (np < MAXPARTNER) {
+      np++;
+    } else {
+      // fresh_area: every slot is taken, reuse a closed episode (its partner is near but not
+      // touching); the collision law keeps only touching partners
+      if (fresh_)
+        for (k = 0; k < np; k++)
+          if (first[stride * k + fa::OPEN] != 1.0) break;
+      if (k == np) {
+        char msg[256];
+        std::snprintf(msg, sizeof(msg), "atom %d touches more than %d spheres at once",
+                      atom->tag[s], MAXPARTNER);
+        error_one(FLERR, msg);
+      }
+    }
+    double *slot = first + stride * k;
+    if (fresh_) {
+      fa::fresh_area_init(slot);
+    } else {
+      slot[0] = tag_o;
+      slot[1] = 0.0;
+      if (renew_) ct::renew_clear(row + col_pair_renew_ + N_RENEW * k);
+    }
+    row[col_npartner_] = np;
+    flags_[s][0] = (flags_[s][0] & ~0xff) | np;
+  }
+  flags_[s][1] |= 1 << k;
+  return k;
+}
+
+/* ----------------------------------------------------------------------
+   remove pair slot k of local sphere i (of np, both laws): the last slot
+   (already examined) moves into it, with its seen bit
+------------------------------------------------------------------------- */
+
+void FixTribocharge::drop_pair_slot(int i, int k, int &np, unsigned int &seen)
+{
+  double *row = state_[i];
+  const int last = np - 1;
+  if (fresh_) {
+    double *st = row + col_fresh_pair_ + fa::STATE_SIZE * k;
+    double *lt = row + col_fresh_pair_ + fa::STATE_SIZE * last;
+    if (lt != st) std::memcpy(st, lt, sizeof(double) * fa::STATE_SIZE);
+    std::fill(lt, lt + fa::STATE_SIZE, 0.0);
+  } else {
+    double *slot = row + col_partner_ + PAIR_SLOT * k;
+    double *ls = row + col_partner_ + PAIR_SLOT * last;
+    slot[0] = ls[0];
+    slot[1] = ls[1];
+    ls[0] = ls[1] = 0.0;
+    if (renew_) {
+      double *rs = row + col_pair_renew_ + N_RENEW * k;
+      double *rl = row + col_pair_renew_ + N_RENEW * last;
+      for (int c = 0; c < N_RENEW; c++) {
+        rs[c] = rl[c];
+        rl[c] = 0.0;
+      }
+    }
+  }
+  if ((seen >> last) & 1u) seen |= 1u << k;
+  else seen &= ~(1u << k);
+  seen &= ~(1u << last);
+  np--;
+}
+
+/* ----------------------------------------------------------------------
+   collision law, one side of a touching pair: local sphere s with sphere o
+   (local or ghost) and area S [m^2] (hybrid: uncorrected).  RENEW: n the unit
+   normal from sphere lo to sphere hi (s and o ordered by tag), NULL if
+   undefined (coincident centres); a renewal transfers at once
+   (contact_state.h: contact_touch)
+------------------------------------------------------------------------- */
+
+template <bool RENEW>
+void FixTribocharge::collision_pair_side(int s, int o, double area, const double *n, int lo,
+                                         int hi)
+{
+  const double tag_o = static_cast<double>(atom->tag[o]);
+  const int k = pair_slot(s, tag_o);
+  double *row = state_[s];
+  double &s_max = row[col_partner_ + PAIR_SLOT * k + 1];
+  if (!RENEW) {
+    if (area > s_max) s_max = area;
     return;
   }
-  const double mark = touched_renewal(rs) ? 2.0 : 1.0;  // hybrid: flag in |n|
-  const double dn[3] = {n[0] - rs[1] / mark, n[1] - rs[2] / mark, n[2] - rs[3] / mark};
-  double **omega = atom->omega;
-  double *radius = atom->radius;
-  const double dt = update->dt;
-  const double t_lo = tk::surface_travel(radius[lo], dn, dt, omega[lo], n);
-  const double t_hi = tk::surface_travel(radius[hi], dn, dt, omega[hi], n);
-  rs[0] += std::max(t_lo, t_hi);
-  rs[1] = mark * n[0];
-  rs[2] = mark * n[1];
-  rs[3] = mark * n[2];
-  const int ts = atom->type[s], to = atom->type[other];
-  // hybrid: the enduring contact's length uses the quasi-static-corrected area
+  const int ts = atom->type[s], to = atom->type[o];
+  // hybrid: the enduring contact's length and its renewal transfer use the quasi-static area
   const double f_qs = hybrid_ ? pair_fqs_[ts * (ntypes_ + 1) + to] : 1.0;
-  if (rs[0] < tk::renewal_length(renew_factor_, area * f_qs)) return;
-
-  // renewal: transfer as at a separation with the S_m so far, then restart S_m and L
-  double *slot = row + col_partner_ + 2 * k;
-  const double s_m = slot[1] * f_qs;  // hybrid: a segment ending at a renewal is quasi-static
-  const double g = tk::pair_gain(k_s_, s_m, gap_pair_, a_sp_[ts], a_sp_[to]);
-  const double dq = tk::pair_transfer(row[COL_Q], a_sp_[ts], phi_type_[ts], state_[other][COL_Q],
-                                      a_sp_[to], phi_type_[to], s_m, k_s_, gap_pair_) *
-                    tk::gain_cap_scale(g, gain_cap_);
-  transfers_.push_back(std::make_pair(s, dq));
+  const ct::Roller a = {atom->radius[lo], atom->omega[lo]};
+  const ct::Roller b = {atom->radius[hi], atom->omega[hi]};
+  const ct::Touch t = ct::contact_touch(s_max, row + col_pair_renew_ + N_RENEW * k, area, f_qs,
+                                        n, a, &b, renewal_);
+  if (!t.renewed) return;
+  const ct::Transfer tr = ct::pair_collision(law_, row[COL_Q], a_sp_[ts], phi_type_[ts],
+                                             state_[o][COL_Q], a_sp_[to], phi_type_[to], t.area);
+  transfers_.push_back(std::make_pair(s, tr.dq));
   row[COL_NPAIR] += 1.0;
   n_pair_part_ += 1.0;
   n_pair_renew_part_ += 1.0;
-  tally_gain(g, atom->tag[s] < static_cast<int>(tag_other));  // count each pair once
-  slot[1] = area;
-  rs[0] = 0.0;
-  if (hybrid_ && mark == 1.0)
-    for (int d = 1; d <= 3; d++) rs[d] = 2.0 * rs[d];  // the contact has now renewed
+  tally_gain(tr.gain, ct::counts_pair(atom->tag[s], tag_o));
 }
 
 /* ----------------------------------------------------------------------
@@ -812,8 +926,8 @@ void FixTribocharge::pair_contacts()
       const double area =
         tk::hertz_area(tk::effective_radius(radius[i], radius[j]), overlap) * factor;
       if (!RENEW) {
-        if (i < nlocal) record_partner(i, static_cast<double>(tag[j]), area);
-        if (j < nlocal) record_partner(j, static_cast<double>(tag[i]), area);
+        if (i < nlocal) collision_pair_side<false>(i, j, area, NULL, i, j);
+        if (j < nlocal) collision_pair_side<false>(j, i, area, NULL, j, i);
       } else {
         // one orientation on every rank: from the lower to the higher tag (bit-identical
         // normals, so both owners of a pair take the same renewal decisions)
@@ -823,22 +937,29 @@ void FixTribocharge::pair_contacts()
         const double n[3] = {(x[hi][0] - x[lo][0]) / dist, (x[hi][1] - x[lo][1]) / dist,
                              (x[hi][2] - x[lo][2]) / dist};
         const double *nv = dist > 0.0 ? n : NULL;
-        if (i < nlocal) renew_partner(i, j, static_cast<double>(tag[j]), area, nv, lo, hi);
-        if (j < nlocal) renew_partner(j, i, static_cast<double>(tag[i]), area, nv, lo, hi);
+        if (i < nlocal) collision_pair_side<true>(i, j, area, nv, lo, hi);
+        if (j < nlocal) collision_pair_side<true>(j, i, area, nv, lo, hi);
       }
     }
   }
 }
 
 /* ----------------------------------------------------------------------
-   collisions not seen this step have separated: transfer once
+   pair slots not seen this step.  Collision law: the collision has separated,
+   transfer once with the charges of the start of the step (contact_separate) and
+   drop the slot.  law fresh_area: the episode is closed, and dropped once the pair
+   has left the neighbour list's reach (centres farther apart than r_i + r_j +
+   skin, or the partner not on this rank)
 ------------------------------------------------------------------------- */
 
-void FixTribocharge::end_pair_collisions()
+void FixTribocharge::end_pair_contacts()
 {
   const int nlocal = atom->nlocal;
+  double **x = atom->x;
+  double *radius = atom->radius;
   int *type = atom->type;
-  int *tag = atom->tag;
+  const double skin = neighbor->skin;
+  const int n1 = ntypes_ + 1;
   for (int i = 0; i < nlocal; i++) {
     int np = flags_[i][0] & 0xff;
     if (np == 0) continue;
@@ -847,46 +968,38 @@ void FixTribocharge::end_pair_collisions()
     double *row = state_[i];
     for (int k = np - 1; k >= 0; k--) {
       if ((seen >> k) & 1u) continue;  // still in contact
-      double *slot = row + col_partner_ + 2 * k;
-      const double tag_j = slot[0];
-      double area = slot[1];
-      const int j = atom->map(static_cast<int>(tag_j));
-      if (j >= 0) {
-        const int ti = type[i], tj = type[j];
-        if (hybrid_) {
-          // plain collision: impact factor; a segment after a renewal: quasi-static
-          const bool renewed = renew_ && touched_renewal(row + col_pair_renew_ + N_RENEW * k);
-          area *= (renewed ? pair_fqs_ : pair_fimp_)[ti * (ntypes_ + 1) + tj];
+      if (fresh_) {
+        double *st = row + col_fresh_pair_ + fa::STATE_SIZE * k;
+        fa::fresh_area_close(st);
+        const int j = atom->map(static_cast<int>(st[fa::PARTNER]));
+        if (j >= 0) {
+          const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+          const double reach = radius[i] + radius[j] + skin;
+          if (dx * dx + dy * dy + dz * dz <= reach * reach) continue;  // kept
         }
-        const double g = tk::pair_gain(k_s_, area, gap_pair_, a_sp_[ti], a_sp_[tj]);
-        const double dq = tk::pair_transfer(row[COL_Q], a_sp_[ti], phi_type_[ti],
-                                            state_[j][COL_Q], a_sp_[tj], phi_type_[tj], area,
-                                            k_s_, gap_pair_) *
-                          tk::gain_cap_scale(g, gain_cap_);
-        transfers_.push_back(std::make_pair(i, dq));
-        row[COL_NPAIR] += 1.0;
-        n_pair_part_ += 1.0;
-        tally_gain(g, tag[i] < static_cast<int>(tag_j));  // count each pair once
       } else {
-        n_lost_part_ += 1.0;  // partner deleted or out of reach: no transfer
-      }
-      // remove slot k: move the last slot (already examined) into it
-      double *last = row + col_partner_ + 2 * (np - 1);
-      slot[0] = last[0];
-      slot[1] = last[1];
-      last[0] = last[1] = 0.0;
-      if (renew_) {
-        double *rs = row + col_pair_renew_ + N_RENEW * k;
-        double *rl = row + col_pair_renew_ + N_RENEW * (np - 1);
-        for (int c = 0; c < N_RENEW; c++) {
-          rs[c] = rl[c];
-          rl[c] = 0.0;
+        double *slot = row + col_partner_ + PAIR_SLOT * k;
+        const double tag_j = slot[0];
+        const int j = atom->map(static_cast<int>(tag_j));
+        if (j >= 0) {
+          const int ti = type[i], tj = type[j], t = ti * n1 + tj;
+          double *rs = renew_ ? row + col_pair_renew_ + N_RENEW * k : NULL;
+          // hybrid: impact factor for a plain collision, quasi-static after a renewal
+          const double area =
+            ct::contact_separate(slot[1], rs, hybrid_, hybrid_ ? pair_fimp_[t] : 1.0,
+                                 hybrid_ ? pair_fqs_[t] : 1.0);
+          const ct::Transfer tr = ct::pair_collision(law_, row[COL_Q], a_sp_[ti], phi_type_[ti],
+                                                     state_[j][COL_Q], a_sp_[tj], phi_type_[tj],
+                                                     area);
+          transfers_.push_back(std::make_pair(i, tr.dq));
+          row[COL_NPAIR] += 1.0;
+          n_pair_part_ += 1.0;
+          tally_gain(tr.gain, ct::counts_pair(atom->tag[i], tag_j));
+        } else {
+          n_lost_part_ += 1.0;  // partner deleted or out of reach: no transfer
         }
       }
-      if ((seen >> (np - 1)) & 1u) seen |= 1u << k;
-      else seen &= ~(1u << k);
-      seen &= ~(1u << (np - 1));
-      np--;
+      drop_pair_slot(i, k, np, seen);
     }
     row[col_npartner_] = np;
     flags_[i][0] = (flags_[i][0] & ~0xff) | np;
@@ -903,107 +1016,43 @@ __attribute__((always_inline)) inline void FixTribocharge::wall_transfer_now(int
 {
   double *row = state_[i];
   const int ti = atom->type[i];
-  const double g = tk::wall_gain(k_s_, area, gap_wall_, image_factor_, a_sp_[ti]);
-  const double dq = tk::wall_transfer(row[COL_Q], a_sp_[ti], area, k_s_,
-                                      phi_mesh_[m] - phi_type_[ti], gap_wall_, image_factor_) *
-                    tk::gain_cap_scale(g, gain_cap_);
-  transfers_.push_back(std::make_pair(i, dq));
-  wall_charge_part_[m] -= dq;
+  const ct::Transfer tr =
+    ct::wall_collision(law_, row[COL_Q], a_sp_[ti], phi_mesh_[m] - phi_type_[ti], area);
+  transfers_.push_back(std::make_pair(i, tr.dq));
+  wall_charge_part_[m] -= tr.dq;
   row[COL_NWALL] += 1.0;
   row[COL_LAST_AREA] = area;
   row[COL_LAST_OVERLAP] = row[col_wall_overlap_ + m];
   n_wall_part_ += 1.0;
-  tally_gain(g, true);
+  tally_gain(tr.gain, true);
 }
 
 /* ----------------------------------------------------------------------
-   sphere-wall collisions with mesh m: one collision state per sphere and
-   mesh, largest area over touched facets and over time.  RENEW: also the
-   rolled length, with the overlap-weighted mean of the unit vectors from the
-   sphere centre to the closest points of the touched facets as the normal
+   sphere-wall contacts with mesh m: per local sphere the largest overlap over
+   the touched facets and (RENEW, FRESH) the overlap-weighted sum of the unit
+   vectors from the sphere centre to the facets' closest points, then one step of
+   the sphere's contact with the mesh (collision_wall or fresh_wall)
 ------------------------------------------------------------------------- */
 
 template <bool RENEW, bool FRESH>
 void FixTribocharge::wall_contacts(int m)
 {
   const int nlocal = atom->nlocal;
-  double **x = atom->x;
-  double *radius = atom->radius;
-  int *type = atom->type;
   int *mask = atom->mask;
-  TriMesh *mesh = meshes_[m]->triMesh();
   FixContactHistoryMesh *hist = meshes_[m]->contactHistory();
-  const int n1 = ntypes_ + 1;
-  double delta[3], bary[3];
-  int barysign = 0;
-
-  if (hist == NULL) {
-    // no contact history: visit every triangle's neighbour atoms
-    wall_overlap_.assign(nlocal, 0.0);
-    if (RENEW || FRESH) wall_normal_.assign(4 * nlocal, 0.0);
-    FixNeighlistMesh *nl = meshes_[m]->meshNeighlist();
-    const int ntri = mesh->sizeLocal() + mesh->sizeGhost();
-    for (int itri = 0; itri < ntri; itri++) {
-      const std::vector<int> &cl = nl->get_contact_list(itri);
-      for (size_t c = 0; c < cl.size(); c++) {
-        const int i = cl[c];
-        if (i >= nlocal || !(mask[i] & groupbit)) continue;
-        const double dn = mesh->resolveTriSphereContactBary(i, itri, radius[i], x[i], delta,
-                                                             bary, barysign, true);
-        if (dn < 0.0 && -dn > wall_overlap_[i]) wall_overlap_[i] = -dn;
-        if ((RENEW || FRESH) && dn < 0.0) {
-          const double w = -dn / std::sqrt(delta[0] * delta[0] + delta[1] * delta[1] +
-                                           delta[2] * delta[2]);
-          for (int d = 0; d < 3; d++) wall_normal_[4 * i + d] += w * delta[d];
-          wall_normal_[4 * i + 3] += -dn;  // the sum of the weights (overlaps) [m]
-        }
-      }
-    }
-  }
+  if (hist == NULL) scan_wall_triangles<RENEW || FRESH>(m);
+  else index_wall_triangles(m);
 
   const int bit = 1 << (8 + m);
   const bool all = igroup == 0;
-  if (hist) {
-    // triangle id -> local index, rebuilt every step (a moving or parallel mesh re-indexes);
-    // O(triangles), much cheaper than TrackingMesh::map's tree look-up per contact
-    const int ntri = mesh->sizeLocal() + mesh->sizeGhost();
-    std::fill(tri_index_.begin(), tri_index_.end(), -1);
-    for (int itri = 0; itri < ntri; itri++) {
-      const int id = mesh->id(itri);
-      if (id >= static_cast<int>(tri_index_.size())) tri_index_.resize(id + 1, -1);
-      if (id >= 0 && tri_index_[id] < 0) tri_index_[id] = itri;
-    }
-  }
-  const int ntri_ids = static_cast<int>(tri_index_.size());
-
   for (int i = 0; i < nlocal; i++) {
     double overlap = 0.0;
     double nsum[3] = {0.0, 0.0, 0.0};
-    double wsum = 0.0;  // sum of the overlaps of the touched facets [m] (renewal)
+    double wsum = 0.0;  // sum of the overlaps of the touched facets [m] (normals)
     if (hist) {
       if (hist->n_partner(i) == 0 && !(flags_[i][0] & bit)) continue;  // the common case
       if (!all && !(mask[i] & groupbit)) continue;
-      // only the triangles this sphere already touches (fix wall/gran ran before us)
-      const int npart = hist->n_partner(i);
-      if (npart > 0) {
-        const int nn = hist->nneighs(i);
-        for (int k = 0, found = 0; k < nn && found < npart; k++) {
-          const int id_tri = hist->partner(i, k);
-          if (id_tri < 0) continue;
-          found++;
-          const int itri = id_tri < ntri_ids ? tri_index_[id_tri] : -1;
-          if (itri < 0) continue;
-          const double dn = mesh->resolveTriSphereContactBary(i, itri, radius[i], x[i], delta,
-                                                               bary, barysign, true);
-          if (dn < 0.0 && -dn > overlap) overlap = -dn;
-          if ((RENEW || FRESH) && dn < 0.0) {
-            const double w = -dn / std::sqrt(delta[0] * delta[0] + delta[1] * delta[1] +
-                                             delta[2] * delta[2]);
-            for (int d = 0; d < 3; d++) nsum[d] += w * delta[d];
-            wsum += -dn;
-          }
-        }
-      }
+      wall_touch_from_history<RENEW || FRESH>(i, m, overlap, nsum, wsum);
     } else {
       if (!all && !(mask[i] & groupbit)) continue;
       overlap = wall_overlap_[i];
@@ -1012,65 +1061,147 @@ void FixTribocharge::wall_contacts(int m)
         wsum = wall_normal_[4 * i + 3];
       }
     }
+    if (FRESH) fresh_wall(i, m, overlap, nsum, wsum);
+    else collision_wall<RENEW>(i, m, overlap, nsum, wsum);
+  }
+}
 
-    if (FRESH) {
-      fresh_wall(i, m, overlap, nsum, wsum);
-      continue;
-    }
-    double *row = state_[i];
-    if (overlap > 0.0) {
-      flags_[i][0] |= bit;
-      const double area = tk::hertz_area(radius[i], overlap) * wall_factor_[m * n1 + type[i]];
-      if (area > row[col_wall_area_ + m]) row[col_wall_area_ + m] = area;
-      if (overlap > row[col_wall_overlap_ + m]) row[col_wall_overlap_ + m] = overlap;
-      const double len = RENEW ? std::sqrt(nsum[0] * nsum[0] + nsum[1] * nsum[1] +
-                                           nsum[2] * nsum[2])
-                               : 0.0;
-      // an undefined mean normal (opposite facets cancel, NORMAL_CANCEL): no rolling update
-      if (RENEW && len > NORMAL_CANCEL * wsum && std::isfinite(len)) {
-        double *rs = row + col_wall_renew_ + N_RENEW * m;
-        const double n[3] = {nsum[0] / len, nsum[1] / len, nsum[2] / len};
-        const double mark = touched_renewal(rs) ? 2.0 : 1.0;  // hybrid: flag in |n|
-        if (rs[1] == 0.0 && rs[2] == 0.0 && rs[3] == 0.0) {
-          rs[0] = 0.0;  // first step of the contact: only store n
-        } else {
-          const double dn[3] = {n[0] - rs[1] / mark, n[1] - rs[2] / mark, n[2] - rs[3] / mark};
-          // spin relative to the wall's surface rotation (the surface-wall rule; 0 for most meshes)
-          const double *wi = atom->omega[i], *ws = &wall_spin_[3 * m];
-          const double rel[3] = {wi[0] - ws[0], wi[1] - ws[1], wi[2] - ws[2]};
-          rs[0] += tk::surface_travel(radius[i], dn, update->dt, rel, n);
-        }
-        rs[1] = mark * n[0];
-        rs[2] = mark * n[1];
-        rs[3] = mark * n[2];
-        // hybrid: the enduring contact's length and transfer use the quasi-static factor
-        const double f_qs = hybrid_ ? wall_fqs_[m * n1 + type[i]] : 1.0;
-        if (rs[0] >= tk::renewal_length(renew_factor_, area * f_qs) && rs[0] > 0.0) {
-          wall_transfer_now(i, m, row[col_wall_area_ + m] * f_qs);
-          n_wall_renew_part_ += 1.0;
-          row[col_wall_area_ + m] = area;
-          row[col_wall_overlap_ + m] = overlap;
-          rs[0] = 0.0;
-          if (hybrid_ && mark == 1.0)
-            for (int d = 1; d <= 3; d++) rs[d] = 2.0 * rs[d];  // the contact has now renewed
-        }
-      }
-    } else if (row[col_wall_area_ + m] > 0.0) {
-      double s_m = row[col_wall_area_ + m];
-      if (hybrid_) {
-        // plain collision: impact factor; a segment after a renewal: quasi-static
-        const bool renewed = RENEW && touched_renewal(row + col_wall_renew_ + N_RENEW * m);
-        s_m *= (renewed ? wall_fqs_ : wall_fimp_)[m * n1 + type[i]];
-      }
-      wall_transfer_now(i, m, s_m);
-      row[col_wall_area_ + m] = 0.0;
-      row[col_wall_overlap_ + m] = 0.0;
-      flags_[i][0] &= ~bit;
-      if (RENEW) {
-        double *rs = row + col_wall_renew_ + N_RENEW * m;
-        rs[0] = rs[1] = rs[2] = rs[3] = 0.0;
+/* ----------------------------------------------------------------------
+   mesh m without contact history: visit every triangle's neighbour atoms, into
+   wall_overlap_ (largest overlap per local atom) and, NORMALS, wall_normal_
+------------------------------------------------------------------------- */
+
+template <bool NORMALS>
+void FixTribocharge::scan_wall_triangles(int m)
+{
+  const int nlocal = atom->nlocal;
+  double **x = atom->x;
+  double *radius = atom->radius;
+  int *mask = atom->mask;
+  TriMesh *mesh = meshes_[m]->triMesh();
+  double delta[3], bary[3];
+  int barysign = 0;
+  wall_overlap_.assign(nlocal, 0.0);
+  if (NORMALS) wall_normal_.assign(4 * nlocal, 0.0);
+  FixNeighlistMesh *nl = meshes_[m]->meshNeighlist();
+  const int ntri = mesh->sizeLocal() + mesh->sizeGhost();
+  for (int itri = 0; itri < ntri; itri++) {
+    const std::vector<int> &cl = nl->get_contact_list(itri);
+    for (size_t c = 0; c < cl.size(); c++) {
+      const int i = cl[c];
+      if (i >= nlocal || !(mask[i] & groupbit)) continue;
+      const double dn = mesh->resolveTriSphereContactBary(i, itri, radius[i], x[i], delta,
+                                                           bary, barysign, true);
+      if (dn < 0.0 && -dn > wall_overlap_[i]) wall_overlap_[i] = -dn;
+      if (NORMALS && dn < 0.0) {
+        const double w = -dn / std::sqrt(delta[0] * delta[0] + delta[1] * delta[1] +
+                                         delta[2] * delta[2]);
+        for (int d = 0; d < 3; d++) wall_normal_[4 * i + d] += w * delta[d];
+        wall_normal_[4 * i + 3] += -dn;  // the sum of the weights (overlaps) [m]
       }
     }
+  }
+}
+
+/* ----------------------------------------------------------------------
+   mesh m with contact history: triangle id -> local index, rebuilt every step
+   (a moving or parallel mesh re-indexes); O(triangles), much cheaper than
+   TrackingMesh::map's tree look-up per contact
+------------------------------------------------------------------------- */
+
+void FixTribocharge::index_wall_triangles(int m)
+{
+  TriMesh *mesh = meshes_[m]->triMesh();
+  const int ntri = mesh->sizeLocal() + mesh->sizeGhost();
+  std::fill(tri_index_.begin(), tri_index_.end(), -1);
+  for (int itri = 0; itri < ntri; itri++) {
+    const int id = mesh->id(itri);
+    if (id >= static_cast<int>(tri_index_.size())) tri_index_.resize(id + 1, -1);
+    if (id >= 0 && tri_index_[id] < 0) tri_index_[id] = itri;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   local sphere i and mesh m with contact history: the largest overlap over the
+   triangles it already touches (fix wall/gran ran before us) and, NORMALS, the
+   overlap-weighted sum of the unit vectors to their closest points
+------------------------------------------------------------------------- */
+
+template <bool NORMALS>
+void FixTribocharge::wall_touch_from_history(int i, int m, double &overlap, double *nsum,
+                                             double &wsum)
+{
+  FixContactHistoryMesh *hist = meshes_[m]->contactHistory();
+  const int npart = hist->n_partner(i);
+  if (npart <= 0) return;
+  TriMesh *mesh = meshes_[m]->triMesh();
+  const int ntri_ids = static_cast<int>(tri_index_.size());
+  double delta[3], bary[3];
+  int barysign = 0;
+  const int nn = hist->nneighs(i);
+  for (int k = 0, found = 0; k < nn && found < npart; k++) {
+    const int id_tri = hist->partner(i, k);
+    if (id_tri < 0) continue;
+    found++;
+    const int itri = id_tri < ntri_ids ? tri_index_[id_tri] : -1;
+    if (itri < 0) continue;
+    const double dn = mesh->resolveTriSphereContactBary(i, itri, atom->radius[i], atom->x[i],
+                                                         delta, bary, barysign, true);
+    if (dn < 0.0 && -dn > overlap) overlap = -dn;
+    if (NORMALS && dn < 0.0) {
+      const double w = -dn / std::sqrt(delta[0] * delta[0] + delta[1] * delta[1] +
+                                       delta[2] * delta[2]);
+      for (int d = 0; d < 3; d++) nsum[d] += w * delta[d];
+      wsum += -dn;
+    }
+  }
+}
+
+/* ----------------------------------------------------------------------
+   collision law, local sphere i and mesh m: one collision state per sphere and
+   mesh, the largest area over touched facets and over time (contact_state.h).
+   RENEW: the rolled length, with the mean normal of nsum (contact::mean_normal)
+   and omega relative to the mesh's surface rotation
+------------------------------------------------------------------------- */
+
+template <bool RENEW>
+void FixTribocharge::collision_wall(int i, int m, double overlap, const double *nsum,
+                                    double wsum)
+{
+  double *row = state_[i];
+  const int bit = 1 << (8 + m);
+  const int t = m * (ntypes_ + 1) + atom->type[i];
+  double *rs = RENEW ? row + col_wall_renew_ + N_RENEW * m : NULL;
+  double &s_max = row[col_wall_area_ + m];
+  if (overlap > 0.0) {
+    flags_[i][0] |= bit;
+    const double area = tk::hertz_area(atom->radius[i], overlap) * wall_factor_[t];
+    if (overlap > row[col_wall_overlap_ + m]) row[col_wall_overlap_ + m] = overlap;
+    double n[3];
+    const bool has_n = RENEW && ct::mean_normal(nsum, wsum, n);
+    // spin relative to the wall's surface rotation (the surface-wall rule; 0 for most meshes)
+    double rel[3] = {0.0, 0.0, 0.0};
+    if (RENEW) {
+      const double *wi = atom->omega[i], *ws = &wall_spin_[3 * m];
+      for (int d = 0; d < 3; d++) rel[d] = wi[d] - ws[d];
+    }
+    // hybrid: the enduring contact's length and its renewal transfer use the quasi-static area
+    const double f_qs = hybrid_ ? wall_fqs_[t] : 1.0;
+    const ct::Roller a = {atom->radius[i], rel};
+    const ct::Touch tc = ct::contact_touch(s_max, rs, area, f_qs, has_n ? n : NULL, a, NULL,
+                                           renewal_);
+    if (tc.renewed) {
+      wall_transfer_now(i, m, tc.area);
+      n_wall_renew_part_ += 1.0;
+      row[col_wall_overlap_ + m] = overlap;
+    }
+  } else if (s_max > 0.0) {
+    // hybrid: impact factor for a plain collision, quasi-static after a renewal
+    const double s_m = ct::contact_separate(s_max, rs, hybrid_, hybrid_ ? wall_fimp_[t] : 1.0,
+                                            hybrid_ ? wall_fqs_[t] : 1.0);
+    wall_transfer_now(i, m, s_m);
+    row[col_wall_overlap_ + m] = 0.0;
+    flags_[i][0] &= ~bit;
   }
 }
 
@@ -1149,31 +1280,7 @@ void FixTribocharge::fresh_pair_side(int s, int o, double area, double a, double
   double *radius = atom->radius;
   const double tag_o = static_cast<double>(atom->tag[o]);
   double *row = state_[s];
-  int np = flags_[s][0] & 0xff;
-  int k = 0;
-  double *st = row + col_fresh_pair_;
-  for (; k < np; k++, st += fa::STATE_SIZE)
-    if (st[fa::PARTNER] == tag_o) break;
-  if (k == np) {
-    if (np < MAXPARTNER) {
-      np++;
-    } else {
-      // every slot is taken: reuse a closed episode (its partner is near but not touching)
-      st = row + col_fresh_pair_;
-      for (k = 0; k < np; k++, st += fa::STATE_SIZE)
-        if (st[fa::OPEN] != 1.0) break;
-      if (k == np) {
-        char msg[256];
-        std::snprintf(msg, sizeof(msg), "atom %d touches more than %d spheres at once",
-                      atom->tag[s], MAXPARTNER);
-        error_one(FLERR, msg);
-      }
-    }
-    fa::fresh_area_init(st);
-    row[col_npartner_] = np;
-    flags_[s][0] = (flags_[s][0] & ~0xff) | np;
-  }
-  flags_[s][1] |= 1 << k;
+  double *st = row + col_fresh_pair_ + fa::STATE_SIZE * pair_slot(s, tag_o);
   const double n_s[3] = {(x[o][0] - x[s][0]) / dist, (x[o][1] - x[s][1]) / dist,
                          (x[o][2] - x[s][2]) / dist};
   const double n_o[3] = {(x[s][0] - x[o][0]) / dist, (x[s][1] - x[o][1]) / dist,
@@ -1183,7 +1290,7 @@ void FixTribocharge::fresh_pair_side(int s, int o, double area, double a, double
   fa::body_point(state_[o] + col_quat_, radius[o], n_o, p_o);
   const int ts = atom->type[s], to = atom->type[o];
   const double dv = tk::pair_transfer(row[COL_Q], a_sp_[ts], phi_type_[ts], state_[o][COL_Q],
-                                      a_sp_[to], phi_type_[to], 1.0, 1.0, gap_pair_);
+                                      a_sp_[to], phi_type_[to], 1.0, 1.0, law_.gap_pair);
   const fa::Step step = fa::fresh_area_step(st, tag_o, area, a, p_s, p_o, dv);
   if (step.new_episode) {
     row[COL_NPAIR] += 1.0;
@@ -1191,52 +1298,11 @@ void FixTribocharge::fresh_pair_side(int s, int o, double area, double a, double
   }
   const double fresh = step.grow + step.travel;
   if (fresh > 0.0) {
-    const double g = tk::pair_gain(k_s_, fresh, gap_pair_, a_sp_[ts], a_sp_[to]);
-    const double dq = fa::fresh_area_charge(k_s_, step, dv) * tk::gain_cap_scale(g, gain_cap_);
+    const double g = tk::pair_gain(law_.k_s, fresh, law_.gap_pair, a_sp_[ts], a_sp_[to]);
+    const double dq =
+      fa::fresh_area_charge(law_.k_s, step, dv) * tk::gain_cap_scale(g, law_.gain_cap);
     transfers_.push_back(std::make_pair(s, dq));
-    tally_gain(g, atom->tag[s] < atom->tag[o]);  // count each pair once
-  }
-}
-
-/* ----------------------------------------------------------------------
-   law fresh_area: an episode whose pair did not touch this step is closed; it
-   is dropped once the pair has left the neighbour list's reach (centres
-   farther apart than r_i + r_j + skin, or the partner not on this rank)
-------------------------------------------------------------------------- */
-
-void FixTribocharge::end_fresh_pairs()
-{
-  const int nlocal = atom->nlocal;
-  double **x = atom->x;
-  double *radius = atom->radius;
-  const double skin = neighbor->skin;
-  for (int i = 0; i < nlocal; i++) {
-    int np = flags_[i][0] & 0xff;
-    if (np == 0) continue;
-    unsigned int seen = static_cast<unsigned int>(flags_[i][1]);
-    if (seen == (1u << np) - 1u) continue;  // all still in contact
-    double *row = state_[i];
-    for (int k = np - 1; k >= 0; k--) {
-      if ((seen >> k) & 1u) continue;
-      double *st = row + col_fresh_pair_ + fa::STATE_SIZE * k;
-      fa::fresh_area_close(st);
-      const int j = atom->map(static_cast<int>(st[fa::PARTNER]));
-      if (j >= 0) {
-        const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
-        const double reach = radius[i] + radius[j] + skin;
-        if (dx * dx + dy * dy + dz * dz <= reach * reach) continue;  // kept
-      }
-      // drop slot k: move the last slot (already examined) into it
-      double *last = row + col_fresh_pair_ + fa::STATE_SIZE * (np - 1);
-      if (last != st) std::memcpy(st, last, sizeof(double) * fa::STATE_SIZE);
-      std::fill(last, last + fa::STATE_SIZE, 0.0);
-      if ((seen >> (np - 1)) & 1u) seen |= 1u << k;
-      else seen &= ~(1u << k);
-      seen &= ~(1u << (np - 1));
-      np--;
-    }
-    row[col_npartner_] = np;
-    flags_[i][0] = (flags_[i][0] & ~0xff) | np;
+    tally_gain(g, ct::counts_pair(atom->tag[s], tag_o));
   }
 }
 
@@ -1270,16 +1336,16 @@ void FixTribocharge::fresh_wall(int i, int m, double overlap, const double *nsum
   const double area = tk::hertz_area(r, overlap) * wall_fimp_[t];
   const double a = std::sqrt(r * overlap * wall_fqs_[t]);
   double p[3] = {st[fa::POINT], st[fa::POINT + 1], st[fa::POINT + 2]};
-  const double len = std::sqrt(nsum[0] * nsum[0] + nsum[1] * nsum[1] + nsum[2] * nsum[2]);
+  double n[3];
   // an undefined mean normal (opposite facets cancel): the point of the last step stays
-  if (len > NORMAL_CANCEL * wsum && std::isfinite(len)) {
-    const double n[3] = {nsum[0] / len, nsum[1] / len, nsum[2] / len};
+  if (ct::mean_normal(nsum, wsum, n)) {
     double n_frame[3];
     fa::quat_rotate(&wall_quat_[N_QUAT * m], n, n_frame);  // identity but for surface_ang_vel
     fa::body_point(row + col_quat_, r, n_frame, p);
   }
   const double dv = tk::wall_transfer(row[COL_Q], a_sp_[ti], 1.0, 1.0,
-                                      phi_mesh_[m] - phi_type_[ti], gap_wall_, image_factor_);
+                                      phi_mesh_[m] - phi_type_[ti], law_.gap_wall,
+                                      law_.image_factor);
   // partner id m + 1: a state never used (all zero) starts a new episode
   const fa::Step step = fa::fresh_area_step(st, m + 1.0, area, a, p, NULL, dv);
   if (step.new_episode) {
@@ -1290,8 +1356,9 @@ void FixTribocharge::fresh_wall(int i, int m, double overlap, const double *nsum
   if (overlap > row[col_wall_overlap_ + m]) row[col_wall_overlap_ + m] = overlap;
   const double fresh = step.grow + step.travel;
   if (fresh > 0.0) {
-    const double g = tk::wall_gain(k_s_, fresh, gap_wall_, image_factor_, a_sp_[ti]);
-    const double dq = fa::fresh_area_charge(k_s_, step, dv) * tk::gain_cap_scale(g, gain_cap_);
+    const double g = tk::wall_gain(law_.k_s, fresh, law_.gap_wall, law_.image_factor, a_sp_[ti]);
+    const double dq =
+      fa::fresh_area_charge(law_.k_s, step, dv) * tk::gain_cap_scale(g, law_.gain_cap);
     transfers_.push_back(std::make_pair(i, dq));
     wall_charge_part_[m] -= dq;
     tally_gain(g, true);
@@ -1462,10 +1529,12 @@ void FixTribocharge::unpack_restart(int nlocal, int nth)
   const int n = static_cast<int>(extra[nlocal][m]) - 1;
   // rows written without (F = 0) or with rolling renewal are both accepted: renewal state
   // missing from the file starts at zero (each running contact stores its normal first),
-  // renewal state in the file is dropped when the fix now runs without renewal
+  // renewal state in the file is dropped when the fix now runs without renewal; rows of
+  // builds before the renewed flag had its own field (n_renew_v1) are converted
   const int n_renew = ncol_base_ + N_RENEW * (nmesh_ + MAXPARTNER);
+  const int n_renew_v1 = ncol_base_ + N_RENEW_V1 * (nmesh_ + MAXPARTNER);
   const int n_fresh = ncol_base_ + N_QUAT + fa::STATE_SIZE * (nmesh_ + MAXPARTNER);
-  if (n != ncol_base_ && n != n_renew && n != n_fresh) {
+  if (n != ncol_base_ && n != n_renew && n != n_fresh && n != n_renew_v1) {
     // per atom and per rank (a rank may hold no atom): abort from here, no collective call
     char msg[512];
     std::snprintf(msg, sizeof(msg),
@@ -1477,9 +1546,11 @@ void FixTribocharge::unpack_restart(int nlocal, int nth)
   }
   // the columns after ncol_base_ only when the file has this fix's layout (renewal state,
   // or the fresh-area quaternion and episodes), else they start at zero
+  const double *row = &extra[nlocal][m + 1];
   const int ncopy = n == ncol_ ? ncol_ : ncol_base_;
-  std::memcpy(state_[nlocal], &extra[nlocal][m + 1], sizeof(double) * ncopy);
+  std::memcpy(state_[nlocal], row, sizeof(double) * ncopy);
   std::fill(state_[nlocal] + ncopy, state_[nlocal] + ncol_, 0.0);
+  if (renew_ && n == n_renew_v1) restore_renewal_v1(state_[nlocal], row);
   if ((n == n_fresh) != fresh_) {
     // the law changed at the restart: running collisions and episodes are dropped (the
     // collision law's partner slots and the fresh-area episodes share col_npartner_)
@@ -1487,6 +1558,25 @@ void FixTribocharge::unpack_restart(int nlocal, int nth)
   }
   flags_[nlocal][0] = flags_from_row(nlocal);
   flags_[nlocal][1] = 0;
+}
+
+/* ----------------------------------------------------------------------
+   renewal state of a row written before the renewed flag had its own field
+   (N_RENEW_V1 doubles per contact: L, then the previous normal, stored as 2n,
+   exactly, once a contact had renewed under hybrid): L, n and the flag
+------------------------------------------------------------------------- */
+
+void FixTribocharge::restore_renewal_v1(double *row, const double *old)
+{
+  for (int c = 0; c < nmesh_ + MAXPARTNER; c++) {
+    const double *o = old + ncol_base_ + N_RENEW_V1 * c;
+    double *rs = row + col_wall_renew_ + N_RENEW * c;  // meshes, then the partner slots
+    const bool renewed = o[1] * o[1] + o[2] * o[2] + o[3] * o[3] > 2.0;
+    const double mark = renewed ? 2.0 : 1.0;
+    rs[ct::ROLLED] = o[0];
+    for (int d = 0; d < 3; d++) rs[ct::NORMAL + d] = o[1 + d] / mark;
+    rs[ct::RENEWED] = renewed ? 1.0 : 0.0;
+  }
 }
 
 /* ---------------------------------------------------------------------- */

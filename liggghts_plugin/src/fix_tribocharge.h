@@ -20,6 +20,8 @@ FixStyle(tribocharge,FixTribocharge)
 
 #include "fix.h"
 
+#include "contact_state.h"
+
 namespace LAMMPS_NS {
 
 class FixTribocharge : public Fix {
@@ -60,13 +62,9 @@ class FixTribocharge : public Fix {
   enum StiffnessMode { STIFF_NONE = 0, STIFF_IMPACT, STIFF_QUASISTATIC, STIFF_HYBRID };
 
   // parameters (units si)
-  double k_s_;          // charge transfer coefficient [C m^-2 V^-1]
-  double gap_wall_;     // cut-off gap z, sphere-wall [m]
-  double gap_pair_;     // cut-off gap z, sphere-sphere [m]
-  double image_factor_; // xi for sphere-wall [1]
-  double gain_cap_;     // largest gain applied, <= 0: no cap [1]
-  double renew_factor_; // rolling renewal factor F (0: off) [1]
-  bool renew_;          // renew_factor_ > 0: per-contact rolled length is tracked
+  tribodem::contact::Law law_;      // k_s [C m^-2 V^-1], gaps z [m], xi [1], gain cap [1]
+  tribodem::contact::Renewal renewal_;  // rolling renewal factor F (0: off) [1], dt [s]
+  bool renew_;          // renewal_.factor > 0: per-contact rolled length is tracked
   bool fresh_;          // law fresh_area (else the collision law)
   int stiffness_mode_;
   int ntypes_;
@@ -96,8 +94,8 @@ class FixTribocharge : public Fix {
   int ncol_;
   int nmax_;    // rows allocated in state_ and flags_
   int col_wall_area_, col_wall_overlap_, col_npartner_, col_partner_;
-  // rolling renewal only (renew_): per mesh m and per partner slot k, 4 doubles each:
-  // rolled length L [m], previous contact normal n (3) [1] (0 0 0: not yet stored)
+  // rolling renewal only (renew_): per mesh m and per partner slot k, the renewal state of
+  // contact_state.h (RENEW_SIZE doubles: rolled length L, previous normal, renewed flag)
   int ncol_base_;   // row length without the renewal columns (the layout of F = 0)
   int col_wall_renew_, col_pair_renew_;
   // law fresh_area only (fresh_): orientation quaternion (4) [1], then one episode state
@@ -132,25 +130,48 @@ class FixTribocharge : public Fix {
   std::vector<double> reduced_;
   bigint n_over_warned_;
 
+  // keywords given (parse_args)
+  struct Given {
+    bool phi, asp, e_real, meshes, phi_mesh;
+  };
   void parse_args(int narg, char **arg);
+  int parse_number_keyword(char **arg, int iarg, int narg);
+  int parse_type_keyword(char **arg, int iarg, int narg, Given &given);
+  int parse_mesh_keyword(char **arg, int iarg, int narg, Given &given);
+  int parse_mode_keyword(char **arg, int iarg, int narg);
+  void check_args(const Given &given);
   double parse_double(char **arg, int iarg, int narg, const char *keyword, const char *unit,
                       bool positive);
+
+  void check_context();
+  void find_multisphere();
+  void bind_meshes();
+  void report_surface_spin();
+  void check_wall_fixes();
+  void build_area_factors();
   double estar_sim(int ti, int tj);
+
   template <bool RENEW> void pair_contacts();
+  template <bool RENEW> void collision_pair_side(int s, int o, double area, const double *n,
+                                                 int lo, int hi);
+  int pair_slot(int s, double tag_o);
+  void drop_pair_slot(int i, int k, int &np, unsigned int &seen);
+  void end_pair_contacts();
   template <bool RENEW, bool FRESH> void wall_contacts(int imesh);
+  template <bool NORMALS> void scan_wall_triangles(int m);
+  void index_wall_triangles(int m);
+  template <bool NORMALS> void wall_touch_from_history(int i, int m, double &overlap,
+                                                       double *nsum, double &wsum);
+  template <bool RENEW> void collision_wall(int i, int m, double overlap, const double *nsum,
+                                            double wsum);
+  void wall_transfer_now(int i, int m, double area);
   void integrate_orientations();
   void pair_contacts_fresh();
   void fresh_pair_side(int s, int o, double area, double a, double dist);
-  void end_fresh_pairs();
   void fresh_wall(int i, int m, double overlap, const double *nsum, double wsum);
-  void record_partner(int i, double tag_j, double area);
-  int record_partner_slot(int i, double tag_j, double area, bool &is_new);
-  void renew_partner(int s, int other, double tag_other, double area, const double *n, int lo,
-                     int hi);
-  void wall_transfer_now(int i, int m, double area);
   void update_wall_spin();
   int flags_from_row(int i) const;
-  void end_pair_collisions();
+  void restore_renewal_v1(double *row, const double *old);
   void tally_gain(double g, bool count_overshoot);
   void error_one(const char *file, int line, const char *msg);
   void reduce_globals();

@@ -397,7 +397,7 @@ def wall_gain_hertz(
     (``impact``: (E*_sim/E*_real)^(2/5), ``quasistatic``: ^(2/3), ``none``: 1;
     ``hybrid`` as ``impact``: the largest g is a plain collision's).
     """
-    from tribodem.physics.charge import area_correction, transfer_gain
+    from tribodem.physics.charge import area_correction, area_exponent, wall_gain
     from tribodem.physics.hertz import effective_modulus, hertz_contact_area, hertz_max_overlap
 
     e_sim = effective_modulus(e_real * stiffness_scale, nu, e_wall_real * stiffness_scale, nu_wall)
@@ -406,8 +406,8 @@ def wall_gain_hertz(
     if correction == "hybrid":
         correction = "impact"  # an impact is a plain collision: the impact factor
     if correction in ("impact", "quasistatic") and stiffness_scale != 1.0:
-        area = float(area_correction(area, e_sim, e_re, correction))  # type: ignore[arg-type]
-    return float(transfer_gain(k_s, area, gap, image_factor, a_sp))
+        area = area * float(area_correction(e_re, e_sim, area_exponent(correction)))
+    return float(wall_gain(k_s, area, gap, image_factor, a_sp))
 
 
 def case_wall_gain(res: Any, correction: str | None = None) -> float:

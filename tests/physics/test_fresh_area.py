@@ -16,7 +16,12 @@ import pytest
 
 from tribodem.constants import EPSILON_0
 from tribodem.errors import EngineError
-from tribodem.physics.charge import area_correction, pair_transfer, wall_transfer
+from tribodem.physics.charge import (
+    AREA_EXPONENT_IMPACT,
+    area_correction,
+    pair_transfer,
+    wall_transfer,
+)
 from tribodem.physics.fresh_area import (
     STATE_FIELDS,
     STATE_SIZE,
@@ -62,9 +67,8 @@ def impact_areas(scale: float, speed: float, steps: int) -> list[float]:
     d_max = hertz_max_overlap(MASS, speed, es, R)
     return [
         float(
-            area_correction(
-                hertz_contact_area(R, d_max * math.sin(math.pi * k / steps)), es, E_REAL, "impact"
-            )
+            hertz_contact_area(R, d_max * math.sin(math.pi * k / steps))
+            * area_correction(E_REAL, es, AREA_EXPONENT_IMPACT)
         )
         for k in range(1, steps)
     ]
@@ -127,7 +131,7 @@ def test_pair_impact_is_eq4_and_conserves_charge_exactly():
         assert dq_i == -dq_j
         q_i, q_j = q_i + dq_i, q_j + dq_j
         tr.end_step()
-    eq4 = pair_transfer(q_i0, a_i, q_j0, a_j, max(areas), K_S, 0.0, zp)
+    eq4 = pair_transfer(q_i0, a_i, 0.0, q_j0, a_j, 0.0, max(areas), K_S, zp)
     assert q_i - q_i0 == pytest.approx(float(eq4), rel=1e-12, abs=0)
     assert (q_i - q_i0) / (q_j0 - q_j) == pytest.approx(1.0, rel=1e-12, abs=0)  # increments: exact
 
@@ -139,7 +143,7 @@ def rolled_fresh_area(scale: float, distance: float, steps: int) -> tuple[float,
     es = e_sim(scale)
     force = MASS * 9.81
     overlap = (3.0 * force / (4.0 * es * math.sqrt(R))) ** (2.0 / 3.0)  # DEM, Hertz
-    area = float(area_correction(hertz_contact_area(R, overlap), es, E_REAL, "impact"))
+    area = float(hertz_contact_area(R, overlap) * area_correction(E_REAL, es, AREA_EXPONENT_IMPACT))
     a = real_radius_from_overlap(overlap, es)
     turn = distance / (R - overlap)  # no slip at the contact point, lever R − δ
     tr = FreshAreaTracker()

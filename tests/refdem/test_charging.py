@@ -13,7 +13,7 @@ from tribodem.constants import EPSILON_0
 from tribodem.physics.charge import (
     equilibrium_charge_density,
     pair_transfer,
-    transfer_gain,
+    wall_gain,
     wall_transfer,
 )
 from tribodem.physics.hertz import effective_modulus, hertz_max_overlap
@@ -94,7 +94,7 @@ def test_single_wall_impact_moves_k_s_S_m_dV():
         hertz_max_overlap(m_eff, V0, effective_modulus(E, NU, E, NU), R), rel=2e-3, abs=0
     )
     g = tr.gain_max
-    assert g == pytest.approx(float(transfer_gain(1e-4, area, GAP_W, XI, A_SP)), rel=1e-12, abs=0)
+    assert g == pytest.approx(float(wall_gain(1e-4, area, GAP_W, XI, A_SP)), rel=1e-12, abs=0)
 
 
 def test_repeated_impacts_approach_equilibrium_geometrically():
@@ -108,7 +108,7 @@ def test_repeated_impacts_approach_equilibrium_geometrically():
         history.append(sim.tracker.q[0])
     # the same S_m every impact (e = 1): g from the first transfer
     area = history[0] / (2e-3 * (PHI_W - PHI_P))
-    g = float(transfer_gain(2e-3, area, GAP_W, XI, A_SP))
+    g = float(wall_gain(2e-3, area, GAP_W, XI, A_SP))
     assert 0.1 < g < 0.9
     n = np.arange(1, 7)
     assert np.allclose(history, q_inf * (1.0 - (1.0 - g) ** n), rtol=1e-5, atol=0)
@@ -173,7 +173,7 @@ def test_pair_collision_transfers_by_charge_density_difference():
         elif inside:
             break
     area = math.pi * (R / 2) * deepest
-    dq = float(pair_transfer(q0[0], A_SP, q0[1], A_SP, area, 1e-3, gap=260e-9))
+    dq = float(pair_transfer(q0[0], A_SP, 0.0, q0[1], A_SP, 0.0, area, 1e-3, 260e-9))
     assert dq < 0.0
     assert sim.tracker.q == pytest.approx(q0 + np.array([dq, -dq]), rel=1e-12, abs=0)
     assert sim.tracker.q.sum() == pytest.approx(q0.sum(), rel=1e-14, abs=0)

@@ -137,7 +137,7 @@ def test_one_pair_impact_moves_eq4_with_the_real_peak_area(scale):
     s_m = hertz_contact_area(
         R / 2.0, hertz_max_overlap(MASS / 2.0, speed, effective_modulus(E_P, NU, E_P, NU), R / 2.0)
     )
-    dq = float(pair_transfer(q0, A_SP, 0.0, A_SP, s_m, 0.02, dphi=phi_1 - PHI_P))
+    dq = float(pair_transfer(q0, A_SP, PHI_P, 0.0, A_SP, phi_1, s_m, 0.02, 260e-9))
     assert tr.q[0] - q0 == pytest.approx(dq, rel=1e-6, abs=0.0)
     assert tr.q[0] + tr.q[1] == pytest.approx(q0, rel=1e-14, abs=0.0)  # conserved
     assert tr.total_pair_collisions == 1 and list(tr.n_pair) == [1.0, 1.0]

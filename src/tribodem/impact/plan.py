@@ -151,11 +151,8 @@ class ImpactParameters:
             return 1.0
         real_p, real_w = self.youngs_real
         e_real = hertz.effective_modulus(real_p, self.poisson_particle, real_w, self.poisson_wall)
-        return float(
-            charge_law.area_correction(
-                1.0, self.effective_modulus, e_real, self.stiffness_correction
-            )
-        )
+        exponent = charge_law.area_exponent(self.stiffness_correction)
+        return float(charge_law.area_correction(e_real, self.effective_modulus, exponent))
 
     def sphere_a_sp(self, diameter: float) -> float:
         """Charged surface A_sp of a sphere of ``diameter`` [m²]: ``a_sp`` or π D²."""

@@ -1,5 +1,9 @@
 """Per-primary-sphere condenser charging, with the semantics of ``fix tribocharge``.
 
+The per-contact rules below are those of the fix's state machine,
+``liggghts_plugin/src/contact_state.h``; both replay the event trace
+``tests/data/contact_trace.json`` to the same transfers (``tests/plugin/test_contact_trace.py``).
+
 The condenser model (docs/fix_tribocharge.md): per collision (first touch to
 separation) of primary sphere i with a surface j the largest Hertz contact area
 S_m = π R* δ (times the optional stiffness correction) is tracked; at separation
@@ -27,7 +31,7 @@ and dn = n(now) - n(previous step),
     travel_i = R_i |dn - dt ω_i × n(now)|,   L += max(travel_i, travel_j) (pair)
                                                 or travel_i (wall) [m];
 
-when L >= F 2a, a = √(S/π) with S the current (corrected) contact area, the
+when L >= F 2a (and L > 0), a = √(S/π) with S the current (corrected) contact area, the
 charge moves exactly as at a separation with the S_m since the contact began
 or the last renewal, counts as one collision, and S_m := S, L := 0. A step in which
 the contact has no normal (a wall contact whose overlap-weighted facet normals cancel,
@@ -45,7 +49,8 @@ stiffness_correction hybrid``): the engine hands over UNcorrected areas plus, pe
 the impact factor (E*_sim/E*_real)^(2/5) and the quasi-static one ^(2/3) (``factors``).
 A contact segment is first touch -> separation (a plain collision: impact factor) or one
 that touched a renewal (first touch -> renewal, renewal -> renewal, renewal -> separation:
-quasi-static factor); S_m is scaled at the transfer, and the renewal length 2a uses the
+quasi-static factor; the running collision's ``renewed`` flag, set at a renewal and cleared
+at separation); S_m is scaled at the transfer, and the renewal length 2a uses the
 quasi-static-corrected current area. With F = 0 this is ``impact`` bit for bit.
 
 ``ChargeModel.law = "fresh_area"`` (docs/model.md#fresh-area-law): instead of the collision
@@ -72,7 +77,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 from tribodem.errors import EngineError
-from tribodem.physics.charge import pair_gain, pair_transfer, transfer_gain, wall_transfer
+from tribodem.physics.charge import (
+    gain_cap_scale,
+    pair_gain,
+    pair_transfer,
+    renewal_length,
+    surface_travel,
+    wall_gain,
+    wall_transfer,
+)
 from tribodem.physics.fresh_area import (
     S_MAX,
     fresh_area_charge,
@@ -80,26 +93,18 @@ from tribodem.physics.fresh_area import (
     fresh_area_state,
     fresh_area_step,
 )
-from tribodem.refdem._vector import cross
 from tribodem.refdem.scene import ChargeModel
 
-__all__ = ["NORMAL_CANCEL", "ChargeTracker", "mean_wall_normal", "rolled_length"]
+__all__ = ["NORMAL_CANCEL", "ChargeTracker", "mean_wall_normal"]
 
 Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
 
-def _cap_scale(gain: Array, cap: float) -> Array:
-    """cap/g where a cap > 0 is set and g exceeds it, else 1 [-]."""
-    if cap <= 0.0:
-        return np.ones_like(gain)
-    return np.where(gain > cap, cap / np.where(gain > 0.0, gain, 1.0), 1.0)
-
-
 NORMAL_CANCEL = 1e-10
 """A wall contact's overlap-weighted normal sum |Σ δ_c n_c| at or below this fraction of
 Σ δ_c defines no direction (opposite facets cancel, e.g. a sphere centred in a thin slot)
-[-]; as ``NORMAL_CANCEL`` of ``fix tribocharge``."""
+[-]; as ``NORMAL_CANCEL`` of ``fix tribocharge`` (contact_state.h)."""
 
 
 def mean_wall_normal(nsum: Array, weight: Array) -> Array:
@@ -117,18 +122,6 @@ def mean_wall_normal(nsum: Array, weight: Array) -> Array:
 def _defined(normal: Array) -> NDArray[np.bool_]:
     """Rows of ``normal`` (k, 3) that give a direction: finite and not all zero."""
     return np.isfinite(normal).all(axis=1) & (normal != 0.0).any(axis=1)
-
-
-def rolled_length(radius: Array, dn: Array, omega: Array, n_now: Array, dt: float) -> Array:
-    """Surface of a sphere passing its contact in one step, R |dn - dt ω × n| [m].
-
-    ``radius`` (k,) [m], ``dn`` (k, 3) change of the unit contact normal over the
-    step [-], ``omega`` (k, 3) the sphere's angular velocity [rad/s], ``n_now``
-    (k, 3) the normal now (sphere towards contact) [-], ``dt`` [s]
-    (docs/refdem.md, rolling renewal: travel_i).
-    """
-    t = dn - dt * cross(omega, n_now)
-    return radius * np.sqrt(np.einsum("ij,ij->i", t, t))
 
 
 class ChargeTracker:
@@ -206,9 +199,10 @@ class ChargeTracker:
         self.total_pair_renewals = 0
         self.hybrid = getattr(model, "stiffness_correction", "none") == "hybrid"
         """Hybrid area correction: transfers scaled by ``factors`` (module docstring)."""
-        # hybrid: the running segment touched a renewal (set at a renewal, cleared at separation)
-        self.wall_touched = np.zeros((nmesh, n), dtype=bool)
-        self.pair_touched = np.zeros(0, dtype=bool)
+        # the running collision has renewed (set at a renewal, cleared at separation; read
+        # by the hybrid correction), as contact_state.h's RENEWED field
+        self.wall_renewed = np.zeros((nmesh, n), dtype=bool)
+        self.pair_renewed = np.zeros(0, dtype=bool)
 
         law = getattr(model, "law", "collision")
         if law not in ("collision", "fresh_area"):
@@ -239,7 +233,7 @@ class ChargeTracker:
         if renew:
             rolled = np.zeros(new_keys.shape[0])
             normal = np.zeros((new_keys.shape[0], 3))
-            touched = np.zeros(new_keys.shape[0], dtype=bool)
+            renewed = np.zeros(new_keys.shape[0], dtype=bool)
         if self.pair_keys.size and new_keys.size:
             pos = np.searchsorted(self.pair_keys, new_keys)
             pos = np.minimum(pos, self.pair_keys.size - 1)
@@ -248,7 +242,7 @@ class ChargeTracker:
             if renew:
                 rolled[hit] = self.pair_rolled[pos[hit]]
                 normal[hit] = self.pair_normal[pos[hit]]
-                touched[hit] = self.pair_touched[pos[hit]]
+                renewed[hit] = self.pair_renewed[pos[hit]]
         self.pair_area = area
         self.pair_keys = new_keys
         if self.law == "fresh_area":  # a pair that left the list forgets its episode
@@ -256,7 +250,7 @@ class ChargeTracker:
             self.fresh_pair = {k: v for k, v in self.fresh_pair.items() if k in keep}
             self._fresh_pair_open &= keep
         if renew:
-            self.pair_rolled, self.pair_normal, self.pair_touched = rolled, normal, touched
+            self.pair_rolled, self.pair_normal, self.pair_renewed = rolled, normal, renewed
 
     def begin_step(self) -> None:
         self._dq[:] = 0.0
@@ -286,7 +280,7 @@ class ChargeTracker:
         area factors of every candidate (ncand,) [-].
         """
         f_imp, f_qs = self._factors(factors, ci.shape[0])
-        renewed = None
+        due = None
         if self.renewal > 0.0 and idx.size:
             if normal is None or omega_i is None or omega_j is None:
                 raise EngineError(
@@ -294,7 +288,8 @@ class ChargeTracker:
                     "normals, angular velocities and radii of the touching pairs"
                 )
             assert rad_i is not None and rad_j is not None
-            renewed = self._renew(
+            dn = normal - self.pair_normal[idx]
+            due = self._roll(
                 idx,
                 self.pair_area,
                 self.pair_rolled,
@@ -302,18 +297,17 @@ class ChargeTracker:
                 area_now * f_qs[idx],
                 normal,
                 np.maximum(
-                    rolled_length(rad_i, normal - self.pair_normal[idx], omega_i, normal, self.dt),
-                    rolled_length(rad_j, normal - self.pair_normal[idx], omega_j, normal, self.dt),
+                    surface_travel(rad_i, dn, self.dt, omega_i, normal),
+                    surface_travel(rad_j, dn, self.dt, omega_j, normal),
                 ),
             )
         if idx.size:
             self.pair_area[idx] = np.maximum(self.pair_area[idx], area_now)
-        if renewed is not None and renewed[0].size:
-            sel, now = renewed
+        if due is not None and due[0].size:
+            sel, now = due
             # a segment ending at a renewal touched one: quasi-static (hybrid; else factor 1)
             self._pair_transfer(ci[sel], cj[sel], self.pair_area[sel] * f_qs[sel])
-            if self.hybrid:
-                self.pair_touched[sel] = True
+            self.pair_renewed[sel] = True
             self.pair_renewals += np.bincount(ci[sel], minlength=self.q.size)
             self.pair_renewals += np.bincount(cj[sel], minlength=self.q.size)
             self.total_pair_renewals += int(sel.size)
@@ -324,15 +318,14 @@ class ChargeTracker:
             return
         area = self.pair_area[ended]
         if self.hybrid:
-            touched = self.pair_touched[ended] if self.renewal > 0.0 else False
-            area = area * np.where(touched, f_qs[ended], f_imp[ended])
-            if self.renewal > 0.0:
-                self.pair_touched[ended] = False
+            renewed = self.pair_renewed[ended] if self.renewal > 0.0 else False
+            area = area * np.where(renewed, f_qs[ended], f_imp[ended])
         self._pair_transfer(ci[ended], cj[ended], area)
         self.pair_area[ended] = 0.0
         if self.renewal > 0.0:  # the next collision of the pair starts afresh
             self.pair_rolled[ended] = 0.0
             self.pair_normal[ended] = 0.0
+            self.pair_renewed[ended] = False
 
     def _factors(self, factors: tuple[Array, Array] | None, size: int) -> tuple[Array, Array]:
         """(impact, quasi-static) area factors [-]: ``factors`` under the hybrid
@@ -354,21 +347,22 @@ class ChargeTracker:
         dq = pair_transfer(
             self.q[i],
             self.a_sp[i],
+            self.phi[i],
             self.q[j],
             self.a_sp[j],
+            self.phi[j],
             area,
             m.k_s,
-            dphi=self.phi[j] - self.phi[i],
-            gap=m.gap_particle,
+            m.gap_particle,
         )
-        dq = dq * _cap_scale(gain, m.gain_cap)
+        dq = dq * gain_cap_scale(gain, m.gain_cap)
         n = self._dq.shape[0]
         self._dq += np.bincount(i, dq, minlength=n) - np.bincount(j, dq, minlength=n)
         self.n_pair += np.bincount(i, minlength=n) + np.bincount(j, minlength=n)
         self.total_pair_collisions += int(i.size)
         self._tally(gain)
 
-    def _renew(
+    def _roll(
         self,
         sel: IntArray,
         running: Array,
@@ -378,22 +372,24 @@ class ChargeTracker:
         normal: Array,
         travel: Array,
     ) -> tuple[IntArray, IntArray]:
-        """Advance the rolled length of contacts ``sel`` (indices into ``running``).
+        """Advance the rolled length of contacts ``sel`` (indices into ``running``), as
+        ``contact::roll`` of contact_state.h.
 
         Contacts with no running collision (``running`` = 0: first step) or no stored
         normal yet start at L = 0; the others add ``travel`` [m]. Every contact stores
         ``normal`` as its previous normal. A contact whose ``normal`` gives no direction
         (a zero row: the wall normals cancelled; or not finite) is left alone this step:
         L and the stored normal are kept and it is not due (as ``fix tribocharge``).
-        Returns the contacts due for a renewal (L >= F 2a, a = √(S/π)) as indices into
-        ``running`` and into ``sel``.
+        Returns the contacts due for a renewal (L >= F 2a, a = √(S/π), and L > 0) as
+        indices into ``running`` and into ``sel``.
         """
         valid = _defined(normal)
         going = (running[sel] > 0.0) & (prev_normal[sel] != 0.0).any(axis=1)
         add = np.where(going, travel, 0.0)
         rolled[sel] = np.where(valid, np.where(going, rolled[sel] + add, 0.0), rolled[sel])
         prev_normal[sel] = np.where(valid[:, None], normal, prev_normal[sel])
-        due = valid & going & (rolled[sel] >= self.renewal * 2.0 * np.sqrt(area_now / math.pi))
+        long = rolled[sel] >= renewal_length(self.renewal, area_now)
+        due = valid & going & long & (rolled[sel] > 0.0)
         now = np.flatnonzero(due)
         return sel[now], now
 
@@ -422,7 +418,7 @@ class ChargeTracker:
         running = self.wall_area[mesh]
         deepest = self.wall_overlap[mesh]
         f_imp, f_qs = self._factors(factors, running.shape[0])
-        renewed = None
+        due = None
         if self.renewal > 0.0 and spheres.size:
             if normal is None or omega is None or radius is None:
                 raise EngineError(
@@ -430,8 +426,8 @@ class ChargeTracker:
                     "normals, angular velocities and radii of the touching spheres"
                 )
             prev = self.wall_normal[mesh]
-            travel = rolled_length(radius, normal - prev[spheres], omega, normal, self.dt)
-            renewed = self._renew(
+            travel = surface_travel(radius, normal - prev[spheres], self.dt, omega, normal)
+            due = self._roll(
                 spheres,
                 running,
                 self.wall_rolled[mesh],
@@ -445,13 +441,12 @@ class ChargeTracker:
             touching[spheres] = True
             running[spheres] = np.maximum(running[spheres], area_now)
             deepest[spheres] = np.maximum(deepest[spheres], overlap_now)
-        if renewed is not None and renewed[0].size:
-            s, now = renewed
+        if due is not None and due[0].size:
+            s, now = due
             s_m = running[s] * f_qs[s]  # hybrid: a segment ending at a renewal (else x 1)
             self._wall_transfer(mesh, s, s_m)
             self.last_area[s] = s_m
-            if self.hybrid:
-                self.wall_touched[mesh][s] = True
+            self.wall_renewed[mesh][s] = True
             self.last_overlap[s] = deepest[s]
             self.wall_renewals[s] += 1.0
             self.total_wall_renewals += int(s.size)
@@ -463,14 +458,13 @@ class ChargeTracker:
             return
         area = running[ended]
         if self.hybrid:
-            touched = self.wall_touched[mesh][ended]
-            area = area * np.where(touched, f_qs[ended], f_imp[ended])
-            self.wall_touched[mesh][ended] = False
+            area = area * np.where(self.wall_renewed[mesh][ended], f_qs[ended], f_imp[ended])
         self._wall_transfer(mesh, ended, area)
         self.last_area[ended] = area
         self.last_overlap[ended] = deepest[ended]
         running[ended] = 0.0
         deepest[ended] = 0.0
+        self.wall_renewed[mesh][ended] = False
         if self.renewal > 0.0:  # the next collision starts afresh
             self.wall_rolled[mesh][ended] = 0.0
             self.wall_normal[mesh][ended] = 0.0
@@ -478,7 +472,7 @@ class ChargeTracker:
     def _wall_transfer(self, mesh: int, s: IntArray, area: Array) -> None:
         """Move charge from ``mesh`` to spheres ``s`` (unique) with S_m ``area`` [m²]."""
         m = self.model
-        gain = transfer_gain(m.k_s, area, m.gap_wall, m.image_factor, self.a_sp[s])
+        gain = wall_gain(m.k_s, area, m.gap_wall, m.image_factor, self.a_sp[s])
         dq = wall_transfer(
             self.q[s],
             self.a_sp[s],
@@ -488,7 +482,7 @@ class ChargeTracker:
             m.gap_wall,
             m.image_factor,
         )
-        dq = dq * _cap_scale(gain, m.gain_cap)
+        dq = dq * gain_cap_scale(gain, m.gain_cap)
         self._dq[s] += dq
         self.wall_charge[mesh] -= float(dq.sum())
         self.n_wall[s] += 1.0
@@ -517,12 +511,13 @@ class ChargeTracker:
         dv = pair_transfer(
             self.q[i],
             self.a_sp[i],
+            self.phi[i],
             self.q[j],
             self.a_sp[j],
+            self.phi[j],
             1.0,
             1.0,
-            dphi=self.phi[j] - self.phi[i],
-            gap=m.gap_particle,
+            m.gap_particle,
         )  # ΔV_i [V] at the start of the step (k_s = S = 1)
         dq = np.zeros(keys.size)
         fresh = np.zeros(keys.size)
@@ -551,7 +546,7 @@ class ChargeTracker:
         if keys.size == 0:
             return
         gain = pair_gain(m.k_s, fresh, m.gap_particle, self.a_sp[i], self.a_sp[j])
-        dq = dq * _cap_scale(gain, m.gain_cap)
+        dq = dq * gain_cap_scale(gain, m.gain_cap)
         n = self._dq.shape[0]
         self._dq += np.bincount(i, dq, minlength=n) - np.bincount(j, dq, minlength=n)
         self.n_pair += np.bincount(i[new], minlength=n) + np.bincount(j[new], minlength=n)
@@ -607,8 +602,8 @@ class ChargeTracker:
         self._fresh_wall_open[mesh] = touched
         if spheres.size == 0:
             return
-        gain = transfer_gain(m.k_s, fresh, m.gap_wall, m.image_factor, self.a_sp[spheres])
-        dq = dq * _cap_scale(gain, m.gain_cap)
+        gain = wall_gain(m.k_s, fresh, m.gap_wall, m.image_factor, self.a_sp[spheres])
+        dq = dq * gain_cap_scale(gain, m.gain_cap)
         self._dq[spheres] += dq
         self.wall_charge[mesh] -= float(dq.sum())
         self.n_wall[spheres[new]] += 1.0
