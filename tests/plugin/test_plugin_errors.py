@@ -155,4 +155,4 @@ def test_restart_row_of_another_layout_stops_every_rank_without_hanging(tmp_path
     print(text.split("; see ")[0])
     assert "exceeded" not in text  # not the timeout: the job stopped
     assert "Fix tribocharge (id tribo): restart file holds per-atom data of another layout" in text
-    assert "for atom 1 (38 values, expected 40, 108 or 248" in text
+    assert "for atom 1 (38 values, expected 40, 125 or 248" in text
