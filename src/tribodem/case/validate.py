@@ -329,7 +329,7 @@ def build_case(
     if "processors" in run_t and not _PROCESSORS_RE.match(run_t["processors"]):
         col.add(
             "[run]",
-            f"processors = {_fmt(run_t.pop('processors'))}: must be \"auto\" or three "
+            f'processors = {_fmt(run_t.pop("processors"))}: must be "auto" or three '
             'grid counts Px Py Pz (positive integers or *), e.g. "4 1 1" or "* * 1"',
         )
     if {"settle_min_time", "settle_max_time"} <= run_t.keys() and run_t["settle_min_time"] >= run_t[
