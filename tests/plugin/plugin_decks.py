@@ -6,7 +6,10 @@ Every deck uses the conventions of docs/fix_tribocharge.md: ``newton off``,
 
 from __future__ import annotations
 
+import ctypes
 from pathlib import Path
+
+import pytest
 
 from tribodem.mesh.io import write_ascii_stl
 from tribodem.tribo_columns import RENEWAL_FIELDS, f_tribo, global_column, global_size
@@ -643,3 +646,12 @@ def slot_deck(
         path = workdir / "in.slot_restart"
     path.write_text(deck, encoding="ascii")
     return path
+
+
+def load_capi(driver: Path, name: str) -> ctypes.CDLL:
+    """The ctypes library ``lib<name>.so`` built beside the driver (a C shim of a kernel
+    header), or skip the test when this build has none."""
+    path = driver.parent / f"lib{name}.so"
+    if not path.is_file():
+        pytest.skip(f"{path} is not built (cmake --build of liggghts_plugin builds it)")
+    return ctypes.CDLL(str(path))

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from plugin_decks import load_capi
 
 from tribodem.refdem.charging import ChargeTracker
 from tribodem.refdem.scene import ChargeModel
@@ -25,10 +26,7 @@ REL = 1e-12
 
 @pytest.fixture(scope="module")
 def shim(driver):
-    path = driver.parent / "libtribo_contact_state_capi.so"
-    if not path.is_file():
-        pytest.skip(f"{path} is not built (cmake --build of liggghts_plugin builds it)")
-    lib = ctypes.CDLL(str(path))
+    lib = load_capi(driver, "tribo_contact_state_capi")
     p, i = ctypes.POINTER(ctypes.c_double), ctypes.c_int
     lib.tribo_contact_replay.argtypes = [p, i, p, i, p, p, p, i, ctypes.POINTER(i), p, p, p, p, p]
     lib.tribo_contact_replay.restype = i

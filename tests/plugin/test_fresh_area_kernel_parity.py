@@ -11,6 +11,7 @@ import random
 import subprocess
 
 import pytest
+from plugin_decks import load_capi
 
 from tribodem.physics.fresh_area import (
     STATE_SIZE,
@@ -27,10 +28,7 @@ Out = ctypes.c_double * 4
 
 @pytest.fixture(scope="module")
 def capi(driver):
-    path = driver.parent / "libtribo_fresh_area_capi.so"
-    if not path.is_file():
-        pytest.skip(f"{path} is not built (cmake --build of liggghts_plugin builds it)")
-    lib = ctypes.CDLL(str(path))
+    lib = load_capi(driver, "tribo_fresh_area_capi")
     d, p = ctypes.c_double, ctypes.POINTER(ctypes.c_double)
     lib.tribo_fresh_area_step.argtypes = [p, d, d, d, p, p, d, p]
     lib.tribo_fresh_area_close.argtypes = [p]

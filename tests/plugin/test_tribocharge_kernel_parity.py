@@ -11,6 +11,7 @@ import random
 
 import numpy as np
 import pytest
+from plugin_decks import load_capi
 
 from tribodem.physics import charge, hertz
 
@@ -20,10 +21,7 @@ ONE_ROUNDING = 1e-15
 
 @pytest.fixture(scope="module")
 def kernel(driver):
-    path = driver.parent / "libtribo_kernel_capi.so"
-    if not path.is_file():
-        pytest.skip(f"{path} is not built (cmake --build of liggghts_plugin builds it)")
-    lib = ctypes.CDLL(str(path))
+    lib = load_capi(driver, "tribo_kernel_capi")
     d, p = ctypes.c_double, ctypes.POINTER(ctypes.c_double)
     sig = {
         "effective_radius": [d, d],
