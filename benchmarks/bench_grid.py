@@ -55,6 +55,17 @@ _GRID_BLOCK = re.compile(
 )
 
 
+def _triangles(probe, factor: int) -> int:
+    """Drum triangles for a drum ``factor`` × as long with the side quads of the same shape:
+    ``factor`` × the rings, the same segments (LIGGGHTS refuses the slivers of a longer
+    drum with the same rings: its mesh curvature check)."""
+    from tribodem.mesh.drum import make_drum
+
+    d = probe.case.drum
+    mesh = make_drum(d.diameter, d.length, d.triangles)
+    return 2 * mesh.segments * (factor * mesh.rings + 1)
+
+
 def _tribodem(*args: str, nice: int = 0) -> list[str]:
     prefix = ["nice", "-n", str(nice)] if nice else []
     return [*prefix, sys.executable, "-m", "tribodem", *args]
@@ -76,6 +87,7 @@ def _render_base(
         f"run.dump_interval={steps * dt / 2!r}",
         "run.restart_interval=1.0",
         f"drum.length={probe.case.drum.length * factor!r}",
+        f"drum.triangles={_triangles(probe, factor)}",
         *[
             f"particles.{i + 1}.count={k.count * factor}"
             for i, k in enumerate(probe.case.particles)

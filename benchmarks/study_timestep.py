@@ -98,14 +98,26 @@ def rayleigh_time_pinned(scale: float = 1e-4) -> float:
 
 
 def points(
-    duration: float, energy_duration: float, fractions: tuple[float, ...] = FRACTIONS
+    duration: float,
+    energy_duration: float,
+    fractions: tuple[float, ...] = FRACTIONS,
+    case: Path = QUICK,
+    scale: float = 1e-4,
+    settle_duration: float = 0.02,
 ) -> list[Point]:
     """Energy-scene points (own insertion each) and drum points (shared settled bed).
 
-    All use the pinned sphere tree, and dt = fraction × its Rayleigh time in seconds (a
-    later sphere-tree fit would otherwise change the Rayleigh time the fraction refers to).
+    For ``cases/quick.toml`` all use the pinned sphere tree, and dt = fraction × its
+    Rayleigh time at E × ``scale`` in seconds (a later sphere-tree fit would otherwise change
+    the Rayleigh time the fraction refers to). Any other ``case`` gives dt as
+    ``"<fraction> rayleigh"``, resolved by the case at its own DEM modulus.
     """
-    t_r = rayleigh_time_pinned()
+    pin = QUICK_SPHERES if case == QUICK else None
+    t_r = rayleigh_time_pinned(scale) if pin is not None else None
+
+    def dt(f: float) -> str:
+        return f"run.timestep={f * t_r:.6g}" if t_r is not None else f"run.timestep={f:g} rayleigh"
+
     pts = []
     cons = [
         "particles.restitution=1.0",
@@ -124,11 +136,11 @@ def points(
         pts.append(
             Point(
                 f"energy_f{f:g}",
-                QUICK,
-                [*cons, f"run.timestep={f * t_r:.6g}"],
+                case,
+                [*cons, dt(f)],
                 {"scene": "energy", "fraction": f},
                 timeout=1800,
-                pin_spheres=QUICK_SPHERES,
+                pin_spheres=pin,
             )
         )
     # the drum points restart from one bed settled at 0.15 t_R (20 ms of rotation, not charted)
@@ -136,23 +148,23 @@ def points(
     pts.append(
         Point(
             "drum_settle",
-            QUICK,
-            [*drum, "run.duration=0.02", f"run.timestep={0.15 * t_r:.6g}"],
+            case,
+            [*drum, f"run.duration={settle_duration:g}", dt(0.15)],
             {"scene": "settle", "fraction": 0.15},
             timeout=3600,
-            pin_spheres=QUICK_SPHERES,
+            pin_spheres=pin,
         )
     )
     for f in fractions:
         pts.append(
             Point(
                 f"drum_f{f:g}",
-                QUICK,
-                [*drum, f"run.duration={duration}", f"run.timestep={f * t_r:.6g}"],
+                case,
+                [*drum, f"run.duration={duration}", dt(f)],
                 {"scene": "drum", "fraction": f},
                 settle_from="drum_settle",
-                timeout=3600,
-                pin_spheres=QUICK_SPHERES,
+                timeout=3600 * 4,
+                pin_spheres=pin,
             )
         )
     return pts
@@ -442,29 +454,65 @@ def plot(recs: list[dict[str, Any]], out: Path) -> None:
     )
 
 
+def _scale(extra: list[str]) -> float:
+    """The ``run.stiffness_scale`` of the ``--set`` overrides (1e-4, quick.toml's, if none)."""
+    for item in extra:
+        key, _, value = item.partition("=")
+        if key.strip() == "run.stiffness_scale":
+            return float(value)
+    return 1e-4
+
+
 def main(argv: list[str] | None = None) -> int:
     p = common_args(__doc__.splitlines()[0])
     p.add_argument("--duration", type=float, default=1.0, help="drum scene span [s] (1.0)")
     p.add_argument("--energy-duration", type=float, default=0.2, help="energy scene span [s] (0.2)")
     p.add_argument("--scene", choices=["both", "energy", "drum"], default="both")
+    p.add_argument("--case", type=Path, default=QUICK, help="case file (cases/quick.toml)")
+    p.add_argument(
+        "--fractions",
+        default=",".join(f"{f:g}" for f in FRACTIONS),
+        help="dt / t_R of the points, comma-separated",
+    )
+    p.add_argument(
+        "--settle-duration",
+        type=float,
+        default=0.02,
+        help="rotation [s] of the shared settled bed before the drum points (0.02)",
+    )
+    p.add_argument(
+        "--tag",
+        default="",
+        help="results as timestep_<tag>.* and runs under RUNS/timestep-<tag> (a stiff or "
+        "other-case sweep beside the plain one)",
+    )
     a = p.parse_args(argv)
-    pts = points(a.duration, a.energy_duration)
+    fractions = tuple(float(v) for v in a.fractions.split(","))
+    scale = _scale(a.extra)
+    pts = points(a.duration, a.energy_duration, fractions, a.case, scale, a.settle_duration)
+    every = points(a.duration, a.energy_duration, fractions, a.case, scale, a.settle_duration)
     if a.scene != "both":
         pts = [q for q in pts if q.values["scene"] == a.scene]
-    sweep = a.runs / "timestep"
+    name = f"timestep_{a.tag}" if a.tag else "timestep"
+    sweep = a.runs / (f"timestep-{a.tag}" if a.tag else "timestep")
     recs = run_or_collect(a, pts, sweep)
     if recs is None:
         return 0
     if a.scene != "both":
-        others = [q for q in points(a.duration, a.energy_duration) if q.values["scene"] != a.scene]
+        others = [q for q in every if q.values["scene"] != a.scene]
         recs += collect(others, sweep)
     recs = [r for r in recs if r.get("scene") != "settle"]
     for r in recs:
         add_energy(r, sweep / r["point"])
     recs.sort(key=lambda r: (r["scene"], r["fraction"]))
     verdict = judge(recs, kc_tolerance(a.out))
-    summary = {"scene": "cases/quick.toml", **verdict, "drift_limit_per_s": DRIFT_LIMIT}
-    write_results(a.out, "timestep", recs, COLUMNS, summary, plot)
+    summary = {
+        "scene": "cases/quick.toml" if a.case == QUICK else str(a.case),
+        "overrides": a.extra,
+        **verdict,
+        "drift_limit_per_s": DRIFT_LIMIT,
+    }
+    write_results(a.out, name, recs, COLUMNS, summary, plot)
     return 0
 
 
