@@ -492,14 +492,15 @@ def main(argv: list[str] | None = None) -> int:
     pts = points(a.duration, a.energy_duration, fractions, a.case, scale, a.settle_duration)
     every = points(a.duration, a.energy_duration, fractions, a.case, scale, a.settle_duration)
     if a.scene != "both":
-        pts = [q for q in pts if q.values["scene"] == a.scene]
+        keep = {a.scene, "settle"} if a.scene == "drum" else {a.scene}
+        pts = [q for q in pts if q.values["scene"] in keep]
     name = f"timestep_{a.tag}" if a.tag else "timestep"
     sweep = a.runs / (f"timestep-{a.tag}" if a.tag else "timestep")
     recs = run_or_collect(a, pts, sweep)
     if recs is None:
         return 0
     if a.scene != "both":
-        others = [q for q in every if q.values["scene"] != a.scene]
+        others = [q for q in every if q.values["scene"] not in keep]
         recs += collect(others, sweep)
     recs = [r for r in recs if r.get("scene") != "settle"]
     for r in recs:
