@@ -38,6 +38,7 @@ from study_common import (
     QUICK,
     QUICK_SPHERES,
     Point,
+    add_extra,
     collect,
     common_args,
     figure,
@@ -489,8 +490,12 @@ def main(argv: list[str] | None = None) -> int:
     a = p.parse_args(argv)
     fractions = tuple(float(v) for v in a.fractions.split(","))
     scale = _scale(a.extra)
-    pts = points(a.duration, a.energy_duration, fractions, a.case, scale, a.settle_duration)
-    every = points(a.duration, a.energy_duration, fractions, a.case, scale, a.settle_duration)
+    pts = add_extra(
+        points(a.duration, a.energy_duration, fractions, a.case, scale, a.settle_duration), a.extra
+    )
+    every = add_extra(
+        points(a.duration, a.energy_duration, fractions, a.case, scale, a.settle_duration), a.extra
+    )
     if a.scene != "both":
         keep = {a.scene, "settle"} if a.scene == "drum" else {a.scene}
         pts = [q for q in pts if q.values["scene"] in keep]
