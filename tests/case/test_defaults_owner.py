@@ -18,7 +18,7 @@ from tribodem.refdem.scene import ChargeModel
 SRC = Path(tribodem.__file__).parent
 PAPER_VALUES = {4.52, 4.70, 130e-9, 260e-9, 8.7e9, 2.1e11, 7900.0}
 """Values of the paper's Table 3 that mean nothing else in the package."""
-PENDING = {"physics/charge.py"}
+PENDING: set[str] = set()
 """Copies in modules of other owners, still to be replaced by a schema import."""
 
 
