@@ -1,0 +1,118 @@
+"""benchmarks/two_laws.py: a second fix tribocharge in a rendered deck, and its view.
+
+The deck text is checked line by line against the first fix's; a LIGGGHTS run of the
+two-law deck (when the plugin is built) must give the first law's charges bit-identical
+to a run without the second fix, and the view's charges bit-identical to a plain run of
+the second law (the charge does not act on the particles).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tribodem.cli import main
+
+ROOT = Path(__file__).resolve().parents[2]
+QUICK = ROOT / "cases" / "quick.toml"
+SMALL = [  # a bed that settles and turns in seconds (as tests/test_cli_conventions.py)
+    "particles.shape=sphere",
+    "particles.spheres=1",
+    "particles.count=12",
+    "run.duration=0.01",
+    "run.settle_max_time=0.03",
+    "run.dump_interval=0.005",
+]
+
+
+@pytest.fixture(scope="module")
+def two_laws():
+    mp = pytest.MonkeyPatch()
+    mp.syspath_prepend(str(ROOT / "benchmarks"))
+    sys.modules.pop("two_laws", None)
+    import two_laws
+
+    yield two_laws
+    mp.undo()
+
+
+def _render(run: Path, law: str) -> None:
+    sets = [a for v in [*SMALL, f"charge.law={law}"] for a in ("--set", v)]
+    assert main(["deck", str(QUICK), "-o", str(run), *sets, "--quiet"]) == 0
+
+
+def test_second_fix_copies_the_first_with_the_other_law(tmp_path, two_laws):
+    run = tmp_path / "run"
+    _render(run, "collision")
+    before = (run / "in.tribodem").read_text()
+    view = two_laws.prepare(run, "fresh_area")
+    deck = (run / "in.tribodem").read_text()
+    first = two_laws._fix_block(before, run).group(0)
+    second = deck[deck.index("fix tribo_b all tribocharge") :].split("\n\n")[0]
+    # the same keywords and values, the law added, nothing else
+    words_a = first.replace("&\n", " ").split()[5:]
+    words_b = second.replace("&\n", " ").split()
+    words_b = words_b[5 : 5 + len(words_a) + 2]
+    i = words_b.index("law")
+    assert words_b[i + 1] == "fresh_area"
+    assert words_b[:i] + words_b[i + 2 :] == words_a
+    assert "f_tribo_b[6]" in deck and "post_b/dump.*.txt" in deck
+    assert "write_dump all custom post_b/dump.${end_step}.txt" in deck
+    man = json.loads((view / "run.json").read_text())
+    assert man["charge"]["law"] == "fresh_area"
+    assert man["dump_glob"] == "post_b/dump.*.txt"
+    assert man["thermo_columns"]["particle_charge"] == "f_tribo_b[2]"
+    assert man["dump_columns"]["charge"] == "f_tribo_b[1]"
+    assert 'law = "fresh_area"' in (view / "case.toml").read_text()
+
+
+def test_refusals_name_the_problem(tmp_path, two_laws):
+    run = tmp_path / "run"
+    _render(run, "fresh_area")
+    with pytest.raises(two_laws.TwoLawsError, match="already uses law fresh_area"):
+        two_laws.prepare(run, "fresh_area")
+    two_laws.prepare(run, "collision")
+    with pytest.raises(two_laws.TwoLawsError, match="exists; remove it first"):
+        two_laws.prepare(run, "collision")
+    with pytest.raises(two_laws.TwoLawsError, match="not a rendered run"):
+        two_laws.prepare(tmp_path / "nothing", "collision")
+
+
+def _last_charges(run: Path, sub: str, column: str) -> np.ndarray:
+    from tribodem.analysis.dump import iter_dump_frames, sorted_dump_paths
+
+    frames = list(iter_dump_frames(sorted_dump_paths(run.glob(f"{sub}/dump.*.txt"))))
+    return np.asarray(frames[-1][column], dtype=float)
+
+
+def test_two_laws_on_one_trajectory_equal_two_runs(tmp_path, two_laws):
+    from tribodem.engine import find_driver
+    from tribodem.errors import EngineError
+
+    try:
+        find_driver()
+    except EngineError as exc:
+        pytest.skip(f"liggghts-tribo is not built (tribodem build-plugin): {exc}")
+    runs = {}
+    for law in ("collision", "fresh_area"):
+        runs[law] = tmp_path / law
+        _render(runs[law], law)
+    both = tmp_path / "both"
+    _render(both, "collision")
+    two_laws.prepare(both, "fresh_area")
+    for run in (*runs.values(), both):
+        assert main(["simulate", str(run), "--quiet"]) == 0
+    view = two_laws.view(both, "fresh_area")
+    q_a = _last_charges(both, "post", "f_tribo[1]")
+    q_b = _last_charges(both, "post_b", "f_tribo_b[1]")
+    q_c = _last_charges(runs["collision"], "post", "f_tribo[1]")
+    q_f = _last_charges(runs["fresh_area"], "post", "f_tribo[1]")
+    assert np.abs(q_f).max() > 0 and np.abs(q_c).max() > 0
+    assert np.array_equal(q_a, q_c)
+    assert np.array_equal(q_b, q_f)
+    status = json.loads((both / "run.json").read_text())["status"]
+    assert json.loads((view / "run.json").read_text())["status"] == status
