@@ -142,7 +142,7 @@ def test_deck_json_is_alone_on_stdout(tmp_path, capsys):
 
 def _probe_progress(monkeypatch):
     """Make the reference engine report one known progress line, then run as usual."""
-    import tribodem.refdem.run as refrun
+    import tribodem.engine.reference as refrun
 
     real = refrun.simulate_reference
 

@@ -48,6 +48,7 @@ __all__ = [
     "RESTART_DIR",
     "SETTLED_RESTART",
     "SLURM_SCRIPT",
+    "STATUS_COMPLETE",
     "STDOUT_NAME",
     "VTK_DIR",
     "VTK_GLOB",
@@ -151,6 +152,12 @@ def particle_stl(kind: str) -> str:
 
 # --- run.json ----------------------------------------------------------------------------
 
+STATUS_COMPLETE = "complete"
+"""``run.json`` ``status`` of a run that reached the end of its deck (both engines)."""
+_OLD_STATUS = {"done": STATUS_COMPLETE}
+"""Older ``status`` words, read as today's: the reference engine wrote ``done`` before
+session 5."""
+
 
 class RunJson(TypedDict, total=False):
     """The keys of ``run.json`` (SI units). ``tribodem deck`` writes all but the run's own
@@ -161,8 +168,8 @@ class RunJson(TypedDict, total=False):
     engine: str
     """``liggghts`` or ``reference``."""
     status: str
-    """``rendered``, ``running``, ``interrupted``, ``failed``, ``complete`` (LIGGGHTS) or
-    ``done`` (reference)."""
+    """``rendered``, ``running``, ``interrupted``, ``failed`` or ``complete``
+    (:data:`STATUS_COMPLETE`; an older reference run's ``done`` is read as it)."""
     tribodem_version: str
     created: str
     source: str | None
@@ -312,7 +319,8 @@ def load_run_json(run_dir: str | Path, fix: str = _FIX) -> RunJson:
     """Read and check ``run_dir/run.json`` (the one reader).
 
     ``fix`` ends every message (what the user should do). Every key is optional here;
-    callers that need a key check it with the message of their use.
+    callers that need a key check it with the message of their use. An older ``status``
+    word is returned as today's (``done`` as :data:`STATUS_COMPLETE`).
 
     Raises
     ------
@@ -328,7 +336,11 @@ def load_run_json(run_dir: str | Path, fix: str = _FIX) -> RunJson:
     except (OSError, json.JSONDecodeError, UnicodeDecodeError) as exc:  # binary: not text
         problem = f"not valid JSON ({exc})"
         raise RunJsonError(f"{path}: {problem}; {fix}", path, None, "json", problem) from None
-    return _check(data, path, fix)
+    checked = _check(data, path, fix)
+    status = checked.get("status")
+    if status is not None and status in _OLD_STATUS:
+        checked["status"] = _OLD_STATUS[status]
+    return checked
 
 
 def save_run_json(run_dir: str | Path, data: RunJson | dict[str, Any]) -> Path:

@@ -247,7 +247,7 @@ def test_the_generated_patterns_cover_the_analysis(tmp_path, rng):
 def test_run_with_the_reference_engine_follows_the_same_rules(case, tmp_path, monkeypatch, capsys):
     """``tribodem run --engine reference`` renders through the same writer: a non-run folder is
     refused, ``--force`` keeps the user's files and removes what the engine wrote."""
-    import tribodem.refdem.run as refrun
+    import tribodem.engine.reference as refrun
 
     calls = []
 

@@ -343,7 +343,7 @@ def test_tribodem_run_with_the_fresh_area_law_on_the_reference_engine(tmp_path, 
         argv += ["--set", s]
     assert main(argv) == 0
     manifest = json.loads((run / "run.json").read_text())
-    assert manifest["charge"]["law"] == "fresh_area" and manifest["status"] == "done"
+    assert manifest["charge"]["law"] == "fresh_area" and manifest["status"] == "complete"
     assert "    law fresh_area &\n" in (run / "in.tribodem").read_text()
     assert (run / "analysis" / "fit.json").is_file()
     data = RunData(run)

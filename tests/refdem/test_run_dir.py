@@ -37,7 +37,7 @@ def test_reference_run_directory_serves_the_analysis(tmp_path, capsys, renewal):
     res = simulate_reference(run, report=None)
     manifest = json.loads((run / "run.json").read_text())
     assert manifest["engine"] == "reference"
-    assert manifest["status"] == "done"
+    assert manifest["status"] == "complete"
     assert manifest["charge_start_step"] == res.charge_start_step
     assert res.end_step - res.charge_start_step == manifest["rotate_steps"]
     assert (run / "done.txt").read_text().split()[0] == str(res.end_step)

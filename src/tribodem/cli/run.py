@@ -1,4 +1,5 @@
-"""``tribodem run CASE [-o RUN]``: deck, simulate and analyse in one command."""
+"""``tribodem run CASE [-o RUN]``: deck, simulate and analyse in one command (the engine,
+``--engine``, is :func:`tribodem.engine.get_engine`'s)."""
 
 from __future__ import annotations
 
@@ -6,6 +7,7 @@ import argparse
 from typing import Any
 
 from tribodem.cli.options import add_json_option
+from tribodem.engine.interface import ENGINE_NAMES, LIGGGHTS
 
 FIT_KEYS = (
     "k_c",
@@ -51,20 +53,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress lines and no advice warnings")
     p.add_argument(
         "--engine",
-        choices=["liggghts", "reference"],
-        default="liggghts",
+        choices=list(ENGINE_NAMES),
+        default=LIGGGHTS,
         help="DEM engine: LIGGGHTS + fix tribocharge, or the pure-numpy reference "
         "(tribodem.refdem, one core)",
     )
     add_json_option(p, "run_dir, status, steps, wall_time and the k_c fit keys of fit.json")
     p.set_defaults(func=handler)
-
-
-def _progress(line: str) -> None:
-    """Progress of the reference engine: stderr, as the LIGGGHTS path's."""
-    import sys
-
-    print(line, file=sys.stderr, flush=True)
 
 
 def handler(args: argparse.Namespace) -> int:
@@ -91,29 +86,18 @@ def _run(args: argparse.Namespace) -> tuple[dict[str, Any], int]:
 
         name = load_case(args.case, overrides=case_overrides(args)).name
         args.output = str(Path("runs") / name)  # created by render_case, parents included
-    if getattr(args, "engine", "liggghts") != "reference":
-        check_np(args.nprocs, args.oversubscribe, warn=False)  # before rendering anything
+    engine = getattr(args, "engine", LIGGGHTS)
+    check_np(args.nprocs, args.oversubscribe, warn=False, engine=engine)  # before rendering
     render_case(args, args.output, max(args.nprocs, 1))
-    if getattr(args, "engine", "liggghts") == "reference":
-        from tribodem.refdem.run import simulate_reference
-
-        r = simulate_reference(args.output, report=None if args.quiet else _progress)
-        print(
-            f"simulated {args.output} with the reference engine: charge from step "
-            f"{r.charge_start_step} to {r.end_step}, {r.wall_time:.1f} s wall time"
-        )
-        rec = simulation_record(args.output, r.charge_start_step, r.end_step, r.wall_time, 1)
-    else:
-        res = run_simulation(
-            args.output,
-            args.nprocs,
-            resume=False,
-            quiet=args.quiet,
-            oversubscribe=args.oversubscribe,
-        )
-        rec = simulation_record(
-            args.output, res.charge_start_step, res.end_step, res.wall_time, args.nprocs
-        )
+    res = run_simulation(
+        args.output,
+        args.nprocs,
+        resume=False,
+        quiet=args.quiet,
+        oversubscribe=args.oversubscribe,
+        engine=engine,
+    )
+    rec = simulation_record(res)
     if importlib.util.find_spec("tribodem.cli.analyse") is None:
         print(f"tribodem run: analysis not available; the run is in {args.output}")
         return rec, 0

@@ -1,4 +1,7 @@
-"""``tribodem simulate RUN``: run a rendered run directory with live progress."""
+"""``tribodem simulate RUN``: run a rendered run directory with live progress.
+
+The engine is :func:`tribodem.engine.get_engine`'s (``simulate`` runs LIGGGHTS; ``run``
+passes its ``--engine``)."""
 
 from __future__ import annotations
 
@@ -6,9 +9,10 @@ import argparse
 from typing import TYPE_CHECKING, Any
 
 from tribodem.cli.options import add_json_option
+from tribodem.engine.interface import LIGGGHTS
 
 if TYPE_CHECKING:
-    from tribodem.deck.simulate import SimulationResult
+    from tribodem.engine.interface import EngineRun
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -42,16 +46,16 @@ def add_rank_arguments(p: argparse.ArgumentParser) -> None:
     )
 
 
-def check_np(nprocs: int, oversubscribe: bool, warn: bool = True) -> None:
-    """Refuse ``--np`` above the available cores without ``--oversubscribe`` (usage error);
-    with it, print a warning to stderr (when ``warn``)."""
+def check_np(nprocs: int, oversubscribe: bool, warn: bool = True, engine: str = LIGGGHTS) -> None:
+    """Refuse ``--np`` the engine cannot run (LIGGGHTS: above the available cores without
+    ``--oversubscribe``; usage error); with it, print a warning to stderr (when ``warn``)."""
     import sys
 
-    from tribodem.engine.run import check_ranks
+    from tribodem.engine import get_engine
     from tribodem.errors import EngineError, TribodemError
 
     try:
-        warning = check_ranks(nprocs, oversubscribe, hint="lower --np or pass --oversubscribe")
+        warning = get_engine(engine).check_ranks(nprocs, oversubscribe)
     except EngineError as exc:
         raise TribodemError(str(exc)) from None
     if warning and warn:
@@ -59,55 +63,42 @@ def check_np(nprocs: int, oversubscribe: bool, warn: bool = True) -> None:
 
 
 def run_simulation(
-    run: str, nprocs: int, resume: bool, quiet: bool, oversubscribe: bool = False
-) -> SimulationResult:
-    """Simulate, print progress on stderr and a summary on stdout (shared by ``simulate``
-    and ``run``)."""
-    import sys
+    run: str,
+    nprocs: int,
+    resume: bool,
+    quiet: bool,
+    oversubscribe: bool = False,
+    engine: str = LIGGGHTS,
+) -> EngineRun:
+    """Simulate with ``engine``, print progress on stderr and a summary on stdout (shared
+    by ``simulate`` and ``run``)."""
+    from tribodem.engine import get_engine
 
-    from tribodem.deck.simulate import print_progress, simulate
-
-    check_np(nprocs, oversubscribe)
-    every = 1.0 if sys.stderr.isatty() else 15.0  # a redirected log gets fewer lines
-    res = simulate(
-        run,
-        nprocs=nprocs,
-        resume=resume,
-        report=None if quiet else print_progress,
-        report_every=every,
-        oversubscribe=oversubscribe,
+    check_np(nprocs, oversubscribe, engine=engine)
+    eng = get_engine(engine)
+    res = eng.run(
+        run, nprocs=nprocs, resume=resume, oversubscribe=oversubscribe, progress=not quiet
     )
-    how = f" (resumed from {res.resumed_from})" if res.resumed_from else ""
-    print(
-        f"simulated {run}{how}: charge from step {res.charge_start_step} to {res.end_step}, "
-        f"{res.wall_time:.1f} s wall time on {nprocs} rank(s)"
-    )
+    print(eng.summary(res))
     return res
 
 
-def simulation_record(
-    run: str,
-    charge_start_step: int,
-    end_step: int,
-    wall_time: float,
-    nprocs: int,
-    resumed_from: str | None = None,
-) -> dict[str, Any]:
+def simulation_record(res: EngineRun) -> dict[str, Any]:
     """The ``--json`` object of ``simulate`` (and the start of ``run``'s): ``run_dir``,
     ``engine`` and ``status`` from ``RUN/run.json``, then ``charge_start_step``,
     ``end_step``, ``wall_time`` [s], ``nprocs`` and ``resumed_from`` (run.json's names)."""
     from tribodem.deck.rundir import read_manifest
 
-    info = read_manifest(run)
+    info = read_manifest(res.run_dir)
     return {
-        "run_dir": str(run),
+        "run_dir": res.run_dir,
         "engine": info.get("engine"),
         "status": info.get("status"),
-        "charge_start_step": charge_start_step,
-        "end_step": end_step,
-        "wall_time": wall_time,
-        "nprocs": nprocs,
-        "resumed_from": resumed_from,
+        "charge_start_step": res.charge_start_step,
+        "end_step": res.end_step,
+        "wall_time": res.wall_time,
+        "nprocs": res.nprocs,
+        "resumed_from": res.resumed_from,
     }
 
 
@@ -117,13 +108,5 @@ def handler(args: argparse.Namespace) -> int:
     with stdout_for_json(args.json) as stdout:
         res = run_simulation(args.run, args.nprocs, args.resume, args.quiet, args.oversubscribe)
     if args.json:
-        rec = simulation_record(
-            args.run,
-            res.charge_start_step,
-            res.end_step,
-            res.wall_time,
-            args.nprocs,
-            res.resumed_from,
-        )
-        print(dump_json(rec), file=stdout)
+        print(dump_json(simulation_record(res)), file=stdout)
     return 0
