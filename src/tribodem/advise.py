@@ -410,9 +410,18 @@ def wall_gain_hertz(
     return float(wall_gain(k_s, area, gap, image_factor, a_sp))
 
 
+def _gain_a_sp(geometry: Any, rule: str) -> float:
+    """A_sp of the largest gain of a kind [m²]: A_p/N (``area_share = "equal"``) or the
+    smallest A_sp,i of ``"exposed"`` (docs/model.md#area-share-of-a-primary-sphere)."""
+    if rule == "equal":
+        return float(geometry.a_sp)
+    return float(geometry.a_sp_spheres(rule).min())
+
+
 def case_wall_gain(res: Any, correction: str | None = None) -> float:
     """g_Hertz of :func:`wall_gain_hertz` for a resolved case, largest over kinds [-]
-    (``correction``: the case's area correction unless given)."""
+    (``correction``: the case's area correction unless given; A_sp the smallest of a kind's
+    spheres under ``area_share = "exposed"``)."""
     c = res.case
     g = 0.0
     for k in res.kinds:
@@ -420,7 +429,7 @@ def case_wall_gain(res: Any, correction: str | None = None) -> float:
             g,
             wall_gain_hertz(
                 c.charge.k_s,
-                k.geometry.a_sp,
+                _gain_a_sp(k.geometry, c.charge.area_share),
                 float(k.geometry.spheres[:, 3].max()),
                 k.mass,
                 res.impact_speed,

@@ -68,6 +68,32 @@ class KindGeometry:
         """Charged area per primary sphere A_sp = A_p / n_p [m²] (docs/model.md#condenser-model)."""
         return self.descriptors.area / self.nspheres
 
+    @functools.cached_property
+    def exposed_shares(self) -> NDArray:
+        """(n,) A_sp,i of the ``"exposed"`` rule, merged by radius [m²]
+        (:func:`a_sp_spheres`; computed once per geometry)."""
+        from tribodem.physics.area_share import area_shares, merge_by_radius
+
+        r = self.spheres[:, 3]
+        shares = area_shares(self.spheres[:, :3], r, self.descriptors.area)
+        return merge_by_radius(r, shares)
+
+    def a_sp_spheres(self, rule: str = "equal") -> NDArray:
+        """(n,) charged area A_sp,i of each primary sphere under ``[charge] area_share`` [m²].
+
+        ``"equal"``: A_p / n_p for every sphere (:attr:`a_sp`, Eq. 3). ``"exposed"``:
+        A_p e_i / Σ e_j, e_i = max(exposed area of sphere i in the union, 0.01 · 4π r_i²)
+        (docs/model.md#area-share-of-a-primary-sphere, :mod:`tribodem.physics.area_share`).
+        LIGGGHTS tells the spheres of a template apart only by their radius (fix
+        tribocharge ``a_sp_radius``), so spheres whose radii agree within 1e-9 (relative)
+        get the mean of their shares, in both engines; the shares still sum to A_p.
+        """
+        if rule == "equal":
+            return np.full(self.nspheres, self.a_sp)
+        if rule == "exposed":
+            return self.exposed_shares.copy()
+        raise CaseError(f"[charge] area_share = {rule!r}: must be one of 'equal', 'exposed'")
+
     @property
     def r_min(self) -> float:
         """Smallest primary-sphere radius [m] (sets the Rayleigh time)."""

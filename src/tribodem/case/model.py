@@ -161,6 +161,10 @@ class ChargeModel:
         Charge law (docs/model.md#charge-laws): ``"collision"`` (Eq. 4 once per
         collision) or ``"fresh_area"`` (Δq = k_s ΔS_fresh ΔV per step,
         docs/model.md#fresh-area-law).
+    area_share : str
+        Charged area per primary sphere (docs/model.md#area-share-of-a-primary-sphere):
+        ``"equal"`` (A_p/N, Eq. 3) or ``"exposed"`` (each sphere's share of the union's
+        exposed surface, :mod:`tribodem.physics.area_share`).
     """
 
     k_s: float
@@ -171,6 +175,7 @@ class ChargeModel:
     gain_cap: float
     rolling_renewal: float = 0.0
     law: str = "collision"
+    area_share: str = "equal"
 
 
 @dataclass(frozen=True)

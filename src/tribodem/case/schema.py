@@ -310,6 +310,16 @@ CHARGE = {
         "renewal; fix tribocharge law)",
         choices=("collision", "fresh_area"),
     ),
+    "area_share": _F(
+        "str",
+        "equal",
+        "-",
+        "charged area A_sp of each primary sphere (docs/model.md#condenser-model): equal "
+        "(A_p/N for every sphere, the paper's Eq. 3) or exposed (A_p times the sphere's share "
+        "of the union's exposed surface, a floor of 1 % of 4πr² for a buried sphere; the "
+        "particle's q_∞ is unchanged; fix tribocharge a_sp_radius)",
+        choices=("equal", "exposed"),
+    ),
 }
 
 RUN = {

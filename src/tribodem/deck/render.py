@@ -31,7 +31,15 @@ from tribodem.run_layout import (
 from tribodem.spheretree.export import inertia6
 from tribodem.tribo_columns import drum_thermo_keywords
 
-__all__ = ["DECK_NAME", "TEMPLATE_DIR", "deck_context", "num", "prime_seeds", "render_deck"]
+__all__ = [
+    "DECK_NAME",
+    "TEMPLATE_DIR",
+    "a_sp_radius_tables",
+    "deck_context",
+    "num",
+    "prime_seeds",
+    "render_deck",
+]
 
 TEMPLATE_DIR = templates_dir()
 """Deck templates shipped in the package (the top-level ``templates/``)."""
@@ -86,6 +94,33 @@ def _pair_matrix(values: Sequence[float], wall: float) -> list[float]:
         for a in range(n)
         for b in range(n)
     ]
+
+
+def a_sp_radius_tables(res: ResolvedCase) -> list[dict[str, Any]]:
+    """The ``a_sp_radius T n r_1 A_1 ... r_n A_n`` tables of fix tribocharge, one per particle
+    atom type T, under ``[charge] area_share = "exposed"`` (else none: the fix uses ``a_sp``).
+
+    Radii [m] are the spheres' own doubles (as the spheres file and
+    ``particletemplate/sphere`` write them, ``repr``), one per group of radii within 1e-9;
+    A [m²] the merged share :meth:`KindGeometry.a_sp_spheres` gives those spheres
+    (docs/model.md#area-share-of-a-primary-sphere).
+    """
+    if res.case.charge.area_share != "exposed":
+        return []
+    from tribodem.physics.area_share import radius_table
+
+    out = []
+    for k in res.kinds:
+        g = k.geometry
+        table = radius_table(g.spheres[:, 3], g.a_sp_spheres("exposed"))
+        out.append(
+            {
+                "atom_type": k.atom_type,
+                "count": len(table),
+                "table": [v for pair in table for v in pair],
+            }
+        )
+    return out
 
 
 def deck_context(
@@ -175,6 +210,8 @@ def deck_context(
         "k_s": c.charge.k_s,
         "work_functions": [k.kind.work_function for k in res.kinds] + [drum.work_function],
         "a_sp": [k.geometry.a_sp for k in res.kinds] + [wall_a_sp],
+        # area_share "exposed": one a_sp_radius table per particle type ([] under "equal")
+        "a_sp_radius": a_sp_radius_tables(res),
         "gap_wall": c.charge.gap_wall,
         "gap_particle": c.charge.gap_particle,
         "image_factor": c.charge.image_factor,

@@ -144,6 +144,7 @@ def manifest(res: ResolvedCase) -> RunJson:
             "gain_cap": c.charge.gain_cap,
             "rolling_renewal": c.charge.rolling_renewal,
             "law": c.charge.law,
+            "area_share": c.charge.area_share,
         },
     }
 

@@ -140,6 +140,7 @@ def scene_from_case(
     restitution[(tdrum, tdrum)] = drum.restitution
     friction[(tdrum, tdrum)] = drum.friction
 
+    ch_rule = c.charge.area_share
     templates, body_tpl, shapes = [], [], []
     for i, k in enumerate(res.kinds):
         g = k.geometry
@@ -151,7 +152,9 @@ def scene_from_case(
                 np.zeros(3),
                 k.inertia,
                 k.atom_type,
-                a_sp=g.a_sp,
+                # area_share "equal": A_p / N for all; "exposed": one share per sphere, merged
+                # by radius as the deck's a_sp_radius tables (the engines stay in parity)
+                a_sp=g.a_sp if ch_rule == "equal" else g.a_sp_spheres(ch_rule),
                 work_function=k.kind.work_function,
                 name=k.kind.name,
             )

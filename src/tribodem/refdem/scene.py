@@ -55,8 +55,10 @@ class BodyTemplate:
     """(3,) principal moments of inertia [kg m²]."""
     atom_type: int
     """LIGGGHTS atom type of the primary spheres."""
-    a_sp: float = 0.0
-    """Charged area per primary sphere A_sp = A_p / n_p [m²] (docs/model.md#condenser-model)."""
+    a_sp: float | Array = 0.0
+    """Charged area per primary sphere [m²]: one value for all (A_sp = A_p / n_p,
+    docs/model.md#condenser-model) or (n,) one per sphere (``area_share = "exposed"``,
+    docs/model.md#area-share-of-a-primary-sphere)."""
     work_function: float = 0.0
     """Work function φ of the particle material [V]."""
     frame: Array = field(default_factory=lambda: np.eye(3))
@@ -75,7 +77,7 @@ def body_template(
     center_of_mass: Array,
     inertia: Array,
     atom_type: int,
-    a_sp: float = 0.0,
+    a_sp: float | Array = 0.0,
     work_function: float = 0.0,
     name: str = "",
 ) -> BodyTemplate:
@@ -83,8 +85,18 @@ def body_template(
 
     ``inertia`` (3, 3) about ``center_of_mass`` [kg m²] (as
     ``tribodem.mesh.mass.mass_properties`` returns it) is diagonalised; the
-    sphere centres are moved into the principal frame.
+    sphere centres are moved into the principal frame. ``a_sp`` [m²] is one value or one
+    per sphere, in the order of ``centres``.
     """
+    if np.ndim(a_sp) == 0:
+        areas: float | Array = float(a_sp)
+    else:
+        areas = np.array(a_sp, dtype=float).reshape(-1)
+        if areas.shape[0] != np.shape(radii)[0]:
+            raise EngineError(
+                f"template {name or atom_type}: {areas.shape[0]} a_sp values for "
+                f"{np.shape(radii)[0]} spheres; give one per sphere or one for all"
+            )
     moments, axes = np.linalg.eigh(np.asarray(inertia, dtype=float))
     if np.linalg.det(axes) < 0.0:
         axes[:, 2] = -axes[:, 2]
@@ -95,7 +107,7 @@ def body_template(
         mass=float(mass),
         principal_moments=moments,
         atom_type=int(atom_type),
-        a_sp=float(a_sp),
+        a_sp=areas,
         work_function=float(work_function),
         frame=axes,
         name=name,
