@@ -20,8 +20,12 @@ as usual; analyse both.
 
     python benchmarks/two_laws.py prepare RUN --law fresh_area
     tribodem simulate RUN [--resume]
-    python benchmarks/two_laws.py view RUN --law fresh_area   # the view's run.json, refreshed
+    python benchmarks/two_laws.py view RUN            # the views' run.json, refreshed
     tribodem analyse RUN && tribodem analyse RUN-fresh_area
+
+``--area-share equal`` (with or without ``--law``) gives the second fix A_sp = A_p/N in a
+run rendered with ``charge.area_share = "exposed"`` (it drops the ``a_sp_radius`` tables):
+the two area shares on one trajectory, view ``RUN-equal``.
 """
 
 from __future__ import annotations
@@ -57,14 +61,20 @@ def _fix_block(deck: str, path: Path) -> re.Match[str]:
     return m
 
 
-def add_second_fix(deck: str, law: str, path: Path = Path("in.tribodem")) -> str:
-    """``deck`` with ``fix tribo_b`` (law ``law``), its thermo columns and its dumps added."""
+def add_second_fix(
+    deck: str, law: str | None, path: Path = Path("in.tribodem"), area_share: str | None = None
+) -> str:
+    """``deck`` with ``fix tribo_b`` (law ``law``, or the first fix's; without the
+    ``a_sp_radius`` tables if ``area_share == "equal"``), its thermo columns and dumps."""
     if f"fix {FIX_B} " in deck:
         raise TwoLawsError(f"{path}: already has 'fix {FIX_B}'; render a fresh run")
     block = _fix_block(deck, path).group(0)
     second = block.replace("fix tribo all tribocharge", f"fix {FIX_B} all tribocharge", 1)
-    second = re.sub(r" &\n\s*law \S+", "", second)  # the first fix's law, if any
-    second = second.replace(" &\n", f" &\n    law {law} &\n", 1)
+    if law is not None:
+        second = re.sub(r" &\n\s*law \S+", "", second)  # the first fix's law, if any
+        second = second.replace(" &\n", f" &\n    law {law} &\n", 1)
+    if area_share == "equal":
+        second = re.sub(r"^\s*a_sp_radius [^\n]*&\n", "", second, flags=re.M)
     deck = deck.replace(block, block + second, 1)
     # thermo: the second fix's six global columns after the first's
     th = re.search(r"^thermo_style custom (.*f_tribo\[6\].*)$", deck, re.M)
@@ -94,78 +104,127 @@ def add_second_fix(deck: str, law: str, path: Path = Path("in.tribodem")) -> str
     return deck
 
 
-def _view_case(text: str, law: str) -> str:
-    """``case.toml`` text with ``charge.law = law`` (added to [charge] if absent)."""
-    if re.search(r"^law = .*$", text, re.M):
-        return re.sub(r'^law = "[^"]*"', f'law = "{law}"', text, count=1, flags=re.M)
-    return re.sub(r"^\[charge\]\n", f'[charge]\nlaw = "{law}"\n', text, count=1, flags=re.M)
+def _set_key(text: str, table: str, key: str, value: str) -> str:
+    """TOML text with ``[table] key = "value"`` (replaced within the table, else added)."""
+    m = re.search(rf"^\[{table}\]\n(.*?)(?=^\[|\Z)", text, re.M | re.S)
+    if m is None:
+        return f'{text.rstrip()}\n\n[{table}]\n{key} = "{value}"\n'
+    body = m.group(1)
+    if re.search(rf"^{key} = ", body, re.M):
+        body = re.sub(rf'^{key} = "[^"]*"', f'{key} = "{value}"', body, count=1, flags=re.M)
+    else:
+        body = f'{key} = "{value}"\n{body}'
+    return text[: m.start(1)] + body + text[m.end(1) :]
 
 
-def prepare(run: Path, law: str) -> Path:
-    """Add the second fix to ``run`` and write its view ``run``-``law``; returns the view."""
+def _suffix(law: str | None, area_share: str | None) -> str:
+    return "-".join([*([law] if law else []), *(["equal"] if area_share == "equal" else [])])
+
+
+def prepare(run: Path, law: str | None = None, area_share: str | None = None) -> Path:
+    """Add the second fix to ``run`` and write its view ``run``-``suffix``; returns the view.
+
+    ``law``: the second fix's law (None: the first's); ``area_share = "equal"``: the second
+    fix without the exposed-area tables (A_sp = A_p/N)."""
     deck_path, man_path = run / "in.tribodem", run / "run.json"
     if not deck_path.is_file() or not man_path.is_file():
         raise TwoLawsError(f"{run}: not a rendered run (no in.tribodem or run.json)")
-    if law not in LAWS:
+    if law is not None and law not in LAWS:
         raise TwoLawsError(f"--law {law}: not a charge law; use one of {', '.join(LAWS)}")
     man = json.loads(man_path.read_text())
-    if man.get("charge", {}).get("law", "collision") == law:
+    charge = man.get("charge", {})
+    if law is not None and charge.get("law", "collision") == law:
         raise TwoLawsError(f"{man_path}: the run already uses law {law}; pick the other law")
+    if area_share is not None and area_share != "equal":
+        raise TwoLawsError(f"--area-share {area_share}: only 'equal' (drop the exposed tables)")
+    if area_share == "equal" and charge.get("area_share", "equal") != "exposed":
+        raise TwoLawsError(f"{man_path}: area_share is already equal; render with exposed")
+    if law is None and area_share is None:
+        raise TwoLawsError("give --law or --area-share: the second fix must differ")
     if (run / "log.liggghts").exists():
         raise TwoLawsError(f"{run}: already simulated; add the second law before the first run")
-    view_dir = run.with_name(f"{run.name}-{law}")
+    view_dir = run.with_name(f"{run.name}-{_suffix(law, area_share)}")
     if view_dir.exists():
         raise TwoLawsError(f"{view_dir}: exists; remove it first (nothing is overwritten)")
-    deck_path.write_text(add_second_fix(deck_path.read_text(), law, deck_path))
+    deck_path.write_text(add_second_fix(deck_path.read_text(), law, deck_path, area_share))
     (run / DUMP_B).mkdir(exist_ok=True)
     view_dir.mkdir()
     for name in LINKS:
         (view_dir / name).symlink_to(Path("..") / run.name / name)
     (view_dir / "restart").mkdir()
-    (view_dir / "case.toml").write_text(_view_case((run / "case.toml").read_text(), law))
-    return view(run, law)
+    text = (run / "case.toml").read_text()
+    if law is not None:
+        text = _set_key(text, "charge", "law", law)
+    if area_share is not None:
+        text = _set_key(text, "charge", "area_share", area_share)
+    (view_dir / "case.toml").write_text(text)
+    _write_view(run, view_dir, law, area_share)
+    return view_dir
 
 
-def view(run: Path, law: str) -> Path:
-    """(Re)write the view's ``run.json`` from ``run``'s current one (status, steps) with the
-    second fix's law and column maps; returns the view directory."""
-    view_dir = run.with_name(f"{run.name}-{law}")
-    old = view_dir / "run.json"
-    if not (view_dir / "case.toml").is_file():
-        raise TwoLawsError(f"{view_dir}: no view; run 'prepare {run} --law {law}' first")
-    if old.is_file() and "two_laws" not in json.loads(old.read_text()):
-        raise TwoLawsError(f"{old}: not a two-laws view; refusing to overwrite it")
+def _write_view(run: Path, view_dir: Path, law: str | None, area_share: str | None) -> None:
     man = json.loads((run / "run.json").read_text())
-    man["charge"] = {**man.get("charge", {}), "law": law}
+    charge = dict(man.get("charge", {}))
+    if law is not None:
+        charge["law"] = law
+    if area_share is not None:
+        charge["area_share"] = area_share
+    man["charge"] = charge
     man["dump_glob"] = f"{DUMP_B}/dump.*.txt"
     b = f"f_{FIX_B}["
     man["thermo_columns"] = {k: v.replace("f_tribo[", b) for k, v in man["thermo_columns"].items()}
     man["dump_columns"] = {k: v.replace("f_tribo[", b) for k, v in man["dump_columns"].items()}
-    man["two_laws"] = {"trajectory": str(Path("..") / run.name), "fix": FIX_B}
-    old.write_text(json.dumps(man, indent=2) + "\n")
-    return view_dir
+    man["two_laws"] = {
+        "trajectory": str(Path("..") / run.name),
+        "fix": FIX_B,
+        "law": law,
+        "area_share": area_share,
+    }
+    (view_dir / "run.json").write_text(json.dumps(man, indent=2) + "\n")
+
+
+def views(run: Path) -> list[Path]:
+    """Rewrite the ``run.json`` of every view of ``run`` from ``run``'s current one (status,
+    steps, wall time) with the second fix's settings and column maps; returns the views."""
+    out = []
+    for view_dir in sorted(run.parent.glob(f"{run.name}-*")):
+        old = view_dir / "run.json"
+        if not old.is_file():
+            continue
+        rec = json.loads(old.read_text()).get("two_laws")
+        if not rec or rec.get("trajectory") != str(Path("..") / run.name):
+            continue
+        law = rec.get("law", json.loads(old.read_text())["charge"].get("law"))
+        _write_view(run, view_dir, law, rec.get("area_share"))
+        out.append(view_dir)
+    if not out:
+        raise TwoLawsError(f"{run}: no two-laws view beside it; run 'prepare' first")
+    return out
 
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="cmd", required=True)
-    for name, text in (
-        ("prepare", "add a second law to a rendered run (before its first simulate)"),
-        ("view", "refresh the second law's view after simulate (its run.json)"),
-    ):
-        q = sub.add_parser(name, help=text)
-        q.add_argument("run", type=Path)
-        q.add_argument("--law", required=True, choices=LAWS)
+    q = sub.add_parser("prepare", help="add a second fix to a rendered run (before simulate)")
+    q.add_argument("run", type=Path)
+    q.add_argument("--law", choices=LAWS, help="the second fix's law (default: the first's)")
+    q.add_argument(
+        "--area-share", choices=["equal"], help="the second fix with A_sp = A_p/N (no tables)"
+    )
+    v = sub.add_parser("view", help="refresh the views of a run after simulate (their run.json)")
+    v.add_argument("run", type=Path)
+    v.add_argument("--law", help=argparse.SUPPRESS)  # accepted, unused (all views refresh)
     a = p.parse_args(argv)
     try:
-        out = prepare(a.run, a.law) if a.cmd == "prepare" else view(a.run, a.law)
+        if a.cmd == "prepare":
+            out = prepare(a.run, a.law, a.area_share)
+            print(f"added fix {FIX_B} to {a.run}/in.tribodem; its view is {out}")
+        else:
+            for out in views(a.run):
+                print(f"refreshed {out}/run.json")
     except TwoLawsError as exc:
         print(f"two_laws: error: {exc}", file=sys.stderr)
         return 2
-    if a.cmd == "prepare":
-        print(f"added fix {FIX_B} (law {a.law}) to {a.run}/in.tribodem; its view is {out}")
-    else:
-        print(f"refreshed {out}/run.json")
     return 0
 
 

@@ -106,7 +106,7 @@ def test_two_laws_on_one_trajectory_equal_two_runs(tmp_path, two_laws):
     two_laws.prepare(both, "fresh_area")
     for run in (*runs.values(), both):
         assert main(["simulate", str(run), "--quiet"]) == 0
-    view = two_laws.view(both, "fresh_area")
+    (view,) = two_laws.views(both)
     q_a = _last_charges(both, "post", "f_tribo[1]")
     q_b = _last_charges(both, "post_b", "f_tribo_b[1]")
     q_c = _last_charges(runs["collision"], "post", "f_tribo[1]")
