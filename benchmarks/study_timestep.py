@@ -379,6 +379,10 @@ def judge(recs: list[dict[str, Any]], tol: float | None = None) -> dict[str, Any
     return out
 
 
+SCENE_TITLE = "40 × pei2015-dmax-III, 8 spheres, E×1e-4"
+"""The scene named in the figure title (main sets it for --case / --set runs)."""
+
+
 def plot(recs: list[dict[str, Any]], out: Path) -> None:
     """Energy drift, k_c and cost against dt / t_R, failures marked."""
     fig, axs = figure(3)
@@ -449,7 +453,7 @@ def plot(recs: list[dict[str, Any]], out: Path) -> None:
     save_figure(
         fig,
         out,
-        f"timestep sweep (40 × pei2015-dmax-III, 8 spheres, E×1e-4; grey line: "
+        f"timestep sweep ({SCENE_TITLE}; grey line: "
         f"tribodem's 0.3 limit); largest sound fraction "
         f"{verdict['largest_sound_fraction']}; {m.get('cpu')}",
     )
@@ -488,6 +492,9 @@ def main(argv: list[str] | None = None) -> int:
         "other-case sweep beside the plain one)",
     )
     a = p.parse_args(argv)
+    global SCENE_TITLE
+    if a.case != QUICK or a.extra:
+        SCENE_TITLE = f"{a.case.stem}, {' '.join(a.extra)}"
     fractions = tuple(float(v) for v in a.fractions.split(","))
     scale = _scale(a.extra)
     pts = add_extra(
