@@ -120,6 +120,8 @@ const int PAIR_SLOT = 2;                  // collision law: partner tag, S_m [m^
 const double DEFAULT_GAP_WALL = 130e-9;      // [m]
 const double DEFAULT_GAP_PARTICLE = 260e-9;  // [m]
 const double DEFAULT_IMAGE_FACTOR = 2.0;     // conductive wall [1]
+// a_sp_radius: an atom's radius matches a table radius r when |radius - r| <= tol r
+const double ASP_RADIUS_TOL = 1e-9;
 }  // namespace
 
 /* ---------------------------------------------------------------------- */
@@ -236,6 +238,7 @@ void FixTribocharge::parse_args(int narg, char **arg)
   Given given = {false, false, false, false, false};
   phi_type_.assign(ntypes_ + 1, 0.0);
   a_sp_.assign(ntypes_ + 1, 0.0);
+  asp_table_.assign(ntypes_ + 1, std::vector<std::pair<double, double> >());
   e_real_.assign(ntypes_ + 1, 0.0);
 
   int iarg = 3;
@@ -244,10 +247,11 @@ void FixTribocharge::parse_args(int narg, char **arg)
     if (!used) used = parse_type_keyword(arg, iarg, narg, given);
     if (!used) used = parse_mesh_keyword(arg, iarg, narg, given);
     if (!used) used = parse_mode_keyword(arg, iarg, narg);
+    if (!used) used = parse_asp_radius_keyword(arg, iarg, narg);
     if (!used) {
       char msg[512];
       std::snprintf(msg, sizeof(msg),
-                    "unknown keyword '%s' (allowed: k_s work_function a_sp gap_wall "
+                    "unknown keyword '%s' (allowed: k_s work_function a_sp a_sp_radius gap_wall "
                     "gap_particle image_factor n_meshes meshes wall_work_function "
                     "stiffness_correction youngs_real gain_cap initial_charge rolling_renewal law)",
                     arg[iarg]);
@@ -408,6 +412,103 @@ int FixTribocharge::parse_mode_keyword(char **arg, int iarg, int narg)
     return 2;
   }
   return 0;
+}
+
+/* ----------------------------------------------------------------------
+   a whole number in [lo, hi] for keyword 'a_sp_radius' (what: its name)
+------------------------------------------------------------------------- */
+
+int FixTribocharge::parse_count(char **arg, int iarg, int narg, const char *what, int lo, int hi)
+{
+  char msg[512];
+  const double v = parse_double(arg, iarg, narg, "a_sp_radius", what, false);
+  if (v != std::floor(v) || v < lo || v > hi) {
+    std::snprintf(msg, sizeof(msg), "keyword 'a_sp_radius' expects %s as a whole number in "
+                  "%d..%d, got %s", what, lo, hi, arg[iarg]);
+    error->fix_error(FLERR, this, msg);
+  }
+  return static_cast<int>(v);
+}
+
+/* ----------------------------------------------------------------------
+   a_sp_radius T n r_1 A_1 ... r_n A_n (repeatable, one table per type): the
+   charged area A_sp [m^2] of the primary spheres of type T by their radius r [m]
+------------------------------------------------------------------------- */
+
+int FixTribocharge::parse_asp_radius_keyword(char **arg, int iarg, int narg)
+{
+  if (std::strcmp(arg[iarg], "a_sp_radius") != 0) return 0;
+  char msg[512];
+  const int t = parse_count(arg, iarg + 1, narg, "the atom type T", 1, ntypes_);
+  if (!asp_table_[t].empty()) {
+    std::snprintf(msg, sizeof(msg), "keyword 'a_sp_radius' gives type %d twice; give one "
+                  "table per type", t);
+    error->fix_error(FLERR, this, msg);
+  }
+  const int n = parse_count(arg, iarg + 2, narg, "the number of radii n", 1, 1 << 20);
+  if (iarg + 2 + 2 * n >= narg) {
+    std::snprintf(msg, sizeof(msg), "keyword 'a_sp_radius' for type %d expects %d pairs "
+                  "'r A' (m, m^2), got fewer values", t, n);
+    error->fix_error(FLERR, this, msg);
+  }
+  std::vector<std::pair<double, double> > &table = asp_table_[t];
+  for (int k = 0; k < n; k++) {
+    const double r = parse_double(arg, iarg + 3 + 2 * k, narg, "a_sp_radius", "radius r, m", true);
+    const double a = parse_double(arg, iarg + 4 + 2 * k, narg, "a_sp_radius", "area A, m^2", true);
+    table.push_back(std::make_pair(r, a));
+  }
+  std::sort(table.begin(), table.end());
+  for (int k = 1; k < n; k++)
+    if (table[k].first - table[k - 1].first <= ASP_RADIUS_TOL * table[k].first) {
+      std::snprintf(msg, sizeof(msg), "keyword 'a_sp_radius' for type %d lists the radius "
+                    "%.17g m twice (radii equal within a relative %g); give each radius once",
+                    t, table[k].first, ASP_RADIUS_TOL);
+      error->fix_error(FLERR, this, msg);
+    }
+  return 3 + 2 * n;
+}
+
+/* ----------------------------------------------------------------------
+   the charged area A_sp [m^2] of atom i (local or ghost): the a_sp_radius entry
+   of its type whose radius equals its radius, else a_sp of its type
+------------------------------------------------------------------------- */
+
+inline double FixTribocharge::asp(int i)
+{
+  const int t = atom->type[i];
+  return asp_table_[t].empty() ? a_sp_[t] : asp_lookup(i, t);
+}
+
+double FixTribocharge::asp_lookup(int i, int t)
+{
+  const std::vector<std::pair<double, double> > &table = asp_table_[t];
+  const double r = atom->radius[i];
+  // the first table radius >= r, and its lower neighbour: the nearest of the two
+  const std::vector<std::pair<double, double> >::const_iterator hi = std::lower_bound(
+    table.begin(), table.end(), std::make_pair(r, -HUGE_VAL));
+  size_t k = static_cast<size_t>(hi - table.begin());
+  if (k == table.size() || (k > 0 && r - table[k - 1].first < table[k].first - r)) k--;
+  const double rk = table[k].first;
+  if (std::fabs(r - rk) <= ASP_RADIUS_TOL * rk) return table[k].second;
+  char msg[512];
+  std::snprintf(msg, sizeof(msg), "atom %d (type %d) has radius %.17g m, which is not in the "
+                "'a_sp_radius' table of type %d (nearest %.17g m, relative difference %.3g > "
+                "%g); list every primary-sphere radius of the type", atom->tag[i], t, r, t, rk,
+                std::fabs(r - rk) / rk, ASP_RADIUS_TOL);
+  error_one(FLERR, msg);
+  return 0.0;
+}
+
+/* ----------------------------------------------------------------------
+   every local atom of a type with an a_sp_radius table has its radius in it
+   (an error at setup rather than at its first contact)
+------------------------------------------------------------------------- */
+
+void FixTribocharge::check_asp_tables()
+{
+  for (int i = 0; i < atom->nlocal; i++)
+    if ((atom->mask[i] & groupbit) && !asp_table_[atom->type[i]].empty())
+      asp_lookup(i, atom->type[i]);
 }
 
 /* ----------------------------------------------------------------------
@@ -675,6 +776,7 @@ void FixTribocharge::setup(int)
       if (atom->mask[i] & groupbit) state_[i][COL_Q] = q0[i];
     init_charge_pending_ = false;
   }
+  check_asp_tables();
   comm->forward_comm_fix(this);
   reduced_valid_ = false;
 }
@@ -862,8 +964,8 @@ void FixTribocharge::collision_pair_side(int s, int o, double area, const double
   const ct::Touch t = ct::contact_touch(s_max, row + col_pair_renew_ + N_RENEW * k, area, f_qs,
                                         n, a, &b, renewal_);
   if (!t.renewed) return;
-  const ct::Transfer tr = ct::pair_collision(law_, row[COL_Q], a_sp_[ts], phi_type_[ts],
-                                             state_[o][COL_Q], a_sp_[to], phi_type_[to], t.area);
+  const ct::Transfer tr = ct::pair_collision(law_, row[COL_Q], asp(s), phi_type_[ts],
+                                             state_[o][COL_Q], asp(o), phi_type_[to], t.area);
   transfers_.push_back(std::make_pair(s, tr.dq));
   row[COL_NPAIR] += 1.0;
   n_pair_part_ += 1.0;
@@ -988,8 +1090,8 @@ void FixTribocharge::end_pair_contacts()
           const double area =
             ct::contact_separate(slot[1], rs, hybrid_, hybrid_ ? pair_fimp_[t] : 1.0,
                                  hybrid_ ? pair_fqs_[t] : 1.0);
-          const ct::Transfer tr = ct::pair_collision(law_, row[COL_Q], a_sp_[ti], phi_type_[ti],
-                                                     state_[j][COL_Q], a_sp_[tj], phi_type_[tj],
+          const ct::Transfer tr = ct::pair_collision(law_, row[COL_Q], asp(i), phi_type_[ti],
+                                                     state_[j][COL_Q], asp(j), phi_type_[tj],
                                                      area);
           transfers_.push_back(std::make_pair(i, tr.dq));
           row[COL_NPAIR] += 1.0;
@@ -1017,7 +1119,7 @@ __attribute__((always_inline)) inline void FixTribocharge::wall_transfer_now(int
   double *row = state_[i];
   const int ti = atom->type[i];
   const ct::Transfer tr =
-    ct::wall_collision(law_, row[COL_Q], a_sp_[ti], phi_mesh_[m] - phi_type_[ti], area);
+    ct::wall_collision(law_, row[COL_Q], asp(i), phi_mesh_[m] - phi_type_[ti], area);
   transfers_.push_back(std::make_pair(i, tr.dq));
   wall_charge_part_[m] -= tr.dq;
   row[COL_NWALL] += 1.0;
@@ -1289,8 +1391,9 @@ void FixTribocharge::fresh_pair_side(int s, int o, double area, double a, double
   fa::body_point(row + col_quat_, radius[s], n_s, p_s);
   fa::body_point(state_[o] + col_quat_, radius[o], n_o, p_o);
   const int ts = atom->type[s], to = atom->type[o];
-  const double dv = tk::pair_transfer(row[COL_Q], a_sp_[ts], phi_type_[ts], state_[o][COL_Q],
-                                      a_sp_[to], phi_type_[to], 1.0, 1.0, law_.gap_pair);
+  const double a_s = asp(s), a_o = asp(o);
+  const double dv = tk::pair_transfer(row[COL_Q], a_s, phi_type_[ts], state_[o][COL_Q], a_o,
+                                      phi_type_[to], 1.0, 1.0, law_.gap_pair);
   const fa::Step step = fa::fresh_area_step(st, tag_o, area, a, p_s, p_o, dv);
   if (step.new_episode) {
     row[COL_NPAIR] += 1.0;
@@ -1298,7 +1401,7 @@ void FixTribocharge::fresh_pair_side(int s, int o, double area, double a, double
   }
   const double fresh = step.grow + step.travel;
   if (fresh > 0.0) {
-    const double g = tk::pair_gain(law_.k_s, fresh, law_.gap_pair, a_sp_[ts], a_sp_[to]);
+    const double g = tk::pair_gain(law_.k_s, fresh, law_.gap_pair, a_s, a_o);
     const double dq =
       fa::fresh_area_charge(law_.k_s, step, dv) * tk::gain_cap_scale(g, law_.gain_cap);
     transfers_.push_back(std::make_pair(s, dq));
@@ -1343,7 +1446,8 @@ void FixTribocharge::fresh_wall(int i, int m, double overlap, const double *nsum
     fa::quat_rotate(&wall_quat_[N_QUAT * m], n, n_frame);  // identity but for surface_ang_vel
     fa::body_point(row + col_quat_, r, n_frame, p);
   }
-  const double dv = tk::wall_transfer(row[COL_Q], a_sp_[ti], 1.0, 1.0,
+  const double a_i = asp(i);
+  const double dv = tk::wall_transfer(row[COL_Q], a_i, 1.0, 1.0,
                                       phi_mesh_[m] - phi_type_[ti], law_.gap_wall,
                                       law_.image_factor);
   // partner id m + 1: a state never used (all zero) starts a new episode
@@ -1356,7 +1460,7 @@ void FixTribocharge::fresh_wall(int i, int m, double overlap, const double *nsum
   if (overlap > row[col_wall_overlap_ + m]) row[col_wall_overlap_ + m] = overlap;
   const double fresh = step.grow + step.travel;
   if (fresh > 0.0) {
-    const double g = tk::wall_gain(law_.k_s, fresh, law_.gap_wall, law_.image_factor, a_sp_[ti]);
+    const double g = tk::wall_gain(law_.k_s, fresh, law_.gap_wall, law_.image_factor, a_i);
     const double dq =
       fa::fresh_area_charge(law_.k_s, step, dv) * tk::gain_cap_scale(g, law_.gain_cap);
     transfers_.push_back(std::make_pair(i, dq));

@@ -70,6 +70,8 @@ class FixTribocharge : public Fix {
   int ntypes_;
   std::vector<double> phi_type_;   // work function per atom type [V], index 1..ntypes
   std::vector<double> a_sp_;       // charged area per primary sphere per type [m^2]
+  // a_sp_radius: per type, (radius [m], A_sp [m^2]) sorted by radius; empty: a_sp_[type]
+  std::vector<std::vector<std::pair<double, double> > > asp_table_;
   std::vector<double> e_real_;     // real Young's modulus per type [Pa]
   int nmesh_;
   std::vector<std::string> mesh_ids_;
@@ -139,6 +141,8 @@ class FixTribocharge : public Fix {
   int parse_type_keyword(char **arg, int iarg, int narg, Given &given);
   int parse_mesh_keyword(char **arg, int iarg, int narg, Given &given);
   int parse_mode_keyword(char **arg, int iarg, int narg);
+  int parse_asp_radius_keyword(char **arg, int iarg, int narg);
+  int parse_count(char **arg, int iarg, int narg, const char *what, int lo, int hi);
   void check_args(const Given &given);
   double parse_double(char **arg, int iarg, int narg, const char *keyword, const char *unit,
                       bool positive);
@@ -150,6 +154,9 @@ class FixTribocharge : public Fix {
   void check_wall_fixes();
   void build_area_factors();
   double estar_sim(int ti, int tj);
+  double asp(int i);                 // A_sp of atom i (local or ghost) [m^2]
+  double asp_lookup(int i, int t);   // ... from the a_sp_radius table of type t
+  void check_asp_tables();
 
   template <bool RENEW> void pair_contacts();
   template <bool RENEW> void collision_pair_side(int s, int o, double area, const double *n,
