@@ -229,6 +229,8 @@ def markdown(rows: Sequence[Mapping[str, Any]], command: str, skipped: list[str]
         "cluster: core-hours per run",
     ]
     lines = [
+        "## Cost per run: steps, wall time, ranks, core-hours, and on a cluster",
+        "",
         f"Made by `{command}` from `run.json` of each run (no simulation). Wall times are "
         f"those measured here ({machine_note().get('cpu')}, shared, so upper bounds); "
         "cluster: the single-rank work moved to P ranks at the efficiency E(P) of "
@@ -288,9 +290,9 @@ def main(argv: list[str] | None = None) -> int:
     if a.cluster_ranks is not None and a.cluster_ranks < 1:
         print(f"error: --cluster-ranks {a.cluster_ranks}: must be >= 1", file=sys.stderr)
         return 2
-    command = "python benchmarks/study_costs.py " + shlex.join(
-        sys.argv[1:] if argv is None else argv
-    )
+    command = " ".join(
+        ["python benchmarks/study_costs.py", shlex.join(sys.argv[1:] if argv is None else argv)]
+    ).strip()
     recs = collect(a.runs)
     if not recs:
         print(f"error: no run.json under {' '.join(map(str, a.runs))}", file=sys.stderr)
