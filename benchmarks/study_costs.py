@@ -234,7 +234,8 @@ def markdown(rows: Sequence[Mapping[str, Any]], command: str, skipped: list[str]
         f"Made by `{command}` from `run.json` of each run (no simulation). Wall times are "
         f"those measured here ({machine_note().get('cpu')}, shared, so upper bounds); "
         "cluster: the single-rank work moved to P ranks at the efficiency E(P) of "
-        "`tribodem.deck.cost` (docs/scaling.md).",
+        "`tribodem.deck.cost` (docs/scaling.md). A run's wall time is that of its last "
+        "`tribodem simulate` call: a resumed run counts its resumed part only.",
         "",
         "| " + " | ".join(head) + " |",
         "|" + "---|" * len(head),
