@@ -21,7 +21,9 @@ rotation step, as ``dump_modify first yes``, and the last; settling runs on to a
 of ``dump_steps``, so the charge starts on a dump step and every dump has a thermo row),
 ``charge_start.txt``, ``done.txt`` and
 ``run.json`` with ``engine = "reference"``, ``charge_start_step``, ``end_step`` and
-``status`` :data:`~tribodem.run_layout.STATUS_COMPLETE` at the end. KinEng is the
+``status`` :data:`~tribodem.run_layout.STATUS_COMPLETE` at the end (under the fresh-area
+law also ``fresh_area_budget``: :meth:`tribodem.refdem.charging.ChargeTracker.fresh_area_budget`,
+counters only). KinEng is the
 bodies' kinetic energy (translational + rotational) [J]. The simulation box of the dumps is
 the deck's (:data:`tribodem.deck.render.BOX_MARGIN`).
 """
@@ -33,6 +35,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -232,10 +235,15 @@ def simulate_reference(
     (run_dir / DONE_FILE).write_text(f"{end}\n")
     wall = time.monotonic() - wall0
     rate = sim.nspheres * (end - start) / rot_time if rot_time > 0 else float("nan")
+    tr = sim.tracker  # fresh-area law: where the fresh area and charge came from (counters)
+    budget: dict[str, Any] = {}
+    if tr is not None and tr.law == "fresh_area":
+        budget["fresh_area_budget"] = tr.fresh_area_budget()
     update_run_json(
         run_dir,
         status=STATUS_COMPLETE,
         end_step=end,
+        **budget,
         reference={
             "wall_time": wall,
             "sphere_steps_per_second": rate,

@@ -67,11 +67,17 @@ episode is kept per (sphere, mesh) for the whole run. Counters: a new episode co
 collision (wall: per sphere; pair: per sphere and once per pair); the gain of a step is
 that of its fresh area, g = k_s ΔS_fresh ξ z/(ε0 A_sp) (pair: k_s ΔS_fresh z (1/A_i +
 1/A_j)/ε0), and ``gain_cap`` scales a step's Δq by cap/g where g > cap.
+Budget (counters only, results unchanged): :class:`FreshAreaBudget` splits the fresh area
+and charge of the walls and of the pairs into growth of a new episode, growth within a
+continuing episode and travel, and counts new episodes, re-contacts and touching steps
+(:meth:`ChargeTracker.fresh_area_budget`).
 """
 
 from __future__ import annotations
 
+import bisect
 import math
+from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -87,7 +93,14 @@ from tribodem.physics.charge import (
     wall_transfer,
 )
 from tribodem.physics.fresh_area import (
+    A_LAST,
+    GROWING,
+    OPEN,
+    PARTNER,
+    POINT,
+    POINT_PARTNER,
     S_MAX,
+    FreshAreaStep,
     fresh_area_charge,
     fresh_area_close,
     fresh_area_state,
@@ -95,7 +108,7 @@ from tribodem.physics.fresh_area import (
 )
 from tribodem.refdem.scene import ChargeModel
 
-__all__ = ["NORMAL_CANCEL", "ChargeTracker", "mean_wall_normal"]
+__all__ = ["BUDGET_PARTS", "NORMAL_CANCEL", "ChargeTracker", "FreshAreaBudget", "mean_wall_normal"]
 
 Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -117,6 +130,176 @@ def mean_wall_normal(nsum: Array, weight: Array) -> Array:
     out = np.zeros_like(nsum)
     out[ok] = nsum[ok] / length[ok, None]
     return out
+
+
+BUDGET_PARTS = ("grow_new", "grow_continuing", "travel")
+"""Parts of a :class:`FreshAreaBudget`'s fresh area and charge: ΔS_grow of the first growth
+run of a new episode (the loading that opens it), ΔS_grow of any later growth run of an
+episode (S beyond S_max while touching, or at a re-contact within 2a), ΔS_travel."""
+GAP_BINS = (1, 2, 11, 101, 1001)
+"""Lower edges of the re-contact gap histograms: charging steps without touching [count]."""
+DISTANCE_BINS = (1.0, 2.0, 5.0, 10.0)
+"""Lower edges of the far re-contacts' distance histogram, ΔL / (2a) [-]."""
+
+
+def _distance(p: Sequence[float], q: Sequence[float]) -> float:
+    """|p − q| of two 3-vectors [m]."""
+    return math.sqrt((p[0] - q[0]) ** 2 + (p[1] - q[1]) ** 2 + (p[2] - q[2]) ** 2)
+
+
+def _bin(edges: tuple[float, ...], value: float) -> int:
+    """Index of the histogram bin of ``value`` (the last edge <= value; 0 below all)."""
+    return max(0, bisect.bisect_right(edges, value) - 1)
+
+
+class FreshAreaBudget:
+    """Where the fresh area and the charge of one kind of contact (walls or pairs) come from
+    under the fresh-area law (docs/model.md#fresh-area-law). Counters only: the law never
+    reads them.
+
+    Per touching contact and step, :meth:`record` (given the episode state before the step)
+    files the step's ΔS_grow [m²] as new-episode growth when it belongs to the first growth
+    run of a new episode, else as continuing growth, and ΔS_travel [m²] as travel
+    (:data:`BUDGET_PARTS`; the parts sum to Σ ΔS_fresh); :meth:`add_charge` does the same
+    for the charge [C]. Counts: touching steps, new episodes (``first_contacts``: the key
+    had no episode; ``far_recontacts``: a re-touch after a separation more than 2a from
+    the last point), ``continued_recontacts`` (a re-touch within 2a), with histograms of
+    the separation gap [steps] (:data:`GAP_BINS`) and of the far re-contacts' distance
+    over 2a (:data:`DISTANCE_BINS`). ``travel_coarse`` [m²] is a jitter-free travel for
+    comparison: Σ 2a d, counted each time the contact point is d ≥ 2a from an anchor
+    (set at the episode's start), which then moves to it; steady rolling over L gives
+    about 2aL, rocking within the footprint nothing.
+    """
+
+    def __init__(self) -> None:
+        self.steps = 0
+        """Charging steps so far (the tracker counts them) [count]."""
+        self.touching_steps = 0
+        self.first_contacts = 0
+        self.far_recontacts = 0
+        self.continued_recontacts = 0
+        self.area = dict.fromkeys(BUDGET_PARTS, 0.0)
+        """Fresh area by part [m²]."""
+        self.charge = dict.fromkeys(BUDGET_PARTS, 0.0)
+        """Charge by part [C] (walls: the spheres' gain; pairs: Σ |Δq_i|, each pair once)."""
+        self.grow_new_far = 0.0
+        """Part of ``area["grow_new"]`` from far re-contacts [m²]."""
+        self.charge_new_far = 0.0
+        """Part of ``charge["grow_new"]`` from far re-contacts [C]."""
+        self.grow_at_recontact = 0.0
+        """Part of ``area["grow_continuing"]`` in the steps of continued re-contacts [m²]."""
+        self.travel_at_recontact = 0.0
+        """Part of ``area["travel"]`` in the steps of continued re-contacts (the jump) [m²]."""
+        self.travel_coarse = 0.0
+        self.far_gap = [0] * len(GAP_BINS)
+        self.continued_gap = [0] * len(GAP_BINS)
+        self.far_distance = [0] * len(DISTANCE_BINS)
+        # key -> [growth-run flag (0 none, 1 first run of a first contact, 2 first run of a
+        # far re-contact), step of the last separation, anchor p (3), anchor q (3)]
+        self._side: dict[int, list[float]] = {}
+
+    def record(
+        self,
+        key: int,
+        before: list[float],
+        partner: int,
+        st: FreshAreaStep,
+        radius: float,
+        point: list[float],
+        point_partner: list[float] | None,
+    ) -> int:
+        """File one touching step of contact ``key``; ``before`` is its episode state before
+        :func:`~tribodem.physics.fresh_area.fresh_area_step`, the other arguments that
+        step's. Returns the step's growth flag: 0 continuing, 1 new episode (first
+        contact), 2 new episode (far re-contact)."""
+        self.touching_steps += 1
+        q = [0.0, 0.0, 0.0] if point_partner is None else point_partner
+        side = self._side.get(key)
+        recontact = before[OPEN] != 1.0 and before[PARTNER] == float(partner)
+        gap = self.steps - int(side[1]) if recontact and side is not None else 0
+        if st.new_episode:
+            if recontact:
+                self.far_recontacts += 1
+                self.far_gap[_bin(GAP_BINS, gap)] += 1
+                moved = max(
+                    _distance(point, before[POINT : POINT + 3]),
+                    _distance(q, before[POINT_PARTNER : POINT_PARTNER + 3]),
+                )
+                two_a = 2.0 * max(before[A_LAST], radius)
+                self.far_distance[_bin(DISTANCE_BINS, moved / two_a if two_a > 0.0 else 0.0)] += 1
+            else:
+                self.first_contacts += 1
+            flag = (2 if recontact else 1) if st.grow > 0.0 else 0
+            self._side[key] = [float(flag), 0.0, *point, *q]
+        else:
+            assert side is not None
+            if recontact:
+                self.continued_recontacts += 1
+                self.continued_gap[_bin(GAP_BINS, gap)] += 1
+                self.grow_at_recontact += st.grow
+                self.travel_at_recontact += st.travel
+            going = before[OPEN] == 1.0 and before[GROWING] == 1.0 and st.grow > 0.0
+            flag = int(side[0]) if going else 0
+            side[0] = float(flag)
+            d = max(_distance(point, side[2:5]), _distance(q, side[5:8]))
+            if d >= 2.0 * radius:
+                self.travel_coarse += 2.0 * radius * d
+                side[2:8] = [*point, *q]
+        if flag:
+            self.area["grow_new"] += st.grow
+            if flag == 2:
+                self.grow_new_far += st.grow
+        else:
+            self.area["grow_continuing"] += st.grow
+        self.area["travel"] += st.travel
+        return flag
+
+    def closed(self, key: int) -> None:
+        """Contact ``key`` separated in this step (its re-contact gap starts)."""
+        side = self._side.get(key)
+        if side is not None:
+            side[1] = float(self.steps)
+
+    def keep(self, keys: set[int]) -> None:
+        """Forget the contacts whose keys are not in ``keys`` (as the tracker's episodes)."""
+        self._side = {k: v for k, v in self._side.items() if k in keys}
+
+    def add_charge(self, flags: Array, grow: Array, travel: Array) -> None:
+        """Add the charge of one call's contacts [C]: ``grow`` and ``travel`` (k,) the
+        growth and travel parts of each Δq (after the gain cap), ``flags`` (k,) the growth
+        flags :meth:`record` returned."""
+        new = flags > 0
+        self.charge["grow_new"] += float(grow[new].sum())
+        self.charge_new_far += float(grow[flags == 2].sum())
+        self.charge["grow_continuing"] += float(grow[~new].sum())
+        self.charge["travel"] += float(travel.sum())
+
+    def as_dict(self) -> dict[str, object]:
+        """The counters as plain JSON values (areas [m²], charges [C], counts)."""
+        area = dict(self.area)
+        area["total"] = sum(self.area.values())
+        charge = dict(self.charge)
+        charge["total"] = sum(self.charge.values())
+        return {
+            "steps": self.steps,
+            "touching_steps": self.touching_steps,
+            "new_episodes": self.first_contacts + self.far_recontacts,
+            "first_contacts": self.first_contacts,
+            "far_recontacts": self.far_recontacts,
+            "continued_recontacts": self.continued_recontacts,
+            "area": area,
+            "charge": charge,
+            "grow_new_far": self.grow_new_far,
+            "charge_new_far": self.charge_new_far,
+            "grow_at_recontact": self.grow_at_recontact,
+            "travel_at_recontact": self.travel_at_recontact,
+            "travel_coarse": self.travel_coarse,
+            "gap_bins_steps": list(GAP_BINS),
+            "far_gap": list(self.far_gap),
+            "continued_gap": list(self.continued_gap),
+            "distance_bins_2a": list(DISTANCE_BINS),
+            "far_distance": list(self.far_distance),
+        }
 
 
 def _defined(normal: Array) -> NDArray[np.bool_]:
@@ -224,6 +407,10 @@ class ChargeTracker:
         self.fresh_pair: dict[int, list[float]] = {}
         self._fresh_wall_open: list[set[int]] = [set() for _ in range(nmesh)]
         self._fresh_pair_open: set[int] = set()
+        self.wall_budget = FreshAreaBudget()
+        """Fresh-area budget of the wall contacts, keys mesh · n + sphere (counters only)."""
+        self.pair_budget = FreshAreaBudget()
+        """Fresh-area budget of the pair contacts, keys i · n + j (counters only)."""
 
     # ------------------------------------------------------------------
     def remap_pairs(self, new_keys: IntArray) -> None:
@@ -249,11 +436,15 @@ class ChargeTracker:
             keep = set(new_keys.tolist())
             self.fresh_pair = {k: v for k, v in self.fresh_pair.items() if k in keep}
             self._fresh_pair_open &= keep
+            self.pair_budget.keep(keep)
         if renew:
             self.pair_rolled, self.pair_normal, self.pair_renewed = rolled, normal, renewed
 
     def begin_step(self) -> None:
         self._dq[:] = 0.0
+        if self.law == "fresh_area":
+            self.wall_budget.steps += 1
+            self.pair_budget.steps += 1
 
     def pairs(
         self,
@@ -522,31 +713,37 @@ class ChargeTracker:
         dq = np.zeros(keys.size)
         fresh = np.zeros(keys.size)
         new = np.zeros(keys.size, dtype=bool)
-        states, touched = self.fresh_pair, set()
+        parts, flags = np.zeros((keys.size, 3)), np.zeros(keys.size)  # budget only
+        states, touched, budget = self.fresh_pair, set(), self.pair_budget
         for c, key in enumerate(keys.tolist()):
             state = states.get(key)
             if state is None:
                 state = states[key] = fresh_area_state()
+            before = state[:]
+            partner, pi, pj = int(j[c]), point_i[c].tolist(), point_j[c].tolist()
             st = fresh_area_step(
-                state,
-                int(j[c]),
-                float(area[c]),
-                float(radius[c]),
-                point_i[c].tolist(),
-                point_j[c].tolist(),
-                float(dv[c]),
+                state, partner, float(area[c]), float(radius[c]), pi, pj, float(dv[c])
             )
             dq[c] = fresh_area_charge(m.k_s, st, float(dv[c]))
             fresh[c] = st.fresh
             new[c] = st.new_episode
             touched.add(key)
+            flags[c] = budget.record(key, before, partner, st, float(radius[c]), pi, pj)
+            parts[c] = (st.grow, st.dv_run, st.travel)
         for key in self._fresh_pair_open - touched:
             fresh_area_close(states[key])
+            budget.closed(key)
         self._fresh_pair_open = touched
         if keys.size == 0:
             return
         gain = pair_gain(m.k_s, fresh, m.gap_particle, self.a_sp[i], self.a_sp[j])
-        dq = dq * gain_cap_scale(gain, m.gain_cap)
+        scale = gain_cap_scale(gain, m.gain_cap)
+        dq = dq * scale
+        budget.add_charge(
+            flags,
+            np.abs(m.k_s * parts[:, 0] * parts[:, 1] * scale),
+            np.abs(m.k_s * parts[:, 2] * dv * scale),
+        )
         n = self._dq.shape[0]
         self._dq += np.bincount(i, dq, minlength=n) - np.bincount(j, dq, minlength=n)
         self.n_pair += np.bincount(i[new], minlength=n) + np.bincount(j[new], minlength=n)
@@ -578,32 +775,37 @@ class ChargeTracker:
         dq = np.zeros(spheres.size)
         fresh = np.zeros(spheres.size)
         new = np.zeros(spheres.size, dtype=bool)
-        states, touched = self.fresh_wall[mesh], set()
+        parts, flags = np.zeros((spheres.size, 3)), np.zeros(spheres.size)  # budget only
+        states, touched, budget = self.fresh_wall[mesh], set(), self.wall_budget
+        base = mesh * self.q.size  # budget key of (mesh, sphere)
         for c, s in enumerate(spheres.tolist()):
             state = states.get(s)
             if state is None:
                 state = states[s] = fresh_area_state()
+            before = state[:]
+            p = point[c].tolist()
             st = fresh_area_step(
-                state,
-                partner,
-                float(area[c]),
-                float(radius[c]),
-                point[c].tolist(),
-                None,
-                float(dv[c]),
+                state, partner, float(area[c]), float(radius[c]), p, None, float(dv[c])
             )
             dq[c] = fresh_area_charge(m.k_s, st, float(dv[c]))
             fresh[c] = st.fresh
             new[c] = st.new_episode
             touched.add(s)
+            flags[c] = budget.record(base + s, before, partner, st, float(radius[c]), p, None)
+            parts[c] = (st.grow, st.dv_run, st.travel)
         for s in self._fresh_wall_open[mesh] - touched:
             fresh_area_close(states[s])
             self.last_area[s] = states[s][S_MAX]
+            budget.closed(base + s)
         self._fresh_wall_open[mesh] = touched
         if spheres.size == 0:
             return
         gain = wall_gain(m.k_s, fresh, m.gap_wall, m.image_factor, self.a_sp[spheres])
-        dq = dq * gain_cap_scale(gain, m.gain_cap)
+        scale = gain_cap_scale(gain, m.gain_cap)
+        dq = dq * scale
+        budget.add_charge(
+            flags, m.k_s * parts[:, 0] * parts[:, 1] * scale, m.k_s * parts[:, 2] * dv * scale
+        )
         self._dq[spheres] += dq
         self.wall_charge[mesh] -= float(dq.sum())
         self.n_wall[spheres[new]] += 1.0
@@ -612,6 +814,18 @@ class ChargeTracker:
 
     def end_step(self) -> None:
         self.q += self._dq
+
+    def fresh_area_budget(self) -> dict[str, object]:
+        """Where the fresh area and charge came from (:class:`FreshAreaBudget` of the walls
+        and of the pairs, charging steps so far), as plain JSON values: areas [m²], charges
+        [C], counts, and the timestep ``dt`` [s] the gaps in steps are measured with."""
+        return {
+            "law": self.law,
+            "dt": self.dt,
+            "parts": list(BUDGET_PARTS),
+            "wall": self.wall_budget.as_dict(),
+            "pair": self.pair_budget.as_dict(),
+        }
 
     def _tally(self, gain: Array) -> None:
         if gain.size:
