@@ -38,6 +38,7 @@ import shutil
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -81,6 +82,9 @@ class Point:
         from (rotation phase only). That point must be run first.
     timeout : float, optional
         Wall seconds after which the run is stopped and recorded as failed.
+    after_render : callable, optional
+        Called with the run directory after rendering, before the run (e.g. to add a
+        second ``fix tribocharge``, benchmarks/two_laws.py); an exception fails the point.
     """
 
     name: str
@@ -90,6 +94,7 @@ class Point:
     settle_from: str | None = None
     timeout: float | None = None
     pin_spheres: Path | None = None
+    after_render: Callable[[Path], None] | None = None
 
 
 def machine_note() -> dict[str, Any]:
@@ -276,6 +281,11 @@ def run_point(
                 log,
             )
         shutil.copy2(p.pin_spheres, target)
+    if p.after_render is not None:
+        try:
+            p.after_render(run_dir)
+        except Exception as exc:
+            return _finish(rec, rec_path, run_dir, "failed", f"after render: {exc}", log)
     rec["spheres_md5"] = hashlib.md5(
         (run_dir / "particles" / "p1.spheres").read_bytes()
     ).hexdigest()[:8]
