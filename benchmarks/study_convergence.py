@@ -63,7 +63,7 @@ CHARTS = {
     "spheres": ("nspheres", "n", ("stiffness_scale",)),
 }
 """chart → (varied run key, key of the advise table, held run keys)."""
-SERIES_KEYS = ("scene", "law", "motion", "correction", "rolling_renewal")
+SERIES_KEYS = ("scene", "law", "area_share", "motion", "correction", "rolling_renewal")
 """Run keys that must agree within one series (besides the held key)."""
 RUN_COLUMNS = [
     "sweep",
@@ -71,6 +71,7 @@ RUN_COLUMNS = [
     "status",
     "scene",
     "law",
+    "area_share",
     "stiffness_scale",
     "nspheres",
     "seed",
@@ -177,6 +178,7 @@ def run_record(sweep: Path, pt: dict[str, Any]) -> dict[str, Any]:
     rec.update(
         scene=man.get("case_name"),
         law=charge.get("law", "collision"),
+        area_share=charge.get("area_share", "equal"),
         stiffness_scale=float(man["stiffness_scale"]),
         nspheres=min(int(k["nspheres"]) for k in kinds),
         sphere_shape=all(k.get("shape") == "sphere" for k in kinds),
@@ -205,9 +207,25 @@ def run_record(sweep: Path, pt: dict[str, Any]) -> dict[str, Any]:
     return rec
 
 
+def two_law_views(sweep: Path, pt: dict[str, Any]) -> list[dict[str, Any]]:
+    """Sweep-point entries for the views beside a point (``benchmarks/two_laws.py``: the
+    second fix of the same trajectory, ``<dir>-<law>`` or ``<dir>-equal``)."""
+    out = []
+    for view in sorted(sweep.glob(f"{pt['dir']}-*")):
+        man = view / "run.json"
+        if man.is_file() and "two_laws" in json.loads(man.read_text()):
+            out.append({**pt, "dir": view.name})
+    return out
+
+
 def collect(sweeps: Sequence[Path]) -> list[dict[str, Any]]:
-    """One record per point of every sweep (analysed or not)."""
-    return [run_record(s, pt) for s in sweeps for pt in load_sweep(s)["points"]]
+    """One record per point of every sweep (analysed or not), and per two-laws view."""
+    return [
+        run_record(s, q)
+        for s in sweeps
+        for pt in load_sweep(s)["points"]
+        for q in (pt, *two_law_views(s, pt))
+    ]
 
 
 def series_of(runs: list[dict[str, Any]], chart: str) -> dict[str, list[dict[str, Any]]]:
@@ -225,7 +243,8 @@ def series_of(runs: list[dict[str, Any]], chart: str) -> dict[str, list[dict[str
         if len({r[vary] for r in rs}) < 2:
             continue
         vals = dict(zip((*SERIES_KEYS, *held), key, strict=True))
-        name = f"{vals['scene']} {vals['law']} " + " ".join(
+        share = " exposed" if vals.get("area_share") == "exposed" else ""
+        name = f"{vals['scene']} {vals['law']}{share} " + " ".join(
             f"{k}={vals[k]:g}" for k in held if isinstance(vals[k], (int, float))
         )
         out[name.strip()] = rs
@@ -368,6 +387,7 @@ def summarise(
         "name": name,
         "scene": first["scene"],
         "law": first["law"],
+        "area_share": first.get("area_share", "equal"),
         "sphere_shape": bool(first.get("sphere_shape")),
         "held": {k: first[k] for k in held},
         "motion": first.get("motion"),

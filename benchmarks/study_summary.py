@@ -147,6 +147,8 @@ def _convergence(table: dict[str, Any], out: Path) -> None:
             continue
         doc = json.loads(path.read_text())
         for s in sorted(doc.get("series", []), key=lambda s: -len(s.get("points", []))):
+            if s.get("area_share", "equal") != "equal":
+                continue  # advise models A_sp = A_p/N (charge.area_share "exposed": §2i)
             entry = {
                 "scene": s.get("scene"),
                 "sphere_shape": bool(s.get("sphere_shape")),
