@@ -277,3 +277,25 @@ def test_laws_option_is_checked(sr, capsys):
     with pytest.raises(SystemExit):
         sr.main(["--laws", "collision,collision", "--estimate"])
     assert "two different laws" in capsys.readouterr().err
+
+
+def test_extrapolate_cli_writes_its_files(tmp_path, sr):
+    runs = []
+    for case, amp in (("pei2015-dmax-I", 0.5), ("pei2015-dmax-IV", 0.8)):
+        for e in (1e-4, 1e-3, 1e-2):
+            run = tmp_path / f"{case}-{e:g}"
+            (run / "analysis").mkdir(parents=True)
+            man = {"case_name": case, "stiffness_scale": e, "duration": 1.0}
+            (run / "run.json").write_text(json.dumps(man))
+            fit = {"fixed_sigma_inf": {"k_c": amp * e**0.1, "k_c_stderr": 0.001}}
+            (run / "analysis" / "fit.json").write_text(json.dumps(fit))
+            runs.append(str(run))
+    out = tmp_path / "out"
+    argv = ["--cases", "", "--plot-only", "--runs", str(tmp_path / "none"), "--out", str(out)]
+    assert sr.main([*argv, "--extrapolate", *runs]) == 0
+    doc = json.loads((out / "reproduction_extrapolated.json").read_text())
+    assert doc["slope_fit"]["slope"] == pytest.approx(0.1, rel=1e-12, abs=0)
+    assert doc["window"]["term"] is None  # no 5-s rows: nothing to compare
+    assert "b = 0.100 ± 0.000" in (out / "reproduction_extrapolated.md").read_text()
+    assert (out / "reproduction.csv").is_file()  # the plain table is still written
+    assert sr.main([*argv, "--extrapolate", runs[0]]) == 2  # one run: no slope
