@@ -7,7 +7,7 @@ smallest over kinds), the seed (the resolved ``case.seed`` of ``RUN/case.toml``)
 rotation span, k_c of both fits of ``tribodem analyse`` (free and with σ_∞ fixed at the
 analytic ε0 ΔW/(ξ z), docs/model.md#analyses) with their standard errors, and the wall
 time of ``run.json``. Every run is then refitted over a common span (default: the
-shortest span among the runs of a chart) with the project's own fit
+shortest span among the runs of a series) with the project's own fit
 (:func:`tribodem.analysis.fit.fit_charging` through ``study_common.refit``, σ_∞ fixed),
 so that 0.2-s stiff runs compare with 1-s soft ones. A fit that is not ``ok`` (the rules
 of :mod:`tribodem.analysis.fit`: e.g. a standard error above k_c) is kept in the run
@@ -537,7 +537,7 @@ def main(argv: list[str] | None = None) -> int:
         "--span",
         type=float,
         default=None,
-        help="common refit span [s] (default: the shortest run span of each chart)",
+        help="common refit span [s] (default: the shortest run span of each series)",
     )
     p.add_argument(
         "--scatter",
@@ -561,14 +561,14 @@ def main(argv: list[str] | None = None) -> int:
     a.out.mkdir(parents=True, exist_ok=True)
     for chart in CHARTS:
         groups = series_of(runs, chart)
-        members = [r for rs in groups.values() for r in rs]
-        span = add_common(members, a.span)
+        for rs in groups.values():  # each series over its own shortest span
+            add_common(rs, a.span)
         series = [summarise(chart, name, rs, a.scatter) for name, rs in sorted(groups.items())]
         write(chart, series, runs, a.out, command, pending, a.scatter)
         for s in series:
             v = s["verdict"]
             print(
-                f"{chart}: {s['name']} (first {span:.3g} s): pick {v['pick']}, reference "
+                f"{chart}: {s['name']} (first {s['span']:.3g} s): pick {v['pick']}, reference "
                 f"{v['reference']}, off {v['off']}, tolerance {v['tolerance']:.1%}"
             )
     _write_csv(runs, a.out / "convergence_runs.csv", RUN_COLUMNS)
