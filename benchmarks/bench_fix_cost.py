@@ -8,6 +8,7 @@ the slow-down. E = 8.7e6 Pa (E/1000), dt = 6e-7 s, 30 rpm (static mesh with
 ``surface_ang_vel``).
 
     python benchmarks/bench_fix_cost.py [--steps 10000] [--np 1] [--workdir DIR]
+        [--tribo-extra "law fresh_area" | "rolling_renewal 1"]
 """
 
 from __future__ import annotations
@@ -85,12 +86,12 @@ def _settle_deck(settle_steps: int) -> str:
     )
 
 
-def _drum_deck(steps: int, with_fix: bool) -> str:
+def _drum_deck(steps: int, with_fix: bool, tribo_extra: str = "") -> str:
     tribo = (
         "fix tribo all tribocharge k_s 0.02 work_function 4.52 4.70 "
         f"a_sp {A_SP!r} {A_SP!r} gap_wall 130e-9 gap_particle 260e-9 image_factor 2 "
         "n_meshes 1 meshes cad wall_work_function 4.70 "
-        "stiffness_correction impact youngs_real 8.7e9 2.1e11\n"
+        f"stiffness_correction impact youngs_real 8.7e9 2.1e11 {tribo_extra}\n"
         "thermo_style custom step atoms f_tribo[1] f_tribo[2] f_tribo[3] f_tribo[4] f_tribo[5]\n"
         if with_fix
         else "thermo_style custom step atoms ke\n"
@@ -126,6 +127,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--np", dest="nprocs", type=int, default=1, help="MPI ranks")
     parser.add_argument("--repeat", type=int, default=3, help="runs per variant (min is kept)")
     parser.add_argument("--workdir", default=None, help="keep the runs here")
+    parser.add_argument(
+        "--tribo-extra", default="", help="appended to the fix line, e.g. 'law fresh_area'"
+    )
     args = parser.parse_args(argv)
 
     with tempfile.TemporaryDirectory(prefix="bench-fix-") as tmp:
@@ -171,7 +175,9 @@ def main(argv: list[str] | None = None) -> int:
             for with_fix in (False, True):
                 name = "with" if with_fix else "without"
                 deck = work / f"in.drum_{name}"
-                deck.write_text(_drum_deck(args.steps, with_fix), encoding="ascii")
+                deck.write_text(
+                    _drum_deck(args.steps, with_fix, args.tribo_extra), encoding="ascii"
+                )
                 before = resource.getrusage(resource.RUSAGE_CHILDREN)
                 res = run_deck(deck, nprocs=args.nprocs, log=f"log.{name}")
                 after = resource.getrusage(resource.RUSAGE_CHILDREN)

@@ -89,6 +89,13 @@ target_include_directories(liggghts_tribo PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/sr
 target_include_directories(liggghts_tribo SYSTEM PUBLIC "${LIGGGHTS_INCLUDE_DIR}")
 target_compile_definitions(liggghts_tribo PUBLIC ${TRIBO_LIGGGHTS_DEFS})
 target_compile_options(liggghts_tribo PRIVATE ${TRIBO_WARN})
+# let the compiler inline the fix's own helpers (a -fPIC library otherwise calls each
+# through the PLT, since it could be interposed); results are unchanged (issue 16 item 6)
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag(-fno-semantic-interposition TRIBO_HAS_NO_INTERPOSITION)
+if(TRIBO_HAS_NO_INTERPOSITION)
+  target_compile_options(liggghts_tribo PRIVATE -fno-semantic-interposition)
+endif()
 target_link_libraries(liggghts_tribo PUBLIC ${LIGGGHTS_LIBRARY} MPI::MPI_CXX)
 
 add_executable(liggghts-tribo src/tribo_driver.cpp)

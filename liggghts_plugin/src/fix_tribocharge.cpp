@@ -863,20 +863,22 @@ void FixTribocharge::tally_gain(double g, bool count_overshoot)
    all MAXPARTNER slots are taken); marked as in contact this step
 ------------------------------------------------------------------------- */
 
-int FixTribocharge::pair_slot(int s, double tag_o)
+template <bool FRESH>
+inline int FixTribocharge::pair_slot(int s, double tag_o)
 {
   double *row = state_[s];
-  int np = flags_[s][0] & 0xff;
-  const int stride = fresh_ ? fa::STATE_SIZE : PAIR_SLOT;
-  double *first = row + (fresh_ ? col_fresh_pair_ : col_partner_);
-  int k = ct::find_partner(first, np, stride, fresh_ ? fa::PARTNER : 0, tag_o);
-  if (k == np) {
+  int *flags = flags_[s];
+  int np = flags[0] & 0xff;
+  const int stride = FRESH ? fa::STATE_SIZE : PAIR_SLOT;
+  double *first = row + (FRESH ? col_fresh_pair_ : col_partner_);
+  int k = ct::find_partner(first, np, stride, FRESH ? fa::PARTNER : 0, tag_o);
+  if (__builtin_expect(k == np, 0)) {
     if (np < MAXPARTNER) {
       np++;
     } else {
       // fresh_area: every slot is taken, reuse a closed episode (its partner is near but not
       // touching); the collision law keeps only touching partners
-      if (fresh_)
+      if (FRESH)
         for (k = 0; k < np; k++)
           if (first[stride * k + fa::OPEN] != 1.0) break;
       if (k == np) {
@@ -887,7 +889,7 @@ int FixTribocharge::pair_slot(int s, double tag_o)
       }
     }
     double *slot = first + stride * k;
-    if (fresh_) {
+    if (FRESH) {
       fa::fresh_area_init(slot);
     } else {
       slot[0] = tag_o;
@@ -895,10 +897,47 @@ int FixTribocharge::pair_slot(int s, double tag_o)
       if (renew_) ct::renew_clear(row + col_pair_renew_ + N_RENEW * k);
     }
     row[col_npartner_] = np;
-    flags_[s][0] = (flags_[s][0] & ~0xff) | np;
+    flags[0] = (flags[0] & ~0xff) | np;
   }
-  flags_[s][1] |= 1 << k;
+  flags[1] |= 1 << k;
   return k;
+}
+
+/* ----------------------------------------------------------------------
+   the neighbours jlist[0..jnum) of local atom i whose sphere overlaps i's
+   (rsq < (r_i + r_j)^2; group members only unless `all`), in list order, into
+   touch_j_ and their rsq into touch_rsq_; returns their number.  Written
+   without a branch on the overlap (unpredictable), which the pair loops took
+   for most of their time
+------------------------------------------------------------------------- */
+
+inline int FixTribocharge::touching_neighbours(int i, int jnum, const int *jlist, bool all)
+{
+  if (static_cast<int>(touch_j_.size()) < jnum) {
+    touch_j_.resize(jnum);
+    touch_rsq_.resize(jnum);
+  }
+  const double *x0 = atom->x[0];  // x[j] = x[0] + 3 j (memory->create: one block)
+  const double *radius = atom->radius;
+  const int *mask = atom->mask;
+  const int bits = groupbit;
+  const double xi = x0[3 * i], yi = x0[3 * i + 1], zi = x0[3 * i + 2], ri = radius[i];
+  int *tj = &touch_j_[0];
+  double *tr = &touch_rsq_[0];
+  int n = 0;
+  for (int jj = 0; jj < jnum; jj++) {
+    const int j = jlist[jj] & NEIGHMASK;
+    const double *xj = x0 + 3 * j;
+    const double dx = xi - xj[0];
+    const double dy = yi - xj[1];
+    const double dz = zi - xj[2];
+    const double rsq = dx * dx + dy * dy + dz * dz;
+    const double radsum = ri + radius[j];
+    tj[n] = j;
+    tr[n] = rsq;
+    n += (rsq < radsum * radsum) & (all | ((mask[j] & bits) != 0));
+  }
+  return n;
 }
 
 /* ----------------------------------------------------------------------
@@ -949,7 +988,7 @@ void FixTribocharge::collision_pair_side(int s, int o, double area, const double
                                          int hi)
 {
   const double tag_o = static_cast<double>(atom->tag[o]);
-  const int k = pair_slot(s, tag_o);
+  const int k = pair_slot<false>(s, tag_o);
   double *row = state_[s];
   double &s_max = row[col_partner_ + PAIR_SLOT * k + 1];
   if (!RENEW) {
@@ -1008,18 +1047,13 @@ void FixTribocharge::pair_contacts()
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     if (!all && !(mask[i] & groupbit)) continue;
-    const int *jlist = list->firstneigh[i];
-    const int jnum = list->numneigh[i];
+    const int nt = touching_neighbours(i, list->numneigh[i], list->firstneigh[i], all);
+    if (nt == 0) continue;
     const int body_i = fix_ms_ ? fix_ms_->belongs_to(i) : -1;
-    for (int jj = 0; jj < jnum; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
-      if (!all && !(mask[j] & groupbit)) continue;
-      const double dx = x[i][0] - x[j][0];
-      const double dy = x[i][1] - x[j][1];
-      const double dz = x[i][2] - x[j][2];
-      const double rsq = dx * dx + dy * dy + dz * dz;
+    for (int c = 0; c < nt; c++) {
+      const int j = touch_j_[c];
+      const double rsq = touch_rsq_[c];
       const double radsum = radius[i] + radius[j];
-      if (rsq >= radsum * radsum) continue;
       // primary spheres of one body never exchange charge
       if (fix_ms_ && body_i >= 0 && fix_ms_->belongs_to(j) == body_i) continue;
       const double overlap = radsum - std::sqrt(rsq);
@@ -1337,7 +1371,6 @@ void FixTribocharge::pair_contacts_fresh()
   for (int i = 0; i < nlocal; i++) flags_[i][1] = 0;
   NeighList *list = force->pair->list;
   if (list == NULL) return;
-  double **x = atom->x;
   double *radius = atom->radius;
   int *type = atom->type;
   int *mask = atom->mask;
@@ -1345,18 +1378,14 @@ void FixTribocharge::pair_contacts_fresh()
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     if (!all && !(mask[i] & groupbit)) continue;
-    const int *jlist = list->firstneigh[i];
-    const int jnum = list->numneigh[i];
+    const int nt = touching_neighbours(i, list->numneigh[i], list->firstneigh[i], all);
+    if (nt == 0) continue;
     const int body_i = fix_ms_ ? fix_ms_->belongs_to(i) : -1;
-    for (int jj = 0; jj < jnum; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
-      if (!all && !(mask[j] & groupbit)) continue;
-      const double dx = x[i][0] - x[j][0];
-      const double dy = x[i][1] - x[j][1];
-      const double dz = x[i][2] - x[j][2];
-      const double rsq = dx * dx + dy * dy + dz * dz;
+    for (int c = 0; c < nt; c++) {
+      const int j = touch_j_[c];
+      const double rsq = touch_rsq_[c];
       const double radsum = radius[i] + radius[j];
-      if (rsq >= radsum * radsum || rsq == 0.0) continue;  // coincident centres: no normal
+      if (rsq == 0.0) continue;  // coincident centres: no normal
       if (fix_ms_ && body_i >= 0 && fix_ms_->belongs_to(j) == body_i) continue;
       const double dist = std::sqrt(rsq);
       const double overlap = radsum - dist;
@@ -1382,7 +1411,7 @@ void FixTribocharge::fresh_pair_side(int s, int o, double area, double a, double
   double *radius = atom->radius;
   const double tag_o = static_cast<double>(atom->tag[o]);
   double *row = state_[s];
-  double *st = row + col_fresh_pair_ + fa::STATE_SIZE * pair_slot(s, tag_o);
+  double *st = row + col_fresh_pair_ + fa::STATE_SIZE * pair_slot<true>(s, tag_o);
   const double n_s[3] = {(x[o][0] - x[s][0]) / dist, (x[o][1] - x[s][1]) / dist,
                          (x[o][2] - x[s][2]) / dist};
   const double n_o[3] = {(x[s][0] - x[o][0]) / dist, (x[s][1] - x[o][1]) / dist,

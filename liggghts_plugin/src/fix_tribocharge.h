@@ -110,6 +110,10 @@ class FixTribocharge : public Fix {
   // [1] bit k: partner slot k in contact this step
   int **flags_;
   std::vector<std::pair<int, double> > transfers_;  // (local atom, dq [C]) of this step
+  // scratch of the pair loops, kept between steps: the touching neighbours of one atom and
+  // their squared centre distance [m^2]
+  std::vector<int> touch_j_;
+  std::vector<double> touch_rsq_;
   double n_lost_part_;              // collisions dropped because the partner vanished
   std::vector<double> wall_overlap_;  // current largest overlap per local atom, no-history path
   // no-history path, renewal: per local atom the overlap-weighted normal sum (3) and the sum
@@ -161,7 +165,8 @@ class FixTribocharge : public Fix {
   template <bool RENEW> void pair_contacts();
   template <bool RENEW> void collision_pair_side(int s, int o, double area, const double *n,
                                                  int lo, int hi);
-  int pair_slot(int s, double tag_o);
+  template <bool FRESH> int pair_slot(int s, double tag_o);
+  int touching_neighbours(int i, int jnum, const int *jlist, bool all);
   void drop_pair_slot(int i, int k, int &np, unsigned int &seen);
   void end_pair_contacts();
   template <bool RENEW, bool FRESH> void wall_contacts(int imesh);
