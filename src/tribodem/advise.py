@@ -81,6 +81,7 @@ from pathlib import Path
 from typing import Any
 
 from tribodem import resources
+from tribodem.case.resolve import RAYLEIGH_LIMIT  # the deck's limit: above it, force_timestep
 from tribodem.errors import CaseError
 
 __all__ = [
@@ -109,9 +110,6 @@ DEFAULT_TABLE = resources.advise_table()
 KC_TOLERANCE = 0.05
 """Accepted relative deviation of k_c from the converged value [-] (issue 8: 5 %); the one
 definition, imported by the study drivers of ``benchmarks/``."""
-RAYLEIGH_LIMIT = 0.3
-"""The deck's stable-timestep limit (tribodem.case.resolve.RAYLEIGH_LIMIT): above it the
-advice adds ``run.force_timestep=true``."""
 GAIN_OVERSHOOT = 1.0
 """Per-transfer gain above which a transfer overshoots equilibrium [-]
 (docs/model.md#condenser-model)."""
