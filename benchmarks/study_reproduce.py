@@ -991,7 +991,8 @@ def _second_law(
             check=False,
         )
     vrec = {k: v for k, v in rec.items() if k not in ("status", "failure", "finished")}
-    vrec.update(point=view.name, law=law, trajectory=rd.name)
+    ov = [o for o in vrec.get("overrides", []) if not o.startswith("charge.law=")]
+    vrec.update(point=view.name, law=law, trajectory=rd.name, overrides=[*ov, f"charge.law={law}"])
     return view, _read_fit(vrec, view / "study.json", view, log)
 
 
