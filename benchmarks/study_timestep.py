@@ -497,15 +497,13 @@ def main(argv: list[str] | None = None) -> int:
         SCENE_TITLE = f"{a.case.stem}, {' '.join(a.extra)}"
     fractions = tuple(float(v) for v in a.fractions.split(","))
     scale = _scale(a.extra)
-    pts = add_extra(
-        points(a.duration, a.energy_duration, fractions, a.case, scale, a.settle_duration), a.extra
-    )
     every = add_extra(
         points(a.duration, a.energy_duration, fractions, a.case, scale, a.settle_duration), a.extra
     )
+    pts = every
     if a.scene != "both":
         keep = {a.scene, "settle"} if a.scene == "drum" else {a.scene}
-        pts = [q for q in pts if q.values["scene"] in keep]
+        pts = [q for q in every if q.values["scene"] in keep]
     name = f"timestep_{a.tag}" if a.tag else "timestep"
     sweep = a.runs / (f"timestep-{a.tag}" if a.tag else "timestep")
     recs = run_or_collect(a, pts, sweep)

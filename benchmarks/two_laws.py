@@ -191,10 +191,11 @@ def views(run: Path) -> list[Path]:
         old = view_dir / "run.json"
         if not old.is_file():
             continue
-        rec = json.loads(old.read_text()).get("two_laws")
+        man = json.loads(old.read_text())
+        rec = man.get("two_laws")
         if not rec or rec.get("trajectory") != str(Path("..") / run.name):
             continue
-        law = rec.get("law", json.loads(old.read_text())["charge"].get("law"))
+        law = rec.get("law", man["charge"].get("law"))
         _write_view(run, view_dir, law, rec.get("area_share"))
         out.append(view_dir)
     if not out:
