@@ -26,6 +26,16 @@ as usual; analyse both.
 ``--area-share equal`` (with or without ``--law``) gives the second fix A_sp = A_p/N in a
 run rendered with ``charge.area_share = "exposed"`` (it drops the ``a_sp_radius`` tables):
 the two area shares on one trajectory, view ``RUN-equal``.
+
+``--set charge.KEY=VALUE`` (repeatable) changes one more setting of the second fix whose
+fix keyword has the case key's name (``gap_wall``, ``gap_particle``, ``k_s``,
+``fresh_travel``, ``gain_cap``, ...): the keyword's value is replaced (or the keyword
+added) and the view's ``case.toml`` gets the same value, so its analysis (σ_∞, the gain)
+uses it. ``--name SUFFIX`` names the view ``RUN-SUFFIX`` instead of the default. One second
+fix per run.
+
+    python benchmarks/two_laws.py prepare RUN --set charge.gap_wall=1e-15 \
+        --set charge.gap_particle=1e-15 --name nosat    # charging without saturation
 """
 
 from __future__ import annotations
@@ -61,11 +71,29 @@ def _fix_block(deck: str, path: Path) -> re.Match[str]:
     return m
 
 
+SETTABLE = ("gap_wall", "gap_particle", "k_s", "fresh_travel", "gain_cap", "image_factor")
+"""[charge] keys whose fix keyword has the same name and takes one value (``--set``)."""
+
+
+def _set_keyword(block: str, key: str, value: str) -> str:
+    """The fix block with ``key value`` (the keyword's value replaced, else the pair added
+    after the first line)."""
+    pat = rf"(?<=\s){re.escape(key)} \S+"
+    if re.search(pat, block):
+        return re.sub(pat, f"{key} {value}", block, count=1)
+    return block.replace(" &\n", f" &\n    {key} {value} &\n", 1)
+
+
 def add_second_fix(
-    deck: str, law: str | None, path: Path = Path("in.tribodem"), area_share: str | None = None
+    deck: str,
+    law: str | None,
+    path: Path = Path("in.tribodem"),
+    area_share: str | None = None,
+    settings: dict[str, str] | None = None,
 ) -> str:
     """``deck`` with ``fix tribo_b`` (law ``law``, or the first fix's; without the
-    ``a_sp_radius`` tables if ``area_share == "equal"``), its thermo columns and dumps."""
+    ``a_sp_radius`` tables if ``area_share == "equal"``; fix keywords ``settings`` set),
+    its thermo columns and dumps."""
     if f"fix {FIX_B} " in deck:
         raise TwoLawsError(f"{path}: already has 'fix {FIX_B}'; render a fresh run")
     block = _fix_block(deck, path).group(0)
@@ -75,6 +103,8 @@ def add_second_fix(
         second = second.replace(" &\n", f" &\n    law {law} &\n", 1)
     if area_share == "equal":
         second = re.sub(r"^\s*a_sp_radius [^\n]*&\n", "", second, flags=re.M)
+    for key, value in (settings or {}).items():
+        second = _set_keyword(second, key, value)
     deck = deck.replace(block, block + second, 1)
     # thermo: the second fix's six global columns after the first's
     th = re.search(r"^thermo_style custom (.*f_tribo\[6\].*)$", deck, re.M)
@@ -104,16 +134,27 @@ def add_second_fix(
     return deck
 
 
+def _toml_value(value: str) -> str:
+    """``value`` as a TOML literal: a number unquoted, anything else a basic string."""
+    try:
+        float(value)
+    except ValueError:
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    return value
+
+
 def _set_key(text: str, table: str, key: str, value: str) -> str:
-    """TOML text with ``[table] key = "value"`` (replaced within the table, else added)."""
+    """TOML text with ``[table] key = value`` (replaced within the table, else added;
+    ``value`` written by :func:`_toml_value`)."""
+    lit = _toml_value(value)
     m = re.search(rf"^\[{table}\]\n(.*?)(?=^\[|\Z)", text, re.M | re.S)
     if m is None:
-        return f'{text.rstrip()}\n\n[{table}]\n{key} = "{value}"\n'
+        return f"{text.rstrip()}\n\n[{table}]\n{key} = {lit}\n"
     body = m.group(1)
     if re.search(rf"^{key} = ", body, re.M):
-        body = re.sub(rf'^{key} = "[^"]*"', f'{key} = "{value}"', body, count=1, flags=re.M)
+        body = re.sub(rf"^{key} = [^\n]*", lambda _: f"{key} = {lit}", body, count=1, flags=re.M)
     else:
-        body = f'{key} = "{value}"\n{body}'
+        body = f"{key} = {lit}\n{body}"
     return text[: m.start(1)] + body + text[m.end(1) :]
 
 
@@ -121,11 +162,35 @@ def _suffix(law: str | None, area_share: str | None) -> str:
     return "-".join([*([law] if law else []), *(["equal"] if area_share == "equal" else [])])
 
 
-def prepare(run: Path, law: str | None = None, area_share: str | None = None) -> Path:
+def parse_settings(items: list[str] | None) -> dict[str, str]:
+    """``["charge.KEY=VALUE", ...]`` → ``{KEY: VALUE}`` for the keys of :data:`SETTABLE`."""
+    out: dict[str, str] = {}
+    for item in items or []:
+        name, sep, value = item.partition("=")
+        table, _, key = name.partition(".")
+        if not sep or table != "charge" or key not in SETTABLE or not value or " " in value:
+            raise TwoLawsError(
+                f"--set {item}: give charge.KEY=VALUE with KEY one of {', '.join(SETTABLE)} "
+                "(a fix keyword of the same name, one value)"
+            )
+        out[key] = value
+    return out
+
+
+def prepare(
+    run: Path,
+    law: str | None = None,
+    area_share: str | None = None,
+    settings: dict[str, str] | None = None,
+    name: str | None = None,
+) -> Path:
     """Add the second fix to ``run`` and write its view ``run``-``suffix``; returns the view.
 
     ``law``: the second fix's law (None: the first's); ``area_share = "equal"``: the second
-    fix without the exposed-area tables (A_sp = A_p/N)."""
+    fix without the exposed-area tables (A_sp = A_p/N); ``settings``: [charge] keys set in
+    the second fix and the view's case (:data:`SETTABLE`); ``name``: the view's suffix
+    (default: the law and/or ``equal``, else the settings as ``key-value``)."""
+    settings = dict(settings or {})
     deck_path, man_path = run / "in.tribodem", run / "run.json"
     if not deck_path.is_file() or not man_path.is_file():
         raise TwoLawsError(f"{run}: not a rendered run (no in.tribodem or run.json)")
@@ -139,14 +204,20 @@ def prepare(run: Path, law: str | None = None, area_share: str | None = None) ->
         raise TwoLawsError(f"--area-share {area_share}: only 'equal' (drop the exposed tables)")
     if area_share == "equal" and charge.get("area_share", "equal") != "exposed":
         raise TwoLawsError(f"{man_path}: area_share is already equal; render with exposed")
-    if law is None and area_share is None:
-        raise TwoLawsError("give --law or --area-share: the second fix must differ")
+    if law is None and area_share is None and not settings:
+        raise TwoLawsError("give --law, --area-share or --set: the second fix must differ")
+    if name is None:
+        name = _suffix(law, area_share) or "-".join(f"{k}-{v}" for k, v in settings.items())
+    if not re.fullmatch(r"[A-Za-z0-9_.+-]+", name):
+        raise TwoLawsError(f"--name {name!r}: use letters, digits and . _ + - only")
     if (run / "log.liggghts").exists():
         raise TwoLawsError(f"{run}: already simulated; add the second law before the first run")
-    view_dir = run.with_name(f"{run.name}-{_suffix(law, area_share)}")
+    view_dir = run.with_name(f"{run.name}-{name}")
     if view_dir.exists():
         raise TwoLawsError(f"{view_dir}: exists; remove it first (nothing is overwritten)")
-    deck_path.write_text(add_second_fix(deck_path.read_text(), law, deck_path, area_share))
+    deck_path.write_text(
+        add_second_fix(deck_path.read_text(), law, deck_path, area_share, settings)
+    )
     (run / DUMP_B).mkdir(exist_ok=True)
     view_dir.mkdir()
     for name in LINKS:
@@ -157,18 +228,31 @@ def prepare(run: Path, law: str | None = None, area_share: str | None = None) ->
         text = _set_key(text, "charge", "law", law)
     if area_share is not None:
         text = _set_key(text, "charge", "area_share", area_share)
+    for key, value in settings.items():
+        text = _set_key(text, "charge", key, value)
     (view_dir / "case.toml").write_text(text)
-    _write_view(run, view_dir, law, area_share)
+    _write_view(run, view_dir, law, area_share, settings)
     return view_dir
 
 
-def _write_view(run: Path, view_dir: Path, law: str | None, area_share: str | None) -> None:
+def _write_view(
+    run: Path,
+    view_dir: Path,
+    law: str | None,
+    area_share: str | None,
+    settings: dict[str, str] | None = None,
+) -> None:
     man = json.loads((run / "run.json").read_text())
     charge = dict(man.get("charge", {}))
     if law is not None:
         charge["law"] = law
     if area_share is not None:
         charge["area_share"] = area_share
+    for key, value in (settings or {}).items():
+        try:
+            charge[key] = float(value)
+        except ValueError:
+            charge[key] = value
     man["charge"] = charge
     man["dump_glob"] = f"{DUMP_B}/dump.*.txt"
     b = f"f_{FIX_B}["
@@ -179,6 +263,7 @@ def _write_view(run: Path, view_dir: Path, law: str | None, area_share: str | No
         "fix": FIX_B,
         "law": law,
         "area_share": area_share,
+        "settings": dict(settings or {}),
     }
     (view_dir / "run.json").write_text(json.dumps(man, indent=2) + "\n")
 
@@ -196,7 +281,7 @@ def views(run: Path) -> list[Path]:
         if not rec or rec.get("trajectory") != str(Path("..") / run.name):
             continue
         law = rec.get("law", man["charge"].get("law"))
-        _write_view(run, view_dir, law, rec.get("area_share"))
+        _write_view(run, view_dir, law, rec.get("area_share"), rec.get("settings"))
         out.append(view_dir)
     if not out:
         raise TwoLawsError(f"{run}: no two-laws view beside it; run 'prepare' first")
@@ -212,13 +297,20 @@ def main(argv: list[str] | None = None) -> int:
     q.add_argument(
         "--area-share", choices=["equal"], help="the second fix with A_sp = A_p/N (no tables)"
     )
+    q.add_argument(
+        "--set",
+        action="append",
+        metavar="charge.KEY=VALUE",
+        help=f"set a [charge] key in the second fix and its view ({', '.join(SETTABLE)})",
+    )
+    q.add_argument("--name", help="the view's suffix: RUN-NAME (default from the settings)")
     v = sub.add_parser("view", help="refresh the views of a run after simulate (their run.json)")
     v.add_argument("run", type=Path)
     v.add_argument("--law", help=argparse.SUPPRESS)  # accepted, unused (all views refresh)
     a = p.parse_args(argv)
     try:
         if a.cmd == "prepare":
-            out = prepare(a.run, a.law, a.area_share)
+            out = prepare(a.run, a.law, a.area_share, parse_settings(a.set), a.name)
             print(f"added fix {FIX_B} to {a.run}/in.tribodem; its view is {out}")
         else:
             for out in views(a.run):

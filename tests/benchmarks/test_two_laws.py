@@ -116,3 +116,43 @@ def test_two_laws_on_one_trajectory_equal_two_runs(tmp_path, two_laws):
     assert np.array_equal(q_b, q_f)
     status = json.loads((both / "run.json").read_text())["status"]
     assert json.loads((view / "run.json").read_text())["status"] == status
+
+
+def test_set_changes_one_keyword_in_the_second_fix_and_its_view(tmp_path, two_laws):
+    run = tmp_path / "run"
+    _render(run, "fresh_area")
+    first = two_laws._fix_block((run / "in.tribodem").read_text(), run).group(0)
+    settings = two_laws.parse_settings(["charge.gap_wall=1e-15", "charge.gap_particle=2e-15"])
+    view = two_laws.prepare(run, settings=settings, name="nosat")
+    assert view.name == "run-nosat"
+    deck = (run / "in.tribodem").read_text()
+    second = deck[deck.index("fix tribo_b all tribocharge") :].split("\n\n")[0]
+    words_a = first.replace("&\n", " ").split()[5:]
+    words_b = second.replace("&\n", " ").split()[5 : 5 + len(words_a)]
+    changed = {
+        w: (a, b) for w, a, b in zip(words_a, words_a[1:], words_b[1:], strict=False) if a != b
+    }
+    assert changed == {
+        "gap_wall": (words_a[words_a.index("gap_wall") + 1], "1e-15"),
+        "gap_particle": (words_a[words_a.index("gap_particle") + 1], "2e-15"),
+    }
+    import tomllib
+
+    case = tomllib.loads((view / "case.toml").read_text())
+    assert case["charge"]["gap_wall"] == pytest.approx(1e-15, rel=0)
+    assert case["charge"]["gap_particle"] == pytest.approx(2e-15, rel=0)
+    man = json.loads((view / "run.json").read_text())
+    assert man["charge"]["gap_wall"] == pytest.approx(1e-15, rel=0)
+    assert man["two_laws"]["settings"] == {"gap_wall": "1e-15", "gap_particle": "2e-15"}
+    # an added keyword (absent from the first fix) lands in the second fix only
+    run2 = tmp_path / "run2"
+    _render(run2, "fresh_area")
+    two_laws.prepare(run2, settings={"fresh_travel": "footprint"})
+    deck2 = (run2 / "in.tribodem").read_text()
+    assert deck2.count("fresh_travel footprint") == 1
+    assert deck2.index("fresh_travel footprint") > deck2.index("fix tribo_b")
+    assert (tmp_path / "run2-fresh_travel-footprint").is_dir()
+    with pytest.raises(two_laws.TwoLawsError, match=r"charge\.KEY=VALUE"):
+        two_laws.parse_settings(["charge.nonsense=1"])
+    with pytest.raises(two_laws.TwoLawsError, match=r"charge\.KEY=VALUE"):
+        two_laws.parse_settings(["gap_wall=1"])
