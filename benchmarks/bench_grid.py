@@ -88,6 +88,7 @@ def _render_base(
         "run.restart_interval=1.0",
         f"drum.length={probe.case.drum.length * factor!r}",
         f"drum.triangles={_triangles(probe, factor)}",
+        f"drum.segments={probe.drum_mesh.segments}",
         *[
             f"particles.{i + 1}.count={k.count * factor}"
             for i, k in enumerate(probe.case.particles)

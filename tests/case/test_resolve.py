@@ -142,3 +142,18 @@ def test_run_longer_than_liggghts_can_count_is_refused(write_case):
     over = ["run.stiffness_scale=1", "run.duration=1000"]
     with pytest.raises(CaseError, match=r"duration = 1000 s: .* more than LIGGGHTS runs"):
         resolve_case(load_case(write_case(), overrides=over))
+
+
+def test_drum_segments_choose_the_layout_of_a_long_drum(write_case):
+    # 1,260 = 2·n·(k+1) allows n = 315, k = 1 (the default: the largest n, slivers for a
+    # long drum) and n = 126, k = 4 (square-ish quads): [drum] segments picks the latter
+    extra = "\n[drum]\ntriangles = 1260\n"
+    default = resolve_case(load_case(write_case(extra=extra)))
+    assert (default.drum_mesh.segments, default.drum_mesh.rings) == (315, 1)
+    chosen = resolve_case(load_case(write_case(extra=extra + "segments = 126\n")))
+    assert (chosen.drum_mesh.segments, chosen.drum_mesh.rings) == (126, 4)
+    assert len(chosen.drum_mesh.mesh.faces) == 1260
+    with pytest.raises(
+        CaseError, match=r"\[drum\] triangles = 1260, segments = 100: .*100 segments"
+    ):
+        resolve_case(load_case(write_case(extra=extra + "segments = 100\n")))

@@ -94,6 +94,9 @@ class Drum:
         ``"rotate"``: the mesh rotates rigidly about x at ω (``fix move/mesh rotate``);
         ``"surface"``: the mesh stays put with the surface velocity ω × r
         (``surface_ang_vel``). See docs/refdem.md and docs/fix_tribocharge.md.
+    segments : int
+        Polygon sides n of the mesh; 0: the largest n the triangle count allows
+        (:func:`tribodem.mesh.drum.make_drum`).
     """
 
     diameter: float
@@ -107,6 +110,7 @@ class Drum:
     restitution: float
     friction: float
     motion: str = "rotate"
+    segments: int = 0
 
     @property
     def radius(self) -> float:

@@ -285,10 +285,16 @@ def resolve_case(case: Case, check: bool = True, use_cache: bool = True) -> Reso
     from tribodem.errors import MeshError
 
     try:
-        drum_mesh = make_drum(case.drum.diameter, case.drum.length, case.drum.triangles)
+        drum_mesh = make_drum(
+            case.drum.diameter,
+            case.drum.length,
+            case.drum.triangles,
+            segments=case.drum.segments or None,
+        )
     except MeshError as exc:
         raise CaseError(
-            f"{case.source or '<case>'} [drum] triangles = {case.drum.triangles}: {exc}"
+            f"{case.source or '<case>'} [drum] triangles = {case.drum.triangles}"
+            f"{f', segments = {case.drum.segments}' if case.drum.segments else ''}: {exc}"
         ) from None
     kinds = tuple(
         ResolvedKind(

@@ -187,6 +187,15 @@ DRUM = {
     "triangles": _F(
         "int", 504, "", "triangle count of the drum mesh, 2·n·(k+1)", low=48, high=10**6
     ),
+    "segments": _F(
+        "int",
+        0,
+        "",
+        "polygon sides n of the drum mesh (0: the largest n the triangle count allows; "
+        "set it for a long drum, whose rings would otherwise become slivers)",
+        low=0,
+        high=10**5,
+    ),
     "rpm": _F("float", 30.0, "1/min", "rotation speed about +x", low=0.0, high=1.0e4),
     "youngs_modulus": _F(
         "float",
