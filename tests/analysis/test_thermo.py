@@ -111,3 +111,56 @@ def test_synthetic_resumed_run_has_one_instant_per_row(tmp_path, rng):
     np.testing.assert_array_equal(ts.step, run.steps)
     q = ts.particle_charge
     assert np.all(np.abs(q + ts.wall_charge) <= 1e-8 * np.abs(q))
+
+
+# Debian's LIGGGHTS 3.8 cuts header names to 8 characters: a second fix `tribo_b` prints
+# `tribo_b[` for each of its columns; the log echoes the deck's thermo_style line.
+TWO_FIXES = """thermo_style custom step atoms ke
+Step Atoms KinEng
+       0        0            0
+Loop time of 0.5 on 1 procs for 0 steps with 320 atoms
+thermo_style custom step time atoms ke f_tribo[1] f_tribo[6] f_tribo_b[1] f_tribo_b[6] # both
+    Step       Time    Atoms     KinEng   tribo[1]   tribo[6]   tribo_b[   tribo_b[
+     200   0.002  320   1e-9   -1e-12  5   -2e-12  7
+     300   0.003  320   1e-9   -3e-12  6   -4e-12  9
+Loop time of 1.0 on 1 procs for 100 steps with 320 atoms
+thermo_style custom step time f_tribo_b[1] &
+  f_tribo_b[6]
+Step Time tribo_b[ tribo_b[
+     300   0.003   -4e-12  9
+Loop time of 1.0 on 1 procs for 0 steps with 320 atoms
+"""
+
+
+def test_truncated_header_names_are_found_through_the_echoed_thermo_style(tmp_path):
+    path = tmp_path / "log.liggghts"
+    path.write_text(TWO_FIXES)
+    log = read_thermo(path)
+    b = log.blocks[1]
+    assert b.keywords[4:] == ("f_tribo[1]", "f_tribo[6]", "f_tribo_b[1]", "f_tribo_b[6]")
+    assert [b.index(n) for n in ("f_tribo_b[1]", "F_TRIBO_B[6]", "f_tribo[6]", "ke")] == [
+        6,
+        7,
+        5,
+        3,
+    ]
+    assert b.index("tribo[6]") == 5 and b.index("KinEng") == 3  # header names still work
+    steps, over_b = log.series("f_tribo_b[6]")
+    np.testing.assert_array_equal(steps, [200, 300])
+    np.testing.assert_array_equal(over_b, [7, 9])
+    # a continued thermo_style line is not read: its block has only the cut names
+    assert log.blocks[2].keywords == () and log.blocks[2].index("f_tribo_b[1]") is None
+    assert log.blocks[0].keywords == ("step", "atoms", "ke")
+
+
+def test_a_thermo_style_that_does_not_pair_with_the_header_is_ignored(tmp_path):
+    path = tmp_path / "log.liggghts"
+    # one keyword fewer than the header, then names that are not the keywords' starts
+    path.write_text(
+        "thermo_style custom step f_tribo[1]\nStep Time tribo[1]\n 1 0.1 -1e-12\n"
+        "Loop time of 1 on 1 procs for 1 steps with 1 atoms\n"
+        "thermo_style custom step time f_other[1]\nStep Time tribo[1]\n 2 0.2 -2e-12\n"
+    )
+    log = read_thermo(path)
+    assert [b.keywords for b in log.blocks] == [(), ()]
+    np.testing.assert_array_equal(log.series("f_tribo[1]")[1], [-1e-12, -2e-12])

@@ -7,6 +7,15 @@ lines are skipped. Column names are matched case-insensitively, and with or with
 ``c_``/``v_``/``f_`` prefix that LIGGGHTS 3.8 drops from thermo headers (checked on this
 machine: ``thermo_style custom ... c_qsum f_avg[1]`` prints ``qsum avg[1]``).
 
+Long names. Debian's LIGGGHTS 3.8 also cuts every header name to its first 8 characters
+(checked on this machine: ``v_abcdefghijkl`` prints ``abcdefgh``; a second fix's
+``f_tribo_b[1]`` .. ``f_tribo_b[6]`` all print ``tribo_b[``), so such a column cannot be
+found by its header. The log echoes the deck's commands, so each block is also given the
+keywords of the last ``thermo_style custom`` line before its header
+(:attr:`ThermoBlock.keywords`) when they pair one to one with the header names (same count,
+each name the start of its keyword without the prefix); a name is looked up among those
+keywords first. Any fix id thus works through ``run.json`` ``thermo_columns``.
+
 Damaged rows. Inside a block, a line is a *message* (skipped silently) when it is plain text
 whose first word is not a number (``WARNING: ...``, ``INFO: ...``). Any other line that is
 not a clean row is *damaged* and dropped: a row with the wrong number of fields, a value
@@ -66,16 +75,23 @@ class ThermoBlock:
     columns: tuple[str, ...]
     data: np.ndarray
     line: int
+    keywords: tuple[str, ...] = ()
+    """The ``thermo_style custom`` keywords the header names stand for, one per column
+    (empty when the log echoes none that pairs with the header; module docstring)."""
 
     def index(self, name: str) -> int | None:
         """Column position of ``name`` (case-insensitive), or None.
 
+        Looked up among :attr:`keywords` first (as written), then among the header names:
         LIGGGHTS 3.8 prints thermo headers without the ``c_``/``v_``/``f_`` prefix
-        (``f_tribo[1]`` appears as ``tribo[1]``), so a prefixed name that is not found
-        as written is looked up without its prefix.
+        (``f_tribo[1]`` appears as ``tribo[1]``), so a prefixed name that is not found as
+        written is looked up without its prefix.
         """
-        low = [c.lower() for c in self.columns]
         key = name.lower()
+        kw = [k.lower() for k in self.keywords]
+        if key in kw:
+            return kw.index(key)
+        low = [c.lower() for c in self.columns]
         if key in low:
             return low.index(key)
         bare = _PREFIX.sub("", key)
@@ -144,6 +160,35 @@ class ThermoLog:
         return st[keep].astype(np.int64), va[keep]
 
 
+def _style_keywords(toks: Sequence[str]) -> tuple[str, ...] | None:
+    """The keywords of an echoed ``thermo_style custom k1 k2 ...`` line (None for any
+    other line, or one continued with ``&``); a ``#`` comment ends it."""
+    if len(toks) < 3 or toks[0] != "thermo_style" or toks[1] != "custom":
+        return None
+    words = []
+    for t in toks[2:]:
+        if t.startswith("#"):
+            break
+        if t == "&":
+            return None
+        words.append(t)
+    return tuple(words)
+
+
+def _paired(keywords: tuple[str, ...] | None, header: tuple[str, ...]) -> tuple[str, ...]:
+    """``keywords`` if they pair one to one with the ``header`` names LIGGGHTS printed for
+    them (same count; each name of a ``c_``/``v_``/``f_`` keyword, case-insensitive, the
+    start of that keyword without its prefix; built-in keywords such as ``ke``, printed
+    ``KinEng``, are not compared), else ()."""
+    if not keywords or len(keywords) != len(header):
+        return ()
+    for k, h in zip(keywords, header, strict=True):
+        bare, name = _PREFIX.sub("", k.lower()), h.lower()
+        if k[:2].lower() in ("c_", "v_", "f_") and not bare.startswith(name):
+            return ()
+    return keywords
+
+
 def _floats(tokens: Sequence[str]) -> list[float] | None:
     try:
         return [float(t) for t in tokens]
@@ -205,6 +250,8 @@ def read_thermo(path: str | Path) -> ThermoLog:
     header: tuple[str, ...] | None = None
     rows: list[list[float]] = []
     head_line = 0
+    style: tuple[str, ...] | None = None  # the last echoed thermo_style custom keywords
+    keywords: tuple[str, ...] = ()
     damaged: list[tuple[int, str]] = []
     pending: tuple[int, str, bool] | None = None  # last damaged line: (line, why, numeric)
 
@@ -218,7 +265,7 @@ def read_thermo(path: str | Path) -> ThermoLog:
     def close() -> None:
         if header is not None:
             data = np.asarray(rows, dtype=np.float64).reshape(-1, len(header))
-            blocks.append(ThermoBlock(columns=header, data=data, line=head_line))
+            blocks.append(ThermoBlock(header, data, head_line, keywords))
 
     with path.open("r", errors="replace") as fh:
         for lineno, line in enumerate(fh, start=1):
@@ -229,8 +276,10 @@ def read_thermo(path: str | Path) -> ThermoLog:
                 flush(truncated=True)
                 close()
                 header, rows, head_line = tuple(toks), [], lineno
+                keywords = _paired(style, header)
                 continue
             if header is None:
+                style = _style_keywords(toks) or style
                 continue
             if toks[0] == "Loop" and len(toks) > 1 and toks[1] == "time":
                 flush()
