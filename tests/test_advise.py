@@ -438,3 +438,40 @@ def test_cli_advise_reads_the_charge_law_of_the_case(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "law fresh_area" in out
     assert "spheres per particle  8" in out and "stiffness scale       0.001" in out
+
+
+def test_the_header_prints_the_tolerances_the_advice_judged_with(tmp_path, capsys):
+    """`tribodem advise`'s header names the tolerance of each part, as the warnings do."""
+    import argparse
+    import re
+
+    from tribodem.advise import percent, tolerance_text
+    from tribodem.cli import advise as cli
+
+    # collision law: one tolerance, 2 × the measured scatter 4.66 % = 9.32 %
+    table = {**_table(calibration=0.2), "noise_relative_std": 0.0466}
+    adv = advise(_case(nspheres=1), table)
+    assert adv.detail["tolerance"] == pytest.approx(0.0932, rel=1e-12, abs=0)
+    assert tolerance_text(adv.detail) == percent(0.0932) == "9.3%"
+    said = {m for w in adv.warnings for m in re.findall(r"within (\S+%)", w)}
+    assert said == {"9.3%"}  # N = 1 is 30 % off N = 32; N = 2 (7.5 %) is the pick
+    # fresh-area law: N and stiffness from the charts (2 × scatter 4 % = 8 %), dt 9.3 %
+    path = tmp_path / "t.json"
+    path.write_text(json.dumps({**_convergence(scatter=0.04), "noise_relative_std": 0.0466}))
+    case = tmp_path / "c.toml"
+    case.write_text(
+        '[case]\nname = "fa"\n[particles]\nshape = "pei2015-dmax-III"\ncount = 5\n'
+        'spheres = 4\n[charge]\nlaw = "fresh_area"\n[run]\nstiffness_scale = 1e-4\n'
+    )
+    parser = argparse.ArgumentParser()
+    cli.add_parser(parser.add_subparsers())
+    args = parser.parse_args(["advise", str(case), "--table", str(path), "--json"])
+    assert args.func(args) == 0
+    rec = json.loads(capsys.readouterr().out)
+    tols = [rec[f"{p}_tolerance"] for p in ("nspheres", "stiffness", "dt")]
+    assert tols == pytest.approx([0.08, 0.08, 0.0932], rel=1e-12, abs=0)
+    args = parser.parse_args(["advise", str(case), "--table", str(path)])
+    assert args.func(args) == 0
+    out = capsys.readouterr().out
+    assert "keeping k_c within 8% (N), 8% (stiffness), 9.3% (timestep) of converged" in out
+    assert "stiffness scale       0.0001  (reference 1, correction impact, within 8%" in out

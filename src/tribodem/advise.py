@@ -98,9 +98,11 @@ __all__ = [
     "judge_chart",
     "largest_timestep",
     "load_table",
+    "percent",
     "predicted_gain",
     "settings_from_case",
     "softest_stiffness",
+    "tolerance_text",
     "wall_gain_hertz",
 ]
 
@@ -110,6 +112,9 @@ DEFAULT_TABLE = resources.advise_table()
 KC_TOLERANCE = 0.05
 """Accepted relative deviation of k_c from the converged value [-] (issue 8: 5 %); the one
 definition, imported by the study drivers of ``benchmarks/``."""
+TOLERANCE_PARTS = {"nspheres": "N", "stiffness": "stiffness", "dt": "timestep"}
+"""The parts of the advice that each judge with their own tolerance (``detail`` keys
+``<part>_tolerance``), with the word :func:`tolerance_text` names them by."""
 GAIN_OVERSHOOT = 1.0
 """Per-transfer gain above which a transfer overshoots equilibrium [-]
 (docs/model.md#condenser-model)."""
@@ -205,6 +210,23 @@ class Advice:
             "overrides": self.overrides(),
             **self.detail,
         }
+
+
+def percent(tol: float) -> str:
+    """A tolerance as every advice line prints it: two significant digits, ``9.3%``."""
+    return f"{100.0 * tol:.2g}%"
+
+
+def tolerance_text(detail: Mapping[str, Any]) -> str:
+    """The tolerances an :class:`Advice` judged with (its ``detail``): ``9.3%`` when every
+    part used the same, else ``32% (N), 46% (stiffness), 9.3% (timestep)``."""
+    tols = {
+        word: float(detail.get(f"{part}_tolerance", detail["tolerance"]))
+        for part, word in TOLERANCE_PARTS.items()
+    }
+    if len({percent(t) for t in tols.values()}) == 1:
+        return percent(next(iter(tols.values())))
+    return ", ".join(f"{percent(t)} ({word})" for word, t in tols.items())
 
 
 def _ok(p: Mapping[str, Any], key: str = "k_c") -> bool:
@@ -558,10 +580,15 @@ def advise(case: CaseSettings, table: Mapping[str, Any]) -> Advice:
     if tol > base:
         notes.append(
             f"run-to-run scatter of k_c is {noise:.1%}: differences below 2 × that "
-            f"({tol:.1%}) are not resolved, so that is the tolerance used "
-            f"instead of {base:.0%}"
+            f"({percent(tol)}) are not resolved, so that is the tolerance used "
+            f"instead of {percent(base)}"
         )
-    detail: dict[str, Any] = {"tolerance": tol}
+    detail: dict[str, Any] = {
+        "tolerance": tol,
+        "nspheres_tolerance": tol,
+        "stiffness_tolerance": tol,
+        "dt_tolerance": tol,
+    }
     if case.law == "fresh_area":
         n, s = _fresh_area(case, table, base, detail, warn, notes)
     else:
@@ -618,7 +645,7 @@ def _spheres_warning(
     if n is not None and not case.sphere_shape and case.nspheres < n:
         warn.append(
             f"particles.spheres = {case.nspheres}: below N = {n}, the fewest spheres "
-            f"whose k_c stays within {tol:.0%} of N = {n_ref}"
+            f"whose k_c stays within {percent(tol)} of N = {n_ref}"
         )
 
 
@@ -629,7 +656,7 @@ def _stiffness_warning(
         warn.append(
             f"run.stiffness_scale = {case.stiffness_scale:g} with correction "
             f"{case.correction!r}: softer than {s:g}, the softest scale measured to keep "
-            f"k_c within {tol:.0%} of E × {s_ref:g}"
+            f"k_c within {percent(tol)} of E × {s_ref:g}"
         )
 
 
@@ -647,7 +674,7 @@ def _spheres_collision(
     if n is not None and n == n_ref and not case.sphere_shape:
         notes.append(
             f"k_c is not converged in N: no measured N below {n_ref} is within "
-            f"{tol:.0%} of N = {n_ref}, so N = {n_ref} itself may not be converged"
+            f"{percent(tol)} of N = {n_ref}, so N = {n_ref} itself may not be converged"
         )
     if case.sphere_shape:
         notes.append("the particles are spheres: one primary sphere is exact, N does not apply")
@@ -679,7 +706,7 @@ def _stiffness_collision(
     elif s == s_ref and len([p for p in stiff if _ok(p)]) > 1:
         notes.append(
             f"k_c is not converged in stiffness: no measured scale softer than "
-            f"{s_ref:g} is within {tol:.0%} of it (correction {case.correction!r})"
+            f"{s_ref:g} is within {percent(tol)} of it (correction {case.correction!r})"
         )
     _stiffness_warning(case, s, s_ref, tol, warn)
     return s
@@ -720,7 +747,7 @@ def _fresh_area(
             if n is not None and n == n_ref:
                 notes.append(
                     f"fresh-area k_c is not converged in N: no measured N below {n_ref} is "
-                    f"within {tol_n:.0%} of N = {n_ref} (paired by bed)"
+                    f"within {percent(tol_n)} of N = {n_ref} (paired by bed)"
                 )
             _spheres_warning(case, n, n_ref, tol_n, warn)
     st = convergence_series(table, law, "stiffness", case.sphere_shape)
@@ -748,12 +775,12 @@ def _fresh_area(
         notes.append(
             f"measured scatter of the fresh-area k_c ratios is {st.get('scatter'):.1%} "
             f"({st.get('scene')}, first {st.get('span', float('nan')):.3g} s): stiffness "
-            f"tolerance {tol_s:.0%}"
+            f"tolerance {percent(tol_s)}"
         )
     if s is not None and s == s_ref and len([p for p in pts if _ok(p)]) > 1:
         notes.append(
             f"fresh-area k_c is not converged in stiffness: no measured scale softer than "
-            f"{s_ref:g} is within {tol_s:.0%} of it (paired by bed)"
+            f"{s_ref:g} is within {percent(tol_s)} of it (paired by bed)"
         )
     _stiffness_warning(case, s, s_ref, tol_s, warn)
     return n, s

@@ -10,8 +10,8 @@ from tribodem.cli.options import add_set_option
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "advise",
-        help="cheapest spheres/stiffness/timestep keeping k_c within 5 %%, and "
-        "warnings for settings past a failure point",
+        help="cheapest spheres/stiffness/timestep keeping k_c within tribodem.advise's "
+        "tolerance (printed with the advice), and warnings for settings past a failure point",
         description="Read CASE (with --set overrides), then apply the rule of "
         "tribodem.advise to the measured study charts (the table shipped with tribodem, "
         "tribodem/data/advise_table.json): "
@@ -36,7 +36,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def handler(args: argparse.Namespace) -> int:
-    from tribodem.advise import advise, load_table, settings_from_case
+    from tribodem.advise import advise, load_table, settings_from_case, tolerance_text
     from tribodem.case import load_case, resolve_case
 
     table = load_table(args.table)
@@ -53,8 +53,7 @@ def handler(args: argparse.Namespace) -> int:
             f"{c.stiffness_scale:g} (correction {c.correction}), dt = {c.dt_fraction:.3g} t_R, "
             f"predicted largest gain {_g(adv.predicted_gain)}"
         )
-        tol = adv.detail["tolerance"]
-        print(f"cheapest settings keeping k_c within {tol:.0%} of converged:")
+        print(f"cheapest settings keeping k_c within {tolerance_text(adv.detail)} of converged:")
         print(
             f"  spheres per particle  {_v(adv.nspheres)}  (reference N = "
             f"{_v(adv.detail.get('nspheres_reference'))}{_chart(adv.detail, 'nspheres')})"
@@ -80,11 +79,15 @@ def handler(args: argparse.Namespace) -> int:
 
 
 def _chart(detail: dict[str, object], part: str) -> str:
-    """``, within T of CHART`` when the advice came from a convergence chart."""
+    """``, within T, CHART`` when the advice came from a convergence chart."""
+    from tribodem.advise import percent
+
     tol, chart = detail.get(f"{part}_tolerance"), detail.get(f"{part}_chart")
     if not isinstance(tol, float) or not isinstance(chart, str):
         return ""
-    return f", within {tol:.0%}, {chart}"
+    if not chart.startswith("convergence."):
+        return ""
+    return f", within {percent(tol)}, {chart}"
 
 
 def _v(x: object) -> str:
