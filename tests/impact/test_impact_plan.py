@@ -117,3 +117,39 @@ def test_imports_go_one_way():
         for path in (PACKAGE / engine).rglob("*.py"):
             up = {m for m in _imports(path) if m.startswith("tribodem.impact")}
             assert not up, f"{path.relative_to(PACKAGE)} imports {up}"
+
+
+def test_the_engine_is_chosen_by_the_engine_interface(monkeypatch):
+    """`impact --engine` takes the engine interface's names and its get_engine: no list
+    or if/else of its own."""
+    import tribodem.impact.experiment as experiment
+    from tribodem.engine.interface import ENGINE_NAMES
+    from tribodem.errors import UsageError
+    from tribodem.impact import ENGINES, impact_experiment
+
+    assert ENGINES is ENGINE_NAMES and set(experiment._SIDES) == set(ENGINE_NAMES)
+    asked = []
+    real = experiment.get_engine
+
+    def spy(name):
+        asked.append(name)
+        return real(name)
+
+    monkeypatch.setattr(experiment, "get_engine", spy)
+    res = impact_experiment(DIAMETER, VELOCITY, impacts=1, engine="reference")
+    assert asked == ["reference"]
+    ref = reference_impacts(DIAMETER, VELOCITY, impacts=1)[0]
+    assert res["impacts"][0]["charge"] == pytest.approx(ref["charge"], rel=1e-12, abs=0)
+    with pytest.raises(UsageError, match="--engine 'gpu': no such engine"):
+        impact_experiment(DIAMETER, VELOCITY, engine="gpu")
+    assert asked == ["reference", "gpu"]
+
+
+def test_cli_impact_engine_choices_are_the_interface_names(capsys):
+    from tribodem.engine.interface import ENGINE_NAMES
+
+    with pytest.raises(SystemExit) as exc:
+        main(["impact", "--diameter", "4e-4", "--velocity", "0.1", "--engine", "gpu"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert "invalid choice: 'gpu'" in err and all(repr(n) in err for n in ENGINE_NAMES)

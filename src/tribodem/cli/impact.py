@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from tribodem.engine.interface import ENGINE_NAMES, LIGGGHTS
+
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``impact`` subcommand."""
@@ -27,8 +29,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--engine",
-        choices=["liggghts", "reference"],
-        default="liggghts",
+        choices=ENGINE_NAMES,
+        default=LIGGGHTS,
         help="DEM engine (reference: the pure-numpy tribodem.refdem)",
     )
     p.add_argument(

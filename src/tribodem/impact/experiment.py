@@ -1,15 +1,23 @@
-"""``tribodem impact``: plan the experiment, run it on the chosen engine, add Hertz theory."""
+"""``tribodem impact``: plan the experiment, run it on the chosen engine, add Hertz theory.
+
+The engine is chosen where every engine is, :func:`tribodem.engine.interface.get_engine`
+(its names, :data:`~tribodem.engine.interface.ENGINE_NAMES`); each engine's side of the
+experiment (:mod:`tribodem.impact.liggghts`, :mod:`tribodem.impact.reference`) is keyed by
+that engine's name.
+"""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from tribodem.errors import CaseError
+from tribodem.engine.interface import ENGINE_NAMES, LIGGGHTS, REFERENCE, get_engine
 from tribodem.impact.liggghts import ImpactRun, run_liggghts
 from tribodem.impact.plan import (
     RESULT_KEYS,
     ImpactParameters,
+    ImpactPlan,
     analytic_first_impact,
     plan_impacts,
     q_infinity,
@@ -18,8 +26,25 @@ from tribodem.impact.reference import run_reference
 
 __all__ = ["ENGINES", "impact_experiment", "reference_impacts", "run_impacts"]
 
-ENGINES = ("liggghts", "reference")
-"""Engines of ``tribodem impact --engine``."""
+ENGINES = ENGINE_NAMES
+"""Engines of ``tribodem impact --engine``: the engine interface's."""
+
+Rows = list[dict[str, float]]
+
+
+def _liggghts_rows(plan: ImpactPlan, workdir: str | Path | None, nprocs: int) -> Rows:
+    return run_liggghts(plan, workdir, nprocs).rows
+
+
+def _reference_rows(plan: ImpactPlan, workdir: str | Path | None, nprocs: int) -> Rows:
+    return run_reference(plan)  # one core, nothing kept: workdir and nprocs do not apply
+
+
+_SIDES: dict[str, Callable[[ImpactPlan, str | Path | None, int], Rows]] = {
+    LIGGGHTS: _liggghts_rows,
+    REFERENCE: _reference_rows,
+}
+"""Each engine's side of the experiment, by the engine's name."""
 
 
 def run_impacts(
@@ -86,7 +111,8 @@ def impact_experiment(
     params : ImpactParameters, optional
         Materials and charge parameters (default: the paper's).
     engine : str
-        ``"liggghts"`` or ``"reference"`` (the pure-numpy :mod:`tribodem.refdem`).
+        One of :data:`ENGINES`: ``"liggghts"`` or ``"reference"`` (the pure-numpy
+        :mod:`tribodem.refdem`), chosen by :func:`tribodem.engine.interface.get_engine`.
     workdir : path, optional
         LIGGGHTS only: keep the run (deck, log, plate) here; default a temporary directory.
     nprocs : int
@@ -101,16 +127,14 @@ def impact_experiment(
 
     Raises
     ------
+    UsageError
+        ``engine`` is no engine (:func:`tribodem.engine.interface.get_engine`).
     CaseError
         For bad arguments. EngineError if LIGGGHTS fails or an impact did not finish.
     """
-    if engine not in ENGINES:
-        raise CaseError(f"--engine {engine}: must be 'liggghts' or 'reference'")
+    side = _SIDES[get_engine(engine).name]
     plan = plan_impacts(diameter, velocity, impacts, restitution, params)
-    if engine == "reference":
-        rows = run_reference(plan)
-    else:
-        rows = run_liggghts(plan, workdir, nprocs).rows
+    rows = side(plan, workdir, nprocs)
     return {
         "impacts": [{k: row[k] for k in RESULT_KEYS} for row in rows],
         "analytic": analytic_first_impact(diameter, velocity, plan.params),
