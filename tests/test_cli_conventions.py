@@ -59,6 +59,57 @@ def test_spheres_takes_seed_and_rng_is_a_deprecated_alias(tmp_path, capsys):
     assert recs[0] != recs[2]  # and the seed is used
 
 
+def test_the_seed_option_leaves_the_sphere_tree_cache_key_alone(tmp_path, monkeypatch):
+    """`spheres --seed` is CLI glue: the cache key of a case's tree (case.geometry) hashes the
+    sphere-tree sources only (spheretree/*.py, not cli/spheres.py) and the same text as
+    before, and the CLI's --seed reaches the fit as the seed that key names."""
+    import hashlib
+
+    import numpy as np
+
+    import tribodem.spheretree
+    from tribodem.case import geometry as g
+    from tribodem.case import load_case
+
+    tree_dir = Path(tribodem.spheretree.__file__).parent
+    h = hashlib.sha256()
+    for path in sorted(tree_dir.glob("*.py")):
+        h.update(path.name.encode() + path.read_bytes())
+    assert g._spheretree_code_hash() == h.hexdigest()
+    assert not (tree_dir / "spheres.py").exists()  # the CLI module is not hashed
+    case = load_case(QUICK, overrides=["particles.spheres=2", "particles.sphere_seeds=300"])
+    kind = case.particles[0]
+    mesh = trimesh.creation.icosphere(subdivisions=2, radius=1.5e-4)
+    text = f"{g.CACHE_VERSION}|2|{kind.sphere_fit}|300|{case.seed}|{kind.sphere_min_radius!r}"
+    key = hashlib.sha256(h.hexdigest().encode())
+    key.update(np.ascontiguousarray(mesh.vertices, dtype=np.float64).tobytes())
+    key.update(np.ascontiguousarray(mesh.faces, dtype=np.int64).tobytes())
+    key.update(text.encode())
+    assert g._fit_key(mesh, kind, case.seed) == key.hexdigest()[:32]
+
+    calls = []
+
+    class Fitted(Exception):
+        pass
+
+    def spy(mesh, n, **kw):
+        calls.append((n, kw))
+        raise Fitted
+
+    monkeypatch.setattr(tribodem.spheretree, "build_sphere_tree", spy)
+    with pytest.raises(Fitted):
+        g._fit_spheres(mesh, kind, case.seed, use_cache=False)
+    path = tmp_path / "p.stl"
+    mesh.export(path)
+    argv = ["spheres", str(path), "-n", "2", "--fit", kind.sphere_fit, "--seeds", "300"]
+    for flag in ("--seed", "--rng"):
+        with pytest.raises(Fitted):
+            main([*argv, flag, str(case.seed)])
+    (n, fit), *cli = calls
+    assert n == 2 and fit["rng"] == case.seed and fit["seeds"] == 300
+    assert all(c == (n, {k: fit[k] for k in c[1]}) for c in cli) and len(cli) == 2
+
+
 # --- warnings ------------------------------------------------------------------------------
 
 
