@@ -40,15 +40,24 @@ __all__ = [
     "DRUM_STL",
     "DUMP_COLUMNS",
     "DUMP_GLOB",
+    "FIT_FILE",
     "LOG_NAME",
     "MANIFEST",
     "PARTICLES_DIR",
     "PERIODIC_RESTART_GLOB",
+    "POINT_STATUSES",
     "POST_DIR",
     "RESTART_DIR",
+    "RUN_STATUSES",
     "SETTLED_RESTART",
     "SLURM_SCRIPT",
+    "STATUS_ANALYSED",
     "STATUS_COMPLETE",
+    "STATUS_FAILED",
+    "STATUS_INTERRUPTED",
+    "STATUS_MISSING",
+    "STATUS_RENDERED",
+    "STATUS_RUNNING",
     "STDOUT_NAME",
     "VTK_DIR",
     "VTK_GLOB",
@@ -92,6 +101,8 @@ VTK_DIR = "post/vtk"
 """VTK dumps."""
 ANALYSIS_DIR = "analysis"
 """What ``tribodem analyse`` writes (:data:`ANALYSIS_FILES`)."""
+FIT_FILE = "analysis/fit.json"
+"""The k_c fit ``tribodem analyse`` writes (one of :data:`ANALYSIS_FILES`)."""
 DUMP_GLOB = "post/dump.*.txt"
 """The particle dumps (``run.json`` ``dump_glob`` of a rendered run)."""
 VTK_GLOB = "post/vtk/particles_*.vtk"
@@ -152,8 +163,31 @@ def particle_stl(kind: str) -> str:
 
 # --- run.json ----------------------------------------------------------------------------
 
+STATUS_RENDERED = "rendered"
+"""``run.json`` ``status`` written by ``tribodem deck``: rendered, not started."""
+STATUS_RUNNING = "running"
+"""``run.json`` ``status`` while an engine runs it."""
+STATUS_INTERRUPTED = "interrupted"
+"""``run.json`` ``status`` of a run stopped by Ctrl-C or SIGTERM (``simulate --resume``)."""
+STATUS_FAILED = "failed"
+"""``run.json`` ``status`` of a run whose engine failed."""
 STATUS_COMPLETE = "complete"
 """``run.json`` ``status`` of a run that reached the end of its deck (both engines)."""
+RUN_STATUSES = (
+    STATUS_RENDERED,
+    STATUS_RUNNING,
+    STATUS_INTERRUPTED,
+    STATUS_FAILED,
+    STATUS_COMPLETE,
+)
+"""Every ``run.json`` ``status`` tribodem writes, in the order a run goes through them."""
+STATUS_ANALYSED = "analysed"
+"""State of a complete run that ``tribodem analyse`` fitted (``analysis/fit.json``): a
+sweep point's state (:func:`tribodem.sweep.point_status`), never written to ``run.json``."""
+STATUS_MISSING = "missing"
+"""State of a sweep point whose ``run.json`` is missing or unreadable."""
+POINT_STATUSES = (*RUN_STATUSES, STATUS_ANALYSED, STATUS_MISSING)
+"""Every state :func:`tribodem.sweep.point_status` reports."""
 _OLD_STATUS = {"done": STATUS_COMPLETE}
 """Older ``status`` words, read as today's: the reference engine wrote ``done`` before
 session 5."""
@@ -168,8 +202,9 @@ class RunJson(TypedDict, total=False):
     engine: str
     """``liggghts`` or ``reference``."""
     status: str
-    """``rendered``, ``running``, ``interrupted``, ``failed`` or ``complete``
-    (:data:`STATUS_COMPLETE`; an older reference run's ``done`` is read as it)."""
+    """One of :data:`RUN_STATUSES`: ``rendered``, ``running``, ``interrupted``, ``failed``
+    or ``complete`` (:data:`STATUS_COMPLETE`; an older reference run's ``done`` is read as
+    it)."""
     tribodem_version: str
     created: str
     source: str | None

@@ -42,6 +42,15 @@ from typing import Any
 
 from tribodem import __version__
 from tribodem.errors import CaseError, OutputError, OverrideError, UsageError
+from tribodem.run_layout import (
+    DONE_FILE,
+    FIT_FILE,
+    STATUS_ANALYSED,
+    STATUS_COMPLETE,
+    STATUS_FAILED,
+    STATUS_MISSING,
+    STATUS_RENDERED,
+)
 
 __all__ = [
     "SWEEP_CSV",
@@ -65,7 +74,8 @@ SWEEP_SLURM = "sweep.slurm"
 SWEEP_CSV = "sweep.csv"
 SWEEP_LOG = "sweep.log"
 """Per point: the output of the simulate and analyse commands ``--local`` ran."""
-DONE_STATUSES = ("complete", "analysed")
+DONE_STATUSES = (STATUS_COMPLETE, STATUS_ANALYSED)
+"""Point states whose run reached its end (:func:`point_status`)."""
 
 
 @dataclass(frozen=True)
@@ -213,7 +223,7 @@ def render_sweep(
         resolved.append(res)
         pt["overrides"] = sets
         pt["estimate_seconds"] = estimate(res, nprocs).wall_seconds
-        pt["status"] = "rendered"
+        pt["status"] = STATUS_RENDERED
     out.mkdir(parents=True, exist_ok=True)
     try:
         for pt, res in zip(points, resolved, strict=True):
@@ -354,17 +364,18 @@ fi
 
 
 def point_status(run_dir: Path) -> str:
-    """``analysed``, ``complete``, or the ``run.json`` status of a point (``missing`` if none)."""
+    """The state of a point (one of :data:`~tribodem.run_layout.POINT_STATUSES`):
+    ``analysed``, ``complete``, or the ``run.json`` status (``missing`` if none)."""
     from tribodem.run_layout import RunJsonError, load_run_json
 
     try:
-        status = str(load_run_json(run_dir).get("status", "rendered"))
+        status = str(load_run_json(run_dir).get("status", STATUS_RENDERED))
     except RunJsonError:
-        return "missing"
-    if (run_dir / "done.txt").is_file():
-        status = "complete"
-    if status == "complete" and (run_dir / "analysis" / "fit.json").is_file():
-        return "analysed"
+        return STATUS_MISSING
+    if (run_dir / DONE_FILE).is_file():
+        status = STATUS_COMPLETE
+    if status == STATUS_COMPLETE and (run_dir / FIT_FILE).is_file():
+        return STATUS_ANALYSED
     return status
 
 
@@ -390,7 +401,7 @@ def _run_point(
     log = run / SWEEP_LOG
     t0 = time.monotonic()
     cmds = []
-    if point_status(run) != "complete":
+    if point_status(run) != STATUS_COMPLETE:
         sim = ["simulate", str(run), "--resume", "--quiet", "--np", str(nprocs)]
         cmds.append([*sim, "--oversubscribe"] if oversubscribe else sim)
     cmds.append(["analyse", str(run), "--no-figures", "--quiet"])
@@ -406,8 +417,9 @@ def _run_point(
             rc = proc.wait()
             procs.pop(pt["index"], None)
             if rc != 0:
-                return "failed", f"{cmd[0]} exited {rc}: {_last_error(log)}", time.monotonic() - t0
-    return "analysed", "", time.monotonic() - t0
+                elapsed = time.monotonic() - t0
+                return STATUS_FAILED, f"{cmd[0]} exited {rc}: {_last_error(log)}", elapsed
+    return STATUS_ANALYSED, "", time.monotonic() - t0
 
 
 def run_local(
@@ -433,13 +445,13 @@ def run_local(
     todo = []
     for pt in points:
         status = point_status(sweep_dir / pt["dir"])
-        if status == "missing":
+        if status == STATUS_MISSING:
             raise CaseError(
                 f"{sweep_dir / pt['dir']}: the point's run directory or run.json is missing; "
                 "render the sweep again into a new folder"
             )
         pt["status"] = status
-        if status == "analysed":
+        if status == STATUS_ANALYSED:
             report(f"[{pt['index'] + 1}/{len(points)}] {pt['dir']}: already analysed, skipped")
         else:
             todo.append(pt)
@@ -535,13 +547,13 @@ def gather(sweep_dir: str | Path, progress: Any = None) -> Any:
             try:
                 table = comparison_table([load_run_summary(run, progress=progress)])
                 row.update(table.iloc[0].to_dict())
-                fit = json.loads((run / "analysis" / "fit.json").read_text())
+                fit = json.loads((run / FIT_FILE).read_text())
                 row["data_problems"] = "; ".join(str(p) for p in fit.get("data_problems") or [])
                 row["fit_message"] = str(fit.get("message") or "")
-                status = "analysed"
+                status = STATUS_ANALYSED
             except (TribodemError, OSError, ValueError) as exc:
                 pt["error"] = str(exc).splitlines()[0][:400]
-                status = "failed"
+                status = STATUS_FAILED
         pt["status"] = status
         row["status"] = status
         rows.append(row)

@@ -156,6 +156,33 @@ def test_run_file_names_are_written_only_by_the_owner():
     assert found == []
 
 
+def test_run_statuses_are_written_only_by_the_owner(tmp_path):
+    """Every ``status`` word (run.json's and a sweep point's) is run_layout's constant: no
+    module spells one as a literal, and point_status reports only those words."""
+    assert rl.RUN_STATUSES == ("rendered", "running", "interrupted", "failed", "complete")
+    assert set(rl.POINT_STATUSES) == {*rl.RUN_STATUSES, "analysed", "missing"}
+    found = [
+        f"{path.relative_to(SRC)}:{line}: {value!r}"
+        for path in sorted(SRC.rglob("*.py"))
+        if path.name != "run_layout.py"
+        for line, value in _string_literals(path)
+        if value in rl.POINT_STATUSES
+    ]
+    assert found == []
+    run = tmp_path / "r"
+    run.mkdir()
+    rl.save_run_json(run, {**_sample(), "status": rl.STATUS_RUNNING})
+    assert point_status(run) == rl.STATUS_RUNNING
+    (run / rl.DONE_FILE).write_text("")  # the deck's end marker: complete, whatever run.json says
+    assert point_status(run) == rl.STATUS_COMPLETE
+    (run / rl.ANALYSIS_DIR).mkdir()
+    (run / rl.FIT_FILE).write_text("{}")
+    assert point_status(run) == rl.STATUS_ANALYSED
+    rl.save_run_json(run, {**_sample(), "status": "done"})  # an older reference run
+    (run / rl.DONE_FILE).unlink()
+    assert point_status(run) == rl.STATUS_ANALYSED
+
+
 def test_only_mesh_io_writes_stl_text():
     writers = [
         str(p.relative_to(SRC))

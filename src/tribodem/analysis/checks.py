@@ -33,6 +33,7 @@ import numpy as np
 
 from tribodem.analysis.base import RunData
 from tribodem.analysis.dump import step_from_name, step_gaps
+from tribodem.run_layout import STATUS_COMPLETE
 
 __all__ = ["RunChecks", "check_run", "overshoot_reason"]
 
@@ -60,10 +61,11 @@ def _more(items: Sequence[str]) -> str:
 
 
 def _end_step(run: RunData) -> int | None:
-    """The last step of a finished run (run.json ``end_step`` with ``status`` ``complete``
-    (LIGGGHTS) or ``done`` (reference engine)), else None."""
+    """The last step of a finished run (run.json ``end_step`` with ``status``
+    :data:`~tribodem.run_layout.STATUS_COMPLETE`; an older reference run's ``done`` is read
+    as it by :func:`~tribodem.run_layout.load_run_json`), else None."""
     raw = run.manifest.raw
-    return _int(raw.get("end_step")) if raw.get("status") in ("complete", "done") else None
+    return _int(raw.get("end_step")) if raw.get("status") == STATUS_COMPLETE else None
 
 
 def _dump_checks(run: RunData, steps: np.ndarray, out: RunChecks) -> None:

@@ -182,6 +182,7 @@ def handler(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from tribodem.errors import UsageError
+    from tribodem.run_layout import STATUS_FAILED
     from tribodem.sweep import SWEEP_JSON, load_sweep, point_status, run_local
 
     target = Path(args.target)
@@ -212,7 +213,7 @@ def handler(args: argparse.Namespace) -> int:
         )
         print("points: " + ", ".join(f"{n} {s}" for s, n in sorted(counts.items())))
         rc = _write_csv(args, None)
-        return rc if not counts.get("failed") else 1
+        return rc if not counts.get(STATUS_FAILED) else 1
     if args.gather:
         return _write_csv(args, None if args.quiet else sys.stderr)
     for p in manifest["points"]:

@@ -35,6 +35,7 @@ from tribodem.run_layout import (
     POST_DIR,
     RESTART_DIR,
     SLURM_SCRIPT,
+    STATUS_RENDERED,
     VTK_DIR,
     RunJson,
     load_run_json,
@@ -99,7 +100,7 @@ def manifest(res: ResolvedCase) -> RunJson:
     return {
         "case_name": c.name,
         "engine": "liggghts",
-        "status": "rendered",
+        "status": STATUS_RENDERED,
         "tribodem_version": __version__,
         "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
         "source": c.source,

@@ -40,7 +40,15 @@ from tribodem.engine.interface import LIGGGHTS, EngineRun
 from tribodem.engine.plugin import find_driver
 from tribodem.engine.run import check_ranks, mpi_launcher
 from tribodem.errors import EngineError
-from tribodem.run_layout import DECK_NAME, LOG_NAME, STATUS_COMPLETE, STDOUT_NAME
+from tribodem.run_layout import (
+    DECK_NAME,
+    LOG_NAME,
+    STATUS_COMPLETE,
+    STATUS_FAILED,
+    STATUS_INTERRUPTED,
+    STATUS_RUNNING,
+    STDOUT_NAME,
+)
 
 __all__ = [
     "TERMINATE_WAIT",
@@ -290,7 +298,7 @@ def _launch(
             except BaseException:
                 _stop(proc)
                 _remove_forced_restarts(run_dir, launched)
-                update_manifest(run_dir, status="interrupted")
+                update_manifest(run_dir, status=STATUS_INTERRUPTED)
                 raise
     except FileNotFoundError as exc:
         raise EngineError(
@@ -420,7 +428,7 @@ def _simulate(
         if point is not None:
             progress.charge_start, progress.phase = point[2], "rotating"
         cmd = _command(run_dir, nprocs, point, oversubscribe)
-        update_manifest(run_dir, status="running", nprocs=nprocs)
+        update_manifest(run_dir, status=STATUS_RUNNING, nprocs=nprocs)
         rc, errors, tail = _launch(
             cmd, run_dir, "a" if point is not None else "w", progress, report, report_every, timeout
         )
@@ -438,13 +446,13 @@ def _simulate(
         break
     wall = time.monotonic() - progress.wall_start
     if rc != 0 and not errors and (signum := _engine_signal(rc, tail, nprocs)) is not None:
-        update_manifest(run_dir, status="failed")
+        update_manifest(run_dir, status=STATUS_FAILED)
         raise EngineError(
             f"{run_dir}: LIGGGHTS was killed by {_signal_name(signum)} (exit {rc}); continue "
             f"with `{resume_command(run_dir, nprocs)}`; output in {run_dir / STDOUT_NAME}"
         )
     if rc != 0 or errors:
-        update_manifest(run_dir, status="failed")
+        update_manifest(run_dir, status=STATUS_FAILED)
         detail = "; ".join(errors) if errors else " | ".join(tail[-4:])
         raise EngineError(
             f"{run_dir}: LIGGGHTS failed (exit {rc}): {detail}; full output in "
@@ -453,7 +461,7 @@ def _simulate(
     start = _read_int(run_dir / "charge_start.txt")
     end = progress.end_step if progress.phase == "done" else None
     if start is None or end is None:
-        update_manifest(run_dir, status="failed")
+        update_manifest(run_dir, status=STATUS_FAILED)
         raise EngineError(
             f"{run_dir}: LIGGGHTS exited without reaching the end of the deck "
             f"(last output: {' | '.join(tail[-3:])}); continue with "

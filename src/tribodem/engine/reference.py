@@ -54,6 +54,7 @@ from tribodem.run_layout import (
     LOG_NAME,
     POST_DIR,
     STATUS_COMPLETE,
+    STATUS_RUNNING,
     dump_file,
     load_run_json,
     update_run_json,
@@ -159,7 +160,7 @@ def simulate_reference(
     margin = BOX_MARGIN * c.drum.diameter
     hx, hr = 0.5 * c.drum.length + margin, c.drum.radius + margin
     box = np.array([[-hx, hx], [-hr, hr], [-hr, hr]])
-    update_run_json(run_dir, engine=REFERENCE, status="running", nprocs=1)
+    update_run_json(run_dir, engine=REFERENCE, status=STATUS_RUNNING, nprocs=1)
     (run_dir / POST_DIR).mkdir(exist_ok=True)
     thermo, check = res.thermo_steps, res.settle_check_steps
     wall0 = time.monotonic()
