@@ -588,27 +588,26 @@ def refit(run_dir: Path, t_max: float, sigma_inf: float | None) -> dict[str, Any
     }
 
 
-def figure(ncols: int, size: tuple[float, float] = (13, 4.2)) -> tuple[Any, Any]:
-    """A row of ``ncols`` axes on the non-interactive Agg backend: (figure, axes)."""
-    import matplotlib
+def figure(ncols: int, size: tuple[float, float] = (13, 4.2), nrows: int = 1) -> tuple[Any, Any]:
+    """``nrows`` × ``ncols`` axes of a :class:`matplotlib.figure.Figure` drawn by its own Agg
+    canvas, as ``tribodem analyse``'s figures (headless; the process's matplotlib backend is
+    left alone, no pyplot): (figure, axes), the axes as ``plt.subplots`` returns them."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt.subplots(1, ncols, figsize=size)
+    fig = Figure(figsize=size)
+    FigureCanvasAgg(fig)
+    return fig, fig.subplots(nrows, ncols)
 
 
 def save_figure(fig: Any, out: Path, title: str, footnote: str | None = None) -> None:
     """Title, optional footnote (e.g. the command that made the figure), tight layout,
-    write ``out`` at 110 dpi and close the figure."""
-    import matplotlib.pyplot as plt
-
+    write ``out`` at 110 dpi (a figure of :func:`figure`: nothing to close)."""
     fig.suptitle(title, fontsize=9)
     if footnote:
         fig.text(0.005, 0.005, footnote, fontsize=6.5, color="0.35", ha="left", va="bottom")
     fig.tight_layout(rect=(0, 0.035 if footnote else 0, 1, 1))
     fig.savefig(out, dpi=110)
-    plt.close(fig)
 
 
 def mark_off(ax: Any, x: float, y: float) -> None:

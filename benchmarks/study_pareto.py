@@ -69,7 +69,15 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from study_common import DEFAULT_OUT, REPO, finite, machine_note, mark_off, save_figure
+from study_common import (
+    DEFAULT_OUT,
+    REPO,
+    figure,
+    finite,
+    machine_note,
+    mark_off,
+    save_figure,
+)
 from study_common import write_csv as _write_csv
 
 from tribodem.advise import (
@@ -603,13 +611,9 @@ def plot(settings: list[Setting]) -> Any:
     """One log-log panel per (scene, law): error against cost, bed-scatter bars, ✗ off or
     failed, the Pareto front (black steps), references on the floor (▼), advise picks (★).
     Returns the figure (saved by :func:`study_common.save_figure`)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     from matplotlib.ticker import NullFormatter
 
-    fig, axs = plt.subplots(2, 3, figsize=(17, 13))
+    fig, axs = figure(3, (17, 13), nrows=2)
     flat = list(axs.flat)
     for ax, (scene, law) in zip(flat, PANELS, strict=False):
         mine = [s for s in settings if s.scene == scene and s.law == law and finite(s.cost)]

@@ -111,3 +111,28 @@ def test_spheres_plot_only_writes_the_shared_outputs(bench, tmp_path):
     rows = (out / "spheres.csv").read_text().splitlines()
     assert len(rows) == 1 + len(KC_N) and rows[0].startswith("point,status,failure,nspheres")
     assert "study_common" in sys.modules
+
+
+def test_study_figures_are_headless_and_leave_the_backend_alone(bench, tmp_path):
+    """study_common.figure: a Figure with its own Agg canvas (no matplotlib.use, no pyplot),
+    written by save_figure; the process's backend is what it was."""
+    import subprocess
+
+    code = (
+        "import sys, matplotlib; import study_common as c; "
+        "before = matplotlib.get_backend(); fig, axs = c.figure(3, (6, 4), nrows=2); "
+        "axs[1][2].plot([1, 2], [3, 4]); c.save_figure(fig, __import__('pathlib').Path("
+        "sys.argv[1]), 'title', 'foot'); print(before == matplotlib.get_backend(), axs.shape, "
+        "'matplotlib.pyplot' in sys.modules)"
+    )
+    out = tmp_path / "f.png"
+    env = {"MPLBACKEND": "svg", "PATH": "/usr/bin:/bin", "PYTHONPATH": str(BENCH)}
+    res = subprocess.run(
+        [sys.executable, "-c", code, str(out)],
+        capture_output=True,
+        text=True,
+        env=env,
+        check=True,
+    )
+    assert res.stdout.split() == ["True", "(2,", "3)", "False"]
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
