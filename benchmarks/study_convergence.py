@@ -55,7 +55,7 @@ from typing import Any
 from study_common import DEFAULT_OUT, figure, finite, machine_note, mark_off, refit, save_figure
 from study_common import write_csv as _write_csv
 
-from tribodem.advise import KC_TOLERANCE, effective_tolerance, judge_chart
+from tribodem.advise import KC_TOLERANCE, effective_tolerance, judge_chart, percent
 from tribodem.sweep import SWEEP_JSON, load_sweep, point_status
 
 CHARTS = {
@@ -490,7 +490,7 @@ def plot(
         fig,
         out,
         f"k_c against {'the stiffness scale' if chart == 'stiffness' else 'N'} "
-        f"(issue 14); tolerance max(5 %, 2 × {scatter_text}); "
+        f"(issue 14); tolerance max({percent(KC_TOLERANCE)}, 2 × {scatter_text}); "
         f"{machine_note().get('cpu')}",
         footnote=f"made by: {command}",
     )
@@ -543,7 +543,8 @@ def main(argv: list[str] | None = None) -> int:
         "--scatter",
         choices=["paired", "beds"],
         default="paired",
-        help="scatter of the tolerance max(5 %%, 2 × scatter): the largest relative sem of "
+        help=f"scatter of the tolerance max({percent(KC_TOLERANCE)}%, 2 × scatter): the "
+        "largest relative sem of "
         "the paired ratios (default) or the relative bed sd of the reference",
     )
     a = p.parse_args(argv)

@@ -34,7 +34,7 @@ from study_common import (
     write_results,
 )
 
-from tribodem.advise import KC_TOLERANCE
+from tribodem.advise import KC_TOLERANCE, percent
 
 K_S_PAPER = 0.02
 """The paper's accelerated k_s [C m⁻² V⁻¹]."""
@@ -216,7 +216,7 @@ def plot(recs: list[dict], out: Path) -> None:
         for key, color, txt in (
             ("gain_above_1", "tab:orange", "g>1"),
             ("gain_above_2", "tab:red", "g>2"),
-            ("not_proportional", "tab:green", "k_c ∝ k_s −5 %"),
+            ("not_proportional", "tab:green", f"k_c ∝ k_s −{percent(KC_TOLERANCE)}"),
         ):
             f = fails.get(key)
             if f is not None:
