@@ -149,11 +149,23 @@ def _tribodem() -> list[str]:
 
 
 def log_summary(run_dir: Path) -> dict[str, Any]:
-    """Largest gain, g > 1 count, largest speed, atoms and rotation wall time from the log."""
+    """Largest gain, g > 1 count, largest speed, atoms and rotation wall time from the log.
+
+    Columns are read through ``run.json``'s ``thermo_columns`` (the deck's names,
+    :func:`tribodem.tribo_columns.thermo_column_map`, without one), so the view of a second
+    fix (``benchmarks/two_laws.py``, ``f_tribo_b[k]``) reports its own fix's counters."""
     from tribodem.analysis.thermo import read_thermo
+    from tribodem.run_layout import LOG_NAME, RunJsonError, load_run_json
+    from tribodem.tribo_columns import thermo_column_map
 
     out: dict[str, Any] = {}
-    log = run_dir / "log.liggghts"
+    cols = thermo_column_map(renewal=False)
+    try:
+        man = load_run_json(run_dir)
+    except RunJsonError:
+        man = {}
+    cols.update(man.get("thermo_columns") or {})
+    log = run_dir / str(man.get("log") or LOG_NAME)
     if not log.is_file():
         return out
     try:
@@ -161,26 +173,20 @@ def log_summary(run_dir: Path) -> dict[str, Any]:
     except Exception as exc:
         out["log_error"] = str(exc)
         return out
-    for key, col in (
-        ("max_gain", "f_tribo[5]"),
-        ("overshoots", "f_tribo[6]"),
-        ("wall_collisions", "f_tribo[3]"),
-        ("pair_collisions", "f_tribo[4]"),
-    ):
-        if th.has(col):
-            out[key] = float(th.series(col)[1][-1])
-    if th.has("f_tribo[2]"):
-        steps, _ = th.series("f_tribo[2]")
+    for key in ("max_gain", "overshoots", "wall_collisions", "pair_collisions"):
+        if th.has(cols[key]):
+            out[key] = float(th.series(cols[key])[1][-1])
+    if th.has(cols["particle_charge"]):
+        steps, _ = th.series(cols["particle_charge"])
         out["rotation_rows"] = int(steps.size)
-    for col in ("c_vmax", "vmax"):
-        if th.has(col) and th.has("f_tribo[5]"):
-            st_rot = set(th.series("f_tribo[5]")[0].tolist())
-            st, v = th.series(col)
-            rot = [x for s, x in zip(st.tolist(), v.tolist(), strict=True) if s in st_rot]
-            if rot:
-                out["vmax_max"] = float(max(rot))
-                out["vmax_final"] = float(rot[-1])
-            break
+    speed, gain = cols["max_speed"], cols["max_gain"]
+    if th.has(speed) and th.has(gain):
+        st_rot = set(th.series(gain)[0].tolist())
+        st, v = th.series(speed)
+        rot = [x for s, x in zip(st.tolist(), v.tolist(), strict=True) if s in st_rot]
+        if rot:
+            out["vmax_max"] = float(max(rot))
+            out["vmax_final"] = float(rot[-1])
     if th.has("atoms"):
         out["atoms_final"] = int(th.series("atoms")[1][-1])
     loops = [

@@ -136,3 +136,29 @@ def test_study_figures_are_headless_and_leave_the_backend_alone(bench, tmp_path)
     )
     assert res.stdout.split() == ["True", "(2,", "3)", "False"]
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_log_summary_reads_a_views_columns_through_run_json(bench, tmp_path):
+    """study_common.log_summary takes the thermo names from run.json: a two-laws view's
+    second fix (f_tribo_b[k], printed `tribo_b[` by LIGGGHTS) reports its own counters."""
+    from tribodem.run_layout import save_run_json
+    from tribodem.tribo_columns import thermo_column_map
+
+    log = (
+        "thermo_style custom step time atoms ke c_vmax f_tribo[2] f_tribo[5] f_tribo[6] "
+        "f_tribo_b[2] f_tribo_b[5] f_tribo_b[6]\n"
+        "Step Time Atoms KinEng vmax tribo[2] tribo[5] tribo[6] tribo_b[ tribo_b[ tribo_b[\n"
+        "100 0.1 40 1e-9 0.20 1e-12 0.1 0 2e-12 0.3 4\n"
+        "200 0.2 40 1e-9 0.25 2e-12 0.2 0 4e-12 1.5 9\n"
+        "Loop time of 2.5 on 1 procs for 100 steps with 40 atoms\n"
+    )
+    first = {k: v for k, v in thermo_column_map(renewal=False).items()}
+    second = {k: v.replace("f_tribo[", "f_tribo_b[") for k, v in first.items()}
+    for name, cols, gain, over in (("run", first, 0.2, 0), ("view", second, 1.5, 9)):
+        run = tmp_path / name
+        run.mkdir()
+        (run / "log.liggghts").write_text(log)
+        save_run_json(run, {"thermo_columns": cols})
+        s = bench["common"].log_summary(run)
+        assert (s["max_gain"], s["overshoots"]) == (gain, over)
+        assert (s["rotation_rows"], s["vmax_max"], s["atoms_final"]) == (2, 0.25, 40)
