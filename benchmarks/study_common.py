@@ -46,6 +46,8 @@ from typing import Any
 
 import numpy as np
 
+from tribodem.run_layout import load_run_json
+
 REPO = Path(__file__).resolve().parents[1]
 """Repository root (cases/ and docs/ are found from here)."""
 DEFAULT_RUNS = Path("/work/runs/study")
@@ -295,7 +297,7 @@ def run_point(
     rec["spheres_md5"] = hashlib.md5(
         (run_dir / "particles" / "p1.spheres").read_bytes()
     ).hexdigest()[:8]
-    manifest = json.loads((run_dir / "run.json").read_text())
+    manifest = load_run_json(run_dir)
     rec.update(
         timestep=manifest["timestep"],
         rayleigh_time=manifest["rayleigh_time"],

@@ -56,6 +56,7 @@ from study_common import DEFAULT_OUT, figure, finite, machine_note, mark_off, re
 from study_common import write_csv as _write_csv
 
 from tribodem.advise import KC_TOLERANCE, effective_tolerance, judge_chart, percent
+from tribodem.run_layout import load_run_json
 from tribodem.sweep import SWEEP_JSON, load_sweep, point_status
 
 CHARTS = {
@@ -169,7 +170,7 @@ def run_record(sweep: Path, pt: dict[str, Any]) -> dict[str, Any]:
     }
     if rec["status"] != "analysed":
         return rec
-    man = json.loads((run / "run.json").read_text())
+    man = load_run_json(run)
     case = tomllib.loads((run / "case.toml").read_text())
     fit = json.loads((run / "analysis" / "fit.json").read_text())
     fixed = fit.get("fixed_sigma_inf") or {}
@@ -213,7 +214,7 @@ def two_law_views(sweep: Path, pt: dict[str, Any]) -> list[dict[str, Any]]:
     out = []
     for view in sorted(sweep.glob(f"{pt['dir']}-*")):
         man = view / "run.json"
-        if man.is_file() and "two_laws" in json.loads(man.read_text()):
+        if man.is_file() and "two_laws" in load_run_json(view):
             out.append({**pt, "dir": view.name})
     return out
 

@@ -70,6 +70,8 @@ from study_common import (
     write_csv,
 )
 
+from tribodem.run_layout import load_run_json
+
 CASES = (
     "pei2015-dmax-I",
     "pei2015-dmax-II",
@@ -232,7 +234,7 @@ def row(
     )
     man = run_dir / "run.json"
     if man.is_file():
-        m = json.loads(man.read_text())
+        m = load_run_json(run_dir)
         first = m["particle_types"]["1"]
         r.update(
             d32=first.get("d32"), sphericity=first.get("sphericity"), fill_ratio=m.get("fill_ratio")
@@ -460,7 +462,7 @@ def slope_record(run_dir: Path) -> dict[str, Any]:
     man_path, fit_path = run_dir / "run.json", run_dir / "analysis" / "fit.json"
     if not man_path.is_file() or not fit_path.is_file():
         raise ValueError(f"{run_dir}: no run.json or analysis/fit.json; analyse the run first")
-    man = json.loads(man_path.read_text())
+    man = load_run_json(run_dir)
     fixed = json.loads(fit_path.read_text()).get("fixed_sigma_inf") or {}
     rec = {
         "run": str(run_dir),
@@ -725,7 +727,7 @@ def _add_second_law(run_dir: Path, law: str) -> None:
     view = run_dir.with_name(f"{run_dir.name}-{law}")
     man = view / "run.json"
     if man.is_file():
-        rec = json.loads(man.read_text()).get("two_laws") or {}
+        rec = load_run_json(view).get("two_laws") or {}
         if rec.get("trajectory") == str(Path("..") / run_dir.name):
             shutil.rmtree(view)
     two_laws.prepare(run_dir, law)
@@ -746,7 +748,7 @@ def bed_scatter(recs: list[dict[str, Any]]) -> dict[str, Any]:
 def _law_of(run_dir: Path) -> str:
     man = run_dir / "run.json"
     if man.is_file():
-        return str(json.loads(man.read_text()).get("charge", {}).get("law", "collision"))
+        return str(load_run_json(run_dir).get("charge", {}).get("law", "collision"))
     return "collision"
 
 

@@ -42,6 +42,7 @@ from study_common import (
 )
 
 from tribodem.advise import judge_chart
+from tribodem.run_layout import load_run_json
 
 COUNTS = (1, 2, 4, 8, 16, 32)
 COLUMNS = [
@@ -91,7 +92,7 @@ def shape_error(run_dir: Path) -> dict[str, float]:
     from tribodem.spheretree.report import fit_report
     from tribodem.spheretree.tree import SphereTree
 
-    m = json.loads((run_dir / "run.json").read_text())
+    m = load_run_json(run_dir)
     kind = m["particle_types"]["1"]
     mesh = trimesh.load_mesh(run_dir / "particles" / "p1.stl", process=True)
     sph = np.loadtxt(run_dir / kind["spheres_file"], ndmin=2)

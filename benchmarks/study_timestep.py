@@ -28,7 +28,6 @@ A point fails when LIGGGHTS stops (lost atoms), the energy drift exceeds
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 from typing import Any
@@ -52,6 +51,7 @@ from study_common import (
 )
 
 from tribodem.advise import largest_timestep
+from tribodem.run_layout import load_run_json
 
 FRACTIONS = (0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.7, 1.0, 2.0, 4.0)
 """dt / t_Rayleigh of the points (the issue asks 0.05-0.5; 0.7-4 look for the break)."""
@@ -257,7 +257,7 @@ def body_energies(run_dir: Path) -> tuple[np.ndarray, np.ndarray, float]:
     """
     from tribodem.analysis.dump import iter_dump_frames, sorted_dump_paths
 
-    m = json.loads((run_dir / "run.json").read_text())
+    m = load_run_json(run_dir)
     kinds = {}
     for t, k in m["particle_types"].items():
         sph = np.loadtxt(run_dir / k["spheres_file"], ndmin=2)
