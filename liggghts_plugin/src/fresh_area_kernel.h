@@ -6,13 +6,17 @@
 
    Per step and contact episode:
        dS_grow   = max(0, S - S_max)                  [m^2]
-       dS_travel = (a_prev + a) dL,  dL = |p - p_prev|  [m^2]
+       dS_travel = (a_prev + a) dL,  dL = |p - p_prev|  [m^2]   (TRAVEL_PATH)
+       dS_travel = (a_A + a) d if d >= 2 max(a_A, a), else 0   (TRAVEL_FOOTPRINT)
        dq = k_s (dS_grow dV_run + dS_travel dV)        [C]
    S the real-modulus contact area (impact correction while loading), a the
    real-modulus contact radius from the elastic force, p the contact point
    R n in the sphere's body frame, dV_run the dV frozen at the first step of
    a growth run.  A re-contact with the same partner within 2 max(a_prev, a)
    of the previous point (pairs: both spheres' points) continues the episode.
+   Footprint rule (docs/model.md, "Travel at the footprint's resolution"): d is
+   the distance from the episode's anchor p_A (pairs: the larger of both
+   spheres'), and the anchor moves to (p, q, a) each time travel counts.
 ------------------------------------------------------------------------- */
 
 #ifndef FRESH_AREA_KERNEL_H
@@ -32,7 +36,14 @@ static const int A_LAST = 4;         // contact radius at the last touching step
 static const int DV_RUN = 5;         // dV frozen at the first step of the growth run [V]
 static const int POINT = 6;          // 6..8 last contact point of the sphere, body frame [m]
 static const int POINT_PARTNER = 9;  // 9..11 the partner sphere's, its body frame [m] (walls: 0)
-static const int STATE_SIZE = 12;
+static const int ANCHOR = 12;          // 12..14 anchor point of the sphere, body frame [m]
+static const int ANCHOR_PARTNER = 15;  // 15..17 the partner sphere's anchor, its body frame [m]
+static const int A_ANCHOR = 18;        // contact radius at the anchor [m]
+static const int STATE_SIZE = 19;
+
+// travel rule, the last argument of fresh_area_step (Python: TRAVEL_PATH, TRAVEL_FOOTPRINT)
+static const int TRAVEL_PATH = 0;       // (a_prev + a) |p - p_prev| every touching step
+static const int TRAVEL_FOOTPRINT = 1;  // (a_A + a) d at each jump d >= 2 max(a_A, a)
 
 /* Fresh area of one contact in one step. */
 struct Step {
@@ -58,9 +69,11 @@ inline double distance3(const double *p, const double *q)
 /* Advance one touching contact by one step (state updated in place).
    partner >= 0; area S [m^2]; radius a [m]; point p [m]; point_partner the
    partner sphere's point or NULL for a wall [m]; dv the dV at the start of
-   the step as seen from the sphere [V]. */
+   the step as seen from the sphere [V]; rule TRAVEL_PATH or TRAVEL_FOOTPRINT
+   (both keep the anchor; only the footprint rule counts travel from it). */
 inline Step fresh_area_step(double *state, double partner, double area, double radius,
-                            const double *point, const double *point_partner, double dv)
+                            const double *point, const double *point_partner, double dv,
+                            int rule = TRAVEL_PATH)
 {
   static const double ORIGIN[3] = {0.0, 0.0, 0.0};
   const double *q = point_partner ? point_partner : ORIGIN;
@@ -73,14 +86,29 @@ inline Step fresh_area_step(double *state, double partner, double area, double r
   }
   const double a_reach = state[A_LAST] > radius ? state[A_LAST] : radius;
   const bool cont = same && (state[OPEN] == 1.0 || moved <= 2.0 * a_reach);
-  double travel;
+  bool jump = !cont;  // the anchor moves to this step's point(s)
+  double travel = 0.0;
   if (cont) {
-    travel = (state[A_LAST] + radius) * moved;  // trapezoid of the integral of 2a dL
+    if (rule == TRAVEL_PATH)
+      travel = (state[A_LAST] + radius) * moved;  // trapezoid of the integral of 2a dL
+    // docs/model.md, "Travel at the footprint's resolution": distance from the anchor
+    const double dp = distance3(point, state + ANCHOR);
+    const double dq = distance3(q, state + ANCHOR_PARTNER);
+    const double d = dq > dp ? dq : dp;  // as Python's max(dp, dq)
+    const double a_anchor = state[A_ANCHOR] > radius ? state[A_ANCHOR] : radius;
+    jump = d >= 2.0 * a_anchor;
+    if (jump && rule == TRAVEL_FOOTPRINT) travel = (state[A_ANCHOR] + radius) * d;
   } else {
     state[PARTNER] = partner;
     state[S_MAX] = 0.0;
     state[GROWING] = 0.0;
-    travel = 0.0;
+  }
+  if (jump) {
+    for (int k = 0; k < 3; k++) {
+      state[ANCHOR + k] = point[k];
+      state[ANCHOR_PARTNER + k] = q[k];
+    }
+    state[A_ANCHOR] = radius;
   }
   double grow = 0.0;
   if (area > state[S_MAX]) {

@@ -7,12 +7,14 @@ namespace fa = tribodem::fresh;
 
 extern "C" {
 
-/* out: grow [m^2], travel [m^2], dv_run [V], new_episode (1/0); point_partner NULL: a wall */
+/* out: grow [m^2], travel [m^2], dv_run [V], new_episode (1/0); point_partner NULL: a wall;
+   rule: fa::TRAVEL_PATH (0) or fa::TRAVEL_FOOTPRINT (1) */
 void tribo_fresh_area_step(double *state, double partner, double area, double radius,
                            const double *point, const double *point_partner, double dv,
-                           double *out)
+                           int rule, double *out)
 {
-  const fa::Step s = fa::fresh_area_step(state, partner, area, radius, point, point_partner, dv);
+  const fa::Step s =
+    fa::fresh_area_step(state, partner, area, radius, point, point_partner, dv, rule);
   out[0] = s.grow;
   out[1] = s.travel;
   out[2] = s.dv_run;

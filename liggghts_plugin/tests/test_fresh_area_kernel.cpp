@@ -125,6 +125,36 @@ int main()
     std::printf("%-52s got %.3g\n", "twist about the normal: travel", tw);
     if (!(tw < 1e-12 * s0)) ++failures;
   }
+  // (b') footprint rule (docs/model.md, "Travel at the footprint's resolution"): the same
+  // roll counts 2a per anchor jump, L - r with 0 <= r < 2a; rocking within 2a counts nothing
+  {
+    const double v = 0.5, dt = 1e-7, a = 2e-6, s0 = tk::PI * a * a;
+    const int steps = 20000;  // L = 1 mm in steps of 0.05 um (0.0125 a)
+    const double omega[3] = {0.0, v / R, 0.0}, n[3] = {0.0, 0.0, -1.0};
+    double q[4] = {1.0, 0.0, 0.0, 0.0}, st[fa::STATE_SIZE], p[3];
+    fa::fresh_area_init(st);
+    double travel = 0.0;
+    for (int k = 0; k < steps; k++) {
+      if (k > 0) fa::quat_integrate(q, omega, dt);
+      fa::body_point(q, R, n, p);
+      travel += fa::fresh_area_step(st, WALL, s0, a, p, NULL, 0.0, fa::TRAVEL_FOOTPRINT).travel;
+    }
+    const double length = v * dt * (steps - 1);
+    std::printf("%-52s got %.15g in [%.15g, %.15g]\n", "footprint roll: travel = 2a (L - r)",
+                travel, 2.0 * a * (length - 2.0 * a), 2.0 * a * length);
+    if (!(travel <= 2.0 * a * length && travel > 2.0 * a * (length - 2.0 * a))) ++failures;
+    double sr[fa::STATE_SIZE], rock = 0.0, rock_path = 0.0, srp[fa::STATE_SIZE];
+    fa::fresh_area_init(sr);
+    fa::fresh_area_init(srp);
+    for (int k = 0; k < 500; k++) {
+      const double x = 0.8 * a * std::sin(0.7 * k), pr[3] = {x, 0.0, -R};
+      rock += fa::fresh_area_step(sr, WALL, s0, a, pr, NULL, 0.0, fa::TRAVEL_FOOTPRINT).travel;
+      rock_path += fa::fresh_area_step(srp, WALL, s0, a, pr, NULL, 0.0, fa::TRAVEL_PATH).travel;
+    }
+    std::printf("%-52s got %.3g (path rule %.3g)\n", "footprint: rocking within 0.8 a", rock,
+                rock_path);
+    if (!(rock == 0.0 && rock_path > 0.0)) ++failures;
+  }
   // pair: both sides give the same fresh area and exactly opposite charges
   {
     double si[fa::STATE_SIZE], sj[fa::STATE_SIZE];

@@ -280,7 +280,7 @@ def test_kernel_runs_on_a_per_atom_float_array_as_on_a_list():
 
 
 def test_bad_state_and_inputs_raise_engine_errors():
-    with pytest.raises(EngineError, match="expected 12"):
+    with pytest.raises(EngineError, match="expected 19"):
         fresh_area_step([0.0] * 5, 1, 1e-12, 1e-6, DOWN, None, 0.0)
     with pytest.raises(EngineError, match="area"):
         fresh_area_step(fresh_area_state(), 1, -1e-12, 1e-6, DOWN, None, 0.0)

@@ -14,7 +14,10 @@ import pytest
 from plugin_decks import load_capi
 
 from tribodem.physics.fresh_area import (
+    A_ANCHOR,
     STATE_SIZE,
+    TRAVEL_FOOTPRINT,
+    TRAVEL_PATH,
     fresh_area_charge,
     fresh_area_close,
     fresh_area_state,
@@ -30,7 +33,7 @@ Out = ctypes.c_double * 4
 def capi(driver):
     lib = load_capi(driver, "tribo_fresh_area_capi")
     d, p = ctypes.c_double, ctypes.POINTER(ctypes.c_double)
-    lib.tribo_fresh_area_step.argtypes = [p, d, d, d, p, p, d, p]
+    lib.tribo_fresh_area_step.argtypes = [p, d, d, d, p, p, d, ctypes.c_int, p]
     lib.tribo_fresh_area_close.argtypes = [p]
     lib.tribo_fresh_area_charge.argtypes = [d, d, d, d, d]
     lib.tribo_fresh_area_charge.restype = d
@@ -39,10 +42,13 @@ def capi(driver):
     return lib
 
 
-def test_random_contact_sequences_match_python(capi):
+@pytest.mark.parametrize("rule", [TRAVEL_PATH, TRAVEL_FOOTPRINT], ids=["path", "footprint"])
+def test_random_contact_sequences_match_python(capi, rule):
+    """Both travel rules (docs/model.md#travel-at-the-footprints-resolution); the footprint
+    run adds jumps of up to 3 contact radii so that the anchor moves often."""
     rng = random.Random(20151)
     r = 1e-4
-    episodes = 0
+    episodes = jumps = 0
     for trial in range(40):
         py = fresh_area_state()
         cc = State(*py)
@@ -57,10 +63,14 @@ def test_random_contact_sequences_match_python(capi):
             area = rng.choice([0.0, rng.uniform(0.0, 4e-10)])
             radius = math.sqrt(area / math.pi) * rng.uniform(0.8, 1.2)
             point = [c + rng.gauss(0.0, 3e-7) for c in point]
+            if rule == TRAVEL_FOOTPRINT and rng.random() < 0.2:
+                point = [c + rng.uniform(-3.0, 3.0) * radius for c in point]
             wall = partner == 0
             other = None if wall else [rng.uniform(-r, r) for _ in range(3)]
             dv = rng.uniform(-0.3, 0.3)
-            step = fresh_area_step(py, partner, area, radius, point, other, dv)
+            anchor_a = py[A_ANCHOR]
+            step = fresh_area_step(py, partner, area, radius, point, other, dv, rule)
+            jumps += (not step.new_episode) and py[A_ANCHOR] != anchor_a
             out = Out()
             capi.tribo_fresh_area_step(
                 cc,
@@ -70,6 +80,7 @@ def test_random_contact_sequences_match_python(capi):
                 Vec3(*point),
                 None if wall else Vec3(*other),
                 dv,
+                rule,
                 out,
             )
             assert (out[0], out[2], bool(out[3])) == (step.grow, step.dv_run, step.new_episode)
@@ -81,6 +92,8 @@ def test_random_contact_sequences_match_python(capi):
             )
             episodes += step.new_episode
     assert episodes > 40  # new episodes (other partner, far re-contacts) did happen
+    if rule == TRAVEL_FOOTPRINT:
+        assert jumps > 100  # the anchor moved within episodes
 
 
 def test_quaternion_rolls_the_body_point_by_omega_dt(capi):

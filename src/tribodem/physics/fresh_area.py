@@ -7,7 +7,12 @@ A contact moves charge in proportion to the contact area that is new to it,
 with, per step and per contact episode (docs/model.md#fresh-area-of-a-step),
 
     ΔS_grow   = max(0, S − S_max)                       [m²]
-    ΔS_travel = (a_prev + a) ΔL,  ΔL = |p − p_prev|     [m²]
+    ΔS_travel = (a_prev + a) ΔL,  ΔL = |p − p_prev|     [m²]   (rule "path")
+    ΔS_travel = (a_A + a) d  if d ≥ 2 max(a_A, a), else 0 [m²]   (rule "footprint")
+
+(the footprint rule, docs/model.md#travel-at-the-footprints-resolution: d = |p − p_A| the
+distance from the episode's anchor point p_A, pairs the larger of both spheres'; the anchor
+moves to p when travel counts, so a point jittering within 2a of it adds nothing)
 
 S = π a² the real-modulus contact area (impact correction while loading), a the real-modulus
 contact radius from the contact force, p the contact point on the sphere's surface in its
@@ -26,8 +31,8 @@ with a surface angular velocity the engine gives p in the drum's co-rotating fra
 
 The functions mirror the C++ kernel that the plugin will use (``tribocharge_kernel.h``
 style: stateless, the state a flat array of :data:`STATE_SIZE` doubles passed in and
-updated in place, arguments in the same order). This is the reference state machine only:
-neither engine uses it yet (docs/model.md#status-by-engine).
+updated in place, arguments in the same order). The reference DEM calls it for every
+touching contact; ``fix tribocharge`` runs the C++ mirror (docs/model.md#status-by-engine).
 """
 
 from __future__ import annotations
@@ -41,12 +46,16 @@ from tribodem.errors import EngineError
 __all__ = [
     "STATE_FIELDS",
     "STATE_SIZE",
+    "TRAVEL_FOOTPRINT",
+    "TRAVEL_PATH",
+    "TRAVEL_RULES",
     "FreshAreaStep",
     "FreshAreaTracker",
     "fresh_area_charge",
     "fresh_area_close",
     "fresh_area_state",
     "fresh_area_step",
+    "travel_rule",
 ]
 
 # Layout of one episode's state (docs/model.md#restart-state); one double each, so a
@@ -59,7 +68,10 @@ A_LAST = 4  # contact radius a at the last touching step [m]
 DV_RUN = 5  # ΔV frozen at the first step of the current growth run [V]
 POINT = 6  # 6..8: last contact point of the sphere, body frame [m]
 POINT_PARTNER = 9  # 9..11: last contact point of the partner sphere, its body frame [m]
-STATE_SIZE = 12
+ANCHOR = 12  # 12..14: anchor point of the sphere (footprint rule), body frame [m]
+ANCHOR_PARTNER = 15  # 15..17: the partner sphere's anchor point, its body frame [m]
+A_ANCHOR = 18  # contact radius a at the anchor [m]
+STATE_SIZE = 19
 """Number of doubles in one episode's state."""
 STATE_FIELDS = (
     "open",
@@ -74,8 +86,26 @@ STATE_FIELDS = (
     "qx",
     "qy",
     "qz",
+    "ax",
+    "ay",
+    "az",
+    "bx",
+    "by",
+    "bz",
+    "a_anchor",
 )
 """Names of the :data:`STATE_SIZE` entries, in order."""
+
+# The travel rule (docs/model.md#travel-at-the-footprints-resolution), the last argument of
+# fresh_area_step in both languages (fresh_area_kernel.h: fresh::TRAVEL_PATH, ...).
+TRAVEL_PATH = 0
+"""Travel rule "path": ΔS_travel = (a_prev + a) |p − p_prev| every touching step."""
+TRAVEL_FOOTPRINT = 1
+"""Travel rule "footprint": ΔS_travel = (a_A + a) d each time the point is d ≥ 2 max(a_A, a)
+from the episode's anchor, which then moves to it."""
+TRAVEL_RULES = {"path": TRAVEL_PATH, "footprint": TRAVEL_FOOTPRINT}
+"""Names of the travel rules (case key ``[charge] fresh_travel``, fix keyword
+``fresh_travel``) -> the kernel's rule argument."""
 
 _ORIGIN = (0.0, 0.0, 0.0)
 
@@ -88,7 +118,8 @@ class FreshAreaStep(NamedTuple):
     grow : float
         ΔS_grow, growth of the area beyond the episode's largest [m²].
     travel : float
-        ΔS_travel = (a_prev + a) ΔL, area swept by the moving contact point [m²].
+        ΔS_travel, area swept by the moving contact point [m²]: (a_prev + a) ΔL (path
+        rule) or (a_A + a) d at an anchor jump (footprint rule).
     dv_run : float
         ΔV the growth part moves charge with (frozen at the growth run's first step) [V].
     new_episode : bool
@@ -143,6 +174,7 @@ def fresh_area_step(
     point: Sequence[float],
     point_partner: Sequence[float] | None,
     dv: float,
+    rule: int = TRAVEL_PATH,
 ) -> FreshAreaStep:
     """Advance one touching contact by one step; returns its fresh area (state updated).
 
@@ -163,6 +195,10 @@ def fresh_area_step(
         The same for the partner sphere in its own body frame; None for a wall [m].
     dv : float
         ΔV of this contact at the start of the step, as seen from the sphere [V].
+    rule : int
+        Travel rule, :data:`TRAVEL_PATH` (default) or :data:`TRAVEL_FOOTPRINT`
+        (docs/model.md#travel-at-the-footprints-resolution). Both keep the anchor in the
+        state; only the footprint rule counts travel from it.
 
     Returns
     -------
@@ -173,9 +209,14 @@ def fresh_area_step(
     Raises
     ------
     EngineError
-        Wrong state length, a negative partner id, negative or non-finite inputs.
+        Wrong state length, a negative partner id, negative or non-finite inputs, an
+        unknown rule.
     """
     _check(state, partner, area, radius, dv)
+    if rule not in (TRAVEL_PATH, TRAVEL_FOOTPRINT):
+        raise EngineError(
+            f"fresh-area step: travel rule {rule!r}; give TRAVEL_PATH (0) or TRAVEL_FOOTPRINT (1)"
+        )
     q = _ORIGIN if point_partner is None else point_partner
     same = state[PARTNER] == float(partner)
     moved = 0.0
@@ -186,13 +227,26 @@ def fresh_area_step(
         moved = max(_distance(point, old_p), _distance(q, old_q))
     # docs/model.md#contact-episodes: continue while touching, or re-contact within 2a
     cont = same and (state[OPEN] == 1.0 or moved <= 2.0 * max(state[A_LAST], radius))
+    jump = not cont  # the anchor moves to this step's point(s)
+    travel = 0.0
     if cont:
-        travel = (state[A_LAST] + radius) * moved  # trapezoid of ∫ 2a dL
+        if rule == TRAVEL_PATH:
+            travel = (state[A_LAST] + radius) * moved  # trapezoid of ∫ 2a dL
+        # docs/model.md#travel-at-the-footprints-resolution: distance from the anchor
+        old_p = (state[ANCHOR], state[ANCHOR + 1], state[ANCHOR + 2])
+        old_q = (state[ANCHOR_PARTNER], state[ANCHOR_PARTNER + 1], state[ANCHOR_PARTNER + 2])
+        d = max(_distance(point, old_p), _distance(q, old_q))
+        jump = d >= 2.0 * max(state[A_ANCHOR], radius)
+        if jump and rule == TRAVEL_FOOTPRINT:
+            travel = (state[A_ANCHOR] + radius) * d
     else:
         state[PARTNER] = float(partner)
         state[S_MAX] = 0.0
         state[GROWING] = 0.0
-        travel = 0.0
+    if jump:
+        state[ANCHOR : ANCHOR + 3] = [float(point[0]), float(point[1]), float(point[2])]
+        state[ANCHOR_PARTNER : ANCHOR_PARTNER + 3] = [float(q[0]), float(q[1]), float(q[2])]
+        state[A_ANCHOR] = radius
     grow = 0.0
     if area > state[S_MAX]:
         if state[GROWING] != 1.0:  # first step of a growth run: freeze ΔV
@@ -207,6 +261,23 @@ def fresh_area_step(
     state[POINT : POINT + 3] = [float(point[0]), float(point[1]), float(point[2])]
     state[POINT_PARTNER : POINT_PARTNER + 3] = [float(q[0]), float(q[1]), float(q[2])]
     return FreshAreaStep(grow, travel, state[DV_RUN], not cont)
+
+
+def travel_rule(name: str) -> int:
+    """The kernel's rule argument for the travel rule ``name`` (:data:`TRAVEL_RULES`).
+
+    Raises
+    ------
+    EngineError
+        ``name`` is not ``"path"`` or ``"footprint"``.
+    """
+    rule = TRAVEL_RULES.get(name) if isinstance(name, str) else None
+    if rule is None:
+        raise EngineError(
+            f"fresh-area law: fresh_travel = {name!r}; give 'path' or 'footprint' "
+            "(docs/model.md#travel-at-the-footprints-resolution)"
+        )
+    return rule
 
 
 def fresh_area_close(state: MutableSequence[float]) -> None:
@@ -236,11 +307,21 @@ class FreshAreaTracker:
     :meth:`end_step`, which closes every episode that was open and did not touch.
     A pair of spheres i, j has two keys, (i, j) and (j, i), each with both points
     (the sphere's own first), so both give the same fresh area, as two ranks would.
+    ``fresh_travel`` names the travel rule (:data:`TRAVEL_RULES`: ``"path"``, the default,
+    or ``"footprint"``, docs/model.md#travel-at-the-footprints-resolution).
+
+    Raises
+    ------
+    EngineError
+        An unknown ``fresh_travel``.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, fresh_travel: str = "path") -> None:
         self.states: dict[tuple[int, int], list[float]] = {}
         self._touched: set[tuple[int, int]] = set()
+        self.rule = travel_rule(fresh_travel)
+        """Travel rule passed to :func:`fresh_area_step` (:data:`TRAVEL_PATH` or
+        :data:`TRAVEL_FOOTPRINT`)."""
 
     def begin_step(self) -> None:
         """Start a step: no contact has touched yet."""
@@ -261,7 +342,7 @@ class FreshAreaTracker:
         key = (int(sphere), int(partner))
         state = self.states.setdefault(key, fresh_area_state())
         self._touched.add(key)
-        return fresh_area_step(state, partner, area, radius, point, point_partner, dv)
+        return fresh_area_step(state, partner, area, radius, point, point_partner, dv, self.rule)
 
     def end_step(self) -> None:
         """Close the episodes that were open and did not touch in this step."""
@@ -283,8 +364,11 @@ class FreshAreaTracker:
         }
 
     @classmethod
-    def from_state(cls, data: Mapping[str, Iterable[Iterable[float]]]) -> FreshAreaTracker:
-        """Tracker rebuilt from :meth:`to_state` (e.g. after a JSON round trip).
+    def from_state(
+        cls, data: Mapping[str, Iterable[Iterable[float]]], fresh_travel: str = "path"
+    ) -> FreshAreaTracker:
+        """Tracker rebuilt from :meth:`to_state` (e.g. after a JSON round trip), with the
+        travel rule ``fresh_travel`` (the rule is not part of the state).
 
         Raises
         ------
@@ -298,7 +382,7 @@ class FreshAreaTracker:
                 f"fresh-area restart state: {len(keys)} keys of (sphere, partner) for "
                 f"{len(states)} states; write it with FreshAreaTracker.to_state()"
             )
-        tracker = cls()
+        tracker = cls(fresh_travel)
         for key, state in zip(keys, states, strict=True):
             if len(state) != STATE_SIZE:
                 raise EngineError(
