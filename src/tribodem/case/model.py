@@ -169,6 +169,9 @@ class ChargeModel:
         Charged area per primary sphere (docs/model.md#area-share-of-a-primary-sphere):
         ``"equal"`` (A_p/N, Eq. 3) or ``"exposed"`` (each sphere's share of the union's
         exposed surface, :mod:`tribodem.physics.area_share`).
+    fresh_travel : str
+        Travel rule of the fresh-area law (docs/model.md#travel-at-the-footprints-resolution):
+        ``"path"`` or ``"footprint"``.
     """
 
     k_s: float
@@ -180,6 +183,7 @@ class ChargeModel:
     rolling_renewal: float = 0.0
     law: str = "collision"
     area_share: str = "equal"
+    fresh_travel: str = "path"
 
 
 @dataclass(frozen=True)

@@ -329,6 +329,16 @@ CHARGE = {
         "particle's q_∞ is unchanged; fix tribocharge a_sp_radius)",
         choices=("equal", "exposed"),
     ),
+    "fresh_travel": _F(
+        "str",
+        "path",
+        "-",
+        "travel rule of the fresh-area law (docs/model.md#travel-at-the-footprints-resolution): "
+        "path ((a_prev + a)|Δp| every step) or footprint ((a_A + a) d each time the contact "
+        "point is d >= 2a from its anchor, so jitter within the footprint adds nothing); "
+        "only with law fresh_area; fix tribocharge fresh_travel",
+        choices=("path", "footprint"),
+    ),
 }
 
 RUN = {

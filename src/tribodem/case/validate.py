@@ -231,6 +231,14 @@ def _check_law(col: _Collector, charge_t: dict[str, Any]) -> None:
     correction while loading (and a from the force at the real modulus), and rolling
     renewal is a device of the collision law."""
     if charge_t.get("law") != "fresh_area":
+        travel = charge_t.get("fresh_travel")
+        if travel is not None and travel != "path":
+            col.add(
+                "[charge]",
+                f'fresh_travel = "{travel}" with law = "{charge_t.get("law", "collision")}": the '
+                'travel rule belongs to the fresh-area law; set law = "fresh_area" or leave '
+                "fresh_travel out",
+            )
         return
     renewal = charge_t.get("rolling_renewal")
     if renewal is not None and renewal > 0.0:

@@ -223,6 +223,9 @@ def deck_context(
         # "collision": no keyword (collision decks stay as they were); "fresh_area": law
         # fresh_area, with stiffness_correction impact and youngs_real (Case.area_correction)
         "law": c.charge.law,
+        # "path": no keyword (decks stay as they were); "footprint": fresh_travel footprint
+        # (docs/model.md#travel-at-the-footprints-resolution)
+        "fresh_travel": c.charge.fresh_travel,
         # output names of fix tribocharge, from tribodem.tribo_columns
         "thermo_keywords": drum_thermo_keywords(renewal=c.charge.rolling_renewal > 0),
         "dump_columns": list(DUMP_COLUMNS),

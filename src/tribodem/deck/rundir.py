@@ -146,6 +146,7 @@ def manifest(res: ResolvedCase) -> RunJson:
             "rolling_renewal": c.charge.rolling_renewal,
             "law": c.charge.law,
             "area_share": c.charge.area_share,
+            "fresh_travel": c.charge.fresh_travel,
         },
     }
 

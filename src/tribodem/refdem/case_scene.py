@@ -195,6 +195,7 @@ def scene_from_case(
             youngs_real=youngs_real,
             rolling_renewal=ch.rolling_renewal,
             law=ch.law,
+            fresh_travel=ch.fresh_travel,
         )
     from tribodem.constants import GRAVITY
 

@@ -67,6 +67,8 @@ episode is kept per (sphere, mesh) for the whole run. Counters: a new episode co
 collision (wall: per sphere; pair: per sphere and once per pair); the gain of a step is
 that of its fresh area, g = k_s ΔS_fresh ξ z/(ε0 A_sp) (pair: k_s ΔS_fresh z (1/A_i +
 1/A_j)/ε0), and ``gain_cap`` scales a step's Δq by cap/g where g > cap.
+``ChargeModel.fresh_travel`` (``"path"`` or ``"footprint"``) is the kernel's travel rule
+(docs/model.md#travel-at-the-footprints-resolution).
 Budget (counters only, results unchanged): :class:`FreshAreaBudget` splits the fresh area
 and charge of the walls and of the pairs into growth of a new episode, growth within a
 continuing episode and travel, and counts new episodes, re-contacts and touching steps
@@ -105,6 +107,7 @@ from tribodem.physics.fresh_area import (
     fresh_area_close,
     fresh_area_state,
     fresh_area_step,
+    travel_rule,
 )
 from tribodem.refdem.scene import ChargeModel
 
@@ -394,6 +397,20 @@ class ChargeTracker:
             )
         self.law: str = law
         """Charge law: ``collision`` or ``fresh_area`` (module docstring)."""
+        travel = getattr(model, "fresh_travel", "path")
+        try:
+            self.fresh_rule = travel_rule(travel)
+            """Travel rule of the fresh-area law (physics.fresh_area.TRAVEL_RULES)."""
+        except EngineError:
+            raise EngineError(
+                f"reference charge model: fresh_travel = {travel!r}; give 'path' or "
+                "'footprint' (docs/model.md#travel-at-the-footprints-resolution)"
+            ) from None
+        if law != "fresh_area" and travel != "path":
+            raise EngineError(
+                f"reference charge model: fresh_travel = {travel!r} with law {law!r}; the "
+                "travel rule belongs to law 'fresh_area' (leave it 'path' or set the law)"
+            )
         corr = getattr(model, "stiffness_correction", "none")
         if law == "fresh_area" and (f > 0.0 or corr not in ("impact", "none")):
             raise EngineError(
@@ -722,7 +739,14 @@ class ChargeTracker:
             before = state[:]
             partner, pi, pj = int(j[c]), point_i[c].tolist(), point_j[c].tolist()
             st = fresh_area_step(
-                state, partner, float(area[c]), float(radius[c]), pi, pj, float(dv[c])
+                state,
+                partner,
+                float(area[c]),
+                float(radius[c]),
+                pi,
+                pj,
+                float(dv[c]),
+                self.fresh_rule,
             )
             dq[c] = fresh_area_charge(m.k_s, st, float(dv[c]))
             fresh[c] = st.fresh
@@ -785,7 +809,14 @@ class ChargeTracker:
             before = state[:]
             p = point[c].tolist()
             st = fresh_area_step(
-                state, partner, float(area[c]), float(radius[c]), p, None, float(dv[c])
+                state,
+                partner,
+                float(area[c]),
+                float(radius[c]),
+                p,
+                None,
+                float(dv[c]),
+                self.fresh_rule,
             )
             dq[c] = fresh_area_charge(m.k_s, st, float(dv[c]))
             fresh[c] = st.fresh

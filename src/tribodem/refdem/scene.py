@@ -168,6 +168,10 @@ class ChargeModel:
     """Charge law (docs/model.md#charge-laws): ``collision`` (Eq. 4 once per collision) or
     ``fresh_area`` (Δq = k_s ΔS_fresh ΔV each step, docs/model.md#fresh-area-law; needs
     ``stiffness_correction`` ``impact`` or ``none`` and no rolling renewal)."""
+    fresh_travel: Literal["path", "footprint"] = "path"
+    """Travel rule of the fresh-area law (docs/model.md#travel-at-the-footprints-resolution):
+    ``path`` ((a_prev + a) ΔL every step) or ``footprint`` ((a_A + a) d at each jump of the
+    point d ≥ 2a from its anchor); only ``path`` with the collision law."""
 
 
 @dataclass
