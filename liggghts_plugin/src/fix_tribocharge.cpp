@@ -30,15 +30,17 @@
      col_pair_renew_ + 5k: the same for partner slot k (normal from the lower to the higher tag)
    and, only with law fresh_area (fresh_; excludes rolling renewal):
      col_quat_ + 0..3: orientation quaternion (w x y z), integrated from omega each step |
-     col_fresh_wall_ + 12m: episode state of mesh m (fresh_area_kernel.h, partner id m+1) |
-     col_fresh_pair_ + 12k: episode state of pair slot k (partner tag in its field PARTNER),
+     col_fresh_wall_ + 19m: episode state of mesh m (fresh_area_kernel.h, partner id m+1) |
+     col_fresh_pair_ + 19k: episode state of pair slot k (partner tag in its field PARTNER),
        col_npartner_ counting the slots in use
 
    law fresh_area (docs/fix_tribocharge.md): every touching contact each step calls
    fresh_area_step with S = pi R* delta f_imp and a = sqrt(R* delta f_qs) (real modulus), the
    contact point R Q^T n in the body frame (walls with surface_ang_vel: the co-rotating
    frame), dV from the charges at the start of the step; dq = k_s (dS_grow dV_run +
-   dS_travel dV) at once.  Pair episodes are dropped beyond r_i + r_j + skin.
+   dS_travel dV) at once.  Pair episodes are dropped beyond r_i + r_j + skin.  Keyword
+   fresh_travel path|footprint: the kernel's travel rule (docs/model.md, "Travel at the
+   footprint's resolution").
 
    Rolling renewal (keyword rolling_renewal F): each step a contact persists, the surface
    rolled through it, L += R |dn - dt (omega x n)| (pair: the larger of both spheres), and
@@ -109,7 +111,11 @@ const int IDX_PAIR_RENEW = 7;
 const int N_GLOBAL_FIXED = 8;
 const double RESTART_VERSION = 1.0;     // global restart layout without renewal counts
 const double RESTART_VERSION_RENEW = 2.0;  // ... with the renewal counts appended
-const double RESTART_VERSION_FRESH = 3.0;  // ... and the meshes' frame quaternions (law fresh_area)
+// ... and the meshes' frame quaternions (law fresh_area); 4: episodes of 19 doubles (the
+// footprint anchor appended), 3: of 12 (refused under law fresh_area)
+const double RESTART_VERSION_FRESH = 4.0;
+const double RESTART_VERSION_FRESH_12 = 3.0;
+const int FRESH_STATE_SIZE_12 = 12;  // episode doubles of restart version 3
 const int N_QUAT = 4;                     // doubles of a quaternion
 const int N_RENEW = ct::RENEW_SIZE;       // renewal doubles per mesh and per partner slot
 /* per contact in restart files of builds before the renewed flag had its own field: L, then
@@ -253,7 +259,7 @@ void FixTribocharge::parse_args(int narg, char **arg)
       std::snprintf(msg, sizeof(msg),
                     "unknown keyword '%s' (allowed: k_s work_function a_sp a_sp_radius gap_wall "
                     "gap_particle image_factor n_meshes meshes wall_work_function "
-                    "stiffness_correction youngs_real gain_cap initial_charge rolling_renewal law)",
+                    "stiffness_correction youngs_real gain_cap initial_charge rolling_renewal law fresh_travel)",
                     arg[iarg]);
       error->fix_error(FLERR, this, msg);
     }
@@ -400,6 +406,18 @@ int FixTribocharge::parse_mode_keyword(char **arg, int iarg, int narg)
     init_charge_pending_ = true;
     return 2;
   }
+  if (std::strcmp(kw, "fresh_travel") == 0) {
+    const char *v = iarg + 1 < narg ? arg[iarg + 1] : "";
+    if (std::strcmp(v, "path") == 0) fresh_travel_ = fa::TRAVEL_PATH;
+    else if (std::strcmp(v, "footprint") == 0) fresh_travel_ = fa::TRAVEL_FOOTPRINT;
+    else {
+      std::snprintf(msg, sizeof(msg),
+                    "keyword 'fresh_travel' expects 'path' or 'footprint', got '%s'", v);
+      error->fix_error(FLERR, this, msg);
+    }
+    fresh_travel_given_ = true;
+    return 2;
+  }
   if (std::strcmp(kw, "law") == 0) {
     const char *v = iarg + 1 < narg ? arg[iarg + 1] : "";
     if (std::strcmp(v, "collision") == 0) fresh_ = false;
@@ -536,6 +554,10 @@ void FixTribocharge::check_args(const Given &given)
     error->fix_error(FLERR, this,
                      "'law fresh_area' counts rolling itself; drop 'rolling_renewal' (or use "
                      "'law collision')");
+  if (!fresh_ && fresh_travel_given_)
+    error->fix_error(FLERR, this,
+                     "keyword 'fresh_travel' is a rule of 'law fresh_area'; add 'law "
+                     "fresh_area' or drop 'fresh_travel'");
   if (stiffness_mode_ == STIFF_NONE && given.e_real)
     error->fix_error(FLERR, this,
                      "'youngs_real' is given but 'stiffness_correction' is 'none'; add "
@@ -1423,7 +1445,7 @@ void FixTribocharge::fresh_pair_side(int s, int o, double area, double a, double
   const double a_s = asp(s), a_o = asp(o);
   const double dv = tk::pair_transfer(row[COL_Q], a_s, phi_type_[ts], state_[o][COL_Q], a_o,
                                       phi_type_[to], 1.0, 1.0, law_.gap_pair);
-  const fa::Step step = fa::fresh_area_step(st, tag_o, area, a, p_s, p_o, dv);
+  const fa::Step step = fa::fresh_area_step(st, tag_o, area, a, p_s, p_o, dv, fresh_travel_);
   if (step.new_episode) {
     row[COL_NPAIR] += 1.0;
     n_pair_part_ += 1.0;  // both spheres count it: halved in reduce_globals
@@ -1480,7 +1502,7 @@ void FixTribocharge::fresh_wall(int i, int m, double overlap, const double *nsum
                                       phi_mesh_[m] - phi_type_[ti], law_.gap_wall,
                                       law_.image_factor);
   // partner id m + 1: a state never used (all zero) starts a new episode
-  const fa::Step step = fa::fresh_area_step(st, m + 1.0, area, a, p, NULL, dv);
+  const fa::Step step = fa::fresh_area_step(st, m + 1.0, area, a, p, NULL, dv, fresh_travel_);
   if (step.new_episode) {
     row[COL_NWALL] += 1.0;
     n_wall_part_ += 1.0;
@@ -1667,7 +1689,12 @@ void FixTribocharge::unpack_restart(int nlocal, int nth)
   const int n_renew = ncol_base_ + N_RENEW * (nmesh_ + MAXPARTNER);
   const int n_renew_v1 = ncol_base_ + N_RENEW_V1 * (nmesh_ + MAXPARTNER);
   const int n_fresh = ncol_base_ + N_QUAT + fa::STATE_SIZE * (nmesh_ + MAXPARTNER);
-  if (n != ncol_base_ && n != n_renew && n != n_fresh && n != n_renew_v1) {
+  // restart version 3 (episodes of 12 doubles): read only to drop them (law collision now)
+  const int n_fresh_12 = ncol_base_ + N_QUAT + FRESH_STATE_SIZE_12 * (nmesh_ + MAXPARTNER);
+  if (n == n_fresh_12 && fresh_)
+    error_one(FLERR, "restart file holds fresh-area episodes of the 12-double layout (restart "
+                     "version 3); this build stores 19 doubles per episode (version 4)");
+  if (n != ncol_base_ && n != n_renew && n != n_fresh && n != n_renew_v1 && n != n_fresh_12) {
     // per atom and per rank (a rank may hold no atom): abort from here, no collective call
     char msg[512];
     std::snprintf(msg, sizeof(msg),
@@ -1684,7 +1711,7 @@ void FixTribocharge::unpack_restart(int nlocal, int nth)
   std::memcpy(state_[nlocal], row, sizeof(double) * ncopy);
   std::fill(state_[nlocal] + ncopy, state_[nlocal] + ncol_, 0.0);
   if (renew_ && n == n_renew_v1) restore_renewal_v1(state_[nlocal], row);
-  if ((n == n_fresh) != fresh_) {
+  if ((n == n_fresh || n == n_fresh_12) != fresh_) {
     // the law changed at the restart: running collisions and episodes are dropped (the
     // collision law's partner slots and the fresh-area episodes share col_npartner_)
     std::fill(state_[nlocal] + col_wall_area_, state_[nlocal] + ncol_base_, 0.0);
@@ -1764,8 +1791,14 @@ void FixTribocharge::write_restart(FILE *fp)
 void FixTribocharge::restart(char *buf)
 {
   double *list = reinterpret_cast<double *>(buf);
+  if (list[0] == RESTART_VERSION_FRESH_12 && fresh_)
+    error->fix_error(FLERR, this,
+                     "restart file holds fresh-area episodes of the 12-double layout (restart "
+                     "version 3, before the footprint anchor); this build stores 19 doubles per "
+                     "episode (version 4): restart from a file of this build, or start the "
+                     "charging phase from a data file");
   if (list[0] != RESTART_VERSION && list[0] != RESTART_VERSION_RENEW &&
-      list[0] != RESTART_VERSION_FRESH)
+      list[0] != RESTART_VERSION_FRESH && list[0] != RESTART_VERSION_FRESH_12)
     error->fix_error(FLERR, this, "restart data written by an incompatible version");
   if (static_cast<int>(list[1]) != nmesh_)
     error->fix_error(FLERR, this,
@@ -1781,7 +1814,8 @@ void FixTribocharge::restart(char *buf)
   gmax_base_ = list[k++];
   n_over_base_ = list[k++];
   n_wall_renew_base_ = n_pair_renew_base_ = 0.0;
-  if (list[0] == RESTART_VERSION_RENEW || list[0] == RESTART_VERSION_FRESH) {
+  if (list[0] == RESTART_VERSION_RENEW || list[0] == RESTART_VERSION_FRESH ||
+      list[0] == RESTART_VERSION_FRESH_12) {
     n_wall_renew_base_ = list[k++];
     n_pair_renew_base_ = list[k++];
   }

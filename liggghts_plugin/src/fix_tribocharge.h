@@ -66,6 +66,10 @@ class FixTribocharge : public Fix {
   tribodem::contact::Renewal renewal_;  // rolling renewal factor F (0: off) [1], dt [s]
   bool renew_;          // renewal_.factor > 0: per-contact rolled length is tracked
   bool fresh_;          // law fresh_area (else the collision law)
+  // law fresh_area: travel rule, fresh_area_kernel.h TRAVEL_PATH or TRAVEL_FOOTPRINT
+  // (keyword fresh_travel path|footprint; docs/model.md, travel at the footprint's resolution)
+  int fresh_travel_ = 0;
+  bool fresh_travel_given_ = false;  // the keyword was given (refused with law collision)
   int stiffness_mode_;
   int ntypes_;
   std::vector<double> phi_type_;   // work function per atom type [V], index 1..ntypes
@@ -101,7 +105,7 @@ class FixTribocharge : public Fix {
   int ncol_base_;   // row length without the renewal columns (the layout of F = 0)
   int col_wall_renew_, col_pair_renew_;
   // law fresh_area only (fresh_): orientation quaternion (4) [1], then one episode state
-  // (fresh_area_kernel.h, 12 doubles) per mesh m and per pair slot k
+  // (fresh_area_kernel.h, STATE_SIZE = 19 doubles) per mesh m and per pair slot k
   int col_quat_, col_fresh_wall_, col_fresh_pair_;
   std::vector<double> wall_quat_;  // per mesh: the co-rotating frame's quaternion (4) [1]
   double **state_;

@@ -65,6 +65,16 @@ CASES = [
         {},
         "'law fresh_area' counts rolling itself; drop 'rolling_renewal'",
     ),
+    (
+        GOOD_TRIBO + " law fresh_area fresh_travel foot",
+        {},
+        "keyword 'fresh_travel' expects 'path' or 'footprint', got 'foot'",
+    ),
+    (
+        GOOD_TRIBO + " fresh_travel footprint",
+        {},
+        "keyword 'fresh_travel' is a rule of 'law fresh_area'",
+    ),
 ]
 
 
@@ -99,9 +109,9 @@ Q_MARK = 1.2345678901234567e-13
 """Initial charge [C] that marks the fix's per-atom restart row in the file."""
 
 
-def _restart_decks(work: Path) -> tuple[Path, Path]:
+def _restart_decks(work: Path, tribo: str = GOOD_TRIBO) -> tuple[Path, Path]:
     """``in.write``: one sphere above a plate (no contact), ``run 1``, ``write_restart``;
-    ``in.read``: read it back and re-declare the fix, ``run 1``."""
+    ``in.read``: read it back and re-declare the fix (line ``tribo``), ``run 1``."""
     write_stl(work / "plate.stl", [((-1e-3, -1e-3, 0.0), (1e-3, -1e-3, 0.0), (0.0, 1e-3, 0.0))])
     write_sphere_data(
         work / "sphere.data",
@@ -114,7 +124,7 @@ def _restart_decks(work: Path) -> tuple[Path, Path]:
         + "pair_style gran model hertz tangential history\npair_coeff * *\ntimestep 1e-8\n"
         + "fix plate all mesh/surface file plate.stl type 2\n"
         + "fix wall all wall/gran model hertz tangential history mesh n_meshes 1 meshes plate\n"
-        + GOOD_TRIBO
+        + tribo
         + " initial_charge v_q0\nfix integr all nve/sphere\n"
     )
     write = work / "in.write"
@@ -155,4 +165,21 @@ def test_restart_row_of_another_layout_stops_every_rank_without_hanging(tmp_path
     print(text.split("; see ")[0])
     assert "exceeded" not in text  # not the timeout: the job stopped
     assert "Fix tribocharge (id tribo): restart file holds per-atom data of another layout" in text
-    assert "for atom 1 (38 values, expected 40, 125 or 248" in text
+    assert "for atom 1 (38 values, expected 40, 125 or 367" in text
+
+
+def test_fresh_area_restart_of_the_12_double_layout_stops_with_its_name(tmp_path, driver):
+    """A law fresh_area restart of global layout 3 (episodes of 12 doubles, before the
+    footprint anchor): made by patching this build's version 4 to 3; reading it back under
+    law fresh_area stops with an error naming the layout."""
+    write, read = _restart_decks(tmp_path, GOOD_TRIBO + " law fresh_area")
+    run_deck(write, driver=driver)
+    data = (tmp_path / "bad.restart").read_bytes()
+    head = struct.pack("<dd", 4.0, 1.0)  # the fix's global data: version 4, one mesh
+    assert data.count(head) == 1
+    (tmp_path / "bad.restart").write_bytes(data.replace(head, struct.pack("<dd", 3.0, 1.0)))
+    with pytest.raises(EngineError) as info:
+        run_deck(read, timeout=120, driver=driver)
+    text = str(info.value)
+    print(text.split("; see ")[0])
+    assert "fresh-area episodes of the 12-double layout (restart version 3" in text

@@ -215,6 +215,49 @@ def test_rolling_charge_is_independent_of_the_stiffness_scale(tmp_path, driver):
     assert spread < 0.01
 
 
+def _footprint_charge(scale: float) -> tuple[float, float, int]:
+    """The footprint rule stepped by hand for the rolling sphere (docs/model.md#travel-at-
+    the-footprints-resolution): the body-frame point turns by φ = ω dt per step, so k steps
+    from the anchor it is d = 2R sin(k φ/2) away; at d ≥ 2a the charge moves with 2a d and
+    the anchor moves. Returns (q [C], the band's closed-form q [C], jumps)."""
+    r = ROLL_RADIUS
+    q, a, s0 = _rolled_charge(scale)  # only a and S_0 are used from it
+    q = float(charge_law.wall_transfer(0.0, A_SP, s0, K_S, DPHI, GAP, XI))
+    q_first = q
+    phi = ROLL_V / r * ROLL_DT
+    anchor, jumps = 0, 0
+    for k in range(1, ROLL_STEPS):
+        d = 2.0 * r * math.sin((k - anchor) * phi / 2.0)
+        if d >= 2.0 * a:
+            q += float(charge_law.wall_transfer(q, A_SP, 2.0 * a * d, K_S, DPHI, GAP, XI))
+            anchor, jumps = k, jumps + 1
+    # charge against distance rolled: the band (a_A + a) L = 2aL, L = (steps - 1) v dt
+    q_inf = float(charge_law.equilibrium_charge_density(DPHI, GAP, XI)) * A_SP
+    g = K_S * 2.0 * a * ROLL_V * ROLL_DT * (ROLL_STEPS - 1) * XI * GAP / (EPSILON_0 * A_SP)
+    return q, q_inf - (q_inf - q_first) * math.exp(-g), jumps
+
+
+@pytest.mark.parametrize("scale", [1e-4, 1.0])
+def test_footprint_rolling_charge_counts_the_band_at_two_stiffness_scales(tmp_path, driver, scale):
+    """``fresh_travel footprint``: the rolled charge is the stepped footprint rule's (to
+    1e-6) and the band 2aL's (to 1 %), and below the path rule's by less than a 2a lag."""
+    _, rows = _roll(tmp_path / "foot", scale, "fresh_travel footprint")
+    _, path_rows = _roll(tmp_path / "path", scale)
+    q_foot = [r for r in rows if r["Step"] == ROLL_STEPS][-1]
+    q_path = [r for r in path_rows if r["Step"] == ROLL_STEPS][-1]["tribo[2]"]
+    q_ref, q_band, jumps = _footprint_charge(scale)
+    print(
+        f"E x {scale:g}: footprint q = {q_foot['tribo[2]']:.12e} C, stepped rule {q_ref:.12e} "
+        f"({jumps} jumps), band 2aL {q_band:.12e}, path rule {q_path:.12e}"
+    )
+    assert jumps > 100
+    assert q_foot["tribo[3]"] == 1  # one episode
+    assert q_foot["tribo[2]"] == pytest.approx(q_ref, rel=1e-6, abs=0.0)
+    assert q_foot["tribo[2]"] == pytest.approx(q_band, rel=0.01, abs=0.0)
+    assert 0.0 < 1.0 - q_foot["tribo[2]"] / q_path < 0.01
+    assert rows[-1]["tribo[2]"] == q_foot["tribo[2]"]  # the lift-off adds nothing
+
+
 SPIN = ROLL_V / ROLL_RADIUS  # [rad/s]
 
 
@@ -287,6 +330,27 @@ def test_restart_carries_episodes_and_orientations(tmp_path, driver, case):
     assert q_res["tribo[2]"] == pytest.approx(q_cont, rel=1e-13, abs=0.0)
     assert q_first > 1e5 * 1e-13 * q_cont  # a dropped episode would fail the test
     assert q_res["tribo[3]"] == 1  # the episode goes on: no new one after the restart
+
+
+def test_restart_carries_the_footprint_anchor(tmp_path, driver):
+    """``fresh_travel footprint``: a restart at half-way continues the roll to 1e-13. A
+    dropped anchor (zeros) would count a jump of about a R at the first step after it, a
+    reset one (at the point of that step) would lose up to 2a of travel: both far above."""
+    cont, split, resumed = _restart_pair(tmp_path, 1e-2, extra="fresh_travel footprint")
+    q_cont = [r for r in cont if r["Step"] == ROLL_STEPS][-1]["tribo[2]"]
+    q_split = [r for r in split if r["Step"] == ROLL_STEPS][-1]["tribo[2]"]
+    q_res = [r for r in resumed if r["Step"] == ROLL_STEPS][-1]
+    _, a, _ = _rolled_charge(1e-2)
+    q_inf = float(charge_law.equilibrium_charge_density(DPHI, GAP, XI)) * A_SP
+    dropped = K_S * a * ROLL_RADIUS * (q_inf - q_cont) * XI * GAP / (EPSILON_0 * A_SP)
+    print(
+        f"footprint: continuous {q_cont:.15e} C, with write_restart {q_split:.15e}, resumed "
+        f"{q_res['tribo[2]']:.15e}; a dropped anchor would add ~{dropped:.3e} C"
+    )
+    assert q_split == q_cont
+    assert q_res["tribo[2]"] == pytest.approx(q_cont, rel=1e-13, abs=0.0)
+    assert dropped > 1e5 * 1e-13 * q_cont
+    assert q_res["tribo[3]"] == 1
 
 
 # ---------------------------------------------------- pairs: 1 and 2 ranks, restart on 2
