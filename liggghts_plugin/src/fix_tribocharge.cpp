@@ -40,7 +40,10 @@
    frame), dV from the charges at the start of the step; dq = k_s (dS_grow dV_run +
    dS_travel dV) at once.  Pair episodes are dropped beyond r_i + r_j + skin.  Keyword
    fresh_travel path|footprint: the kernel's travel rule (docs/model.md, "Travel at the
-   footprint's resolution").
+   footprint's resolution").  With
+   contact_radius rho_T (docs/model.md#contact-radius-of-the-fresh-area-law) the sphere's
+   radius r is replaced by rho in these inputs: a x (rho/r)^(1/3), S x (rho/r)^(2/3) (pairs:
+   rho* / R*), the point rho Q^T n.
 
    Rolling renewal (keyword rolling_renewal F): each step a contact persists, the surface
    rolled through it, L += R |dn - dt (omega x n)| (pair: the larger of both spheres), and
@@ -128,6 +131,15 @@ const double DEFAULT_GAP_PARTICLE = 260e-9;  // [m]
 const double DEFAULT_IMAGE_FACTOR = 2.0;     // conductive wall [1]
 // a_sp_radius: an atom's radius matches a table radius r when |radius - r| <= tol r
 const double ASP_RADIUS_TOL = 1e-9;
+
+/* contact_radius: the factor (rho/r)^(1/3) of the contact radius a when the curvature
+   radius rho [m] replaces the radius r [m] at the same force (Hertz: a ~ (F r)^(1/3)); its
+   square scales the area S.  Exactly 1 when rho == r (a single sphere: results unchanged
+   bit for bit).  docs/model.md#contact-radius-of-the-fresh-area-law */
+inline double contact_radius_factor(double rho, double r)
+{
+  return rho == r ? 1.0 : std::pow(rho / r, 1.0 / 3.0);
+}
 }  // namespace
 
 /* ---------------------------------------------------------------------- */
@@ -254,12 +266,14 @@ void FixTribocharge::parse_args(int narg, char **arg)
     if (!used) used = parse_mesh_keyword(arg, iarg, narg, given);
     if (!used) used = parse_mode_keyword(arg, iarg, narg);
     if (!used) used = parse_asp_radius_keyword(arg, iarg, narg);
+    if (!used) used = parse_contact_radius_keyword(arg, iarg, narg);
     if (!used) {
       char msg[512];
       std::snprintf(msg, sizeof(msg),
                     "unknown keyword '%s' (allowed: k_s work_function a_sp a_sp_radius gap_wall "
                     "gap_particle image_factor n_meshes meshes wall_work_function "
-                    "stiffness_correction youngs_real gain_cap initial_charge rolling_renewal law fresh_travel)",
+                    "stiffness_correction youngs_real gain_cap initial_charge rolling_renewal law "
+                    "fresh_travel contact_radius)",
                     arg[iarg]);
       error->fix_error(FLERR, this, msg);
     }
@@ -487,6 +501,39 @@ int FixTribocharge::parse_asp_radius_keyword(char **arg, int iarg, int narg)
 }
 
 /* ----------------------------------------------------------------------
+   contact_radius rho_1 ... rho_T (law fresh_area only): per atom type the curvature
+   radius [m] of the fresh-area inputs, 0: the sphere's own radius
+------------------------------------------------------------------------- */
+
+int FixTribocharge::parse_contact_radius_keyword(char **arg, int iarg, int narg)
+{
+  if (std::strcmp(arg[iarg], "contact_radius") != 0) return 0;
+  char msg[512];
+  if (iarg + ntypes_ >= narg) {
+    std::snprintf(msg, sizeof(msg), "keyword 'contact_radius' expects %d values (m, one per "
+                  "atom type; 0: the sphere's own radius)", ntypes_);
+    error->fix_error(FLERR, this, msg);
+  }
+  rho_type_.assign(ntypes_ + 1, 0.0);
+  for (int t = 1; t <= ntypes_; t++) {
+    rho_type_[t] = parse_double(arg, iarg + t, narg, "contact_radius", "m, 0: own radius", false);
+    if (rho_type_[t] < 0.0) {
+      std::snprintf(msg, sizeof(msg), "keyword 'contact_radius' must be >= 0 (m; 0: the "
+                    "sphere's own radius), got %s for type %d", arg[iarg + t], t);
+      error->fix_error(FLERR, this, msg);
+    }
+  }
+  return 1 + ntypes_;
+}
+
+/* the curvature radius rho [m] of atom i (local or ghost) in the fresh-area inputs */
+inline double FixTribocharge::contact_rho(int i) const
+{
+  const double rho = rho_type_.empty() ? 0.0 : rho_type_[atom->type[i]];
+  return rho > 0.0 ? rho : atom->radius[i];
+}
+
+/* ----------------------------------------------------------------------
    the charged area A_sp [m^2] of atom i (local or ghost): the a_sp_radius entry
    of its type whose radius equals its radius, else a_sp of its type
 ------------------------------------------------------------------------- */
@@ -558,6 +605,10 @@ void FixTribocharge::check_args(const Given &given)
     error->fix_error(FLERR, this,
                      "keyword 'fresh_travel' is a rule of 'law fresh_area'; add 'law "
                      "fresh_area' or drop 'fresh_travel'");
+  if (!rho_type_.empty() && !fresh_)
+    error->fix_error(FLERR, this,
+                     "keyword 'contact_radius' belongs to 'law fresh_area' (the collision law "
+                     "uses the sphere's radius); add 'law fresh_area' or drop 'contact_radius'");
   if (stiffness_mode_ == STIFF_NONE && given.e_real)
     error->fix_error(FLERR, this,
                      "'youngs_real' is given but 'stiffness_correction' is 'none'; add "
@@ -1413,8 +1464,11 @@ void FixTribocharge::pair_contacts_fresh()
       const double overlap = radsum - dist;
       const double rstar = tk::effective_radius(radius[i], radius[j]);
       const int t = type[i] * n1 + type[j];
-      const double area = tk::hertz_area(rstar, overlap) * pair_fimp_[t];
-      const double a = std::sqrt(rstar * overlap * pair_fqs_[t]);
+      // contact_radius: rho* = rho_i rho_j/(rho_i + rho_j) in place of R* (1: not given)
+      const double f = contact_radius_factor(
+        tk::effective_radius(contact_rho(i), contact_rho(j)), rstar);
+      const double area = tk::hertz_area(rstar, overlap) * pair_fimp_[t] * (f * f);
+      const double a = std::sqrt(rstar * overlap * pair_fqs_[t]) * f;
       if (i < nlocal) fresh_pair_side(i, j, area, a, dist);
       if (j < nlocal) fresh_pair_side(j, i, area, a, dist);
     }
@@ -1423,14 +1477,14 @@ void FixTribocharge::pair_contacts_fresh()
 
 /* ----------------------------------------------------------------------
    one step of the episode of local sphere s with sphere o (local or ghost):
-   points R n in each sphere's body frame, dV_s with the charges at the start
-   of the step, dq_s = k_s (dS_grow dV_run + dS_travel dV_s) (fresh_area_kernel.h)
+   points rho n in each sphere's body frame (rho = R without contact_radius), dV_s with
+   the charges at the start of the step, dq_s = k_s (dS_grow dV_run + dS_travel dV_s)
+   (fresh_area_kernel.h)
 ------------------------------------------------------------------------- */
 
 void FixTribocharge::fresh_pair_side(int s, int o, double area, double a, double dist)
 {
   double **x = atom->x;
-  double *radius = atom->radius;
   const double tag_o = static_cast<double>(atom->tag[o]);
   double *row = state_[s];
   double *st = row + col_fresh_pair_ + fa::STATE_SIZE * pair_slot<true>(s, tag_o);
@@ -1439,8 +1493,8 @@ void FixTribocharge::fresh_pair_side(int s, int o, double area, double a, double
   const double n_o[3] = {(x[s][0] - x[o][0]) / dist, (x[s][1] - x[o][1]) / dist,
                          (x[s][2] - x[o][2]) / dist};
   double p_s[3], p_o[3];
-  fa::body_point(row + col_quat_, radius[s], n_s, p_s);
-  fa::body_point(state_[o] + col_quat_, radius[o], n_o, p_o);
+  fa::body_point(row + col_quat_, contact_rho(s), n_s, p_s);
+  fa::body_point(state_[o] + col_quat_, contact_rho(o), n_o, p_o);
   const int ts = atom->type[s], to = atom->type[o];
   const double a_s = asp(s), a_o = asp(o);
   const double dv = tk::pair_transfer(row[COL_Q], a_s, phi_type_[ts], state_[o][COL_Q], a_o,
@@ -1487,15 +1541,17 @@ void FixTribocharge::fresh_wall(int i, int m, double overlap, const double *nsum
   flags_[i][0] |= bit;
   const double r = atom->radius[i];
   const int ti = atom->type[i], t = m * (ntypes_ + 1) + ti;
-  const double area = tk::hertz_area(r, overlap) * wall_fimp_[t];
-  const double a = std::sqrt(r * overlap * wall_fqs_[t]);
+  const double rho = contact_rho(i);  // contact_radius (r when not given)
+  const double f = contact_radius_factor(rho, r);
+  const double area = tk::hertz_area(r, overlap) * wall_fimp_[t] * (f * f);
+  const double a = std::sqrt(r * overlap * wall_fqs_[t]) * f;
   double p[3] = {st[fa::POINT], st[fa::POINT + 1], st[fa::POINT + 2]};
   double n[3];
   // an undefined mean normal (opposite facets cancel): the point of the last step stays
   if (ct::mean_normal(nsum, wsum, n)) {
     double n_frame[3];
     fa::quat_rotate(&wall_quat_[N_QUAT * m], n, n_frame);  // identity but for surface_ang_vel
-    fa::body_point(row + col_quat_, r, n_frame, p);
+    fa::body_point(row + col_quat_, rho, n_frame, p);
   }
   const double a_i = asp(i);
   const double dv = tk::wall_transfer(row[COL_Q], a_i, 1.0, 1.0,

@@ -70,6 +70,10 @@ class FixTribocharge : public Fix {
   // (keyword fresh_travel path|footprint; docs/model.md, travel at the footprint's resolution)
   int fresh_travel_ = 0;
   bool fresh_travel_given_ = false;  // the keyword was given (refused with law collision)
+  // contact_radius (law fresh_area only): per atom type the curvature radius rho [m] that
+  // replaces a primary sphere's radius in the fresh-area inputs (0: the sphere's own);
+  // empty: keyword not given (docs/model.md#contact-radius-of-the-fresh-area-law)
+  std::vector<double> rho_type_;
   int stiffness_mode_;
   int ntypes_;
   std::vector<double> phi_type_;   // work function per atom type [V], index 1..ntypes
@@ -150,6 +154,7 @@ class FixTribocharge : public Fix {
   int parse_mesh_keyword(char **arg, int iarg, int narg, Given &given);
   int parse_mode_keyword(char **arg, int iarg, int narg);
   int parse_asp_radius_keyword(char **arg, int iarg, int narg);
+  int parse_contact_radius_keyword(char **arg, int iarg, int narg);
   int parse_count(char **arg, int iarg, int narg, const char *what, int lo, int hi);
   void check_args(const Given &given);
   double parse_double(char **arg, int iarg, int narg, const char *keyword, const char *unit,
@@ -185,6 +190,7 @@ class FixTribocharge : public Fix {
   void pair_contacts_fresh();
   void fresh_pair_side(int s, int o, double area, double a, double dist);
   void fresh_wall(int i, int m, double overlap, const double *nsum, double wsum);
+  double contact_rho(int i) const;   // rho of atom i (local or ghost) [m]
   void update_wall_spin();
   int flags_from_row(int i) const;
   void restore_renewal_v1(double *row, const double *old);
