@@ -94,6 +94,17 @@ class KindGeometry:
             return self.exposed_shares.copy()
         raise CaseError(f"[charge] area_share = {rule!r}: must be one of 'equal', 'exposed'")
 
+    def contact_radius(self, rule: str = "sphere") -> float:
+        """Curvature radius ρ of the fresh-area inputs under ``[charge] contact_radius`` [m]
+        (docs/model.md#contact-radius-of-the-fresh-area-law): ``"particle"``: D_v/2, the
+        same for every primary sphere (a single sphere: its own radius, exactly);
+        ``"sphere"``: 0, each sphere's own radius (fix tribocharge ``contact_radius``)."""
+        if rule == "sphere":
+            return 0.0
+        if rule == "particle":
+            return 0.5 * self.descriptors.dv
+        raise CaseError(f"[charge] contact_radius = {rule!r}: must be one of 'sphere', 'particle'")
+
     @property
     def r_min(self) -> float:
         """Smallest primary-sphere radius [m] (sets the Rayleigh time)."""

@@ -172,6 +172,9 @@ class ChargeModel:
     fresh_travel : str
         Travel rule of the fresh-area law (docs/model.md#travel-at-the-footprints-resolution):
         ``"path"`` or ``"footprint"``.
+    contact_radius : str
+        Radius of the fresh-area contact (docs/model.md#contact-radius-of-the-fresh-area-law):
+        ``"sphere"`` (each primary sphere's) or ``"particle"`` (the kind's D_v/2).
     """
 
     k_s: float
@@ -184,6 +187,7 @@ class ChargeModel:
     law: str = "collision"
     area_share: str = "equal"
     fresh_travel: str = "path"
+    contact_radius: str = "sphere"
 
 
 @dataclass(frozen=True)

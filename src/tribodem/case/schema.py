@@ -339,6 +339,17 @@ CHARGE = {
         "only with law fresh_area; fix tribocharge fresh_travel",
         choices=("path", "footprint"),
     ),
+    "contact_radius": _F(
+        "str",
+        "sphere",
+        "-",
+        "radius that sizes a contact under the fresh-area law "
+        "(docs/model.md#contact-radius-of-the-fresh-area-law): sphere (each primary sphere's "
+        "own radius) or particle (the kind's volume-equivalent radius D_v/2 for every primary "
+        "sphere: the contact of the particle's curvature, independent of N; a single sphere "
+        "is unchanged); only with law fresh_area; fix tribocharge contact_radius",
+        choices=("sphere", "particle"),
+    ),
 }
 
 RUN = {

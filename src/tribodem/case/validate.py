@@ -258,6 +258,19 @@ def _check_law(col: _Collector, charge_t: dict[str, Any]) -> None:
         )
 
 
+def _check_contact_radius(col: _Collector, charge_t: dict[str, Any]) -> None:
+    """``contact_radius = "particle"`` sizes the fresh-area law's contacts
+    (docs/model.md#contact-radius-of-the-fresh-area-law); the collision law has none."""
+    rule = charge_t.get("contact_radius")
+    if rule == "particle" and charge_t.get("law", "collision") != "fresh_area":
+        col.add(
+            "[charge]",
+            f'contact_radius = "particle" with law = "{charge_t.get("law", "collision")}": the '
+            'contact radius belongs to the fresh-area law; set law = "fresh_area" or '
+            'contact_radius = "sphere"',
+        )
+
+
 def build_case(
     doc: dict[str, Any],
     source: str = "",
@@ -334,6 +347,7 @@ def build_case(
     charge_t = _check_table(col, "charge", "[charge]", doc.get("charge", {}))
     run_t = _check_table(col, "run", "[run]", doc.get("run", {}))
     _check_law(col, charge_t)
+    _check_contact_radius(col, charge_t)
     if "processors" in run_t and not _PROCESSORS_RE.match(run_t["processors"]):
         col.add(
             "[run]",

@@ -35,6 +35,7 @@ __all__ = [
     "DECK_NAME",
     "TEMPLATE_DIR",
     "a_sp_radius_tables",
+    "contact_radii",
     "deck_context",
     "num",
     "prime_seeds",
@@ -121,6 +122,17 @@ def a_sp_radius_tables(res: ResolvedCase) -> list[dict[str, Any]]:
             }
         )
     return out
+
+
+def contact_radii(res: ResolvedCase) -> list[float]:
+    """``fix tribocharge contact_radius ρ_1 ... ρ_T`` [m], one per atom type (the drum's 0:
+    no sphere has it), under ``[charge] contact_radius = "particle"``: each kind's D_v/2
+    (:meth:`KindGeometry.contact_radius`, docs/model.md#contact-radius-of-the-fresh-area-law);
+    ``"sphere"``: [] (no keyword, decks as before)."""
+    rule = res.case.charge.contact_radius
+    if rule == "sphere":
+        return []
+    return [k.geometry.contact_radius(rule) for k in res.kinds] + [0.0]
 
 
 def deck_context(
@@ -226,6 +238,8 @@ def deck_context(
         # "path": no keyword (decks stay as they were); "footprint": fresh_travel footprint
         # (docs/model.md#travel-at-the-footprints-resolution)
         "fresh_travel": c.charge.fresh_travel,
+        # contact_radius "particle" (law fresh_area): one rho per type; [] leaves it out
+        "contact_radius": contact_radii(res),
         # output names of fix tribocharge, from tribodem.tribo_columns
         "thermo_keywords": drum_thermo_keywords(renewal=c.charge.rolling_renewal > 0),
         "dump_columns": list(DUMP_COLUMNS),

@@ -147,6 +147,7 @@ def manifest(res: ResolvedCase) -> RunJson:
             "law": c.charge.law,
             "area_share": c.charge.area_share,
             "fresh_travel": c.charge.fresh_travel,
+            "contact_radius": c.charge.contact_radius,
         },
     }
 

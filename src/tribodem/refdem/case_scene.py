@@ -196,6 +196,12 @@ def scene_from_case(
             rolling_renewal=ch.rolling_renewal,
             law=ch.law,
             fresh_travel=ch.fresh_travel,
+            # contact_radius "particle": each kind's D_v/2 (the deck's contact_radius)
+            contact_radius=(
+                None
+                if ch.contact_radius == "sphere"
+                else {k.atom_type: k.geometry.contact_radius(ch.contact_radius) for k in res.kinds}
+            ),
         )
     from tribodem.constants import GRAVITY
 

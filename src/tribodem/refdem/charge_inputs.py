@@ -10,7 +10,11 @@ calls of :class:`~tribodem.refdem.charging.ChargeTracker`, as ``fix tribocharge`
   and both bodies' ω; walls: the overlap-weighted mean normal and ω - Ω_wall);
 - fresh-area law (docs/model.md#inputs-per-step): S, a = √(R* δ) (E*_sim/E*_real)^(1/3)
   and the body-frame contact points p = R_i Q_iᵀ n̂ (a static mesh with a surface
-  angular velocity: p = R_i Q_iᵀ R_wall(t) n̂, R_wall(t) the rotation by Ω_wall t);
+  angular velocity: p = R_i Q_iᵀ R_wall(t) n̂, R_wall(t) the rotation by Ω_wall t); with
+  ``ChargeModel.contact_radius`` the curvature radius ρ replaces R
+  (docs/model.md#contact-radius-of-the-fresh-area-law): a × (ρ/R)^(1/3), S × (ρ/R)^(2/3)
+  (pairs: ρ* = ρ_i ρ_j/(ρ_i + ρ_j) and R*), p = ρ_i Q_iᵀ n̂, as ``fix tribocharge
+  contact_radius``;
 - ``stiffness_correction hybrid``: the impact and quasi-static area factors of every
   candidate (docs/model.md#hybrid-correction).
 """
@@ -28,10 +32,33 @@ from tribodem.refdem.type_tables import TypeTables
 from tribodem.refdem.wall_contacts import TouchingWalls
 from tribodem.refdem.wallset import WallSet
 
-__all__ = ["ChargeInputs"]
+__all__ = ["ChargeInputs", "contact_radii", "contact_radius_factor"]
 
 Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
+
+
+def contact_radius_factor(rho: Array, r: Array) -> Array:
+    """(ρ/r)^(1/3) [-]: the factor of the contact radius a when the curvature radius ρ [m]
+    replaces the sphere's r [m] at the same force (Hertz a ∝ (F r)^(1/3)); its square scales
+    S. Exactly 1 where ρ == r (docs/model.md#contact-radius-of-the-fresh-area-law; the fix's
+    ``contact_radius_factor``)."""
+    rho, r = np.asarray(rho, dtype=float), np.asarray(r, dtype=float)
+    out = np.ones(np.broadcast(rho, r).shape)
+    differ = rho != r
+    out[differ] = np.power((rho / r)[differ], 1.0 / 3.0)
+    return out
+
+
+def contact_radii(radius: Array, atom_type: IntArray, per_type: dict[int, float] | None) -> Array:
+    """(n,) the radius ρ of each sphere in the fresh-area inputs [m]: ``per_type[type]``
+    where it is given and > 0, else the sphere's own ``radius`` (fix tribocharge
+    ``contact_radius``, 0: own radius)."""
+    rho = np.array(radius, dtype=float)
+    for t, value in (per_type or {}).items():
+        if value > 0.0:
+            rho[atom_type == t] = float(value)
+    return rho
 
 
 class ChargeInputs:
@@ -61,6 +88,11 @@ class ChargeInputs:
         self.tracker, self.radius, self.atom_type, self.body = tracker, radius, atom_type, body
         self.tables, self.walls = tables, walls
         self._hybrid_wall_cache: dict[int, tuple[Array, Array]] = {}
+        per_type = getattr(tracker.model, "contact_radius", None)
+        self.rho = contact_radii(radius, atom_type, per_type)
+        """(n,) ρ of each sphere in the fresh-area inputs [m] (= ``radius`` without
+        ``ChargeModel.contact_radius``)."""
+        self._rho_given = bool(per_type)
 
     # ------------------------------------------------------------------ pairs
     def add_pairs(self, lst: PairContacts, tp: TouchingPairs, rot: Array, omega_s: Array) -> None:
@@ -100,20 +132,26 @@ class ChargeInputs:
         ri, rj = tp.radius_i, tp.radius_j
         reff = ri * rj / (ri + rj)
         rf = self.tables.radius_factor[self.atom_type[pi], self.atom_type[pj]]
+        a = np.sqrt(reff * tp.deltan) * rf
+        if self._rho_given:  # ρ* = ρ_i ρ_j/(ρ_i + ρ_j) in place of R*
+            rho_i, rho_j = self.rho[pi], self.rho[pj]
+            f = contact_radius_factor(rho_i * rho_j / (rho_i + rho_j), reff)
+            area, a = area * (f * f), a * f
         self.tracker.fresh_pairs(
             pi * self.radius.size + pj,
             pi,
             pj,
             area,
-            np.sqrt(reff * tp.deltan) * rf,
+            a,
             self._body_points(pi, -tp.en, rot),
             self._body_points(pj, tp.en, rot),
         )
 
     def _body_points(self, s: IntArray, normal: Array, rot: Array) -> Array:
-        """Contact points R_s Q_sᵀ n̂ (k, 3) in the bodies' frames [m] of spheres ``s`` with
-        unit vectors ``normal`` (k, 3) from their centres towards the contacts (space)."""
-        return self.radius[s, None] * np.einsum("kji,kj->ki", rot[self.body[s]], normal)
+        """Contact points ρ_s Q_sᵀ n̂ (k, 3) in the bodies' frames [m] of spheres ``s`` with
+        unit vectors ``normal`` (k, 3) from their centres towards the contacts (space);
+        ρ_s = R_s without ``contact_radius``."""
+        return self.rho[s, None] * np.einsum("kji,kj->ki", rot[self.body[s]], normal)
 
     # ------------------------------------------------------------------ walls
     def add_walls(self, tw: TouchingWalls | None, rot: Array, omega_s: Array) -> None:
@@ -210,13 +248,12 @@ class ChargeInputs:
             if wl.surface_angle[k] != 0.0:
                 normal = normal @ wl.surface_rotation(k).T
             rf = self.tables.radius_factor[self.atom_type[us], wl.walls[k].atom_type]
-            self.tracker.fresh_walls(
-                k,
-                us,
-                math.pi * rad * dmax * ak[start],
-                np.sqrt(rad * dmax) * rf,
-                self._body_points(us, normal, rot),
-            )
+            area = math.pi * rad * dmax * ak[start]
+            a = np.sqrt(rad * dmax) * rf
+            if self._rho_given:  # ρ in place of R
+                f = contact_radius_factor(self.rho[us], rad)
+                area, a = area * (f * f), a * f
+            self.tracker.fresh_walls(k, us, area, a, self._body_points(us, normal, rot))
 
     def _hybrid_wall_factors(self, mesh: int) -> tuple[Array, Array] | None:
         """Impact and quasi-static area factors (n,) of every sphere against wall ``mesh``

@@ -418,6 +418,12 @@ class ChargeTracker:
                 f"{f!r} and stiffness_correction {corr!r}; the law needs "
                 "rolling_renewal 0 and stiffness_correction 'impact' (or 'none')"
             )
+        rho = getattr(model, "contact_radius", None)
+        if rho and law != "fresh_area":
+            raise EngineError(
+                "reference charge model: contact_radius belongs to law 'fresh_area' (the "
+                f"collision law uses the sphere's radius); got law {law!r}"
+            )
         # fresh-area episodes (physics.fresh_area state lists): per mesh {sphere: state},
         # per pair {candidate key: state}; the keys of the episodes open at the last step
         self.fresh_wall: list[dict[int, list[float]]] = [{} for _ in range(nmesh)]

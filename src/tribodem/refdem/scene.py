@@ -172,6 +172,11 @@ class ChargeModel:
     """Travel rule of the fresh-area law (docs/model.md#travel-at-the-footprints-resolution):
     ``path`` ((a_prev + a) ΔL every step) or ``footprint`` ((a_A + a) d at each jump of the
     point d ≥ 2a from its anchor); only ``path`` with the collision law."""
+    contact_radius: dict[int, float] | None = None
+    """Curvature radius ρ per atom type [m] that replaces a primary sphere's radius in the
+    fresh-area inputs (docs/model.md#contact-radius-of-the-fresh-area-law; ``fix
+    tribocharge contact_radius``); a missing type or 0: the sphere's own radius. Only with
+    ``law = "fresh_area"``."""
 
 
 @dataclass
