@@ -87,7 +87,7 @@ def test_rolling_with_twice_the_radius_charges_2_to_the_4_3_per_distance(tmp_pat
         q, (q_ref, q1) = _rolled(rows), _stepped(ratio)
         rate = math.log((q_inf - q1) / (q_inf - q)) / length
         rates.append(rate)
-        print(f"rho = {ratio:g} R: q = {q:.12e} C, stepped rule {q_ref:.12e} C, rate {rate:.6e} 1/m")
+        print(f"rho = {ratio:g} R: q = {q:.12e} C, stepped rule {q_ref:.12e} C, rate {rate:.6e}/m")
         assert rows[-1]["tribo[3]"] == 1  # one episode
         assert q == pytest.approx(q_ref, rel=1e-6, abs=0.0)
     print(f"rate ratio {rates[1] / rates[0]:.6f}, 2^(4/3) = {2.0 ** (4.0 / 3.0):.6f}")
