@@ -76,6 +76,9 @@ class Setup:
     # fix tribocharge stiffness_correction MODE youngs_real E_particle E_wall [Pa]
     stiffness: str = "none"
     youngs_real: tuple[float, float] | None = None
+    # fix tribocharge law (collision: keyword omitted) and fresh_travel (path: omitted)
+    law: str = "collision"
+    fresh_travel: str = "path"
 
 
 def clump3(r: float) -> tuple[np.ndarray, float, tuple[float, float, float]]:
@@ -326,6 +329,10 @@ def write_deck(setup: Setup, workdir: Path) -> Path:
             f" stiffness_correction {s.stiffness} youngs_real {num(s.youngs_real[0])} "
             f"{num(s.youngs_real[1])}"
         )
+    if s.law != "collision":
+        renew += f" law {s.law}"
+    if s.fresh_travel != "path":
+        renew += f" fresh_travel {s.fresh_travel}"
     lines.append(
         f"fix tribo all tribocharge k_s {num(s.k_s)} work_function "
         f"{num(s.work_functions[0])} {num(s.work_functions[1])} a_sp {num(s.a_sp)} "
@@ -422,6 +429,8 @@ def reference_scene(setup: Setup, first: np.ndarray) -> Scene:
             rolling_renewal=s.rolling_renewal,
             stiffness_correction=s.stiffness,  # type: ignore[arg-type]
             youngs_real=None if s.youngs_real is None else dict(enumerate(s.youngs_real, 1)),
+            law=s.law,  # type: ignore[arg-type]
+            fresh_travel=s.fresh_travel,  # type: ignore[arg-type]
         ),
         charge_initial=np.r_[np.full(n, s.q_first), np.zeros(n * (len(s.bodies) - 1))],
     )
