@@ -90,7 +90,7 @@ def _drum_deck(steps: int, with_fix: bool, tribo_extra: str = "") -> str:
     tribo = (
         "fix tribo all tribocharge k_s 0.02 work_function 4.52 4.70 "
         f"a_sp {A_SP!r} {A_SP!r} gap_wall 130e-9 gap_particle 260e-9 image_factor 2 "
-        "n_meshes 1 meshes cad wall_work_function 4.70 "
+        "n_meshes 1 meshes cad wall_work_function 4.70 mesh_spin cad 3.141592653589793 1 0 0 "
         f"stiffness_correction impact youngs_real 8.7e9 2.1e11 {tribo_extra}\n"
         "thermo_style custom step atoms f_tribo[1] f_tribo[2] f_tribo[3] f_tribo[4] f_tribo[5]\n"
         if with_fix

@@ -18,7 +18,6 @@
 #include "input.h"
 #include "lammps.h"
 #include "modify.h"
-#include "tribo_mesh_access.h"
 #include "tribo_modify_access.h"
 
 using namespace LAMMPS_NS;
@@ -98,21 +97,15 @@ static int check_mesh_and_multisphere(LAMMPS *lmp)
                 touching, found_tri);
     return fail("FixContactHistoryMesh partner arrays");
   }
-  // surface_ang_vel is read from FixMeshSurface's private members (tribo_mesh_access.h)
+  // fix tribocharge asks only the public FixMeshSurface::surfaceVel() (its mesh_spin keyword
+  // carries the spin itself): false for a plain mesh, true with surface_ang_vel
   lmp->input->one("fix spin all mesh/surface file abi_plate.stl type 2 surface_ang_vel "
                   "origin 1e-4 2e-4 3e-4 axis 0.6 0.8 0 omega 3.5");
   FixMeshSurface *spin = static_cast<FixMeshSurface *>(modify->fix[modify->find_fix("spin")]);
-  const double *ax = tribodem::surface_axis(spin), *org = tribodem::surface_origin(spin);
-  if (tribodem::has_surface_ang_vel(plate) || !tribodem::has_surface_ang_vel(spin) ||
-      !spin->surfaceVel() || ax[0] != 0.6 || ax[1] != 0.8 || ax[2] != 0.0 || org[0] != 1e-4 ||
-      org[1] != 2e-4 || org[2] != 3e-4 || tribodem::surface_omega(spin) != 3.5 ||
-      tribodem::surface_omega_variable(spin) != NULL) {
-    std::printf("surface_ang_vel read back: flag %d/%d, axis %g %g %g, origin %g %g %g, "
-                "omega %g\n", tribodem::has_surface_ang_vel(plate),
-                tribodem::has_surface_ang_vel(spin), ax[0], ax[1], ax[2], org[0], org[1],
-                org[2], tribodem::surface_omega(spin));
-    return fail("FixMeshSurface surface_ang_vel members (angVelFlag_, axis_, origin_, "
-                "omegaSurf_)");
+  if (plate->surfaceVel() || !spin->surfaceVel()) {
+    std::printf("surfaceVel(): plain mesh %d, surface_ang_vel mesh %d\n", plate->surfaceVel(),
+                spin->surfaceVel());
+    return fail("FixMeshSurface::surfaceVel (velFlag_, angVelFlag_)");
   }
   return 0;
 }
@@ -158,7 +151,7 @@ int main(int argc, char **argv)
   }
   if (rc == 0) rc = check_mesh_and_multisphere(lmp);
   if (rc == 0)
-    std::printf("\nTRIBO_ABI_OK fix_map has %d styles; Fix, Atom, FixMultisphere, FixMeshSurface (surface_ang_vel too), "
+    std::printf("\nTRIBO_ABI_OK fix_map has %d styles; Fix, Atom, FixMultisphere, FixMeshSurface (surfaceVel too), "
                 "FixContactHistoryMesh and TriMesh layouts ok\n",
                 static_cast<int>(fmap.size()));
   std::fflush(stdout);

@@ -54,9 +54,13 @@
    quasi-static one for a segment that touched a renewal (the renewed flag of the renewal
    state); the renewal length uses the quasi-static-corrected area.
    Wall contacts with a static mesh that has `surface_ang_vel`
-   (docs/model.md#walls-with-a-surface-angular-velocity): omega is replaced by omega - Omega_wall, Omega_wall = W a/|a| read from
-   the fix mesh/surface (tribo_mesh_access.h); its facets stand for the drum in the
-   co-rotating frame.  Moving meshes (fix move/mesh) and `surface_vel`: Omega_wall = 0.
+   (docs/model.md#walls-with-a-surface-angular-velocity): omega is replaced by omega - Omega_wall,
+   Omega_wall = W a/|a| from the keyword `mesh_spin ID W ax ay az` (the deck repeats the
+   values of the mesh's surface_ang_vel); its facets stand for the drum in the co-rotating
+   frame.  Moving meshes (fix move/mesh) and `surface_vel`: Omega_wall = 0.
+   Material values per atom type are read in init() from `fix property/global ...
+   peratomtype` (workFunction [V], youngsModulusOriginal [Pa]), or from the deprecated
+   keywords work_function / youngs_real.
 ------------------------------------------------------------------------- */
 
 #include "fix_tribocharge.h"
@@ -91,7 +95,6 @@
 
 #include "contact_state.h"
 #include "fresh_area_kernel.h"
-#include "tribo_mesh_access.h"
 #include "tribocharge_kernel.h"
 
 using namespace LAMMPS_NS;
@@ -167,6 +170,7 @@ FixTribocharge::FixTribocharge(LAMMPS *lmp, int narg, char **arg) :
   n_lost_part_ = 0.0;
   uniform_pair_factor_ = 1.0;
   hybrid_ = false;
+  phi_keyword_ = e_real_keyword_ = false;
   ntypes_ = atom->ntypes;
   parse_args(narg, arg);
 
@@ -267,11 +271,12 @@ void FixTribocharge::parse_args(int narg, char **arg)
     if (!used) used = parse_mode_keyword(arg, iarg, narg);
     if (!used) used = parse_asp_radius_keyword(arg, iarg, narg);
     if (!used) used = parse_contact_radius_keyword(arg, iarg, narg);
+    if (!used) used = parse_spin_keyword(arg, iarg, narg);
     if (!used) {
       char msg[512];
       std::snprintf(msg, sizeof(msg),
                     "unknown keyword '%s' (allowed: k_s work_function a_sp a_sp_radius gap_wall "
-                    "gap_particle image_factor n_meshes meshes wall_work_function "
+                    "gap_particle image_factor n_meshes meshes wall_work_function mesh_spin "
                     "stiffness_correction youngs_real gain_cap initial_charge rolling_renewal law "
                     "fresh_travel contact_radius)",
                     arg[iarg]);
@@ -534,6 +539,66 @@ inline double FixTribocharge::contact_rho(int i) const
 }
 
 /* ----------------------------------------------------------------------
+   mesh_spin ID W ax ay az (repeatable, once per mesh): the surface angular velocity
+   Omega_wall = W a/|a| [rad/s] of the static mesh ID, whose fix mesh/surface has
+   `surface_ang_vel origin o axis a omega W` (W: a number, or v_NAME, an equal-style
+   variable evaluated every step as LIGGGHTS does); the origin does not enter Omega_wall
+------------------------------------------------------------------------- */
+
+int FixTribocharge::parse_spin_keyword(char **arg, int iarg, int narg)
+{
+  if (std::strcmp(arg[iarg], "mesh_spin") != 0) return 0;
+  if (iarg + 5 >= narg)
+    error->fix_error(FLERR, this,
+                     "keyword 'mesh_spin' expects 'ID W ax ay az' (mesh ID, rad/s or v_NAME, "
+                     "axis), the values of the mesh's surface_ang_vel");
+  Spin spin;
+  spin.given = true;
+  spin.omega = 0.0;
+  spin.ivar = -1;
+  const char *w = arg[iarg + 2];
+  if (std::strncmp(w, "v_", 2) == 0 && w[2] != '\0') spin.variable = w + 2;
+  else spin.omega = parse_double(arg, iarg + 2, narg, "mesh_spin", "W, rad/s, or v_NAME", false);
+  for (int d = 0; d < 3; d++)
+    spin.axis[d] = parse_double(arg, iarg + 3 + d, narg, "mesh_spin", "axis component", false);
+  if (spin.axis[0] == 0.0 && spin.axis[1] == 0.0 && spin.axis[2] == 0.0)
+    error->fix_error(FLERR, this, "keyword 'mesh_spin': the axis is 0 0 0; give its direction");
+  spin_args_.push_back(std::make_pair(std::string(arg[iarg + 1]), spin));
+  return 6;
+}
+
+/* ----------------------------------------------------------------------
+   the mesh_spin of each mesh, in the order of `meshes` (no keyword: not given)
+------------------------------------------------------------------------- */
+
+void FixTribocharge::resolve_spins()
+{
+  char msg[512];
+  Spin none;
+  none.given = false;
+  none.omega = 0.0;
+  none.ivar = -1;
+  none.axis[0] = none.axis[1] = none.axis[2] = 0.0;
+  spin_.assign(nmesh_, none);
+  for (size_t k = 0; k < spin_args_.size(); k++) {
+    const std::string &mid = spin_args_[k].first;
+    const int m = static_cast<int>(std::find(mesh_ids_.begin(), mesh_ids_.end(), mid) -
+                                   mesh_ids_.begin());
+    if (m >= nmesh_) {
+      std::snprintf(msg, sizeof(msg), "keyword 'mesh_spin' names mesh '%s', which is not in "
+                    "'meshes'", mid.c_str());
+      error->fix_error(FLERR, this, msg);
+    }
+    if (spin_[m].given) {
+      std::snprintf(msg, sizeof(msg), "keyword 'mesh_spin' gives mesh '%s' twice; give one "
+                    "per mesh", mid.c_str());
+      error->fix_error(FLERR, this, msg);
+    }
+    spin_[m] = spin_args_[k].second;
+  }
+}
+
+/* ----------------------------------------------------------------------
    the charged area A_sp [m^2] of atom i (local or ghost): the a_sp_radius entry
    of its type whose radius equals its radius, else a_sp of its type
 ------------------------------------------------------------------------- */
@@ -583,9 +648,6 @@ void FixTribocharge::check_asp_tables()
 void FixTribocharge::check_args(const Given &given)
 {
   if (law_.k_s <= 0.0) error->fix_error(FLERR, this, "keyword 'k_s' (C m^-2 V^-1) is required");
-  if (!given.phi)
-    error->fix_error(FLERR, this,
-                     "keyword 'work_function' (V, one value per atom type) is required");
   if (!given.asp)
     error->fix_error(FLERR, this, "keyword 'a_sp' (m^2, one value per atom type) is required");
   if (nmesh_ > 0 && !given.meshes)
@@ -593,10 +655,6 @@ void FixTribocharge::check_args(const Given &given)
   if (nmesh_ > 0 && !given.phi_mesh)
     error->fix_error(FLERR, this,
                      "'n_meshes' > 0 needs 'wall_work_function' (V, one value per mesh)");
-  if (stiffness_mode_ != STIFF_NONE && !given.e_real)
-    error->fix_error(FLERR, this,
-                     "'stiffness_correction impact|quasistatic|hybrid' needs 'youngs_real' (Pa, one "
-                     "value per atom type)");
   if (fresh_ && renewal_.factor > 0.0)
     error->fix_error(FLERR, this,
                      "'law fresh_area' counts rolling itself; drop 'rolling_renewal' (or use "
@@ -613,6 +671,11 @@ void FixTribocharge::check_args(const Given &given)
     error->fix_error(FLERR, this,
                      "'youngs_real' is given but 'stiffness_correction' is 'none'; add "
                      "'stiffness_correction impact' or 'quasistatic'");
+  // work_function and youngs_real (deprecated keywords) or their fix property/global:
+  // checked in init() (read_type_properties), where the properties can be found
+  phi_keyword_ = given.phi;
+  e_real_keyword_ = given.e_real;
+  resolve_spins();
 }
 
 /* ---------------------------------------------------------------------- */
@@ -644,6 +707,8 @@ void FixTribocharge::init()
   check_context();
   find_multisphere();
   bind_meshes();
+  read_type_properties();
+  check_spins();
   if (renew_ && comm->me == 0) report_surface_spin();
   check_wall_fixes();
   build_area_factors();
@@ -721,6 +786,110 @@ void FixTribocharge::bind_meshes()
 }
 
 /* ----------------------------------------------------------------------
+   one value per atom type from `fix property/global NAME peratomtype v_1 ... v_N`
+   (LIGGGHTS' convention for material values); false when no such fix exists
+------------------------------------------------------------------------- */
+
+bool FixTribocharge::read_type_property(const char *name, const char *unit, bool positive,
+                                        std::vector<double> &values)
+{
+  char msg[512];
+  FixPropertyGlobal *fix = static_cast<FixPropertyGlobal *>(modify->find_fix_property(
+    name, "property/global", "peratomtype", ntypes_, 0, style, false));
+  if (fix == NULL) {
+    if (modify->find_fix_property(name, "property/global", "peratomtype", 0, 0, style, false)) {
+      std::snprintf(msg, sizeof(msg), "fix property/global %s has fewer than %d values (%s), "
+                    "one per atom type", name, ntypes_, unit);
+      error->fix_error(FLERR, this, msg);
+    }
+    return false;
+  }
+  const double *v = fix->get_values();
+  for (int t = 1; t <= ntypes_; t++) {
+    if (!std::isfinite(v[t - 1]) || (positive && !(v[t - 1] > 0.0))) {
+      std::snprintf(msg, sizeof(msg), "fix property/global %s: the value of atom type %d must "
+                    "be %s (%s), got %g", name, t, positive ? "> 0" : "finite", unit, v[t - 1]);
+      error->fix_error(FLERR, this, msg);
+    }
+    values[t] = v[t - 1];
+  }
+  return true;
+}
+
+/* ----------------------------------------------------------------------
+   material values per atom type: the work function phi [V] (property workFunction, else
+   the deprecated keyword work_function) and, with a stiffness correction, the real
+   Young's modulus E [Pa] (property youngsModulusOriginal, LIGGGHTS' name for the
+   modulus before scaling, else the deprecated keyword youngs_real); both forms: an error
+------------------------------------------------------------------------- */
+
+void FixTribocharge::read_type_properties()
+{
+  std::vector<double> phi(ntypes_ + 1, 0.0), e_real(ntypes_ + 1, 0.0);
+  const bool phi_prop = read_type_property("workFunction", "V", false, phi);
+  if (phi_prop && phi_keyword_)
+    error->fix_error(FLERR, this,
+                     "the work function is given twice, by the keyword 'work_function' and by "
+                     "'fix property/global workFunction'; drop the keyword");
+  if (!phi_prop && !phi_keyword_)
+    error->fix_error(FLERR, this,
+                     "needs the work function per atom type: 'fix property/global workFunction "
+                     "peratomtype phi_1 ... phi_N' (V; or the deprecated keyword "
+                     "'work_function')");
+  if (phi_prop) phi_type_ = phi;
+  if (stiffness_mode_ == STIFF_NONE) return;  // youngsModulusOriginal, if any, is not used
+  const bool e_prop = read_type_property("youngsModulusOriginal", "Pa", true, e_real);
+  if (e_prop && e_real_keyword_)
+    error->fix_error(FLERR, this,
+                     "the real Young's modulus is given twice, by the keyword 'youngs_real' and "
+                     "by 'fix property/global youngsModulusOriginal'; drop the keyword");
+  if (!e_prop && !e_real_keyword_)
+    error->fix_error(FLERR, this,
+                     "'stiffness_correction impact|quasistatic|hybrid' needs the real Young's "
+                     "modulus per atom type: 'fix property/global youngsModulusOriginal "
+                     "peratomtype E_1 ... E_N' (Pa; or the deprecated keyword 'youngs_real')");
+  if (e_prop) e_real_ = e_real;
+}
+
+/* ----------------------------------------------------------------------
+   mesh_spin against the meshes: a mesh_spin only on a mesh with a surface velocity
+   (FixMeshSurface::surfaceVel: surface_vel or surface_ang_vel), and, where the spin is
+   used (rolling renewal, law fresh_area), one for every mesh with a surface velocity;
+   a variable W must be equal-style
+------------------------------------------------------------------------- */
+
+void FixTribocharge::check_spins()
+{
+  char msg[512];
+  for (int m = 0; m < nmesh_; m++) {
+    const char *mid = mesh_ids_[m].c_str();
+    Spin &spin = spin_[m];
+    if (spin.given && !meshes_[m]->surfaceVel()) {
+      std::snprintf(msg, sizeof(msg), "'mesh_spin %s' is given but mesh '%s' has no "
+                    "surface_ang_vel; drop the keyword or add 'surface_ang_vel ...' to its fix "
+                    "mesh/surface", mid, mid);
+      error->fix_error(FLERR, this, msg);
+    }
+    if (!spin.given && meshes_[m]->surfaceVel() && (renew_ || fresh_)) {
+      std::snprintf(msg, sizeof(msg), "mesh '%s' has a surface velocity: give 'mesh_spin %s W "
+                    "ax ay az' with the omega and axis of its surface_ang_vel (W = 0 for "
+                    "surface_vel); decks before mesh_spin existed: render them again", mid, mid);
+      error->fix_error(FLERR, this, msg);
+    }
+    if (!spin.variable.empty()) {
+      std::vector<char> name(spin.variable.begin(), spin.variable.end());
+      name.push_back('\0');
+      spin.ivar = input->variable->find(&name[0]);
+      if (spin.ivar < 0 || !input->variable->equalstyle(spin.ivar)) {
+        std::snprintf(msg, sizeof(msg), "'mesh_spin %s v_%s': no equal-style variable '%s'",
+                      mid, spin.variable.c_str(), spin.variable.c_str());
+        error->fix_error(FLERR, this, msg);
+      }
+    }
+  }
+}
+
+/* ----------------------------------------------------------------------
    every fix wall/gran runs before this fix (it reads their contacts of the same
    step); a mesh without contact history is warned about once
 ------------------------------------------------------------------------- */
@@ -752,16 +921,15 @@ void FixTribocharge::report_surface_spin()
 {
   char msg[512];
   for (int m = 0; m < nmesh_; m++) {
-    if (!tribodem::has_surface_ang_vel(meshes_[m])) continue;
-    const double *a = tribodem::surface_axis(meshes_[m]);
-    const char *var = tribodem::surface_omega_variable(meshes_[m]);
+    const Spin &spin = spin_[m];
+    if (!spin.given) continue;
     char rate[256];
-    if (var) std::snprintf(rate, sizeof(rate), "v_%s", var);
-    else std::snprintf(rate, sizeof(rate), "%g", tribodem::surface_omega(meshes_[m]));
+    if (!spin.variable.empty()) std::snprintf(rate, sizeof(rate), "v_%s", spin.variable.c_str());
+    else std::snprintf(rate, sizeof(rate), "%g", spin.omega);
     std::snprintf(msg, sizeof(msg),
                   "fix tribocharge: mesh '%s' has surface_ang_vel (axis %g %g %g, omega %s "
                   "rad/s): rolling renewal counts its wall contacts with omega - Omega_wall",
-                  mesh_ids_[m].c_str(), a[0], a[1], a[2], rate);
+                  mesh_ids_[m].c_str(), spin.axis[0], spin.axis[1], spin.axis[2], rate);
     error->message(FLERR, msg);
   }
 }
@@ -891,16 +1059,27 @@ void FixTribocharge::post_force(int)
 }
 
 /* ----------------------------------------------------------------------
-   Omega_wall of every mesh [rad/s] (rolling renewal): the surface angular velocity
-   W a/|a| of a mesh with `surface_ang_vel` as of this step (FixMeshSurface
-   re-evaluates a variable W in pre_force), else 0
+   Omega_wall of every mesh [rad/s] (rolling renewal, law fresh_area): W a/|a| of its
+   mesh_spin as of this step (a variable W evaluated now, as FixMeshSurface does in
+   pre_force), else 0
 ------------------------------------------------------------------------- */
 
 void FixTribocharge::update_wall_spin()
 {
   wall_spin_.assign(3 * nmesh_, 0.0);
-  for (int m = 0; m < nmesh_; m++)
-    tribodem::surface_angular_velocity(meshes_[m], &wall_spin_[3 * m]);
+  for (int m = 0; m < nmesh_; m++) {
+    const Spin &spin = spin_[m];
+    if (!spin.given) continue;
+    double om = spin.omega;
+    if (spin.ivar >= 0) {
+      modify->clearstep_compute();
+      om = input->variable->compute_equal(spin.ivar);
+      modify->addstep_compute(update->ntimestep + 1);
+    }
+    const double *a = spin.axis;
+    const double mag = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+    for (int d = 0; d < 3; d++) wall_spin_[3 * m + d] = om * (a[d] / mag);
+  }
 }
 
 /* ----------------------------------------------------------------------

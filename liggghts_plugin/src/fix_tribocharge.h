@@ -84,6 +84,18 @@ class FixTribocharge : public Fix {
   int nmesh_;
   std::vector<std::string> mesh_ids_;
   std::vector<double> phi_mesh_;   // work function per wall mesh [V]
+  // mesh_spin ID W ax ay az: the surface angular velocity of a static mesh with
+  // surface_ang_vel, W [rad/s] (a number, or the equal-style variable v_NAME) about the
+  // axis a (not normalised), per mesh in the order of `meshes`; given: false for none
+  struct Spin {
+    bool given;
+    double omega;          // W [rad/s] when a number
+    std::string variable;  // NAME of v_NAME, else empty
+    int ivar;              // its index, found in init()
+    double axis[3];
+  };
+  std::vector<Spin> spin_;
+  std::vector<std::pair<std::string, Spin> > spin_args_;  // as parsed, resolved in check_args
   std::string init_charge_name_;   // atom-style variable of initial charges [C], or empty
   bool init_charge_pending_;       // apply it at the next setup (not after a restart)
 
@@ -148,6 +160,7 @@ class FixTribocharge : public Fix {
   struct Given {
     bool phi, asp, e_real, meshes, phi_mesh;
   };
+  bool phi_keyword_, e_real_keyword_;  // work_function / youngs_real given as keywords
   void parse_args(int narg, char **arg);
   int parse_number_keyword(char **arg, int iarg, int narg);
   int parse_type_keyword(char **arg, int iarg, int narg, Given &given);
@@ -155,6 +168,8 @@ class FixTribocharge : public Fix {
   int parse_mode_keyword(char **arg, int iarg, int narg);
   int parse_asp_radius_keyword(char **arg, int iarg, int narg);
   int parse_contact_radius_keyword(char **arg, int iarg, int narg);
+  int parse_spin_keyword(char **arg, int iarg, int narg);
+  void resolve_spins();
   int parse_count(char **arg, int iarg, int narg, const char *what, int lo, int hi);
   void check_args(const Given &given);
   double parse_double(char **arg, int iarg, int narg, const char *keyword, const char *unit,
@@ -163,6 +178,10 @@ class FixTribocharge : public Fix {
   void check_context();
   void find_multisphere();
   void bind_meshes();
+  void read_type_properties();
+  bool read_type_property(const char *name, const char *unit, bool positive,
+                          std::vector<double> &values);
+  void check_spins();
   void report_surface_spin();
   void check_wall_fixes();
   void build_area_factors();

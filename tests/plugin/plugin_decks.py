@@ -54,6 +54,19 @@ def block(
     return f"region {name} block {bounds} units box{extra}\n"
 
 
+def mesh_spin(mesh_id: str, mesh_extra: str) -> str:
+    """The fix tribocharge keyword ``mesh_spin ID W ax ay az`` that repeats the
+    ``surface_ang_vel origin o axis a omega W`` of a mesh line's extra words (W: a number
+    or ``v_NAME``), or "" without one (docs/fix_tribocharge.md#drum-motion-drum-motion)."""
+    words = mesh_extra.split()
+    if "surface_ang_vel" not in words:
+        return ""
+    k = words.index("surface_ang_vel")
+    assert words[k + 1] == "origin" and words[k + 5] == "axis" and words[k + 9] == "omega"
+    axis, omega = words[k + 6 : k + 9], words[k + 10]
+    return f"mesh_spin {mesh_id} {omega} {' '.join(axis)} "
+
+
 def materials(youngs: tuple[float, float], restitution: float, friction: float) -> str:
     """property/global tables for type 1 (particles) and 2 (walls)."""
     e, f = num(restitution), num(friction)
@@ -469,6 +482,7 @@ def rolling_plate_deck(
         + "fix wall all wall/gran model hertz tangential history mesh n_meshes 1 meshes plate\n"
         + f"fix tribo all tribocharge k_s {num(k_s)} work_function 4.52 4.70 "
         + f"a_sp {num(a_sp)} {num(a_sp)} n_meshes 1 meshes plate wall_work_function 4.70 "
+        + mesh_spin("plate", mesh_extra)
         + f"{tribo_extra}\n"
         + "fix integr all nve/sphere\n"
         + "fix hold all freeze\n"

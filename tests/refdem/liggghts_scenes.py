@@ -311,6 +311,9 @@ def write_deck(setup: Setup, workdir: Path) -> Path:
         if mesh_ids
         else ""
     )
+    if mesh_ids and s.wall_spin is not None:  # fix tribocharge: the same spin as the mesh's
+        _, (ax, ay, az), w = s.wall_spin
+        meshes += f" mesh_spin walls {num(w)} {num(ax)} {num(ay)} {num(az)}"
     if s.wall_rotation is not None:
         (ox, oy, oz), (ax, ay, az), w = s.wall_rotation
         lines.append(
