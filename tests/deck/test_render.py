@@ -58,11 +58,13 @@ def test_deck_carries_the_case_values(make_resolved):
     step = float(re.search(r"^timestep (\S+)$", deck, re.M).group(1))
     assert step == pytest.approx(0.15 * t_r, rel=1e-12, abs=0)
     tribo = re.search(r"^fix tribo all tribocharge (.*?)gain_cap none$", deck, re.M | re.S).group(1)
-    assert "work_function 4.52 4.6 4.7 " in tribo
+    # material values as fix property/global (docs/fix_tribocharge.md#material-values)
+    assert "\nfix m5 all property/global workFunction peratomtype 4.52 4.6 4.7\n" in deck
+    real = "youngsModulusOriginal peratomtype 8700000000.0 8700000000.0 210000000000.0\n"
+    assert f"\nfix m6 all property/global {real}fix tribo all tribocharge" in deck
+    assert "work_function" not in tribo.replace("wall_work_function", "")
     assert f"a_sp {num(g.a_sp)} {num(res.kinds[1].geometry.a_sp)} " in tribo
-    assert (
-        "stiffness_correction impact youngs_real 8700000000.0 8700000000.0 210000000000.0"
-    ) in tribo
+    assert "    stiffness_correction impact &\n" in tribo and "youngs_real" not in tribo
     assert "particles_in_region 12 region ins" in deck and "particles_in_region 17 region" in deck
     assert '"${natoms} >= 17"' in deck  # second kind inserted until all 17 spheres exist
     # drum.motion = "rotate" (the default): the mesh turns once per 60/rpm s

@@ -19,7 +19,8 @@ def test_hybrid_renders_as_the_fix_mode_with_the_real_moduli(make_resolved):
             ["particles/a.spheres"],
         )
     )
-    assert "    stiffness_correction impact youngs_real " in _tribo_line(impact)
-    assert "    stiffness_correction hybrid youngs_real " in _tribo_line(hybrid)
+    assert "    stiffness_correction impact &\n" in _tribo_line(impact)
+    assert "    stiffness_correction hybrid &\n" in _tribo_line(hybrid)
+    assert "fix m6 all property/global youngsModulusOriginal peratomtype " in hybrid
     # nothing else changes
     assert hybrid.replace("stiffness_correction hybrid", "stiffness_correction impact") == impact

@@ -21,14 +21,18 @@ def test_law_keyword_only_for_the_fresh_area_law(make_resolved):
     assert " law " not in _tribo_line(default)
     line = _tribo_line(fresh)
     assert "    law fresh_area &\n" in line
-    assert "stiffness_correction impact youngs_real " in line
+    assert "stiffness_correction impact &\n" in line
+    assert "fix m6 all property/global youngsModulusOriginal peratomtype " in fresh
     assert fresh.replace("    law fresh_area &\n", "") == default  # nothing else changes
 
 
 def test_fresh_area_passes_the_real_moduli_at_stiffness_scale_1(make_resolved):
     res = make_resolved(overrides=["run.stiffness_scale=1.0", "charge.law=fresh_area"])
-    line = _tribo_line(render_deck(deck_context(res, ["particles/a.spheres"])))
-    assert "law fresh_area" in line and "stiffness_correction impact youngs_real" in line
+    deck = render_deck(deck_context(res, ["particles/a.spheres"]))
+    line = _tribo_line(deck)
+    assert "law fresh_area" in line and "stiffness_correction impact &\n" in line
+    # the real moduli [Pa] of fix tribocharge's correction (= the simulated ones here)
+    assert "\nfix m6 all property/global youngsModulusOriginal peratomtype 8700000000.0 " in deck
 
 
 def test_run_json_records_the_law(make_resolved, tmp_path):

@@ -49,9 +49,12 @@ def test_surface_keeps_the_static_mesh_with_a_surface_velocity(make_resolved):
     for part in (start, resume):
         assert f"{spin}\n{WALLS}\n" in part
     assert "move/mesh" not in surface
-    # the two decks differ in the wall lines only
+    # fix tribocharge gets the same spin (W, axis) as its keyword mesh_spin
+    mesh_spin = f"    mesh_spin drum {omega!r} 1 0 0 &\n"
+    assert surface.count(mesh_spin) == 1 and "mesh_spin" not in rotate
+    # the two decks differ in the wall lines and that keyword only
     turn = re.compile(r"^fix turn all move/mesh .*\n", re.M)
-    assert turn.sub("", rotate) == surface.replace(spin, MESH)
+    assert turn.sub("", rotate) == surface.replace(spin, MESH).replace(mesh_spin, "")
 
 
 def test_a_drum_at_rest_has_neither_motion(make_resolved):

@@ -50,7 +50,11 @@ CASES = [
         {},
         "expects 'none', 'impact', 'quasistatic' or 'hybrid', got 'sometimes'",
     ),
-    (GOOD_TRIBO + " stiffness_correction impact", {}, "needs 'youngs_real'"),
+    (
+        GOOD_TRIBO + " stiffness_correction impact",
+        {},
+        "needs the real Young's modulus per atom type: 'fix property/global youngsModulusOriginal",
+    ),
     (GOOD_TRIBO + " gain_cap 0", {}, "keyword 'gain_cap' must be > 0"),
     (GOOD_TRIBO + " initial_charge q0", {}, "expects v_NAME"),
     (GOOD_TRIBO + " initial_charge v_nosuch", {}, "no atom-style variable 'nosuch'"),

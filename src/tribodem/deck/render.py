@@ -57,6 +57,10 @@ SKIN_FACTOR = 0.5
 """Neighbour skin as a fraction of the largest primary-sphere radius [-]."""
 BOX_MARGIN = 0.05
 """Simulation box margin around the drum as a fraction of its diameter [-]."""
+DRUM_ORIGIN = (0, 0, 0)
+"""A point of the drum's axis [m] (``mesh.drum.make_drum``: a cylinder about x)."""
+DRUM_AXIS = (1, 0, 0)
+"""The drum's axis of rotation (positive omega: counter-clockwise about +x)."""
 
 
 def num(value: Any) -> str:
@@ -199,6 +203,10 @@ def deck_context(
         "processors": " ".join(explicit) if explicit is not None else "",
         "grids": grids,
         "drum_stl": DRUM_STL,
+        # the drum's axis (x) through the origin: the mesh's surface_ang_vel or move/mesh
+        # rotate, and fix tribocharge's mesh_spin, all rendered from these and omega [rad/s]
+        "drum_origin": DRUM_ORIGIN,
+        "drum_axis": DRUM_AXIS,
         "omega": drum.omega,
         # drum.motion "rotate" at rpm > 0: fix move/mesh rotate with period 60/rpm s
         # (a drum at rest has no move/mesh: a period must be finite)
