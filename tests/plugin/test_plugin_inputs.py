@@ -46,8 +46,10 @@ def test_properties_give_the_charge_of_the_keywords(tmp_path, driver, stiffness)
     a = _final(tmp_path, "old", old)
     b = _final(tmp_path, "new", new)
     c = _final(tmp_path, "other", GOOD_TRIBO + (stiffness and f"{stiffness} youngs_real {E_REAL}"))
-    print(f"old keywords {a['tribo[2]']:.17g} C, properties {b['tribo[2]']:.17g} C, "
-          f"phi 4.52: {c['tribo[2]']:.17g} C")
+    print(
+        f"old keywords {a['tribo[2]']:.17g} C, properties {b['tribo[2]']:.17g} C, "
+        f"phi 4.52: {c['tribo[2]']:.17g} C"
+    )
     assert a["tribo[3]"] == b["tribo[3]"] == 1
     assert a["tribo[2]"] > 0.0
     assert b["tribo[2]"] == pytest.approx(a["tribo[2]"], rel=1e-12, abs=0.0)
