@@ -241,7 +241,7 @@ def deck_context(
         # 0: the keyword is left out (decks of cases without renewal stay as they were)
         "rolling_renewal": c.charge.rolling_renewal,
         # "collision": no keyword (collision decks stay as they were); "fresh_area": law
-        # fresh_area, with stiffness_correction impact and youngs_real (Case.area_correction)
+        # fresh_area, with stiffness_correction impact and the real moduli (Case.area_correction)
         "law": c.charge.law,
         # "path": no keyword (decks stay as they were); "footprint": fresh_travel footprint
         # (docs/model.md#travel-at-the-footprints-resolution)
