@@ -8,7 +8,12 @@ the slow-down. E = 8.7e6 Pa (E/1000), dt = 6e-7 s, 30 rpm (static mesh with
 ``surface_ang_vel``).
 
     python benchmarks/bench_fix_cost.py [--steps 10000] [--np 1] [--workdir DIR]
-        [--tribo-extra "law fresh_area" | "rolling_renewal 1"]
+        [--tribo-extra "law fresh_area" | "rolling_renewal 1"] [--dump]
+
+``--dump`` makes the runs with the fix print thermo rows with 17 significant digits and
+write the final per-atom state (``final.with``: positions, velocities, spins, the fix's
+five per-atom columns, sorted by id, 17 digits), so that two builds of the plugin can be
+compared byte for byte (``log.with``'s thermo rows and ``final.with``).
 """
 
 from __future__ import annotations
@@ -86,7 +91,22 @@ def _settle_deck(settle_steps: int) -> str:
     )
 
 
-def _drum_deck(steps: int, with_fix: bool, tribo_extra: str = "") -> str:
+# final per-atom state of --dump: enough columns to see any change of the fix's results
+DUMP_COLUMNS = (
+    "id type x y z vx vy vz omegax omegay omegaz "
+    "f_tribo[1] f_tribo[2] f_tribo[3] f_tribo[4] f_tribo[5]"
+)
+
+
+def _dump_lines() -> str:
+    ncol = len(DUMP_COLUMNS.split())
+    fmt = " ".join(["%d", "%d"] + ["%.17g"] * (ncol - 2))
+    return (
+        f'write_dump all custom final.with {DUMP_COLUMNS} modify sort id format "{fmt}"\n'
+    )
+
+
+def _drum_deck(steps: int, with_fix: bool, tribo_extra: str = "", dump: bool = False) -> str:
     tribo = (
         "fix tribo all tribocharge k_s 0.02 work_function 4.52 4.70 "
         f"a_sp {A_SP!r} {A_SP!r} gap_wall 130e-9 gap_particle 260e-9 image_factor 2 "
@@ -106,8 +126,10 @@ def _drum_deck(steps: int, with_fix: bool, tribo_extra: str = "") -> str:
         + "fix ms all multisphere\n"
         + "fix grav all gravity 9.81 vector 0 0 -1\n"
         + tribo
+        + ("thermo_modify format float %.17g\n" if dump and with_fix else "")
         + "thermo 1000\nmodify_timing on\n"
         + f"run {steps}\n"
+        + (_dump_lines() if dump and with_fix else "")
     )
 
 
@@ -129,6 +151,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--workdir", default=None, help="keep the runs here")
     parser.add_argument(
         "--tribo-extra", default="", help="appended to the fix line, e.g. 'law fresh_area'"
+    )
+    parser.add_argument(
+        "--dump",
+        action="store_true",
+        help="17-digit thermo rows and the final per-atom state (final.with) to compare builds",
     )
     args = parser.parse_args(argv)
 
@@ -176,7 +203,7 @@ def main(argv: list[str] | None = None) -> int:
                 name = "with" if with_fix else "without"
                 deck = work / f"in.drum_{name}"
                 deck.write_text(
-                    _drum_deck(args.steps, with_fix, args.tribo_extra), encoding="ascii"
+                    _drum_deck(args.steps, with_fix, args.tribo_extra, args.dump), encoding="ascii"
                 )
                 before = resource.getrusage(resource.RUSAGE_CHILDREN)
                 res = run_deck(deck, nprocs=args.nprocs, log=f"log.{name}")

@@ -143,6 +143,8 @@ inline double contact_radius_factor(double rho, double r)
 {
   return rho == r ? 1.0 : std::pow(rho / r, 1.0 / 3.0);
 }
+// pair loops: candidate pairs lie within r_i + r_j + this x skin (update_candidates)
+const double CANDIDATE_MARGIN = 0.5;
 }  // namespace
 
 /* ---------------------------------------------------------------------- */
@@ -1020,6 +1022,7 @@ void FixTribocharge::setup(int)
   check_asp_tables();
   comm->forward_comm_fix(this);
   reduced_valid_ = false;
+  cand_ncalls_ = -1;  // choose the pair loops' candidates again
 }
 
 /* ----------------------------------------------------------------------
@@ -1156,29 +1159,92 @@ inline int FixTribocharge::pair_slot(int s, double tag_o)
 }
 
 /* ----------------------------------------------------------------------
-   the neighbours jlist[0..jnum) of local atom i whose sphere overlaps i's
-   (rsq < (r_i + r_j)^2; group members only unless `all`), in list order, into
-   touch_j_ and their rsq into touch_rsq_; returns their number.  Written
-   without a branch on the overlap (unpredictable), which the pair loops took
-   for most of their time
+   candidate pairs of the pair loops: per entry ii of pair gran's list, the
+   neighbours j (in list order) that are group members (unless `all`), of another
+   body, and whose centre lay within r_i + r_j + margin of i's when the candidates
+   were chosen.  Rechosen when the list is rebuilt, the atom count changes, or an
+   atom (owned or ghost) has moved by more than margin / 4 since: a pair left out
+   was >= margin from touching and each sphere moved < margin / 4, so it still does
+   not touch (|d| >= d0 - 2 max|dx| > r_i + r_j).  The touching pairs, their
+   order and their arithmetic are those of a scan of the whole list.
 ------------------------------------------------------------------------- */
 
-inline int FixTribocharge::touching_neighbours(int i, int jnum, const int *jlist, bool all)
+void FixTribocharge::update_candidates(NeighList *list, bool all)
 {
-  if (static_cast<int>(touch_j_.size()) < jnum) {
-    touch_j_.resize(jnum);
-    touch_rsq_.resize(jnum);
-  }
+  const int nall = atom->nlocal + atom->nghost;
   const double *x0 = atom->x[0];  // x[j] = x[0] + 3 j (memory->create: one block)
+  bool rebuild = neighbor->ncalls != cand_ncalls_ || list != cand_list_ ||
+                 list->inum != cand_inum_ || nall != cand_nall_ || x0 != cand_xptr_;
+  if (!rebuild) {
+    const double lim = 0.25 * cand_margin_;
+    const double lim2 = lim * lim;
+    const double *xr = &cand_x_[0];
+    double worst = 0.0;
+    for (int k = 0; k < 3 * nall; k += 3) {
+      const double dx = x0[k] - xr[k], dy = x0[k + 1] - xr[k + 1], dz = x0[k + 2] - xr[k + 2];
+      const double d2 = dx * dx + dy * dy + dz * dz;
+      worst = d2 > worst ? d2 : worst;
+    }
+    rebuild = !(worst < lim2);
+  }
+  if (!rebuild) return;
+  cand_ncalls_ = neighbor->ncalls;
+  cand_list_ = list;
+  cand_inum_ = list->inum;
+  cand_nall_ = nall;
+  cand_xptr_ = x0;
+  cand_margin_ = CANDIDATE_MARGIN * neighbor->skin;
+  cand_x_.assign(x0, x0 + 3 * nall);
+  n_cand_builds_ += 1.0;
+  cand_first_.resize(list->inum + 1);
+  cand_j_.clear();
   const double *radius = atom->radius;
   const int *mask = atom->mask;
-  const int bits = groupbit;
+  for (int ii = 0; ii < list->inum; ii++) {
+    cand_first_[ii] = static_cast<int>(cand_j_.size());
+    const int i = list->ilist[ii];
+    if (!all && !(mask[i] & groupbit)) continue;
+    const int body_i = fix_ms_ ? fix_ms_->belongs_to(i) : -1;
+    const int jnum = list->numneigh[i];
+    const int *jlist = list->firstneigh[i];
+    const double xi = x0[3 * i], yi = x0[3 * i + 1], zi = x0[3 * i + 2], ri = radius[i];
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      if (!all && !(mask[j] & groupbit)) continue;
+      if (fix_ms_ && body_i >= 0 && fix_ms_->belongs_to(j) == body_i) continue;
+      const double *xj = x0 + 3 * j;
+      const double dx = xi - xj[0], dy = yi - xj[1], dz = zi - xj[2];
+      const double reach = ri + radius[j] + cand_margin_;
+      if (dx * dx + dy * dy + dz * dz < reach * reach) cand_j_.push_back(j);
+    }
+  }
+  cand_first_[list->inum] = static_cast<int>(cand_j_.size());
+}
+
+/* ----------------------------------------------------------------------
+   the candidates of list entry ii (local atom i) whose sphere overlaps i's
+   (rsq < (r_i + r_j)^2), in list order, into touch_j_ and their rsq into
+   touch_rsq_; returns their number.  Written without a branch on the overlap
+   (unpredictable), which the pair loops took for most of their time
+------------------------------------------------------------------------- */
+
+inline int FixTribocharge::touching_candidates(int ii, int i)
+{
+  const int c0 = cand_first_[ii], c1 = cand_first_[ii + 1];
+  if (c0 == c1) return 0;
+  if (static_cast<int>(touch_j_.size()) < c1 - c0) {
+    touch_j_.resize(c1 - c0);
+    touch_rsq_.resize(c1 - c0);
+  }
+  const double *x0 = atom->x[0];
+  const double *radius = atom->radius;
   const double xi = x0[3 * i], yi = x0[3 * i + 1], zi = x0[3 * i + 2], ri = radius[i];
+  const int *cj = &cand_j_[0];
   int *tj = &touch_j_[0];
   double *tr = &touch_rsq_[0];
   int n = 0;
-  for (int jj = 0; jj < jnum; jj++) {
-    const int j = jlist[jj] & NEIGHMASK;
+  for (int c = c0; c < c1; c++) {
+    const int j = cj[c];
     const double *xj = x0 + 3 * j;
     const double dx = xi - xj[0];
     const double dy = yi - xj[1];
@@ -1187,7 +1253,7 @@ inline int FixTribocharge::touching_neighbours(int i, int jnum, const int *jlist
     const double radsum = ri + radius[j];
     tj[n] = j;
     tr[n] = rsq;
-    n += (rsq < radsum * radsum) & (all | ((mask[j] & bits) != 0));
+    n += rsq < radsum * radsum;
   }
   return n;
 }
@@ -1292,22 +1358,20 @@ void FixTribocharge::pair_contacts()
   double **x = atom->x;
   double *radius = atom->radius;
   int *type = atom->type;
-  int *mask = atom->mask;
   int *tag = atom->tag;
   const int n1 = ntypes_ + 1;
 
+  update_candidates(list, all);
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
-    if (!all && !(mask[i] & groupbit)) continue;
-    const int nt = touching_neighbours(i, list->numneigh[i], list->firstneigh[i], all);
+    // candidates: group members of other bodies near i (primary spheres of one body never
+    // exchange charge)
+    const int nt = touching_candidates(ii, i);
     if (nt == 0) continue;
-    const int body_i = fix_ms_ ? fix_ms_->belongs_to(i) : -1;
     for (int c = 0; c < nt; c++) {
       const int j = touch_j_[c];
       const double rsq = touch_rsq_[c];
       const double radsum = radius[i] + radius[j];
-      // primary spheres of one body never exchange charge
-      if (fix_ms_ && body_i >= 0 && fix_ms_->belongs_to(j) == body_i) continue;
       const double overlap = radsum - std::sqrt(rsq);
       const double factor = uniform_pair_factor_ > 0.0 ? uniform_pair_factor_
                                                        : pair_factor_[type[i] * n1 + type[j]];
@@ -1604,7 +1668,24 @@ void FixTribocharge::integrate_orientations()
 {
   const double dt = update->dt;
   double **omega = atom->omega;
-  for (int i = 0; i < atom->nlocal; i++) fa::quat_integrate(state_[i] + col_quat_, omega[i], dt);
+  // the primary spheres of one body share omega and, integrated alike from the same start,
+  // their quaternion: a sphere whose q and omega equal (bit for bit) those of the sphere
+  // before it takes that sphere's result (the same operations on the same operands)
+  double q_in[N_QUAT] = {0.0, 0.0, 0.0, 0.0}, w_in[3] = {0.0, 0.0, 0.0};
+  const double *q_out = NULL;
+  for (int i = 0; i < atom->nlocal; i++) {
+    double *q = state_[i] + col_quat_;
+    const double *w = omega[i];
+    if (q_out && std::memcmp(q, q_in, sizeof(q_in)) == 0 &&
+        std::memcmp(w, w_in, sizeof(w_in)) == 0) {
+      std::memcpy(q, q_out, sizeof(double) * N_QUAT);
+      continue;
+    }
+    std::memcpy(q_in, q, sizeof(q_in));
+    std::memcpy(w_in, w, sizeof(w_in));
+    fa::quat_integrate(q, w, dt);
+    q_out = q;
+  }
   for (int m = 0; m < nmesh_; m++)
     fa::quat_integrate(&wall_quat_[N_QUAT * m], &wall_spin_[3 * m], dt);
 }
@@ -1625,20 +1706,17 @@ void FixTribocharge::pair_contacts_fresh()
   if (list == NULL) return;
   double *radius = atom->radius;
   int *type = atom->type;
-  int *mask = atom->mask;
   const int n1 = ntypes_ + 1;
+  update_candidates(list, all);
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
-    if (!all && !(mask[i] & groupbit)) continue;
-    const int nt = touching_neighbours(i, list->numneigh[i], list->firstneigh[i], all);
+    const int nt = touching_candidates(ii, i);  // group members of other bodies
     if (nt == 0) continue;
-    const int body_i = fix_ms_ ? fix_ms_->belongs_to(i) : -1;
     for (int c = 0; c < nt; c++) {
       const int j = touch_j_[c];
       const double rsq = touch_rsq_[c];
       const double radsum = radius[i] + radius[j];
       if (rsq == 0.0) continue;  // coincident centres: no normal
-      if (fix_ms_ && body_i >= 0 && fix_ms_->belongs_to(j) == body_i) continue;
       const double dist = std::sqrt(rsq);
       const double overlap = radsum - dist;
       const double rstar = tk::effective_radius(radius[i], radius[j]);

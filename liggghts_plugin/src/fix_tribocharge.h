@@ -134,6 +134,16 @@ class FixTribocharge : public Fix {
   // their squared centre distance [m^2]
   std::vector<int> touch_j_;
   std::vector<double> touch_rsq_;
+  // candidate pairs of the pair loops (update_candidates), not migrated: per list entry ii
+  // the range cand_first_[ii] .. cand_first_[ii + 1] of cand_j_; the positions when chosen
+  // (3 per atom, owned and ghost) and what they were chosen for
+  std::vector<int> cand_first_, cand_j_;
+  std::vector<double> cand_x_;
+  double cand_margin_ = 0.0;          // [m]
+  bigint cand_ncalls_ = -1;           // neighbor->ncalls when chosen (-1: choose again)
+  const void *cand_list_ = NULL, *cand_xptr_ = NULL;
+  int cand_inum_ = -1, cand_nall_ = -1;
+  double n_cand_builds_ = 0.0;        // times the candidates were chosen (diagnostic)
   double n_lost_part_;              // collisions dropped because the partner vanished
   std::vector<double> wall_overlap_;  // current largest overlap per local atom, no-history path
   // no-history path, renewal: per local atom the overlap-weighted normal sum (3) and the sum
@@ -194,7 +204,8 @@ class FixTribocharge : public Fix {
   template <bool RENEW> void collision_pair_side(int s, int o, double area, const double *n,
                                                  int lo, int hi);
   template <bool FRESH> int pair_slot(int s, double tag_o);
-  int touching_neighbours(int i, int jnum, const int *jlist, bool all);
+  void update_candidates(class NeighList *list, bool all);
+  int touching_candidates(int ii, int i);
   void drop_pair_slot(int i, int k, int &np, unsigned int &seen);
   void end_pair_contacts();
   template <bool RENEW, bool FRESH> void wall_contacts(int imesh);
