@@ -145,6 +145,11 @@ inline double contact_radius_factor(double rho, double r)
 }
 // pair loops: candidate pairs lie within r_i + r_j + this x skin (update_candidates)
 const double CANDIDATE_MARGIN = 0.5;
+// end_pair_contacts: a closed episode within reach - this x margin is kept for the epoch
+// (the distance changes by < 1 margin within one; the rest covers rounding)
+const double KEPT_SAFETY = 1.25;
+// integrate_orientations: rows fetched this many atoms ahead
+const int QUAT_PREFETCH = 8;
 }  // namespace
 
 /* ---------------------------------------------------------------------- */
@@ -1023,6 +1028,7 @@ void FixTribocharge::setup(int)
   comm->forward_comm_fix(this);
   reduced_valid_ = false;
   cand_ncalls_ = -1;  // choose the pair loops' candidates again
+  tri_index_mesh_ = -1;  // and index the wall triangles again
 }
 
 /* ----------------------------------------------------------------------
@@ -1119,14 +1125,20 @@ void FixTribocharge::tally_gain(double g, bool count_overshoot)
 ------------------------------------------------------------------------- */
 
 template <bool FRESH>
-inline int FixTribocharge::pair_slot(int s, double tag_o)
+inline int FixTribocharge::pair_slot(int s, double tag_o, int &hint)
 {
   double *row = state_[s];
   int *flags = flags_[s];
   int np = flags[0] & 0xff;
   const int stride = FRESH ? fa::STATE_SIZE : PAIR_SLOT;
+  const int at = FRESH ? fa::PARTNER : 0;
   double *first = row + (FRESH ? col_fresh_pair_ : col_partner_);
-  int k = ct::find_partner(first, np, stride, FRESH ? fa::PARTNER : 0, tag_o);
+  // the slot of this candidate pair at the last step, if it still holds the partner (a
+  // partner has one slot, so this is what the search would find)
+  int k = hint >= 0 && hint < np && first[stride * hint + at] == tag_o
+            ? hint
+            : ct::find_partner(first, np, stride, at, tag_o);
+  hint = k;
   if (__builtin_expect(k == np, 0)) {
     if (np < MAXPARTNER) {
       np++;
@@ -1155,6 +1167,8 @@ inline int FixTribocharge::pair_slot(int s, double tag_o)
     flags[0] = (flags[0] & ~0xff) | np;
   }
   flags[1] |= 1 << k;
+  hint = k;
+  if (FRESH) kept_epoch_[static_cast<size_t>(s) * MAXPARTNER + k] = 0;  // touched: not closed
   return k;
 }
 
@@ -1187,6 +1201,7 @@ void FixTribocharge::update_candidates(NeighList *list, bool all)
     }
     rebuild = !(worst < lim2);
   }
+  cand_step_ = update->ntimestep;
   if (!rebuild) return;
   cand_ncalls_ = neighbor->ncalls;
   cand_list_ = list;
@@ -1195,7 +1210,6 @@ void FixTribocharge::update_candidates(NeighList *list, bool all)
   cand_xptr_ = x0;
   cand_margin_ = CANDIDATE_MARGIN * neighbor->skin;
   cand_x_.assign(x0, x0 + 3 * nall);
-  n_cand_builds_ += 1.0;
   cand_first_.resize(list->inum + 1);
   cand_j_.clear();
   const double *radius = atom->radius;
@@ -1219,6 +1233,9 @@ void FixTribocharge::update_candidates(NeighList *list, bool all)
     }
   }
   cand_first_[list->inum] = static_cast<int>(cand_j_.size());
+  cand_slot_.assign(2 * cand_j_.size(), -1);
+  if (++cand_epoch_ <= 0) cand_epoch_ = 1;
+  if (fresh_) kept_epoch_.assign(static_cast<size_t>(atom->nlocal) * MAXPARTNER, 0);
 }
 
 /* ----------------------------------------------------------------------
@@ -1234,6 +1251,7 @@ inline int FixTribocharge::touching_candidates(int ii, int i)
   if (c0 == c1) return 0;
   if (static_cast<int>(touch_j_.size()) < c1 - c0) {
     touch_j_.resize(c1 - c0);
+    touch_c_.resize(c1 - c0);
     touch_rsq_.resize(c1 - c0);
   }
   const double *x0 = atom->x[0];
@@ -1241,6 +1259,7 @@ inline int FixTribocharge::touching_candidates(int ii, int i)
   const double xi = x0[3 * i], yi = x0[3 * i + 1], zi = x0[3 * i + 2], ri = radius[i];
   const int *cj = &cand_j_[0];
   int *tj = &touch_j_[0];
+  int *tc = &touch_c_[0];
   double *tr = &touch_rsq_[0];
   int n = 0;
   for (int c = c0; c < c1; c++) {
@@ -1252,10 +1271,35 @@ inline int FixTribocharge::touching_candidates(int ii, int i)
     const double rsq = dx * dx + dy * dy + dz * dz;
     const double radsum = ri + radius[j];
     tj[n] = j;
+    tc[n] = c;
     tr[n] = rsq;
     n += rsq < radsum * radsum;
   }
   return n;
+}
+
+/* ----------------------------------------------------------------------
+   start loading what the pair steps of local atom i and its nt touching
+   candidates touch_j_[0..nt) read (charge, pair slots; fresh_area: quaternion and
+   the first episode states), so that the per-pair work does not wait on each
+   row in turn
+------------------------------------------------------------------------- */
+
+inline void FixTribocharge::prefetch_rows(int i, int nt)
+{
+  const int nlocal = atom->nlocal;
+  const int first = fresh_ ? col_fresh_pair_ + fa::PARTNER : col_partner_;
+  const int stride = fresh_ ? fa::STATE_SIZE : PAIR_SLOT;
+  for (int c = -1; c < nt; c++) {
+    const int j = c < 0 ? i : touch_j_[c];
+    const double *row = state_[j];
+    __builtin_prefetch(row);
+    if (fresh_) __builtin_prefetch(row + col_quat_);
+    if (j >= nlocal) continue;  // a ghost: charge and quaternion only
+    const int np = flags_[j][0] & 0xff;
+    for (int k = 0; k <= np && k < MAXPARTNER; k += fresh_ ? 1 : 8)
+      __builtin_prefetch(row + first + stride * k);
+  }
 }
 
 /* ----------------------------------------------------------------------
@@ -1272,6 +1316,11 @@ void FixTribocharge::drop_pair_slot(int i, int k, int &np, unsigned int &seen)
     double *lt = row + col_fresh_pair_ + fa::STATE_SIZE * last;
     if (lt != st) std::memcpy(st, lt, sizeof(double) * fa::STATE_SIZE);
     std::fill(lt, lt + fa::STATE_SIZE, 0.0);
+    if (kept_valid_) {  // the mark moves with the episode
+      int *kept = &kept_epoch_[static_cast<size_t>(i) * MAXPARTNER];
+      kept[k] = kept[last];
+      kept[last] = 0;
+    }
   } else {
     double *slot = row + col_partner_ + PAIR_SLOT * k;
     double *ls = row + col_partner_ + PAIR_SLOT * last;
@@ -1303,10 +1352,10 @@ void FixTribocharge::drop_pair_slot(int i, int k, int &np, unsigned int &seen)
 
 template <bool RENEW>
 void FixTribocharge::collision_pair_side(int s, int o, double area, const double *n, int lo,
-                                         int hi)
+                                         int hi, int &hint)
 {
   const double tag_o = static_cast<double>(atom->tag[o]);
-  const int k = pair_slot<false>(s, tag_o);
+  const int k = pair_slot<false>(s, tag_o, hint);
   double *row = state_[s];
   double &s_max = row[col_partner_ + PAIR_SLOT * k + 1];
   if (!RENEW) {
@@ -1368,18 +1417,20 @@ void FixTribocharge::pair_contacts()
     // exchange charge)
     const int nt = touching_candidates(ii, i);
     if (nt == 0) continue;
+    prefetch_rows(i, nt);
     for (int c = 0; c < nt; c++) {
       const int j = touch_j_[c];
       const double rsq = touch_rsq_[c];
       const double radsum = radius[i] + radius[j];
+      int *hint = &cand_slot_[2 * touch_c_[c]];  // the pair's slots at i and at j
       const double overlap = radsum - std::sqrt(rsq);
       const double factor = uniform_pair_factor_ > 0.0 ? uniform_pair_factor_
                                                        : pair_factor_[type[i] * n1 + type[j]];
       const double area =
         tk::hertz_area(tk::effective_radius(radius[i], radius[j]), overlap) * factor;
       if (!RENEW) {
-        if (i < nlocal) collision_pair_side<false>(i, j, area, NULL, i, j);
-        if (j < nlocal) collision_pair_side<false>(j, i, area, NULL, j, i);
+        if (i < nlocal) collision_pair_side<false>(i, j, area, NULL, i, j, hint[0]);
+        if (j < nlocal) collision_pair_side<false>(j, i, area, NULL, j, i, hint[1]);
       } else {
         // one orientation on every rank: from the lower to the higher tag (bit-identical
         // normals, so both owners of a pair take the same renewal decisions)
@@ -1389,8 +1440,8 @@ void FixTribocharge::pair_contacts()
         const double n[3] = {(x[hi][0] - x[lo][0]) / dist, (x[hi][1] - x[lo][1]) / dist,
                              (x[hi][2] - x[lo][2]) / dist};
         const double *nv = dist > 0.0 ? n : NULL;
-        if (i < nlocal) collision_pair_side<true>(i, j, area, nv, lo, hi);
-        if (j < nlocal) collision_pair_side<true>(j, i, area, nv, lo, hi);
+        if (i < nlocal) collision_pair_side<true>(i, j, area, nv, lo, hi, hint[0]);
+        if (j < nlocal) collision_pair_side<true>(j, i, area, nv, lo, hi, hint[1]);
       }
     }
   }
@@ -1412,22 +1463,36 @@ void FixTribocharge::end_pair_contacts()
   int *type = atom->type;
   const double skin = neighbor->skin;
   const int n1 = ntypes_ + 1;
+  // law fresh_area: a closed episode found at least one candidate margin inside its reach
+  // stays closed and kept until it is touched again or the candidates are chosen again
+  // (each sphere moves < margin / 4 from where they were chosen, so the distance changes by
+  // < margin): marked with the candidates' epoch, it is skipped
+  kept_valid_ = fresh_ && cand_step_ == update->ntimestep &&
+                kept_epoch_.size() == static_cast<size_t>(nlocal) * MAXPARTNER;
+  const double sure = skin - KEPT_SAFETY * cand_margin_;  // reach - this: kept for the epoch
   for (int i = 0; i < nlocal; i++) {
     int np = flags_[i][0] & 0xff;
     if (np == 0) continue;
     unsigned int seen = static_cast<unsigned int>(flags_[i][1]);
     if (seen == (1u << np) - 1u) continue;  // all still in contact
     double *row = state_[i];
+    int *kept = kept_valid_ ? &kept_epoch_[static_cast<size_t>(i) * MAXPARTNER] : NULL;
     for (int k = np - 1; k >= 0; k--) {
       if ((seen >> k) & 1u) continue;  // still in contact
       if (fresh_) {
+        if (kept && kept[k] == cand_epoch_) continue;  // closed, kept (as found before)
         double *st = row + col_fresh_pair_ + fa::STATE_SIZE * k;
         fa::fresh_area_close(st);
         const int j = atom->map(static_cast<int>(st[fa::PARTNER]));
         if (j >= 0) {
           const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
           const double reach = radius[i] + radius[j] + skin;
-          if (dx * dx + dy * dy + dz * dz <= reach * reach) continue;  // kept
+          const double d2 = dx * dx + dy * dy + dz * dz;
+          if (d2 <= reach * reach) {  // kept
+            const double in = radius[i] + radius[j] + sure;
+            if (kept && sure > 0.0 && d2 <= in * in) kept[k] = cand_epoch_;
+            continue;
+          }
         }
       } else {
         double *slot = row + col_partner_ + PAIR_SLOT * k;
@@ -1556,15 +1621,24 @@ void FixTribocharge::scan_wall_triangles(int m)
 }
 
 /* ----------------------------------------------------------------------
-   mesh m with contact history: triangle id -> local index, rebuilt every step
-   (a moving or parallel mesh re-indexes); O(triangles), much cheaper than
-   TrackingMesh::map's tree look-up per contact
+   mesh m with contact history: triangle id -> local index; O(triangles), much
+   cheaper than TrackingMesh::map's tree look-up per contact.  Kept while the
+   same mesh is indexed again with the same triangle count and no neighbour list
+   build in between (a parallel mesh exchanges and re-orders its triangles only
+   at re-neighbouring; a moving mesh moves nodes, not ids)
 ------------------------------------------------------------------------- */
 
 void FixTribocharge::index_wall_triangles(int m)
 {
   TriMesh *mesh = meshes_[m]->triMesh();
   const int ntri = mesh->sizeLocal() + mesh->sizeGhost();
+  if (tri_index_mesh_ == m && tri_index_ncalls_ == neighbor->ncalls &&
+      tri_index_ntri_ == ntri && tri_index_ptr_ == mesh)
+    return;
+  tri_index_mesh_ = m;
+  tri_index_ncalls_ = neighbor->ncalls;
+  tri_index_ntri_ = ntri;
+  tri_index_ptr_ = mesh;
   std::fill(tri_index_.begin(), tri_index_.end(), -1);
   for (int itri = 0; itri < ntri; itri++) {
     const int id = mesh->id(itri);
@@ -1669,22 +1743,45 @@ void FixTribocharge::integrate_orientations()
   const double dt = update->dt;
   double **omega = atom->omega;
   // the primary spheres of one body share omega and, integrated alike from the same start,
-  // their quaternion: a sphere whose q and omega equal (bit for bit) those of the sphere
-  // before it takes that sphere's result (the same operations on the same operands)
-  double q_in[N_QUAT] = {0.0, 0.0, 0.0, 0.0}, w_in[3] = {0.0, 0.0, 0.0};
-  const double *q_out = NULL;
-  for (int i = 0; i < atom->nlocal; i++) {
+  // their quaternion: a sphere whose q and omega equal (bit for bit) those of the first
+  // sphere of its body this step takes that sphere's result (the same operations on the
+  // same operands); quat_pre_ holds per first sphere q and omega before the step, its index
+  const int ntag = fix_ms_ ? fix_ms_->data().tag_max_body() + 1 : 0;
+  if (static_cast<int>(quat_seen_.size()) < ntag) {
+    quat_seen_.resize(ntag, 0);
+    quat_lead_.resize(ntag, 0);
+  }
+  if (++quat_pass_ <= 0) {  // wrapped: forget all marks
+    std::fill(quat_seen_.begin(), quat_seen_.end(), 0);
+    quat_pass_ = 1;
+  }
+  quat_pre_.resize(8 * static_cast<size_t>(atom->nlocal));
+  int nlead = 0;
+  const int nlocal = atom->nlocal;
+  for (int i = 0; i < nlocal; i++) {
+    // rows are long (the episode states): fetch ahead, this loop waits on memory otherwise
+    if (i + QUAT_PREFETCH < nlocal) __builtin_prefetch(state_[i + QUAT_PREFETCH] + col_quat_);
     double *q = state_[i] + col_quat_;
     const double *w = omega[i];
-    if (q_out && std::memcmp(q, q_in, sizeof(q_in)) == 0 &&
-        std::memcmp(w, w_in, sizeof(w_in)) == 0) {
-      std::memcpy(q, q_out, sizeof(double) * N_QUAT);
-      continue;
+    const int b = fix_ms_ ? fix_ms_->belongs_to(i) : -1;
+    if (b >= 0 && b < ntag) {
+      if (quat_seen_[b] == quat_pass_) {
+        const double *pre = &quat_pre_[8 * quat_lead_[b]];
+        if (std::memcmp(q, pre, sizeof(double) * N_QUAT) == 0 &&
+            std::memcmp(w, pre + N_QUAT, sizeof(double) * 3) == 0) {
+          std::memcpy(q, state_[static_cast<int>(pre[7])] + col_quat_, sizeof(double) * N_QUAT);
+          continue;
+        }
+      } else {
+        quat_seen_[b] = quat_pass_;
+        quat_lead_[b] = nlead;
+        double *pre = &quat_pre_[8 * nlead++];
+        std::memcpy(pre, q, sizeof(double) * N_QUAT);
+        std::memcpy(pre + N_QUAT, w, sizeof(double) * 3);
+        pre[7] = i;
+      }
     }
-    std::memcpy(q_in, q, sizeof(q_in));
-    std::memcpy(w_in, w, sizeof(w_in));
     fa::quat_integrate(q, w, dt);
-    q_out = q;
   }
   for (int m = 0; m < nmesh_; m++)
     fa::quat_integrate(&wall_quat_[N_QUAT * m], &wall_spin_[3 * m], dt);
@@ -1712,11 +1809,13 @@ void FixTribocharge::pair_contacts_fresh()
     const int i = list->ilist[ii];
     const int nt = touching_candidates(ii, i);  // group members of other bodies
     if (nt == 0) continue;
+    prefetch_rows(i, nt);
     for (int c = 0; c < nt; c++) {
       const int j = touch_j_[c];
       const double rsq = touch_rsq_[c];
       const double radsum = radius[i] + radius[j];
       if (rsq == 0.0) continue;  // coincident centres: no normal
+      int *hint = &cand_slot_[2 * touch_c_[c]];  // the pair's slots at i and at j
       const double dist = std::sqrt(rsq);
       const double overlap = radsum - dist;
       const double rstar = tk::effective_radius(radius[i], radius[j]);
@@ -1726,8 +1825,8 @@ void FixTribocharge::pair_contacts_fresh()
         tk::effective_radius(contact_rho(i), contact_rho(j)), rstar);
       const double area = tk::hertz_area(rstar, overlap) * pair_fimp_[t] * (f * f);
       const double a = std::sqrt(rstar * overlap * pair_fqs_[t]) * f;
-      if (i < nlocal) fresh_pair_side(i, j, area, a, dist);
-      if (j < nlocal) fresh_pair_side(j, i, area, a, dist);
+      if (i < nlocal) fresh_pair_side(i, j, area, a, dist, hint[0]);
+      if (j < nlocal) fresh_pair_side(j, i, area, a, dist, hint[1]);
     }
   }
 }
@@ -1739,12 +1838,13 @@ void FixTribocharge::pair_contacts_fresh()
    (fresh_area_kernel.h)
 ------------------------------------------------------------------------- */
 
-void FixTribocharge::fresh_pair_side(int s, int o, double area, double a, double dist)
+void FixTribocharge::fresh_pair_side(int s, int o, double area, double a, double dist,
+                                     int &hint)
 {
   double **x = atom->x;
   const double tag_o = static_cast<double>(atom->tag[o]);
   double *row = state_[s];
-  double *st = row + col_fresh_pair_ + fa::STATE_SIZE * pair_slot<true>(s, tag_o);
+  double *st = row + col_fresh_pair_ + fa::STATE_SIZE * pair_slot<true>(s, tag_o, hint);
   const double n_s[3] = {(x[o][0] - x[s][0]) / dist, (x[o][1] - x[s][1]) / dist,
                          (x[o][2] - x[s][2]) / dist};
   const double n_o[3] = {(x[s][0] - x[o][0]) / dist, (x[s][1] - x[o][1]) / dist,

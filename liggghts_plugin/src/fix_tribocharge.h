@@ -132,18 +132,29 @@ class FixTribocharge : public Fix {
   std::vector<std::pair<int, double> > transfers_;  // (local atom, dq [C]) of this step
   // scratch of the pair loops, kept between steps: the touching neighbours of one atom and
   // their squared centre distance [m^2]
-  std::vector<int> touch_j_;
+  std::vector<int> touch_j_, touch_c_;  // ... and their candidate index
   std::vector<double> touch_rsq_;
   // candidate pairs of the pair loops (update_candidates), not migrated: per list entry ii
   // the range cand_first_[ii] .. cand_first_[ii + 1] of cand_j_; the positions when chosen
   // (3 per atom, owned and ghost) and what they were chosen for
   std::vector<int> cand_first_, cand_j_;
+  std::vector<int> cand_slot_;     // per candidate: its pair slot at i and at j last (-1: none)
   std::vector<double> cand_x_;
   double cand_margin_ = 0.0;          // [m]
   bigint cand_ncalls_ = -1;           // neighbor->ncalls when chosen (-1: choose again)
   const void *cand_list_ = NULL, *cand_xptr_ = NULL;
   int cand_inum_ = -1, cand_nall_ = -1;
-  double n_cand_builds_ = 0.0;        // times the candidates were chosen (diagnostic)
+  int cand_epoch_ = 0;                // +1 each time they are chosen
+  bigint cand_step_ = -1;             // the step update_candidates last ran
+  // law fresh_area, per local atom and pair slot: the epoch in which the slot's closed
+  // episode was found surely kept (end_pair_contacts), 0: not; valid this step: kept_valid_
+  std::vector<int> kept_epoch_;
+  bool kept_valid_ = false;
+  // integrate_orientations, not migrated: per body tag the pass that met it first and the
+  // row of quat_pre_ (q, omega before the step, that sphere's index) it met it with
+  std::vector<int> quat_seen_, quat_lead_;
+  std::vector<double> quat_pre_;
+  int quat_pass_ = 0;
   double n_lost_part_;              // collisions dropped because the partner vanished
   std::vector<double> wall_overlap_;  // current largest overlap per local atom, no-history path
   // no-history path, renewal: per local atom the overlap-weighted normal sum (3) and the sum
@@ -152,7 +163,13 @@ class FixTribocharge : public Fix {
   // rolling renewal: Omega_wall of each mesh (3 per mesh) [rad/s], the surface angular velocity
   // of a static mesh with `surface_ang_vel` (else 0), refreshed every step (it may be a variable)
   std::vector<double> wall_spin_;
-  std::vector<int> tri_index_;        // triangle id -> local index (owned or ghost), per step
+  std::vector<int> tri_index_;        // triangle id -> local index (owned or ghost)
+  // what tri_index_ was built for (index_wall_triangles): mesh index (-1: none), neighbor
+  // ->ncalls, triangle count, the TriMesh
+  int tri_index_mesh_ = -1;
+  bigint tri_index_ncalls_ = -1;
+  int tri_index_ntri_ = -1;
+  const void *tri_index_ptr_ = NULL;
 
   // global accumulators: values restored from a restart plus this run's partial sums
   std::vector<double> wall_charge_base_, wall_charge_part_;  // [C]
@@ -202,10 +219,11 @@ class FixTribocharge : public Fix {
 
   template <bool RENEW> void pair_contacts();
   template <bool RENEW> void collision_pair_side(int s, int o, double area, const double *n,
-                                                 int lo, int hi);
-  template <bool FRESH> int pair_slot(int s, double tag_o);
+                                                 int lo, int hi, int &hint);
+  template <bool FRESH> int pair_slot(int s, double tag_o, int &hint);
   void update_candidates(class NeighList *list, bool all);
   int touching_candidates(int ii, int i);
+  void prefetch_rows(int i, int nt);
   void drop_pair_slot(int i, int k, int &np, unsigned int &seen);
   void end_pair_contacts();
   template <bool RENEW, bool FRESH> void wall_contacts(int imesh);
@@ -218,7 +236,7 @@ class FixTribocharge : public Fix {
   void wall_transfer_now(int i, int m, double area);
   void integrate_orientations();
   void pair_contacts_fresh();
-  void fresh_pair_side(int s, int o, double area, double a, double dist);
+  void fresh_pair_side(int s, int o, double area, double a, double dist, int &hint);
   void fresh_wall(int i, int m, double overlap, const double *nsum, double wsum);
   double contact_rho(int i) const;   // rho of atom i (local or ghost) [m]
   void update_wall_spin();
