@@ -71,8 +71,34 @@ def _fix_block(deck: str, path: Path) -> re.Match[str]:
     return m
 
 
-SETTABLE = ("gap_wall", "gap_particle", "k_s", "fresh_travel", "gain_cap", "image_factor")
-"""[charge] keys whose fix keyword has the same name and takes one value (``--set``)."""
+SETTABLE = (
+    "gap_wall",
+    "gap_particle",
+    "k_s",
+    "fresh_travel",
+    "gain_cap",
+    "image_factor",
+    "contact_radius",
+)
+"""[charge] keys whose fix keyword has the same name (``--set``): one value each, but
+``contact_radius`` (``sphere`` | ``particle``), whose keyword takes one radius per atom type
+(:func:`contact_radius_keyword`)."""
+
+
+def contact_radius_keyword(rule: str, man: dict, path: Path) -> str | None:
+    """The fix keyword's values for ``[charge] contact_radius = rule`` [m]: each particle
+    type's D_v/2 from ``run.json`` ``particle_types`` and 0 for the drum's type (as
+    ``deck.render.contact_radii``); ``"sphere"``: None (no keyword)."""
+    if rule == "sphere":
+        return None
+    if rule != "particle":
+        raise TwoLawsError(f"--set charge.contact_radius={rule}: use sphere or particle")
+    kinds = man.get("particle_types", {})
+    try:
+        radii = [0.5 * float(kinds[str(t)]["dv"]) for t in range(1, len(kinds) + 1)]
+    except (KeyError, TypeError, ValueError):
+        raise TwoLawsError(f"{path}: particle_types lack 'dv'; render the run again") from None
+    return " ".join(repr(r) for r in [*radii, 0.0])
 
 
 def _set_keyword(block: str, key: str, value: str) -> str:
@@ -104,7 +130,12 @@ def add_second_fix(
     if area_share == "equal":
         second = re.sub(r"^\s*a_sp_radius [^\n]*&\n", "", second, flags=re.M)
     for key, value in (settings or {}).items():
-        second = _set_keyword(second, key, value)
+        if key == "contact_radius":
+            second = re.sub(r" &\n\s*contact_radius [^&\n]*(?= &\n)", "", second)
+            if value:
+                second = second.replace(" &\n", f" &\n    contact_radius {value} &\n", 1)
+        else:
+            second = _set_keyword(second, key, value)
     deck = deck.replace(block, block + second, 1)
     # thermo: the second fix's six global columns after the first's
     th = re.search(r"^thermo_style custom (.*f_tribo\[6\].*)$", deck, re.M)
@@ -215,8 +246,13 @@ def prepare(
     view_dir = run.with_name(f"{run.name}-{name}")
     if view_dir.exists():
         raise TwoLawsError(f"{view_dir}: exists; remove it first (nothing is overwritten)")
+    keywords = dict(settings)
+    if "contact_radius" in keywords:
+        keywords["contact_radius"] = (
+            contact_radius_keyword(settings["contact_radius"], man, man_path) or ""
+        )
     deck_path.write_text(
-        add_second_fix(deck_path.read_text(), law, deck_path, area_share, settings)
+        add_second_fix(deck_path.read_text(), law, deck_path, area_share, keywords)
     )
     (run / DUMP_B).mkdir(exist_ok=True)
     view_dir.mkdir()
