@@ -6,7 +6,7 @@ Adams 2015, Table 3) live in the case schema only (:data:`tribodem.case.schema.S
 
 from tribodem.run_layout import DUMP_COLUMNS
 
-__all__ = ["DUMP_COLUMNS", "EPSILON_0", "GRAVITY"]  # and DEFAULT_DENSITY (__getattr__)
+__all__ = ["DUMP_COLUMNS", "EPSILON_0", "GRAVITY"]
 # DUMP_COLUMNS is re-exported from its owner, tribodem.run_layout (the run directory's schema)
 
 EPSILON_0 = 8.8541878128e-12
@@ -17,11 +17,11 @@ GRAVITY = 9.81
 
 
 def __getattr__(name: str) -> float:
-    """``DEFAULT_DENSITY`` [kg/m³]: the case schema's ``particles.density`` default, looked
-    up on use (the schema's package imports this module, so it cannot be imported here).
-    Prefer ``SCHEMA["particles"]["density"].default``."""
+    """``DEFAULT_DENSITY`` is gone: it read the case schema from the package's lowest module,
+    which the schema's package imports (an import circle); say where the value lives."""
     if name == "DEFAULT_DENSITY":
-        from tribodem.case.schema import SCHEMA
-
-        return float(SCHEMA["particles"]["density"].default)
+        raise AttributeError(
+            f"{__name__}.DEFAULT_DENSITY was removed: the default density is the case "
+            'schema\'s, tribodem.case.schema.SCHEMA["particles"]["density"].default'
+        )
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

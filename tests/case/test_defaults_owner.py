@@ -7,6 +7,7 @@ import json
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 import tribodem
 import tribodem.constants
@@ -48,7 +49,10 @@ def test_reference_charge_model_and_constants_take_the_schema_defaults():
     m = ChargeModel(k_s=1.0)
     for key in ("gap_wall", "gap_particle", "image_factor"):
         assert getattr(m, key) == _default("charge", key)
-    assert tribodem.constants.DEFAULT_DENSITY == _default("particles", "density")
+    # constants, the lowest module, imports no case module (tests/test_import_graph.py):
+    # the alias it had of the schema's density is gone, and says where the value lives
+    with pytest.raises(AttributeError, match=r'SCHEMA\["particles"\]\["density"\]'):
+        _ = tribodem.constants.DEFAULT_DENSITY
 
 
 def test_synthetic_run_records_the_schema_defaults(tmp_path):

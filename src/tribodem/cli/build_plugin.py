@@ -31,7 +31,7 @@ def handler(args: argparse.Namespace) -> int:
     """Build (or with ``--where`` only find) and print the driver path."""
     from pathlib import Path
 
-    from tribodem.engine import build_plugin, find_driver
+    from tribodem.plugin import build_plugin, find_driver
 
     if args.where:
         print(find_driver())

@@ -51,6 +51,10 @@ the efficiency ``grid_efficiency`` = t_1 / (P (STEP_OVERHEAD + ATOM_COST max(n_i
 GHOST_COST g_i))) that this rank paces (docs/scaling.md). The wall time and core-hours
 stay those of the uniform model above.
 
+The measured per-step constants (STEP_OVERHEAD, ATOM_COST, PARALLEL_EFFICIENCY,
+GHOST_FACE, GHOST_COST) live in :mod:`tribodem.deck.step_cost`, which the grid's work
+model takes too; they are re-exported here.
+
 Memory per rank: ``MEMORY_BASE + MEMORY_PER_ATOM · n (1 + g_P(n))`` [bytes], from the
 peak resident size (VmHWM) of liggghts-tribo here: 51.0 MB at 2,400 spheres and 46.6 MB
 at 320 (one rank), 47.1 and 44.5 MB per rank at two.
@@ -63,6 +67,14 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 from tribodem.case.resolve import ResolvedCase
+from tribodem.deck.grid import case_bed, choose_grid
+from tribodem.deck.step_cost import (  # measured per-step costs: re-exported, their old home
+    ATOM_COST,
+    GHOST_COST,
+    GHOST_FACE,
+    PARALLEL_EFFICIENCY,
+    STEP_OVERHEAD,
+)
 
 __all__ = [
     "ATOM_COST",
@@ -83,24 +95,10 @@ __all__ = [
     "useful_ranks",
 ]
 
-STEP_OVERHEAD = 1.5e-4
-"""Fixed cost of one step on one rank [s] (504-triangle drum, fix multisphere)."""
-ATOM_COST = 3.9e-7
-"""Cost per primary sphere per step on one rank [s]."""
 ROTATING_MESH_FACTOR = 1.6
 """Cost of a rotation step with ``fix move/mesh`` relative to the static mesh [-]."""
 SETTLE_GUESS = 0.3
 """Simulated settling time assumed by the estimate [s]."""
-PARALLEL_EFFICIENCY = 0.67
-"""Measured E(2) = t_1 / (2 t_2) of the 300-particle paper case (2,400 spheres), median [-]."""
-GHOST_FACE = 0.1725 * 1200.0 ** (1.0 / 3.0)
-"""Ghosts per owned sphere across one cut face, times n^(1/3): 207 ghosts at 1,200 owned [-]."""
-GHOST_COST = (
-    ((STEP_OVERHEAD + ATOM_COST * 2400) / (2.0 * PARALLEL_EFFICIENCY) - STEP_OVERHEAD)
-    / (ATOM_COST * 1200)
-    - 1.0
-) / 0.1725
-"""Cost of a ghost sphere relative to an owned one, fitted to the measured E(2) [-]."""
 MEMORY_BASE = 45.9e6
 """Resident size of one liggghts-tribo rank without particles [bytes]."""
 MEMORY_PER_ATOM = 2.1e3
@@ -206,8 +204,6 @@ def estimate(res: ResolvedCase, nprocs: int = 1) -> CostEstimate:
     per_rank = MEMORY_BASE + MEMORY_PER_ATOM * n * (1.0 + g)
     grid: dict[str, Any] = {}
     if nprocs > 1:
-        from tribodem.deck.grid import case_bed, choose_grid
-
         pick = choose_grid(case_bed(res), nprocs, GHOST_COST)
         grid = {
             "grid": pick.text(),

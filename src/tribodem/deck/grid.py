@@ -20,7 +20,7 @@ cross-section, and holds as ghosts the spheres within the communication cut-off 
 
 (LIGGGHTS' ``cutneighmax``: the largest contact distance of two primary spheres plus the
 neighbour skin; Ω ⊕ r_c is Ω grown by r_c on every side). A rank's work is taken as
-n + w g with w = :data:`tribodem.deck.cost.GHOST_COST` (a ghost costs about 2.4 owned
+n + w g with w = :data:`tribodem.deck.step_cost.GHOST_COST` (a ghost costs about 2.4 owned
 spheres, fitted to the measured E(2)); :func:`choose_grid` takes the grid of least
 largest work, and of fewer cuts across z, then across y, on a tie.
 """
@@ -35,6 +35,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
+
+from tribodem.deck.box import deck_box, deck_skin, largest_radius
+from tribodem.deck.step_cost import GHOST_COST
 
 if TYPE_CHECKING:
     from tribodem.case.resolve import ResolvedCase
@@ -300,12 +303,10 @@ def predict(bed: BedModel, grid: tuple[int, int, int], ghost_weight: float) -> G
 
 def choose_grid(bed: BedModel, nprocs: int, ghost_weight: float | None = None) -> GridPrediction:
     """The grid of ``nprocs`` ranks with the least largest work n + w g (ties: fewer cuts
-    across z, then y); w defaults to :data:`tribodem.deck.cost.GHOST_COST`."""
+    across z, then y); w defaults to :data:`tribodem.deck.step_cost.GHOST_COST`."""
     if nprocs < 1:
         raise ValueError(f"nprocs={nprocs}: must be >= 1")
     if ghost_weight is None:
-        from tribodem.deck.cost import GHOST_COST
-
         ghost_weight = GHOST_COST
     best: GridPrediction | None = None
     best_key: tuple[float, int, int] | None = None
@@ -322,7 +323,7 @@ def bed_model(
     res: ResolvedCase, box: Sequence[float], skin: float, tilt: float = REPOSE_ANGLE
 ) -> BedModel:
     """The :class:`BedModel` of a resolved case in the deck's ``box`` with neighbour ``skin``."""
-    r_max = max(float(k.geometry.spheres[:, 3].max()) for k in res.kinds)
+    r_max = largest_radius(res)
     x0, x1, y0, y1, z0, z1 = (float(v) for v in box)
     return BedModel(
         natoms=res.natoms,
@@ -336,15 +337,9 @@ def bed_model(
 
 
 def case_bed(res: ResolvedCase, tilt: float = REPOSE_ANGLE) -> BedModel:
-    """:func:`bed_model` in the box and with the skin :mod:`tribodem.deck.render` gives the
-    deck: the drum grown by BOX_MARGIN × D on every side, skin = SKIN_FACTOR × r_max."""
-    from tribodem.deck.render import BOX_MARGIN, SKIN_FACTOR
-
-    drum = res.case.drum
-    margin = BOX_MARGIN * drum.diameter
-    hx, hr = 0.5 * drum.length + margin, drum.radius + margin
-    r_max = max(float(k.geometry.spheres[:, 3].max()) for k in res.kinds)
-    return bed_model(res, (-hx, hx, -hr, hr, -hr, hr), SKIN_FACTOR * r_max, tilt=tilt)
+    """:func:`bed_model` in the box and with the skin the deck has (:mod:`tribodem.deck.box`:
+    the drum grown by BOX_MARGIN × D on every side, skin = SKIN_FACTOR × r_max)."""
+    return bed_model(res, deck_box(res), deck_skin(res), tilt=tilt)
 
 
 def deck_grids(bed: BedModel, ranks: Sequence[int] = DECK_RANKS) -> list[tuple[int, str]]:

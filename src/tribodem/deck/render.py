@@ -18,6 +18,7 @@ import numpy as np
 from tribodem import __version__
 from tribodem.case.resolve import ResolvedCase
 from tribodem.constants import GRAVITY
+from tribodem.deck.box import BOX_MARGIN, SKIN_FACTOR, deck_box, deck_skin
 from tribodem.deck.grid import bed_model, deck_grids, parse_processors
 from tribodem.resources import templates_dir
 from tribodem.run_layout import (
@@ -32,7 +33,9 @@ from tribodem.spheretree.export import inertia6
 from tribodem.tribo_columns import drum_thermo_keywords
 
 __all__ = [
+    "BOX_MARGIN",  # BOX_MARGIN, SKIN_FACTOR: tribodem.deck.box's, re-exported (old home)
     "DECK_NAME",
+    "SKIN_FACTOR",
     "TEMPLATE_DIR",
     "a_sp_radius_tables",
     "contact_radii",
@@ -53,10 +56,6 @@ HARD_MODULUS = 1e9
 """Largest Young's modulus LIGGGHTS accepts in SI units without ``hard_particles yes`` [Pa]."""
 SOFT_MODULUS = 5e6
 """Smallest Young's modulus LIGGGHTS accepts in SI units without ``soft_particles yes`` [Pa]."""
-SKIN_FACTOR = 0.5
-"""Neighbour skin as a fraction of the largest primary-sphere radius [-]."""
-BOX_MARGIN = 0.05
-"""Simulation box margin around the drum as a fraction of its diameter [-]."""
 DRUM_ORIGIN = (0, 0, 0)
 """A point of the drum's axis [m] (``mesh.drum.make_drum``: a cylinder about x)."""
 DRUM_AXIS = (1, 0, 0)
@@ -168,19 +167,16 @@ def deck_context(
                 "cum_atoms": cum_a,
             }
         )
-    r_max = max(float(k.geometry.spheres[:, 3].max()) for k in res.kinds)
-    margin = BOX_MARGIN * drum.diameter
-    hx, hr = 0.5 * drum.length + margin, drum.radius + margin
     half_len = 0.5 * drum.length * 0.99
     gain_cap = num(c.charge.gain_cap) if c.charge.gain_cap > 0 else "none"
     wall_a_sp = min(k.geometry.a_sp for k in res.kinds)  # unused by the fix for a wall type
     youngs_sim = [c.sim_modulus(k.kind.youngs_modulus) for k in res.kinds] + [
         c.sim_modulus(drum.youngs_modulus)
     ]
-    box = [-hx, hx, -hr, hr, -hr, hr]
+    box, skin = deck_box(res), deck_skin(res)  # tribodem.deck.box: the grid's bed model's too
     # run.processors: "Px Py Pz" as given, or "auto": a grid per rank count (tribodem.deck.grid)
     explicit = parse_processors(c.run.processors)
-    grids = deck_grids(bed_model(res, box, SKIN_FACTOR * r_max)) if explicit is None else []
+    grids = deck_grids(bed_model(res, box, skin)) if explicit is None else []
     return {
         "version": __version__,
         # LIGGGHTS refuses E > 1e9 Pa unless hard_particles, E < 5e6 Pa unless soft_particles
@@ -196,7 +192,7 @@ def deck_context(
         "poisson": [k.kind.poisson_ratio for k in res.kinds] + [drum.poisson_ratio],
         "restitution": _pair_matrix([k.kind.restitution for k in res.kinds], drum.restitution),
         "friction": _pair_matrix([k.kind.friction for k in res.kinds], drum.friction),
-        "skin": SKIN_FACTOR * r_max,
+        "skin": skin,
         "timestep": res.timestep,
         "gravity": GRAVITY,
         "box": box,

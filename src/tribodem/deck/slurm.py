@@ -10,6 +10,7 @@ from pathlib import Path
 from tribodem.case.resolve import ResolvedCase
 from tribodem.deck.cost import estimate
 from tribodem.errors import EngineError
+from tribodem.plugin import find_driver
 from tribodem.run_layout import DECK_NAME
 
 __all__ = ["slurm_script", "slurm_time"]
@@ -22,9 +23,7 @@ def slurm_time(seconds: float) -> str:
 
 
 def render_time_driver() -> Path | None:
-    """The driver :func:`tribodem.engine.find_driver` finds now (absolute), or None."""
-    from tribodem.engine import find_driver
-
+    """The driver :func:`tribodem.plugin.find_driver` finds now (absolute), or None."""
     try:
         return find_driver().resolve()
     except EngineError:

@@ -12,70 +12,21 @@ the files of :mod:`tribodem.run_layout` (``log.liggghts``, ``post/dump.<step>.tx
   (LIGGGHTS 3.8 + ``fix tribocharge``), MPI ranks, resume from ``restart/``;
 - ``reference`` (:class:`tribodem.engine.reference.ReferenceEngine`): the pure-numpy DEM
   of :mod:`tribodem.refdem`, one core, no resume.
+
+What an engine is (its name, :class:`Engine`, :class:`EngineRun`) is
+:mod:`tribodem.engine.protocol`'s, re-exported here: the engines import that module, not
+this one, which imports them.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from pathlib import Path
-from typing import Protocol
-
+from tribodem.engine.protocol import LIGGGHTS, REFERENCE, Engine, EngineRun
 from tribodem.errors import UsageError
 
 __all__ = ["ENGINE_NAMES", "LIGGGHTS", "REFERENCE", "Engine", "EngineRun", "get_engine"]
 
-LIGGGHTS = "liggghts"
-"""The LIGGGHTS engine's name (``run.json`` ``engine``, ``--engine``)."""
-REFERENCE = "reference"
-"""The reference engine's name (``run.json`` ``engine``, ``--engine``)."""
 ENGINE_NAMES = (LIGGGHTS, REFERENCE)
 """Every engine :func:`get_engine` knows, the default first."""
-
-
-@dataclass(frozen=True)
-class EngineRun:
-    """What an engine reports after running a run directory to its end.
-
-    ``run_dir`` is the directory as the caller named it; ``wall_time`` [s] is the wall
-    clock of the whole run; ``nprocs`` the MPI ranks (1 for the reference engine);
-    ``resumed_from`` the restart file a resumed run started from (None otherwise).
-    """
-
-    run_dir: str
-    engine: str
-    charge_start_step: int
-    end_step: int
-    wall_time: float
-    nprocs: int
-    resumed_from: str | None = None
-
-
-class Engine(Protocol):
-    """A DEM engine that runs a rendered run directory."""
-
-    name: str
-
-    def check_ranks(self, nprocs: int, oversubscribe: bool = False) -> str | None:
-        """Refuse ``nprocs`` this engine cannot run (UsageError); return a warning or None."""
-        ...
-
-    def run(
-        self,
-        run_dir: str | Path,
-        nprocs: int = 1,
-        resume: bool = False,
-        oversubscribe: bool = False,
-        progress: bool = True,
-    ) -> EngineRun:
-        """Run ``run_dir`` to the end of its deck; progress lines on stderr if ``progress``.
-
-        Raises EngineError (or its subclass SimulationInterrupted) when the run fails.
-        """
-        ...
-
-    def summary(self, result: EngineRun) -> str:
-        """The one line ``tribodem simulate``/``run`` print for ``result``."""
-        ...
 
 
 def get_engine(name: str) -> Engine:

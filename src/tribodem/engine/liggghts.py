@@ -36,10 +36,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from tribodem.deck.rundir import read_manifest, rerender_command, update_manifest
-from tribodem.engine.interface import LIGGGHTS, EngineRun
-from tribodem.engine.plugin import find_driver
+from tribodem.engine.protocol import LIGGGHTS, EngineRun
 from tribodem.engine.run import check_ranks, mpi_launcher
 from tribodem.errors import EngineError
+from tribodem.plugin import find_driver
 from tribodem.run_layout import (
     DECK_NAME,
     LOG_NAME,

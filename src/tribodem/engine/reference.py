@@ -25,7 +25,7 @@ of ``dump_steps``, so the charge starts on a dump step and every dump has a ther
 law also ``fresh_area_budget``: :meth:`tribodem.refdem.charging.ChargeTracker.fresh_area_budget`,
 counters only). KinEng is the
 bodies' kinetic energy (translational + rotational) [J]. The simulation box of the dumps is
-the deck's (:data:`tribodem.deck.render.BOX_MARGIN`).
+the deck's (:func:`tribodem.deck.box.deck_box`).
 """
 
 from __future__ import annotations
@@ -39,8 +39,8 @@ from typing import Any
 
 import numpy as np
 
-from tribodem.deck.render import BOX_MARGIN
-from tribodem.engine.interface import REFERENCE, EngineRun
+from tribodem.deck.box import deck_box
+from tribodem.engine.protocol import REFERENCE, EngineRun
 from tribodem.errors import CaseError, UsageError
 from tribodem.refdem.case_scene import scene_from_case, scene_from_dump
 from tribodem.refdem.engine import Simulation
@@ -157,9 +157,7 @@ def simulate_reference(
         sim.step_count, sim.time = frame.step, frame.step * sim.dt
     else:
         sim = Simulation(scene_from_case(res), skin=SKIN_FACTOR * r_min, charging=False)
-    margin = BOX_MARGIN * c.drum.diameter
-    hx, hr = 0.5 * c.drum.length + margin, c.drum.radius + margin
-    box = np.array([[-hx, hx], [-hr, hr], [-hr, hr]])
+    box = np.array(deck_box(res)).reshape(3, 2)
     update_run_json(run_dir, engine=REFERENCE, status=STATUS_RUNNING, nprocs=1)
     (run_dir / POST_DIR).mkdir(exist_ok=True)
     thermo, check = res.thermo_steps, res.settle_check_steps

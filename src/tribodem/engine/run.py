@@ -14,8 +14,8 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from tribodem.engine.plugin import find_driver
 from tribodem.errors import EngineError, UsageError
+from tribodem.plugin import find_driver
 
 __all__ = [
     "RunResult",
