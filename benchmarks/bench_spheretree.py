@@ -38,12 +38,15 @@ from pathlib import Path
 
 import numpy as np
 from scipy.optimize import minimize
+from study_common import figure, save_figure
 
 from tribodem.mesh.mass import mass_properties
 from tribodem.mesh.shapes import PRESETS, make_shape
 from tribodem.spheretree import SphereTree, build_sphere_tree, fit_report
 from tribodem.spheretree._geometry import inside_mesh, sphere_union_depth
 
+TITLE = "multi-sphere fits of the paper shapes: tribodem vs clump-python vs multisphere"
+"""Title of the two charts."""
 FIELDS = [
     "preset",
     "method",
@@ -266,13 +269,10 @@ def _n(r: dict) -> int:
 
 
 def plot(rows, out: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    """The two charts, drawn as the studies' are (study_common.figure: a figure with its own
+    Agg canvas, no matplotlib.use, no pyplot; written by study_common.save_figure)."""
     methods = sorted({r["method"] for r in rows})
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    fig, axes = figure(2, (11, 4.2))
     for m in methods:
         sel = [r for r in rows if r["method"] == m]
         ns = sorted({_n(r) for r in sel})
@@ -296,9 +296,8 @@ def plot(rows, out: Path) -> None:
     for ax in axes:
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out / "bench_spheretree_iou.png", dpi=110)
-    fig, ax = plt.subplots(figsize=(5.5, 4.2))
+    save_figure(fig, out / "bench_spheretree_iou.png", TITLE)
+    fig, ax = figure(1, (5.5, 4.2))
     for m in methods:
         sel = [r for r in rows if r["method"] == m]
         ns = sorted({_n(r) for r in sel})
@@ -313,8 +312,7 @@ def plot(rows, out: Path) -> None:
     )
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out / "bench_spheretree_volume.png", dpi=110)
+    save_figure(fig, out / "bench_spheretree_volume.png", TITLE)
 
 
 if __name__ == "__main__":
