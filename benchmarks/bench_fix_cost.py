@@ -101,9 +101,7 @@ DUMP_COLUMNS = (
 def _dump_lines() -> str:
     ncol = len(DUMP_COLUMNS.split())
     fmt = " ".join(["%d", "%d"] + ["%.17g"] * (ncol - 2))
-    return (
-        f'write_dump all custom final.with {DUMP_COLUMNS} modify sort id format "{fmt}"\n'
-    )
+    return f'write_dump all custom final.with {DUMP_COLUMNS} modify sort id format "{fmt}"\n'
 
 
 def _drum_deck(steps: int, with_fix: bool, tribo_extra: str = "", dump: bool = False) -> str:
