@@ -545,6 +545,17 @@ inline double FixTribocharge::contact_rho(int i) const
   return rho > 0.0 ? rho : atom->radius[i];
 }
 
+/* contact_radius_factor(rho, r), its pow skipped when (rho, r) repeat the last call's (the
+   same value: every pair of a pack of one sphere size and contact radius) [1] */
+inline double FixTribocharge::radius_factor(double rho, double r)
+{
+  if (rho == rf_rho_ && r == rf_r_) return rf_f_;
+  rf_f_ = contact_radius_factor(rho, r);
+  rf_rho_ = rho;
+  rf_r_ = r;
+  return rf_f_;
+}
+
 /* ----------------------------------------------------------------------
    mesh_spin ID W ax ay az (repeatable, once per mesh): the surface angular velocity
    Omega_wall = W a/|a| [rad/s] of the static mesh ID, whose fix mesh/surface has
@@ -1821,41 +1832,65 @@ void FixTribocharge::pair_contacts_fresh()
       const double rstar = tk::effective_radius(radius[i], radius[j]);
       const int t = type[i] * n1 + type[j];
       // contact_radius: rho* = rho_i rho_j/(rho_i + rho_j) in place of R* (1: not given)
-      const double f = contact_radius_factor(
-        tk::effective_radius(contact_rho(i), contact_rho(j)), rstar);
+      const double f =
+        radius_factor(tk::effective_radius(contact_rho(i), contact_rho(j)), rstar);
       const double area = tk::hertz_area(rstar, overlap) * pair_fimp_[t] * (f * f);
       const double a = std::sqrt(rstar * overlap * pair_fqs_[t]) * f;
-      if (i < nlocal) fresh_pair_side(i, j, area, a, dist, hint[0]);
-      if (j < nlocal) fresh_pair_side(j, i, area, a, dist, hint[1]);
+      // what both sides of the pair read alike, computed once: the contact points rho n in
+      // each sphere's body frame (n from its centre towards the other) and A_sp
+      double p_i[3], p_j[3];
+      pair_points(i, j, dist, p_i, p_j);
+      const double a_i = asp(i), a_j = asp(j);
+      // dV_i with the charges at the start of the step [V]; dV_j = -dV_i exactly unless 0
+      // (tribocharge_kernel.h: pair_transfer; a zero is recomputed, keeping its sign)
+      const double dv_i = tk::pair_transfer(state_[i][COL_Q], a_i, phi_type_[type[i]],
+                                            state_[j][COL_Q], a_j, phi_type_[type[j]], 1.0,
+                                            1.0, law_.gap_pair);
+      if (i < nlocal) fresh_pair_side(i, j, area, a, p_i, p_j, a_i, a_j, dv_i, hint[0]);
+      if (j < nlocal) {
+        const double dv_j =
+          dv_i != 0.0 ? -dv_i
+                      : tk::pair_transfer(state_[j][COL_Q], a_j, phi_type_[type[j]],
+                                          state_[i][COL_Q], a_i, phi_type_[type[i]], 1.0, 1.0,
+                                          law_.gap_pair);
+        fresh_pair_side(j, i, area, a, p_j, p_i, a_j, a_i, dv_j, hint[1]);
+      }
     }
   }
 }
 
 /* ----------------------------------------------------------------------
-   one step of the episode of local sphere s with sphere o (local or ghost):
-   points rho n in each sphere's body frame (rho = R without contact_radius), dV_s with
-   the charges at the start of the step, dq_s = k_s (dS_grow dV_run + dS_travel dV_s)
-   (fresh_area_kernel.h)
+   law fresh_area, touching pair i, j at centre distance dist [m]: the contact
+   point rho n of each sphere in its body frame [m] (rho = R without
+   contact_radius), n the unit vector from its centre towards the other's
+   (n_ji = -n_ij, each computed as its own quotient)
 ------------------------------------------------------------------------- */
 
-void FixTribocharge::fresh_pair_side(int s, int o, double area, double a, double dist,
+inline void FixTribocharge::pair_points(int i, int j, double dist, double *p_i, double *p_j)
+{
+  const double *xi = atom->x[i], *xj = atom->x[j];
+  const double n_ij[3] = {(xj[0] - xi[0]) / dist, (xj[1] - xi[1]) / dist,
+                          (xj[2] - xi[2]) / dist};
+  const double n_ji[3] = {(xi[0] - xj[0]) / dist, (xi[1] - xj[1]) / dist,
+                          (xi[2] - xj[2]) / dist};
+  fa::body_point(state_[i] + col_quat_, contact_rho(i), n_ij, p_i);
+  fa::body_point(state_[j] + col_quat_, contact_rho(j), n_ji, p_j);
+}
+
+/* ----------------------------------------------------------------------
+   one step of the episode of local sphere s with sphere o (local or ghost):
+   p_s, p_o the contact points in each sphere's body frame (pair_points), a_s,
+   a_o their A_sp [m^2], dv = dV_s with the charges at the start of the step [V];
+   dq_s = k_s (dS_grow dV_run + dS_travel dV_s) (fresh_area_kernel.h)
+------------------------------------------------------------------------- */
+
+void FixTribocharge::fresh_pair_side(int s, int o, double area, double a, const double *p_s,
+                                     const double *p_o, double a_s, double a_o, double dv,
                                      int &hint)
 {
-  double **x = atom->x;
   const double tag_o = static_cast<double>(atom->tag[o]);
   double *row = state_[s];
   double *st = row + col_fresh_pair_ + fa::STATE_SIZE * pair_slot<true>(s, tag_o, hint);
-  const double n_s[3] = {(x[o][0] - x[s][0]) / dist, (x[o][1] - x[s][1]) / dist,
-                         (x[o][2] - x[s][2]) / dist};
-  const double n_o[3] = {(x[s][0] - x[o][0]) / dist, (x[s][1] - x[o][1]) / dist,
-                         (x[s][2] - x[o][2]) / dist};
-  double p_s[3], p_o[3];
-  fa::body_point(row + col_quat_, contact_rho(s), n_s, p_s);
-  fa::body_point(state_[o] + col_quat_, contact_rho(o), n_o, p_o);
-  const int ts = atom->type[s], to = atom->type[o];
-  const double a_s = asp(s), a_o = asp(o);
-  const double dv = tk::pair_transfer(row[COL_Q], a_s, phi_type_[ts], state_[o][COL_Q], a_o,
-                                      phi_type_[to], 1.0, 1.0, law_.gap_pair);
   const fa::Step step = fa::fresh_area_step(st, tag_o, area, a, p_s, p_o, dv, fresh_travel_);
   if (step.new_episode) {
     row[COL_NPAIR] += 1.0;
@@ -1899,7 +1934,7 @@ void FixTribocharge::fresh_wall(int i, int m, double overlap, const double *nsum
   const double r = atom->radius[i];
   const int ti = atom->type[i], t = m * (ntypes_ + 1) + ti;
   const double rho = contact_rho(i);  // contact_radius (r when not given)
-  const double f = contact_radius_factor(rho, r);
+  const double f = radius_factor(rho, r);
   const double area = tk::hertz_area(r, overlap) * wall_fimp_[t] * (f * f);
   const double a = std::sqrt(r * overlap * wall_fqs_[t]) * f;
   double p[3] = {st[fa::POINT], st[fa::POINT + 1], st[fa::POINT + 2]};

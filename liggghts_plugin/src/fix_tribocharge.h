@@ -74,6 +74,10 @@ class FixTribocharge : public Fix {
   // replaces a primary sphere's radius in the fresh-area inputs (0: the sphere's own);
   // empty: keyword not given (docs/model.md#contact-radius-of-the-fresh-area-law)
   std::vector<double> rho_type_;
+  // contact_radius_factor(rho, r) of the last call and its arguments (a pure function; with
+  // one sphere size the pow runs once): radius_factor
+  double rf_rho_ = -1.0, rf_r_ = -1.0, rf_f_ = 1.0;
+  double radius_factor(double rho, double r);
   int stiffness_mode_;
   int ntypes_;
   std::vector<double> phi_type_;   // work function per atom type [V], index 1..ntypes
@@ -236,7 +240,9 @@ class FixTribocharge : public Fix {
   void wall_transfer_now(int i, int m, double area);
   void integrate_orientations();
   void pair_contacts_fresh();
-  void fresh_pair_side(int s, int o, double area, double a, double dist, int &hint);
+  void pair_points(int i, int j, double dist, double *p_i, double *p_j);
+  void fresh_pair_side(int s, int o, double area, double a, const double *p_s,
+                       const double *p_o, double a_s, double a_o, double dv, int &hint);
   void fresh_wall(int i, int m, double overlap, const double *nsum, double wsum);
   double contact_rho(int i) const;   // rho of atom i (local or ghost) [m]
   void update_wall_spin();
