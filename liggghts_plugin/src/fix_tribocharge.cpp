@@ -148,8 +148,6 @@ const double CANDIDATE_MARGIN = 0.5;
 // end_pair_contacts: a closed episode within reach - this x margin is kept for the epoch
 // (the distance changes by < 1 margin within one; the rest covers rounding)
 const double KEPT_SAFETY = 1.25;
-// integrate_orientations: rows fetched this many atoms ahead
-const int QUAT_PREFETCH = 8;
 }  // namespace
 
 /* ---------------------------------------------------------------------- */
@@ -543,6 +541,12 @@ inline double FixTribocharge::contact_rho(int i) const
 {
   const double rho = rho_type_.empty() ? 0.0 : rho_type_[atom->type[i]];
   return rho > 0.0 ? rho : atom->radius[i];
+}
+
+/* law fresh_area: the orientation quaternion (w x y z) of atom i (local or ghost) [1] */
+inline double *FixTribocharge::quat(int i)
+{
+  return &quat_[static_cast<size_t>(N_QUAT) * i];
 }
 
 /* contact_radius_factor(rho, r), its pow skipped when (rho, r) repeat the last call's (the
@@ -1305,7 +1309,7 @@ inline void FixTribocharge::prefetch_rows(int i, int nt)
     const int j = c < 0 ? i : touch_j_[c];
     const double *row = state_[j];
     __builtin_prefetch(row);
-    if (fresh_) __builtin_prefetch(row + col_quat_);
+    if (fresh_) __builtin_prefetch(quat(j));
     if (j >= nlocal) continue;  // a ghost: charge and quaternion only
     const int np = flags_[j][0] & 0xff;
     for (int k = 0; k <= np && k < MAXPARTNER; k += fresh_ ? 1 : 8)
@@ -1770,9 +1774,7 @@ void FixTribocharge::integrate_orientations()
   int nlead = 0;
   const int nlocal = atom->nlocal;
   for (int i = 0; i < nlocal; i++) {
-    // rows are long (the episode states): fetch ahead, this loop waits on memory otherwise
-    if (i + QUAT_PREFETCH < nlocal) __builtin_prefetch(state_[i + QUAT_PREFETCH] + col_quat_);
-    double *q = state_[i] + col_quat_;
+    double *q = quat(i);
     const double *w = omega[i];
     const int b = fix_ms_ ? fix_ms_->belongs_to(i) : -1;
     if (b >= 0 && b < ntag) {
@@ -1780,7 +1782,7 @@ void FixTribocharge::integrate_orientations()
         const double *pre = &quat_pre_[8 * quat_lead_[b]];
         if (std::memcmp(q, pre, sizeof(double) * N_QUAT) == 0 &&
             std::memcmp(w, pre + N_QUAT, sizeof(double) * 3) == 0) {
-          std::memcpy(q, state_[static_cast<int>(pre[7])] + col_quat_, sizeof(double) * N_QUAT);
+          std::memcpy(q, quat(static_cast<int>(pre[7])), sizeof(double) * N_QUAT);
           continue;
         }
       } else {
@@ -1873,8 +1875,8 @@ inline void FixTribocharge::pair_points(int i, int j, double dist, double *p_i, 
                           (xj[2] - xi[2]) / dist};
   const double n_ji[3] = {(xi[0] - xj[0]) / dist, (xi[1] - xj[1]) / dist,
                           (xi[2] - xj[2]) / dist};
-  fa::body_point(state_[i] + col_quat_, contact_rho(i), n_ij, p_i);
-  fa::body_point(state_[j] + col_quat_, contact_rho(j), n_ji, p_j);
+  fa::body_point(quat(i), contact_rho(i), n_ij, p_i);
+  fa::body_point(quat(j), contact_rho(j), n_ji, p_j);
 }
 
 /* ----------------------------------------------------------------------
@@ -1943,7 +1945,7 @@ void FixTribocharge::fresh_wall(int i, int m, double overlap, const double *nsum
   if (ct::mean_normal(nsum, wsum, n)) {
     double n_frame[3];
     fa::quat_rotate(&wall_quat_[N_QUAT * m], n, n_frame);  // identity but for surface_ang_vel
-    fa::body_point(row + col_quat_, rho, n_frame, p);
+    fa::body_point(quat(i), rho, n_frame, p);
   }
   const double a_i = asp(i);
   const double dv = tk::wall_transfer(row[COL_Q], a_i, 1.0, 1.0,
@@ -2035,6 +2037,10 @@ double FixTribocharge::compute_vector(int n)
 
 void FixTribocharge::post_run()
 {
+  // the rows' quaternion columns as of now (they are kept in quat_ during a run)
+  if (fresh_)
+    for (int i = 0; i < atom->nlocal; i++)
+      std::memcpy(state_[i] + col_quat_, quat(i), sizeof(double) * N_QUAT);
   reduced_valid_ = false;
   reduce_globals();
   const bigint nover = static_cast<bigint>(reduced_[nmesh_ + 3]);
@@ -2069,6 +2075,7 @@ void FixTribocharge::grow_arrays(int nmax)
   memory->grow(state_, nmax, ncol_, "fix_tribocharge:state");
   memory->grow(flags_, nmax, 2, "fix_tribocharge:flags");
   array_atom = state_;
+  if (fresh_) quat_.resize(static_cast<size_t>(N_QUAT) * nmax, 0.0);
   for (int i = std::min(old, nmax); i < nmax; i++) {
     std::fill(state_[i], state_[i] + ncol_, 0.0);
     flags_[i][0] = flags_[i][1] = 0;
@@ -2081,6 +2088,7 @@ void FixTribocharge::grow_arrays(int nmax)
 void FixTribocharge::copy_arrays(int i, int j, int)
 {
   std::memcpy(state_[j], state_[i], sizeof(double) * ncol_);
+  if (fresh_) std::memcpy(quat(j), quat(i), sizeof(double) * N_QUAT);
   flags_[j][0] = flags_[i][0];
   flags_[j][1] = flags_[i][1];
 }
@@ -2092,6 +2100,7 @@ void FixTribocharge::copy_arrays(int i, int j, int)
 void FixTribocharge::set_arrays(int i)
 {
   std::fill(state_[i], state_[i] + ncol_, 0.0);
+  if (fresh_) std::fill(quat(i), quat(i) + N_QUAT, 0.0);
   flags_[i][0] = flags_[i][1] = 0;
 }
 
@@ -2100,6 +2109,7 @@ void FixTribocharge::set_arrays(int i)
 int FixTribocharge::pack_exchange(int i, double *buf)
 {
   std::memcpy(buf, state_[i], sizeof(double) * ncol_);
+  if (fresh_) std::memcpy(buf + col_quat_, quat(i), sizeof(double) * N_QUAT);
   return ncol_;
 }
 
@@ -2108,6 +2118,7 @@ int FixTribocharge::pack_exchange(int i, double *buf)
 int FixTribocharge::unpack_exchange(int nlocal, double *buf)
 {
   std::memcpy(state_[nlocal], buf, sizeof(double) * ncol_);
+  if (fresh_) std::memcpy(quat(nlocal), buf + col_quat_, sizeof(double) * N_QUAT);
   flags_[nlocal][0] = flags_from_row(nlocal);
   flags_[nlocal][1] = 0;
   return ncol_;
@@ -2119,6 +2130,7 @@ int FixTribocharge::pack_restart(int i, double *buf)
 {
   buf[0] = ncol_ + 1;
   std::memcpy(buf + 1, state_[i], sizeof(double) * ncol_);
+  if (fresh_) std::memcpy(buf + 1 + col_quat_, quat(i), sizeof(double) * N_QUAT);
   return ncol_ + 1;
 }
 
@@ -2164,6 +2176,7 @@ void FixTribocharge::unpack_restart(int nlocal, int nth)
     // collision law's partner slots and the fresh-area episodes share col_npartner_)
     std::fill(state_[nlocal] + col_wall_area_, state_[nlocal] + ncol_base_, 0.0);
   }
+  if (fresh_) std::memcpy(quat(nlocal), state_[nlocal] + col_quat_, sizeof(double) * N_QUAT);
   flags_[nlocal][0] = flags_from_row(nlocal);
   flags_[nlocal][1] = 0;
 }
@@ -2286,7 +2299,8 @@ int FixTribocharge::pack_comm(int n, int *list, double *buf, int, int *)
       const double *row = state_[list[k]];
       double *b = buf + (1 + N_QUAT) * k;
       b[0] = row[COL_Q];
-      for (int c = 0; c < N_QUAT; c++) b[1 + c] = row[col_quat_ + c];
+      const double *q = quat(list[k]);
+      for (int c = 0; c < N_QUAT; c++) b[1 + c] = q[c];
     }
     return 1 + N_QUAT;
   }
@@ -2303,7 +2317,8 @@ void FixTribocharge::unpack_comm(int n, int first, double *buf)
       double *row = state_[first + k];
       const double *b = buf + (1 + N_QUAT) * k;
       row[COL_Q] = b[0];
-      for (int c = 0; c < N_QUAT; c++) row[col_quat_ + c] = b[1 + c];
+      double *q = quat(first + k);
+      for (int c = 0; c < N_QUAT; c++) q[c] = b[1 + c];
     }
     return;
   }
@@ -2316,5 +2331,6 @@ double FixTribocharge::memory_usage()
 {
   return static_cast<double>(atom->nmax) * (ncol_ * sizeof(double) + 2 * sizeof(int)) +
          transfers_.capacity() * sizeof(std::pair<int, double>) +
+         quat_.capacity() * sizeof(double) +
          0.0;
 }

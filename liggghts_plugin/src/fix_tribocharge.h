@@ -127,6 +127,12 @@ class FixTribocharge : public Fix {
   // law fresh_area only (fresh_): orientation quaternion (4) [1], then one episode state
   // (fresh_area_kernel.h, STATE_SIZE = 19 doubles) per mesh m and per pair slot k
   int col_quat_, col_fresh_wall_, col_fresh_pair_;
+  // law fresh_area: per atom (owned and ghost) its orientation quaternion (4) [1], next to each
+  // other (the rows are long); it holds the value during a run, the rows' col_quat_ columns
+  // are filled from it when a row leaves (pack_exchange, pack_restart, post_run) and read
+  // into it when one arrives (unpack_exchange, unpack_restart)
+  std::vector<double> quat_;
+  double *quat(int i);  // the 4 doubles of atom i in quat_
   std::vector<double> wall_quat_;  // per mesh: the co-rotating frame's quaternion (4) [1]
   double **state_;
   // compact per-atom state next to each other: [0] mirror of the row, bits 0-7 running pair
