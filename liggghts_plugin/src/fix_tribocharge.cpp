@@ -148,6 +148,8 @@ const double CANDIDATE_MARGIN = 0.5;
 // end_pair_contacts: a closed episode within reach - this x margin is kept for the epoch
 // (the distance changes by < 1 margin within one; the rest covers rounding)
 const double KEPT_SAFETY = 1.25;
+// pair loops: rows of the touching pair this many pairs ahead are fetched (prefetch_pair)
+const int PAIR_PREFETCH = 8;
 }  // namespace
 
 /* ---------------------------------------------------------------------- */
@@ -1254,66 +1256,88 @@ void FixTribocharge::update_candidates(NeighList *list, bool all)
 }
 
 /* ----------------------------------------------------------------------
-   the candidates of list entry ii (local atom i) whose sphere overlaps i's
-   (rsq < (r_i + r_j)^2), in list order, into touch_j_ and their rsq into
-   touch_rsq_; returns their number.  Written without a branch on the overlap
-   (unpredictable), which the pair loops took for most of their time
+   the touching candidate pairs of this step: per list entry ii (local atom i),
+   in list order, the candidates whose sphere overlaps i's (rsq < (r_i + r_j)^2),
+   into touch_i_, touch_j_, touch_c_ (candidate index) and touch_rsq_ [m^2];
+   returns their number.  Written without a branch on the overlap
+   (unpredictable), which the pair loops took for most of their time; collected
+   for the whole step first so that the pair steps can fetch rows well ahead
 ------------------------------------------------------------------------- */
 
-inline int FixTribocharge::touching_candidates(int ii, int i)
+int FixTribocharge::touching_pairs(NeighList *list)
 {
-  const int c0 = cand_first_[ii], c1 = cand_first_[ii + 1];
-  if (c0 == c1) return 0;
-  if (static_cast<int>(touch_j_.size()) < c1 - c0) {
-    touch_j_.resize(c1 - c0);
-    touch_c_.resize(c1 - c0);
-    touch_rsq_.resize(c1 - c0);
+  const int ncand = static_cast<int>(cand_j_.size());
+  if (static_cast<int>(touch_j_.size()) < ncand) {
+    touch_i_.resize(ncand);
+    touch_j_.resize(ncand);
+    touch_c_.resize(ncand);
+    touch_rsq_.resize(ncand);
   }
+  if (ncand == 0) return 0;
   const double *x0 = atom->x[0];
   const double *radius = atom->radius;
-  const double xi = x0[3 * i], yi = x0[3 * i + 1], zi = x0[3 * i + 2], ri = radius[i];
   const int *cj = &cand_j_[0];
+  int *ti = &touch_i_[0];
   int *tj = &touch_j_[0];
   int *tc = &touch_c_[0];
   double *tr = &touch_rsq_[0];
   int n = 0;
-  for (int c = c0; c < c1; c++) {
-    const int j = cj[c];
-    const double *xj = x0 + 3 * j;
-    const double dx = xi - xj[0];
-    const double dy = yi - xj[1];
-    const double dz = zi - xj[2];
-    const double rsq = dx * dx + dy * dy + dz * dz;
-    const double radsum = ri + radius[j];
-    tj[n] = j;
-    tc[n] = c;
-    tr[n] = rsq;
-    n += rsq < radsum * radsum;
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int c0 = cand_first_[ii], c1 = cand_first_[ii + 1];
+    if (c0 == c1) continue;
+    const int i = list->ilist[ii];
+    const double xi = x0[3 * i], yi = x0[3 * i + 1], zi = x0[3 * i + 2], ri = radius[i];
+    for (int c = c0; c < c1; c++) {
+      const int j = cj[c];
+      const double *xj = x0 + 3 * j;
+      const double dx = xi - xj[0];
+      const double dy = yi - xj[1];
+      const double dz = zi - xj[2];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      const double radsum = ri + radius[j];
+      ti[n] = i;
+      tj[n] = j;
+      tc[n] = c;
+      tr[n] = rsq;
+      n += rsq < radsum * radsum;
+    }
   }
   return n;
 }
 
 /* ----------------------------------------------------------------------
-   start loading what the pair steps of local atom i and its nt touching
-   candidates touch_j_[0..nt) read (charge, pair slots; fresh_area: quaternion and
-   the first episode states), so that the per-pair work does not wait on each
-   row in turn
+   start loading what the step of touching pair p reads from the long per-atom
+   rows: both spheres' charges (and quaternions), and at each local sphere the
+   pair slot it held last step (cand_slot_; fresh_area: its episode state and
+   kept mark; rolling renewal: its renewal state), so that the pair loops,
+   fetching PAIR_PREFETCH pairs ahead, do not wait on each row in turn
 ------------------------------------------------------------------------- */
 
-inline void FixTribocharge::prefetch_rows(int i, int nt)
+inline void FixTribocharge::prefetch_pair(int p)
 {
   const int nlocal = atom->nlocal;
-  const int first = fresh_ ? col_fresh_pair_ + fa::PARTNER : col_partner_;
-  const int stride = fresh_ ? fa::STATE_SIZE : PAIR_SLOT;
-  for (int c = -1; c < nt; c++) {
-    const int j = c < 0 ? i : touch_j_[c];
-    const double *row = state_[j];
+  const int *hint = &cand_slot_[2 * touch_c_[p]];
+  for (int side = 0; side < 2; side++) {
+    const int s = side == 0 ? touch_i_[p] : touch_j_[p];
+    const double *row = state_[s];
     __builtin_prefetch(row);
-    if (fresh_) __builtin_prefetch(quat(j));
-    if (j >= nlocal) continue;  // a ghost: charge and quaternion only
-    const int np = flags_[j][0] & 0xff;
-    for (int k = 0; k <= np && k < MAXPARTNER; k += fresh_ ? 1 : 8)
-      __builtin_prefetch(row + first + stride * k);
+    if (fresh_) __builtin_prefetch(quat(s));
+    const int k = hint[side];
+    if (s >= nlocal || k < 0 || k >= MAXPARTNER) continue;  // a ghost, or no slot yet
+    if (fresh_) {
+      const double *st = row + col_fresh_pair_ + fa::STATE_SIZE * k;
+      __builtin_prefetch(st);
+      __builtin_prefetch(st + 8);
+      __builtin_prefetch(st + fa::STATE_SIZE - 1);
+      __builtin_prefetch(&kept_epoch_[static_cast<size_t>(s) * MAXPARTNER + k]);
+    } else {
+      __builtin_prefetch(row + col_partner_ + PAIR_SLOT * k);
+      if (renew_) {
+        const double *rs = row + col_pair_renew_ + N_RENEW * k;
+        __builtin_prefetch(rs);
+        __builtin_prefetch(rs + N_RENEW - 1);
+      }
+    }
   }
 }
 
@@ -1426,38 +1450,34 @@ void FixTribocharge::pair_contacts()
   const int n1 = ntypes_ + 1;
 
   update_candidates(list, all);
-  for (int ii = 0; ii < list->inum; ii++) {
-    const int i = list->ilist[ii];
-    // candidates: group members of other bodies near i (primary spheres of one body never
-    // exchange charge)
-    const int nt = touching_candidates(ii, i);
-    if (nt == 0) continue;
-    prefetch_rows(i, nt);
-    for (int c = 0; c < nt; c++) {
-      const int j = touch_j_[c];
-      const double rsq = touch_rsq_[c];
-      const double radsum = radius[i] + radius[j];
-      int *hint = &cand_slot_[2 * touch_c_[c]];  // the pair's slots at i and at j
-      const double overlap = radsum - std::sqrt(rsq);
-      const double factor = uniform_pair_factor_ > 0.0 ? uniform_pair_factor_
-                                                       : pair_factor_[type[i] * n1 + type[j]];
-      const double area =
-        tk::hertz_area(tk::effective_radius(radius[i], radius[j]), overlap) * factor;
-      if (!RENEW) {
-        if (i < nlocal) collision_pair_side<false>(i, j, area, NULL, i, j, hint[0]);
-        if (j < nlocal) collision_pair_side<false>(j, i, area, NULL, j, i, hint[1]);
-      } else {
-        // one orientation on every rank: from the lower to the higher tag (bit-identical
-        // normals, so both owners of a pair take the same renewal decisions)
-        const int lo = tag[i] < tag[j] ? i : j, hi = tag[i] < tag[j] ? j : i;
-        const double dist = std::sqrt(rsq);
-        // coincident centres define no normal: the pair makes no rolling update this step
-        const double n[3] = {(x[hi][0] - x[lo][0]) / dist, (x[hi][1] - x[lo][1]) / dist,
-                             (x[hi][2] - x[lo][2]) / dist};
-        const double *nv = dist > 0.0 ? n : NULL;
-        if (i < nlocal) collision_pair_side<true>(i, j, area, nv, lo, hi, hint[0]);
-        if (j < nlocal) collision_pair_side<true>(j, i, area, nv, lo, hi, hint[1]);
-      }
+  // candidates: group members of other bodies near i (primary spheres of one body never
+  // exchange charge)
+  const int npairs = touching_pairs(list);
+  for (int p = 0; p < npairs; p++) {
+    if (p + PAIR_PREFETCH < npairs) prefetch_pair(p + PAIR_PREFETCH);
+    const int i = touch_i_[p], j = touch_j_[p];
+    const double rsq = touch_rsq_[p];
+    const double radsum = radius[i] + radius[j];
+    int *hint = &cand_slot_[2 * touch_c_[p]];  // the pair's slots at i and at j
+    const double overlap = radsum - std::sqrt(rsq);
+    const double factor = uniform_pair_factor_ > 0.0 ? uniform_pair_factor_
+                                                     : pair_factor_[type[i] * n1 + type[j]];
+    const double area =
+      tk::hertz_area(tk::effective_radius(radius[i], radius[j]), overlap) * factor;
+    if (!RENEW) {
+      if (i < nlocal) collision_pair_side<false>(i, j, area, NULL, i, j, hint[0]);
+      if (j < nlocal) collision_pair_side<false>(j, i, area, NULL, j, i, hint[1]);
+    } else {
+      // one orientation on every rank: from the lower to the higher tag (bit-identical
+      // normals, so both owners of a pair take the same renewal decisions)
+      const int lo = tag[i] < tag[j] ? i : j, hi = tag[i] < tag[j] ? j : i;
+      const double dist = std::sqrt(rsq);
+      // coincident centres define no normal: the pair makes no rolling update this step
+      const double n[3] = {(x[hi][0] - x[lo][0]) / dist, (x[hi][1] - x[lo][1]) / dist,
+                           (x[hi][2] - x[lo][2]) / dist};
+      const double *nv = dist > 0.0 ? n : NULL;
+      if (i < nlocal) collision_pair_side<true>(i, j, area, nv, lo, hi, hint[0]);
+      if (j < nlocal) collision_pair_side<true>(j, i, area, nv, lo, hi, hint[1]);
     }
   }
 }
@@ -1818,45 +1838,41 @@ void FixTribocharge::pair_contacts_fresh()
   int *type = atom->type;
   const int n1 = ntypes_ + 1;
   update_candidates(list, all);
-  for (int ii = 0; ii < list->inum; ii++) {
-    const int i = list->ilist[ii];
-    const int nt = touching_candidates(ii, i);  // group members of other bodies
-    if (nt == 0) continue;
-    prefetch_rows(i, nt);
-    for (int c = 0; c < nt; c++) {
-      const int j = touch_j_[c];
-      const double rsq = touch_rsq_[c];
-      const double radsum = radius[i] + radius[j];
-      if (rsq == 0.0) continue;  // coincident centres: no normal
-      int *hint = &cand_slot_[2 * touch_c_[c]];  // the pair's slots at i and at j
-      const double dist = std::sqrt(rsq);
-      const double overlap = radsum - dist;
-      const double rstar = tk::effective_radius(radius[i], radius[j]);
-      const int t = type[i] * n1 + type[j];
-      // contact_radius: rho* = rho_i rho_j/(rho_i + rho_j) in place of R* (1: not given)
-      const double f =
-        radius_factor(tk::effective_radius(contact_rho(i), contact_rho(j)), rstar);
-      const double area = tk::hertz_area(rstar, overlap) * pair_fimp_[t] * (f * f);
-      const double a = std::sqrt(rstar * overlap * pair_fqs_[t]) * f;
-      // what both sides of the pair read alike, computed once: the contact points rho n in
-      // each sphere's body frame (n from its centre towards the other) and A_sp
-      double p_i[3], p_j[3];
-      pair_points(i, j, dist, p_i, p_j);
-      const double a_i = asp(i), a_j = asp(j);
-      // dV_i with the charges at the start of the step [V]; dV_j = -dV_i exactly unless 0
-      // (tribocharge_kernel.h: pair_transfer; a zero is recomputed, keeping its sign)
-      const double dv_i = tk::pair_transfer(state_[i][COL_Q], a_i, phi_type_[type[i]],
-                                            state_[j][COL_Q], a_j, phi_type_[type[j]], 1.0,
-                                            1.0, law_.gap_pair);
-      if (i < nlocal) fresh_pair_side(i, j, area, a, p_i, p_j, a_i, a_j, dv_i, hint[0]);
-      if (j < nlocal) {
-        const double dv_j =
-          dv_i != 0.0 ? -dv_i
-                      : tk::pair_transfer(state_[j][COL_Q], a_j, phi_type_[type[j]],
-                                          state_[i][COL_Q], a_i, phi_type_[type[i]], 1.0, 1.0,
-                                          law_.gap_pair);
-        fresh_pair_side(j, i, area, a, p_j, p_i, a_j, a_i, dv_j, hint[1]);
-      }
+  const int npairs = touching_pairs(list);  // group members of other bodies
+  for (int p = 0; p < npairs; p++) {
+    if (p + PAIR_PREFETCH < npairs) prefetch_pair(p + PAIR_PREFETCH);
+    const int i = touch_i_[p], j = touch_j_[p];
+    const double rsq = touch_rsq_[p];
+    const double radsum = radius[i] + radius[j];
+    if (rsq == 0.0) continue;  // coincident centres: no normal
+    int *hint = &cand_slot_[2 * touch_c_[p]];  // the pair's slots at i and at j
+    const double dist = std::sqrt(rsq);
+    const double overlap = radsum - dist;
+    const double rstar = tk::effective_radius(radius[i], radius[j]);
+    const int t = type[i] * n1 + type[j];
+    // contact_radius: rho* = rho_i rho_j/(rho_i + rho_j) in place of R* (1: not given)
+    const double f =
+      radius_factor(tk::effective_radius(contact_rho(i), contact_rho(j)), rstar);
+    const double area = tk::hertz_area(rstar, overlap) * pair_fimp_[t] * (f * f);
+    const double a = std::sqrt(rstar * overlap * pair_fqs_[t]) * f;
+    // what both sides of the pair read alike, computed once: the contact points rho n in
+    // each sphere's body frame (n from its centre towards the other) and A_sp
+    double p_i[3], p_j[3];
+    pair_points(i, j, dist, p_i, p_j);
+    const double a_i = asp(i), a_j = asp(j);
+    // dV_i with the charges at the start of the step [V]; dV_j = -dV_i exactly unless 0
+    // (tribocharge_kernel.h: pair_transfer; a zero is recomputed, keeping its sign)
+    const double dv_i = tk::pair_transfer(state_[i][COL_Q], a_i, phi_type_[type[i]],
+                                          state_[j][COL_Q], a_j, phi_type_[type[j]], 1.0,
+                                          1.0, law_.gap_pair);
+    if (i < nlocal) fresh_pair_side(i, j, area, a, p_i, p_j, a_i, a_j, dv_i, hint[0]);
+    if (j < nlocal) {
+      const double dv_j =
+        dv_i != 0.0 ? -dv_i
+                    : tk::pair_transfer(state_[j][COL_Q], a_j, phi_type_[type[j]],
+                                        state_[i][COL_Q], a_i, phi_type_[type[i]], 1.0, 1.0,
+                                        law_.gap_pair);
+      fresh_pair_side(j, i, area, a, p_j, p_i, a_j, a_i, dv_j, hint[1]);
     }
   }
 }

@@ -140,9 +140,9 @@ class FixTribocharge : public Fix {
   // [1] bit k: partner slot k in contact this step
   int **flags_;
   std::vector<std::pair<int, double> > transfers_;  // (local atom, dq [C]) of this step
-  // scratch of the pair loops, kept between steps: the touching neighbours of one atom and
-  // their squared centre distance [m^2]
-  std::vector<int> touch_j_, touch_c_;  // ... and their candidate index
+  // scratch of the pair loops, kept between steps: the touching candidate pairs of this step
+  // (touching_pairs), their atoms, candidate index and squared centre distance [m^2]
+  std::vector<int> touch_i_, touch_j_, touch_c_;
   std::vector<double> touch_rsq_;
   // candidate pairs of the pair loops (update_candidates), not migrated: per list entry ii
   // the range cand_first_[ii] .. cand_first_[ii + 1] of cand_j_; the positions when chosen
@@ -232,8 +232,8 @@ class FixTribocharge : public Fix {
                                                  int lo, int hi, int &hint);
   template <bool FRESH> int pair_slot(int s, double tag_o, int &hint);
   void update_candidates(class NeighList *list, bool all);
-  int touching_candidates(int ii, int i);
-  void prefetch_rows(int i, int nt);
+  int touching_pairs(class NeighList *list);
+  void prefetch_pair(int p);
   void drop_pair_slot(int i, int k, int &np, unsigned int &seen);
   void end_pair_contacts();
   template <bool RENEW, bool FRESH> void wall_contacts(int imesh);
