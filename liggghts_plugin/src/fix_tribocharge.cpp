@@ -1860,19 +1860,20 @@ void FixTribocharge::pair_contacts_fresh()
     double p_i[3], p_j[3];
     pair_points(i, j, dist, p_i, p_j);
     const double a_i = asp(i), a_j = asp(j);
+    const double inv_asp = 1.0 / a_i + 1.0 / a_j;  // of the gain (pair_gain) [m^-2]
     // dV_i with the charges at the start of the step [V]; dV_j = -dV_i exactly unless 0
     // (tribocharge_kernel.h: pair_transfer; a zero is recomputed, keeping its sign)
     const double dv_i = tk::pair_transfer(state_[i][COL_Q], a_i, phi_type_[type[i]],
                                           state_[j][COL_Q], a_j, phi_type_[type[j]], 1.0,
                                           1.0, law_.gap_pair);
-    if (i < nlocal) fresh_pair_side(i, j, area, a, p_i, p_j, a_i, a_j, dv_i, hint[0]);
+    if (i < nlocal) fresh_pair_side(i, j, area, a, p_i, p_j, inv_asp, dv_i, hint[0]);
     if (j < nlocal) {
       const double dv_j =
         dv_i != 0.0 ? -dv_i
                     : tk::pair_transfer(state_[j][COL_Q], a_j, phi_type_[type[j]],
                                         state_[i][COL_Q], a_i, phi_type_[type[i]], 1.0, 1.0,
                                         law_.gap_pair);
-      fresh_pair_side(j, i, area, a, p_j, p_i, a_j, a_i, dv_j, hint[1]);
+      fresh_pair_side(j, i, area, a, p_j, p_i, inv_asp, dv_j, hint[1]);
     }
   }
 }
@@ -1880,8 +1881,9 @@ void FixTribocharge::pair_contacts_fresh()
 /* ----------------------------------------------------------------------
    law fresh_area, touching pair i, j at centre distance dist [m]: the contact
    point rho n of each sphere in its body frame [m] (rho = R without
-   contact_radius), n the unit vector from its centre towards the other's
-   (n_ji = -n_ij, each computed as its own quotient)
+   contact_radius), n the unit vector from its centre towards the other's:
+   n_ji = -n_ij, which is the quotient (x_i - x_j) / dist bit for bit (negation is
+   exact) but for a zero difference, whose quotient is +0
 ------------------------------------------------------------------------- */
 
 inline void FixTribocharge::pair_points(int i, int j, double dist, double *p_i, double *p_j)
@@ -1889,22 +1891,21 @@ inline void FixTribocharge::pair_points(int i, int j, double dist, double *p_i, 
   const double *xi = atom->x[i], *xj = atom->x[j];
   const double n_ij[3] = {(xj[0] - xi[0]) / dist, (xj[1] - xi[1]) / dist,
                           (xj[2] - xi[2]) / dist};
-  const double n_ji[3] = {(xi[0] - xj[0]) / dist, (xi[1] - xj[1]) / dist,
-                          (xi[2] - xj[2]) / dist};
+  const double n_ji[3] = {xi[0] == xj[0] ? 0.0 : -n_ij[0], xi[1] == xj[1] ? 0.0 : -n_ij[1],
+                          xi[2] == xj[2] ? 0.0 : -n_ij[2]};
   fa::body_point(quat(i), contact_rho(i), n_ij, p_i);
   fa::body_point(quat(j), contact_rho(j), n_ji, p_j);
 }
 
 /* ----------------------------------------------------------------------
    one step of the episode of local sphere s with sphere o (local or ghost):
-   p_s, p_o the contact points in each sphere's body frame (pair_points), a_s,
-   a_o their A_sp [m^2], dv = dV_s with the charges at the start of the step [V];
+   p_s, p_o the contact points in each sphere's body frame (pair_points), inv_asp
+   = 1/A_s + 1/A_o [m^-2], dv = dV_s with the charges at the start of the step [V];
    dq_s = k_s (dS_grow dV_run + dS_travel dV_s) (fresh_area_kernel.h)
 ------------------------------------------------------------------------- */
 
 void FixTribocharge::fresh_pair_side(int s, int o, double area, double a, const double *p_s,
-                                     const double *p_o, double a_s, double a_o, double dv,
-                                     int &hint)
+                                     const double *p_o, double inv_asp, double dv, int &hint)
 {
   const double tag_o = static_cast<double>(atom->tag[o]);
   double *row = state_[s];
@@ -1916,7 +1917,7 @@ void FixTribocharge::fresh_pair_side(int s, int o, double area, double a, const 
   }
   const double fresh = step.grow + step.travel;
   if (fresh > 0.0) {
-    const double g = tk::pair_gain(law_.k_s, fresh, law_.gap_pair, a_s, a_o);
+    const double g = tk::pair_gain_inv(law_.k_s, fresh, law_.gap_pair, inv_asp);
     const double dq =
       fa::fresh_area_charge(law_.k_s, step, dv) * tk::gain_cap_scale(g, law_.gain_cap);
     transfers_.push_back(std::make_pair(s, dq));

@@ -248,7 +248,7 @@ class FixTribocharge : public Fix {
   void pair_contacts_fresh();
   void pair_points(int i, int j, double dist, double *p_i, double *p_j);
   void fresh_pair_side(int s, int o, double area, double a, const double *p_s,
-                       const double *p_o, double a_s, double a_o, double dv, int &hint);
+                       const double *p_o, double inv_asp, double dv, int &hint);
   void fresh_wall(int i, int m, double overlap, const double *nsum, double wsum);
   double contact_rho(int i) const;   // rho of atom i (local or ghost) [m]
   void update_wall_spin();

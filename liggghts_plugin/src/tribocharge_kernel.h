@@ -75,10 +75,16 @@ inline double equilibrium_charge_density(double dphi, double gap, double image_f
   return EPSILON_0 * dphi / (image_factor * gap);
 }
 
+/* Sphere-sphere gain from inv = 1/A_i + 1/A_j [m^-2], for a pair's many steps (pair_gain). */
+inline double pair_gain_inv(double k_s, double area, double gap, double inv)
+{
+  return k_s * area * gap * inv / EPSILON_0;
+}
+
 /* Sphere-sphere gain g = k_s S z (1/A_i + 1/A_j) / eps0 [1] (symmetric in i, j). */
 inline double pair_gain(double k_s, double area, double gap, double a_i, double a_j)
 {
-  return k_s * area * gap * (1.0 / a_i + 1.0 / a_j) / EPSILON_0;
+  return pair_gain_inv(k_s, area, gap, 1.0 / a_i + 1.0 / a_j);
 }
 
 /* Sphere-sphere transfer to sphere i [C]:
