@@ -1512,6 +1512,7 @@ void FixTribocharge::end_pair_contacts()
     if (seen == (1u << np) - 1u) continue;  // all still in contact
     double *row = state_[i];
     int *kept = kept_valid_ ? &kept_epoch_[static_cast<size_t>(i) * MAXPARTNER] : NULL;
+    const int np_before = np;
     for (int k = np - 1; k >= 0; k--) {
       if ((seen >> k) & 1u) continue;  // still in contact
       if (fresh_) {
@@ -1553,6 +1554,7 @@ void FixTribocharge::end_pair_contacts()
       }
       drop_pair_slot(i, k, np, seen);
     }
+    if (np == np_before) continue;  // nothing dropped (closed episodes kept): rows untouched
     row[col_npartner_] = np;
     flags_[i][0] = (flags_[i][0] & ~0xff) | np;
   }
