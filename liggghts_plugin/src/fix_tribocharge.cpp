@@ -1386,12 +1386,13 @@ void FixTribocharge::drop_pair_slot(int i, int k, int &np, unsigned int &seen)
    (local or ghost) and area S [m^2] (hybrid: uncorrected).  RENEW: n the unit
    normal from sphere lo to sphere hi (s and o ordered by tag), NULL if
    undefined (coincident centres); a renewal transfers at once
-   (contact_state.h: contact_touch)
+   (contact_state.h: contact_touch).  Inlined into the pair loop, which then overlaps
+   the pair's two sides (measured: about 0.5 points of the step with rolling renewal)
 ------------------------------------------------------------------------- */
 
 template <bool RENEW>
-void FixTribocharge::collision_pair_side(int s, int o, double area, const double *n, int lo,
-                                         int hi, int &hint)
+__attribute__((always_inline)) inline void FixTribocharge::collision_pair_side(
+  int s, int o, double area, const double *n, int lo, int hi, int &hint)
 {
   const double tag_o = static_cast<double>(atom->tag[o]);
   const int k = pair_slot<false>(s, tag_o, hint);
