@@ -32,8 +32,8 @@ fix keyword has the case key's name (``gap_wall``, ``gap_particle``, ``k_s``,
 ``fresh_travel``, ``gain_cap``, ...): the keyword's value is replaced (or the keyword
 added) and the view's ``case.toml`` gets the same value, so its analysis (σ_∞, the gain)
 uses it. ``--set charge.contact_radius=particle`` writes the keyword's per-type radii
-(each kind's D_v/2 from ``run.json``; ``sphere`` drops it). ``--name SUFFIX`` names the view ``RUN-SUFFIX`` instead of the default. One second
-fix per run.
+(each kind's D_v/2 from ``run.json``; ``sphere`` drops it). ``--name SUFFIX`` names the
+view ``RUN-SUFFIX`` instead of the default. One second fix per run.
 
     python benchmarks/two_laws.py prepare RUN --set charge.gap_wall=1e-15 \
         --set charge.gap_particle=1e-15 --name nosat    # charging without saturation

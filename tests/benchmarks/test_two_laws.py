@@ -156,3 +156,37 @@ def test_set_changes_one_keyword_in_the_second_fix_and_its_view(tmp_path, two_la
         two_laws.parse_settings(["charge.nonsense=1"])
     with pytest.raises(two_laws.TwoLawsError, match=r"charge\.KEY=VALUE"):
         two_laws.parse_settings(["gap_wall=1"])
+
+
+def test_set_contact_radius_writes_the_decks_radii(tmp_path, two_laws):
+    """--set charge.contact_radius=particle gives the second fix the radii the deck renderer
+    writes for a case with that key (each kind's D_v/2, 0 for the drum); sphere drops it."""
+    import re
+
+    rendered = tmp_path / "rendered"
+    sets = [a for v in [*SMALL, "charge.law=fresh_area"] for a in ("--set", v)]
+    extra = ["--set", "charge.contact_radius=particle"]
+    assert main(["deck", str(QUICK), "-o", str(rendered), *sets, *extra, "--quiet"]) == 0
+    want = re.search(r"contact_radius ([^&\n]*?) &", (rendered / "in.tribodem").read_text())
+    assert want is not None
+    run = tmp_path / "run"
+    _render(run, "fresh_area")
+    view = two_laws.prepare(
+        run, settings=two_laws.parse_settings(["charge.contact_radius=particle"])
+    )
+    deck = (run / "in.tribodem").read_text()
+    first = two_laws._fix_block(deck, run).group(0)
+    second = deck[deck.index("fix tribo_b all tribocharge") :].split("\nvariable")[0]
+    assert "contact_radius" not in first
+    got = re.search(r"contact_radius ([^&\n]*?) &", second)
+    assert got is not None
+    assert [float(x) for x in got.group(1).split()] == pytest.approx(
+        [float(x) for x in want.group(1).split()], rel=1e-12
+    )
+    assert json.loads((view / "run.json").read_text())["charge"]["contact_radius"] == "particle"
+    # back to the sphere's own radius: the keyword goes
+    back = two_laws.prepare(rendered, settings={"contact_radius": "sphere"}, name="sphere-radius")
+    deck = (rendered / "in.tribodem").read_text()
+    second = deck[deck.index("fix tribo_b all tribocharge") :].split("\nvariable")[0]
+    assert "contact_radius" not in second
+    assert json.loads((back / "run.json").read_text())["charge"]["contact_radius"] == "sphere"
