@@ -11,6 +11,8 @@ from pathlib import Path
 
 import pytest
 
+from tribodem.engine import run_deck
+from tribodem.errors import EngineError
 from tribodem.mesh.io import write_ascii_stl
 from tribodem.tribo_columns import RENEWAL_FIELDS, f_tribo, global_column, global_size
 
@@ -669,3 +671,13 @@ def load_capi(driver: Path, name: str) -> ctypes.CDLL:
     if not path.is_file():
         pytest.skip(f"{path} is not built (cmake --build of liggghts_plugin builds it)")
     return ctypes.CDLL(str(path))
+
+
+def fix_error(deck: Path, driver: Path, **run_options) -> str:
+    """The text of the EngineError that running ``deck`` must raise (its first part is
+    printed for the test log); ``run_options`` go to ``run_deck``."""
+    with pytest.raises(EngineError) as info:
+        run_deck(deck, driver=driver, **run_options)
+    text = str(info.value)
+    print(text.split("; see ")[0])
+    return text

@@ -15,6 +15,7 @@ from plugin_decks import (
     GOOD_TRIBO,
     HEADER,
     block,
+    fix_error,
     materials,
     num,
     plate_deck,
@@ -26,7 +27,6 @@ from plugin_decks import (
 )
 
 from tribodem.engine import run_deck
-from tribodem.errors import EngineError
 from tribodem.physics import charge
 
 pytestmark = pytest.mark.liggghts
@@ -245,10 +245,7 @@ def test_table_of_the_types_own_area_is_bit_identical(tmp_path, driver):
 def test_radius_missing_from_table_names_atom_and_nearest(tmp_path, driver):
     # plate_deck's sphere: atom 1, type 1, radius 2e-4 m
     deck = plate_deck(tmp_path, tribo=GOOD_TRIBO + " a_sp_radius 1 2 1.9e-4 3e-7 5e-4 1e-6")
-    with pytest.raises(EngineError) as info:
-        run_deck(deck, driver=driver)
-    text = str(info.value)
-    print(text.split("; see ")[0])
+    text = fix_error(deck, driver)
     assert "atom 1 (type 1) has radius 0.00020000000000000001 m" in text
     assert "not in the 'a_sp_radius' table of type 1 (nearest 0.00019000000000000001 m" in text
 
@@ -270,9 +267,6 @@ BAD = [
 @pytest.mark.parametrize(("extra", "message"), BAD)
 def test_bad_table_gives_clear_error(tmp_path, driver, extra, message):
     deck = plate_deck(tmp_path, tribo=f"{GOOD_TRIBO} {extra}")
-    with pytest.raises(EngineError) as info:
-        run_deck(deck, driver=driver)
-    text = str(info.value)
-    print(text.split("; see ")[0])
+    text = fix_error(deck, driver)
     assert "Fix tribocharge (id tribo)" in text
     assert message in text

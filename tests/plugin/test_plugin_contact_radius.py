@@ -9,11 +9,17 @@ from __future__ import annotations
 import math
 
 import pytest
-from plugin_decks import GOOD_TRIBO, ROLL_RADIUS, plate_deck, rolling_plate_deck, thermo_rows
+from plugin_decks import (
+    GOOD_TRIBO,
+    ROLL_RADIUS,
+    fix_error,
+    plate_deck,
+    rolling_plate_deck,
+    thermo_rows,
+)
 
 from tribodem.constants import EPSILON_0
 from tribodem.engine import run_deck
-from tribodem.errors import EngineError
 from tribodem.physics import charge as charge_law
 from tribodem.physics.hertz import effective_modulus
 
@@ -118,9 +124,6 @@ def test_rho_equal_to_the_radius_or_zero_is_bit_identical_to_no_keyword(tmp_path
 )
 def test_contact_radius_errors_name_the_keyword(tmp_path, driver, extra, message):
     deck = plate_deck(tmp_path, tribo=GOOD_TRIBO + extra)
-    with pytest.raises(EngineError) as info:
-        run_deck(deck, driver=driver)
-    text = str(info.value)
-    print(text.split("; see ")[0])
+    text = fix_error(deck, driver)
     assert "Fix tribocharge (id tribo)" in text
     assert message in text

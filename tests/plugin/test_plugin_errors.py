@@ -10,6 +10,7 @@ import pytest
 from plugin_decks import (
     GOOD_TRIBO,
     HEADER,
+    fix_error,
     materials,
     plate_deck,
     write_sphere_data,
@@ -18,7 +19,6 @@ from plugin_decks import (
 
 from tribodem.engine import run_deck
 from tribodem.engine.plugin import default_build_dir
-from tribodem.errors import EngineError
 
 pytestmark = pytest.mark.liggghts
 
@@ -85,10 +85,7 @@ CASES = [
 @pytest.mark.parametrize(("line", "options", "message"), CASES)
 def test_bad_input_gives_clear_error(tmp_path, driver, line, options, message):
     deck = plate_deck(tmp_path, tribo=line, **options)
-    with pytest.raises(EngineError) as info:
-        run_deck(deck, driver=driver)
-    text = str(info.value)
-    print(text.split("; see ")[0])
+    text = fix_error(deck, driver)
     assert "Fix tribocharge (id tribo)" in text
     assert message in text
 
@@ -163,10 +160,7 @@ def test_restart_row_of_another_layout_stops_every_rank_without_hanging(tmp_path
     row = struct.pack("<dd", 41.0, Q_MARK)
     assert data.count(row) == 1
     (tmp_path / "bad.restart").write_bytes(data.replace(row, struct.pack("<dd", 39.0, Q_MARK)))
-    with pytest.raises(EngineError) as info:
-        run_deck(read, nprocs=2, timeout=120, driver=driver)
-    text = str(info.value)
-    print(text.split("; see ")[0])
+    text = fix_error(read, driver, nprocs=2, timeout=120)
     assert "exceeded" not in text  # not the timeout: the job stopped
     assert "Fix tribocharge (id tribo): restart file holds per-atom data of another layout" in text
     assert "for atom 1 (38 values, expected 40, 125 or 367" in text
@@ -182,8 +176,5 @@ def test_fresh_area_restart_of_the_12_double_layout_stops_with_its_name(tmp_path
     head = struct.pack("<dd", 4.0, 1.0)  # the fix's global data: version 4, one mesh
     assert data.count(head) == 1
     (tmp_path / "bad.restart").write_bytes(data.replace(head, struct.pack("<dd", 3.0, 1.0)))
-    with pytest.raises(EngineError) as info:
-        run_deck(read, timeout=120, driver=driver)
-    text = str(info.value)
-    print(text.split("; see ")[0])
+    text = fix_error(read, driver, timeout=120)
     assert "fresh-area episodes of the 12-double layout (restart version 3" in text

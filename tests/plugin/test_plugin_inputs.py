@@ -6,7 +6,7 @@ youngsModulusOriginal) or the deprecated keywords, and the spin of a static mesh
 from __future__ import annotations
 
 import pytest
-from plugin_decks import GOOD_TRIBO, plate_deck, thermo_rows
+from plugin_decks import GOOD_TRIBO, fix_error, plate_deck, thermo_rows
 
 from tribodem.engine import run_deck
 from tribodem.errors import EngineError
@@ -145,10 +145,7 @@ def test_bad_inputs_name_the_keyword_or_property(tmp_path, driver, tribo, mesh, 
     deck = plate_deck(tmp_path, tribo=tribo, steps=1)
     if mesh is not None:
         deck.write_text(deck.read_text().replace("type 2\n", mesh, 1))
-    with pytest.raises(EngineError) as info:
-        run_deck(deck, driver=driver)
-    text = str(info.value)
-    print(text.split("; see ")[0])
+    text = fix_error(deck, driver)
     assert "Fix tribocharge (id tribo)" in text
     assert message in text
 
