@@ -43,7 +43,11 @@
    footprint's resolution").  With
    contact_radius rho_T (docs/model.md#contact-radius-of-the-fresh-area-law) the sphere's
    radius r is replaced by rho in these inputs: a x (rho/r)^(1/3), S x (rho/r)^(2/3) (pairs:
-   rho* / R*), the point rho Q^T n.
+   rho* / R*), the point rho Q^T n.  Keyword wall_travel either (docs/model.md#travel-over-the-wall):
+   a wall episode's partner point is the contact point in the wall's frame, w = R_wall(t)^T
+   (x + r n) (mesh_spin: the co-rotating frame; mesh_rotation ID W a: a mesh turned by fix
+   move/mesh rotate about a through 0 0 0, R_wall(t) the rotation by the sum of W dt), so the kernel's
+   travel is max(|dp|, |dw|) as for a pair.
 
    Rolling renewal (keyword rolling_renewal F): each step a contact persists, the surface
    rolled through it, L += R |dn - dt (omega x n)| (pair: the larger of both spheres), and
@@ -118,7 +122,9 @@ const int N_GLOBAL_FIXED = 8;
 const double RESTART_VERSION = 1.0;     // global restart layout without renewal counts
 const double RESTART_VERSION_RENEW = 2.0;  // ... with the renewal counts appended
 // ... and the meshes' frame quaternions (law fresh_area); 4: episodes of 19 doubles (the
-// footprint anchor appended), 3: of 12 (refused under law fresh_area)
+// footprint anchor appended), 3: of 12 (refused under law fresh_area); 5 (only with a
+// mesh_rotation; else 4 as before): as 4 with each mesh's mesh_rotation angle appended
+const double RESTART_VERSION_FRESH_ANGLE = 5.0;
 const double RESTART_VERSION_FRESH = 4.0;
 const double RESTART_VERSION_FRESH_12 = 3.0;
 const int FRESH_STATE_SIZE_12 = 12;  // episode doubles of restart version 3
@@ -200,6 +206,7 @@ FixTribocharge::FixTribocharge(LAMMPS *lmp, int narg, char **arg) :
     ncol_ = col_fresh_pair_ + fa::STATE_SIZE * MAXPARTNER;
   }
   wall_quat_.assign(N_QUAT * nmesh_, 0.0);  // zero: the identity (fresh_area_kernel.h)
+  wall_angle_.assign(nmesh_, 0.0);
 
   wall_charge_base_.assign(nmesh_, 0.0);
   wall_charge_part_.assign(nmesh_, 0.0);
@@ -285,7 +292,7 @@ void FixTribocharge::parse_args(int narg, char **arg)
                     "unknown keyword '%s' (allowed: k_s work_function a_sp a_sp_radius gap_wall "
                     "gap_particle image_factor n_meshes meshes wall_work_function mesh_spin "
                     "stiffness_correction youngs_real gain_cap initial_charge rolling_renewal law "
-                    "fresh_travel contact_radius)",
+                    "fresh_travel contact_radius wall_travel mesh_rotation)",
                     arg[iarg]);
       error->fix_error(FLERR, this, msg);
     }
@@ -444,6 +451,18 @@ int FixTribocharge::parse_mode_keyword(char **arg, int iarg, int narg)
     fresh_travel_given_ = true;
     return 2;
   }
+  if (std::strcmp(kw, "wall_travel") == 0) {
+    const char *v = iarg + 1 < narg ? arg[iarg + 1] : "";
+    if (std::strcmp(v, "sphere") == 0) wall_either_ = false;
+    else if (std::strcmp(v, "either") == 0) wall_either_ = true;
+    else {
+      std::snprintf(msg, sizeof(msg),
+                    "keyword 'wall_travel' expects 'sphere' or 'either', got '%s'", v);
+      error->fix_error(FLERR, this, msg);
+    }
+    wall_travel_given_ = true;
+    return 2;
+  }
   if (std::strcmp(kw, "law") == 0) {
     const char *v = iarg + 1 < narg ? arg[iarg + 1] : "";
     if (std::strcmp(v, "collision") == 0) fresh_ = false;
@@ -571,23 +590,37 @@ inline double FixTribocharge::radius_factor(double rho, double r)
 
 int FixTribocharge::parse_spin_keyword(char **arg, int iarg, int narg)
 {
-  if (std::strcmp(arg[iarg], "mesh_spin") != 0) return 0;
-  if (iarg + 5 >= narg)
+  const bool rotation = std::strcmp(arg[iarg], "mesh_rotation") == 0;
+  if (!rotation && std::strcmp(arg[iarg], "mesh_spin") != 0) return 0;
+  const char *kw = arg[iarg];
+  char msg[512];
+  if (iarg + 5 >= narg) {
+    if (rotation)
+      error->fix_error(FLERR, this,
+                       "keyword 'mesh_rotation' expects 'ID W ax ay az' (mesh ID, rad/s, axis), "
+                       "the angular velocity 2 pi/period and axis of the mesh's fix move/mesh "
+                       "rotate");
     error->fix_error(FLERR, this,
                      "keyword 'mesh_spin' expects 'ID W ax ay az' (mesh ID, rad/s or v_NAME, "
                      "axis), the values of the mesh's surface_ang_vel");
+  }
   Spin spin;
   spin.given = true;
   spin.omega = 0.0;
   spin.ivar = -1;
   const char *w = arg[iarg + 2];
-  if (std::strncmp(w, "v_", 2) == 0 && w[2] != '\0') spin.variable = w + 2;
-  else spin.omega = parse_double(arg, iarg + 2, narg, "mesh_spin", "W, rad/s, or v_NAME", false);
+  if (!rotation && std::strncmp(w, "v_", 2) == 0 && w[2] != '\0') spin.variable = w + 2;
+  else
+    spin.omega = parse_double(arg, iarg + 2, narg, kw,
+                              rotation ? "W, rad/s" : "W, rad/s, or v_NAME", false);
   for (int d = 0; d < 3; d++)
-    spin.axis[d] = parse_double(arg, iarg + 3 + d, narg, "mesh_spin", "axis component", false);
-  if (spin.axis[0] == 0.0 && spin.axis[1] == 0.0 && spin.axis[2] == 0.0)
-    error->fix_error(FLERR, this, "keyword 'mesh_spin': the axis is 0 0 0; give its direction");
-  spin_args_.push_back(std::make_pair(std::string(arg[iarg + 1]), spin));
+    spin.axis[d] = parse_double(arg, iarg + 3 + d, narg, kw, "axis component", false);
+  if (spin.axis[0] == 0.0 && spin.axis[1] == 0.0 && spin.axis[2] == 0.0) {
+    std::snprintf(msg, sizeof(msg), "keyword '%s': the axis is 0 0 0; give its direction", kw);
+    error->fix_error(FLERR, this, msg);
+  }
+  (rotation ? rotation_args_ : spin_args_).push_back(std::make_pair(std::string(arg[iarg + 1]),
+                                                                     spin));
   return 6;
 }
 
@@ -597,28 +630,40 @@ int FixTribocharge::parse_spin_keyword(char **arg, int iarg, int narg)
 
 void FixTribocharge::resolve_spins()
 {
+  resolve_mesh_list(spin_args_, spin_, "mesh_spin");
+  resolve_mesh_list(rotation_args_, rotation_, "mesh_rotation");
+}
+
+/* ----------------------------------------------------------------------
+   per mesh in the order of `meshes`, the (mesh ID, values) of a repeatable
+   mesh keyword (mesh_spin, mesh_rotation); no keyword: not given
+------------------------------------------------------------------------- */
+
+void FixTribocharge::resolve_mesh_list(const std::vector<std::pair<std::string, Spin> > &args,
+                                       std::vector<Spin> &out, const char *keyword)
+{
   char msg[512];
   Spin none;
   none.given = false;
   none.omega = 0.0;
   none.ivar = -1;
   none.axis[0] = none.axis[1] = none.axis[2] = 0.0;
-  spin_.assign(nmesh_, none);
-  for (size_t k = 0; k < spin_args_.size(); k++) {
-    const std::string &mid = spin_args_[k].first;
+  out.assign(nmesh_, none);
+  for (size_t k = 0; k < args.size(); k++) {
+    const std::string &mid = args[k].first;
     const int m = static_cast<int>(std::find(mesh_ids_.begin(), mesh_ids_.end(), mid) -
                                    mesh_ids_.begin());
     if (m >= nmesh_) {
-      std::snprintf(msg, sizeof(msg), "keyword 'mesh_spin' names mesh '%s', which is not in "
-                    "'meshes'", mid.c_str());
+      std::snprintf(msg, sizeof(msg), "keyword '%s' names mesh '%s', which is not in "
+                    "'meshes'", keyword, mid.c_str());
       error->fix_error(FLERR, this, msg);
     }
-    if (spin_[m].given) {
-      std::snprintf(msg, sizeof(msg), "keyword 'mesh_spin' gives mesh '%s' twice; give one "
-                    "per mesh", mid.c_str());
+    if (out[m].given) {
+      std::snprintf(msg, sizeof(msg), "keyword '%s' gives mesh '%s' twice; give one "
+                    "per mesh", keyword, mid.c_str());
       error->fix_error(FLERR, this, msg);
     }
-    spin_[m] = spin_args_[k].second;
+    out[m] = args[k].second;
   }
 }
 
@@ -691,6 +736,14 @@ void FixTribocharge::check_args(const Given &given)
     error->fix_error(FLERR, this,
                      "keyword 'contact_radius' belongs to 'law fresh_area' (the collision law "
                      "uses the sphere's radius); add 'law fresh_area' or drop 'contact_radius'");
+  if (!fresh_ && wall_travel_given_)
+    error->fix_error(FLERR, this,
+                     "keyword 'wall_travel' is a rule of 'law fresh_area' (the collision law "
+                     "counts no travel); add 'law fresh_area' or drop 'wall_travel'");
+  if (!rotation_args_.empty() && !wall_either_)
+    error->fix_error(FLERR, this,
+                     "keyword 'mesh_rotation' frames the wall point of 'wall_travel either'; "
+                     "add 'wall_travel either' or drop 'mesh_rotation'");
   if (stiffness_mode_ == STIFF_NONE && given.e_real)
     error->fix_error(FLERR, this,
                      "'youngs_real' is given but 'stiffness_correction' is 'none'; add "
@@ -733,6 +786,7 @@ void FixTribocharge::init()
   bind_meshes();
   read_type_properties();
   check_spins();
+  check_rotations();
   if (renew_ && comm->me == 0) report_surface_spin();
   check_wall_fixes();
   build_area_factors();
@@ -914,6 +968,68 @@ void FixTribocharge::check_spins()
 }
 
 /* ----------------------------------------------------------------------
+   mesh_rotation against the meshes (wall_travel either): only on a mesh that a
+   fix move/mesh moves and that has no mesh_spin; every moving mesh needs one,
+   since the wall point w = R_wall(t)^T c needs the wall's frame, which LIGGGHTS
+   3.8 keeps private (MeshMoverRotate's axis_, omega_; FixMoveMesh's move_)
+------------------------------------------------------------------------- */
+
+void FixTribocharge::check_rotations()
+{
+  char msg[640];
+  wall_frame_.assign(N_QUAT * nmesh_, 0.0);  // zero: the identity (fresh_area_kernel.h)
+  for (int m = 0; m < nmesh_; m++) {
+    const char *mid = mesh_ids_[m].c_str();
+    const bool moving = meshes_[m]->triMesh()->isMoving();
+    if (rotation_[m].given && !moving) {
+      std::snprintf(msg, sizeof(msg), "'mesh_rotation %s' is given but no fix move/mesh moves "
+                    "mesh '%s'; drop the keyword (a static mesh is its own frame)", mid, mid);
+      error->fix_error(FLERR, this, msg);
+    }
+    if (rotation_[m].given && spin_[m].given) {
+      std::snprintf(msg, sizeof(msg), "mesh '%s' has both 'mesh_spin' and 'mesh_rotation'; "
+                    "give the one of its motion (surface_ang_vel or fix move/mesh rotate)", mid);
+      error->fix_error(FLERR, this, msg);
+    }
+    if (wall_either_ && moving && !rotation_[m].given) {
+      std::snprintf(msg, sizeof(msg), "'wall_travel either' needs the frame of mesh '%s', which "
+                    "a fix move/mesh moves: give 'mesh_rotation %s W ax ay az' with the angular "
+                    "velocity 2 pi/period [rad/s] and axis of its 'rotate origin 0 0 0 axis ...'"
+                    " (other mesh motions cannot be framed; use 'wall_travel sphere')", mid, mid);
+      error->fix_error(FLERR, this, msg);
+    }
+  }
+}
+
+/* ----------------------------------------------------------------------
+   wall_travel either: the frame of every mesh this step, a quaternion (wall to
+   space): mesh_rotation W a, the rotation about a by the angle W dt summed over
+   the steps (restarted; not W times the simulation time, which LIGGGHTS 3.8 does
+   not restart; an offset of the angle is a constant rotation of every wall point,
+   which no difference of them sees); mesh_spin
+   the co-rotating frame wall_quat_ of the fresh-area body points (restarted);
+   else the identity
+------------------------------------------------------------------------- */
+
+void FixTribocharge::update_wall_frames()
+{
+  for (int m = 0; m < nmesh_; m++) {
+    double *q = &wall_frame_[N_QUAT * m];
+    const Spin &rot = rotation_[m];
+    if (rot.given) {
+      wall_angle_[m] += rot.omega * update->dt;
+      const double *a = rot.axis;
+      const double mag = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+      const double half = 0.5 * wall_angle_[m], s = std::sin(half) / mag;
+      q[0] = std::cos(half);
+      for (int d = 0; d < 3; d++) q[1 + d] = s * a[d];
+    } else if (spin_[m].given) {
+      std::memcpy(q, &wall_quat_[N_QUAT * m], sizeof(double) * N_QUAT);
+    }
+  }
+}
+
+/* ----------------------------------------------------------------------
    every fix wall/gran runs before this fix (it reads their contacts of the same
    step); a mesh without contact history is warned about once
 ------------------------------------------------------------------------- */
@@ -1058,6 +1174,7 @@ void FixTribocharge::post_force(int)
   if (fresh_) {
     update_wall_spin();
     integrate_orientations();  // then sent to the ghosts with the charges
+    if (wall_either_) update_wall_frames();
   }
   comm->forward_comm_fix(this);  // ghost charges as of the start of this step
   transfers_.clear();
@@ -1960,19 +2077,33 @@ void FixTribocharge::fresh_wall(int i, int m, double overlap, const double *nsum
   const double area = tk::hertz_area(r, overlap) * wall_fimp_[t] * (f * f);
   const double a = std::sqrt(r * overlap * wall_fqs_[t]) * f;
   double p[3] = {st[fa::POINT], st[fa::POINT + 1], st[fa::POINT + 2]};
+  // wall_travel either: the wall point w = R_wall^T (x + r n), on the undeformed sphere (r,
+  // not rho), in the wall's frame (update_wall_frames)
+  double w[3] = {st[fa::POINT_PARTNER], st[fa::POINT_PARTNER + 1], st[fa::POINT_PARTNER + 2]};
   double n[3];
-  // an undefined mean normal (opposite facets cancel): the point of the last step stays
+  // an undefined mean normal (opposite facets cancel): the point(s) of the last step stay
   if (ct::mean_normal(nsum, wsum, n)) {
     double n_frame[3];
     fa::quat_rotate(&wall_quat_[N_QUAT * m], n, n_frame);  // identity but for surface_ang_vel
     fa::body_point(quat(i), rho, n_frame, p);
+    if (wall_either_) {
+      const double *x = atom->x[i];
+      const double c[3] = {x[0] + r * n[0], x[1] + r * n[1], x[2] + r * n[2]};
+      fa::quat_rotate_inverse(&wall_frame_[N_QUAT * m], c, w);
+      // an episode without a wall point (restarted from a run with wall_travel sphere, which
+      // stores 0 0 0): it starts here, as if it had been there, instead of jumping from 0
+      if (st[fa::PARTNER] == m + 1.0 && st[fa::POINT_PARTNER] == 0.0 &&
+          st[fa::POINT_PARTNER + 1] == 0.0 && st[fa::POINT_PARTNER + 2] == 0.0)
+        for (int d = 0; d < 3; d++) st[fa::POINT_PARTNER + d] = st[fa::ANCHOR_PARTNER + d] = w[d];
+    }
   }
   const double a_i = asp(i);
   const double dv = tk::wall_transfer(row[COL_Q], a_i, 1.0, 1.0,
                                       phi_mesh_[m] - phi_type_[ti], law_.gap_wall,
                                       law_.image_factor);
   // partner id m + 1: a state never used (all zero) starts a new episode
-  const fa::Step step = fa::fresh_area_step(st, m + 1.0, area, a, p, NULL, dv, fresh_travel_);
+  const fa::Step step =
+    fa::fresh_area_step(st, m + 1.0, area, a, p, wall_either_ ? w : NULL, dv, fresh_travel_);
   if (step.new_episode) {
     row[COL_NWALL] += 1.0;
     n_wall_part_ += 1.0;
@@ -2246,7 +2377,9 @@ void FixTribocharge::write_restart(FILE *fp)
   // without renewal counts the layout of version 1 (files as before rolling_renewal)
   const bool renew_counts =
     fresh_ || reduced_[nmesh_ + 5] != 0.0 || reduced_[nmesh_ + 6] != 0.0;
-  list.push_back(fresh_ ? RESTART_VERSION_FRESH
+  const bool angles = fresh_ && !rotation_args_.empty();  // else the layout of version 4
+  list.push_back(angles ? RESTART_VERSION_FRESH_ANGLE
+                 : fresh_ ? RESTART_VERSION_FRESH
                         : (renew_counts ? RESTART_VERSION_RENEW : RESTART_VERSION));
   list.push_back(nmesh_);
   for (int m = 0; m < nmesh_; m++) list.push_back(reduced_[m]);
@@ -2258,8 +2391,11 @@ void FixTribocharge::write_restart(FILE *fp)
     list.push_back(reduced_[nmesh_ + 5]);
     list.push_back(reduced_[nmesh_ + 6]);
   }
-  if (fresh_)  // law fresh_area: each mesh's co-rotating frame (identical on every rank)
+  if (fresh_) {  // law fresh_area: each mesh's co-rotating frame (identical on every rank)
     for (int k = 0; k < N_QUAT * nmesh_; k++) list.push_back(wall_quat_[k]);
+    if (angles)
+      for (int m = 0; m < nmesh_; m++) list.push_back(wall_angle_[m]);
+  }
   if (comm->me == 0) {
     const int size = static_cast<int>(list.size() * sizeof(double));
     std::fwrite(&size, sizeof(int), 1, fp);
@@ -2278,8 +2414,10 @@ void FixTribocharge::restart(char *buf)
                      "version 3, before the footprint anchor); this build stores 19 doubles per "
                      "episode (version 4): restart from a file of this build, or start the "
                      "charging phase from a data file");
-  if (list[0] != RESTART_VERSION && list[0] != RESTART_VERSION_RENEW &&
-      list[0] != RESTART_VERSION_FRESH && list[0] != RESTART_VERSION_FRESH_12)
+  const bool fresh_file =
+    list[0] == RESTART_VERSION_FRESH || list[0] == RESTART_VERSION_FRESH_ANGLE;
+  if (list[0] != RESTART_VERSION && list[0] != RESTART_VERSION_RENEW && !fresh_file &&
+      list[0] != RESTART_VERSION_FRESH_12)
     error->fix_error(FLERR, this, "restart data written by an incompatible version");
   if (static_cast<int>(list[1]) != nmesh_)
     error->fix_error(FLERR, this,
@@ -2295,14 +2433,16 @@ void FixTribocharge::restart(char *buf)
   gmax_base_ = list[k++];
   n_over_base_ = list[k++];
   n_wall_renew_base_ = n_pair_renew_base_ = 0.0;
-  if (list[0] == RESTART_VERSION_RENEW || list[0] == RESTART_VERSION_FRESH ||
-      list[0] == RESTART_VERSION_FRESH_12) {
+  if (list[0] == RESTART_VERSION_RENEW || fresh_file || list[0] == RESTART_VERSION_FRESH_12) {
     n_wall_renew_base_ = list[k++];
     n_pair_renew_base_ = list[k++];
   }
   wall_quat_.assign(N_QUAT * nmesh_, 0.0);
-  if (list[0] == RESTART_VERSION_FRESH && fresh_)
+  if (fresh_file && fresh_)
     for (int q = 0; q < N_QUAT * nmesh_; q++) wall_quat_[q] = list[k++];
+  wall_angle_.assign(nmesh_, 0.0);
+  if (list[0] == RESTART_VERSION_FRESH_ANGLE && fresh_)
+    for (int m = 0; m < nmesh_; m++) wall_angle_[m] = list[k++];
   n_wall_part_ = n_pair_part_ = gmax_part_ = n_over_part_ = 0.0;
   n_wall_renew_part_ = n_pair_renew_part_ = 0.0;
   n_over_warned_ = static_cast<bigint>(n_over_base_);

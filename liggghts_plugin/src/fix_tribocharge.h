@@ -78,6 +78,12 @@ class FixTribocharge : public Fix {
   // one sphere size the pow runs once): radius_factor
   double rf_rho_ = -1.0, rf_r_ = -1.0, rf_f_ = 1.0;
   double radius_factor(double rho, double r);
+  // wall_travel either (law fresh_area only): the partner point of a wall episode is the
+  // contact point in the wall's frame, w = R_wall(t)^T (x + r n) [m], so the travel is the
+  // larger of the travels over the sphere and over the wall (docs/model.md#travel-over-the-wall);
+  // wall_travel sphere (default): no partner point (0 0 0), bit-identical to before
+  bool wall_either_ = false;
+  bool wall_travel_given_ = false;
   int stiffness_mode_;
   int ntypes_;
   std::vector<double> phi_type_;   // work function per atom type [V], index 1..ntypes
@@ -100,6 +106,17 @@ class FixTribocharge : public Fix {
   };
   std::vector<Spin> spin_;
   std::vector<std::pair<std::string, Spin> > spin_args_;  // as parsed, resolved in check_args
+  // mesh_rotation ID W ax ay az (wall_travel either): a mesh turned rigidly by `fix move/mesh
+  // ... rotate origin 0 0 0 axis a period 2 pi/W`, W [rad/s] a number; per mesh in the order
+  // of `meshes` (given: false for none); its frame at time t is the rotation by W t about a
+  std::vector<Spin> rotation_;
+  std::vector<std::pair<std::string, Spin> > rotation_args_;
+  // law fresh_area: per mesh the angle its mesh_rotation has turned it by, the sum of W dt
+  // over the steps [rad] (restarted: LIGGGHTS 3.8's simulation time restarts at 0)
+  std::vector<double> wall_angle_;
+  // wall_travel either: per mesh the wall's frame this step (4, a quaternion, wall to space):
+  // mesh_rotation: the rotation by wall_angle_; mesh_spin: wall_quat_; else the identity
+  std::vector<double> wall_frame_;
   std::string init_charge_name_;   // atom-style variable of initial charges [C], or empty
   bool init_charge_pending_;       // apply it at the next setup (not after a restart)
 
@@ -207,6 +224,10 @@ class FixTribocharge : public Fix {
   int parse_contact_radius_keyword(char **arg, int iarg, int narg);
   int parse_spin_keyword(char **arg, int iarg, int narg);
   void resolve_spins();
+  void resolve_mesh_list(const std::vector<std::pair<std::string, Spin> > &args,
+                         std::vector<Spin> &out, const char *keyword);
+  void check_rotations();
+  void update_wall_frames();
   int parse_count(char **arg, int iarg, int narg, const char *what, int lo, int hi);
   void check_args(const Given &given);
   double parse_double(char **arg, int iarg, int narg, const char *keyword, const char *unit,

@@ -681,3 +681,112 @@ def fix_error(deck: Path, driver: Path, **run_options) -> str:
     text = str(info.value)
     print(text.split("; see ")[0])
     return text
+
+
+# ----------------------------------------------------------------------------- wall travel
+
+TURN_RADIUS = 4e-4
+"""Distance of the turntable's sphere from the axis (z through 0 0 0) [m]."""
+
+
+def turntable_deck(
+    workdir: Path,
+    stage: str,
+    tribo_extra: str,
+    motion: str,
+    omega: float,
+    overlap: float,
+    timestep: float,
+    steps: tuple[int, int],
+    youngs: tuple[float, float],
+    k_s: float = 0.005,
+    a_sp: float = 5.03e-7,
+    slide: float = 0.0,
+) -> Path:
+    """A sphere of radius :data:`ROLL_RADIUS` resting on a plate (z = 0) at
+    :data:`TURN_RADIUS` from the axis z through 0 0 0 at the overlap ``overlap`` [m],
+    carried round with the plate turning at ``omega`` [rad/s] without slip: ``fix move
+    rotate`` about the same axis prescribes its position and v = Ω × x, and its ω = Ω ẑ
+    (from the data file; nothing integrates it). A free sphere would not stay carried (the
+    friction that holds it on its circle also spins it up: the turntable ball's circles).
+
+    ``motion`` ``"rotate"``: the mesh turns (``fix move/mesh ... rotate origin 0 0 0 axis
+    0 0 1 period 2π/Ω``, fix tribocharge ``mesh_rotation plate Ω 0 0 1`` when
+    ``tribo_extra`` has ``wall_travel either``); ``"surface"``: it stays put with
+    ``surface_ang_vel`` (``mesh_spin plate Ω 0 0 1``); ``"static"``: it stays put and the
+    sphere slides over it along +x at ``slide`` [m/s] without rotation (no friction, no
+    gravity: ``fix freeze`` keeps v, ω and the overlap). ``stage="full"``:
+    ``run steps[0]``, ``write_restart turn.restart``, ``run steps[1]``;
+    ``stage="restart"``: reads ``turn.restart`` and runs ``steps[1]``. Thermo: step and
+    f_tribo[1..5] at the end of each run.
+    """
+    r, x0 = ROLL_RADIUS, TURN_RADIUS
+    w = float(omega)
+    mesh_extra = ""
+    if motion == "surface":
+        mesh_extra = f"surface_ang_vel origin 0 0 0 axis 0 0 1 omega {num(w)}"
+    frame = ""
+    if motion == "rotate" and "wall_travel either" in tribo_extra:
+        frame = f" mesh_rotation plate {num(w)} 0 0 1"
+    friction = 0.0 if motion == "static" else 0.5
+    physics = (
+        "neighbor 5e-5 bin\nneigh_modify delay 0\nhard_particles yes\n"
+        + materials(youngs, 0.9, friction)
+        + "pair_style gran model hertz tangential history\npair_coeff * *\n"
+        + f"timestep {num(timestep)}\n"
+        + f"fix plate all mesh/surface file plate.stl type 2 {mesh_extra}\n"
+        + "fix wall all wall/gran model hertz tangential history mesh n_meshes 1 meshes plate\n"
+        + (
+            f"fix turn all move/mesh mesh plate rotate origin 0 0 0 axis 0 0 1 period "
+            f"{num(2.0 * 3.141592653589793 / w)}\n"
+            if motion == "rotate"
+            else ""
+        )
+        + f"fix tribo all tribocharge k_s {num(k_s)} work_function 4.52 4.70 "
+        + f"a_sp {num(a_sp)} {num(a_sp)} n_meshes 1 meshes plate wall_work_function 4.70 "
+        + mesh_spin("plate", mesh_extra)
+        + f"{tribo_extra}{frame}\n"
+        + (
+            "fix integr all nve/sphere\nfix hold all freeze\n"
+            if motion == "static"
+            else f"fix carry all move rotate 0 0 0 0 0 1 {num(2.0 * 3.141592653589793 / w)}\n"
+        )
+        + "variable wz equal omegaz[1]\n"
+        + "variable px equal x[1]\nvariable py equal y[1]\nvariable pz equal z[1]\n"
+        + "thermo_style custom step f_tribo[1] f_tribo[2] f_tribo[3] f_tribo[5] v_px v_py v_pz "
+        + "v_wz\n"
+        + f"thermo_modify format float %.17g\nthermo {max(steps)}\n"
+    )
+    if stage == "full":
+        write_stl(
+            workdir / "plate.stl", [((-4e-3, -1e-3, 0.0), (4e-3, -1e-3, 0.0), (0.0, 3e-3, 0.0))]
+        )
+        velocity = (
+            (0.0, w * x0, 0.0, 0.0, 0.0, w)
+            if motion != "static"
+            else (float(slide), 0.0, 0.0, 0.0, 0.0, 0.0)
+        )
+        write_sphere_data(
+            workdir / "turn.data",
+            (-4.2e-3, 4.2e-3, -1.2e-3, 3.2e-3, -2e-4, 1e-3),
+            [(1, r, (x0, 0.0, r - overlap), velocity)],
+        )
+        deck = (
+            HEADER
+            + "read_data turn.data\n"
+            + physics
+            + f"run {steps[0]}\n"
+            + "write_restart turn.restart\n"
+            + f"run {steps[1]}\n"
+        )
+        path = workdir / "in.turn"
+    else:
+        deck = (
+            "atom_modify map array\nread_restart turn.restart\n"
+            + "newton off\ncommunicate single vel yes\n"
+            + physics
+            + f"run {steps[1]}\n"
+        )
+        path = workdir / "in.turn_restart"
+    path.write_text(deck, encoding="ascii")
+    return path
