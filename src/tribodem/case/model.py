@@ -175,6 +175,10 @@ class ChargeModel:
     contact_radius : str
         Radius of the fresh-area contact (docs/model.md#contact-radius-of-the-fresh-area-law):
         ``"sphere"`` (each primary sphere's) or ``"particle"`` (the kind's D_v/2).
+    wall_travel : str
+        Travel of a wall contact under the fresh-area law (docs/model.md#travel-over-the-wall):
+        ``"sphere"`` (over the sphere's surface) or ``"either"`` (the larger of that and the
+        travel over the wall's surface, in the wall's frame).
     """
 
     k_s: float
@@ -188,6 +192,7 @@ class ChargeModel:
     area_share: str = "equal"
     fresh_travel: str = "path"
     contact_radius: str = "sphere"
+    wall_travel: str = "sphere"
 
 
 @dataclass(frozen=True)

@@ -350,6 +350,18 @@ CHARGE = {
         "is unchanged); only with law fresh_area; fix tribocharge contact_radius",
         choices=("sphere", "particle"),
     ),
+    "wall_travel": _F(
+        "str",
+        "sphere",
+        "-",
+        "travel of a wall contact under the fresh-area law "
+        "(docs/model.md#travel-over-the-wall): sphere (the contact point's travel over the "
+        "sphere's own surface, the rule of earlier versions) or either (the larger of that "
+        "and its travel over the wall's surface in the wall's frame, as pairs take the "
+        "larger of both spheres': sliding on a wall then counts); only with law fresh_area; "
+        "fix tribocharge wall_travel (and mesh_rotation for drum motion rotate)",
+        choices=("sphere", "either"),
+    ),
 }
 
 RUN = {

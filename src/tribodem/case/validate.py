@@ -271,6 +271,19 @@ def _check_contact_radius(col: _Collector, charge_t: dict[str, Any]) -> None:
         )
 
 
+def _check_wall_travel(col: _Collector, charge_t: dict[str, Any]) -> None:
+    """``wall_travel = "either"`` is a travel rule of the fresh-area law
+    (docs/model.md#travel-over-the-wall); the collision law has no travel."""
+    rule = charge_t.get("wall_travel")
+    law = charge_t.get("law", "collision")
+    if rule == "either" and law != "fresh_area":
+        col.add(
+            "[charge]",
+            f'wall_travel = "either" with law = "{law}": the wall travel belongs to the '
+            'fresh-area law; set law = "fresh_area" or wall_travel = "sphere"',
+        )
+
+
 def build_case(
     doc: dict[str, Any],
     source: str = "",
@@ -348,6 +361,7 @@ def build_case(
     run_t = _check_table(col, "run", "[run]", doc.get("run", {}))
     _check_law(col, charge_t)
     _check_contact_radius(col, charge_t)
+    _check_wall_travel(col, charge_t)
     if "processors" in run_t and not _PROCESSORS_RE.match(run_t["processors"]):
         col.add(
             "[run]",

@@ -244,6 +244,10 @@ def deck_context(
         "fresh_travel": c.charge.fresh_travel,
         # contact_radius "particle" (law fresh_area): one rho per type; [] leaves it out
         "contact_radius": contact_radii(res),
+        # wall_travel "either" (law fresh_area): the keyword, and for a mesh turned by fix
+        # move/mesh its rotation (mesh_rotation drum omega axis: the wall frame of the wall
+        # point, docs/model.md#travel-over-the-wall); "sphere": neither
+        "wall_travel": c.charge.wall_travel,
         # output names of fix tribocharge, from tribodem.tribo_columns
         "thermo_keywords": drum_thermo_keywords(renewal=c.charge.rolling_renewal > 0),
         "dump_columns": list(DUMP_COLUMNS),

@@ -148,6 +148,7 @@ def manifest(res: ResolvedCase) -> RunJson:
             "area_share": c.charge.area_share,
             "fresh_travel": c.charge.fresh_travel,
             "contact_radius": c.charge.contact_radius,
+            "wall_travel": c.charge.wall_travel,
         },
     }
 
