@@ -14,7 +14,10 @@ calls of :class:`~tribodem.refdem.charging.ChargeTracker`, as ``fix tribocharge`
   ``ChargeModel.contact_radius`` the curvature radius ρ replaces R
   (docs/model.md#contact-radius-of-the-fresh-area-law): a × (ρ/R)^(1/3), S × (ρ/R)^(2/3)
   (pairs: ρ* = ρ_i ρ_j/(ρ_i + ρ_j) and R*), p = ρ_i Q_iᵀ n̂, as ``fix tribocharge
-  contact_radius``;
+  contact_radius``; with ``ChargeModel.wall_travel = "either"`` also the wall point
+  w = R_wallᵀ (x + R n̂), the contact point in the wall's frame
+  (docs/model.md#travel-over-the-wall; ``WallSet.material_points``), as ``fix tribocharge
+  wall_travel either``;
 - ``stiffness_correction hybrid``: the impact and quasi-static area factors of every
   candidate (docs/model.md#hybrid-correction).
 """
@@ -26,6 +29,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
+from tribodem.errors import EngineError
 from tribodem.refdem.charging import ChargeTracker, mean_wall_normal
 from tribodem.refdem.pair_contacts import PairContacts, TouchingPairs
 from tribodem.refdem.type_tables import TypeTables
@@ -154,13 +158,16 @@ class ChargeInputs:
         return self.rho[s, None] * np.einsum("kji,kj->ki", rot[self.body[s]], normal)
 
     # ------------------------------------------------------------------ walls
-    def add_walls(self, tw: TouchingWalls | None, rot: Array, omega_s: Array) -> None:
+    def add_walls(
+        self, tw: TouchingWalls | None, rot: Array, omega_s: Array, x: Array | None = None
+    ) -> None:
         """The touching wall contacts ``tw`` (None: none) of every mesh; ``rot`` and
-        ``omega_s`` as in :meth:`add_pairs`."""
+        ``omega_s`` as in :meth:`add_pairs`; ``x`` (n, 3) the sphere centres [m] (needed
+        for ``wall_travel = "either"``)."""
         tr = self.tracker
         fresh = tr.law == "fresh_area"
         if tw is not None and fresh:
-            self._fresh_walls(tw, rot)
+            self._fresh_walls(tw, rot, x)
         elif tw is not None:
             self._largest_overlaps(tw, tw.en if tr.renewal > 0.0 else None, omega_s)
         elif fresh:
@@ -214,16 +221,21 @@ class ChargeInputs:
             spin = omega_s[us] - self.walls.surface_spin(k)
             self.tracker.walls(k, us, area, dmax, normal, spin, self.radius[us], factors=hyb)
 
-    def _fresh_walls(self, tw: TouchingWalls, rot: Array) -> None:
+    def _fresh_walls(self, tw: TouchingWalls, rot: Array, x: Array | None = None) -> None:
         """Fresh-area inputs per (sphere, mesh) -> :meth:`ChargeTracker.fresh_walls`.
 
         Contacts sorted by sphere: S = π R δ_max af (the largest over the facets), a from
         δ_max, n̂ the overlap-weighted mean of the unit vectors towards the facets' closest
         points (:func:`mean_wall_normal`; where it cancels, the deepest facet's). On a
         static mesh with a surface angular velocity n̂ is turned by R_wall(Ω_wall t) into
-        the drum's co-rotating frame first (docs/model.md#inputs-per-step).
+        the drum's co-rotating frame first (docs/model.md#inputs-per-step). Under
+        ``wall_travel = "either"`` the wall point w = R_wallᵀ (x + R n̂) on the undeformed
+        sphere (R, not ρ) in the wall's frame goes with them (docs/model.md#travel-over-the-wall).
         """
         wl = self.walls
+        either = self.tracker.wall_travel == "either"
+        if either and x is None:
+            raise EngineError("ChargeInputs.add_walls: wall_travel 'either' needs the centres x")
         for k in range(wl.n):
             sel = tw.mesh == k
             sk, dk, ak, ek = tw.sphere[sel], tw.deltan[sel], tw.area_factor[sel], tw.en[sel]
@@ -245,6 +257,10 @@ class ChargeInputs:
                     [int(np.argmax(dk[a:b])) + a for a, b in zip(start, ends, strict=True)]
                 )
                 normal[lost] = -ek[deepest[lost]]
+            wall_point = None
+            if either:
+                assert x is not None
+                wall_point = wl.material_points(x[us] + rad[:, None] * normal, k)
             if wl.surface_angle[k] != 0.0:
                 normal = normal @ wl.surface_rotation(k).T
             rf = self.tables.radius_factor[self.atom_type[us], wl.walls[k].atom_type]
@@ -253,7 +269,7 @@ class ChargeInputs:
             if self._rho_given:  # ρ in place of R
                 f = contact_radius_factor(self.rho[us], rad)
                 area, a = area * (f * f), a * f
-            self.tracker.fresh_walls(k, us, area, a, self._body_points(us, normal, rot))
+            self.tracker.fresh_walls(k, us, area, a, self._body_points(us, normal, rot), wall_point)
 
     def _hybrid_wall_factors(self, mesh: int) -> tuple[Array, Array] | None:
         """Impact and quasi-static area factors (n,) of every sphere against wall ``mesh``

@@ -418,6 +418,19 @@ class ChargeTracker:
                 f"{f!r} and stiffness_correction {corr!r}; the law needs "
                 "rolling_renewal 0 and stiffness_correction 'impact' (or 'none')"
             )
+        self.wall_travel: str = getattr(model, "wall_travel", "sphere")
+        """Travel of a wall contact (docs/model.md#travel-over-the-wall): ``sphere`` or
+        ``either`` (the engine passes the wall point to :meth:`fresh_walls`)."""
+        if self.wall_travel not in ("sphere", "either"):
+            raise EngineError(
+                f"reference charge model: wall_travel = {self.wall_travel!r}; give 'sphere' or "
+                "'either' (docs/model.md#travel-over-the-wall)"
+            )
+        if law != "fresh_area" and self.wall_travel != "sphere":
+            raise EngineError(
+                f"reference charge model: wall_travel = {self.wall_travel!r} with law {law!r}; "
+                "the wall travel belongs to law 'fresh_area' (leave it 'sphere' or set the law)"
+            )
         rho = getattr(model, "contact_radius", None)
         if rho and law != "fresh_area":
             raise EngineError(
@@ -781,14 +794,23 @@ class ChargeTracker:
         self._tally(gain)
 
     def fresh_walls(
-        self, mesh: int, spheres: IntArray, area: Array, radius: Array, point: Array
+        self,
+        mesh: int,
+        spheres: IntArray,
+        area: Array,
+        radius: Array,
+        point: Array,
+        wall_point: Array | None = None,
     ) -> None:
         """Fresh-area step of the spheres touching wall ``mesh`` (docs/model.md#fresh-area-law).
 
         ``spheres`` (k,) unique, ``area`` (k,) impact-corrected S, the largest over the
         touched facets [m²], ``radius`` (k,) a from the elastic force at the real modulus
         [m], ``point`` (k, 3) the contact point R n̂ in the sphere's body frame (for a
-        static mesh with a surface angular velocity, in the drum's co-rotating frame) [m].
+        static mesh with a surface angular velocity, in the drum's co-rotating frame) [m];
+        ``wall_point`` (k, 3) the contact point in the wall's frame [m] under ``wall_travel
+        either`` (the episode's partner point: ΔL = max(|Δp|, |Δw|),
+        docs/model.md#travel-over-the-wall), None: none (0 0 0).
         Spheres whose episode with the mesh was open and that do not touch it are closed.
         """
         m = self.model
@@ -814,13 +836,14 @@ class ChargeTracker:
                 state = states[s] = fresh_area_state()
             before = state[:]
             p = point[c].tolist()
+            w = None if wall_point is None else wall_point[c].tolist()
             st = fresh_area_step(
                 state,
                 partner,
                 float(area[c]),
                 float(radius[c]),
                 p,
-                None,
+                w,
                 float(dv[c]),
                 self.fresh_rule,
             )
@@ -828,7 +851,7 @@ class ChargeTracker:
             fresh[c] = st.fresh
             new[c] = st.new_episode
             touched.add(s)
-            flags[c] = budget.record(base + s, before, partner, st, float(radius[c]), p, None)
+            flags[c] = budget.record(base + s, before, partner, st, float(radius[c]), p, w)
             parts[c] = (st.grow, st.dv_run, st.travel)
         for s in self._fresh_wall_open[mesh] - touched:
             fresh_area_close(states[s])

@@ -192,7 +192,7 @@ class Simulation:
             inputs.add_pairs(self.pairs, tp, b.rot, omega_s)
         tw = self.wall_list.forces(b.x, b.v, omega_s, self.dt, update_history)
         if inputs is not None:
-            inputs.add_walls(tw, b.rot, omega_s)
+            inputs.add_walls(tw, b.rot, omega_s, b.x)
             inputs.tracker.end_step()
         spheres, forces, torques = [], [], []
         if tp.forces is not None:

@@ -177,6 +177,12 @@ class ChargeModel:
     fresh-area inputs (docs/model.md#contact-radius-of-the-fresh-area-law; ``fix
     tribocharge contact_radius``); a missing type or 0: the sphere's own radius. Only with
     ``law = "fresh_area"``."""
+    wall_travel: Literal["sphere", "either"] = "sphere"
+    """Travel of a wall contact under the fresh-area law (docs/model.md#travel-over-the-wall):
+    ``sphere`` (the contact point's travel over the sphere, p in its body frame) or
+    ``either`` (the larger of that and its travel over the wall, w = R_wallᵀ (x + R n̂) in
+    the wall's frame [m]; ``fix tribocharge wall_travel``). Only with ``law =
+    "fresh_area"``."""
 
 
 @dataclass

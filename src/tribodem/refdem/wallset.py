@@ -115,6 +115,18 @@ class WallSet:
         """R_wall (3, 3): the rotation by the surface angle of mesh k about its axis."""
         return axis_rotation(self.axis[k], self.surface_angle[k])
 
+    def material_points(self, x: Array, k: int) -> Array:
+        """Space positions (n, 3) [m] as points of the wall material of mesh k, in its own
+        frame (docs/model.md#travel-over-the-wall): R^T (x - o) + o with R the rotation of a
+        moving mesh by its angle, or of a static mesh's surface by its surface angle
+        (``surface_ang_vel``), o its origin; a static mesh without one: ``x``."""
+        if self.moves[k]:
+            return self.to_frame(x, k)
+        if self.surface_angle[k] == 0.0:
+            return x
+        o = self.origin[k]
+        return (x - o) @ self.surface_rotation(k) + o
+
     def to_frame(self, x: Array, k: int) -> Array:
         """Space positions (n, 3) into the frame of mesh k: R^T (x - o) + o."""
         if self.angle[k] == 0.0:
