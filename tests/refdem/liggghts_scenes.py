@@ -79,6 +79,9 @@ class Setup:
     # fix tribocharge law (collision: keyword omitted) and fresh_travel (path: omitted)
     law: str = "collision"
     fresh_travel: str = "path"
+    # fix tribocharge wall_travel (sphere: omitted; either: with mesh_rotation for a turning
+    # mesh, from wall_rotation)
+    wall_travel: str = "sphere"
 
 
 def clump3(r: float) -> tuple[np.ndarray, float, tuple[float, float, float]]:
@@ -336,6 +339,11 @@ def write_deck(setup: Setup, workdir: Path) -> Path:
         renew += f" law {s.law}"
     if s.fresh_travel != "path":
         renew += f" fresh_travel {s.fresh_travel}"
+    if s.wall_travel != "sphere":
+        renew += f" wall_travel {s.wall_travel}"
+        if s.wall_rotation is not None:
+            _, (ax, ay, az), w = s.wall_rotation
+            renew += f" mesh_rotation walls {num(w)} {num(ax)} {num(ay)} {num(az)}"
     lines.append(
         f"fix tribo all tribocharge k_s {num(s.k_s)} work_function "
         f"{num(s.work_functions[0])} {num(s.work_functions[1])} a_sp {num(s.a_sp)} "
@@ -434,6 +442,7 @@ def reference_scene(setup: Setup, first: np.ndarray) -> Scene:
             youngs_real=None if s.youngs_real is None else dict(enumerate(s.youngs_real, 1)),
             law=s.law,  # type: ignore[arg-type]
             fresh_travel=s.fresh_travel,  # type: ignore[arg-type]
+            wall_travel=s.wall_travel,  # type: ignore[arg-type]
         ),
         charge_initial=np.r_[np.full(n, s.q_first), np.zeros(n * (len(s.bodies) - 1))],
     )
