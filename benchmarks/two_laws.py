@@ -32,7 +32,10 @@ fix keyword has the case key's name (``gap_wall``, ``gap_particle``, ``k_s``,
 ``fresh_travel``, ``gain_cap``, ...): the keyword's value is replaced (or the keyword
 added) and the view's ``case.toml`` gets the same value, so its analysis (σ_∞, the gain)
 uses it. ``--set charge.contact_radius=particle`` writes the keyword's per-type radii
-(each kind's D_v/2 from ``run.json``; ``sphere`` drops it). ``--name SUFFIX`` names the
+(each kind's D_v/2 from ``run.json``; ``sphere`` drops it). ``--set
+charge.wall_travel=either`` writes ``wall_travel either`` and, when the deck turns the drum
+by ``fix move/mesh``, ``mesh_rotation drum ω AXIS`` with ``run.json``'s ω and the move/mesh's
+axis, as the deck renderer does (``sphere`` drops both). ``--name SUFFIX`` names the
 view ``RUN-SUFFIX`` instead of the default. One second fix per run.
 
     python benchmarks/two_laws.py prepare RUN --set charge.gap_wall=1e-15 \
@@ -80,10 +83,12 @@ SETTABLE = (
     "gain_cap",
     "image_factor",
     "contact_radius",
+    "wall_travel",
 )
 """[charge] keys whose fix keyword has the same name (``--set``): one value each, but
 ``contact_radius`` (``sphere`` | ``particle``), whose keyword takes one radius per atom type
-(:func:`contact_radius_keyword`)."""
+(:func:`contact_radius_keyword`), and ``wall_travel`` (``sphere`` | ``either``), which also
+takes ``mesh_rotation`` on a turning drum (:func:`wall_travel_keywords`)."""
 
 
 def contact_radius_keyword(rule: str, man: dict, path: Path) -> str | None:
@@ -100,6 +105,32 @@ def contact_radius_keyword(rule: str, man: dict, path: Path) -> str | None:
     except (KeyError, TypeError, ValueError):
         raise TwoLawsError(f"{path}: particle_types lack 'dv'; render the run again") from None
     return " ".join(repr(r) for r in [*radii, 0.0])
+
+
+_MOVE_MESH = re.compile(
+    r"^fix \S+ all move/mesh mesh drum rotate origin \S+ \S+ \S+ axis (\S+ \S+ \S+) period \S+$",
+    re.M,
+)
+
+
+def wall_travel_keywords(rule: str, man: dict, deck: str, path: Path) -> list[str]:
+    """The fix keywords of ``[charge] wall_travel = rule`` (docs/model.md#travel-over-the-wall):
+    ``"sphere"``: none; ``"either"``: ``wall_travel either`` and, when ``deck`` turns the
+    drum by ``fix move/mesh ... rotate``, ``mesh_rotation drum ω AXIS`` with ``run.json``'s
+    drum ω [rad/s] (the value the deck renderer writes) and that fix's axis."""
+    if rule == "sphere":
+        return []
+    if rule != "either":
+        raise TwoLawsError(f"--set charge.wall_travel={rule}: use sphere or either")
+    out = ["wall_travel either"]
+    move = _MOVE_MESH.search(deck)
+    if move is not None:
+        try:
+            omega = float(man["drum"]["omega"])
+        except (KeyError, TypeError, ValueError):
+            raise TwoLawsError(f"{path}: drum lacks 'omega'; render the run again") from None
+        out.append(f"mesh_rotation drum {omega!r} {move.group(1)}")
+    return out
 
 
 def _set_keyword(block: str, key: str, value: str) -> str:
@@ -135,6 +166,10 @@ def add_second_fix(
             second = re.sub(r" &\n\s*contact_radius [^&\n]*(?= &\n)", "", second)
             if value:
                 second = second.replace(" &\n", f" &\n    contact_radius {value} &\n", 1)
+        elif key == "wall_travel":  # value: the keywords, one a line ("": none)
+            second = re.sub(r" &\n\s*(?:wall_travel|mesh_rotation) [^&\n]*(?= &\n)", "", second)
+            for kw in reversed(value.splitlines()):
+                second = second.replace(" &\n", f" &\n    {kw} &\n", 1)
         else:
             second = _set_keyword(second, key, value)
     deck = deck.replace(block, block + second, 1)
@@ -252,9 +287,12 @@ def prepare(
         keywords["contact_radius"] = (
             contact_radius_keyword(settings["contact_radius"], man, man_path) or ""
         )
-    deck_path.write_text(
-        add_second_fix(deck_path.read_text(), law, deck_path, area_share, keywords)
-    )
+    deck = deck_path.read_text()
+    if "wall_travel" in keywords:
+        keywords["wall_travel"] = "\n".join(
+            wall_travel_keywords(settings["wall_travel"], man, deck, man_path)
+        )
+    deck_path.write_text(add_second_fix(deck, law, deck_path, area_share, keywords))
     (run / DUMP_B).mkdir(exist_ok=True)
     view_dir.mkdir()
     for name in LINKS:

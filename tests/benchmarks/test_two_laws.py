@@ -190,3 +190,46 @@ def test_set_contact_radius_writes_the_decks_radii(tmp_path, two_laws):
     second = deck[deck.index("fix tribo_b all tribocharge") :].split("\nvariable")[0]
     assert "contact_radius" not in second
     assert json.loads((back / "run.json").read_text())["charge"]["contact_radius"] == "sphere"
+
+
+@pytest.mark.parametrize("motion", ["rotate", "surface"])
+def test_set_wall_travel_writes_the_decks_keywords(tmp_path, two_laws, motion):
+    """--set charge.wall_travel=either gives the second fix the lines the deck renderer writes
+    for a case with that key: ``wall_travel either`` and, on a drum turned by fix move/mesh,
+    ``mesh_rotation drum ω 1 0 0`` (surface motion: none, its mesh_spin is kept); sphere
+    drops them."""
+    import re
+
+    rendered = tmp_path / "rendered"
+    sets = [
+        a for v in [*SMALL, "charge.law=fresh_area", f"drum.motion={motion}"] for a in ("--set", v)
+    ]
+    extra = ["--set", "charge.wall_travel=either"]
+    assert main(["deck", str(QUICK), "-o", str(rendered), *sets, *extra, "--quiet"]) == 0
+    want = re.findall(
+        r"^    (wall_travel \S+|mesh_rotation [^&\n]*?) &$",
+        (rendered / "in.tribodem").read_text(),
+        re.M,
+    )
+    assert want[0] == "wall_travel either"
+    assert len(want) == (2 if motion == "rotate" else 1)
+    run = tmp_path / "run"
+    assert main(["deck", str(QUICK), "-o", str(run), *sets, "--quiet"]) == 0
+    view = two_laws.prepare(
+        run, settings=two_laws.parse_settings(["charge.wall_travel=either"]), name="either"
+    )
+    deck = (run / "in.tribodem").read_text()
+    first = two_laws._fix_block(deck, run).group(0)
+    second = deck[deck.index("fix tribo_b all tribocharge") :].split("\nvariable")[0]
+    assert "wall_travel" not in first and "mesh_rotation" not in first
+    got = re.findall(r"^    (wall_travel \S+|mesh_rotation [^&\n]*?) &$", second, re.M)
+    assert got == want
+    assert (motion == "surface") == ("mesh_spin drum" in second)
+    assert view.name == "run-either"
+    assert json.loads((view / "run.json").read_text())["charge"]["wall_travel"] == "either"
+    # back to the sphere's travel: both keywords go
+    back = two_laws.prepare(rendered, settings={"wall_travel": "sphere"}, name="sphere-travel")
+    deck = (rendered / "in.tribodem").read_text()
+    second = deck[deck.index("fix tribo_b all tribocharge") :].split("\nvariable")[0]
+    assert "wall_travel" not in second and "mesh_rotation" not in second
+    assert json.loads((back / "run.json").read_text())["charge"]["wall_travel"] == "sphere"
