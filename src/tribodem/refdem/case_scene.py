@@ -196,7 +196,7 @@ def scene_from_case(
             rolling_renewal=ch.rolling_renewal,
             law=ch.law,
             fresh_travel=ch.fresh_travel,
-            wall_travel=ch.wall_travel,  # type: ignore[arg-type]
+            wall_travel=ch.wall_travel,
             # contact_radius "particle": each kind's D_v/2 (the deck's contact_radius)
             contact_radius=(
                 None
