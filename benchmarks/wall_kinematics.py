@@ -18,7 +18,7 @@ from a least-squares rigid-body fit v_k = V + ω × (x_k − x̄) over each body
 (``mol``). Prints the mean number of touching spheres per frame, their summed rates and
 the rates per contact [mm/s].
 
-usage: python benchmarks/wall_kinematics.py RUN [RUN ...] [--rpm 30]
+usage: python benchmarks/wall_kinematics.py RUN [RUN ...] [--out FILE.csv]
 """
 
 from __future__ import annotations
@@ -85,7 +85,9 @@ def frame_rates(cols: list[str], data: np.ndarray, r_facet: float, half: float, 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("runs", nargs="+", type=Path)
+    ap.add_argument("--out", type=Path, help="also write the table as CSV (rates in m/s)")
     a = ap.parse_args(argv)
+    table = []
     print(f"{'run':28s} frames contacts | summed [mm/s]: sphere wall slip | per contact")
     for run in a.runs:
         man = load_run_json(run)
@@ -102,11 +104,17 @@ def main(argv: list[str] | None = None) -> int:
         rows = [r for r in rows if r is not None]
         m = np.array(rows, dtype=float).mean(axis=0)
         name = "/".join(run.parts[-2:])
+        table.append([name, len(rows), *m, *(m[1:] / m[0])])
         print(
             f"{name:28s} {len(rows):6d} {m[0]:8.1f} | {m[1] * 1e3:8.2f} {m[2] * 1e3:8.2f} "
             f"{m[3] * 1e3:8.2f} | {m[1] / m[0] * 1e3:.3f} {m[2] / m[0] * 1e3:.3f} "
             f"{m[3] / m[0] * 1e3:.3f}"
         )
+    if a.out:
+        head = "run,frames,contacts,sphere_sum,wall_sum,slip_sum,sphere_per_contact,"
+        head += "wall_per_contact,slip_per_contact"
+        lines = [head] + [",".join(str(v) for v in row) for row in table]
+        a.out.write_text("\n".join(lines) + "\n")
     return 0
 
 
