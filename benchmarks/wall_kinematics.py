@@ -102,6 +102,11 @@ def main(argv: list[str] | None = None) -> int:
             for f in iter_dump_frames(paths)
         ]
         rows = [r for r in rows if r is not None]
+        if not rows:
+            raise SystemExit(
+                f"{run}: no dump frame gives ω (single spheres need omegax omegay omegaz in "
+                "the dump: add them to the deck's dump line before the run)"
+            )
         m = np.array(rows, dtype=float).mean(axis=0)
         name = "/".join(run.parts[-2:])
         table.append([name, len(rows), *m, *(m[1:] / m[0])])
