@@ -34,8 +34,8 @@ added) and the view's ``case.toml`` gets the same value, so its analysis (σ_∞
 uses it. ``--set charge.contact_radius=particle`` writes the keyword's per-type radii
 (each kind's D_v/2 from ``run.json``; ``sphere`` drops it). ``--set
 charge.wall_travel=either`` writes ``wall_travel either`` and, when the deck turns the drum
-by ``fix move/mesh``, ``mesh_rotation drum ω AXIS`` with ``run.json``'s ω and the move/mesh's
-axis, as the deck renderer does (``sphere`` drops both). ``--name SUFFIX`` names the
+by ``fix move/mesh``, ``mesh_rotation ID ω AXIS`` per turned mesh (``drum``, ``caps``) with
+``run.json``'s ω and the move/mesh's axis, as the deck renderer does (``sphere`` drops both). ``--name SUFFIX`` names the
 view ``RUN-SUFFIX`` instead of the default. One second fix per run.
 
     python benchmarks/two_laws.py prepare RUN --set charge.gap_wall=1e-15 \
@@ -108,28 +108,34 @@ def contact_radius_keyword(rule: str, man: dict, path: Path) -> str | None:
 
 
 _MOVE_MESH = re.compile(
-    r"^fix \S+ all move/mesh mesh drum rotate origin \S+ \S+ \S+ axis (\S+ \S+ \S+) period \S+$",
+    r"^fix \S+ all move/mesh mesh (\S+) rotate origin \S+ \S+ \S+ axis (\S+ \S+ \S+) period \S+$",
     re.M,
 )
+"""A ``fix move/mesh ... rotate`` line: group 1 the mesh ID, group 2 the axis (one per wall
+mesh: ``drum``, and ``caps`` under separate end caps, docs/model.md#corners-of-a-mesh)."""
 
 
 def wall_travel_keywords(rule: str, man: dict, deck: str, path: Path) -> list[str]:
     """The fix keywords of ``[charge] wall_travel = rule`` (docs/model.md#travel-over-the-wall):
     ``"sphere"``: none; ``"either"``: ``wall_travel either`` and, when ``deck`` turns the
-    drum by ``fix move/mesh ... rotate``, ``mesh_rotation drum ω AXIS`` with ``run.json``'s
-    drum ω [rad/s] (the value the deck renderer writes) and that fix's axis."""
+    drum by ``fix move/mesh ... rotate``, ``mesh_rotation ID ω AXIS`` per turned mesh ID
+    (``drum``, and ``caps`` under separate end caps) with ``run.json``'s drum ω [rad/s]
+    (the value the deck renderer writes) and that fix's axis."""
     if rule == "sphere":
         return []
     if rule != "either":
         raise TwoLawsError(f"--set charge.wall_travel={rule}: use sphere or either")
     out = ["wall_travel either"]
-    move = _MOVE_MESH.search(deck)
-    if move is not None:
+    seen: set[str] = set()
+    for move in _MOVE_MESH.finditer(deck):  # each mesh once (the deck repeats them on resume)
+        if move.group(1) in seen:
+            continue
+        seen.add(move.group(1))
         try:
             omega = float(man["drum"]["omega"])
         except (KeyError, TypeError, ValueError):
             raise TwoLawsError(f"{path}: drum lacks 'omega'; render the run again") from None
-        out.append(f"mesh_rotation drum {omega!r} {move.group(1)}")
+        out.append(f"mesh_rotation {move.group(1)} {omega!r} {move.group(2)}")
     return out
 
 

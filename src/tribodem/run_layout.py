@@ -37,7 +37,11 @@ __all__ = [
     "DEFAULT_DUMP_COLUMNS",
     "DEFAULT_THERMO_COLUMNS",
     "DONE_FILE",
+    "CAPS_MESH",
+    "DRUM_CAPS_STL",
+    "DRUM_MESH",
     "DRUM_STL",
+    "DRUM_WALL_STL",
     "DUMP_COLUMNS",
     "DUMP_GLOB",
     "FIT_FILE",
@@ -69,6 +73,7 @@ __all__ = [
     "save_run_json",
     "spheres_file",
     "update_run_json",
+    "wall_meshes",
 ]
 
 # --- file names (relative to the run directory, "/"-separated) ---------------------------
@@ -80,7 +85,18 @@ CASE_FILE = "case.toml"
 DECK_NAME = "in.tribodem"
 """The rendered LIGGGHTS deck."""
 DRUM_STL = "drum.stl"
-"""The drum wall mesh (ASCII STL)."""
+"""The whole drum, cylinder and end caps (ASCII STL): the deck's one wall mesh under
+``[drum] end_caps = "merged"``; with separate caps kept for viewing."""
+DRUM_WALL_STL = "drum_wall.stl"
+"""The drum's cylinder alone (ASCII STL), the deck's mesh :data:`DRUM_MESH` under separate
+end caps (docs/model.md#corners-of-a-mesh)."""
+DRUM_CAPS_STL = "drum_caps.stl"
+"""Both end caps of the drum (ASCII STL), the deck's mesh :data:`CAPS_MESH` under separate
+end caps."""
+DRUM_MESH = "drum"
+"""The ``fix mesh/surface`` ID of the drum wall: the whole drum (merged) or its cylinder."""
+CAPS_MESH = "caps"
+"""The ``fix mesh/surface`` ID of the end caps under separate end caps."""
 SLURM_SCRIPT = "job.slurm"
 """The SLURM batch script."""
 LOG_NAME = "log.liggghts"
@@ -154,6 +170,16 @@ def dump_file(step: int) -> str:
 def spheres_file(kind: str) -> str:
     """The primary spheres of particle kind ``kind``: ``particles/<kind>.spheres``."""
     return f"{PARTICLES_DIR}/{kind}.spheres"
+
+
+def wall_meshes(separate_caps: bool) -> list[tuple[str, str]]:
+    """The deck's wall meshes in the order of ``meshes`` (fix wall/gran, fix tribocharge:
+    mesh m's charge is ``f_tribo[8 + m]``), each as (mesh ID, STL file of the run):
+    ``[("drum", "drum.stl")]``, or with separate end caps ``[("drum", "drum_wall.stl"),
+    ("caps", "drum_caps.stl")]`` (docs/model.md#corners-of-a-mesh)."""
+    if separate_caps:
+        return [(DRUM_MESH, DRUM_WALL_STL), (CAPS_MESH, DRUM_CAPS_STL)]
+    return [(DRUM_MESH, DRUM_STL)]
 
 
 def particle_stl(kind: str) -> str:

@@ -196,8 +196,8 @@ def test_set_contact_radius_writes_the_decks_radii(tmp_path, two_laws):
 def test_set_wall_travel_writes_the_decks_keywords(tmp_path, two_laws, motion):
     """--set charge.wall_travel=either gives the second fix the lines the deck renderer writes
     for a case with that key: ``wall_travel either`` and, on a drum turned by fix move/mesh,
-    ``mesh_rotation drum ω 1 0 0`` (surface motion: none, its mesh_spin is kept); sphere
-    drops them."""
+    ``mesh_rotation ID ω 1 0 0`` per turned mesh (drum, caps; surface motion: none, its
+    mesh_spin lines are kept); sphere drops them."""
     import re
 
     rendered = tmp_path / "rendered"
@@ -212,7 +212,10 @@ def test_set_wall_travel_writes_the_decks_keywords(tmp_path, two_laws, motion):
         re.M,
     )
     assert want[0] == "wall_travel either"
-    assert len(want) == (2 if motion == "rotate" else 1)
+    # two wall meshes under the fresh-area law (end_caps auto): mesh_rotation drum and caps
+    assert len(want) == (3 if motion == "rotate" else 1)
+    if motion == "rotate":
+        assert [w.split()[1] for w in want[1:]] == ["drum", "caps"]
     run = tmp_path / "run"
     assert main(["deck", str(QUICK), "-o", str(run), *sets, "--quiet"]) == 0
     view = two_laws.prepare(
@@ -225,6 +228,7 @@ def test_set_wall_travel_writes_the_decks_keywords(tmp_path, two_laws, motion):
     got = re.findall(r"^    (wall_travel \S+|mesh_rotation [^&\n]*?) &$", second, re.M)
     assert got == want
     assert (motion == "surface") == ("mesh_spin drum" in second)
+    assert (motion == "surface") == ("mesh_spin caps" in second)
     assert view.name == "run-either"
     assert json.loads((view / "run.json").read_text())["charge"]["wall_travel"] == "either"
     # back to the sphere's travel: both keywords go

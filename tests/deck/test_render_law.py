@@ -16,7 +16,10 @@ def test_law_keyword_only_for_the_fresh_area_law(make_resolved):
     files = ["particles/a.spheres"]
     default = render_deck(deck_context(make_resolved(), files))
     collision = render_deck(deck_context(make_resolved(overrides=["charge.law=collision"]), files))
-    fresh = render_deck(deck_context(make_resolved(overrides=["charge.law=fresh_area"]), files))
+    # one wall mesh as the collision law's (the fresh-area law's default separate end caps:
+    # tests/deck/test_render_end_caps.py)
+    fresh_case = make_resolved(overrides=["charge.law=fresh_area", "drum.end_caps=merged"])
+    fresh = render_deck(deck_context(fresh_case, files))
     assert collision == default
     assert " law " not in _tribo_line(default)
     line = _tribo_line(fresh)

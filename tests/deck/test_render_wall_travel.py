@@ -40,10 +40,13 @@ def test_keyword_only_for_either(make_resolved, motion):
             re.M,
         )
         assert turn is not None
-        rot = re.search(r"^    mesh_rotation drum (\S+) 1 0 0 &\n", either, re.M)
-        assert rot is not None
-        assert float(rot.group(1)) == pytest.approx(2.0 * math.pi / float(turn.group(1)), rel=1e-12)
-        extra += rot.group(0)
+        # one per wall mesh: the cylinder and the end caps (end_caps auto: separate)
+        rot = list(re.finditer(r"^    mesh_rotation (\S+) (\S+) 1 0 0 &\n", either, re.M))
+        assert [r.group(1) for r in rot] == ["drum", "caps"]
+        for r in rot:
+            w = float(r.group(2))
+            assert w == pytest.approx(2.0 * math.pi / float(turn.group(1)), rel=1e-12)
+            extra += r.group(0)
     else:
         assert "mesh_rotation" not in either
         assert re.search(r"^    mesh_spin drum \S+ 1 0 0 &\n", either, re.M)

@@ -61,3 +61,20 @@ def test_ascii_stl_roundtrip(tmp_path):
     back = load_mesh(path, check_size=False)
     assert len(back.faces) == 504
     assert back.volume == pytest.approx(d.volume, rel=1e-12, abs=0)
+
+
+@pytest.mark.parametrize(("triangles", "segments"), [(504, None), (96, 12), (1000, 25)])
+def test_wall_and_caps_split_the_drum(triangles, segments):
+    """The cylinder and the caps hold every face of the drum once: 2 n k and 2 n triangles,
+    the caps at x = ±L/2 with normals ±x, the cylinder's faces at radius ≈ R."""
+    d = make_drum(3e-3, 5e-3, triangles, segments=segments)
+    wall, caps = d.wall(), d.caps()
+    n, k = d.segments, d.rings
+    assert len(wall.faces) == 2 * n * k and len(caps.faces) == 2 * n
+    assert len(wall.faces) + len(caps.faces) == len(d.mesh.faces)
+    assert np.allclose(np.abs(caps.vertices[:, 0]), 2.5e-3, rtol=0, atol=1e-15)
+    assert np.allclose(np.abs(caps.face_normals[:, 0]), 1.0, atol=1e-12)
+    assert np.allclose(wall.face_normals[:, 0], 0.0, atol=1e-12)
+    both = np.vstack([wall.triangles, caps.triangles])
+    assert np.array_equal(both, d.mesh.triangles)  # the same triangles, the same winding
+    assert abs(wall.area + caps.area - d.mesh.area) < 1e-12 * d.mesh.area

@@ -97,6 +97,10 @@ class Drum:
     segments : int
         Polygon sides n of the mesh; 0: the largest n the triangle count allows
         (:func:`tribodem.mesh.drum.make_drum`).
+    end_caps : str
+        ``"separate"``: two wall meshes (cylinder ``drum``, end caps ``caps``);
+        ``"merged"``: one; ``"auto"``: separate under the fresh-area law
+        (:attr:`Case.separate_caps`, docs/model.md#corners-of-a-mesh).
     """
 
     diameter: float
@@ -111,6 +115,7 @@ class Drum:
     friction: float
     motion: str = "rotate"
     segments: int = 0
+    end_caps: str = "auto"
 
     @property
     def radius(self) -> float:
@@ -299,6 +304,15 @@ class Case:
         if self.charge.law == "fresh_area":
             return "impact"
         return "none" if self.run.stiffness_scale == 1.0 else self.charge.stiffness_correction
+
+    @property
+    def separate_caps(self) -> bool:
+        """Whether the drum is two wall meshes, cylinder and end caps: ``[drum] end_caps =
+        "separate"``, or ``"auto"`` under ``law = "fresh_area"``
+        (docs/model.md#corners-of-a-mesh). The collision law's ``auto`` keeps the one mesh
+        of earlier versions (its decks unchanged)."""
+        caps = self.drum.end_caps
+        return caps == "separate" or (caps == "auto" and self.charge.law == "fresh_area")
 
     def sim_modulus(self, real: float) -> float:
         """Young's modulus used in the DEM for a real modulus ``real`` [Pa]."""

@@ -244,6 +244,17 @@ DRUM = {
         "surface_ang_vel: cheaper, but a carried particle is kicked at every facet vertex)",
         choices=("rotate", "surface"),
     ),
+    "end_caps": _F(
+        "str",
+        "auto",
+        "-",
+        "wall meshes of the drum (docs/model.md#corners-of-a-mesh): separate (two meshes, the "
+        "cylinder 'drum' and both end caps 'caps': an engine makes one contact per sphere "
+        "and mesh, so a sphere in the corner of one mesh gets a swinging mean normal that "
+        "the fresh-area law counts as travel), merged (one mesh, the decks of earlier "
+        "versions) or auto (separate under law fresh_area, merged under the collision law)",
+        choices=("auto", "separate", "merged"),
+    ),
 }
 
 CHARGE = {

@@ -28,6 +28,7 @@ from tribodem.run_layout import (
     DRUM_STL,
     DUMP_COLUMNS,
     LOG_NAME,
+    wall_meshes,
 )
 from tribodem.spheretree.export import inertia6
 from tribodem.tribo_columns import drum_thermo_keywords
@@ -177,6 +178,10 @@ def deck_context(
     # run.processors: "Px Py Pz" as given, or "auto": a grid per rank count (tribodem.deck.grid)
     explicit = parse_processors(c.run.processors)
     grids = deck_grids(bed_model(res, box, skin)) if explicit is None else []
+    walls = [
+        {"id": mid, "stl": stl, "turn": "turn" if i == 0 else f"turn_{mid}"}
+        for i, (mid, stl) in enumerate(wall_meshes(c.separate_caps))
+    ]
     return {
         "version": __version__,
         # LIGGGHTS refuses E > 1e9 Pa unless hard_particles, E < 5e6 Pa unless soft_particles
@@ -199,6 +204,12 @@ def deck_context(
         "processors": " ".join(explicit) if explicit is not None else "",
         "grids": grids,
         "drum_stl": DRUM_STL,
+        # the wall meshes, each its own fix mesh/surface and, turned, fix move/mesh: the one
+        # drum.stl, or under separate end caps the cylinder "drum" and the caps "caps"
+        # (Case.separate_caps, docs/model.md#corners-of-a-mesh)
+        "wall_meshes": walls,
+        "mesh_ids": " ".join(w["id"] for w in walls),
+        "wall_work_functions": [drum.work_function] * len(walls),
         # the drum's axis (x) through the origin: the mesh's surface_ang_vel or move/mesh
         # rotate, and fix tribocharge's mesh_spin, all rendered from these and omega [rad/s]
         "drum_origin": DRUM_ORIGIN,

@@ -1,6 +1,7 @@
 """Write a run directory: deck, particle templates, drum STL, resolved case, run.json, SLURM.
 
-Layout (shared contract): ``run.json``, ``case.toml``, ``in.tribodem``, ``drum.stl``,
+Layout (shared contract): ``run.json``, ``case.toml``, ``in.tribodem``, ``drum.stl`` (and
+with separate end caps the deck's two wall meshes ``drum_wall.stl``, ``drum_caps.stl``),
 ``particles/<kind>.spheres`` (one ``x y z r`` line per primary sphere, centre-of-mass
 frame) and ``particles/<kind>.stl`` (the polyhedron), ``job.slurm``, and the empty
 ``post/`` and ``restart/`` the run fills. ``run.json["written"]`` names the files the run
@@ -27,7 +28,9 @@ from tribodem.mesh.io import write_ascii_stl
 from tribodem.run_layout import (
     CASE_FILE,
     DECK_NAME,
+    DRUM_CAPS_STL,
     DRUM_STL,
+    DRUM_WALL_STL,
     DUMP_GLOB,
     LOG_NAME,
     MANIFEST,
@@ -43,6 +46,7 @@ from tribodem.run_layout import (
     save_run_json,
     spheres_file,
     update_run_json,
+    wall_meshes,
 )
 from tribodem.tribo_columns import dump_column_map, thermo_column_map
 
@@ -135,6 +139,11 @@ def manifest(res: ResolvedCase) -> RunJson:
             "poisson_ratio": c.drum.poisson_ratio,
             "volume": res.drum_mesh.volume,
             "atom_type": c.drum_type,
+            # the deck's wall meshes (docs/model.md#corners-of-a-mesh): "separate" (cylinder
+            # and end caps, two meshes) or "merged" (one), as resolved from [drum] end_caps;
+            # meshes: mesh ID -> STL file in the order of `meshes` (mesh charge f_tribo[8+m])
+            "end_caps": "separate" if c.separate_caps else "merged",
+            "meshes": dict(wall_meshes(c.separate_caps)),
         },
         "charge": {
             "k_s": c.charge.k_s,
@@ -226,6 +235,9 @@ def _render(res: ResolvedCase, out: Path, final: Path, nprocs: int) -> None:
         write_ascii_stl(k.geometry.mesh, out / particle_stl(k.kind.name), name=k.kind.name)
         spheres_files.append(rel)
     write_ascii_stl(res.drum_mesh.mesh, out / DRUM_STL)
+    if res.case.separate_caps:  # the deck's two wall meshes; drum.stl stays the whole drum
+        write_ascii_stl(res.drum_mesh.wall(), out / DRUM_WALL_STL, name="drum_wall")
+        write_ascii_stl(res.drum_mesh.caps(), out / DRUM_CAPS_STL, name="drum_caps")
     (out / CASE_FILE).write_text(
         case_to_toml(
             res.case, header=f"tribodem {__version__}: resolved case (every key, defaults included)"

@@ -5,6 +5,12 @@ The side is ``segments`` × ``rings`` quads split into two triangles each and
 each end cap is a fan of ``segments`` triangles around its centre, so a drum
 has T = 2 n (k + 1) triangles for n segments and k rings. Vertices lie on the
 true circle (an inscribed polygon).
+
+:meth:`DrumMesh.wall` and :meth:`DrumMesh.caps` are its two smooth surfaces, the
+cylinder (2 n k triangles) and both end caps (2 n), for decks that give each its own
+wall mesh (``[drum] end_caps``, docs/model.md#corners-of-a-mesh): an engine treats a
+sphere touching several facets of one mesh as one contact, which at the 90° edge
+between cylinder and cap is an artefact.
 """
 
 from __future__ import annotations
@@ -51,6 +57,24 @@ class DrumMesh:
     cylinder_volume: float
     max_radial_gap: float
     area_deficit: float
+
+    @property
+    def wall_triangles(self) -> int:
+        """Triangles of the cylinder, 2 n k (the first faces of :attr:`mesh`)."""
+        return 2 * self.segments * self.rings
+
+    def _part(self, faces: np.ndarray) -> trimesh.Trimesh:
+        part = trimesh.Trimesh(vertices=self.mesh.vertices, faces=faces, process=False)
+        part.remove_unreferenced_vertices()
+        return part
+
+    def wall(self) -> trimesh.Trimesh:
+        """The cylinder alone (open at both ends, wound as in :attr:`mesh`) [m]."""
+        return self._part(self.mesh.faces[: self.wall_triangles])
+
+    def caps(self) -> trimesh.Trimesh:
+        """Both end caps, the discs at x = ±L/2 (one mesh of 2 n triangles) [m]."""
+        return self._part(self.mesh.faces[self.wall_triangles :])
 
 
 def drum_layouts(triangles: int) -> list[tuple[int, int]]:
