@@ -790,6 +790,7 @@ void FixTribocharge::init()
   if (renew_ && comm->me == 0) report_surface_spin();
   check_wall_fixes();
   build_area_factors();
+  if (corner_steps_.size() != static_cast<size_t>(nmesh_)) corner_steps_.assign(nmesh_, 0.0);
   reduced_valid_ = false;
 }
 
@@ -1699,6 +1700,18 @@ __attribute__((always_inline)) inline void FixTribocharge::wall_transfer_now(int
   tally_gain(tr.gain, true);
 }
 
+namespace {
+// cos 30 deg: two touched facets of one mesh whose unit vectors (sphere centre to the closest
+// point) are further apart than this are a corner within the mesh (warn_corners)
+const double CORNER_COS = 0.86602540378443865;
+
+// whether the unit vector d/|d| is more than 30 degrees from the unit vector u
+inline bool apart(const double *d, double dlen, const double *u)
+{
+  return d[0] * u[0] + d[1] * u[1] + d[2] * u[2] < CORNER_COS * dlen;
+}
+}  // namespace
+
 /* ----------------------------------------------------------------------
    sphere-wall contacts with mesh m: per local sphere the largest overlap over
    the touched facets and (RENEW, FRESH) the overlap-weighted sum of the unit
@@ -1721,18 +1734,21 @@ void FixTribocharge::wall_contacts(int m)
     double overlap = 0.0;
     double nsum[3] = {0.0, 0.0, 0.0};
     double wsum = 0.0;  // sum of the overlaps of the touched facets [m] (normals)
+    bool corner = false;  // touched facets more than 30 degrees apart (diagnostic only)
     if (hist) {
       if (hist->n_partner(i) == 0 && !(flags_[i][0] & bit)) continue;  // the common case
       if (!all && !(mask[i] & groupbit)) continue;
-      wall_touch_from_history<RENEW || FRESH>(i, m, overlap, nsum, wsum);
+      wall_touch_from_history<RENEW || FRESH>(i, m, overlap, nsum, wsum, corner);
     } else {
       if (!all && !(mask[i] & groupbit)) continue;
       overlap = wall_overlap_[i];
       if (RENEW || FRESH) {
         for (int d = 0; d < 3; d++) nsum[d] = wall_normal_[4 * i + d];
         wsum = wall_normal_[4 * i + 3];
+        corner = wall_corner_[i] != 0;
       }
     }
+    if ((RENEW || FRESH) && corner) corner_steps_[m] += 1.0;
     if (FRESH) fresh_wall(i, m, overlap, nsum, wsum);
     else collision_wall<RENEW>(i, m, overlap, nsum, wsum);
   }
@@ -1754,7 +1770,11 @@ void FixTribocharge::scan_wall_triangles(int m)
   double delta[3], bary[3];
   int barysign = 0;
   wall_overlap_.assign(nlocal, 0.0);
-  if (NORMALS) wall_normal_.assign(4 * nlocal, 0.0);
+  if (NORMALS) {
+    wall_normal_.assign(4 * nlocal, 0.0);
+    wall_first_.assign(3 * nlocal, 0.0);
+    wall_corner_.assign(nlocal, 0);
+  }
   FixNeighlistMesh *nl = meshes_[m]->meshNeighlist();
   const int ntri = mesh->sizeLocal() + mesh->sizeGhost();
   for (int itri = 0; itri < ntri; itri++) {
@@ -1766,8 +1786,15 @@ void FixTribocharge::scan_wall_triangles(int m)
                                                            bary, barysign, true);
       if (dn < 0.0 && -dn > wall_overlap_[i]) wall_overlap_[i] = -dn;
       if (NORMALS && dn < 0.0) {
-        const double w = -dn / std::sqrt(delta[0] * delta[0] + delta[1] * delta[1] +
-                                         delta[2] * delta[2]);
+        const double dlen = std::sqrt(delta[0] * delta[0] + delta[1] * delta[1] +
+                                      delta[2] * delta[2]);
+        const double w = -dn / dlen;
+        double *u0 = &wall_first_[3 * i];
+        if (wall_normal_[4 * i + 3] == 0.0) {
+          for (int d = 0; d < 3; d++) u0[d] = delta[d] / dlen;
+        } else if (apart(delta, dlen, u0)) {
+          wall_corner_[i] = 1;
+        }
         for (int d = 0; d < 3; d++) wall_normal_[4 * i + d] += w * delta[d];
         wall_normal_[4 * i + 3] += -dn;  // the sum of the weights (overlaps) [m]
       }
@@ -1810,7 +1837,7 @@ void FixTribocharge::index_wall_triangles(int m)
 
 template <bool NORMALS>
 void FixTribocharge::wall_touch_from_history(int i, int m, double &overlap, double *nsum,
-                                             double &wsum)
+                                             double &wsum, bool &corner)
 {
   FixContactHistoryMesh *hist = meshes_[m]->contactHistory();
   const int npart = hist->n_partner(i);
@@ -1818,6 +1845,7 @@ void FixTribocharge::wall_touch_from_history(int i, int m, double &overlap, doub
   TriMesh *mesh = meshes_[m]->triMesh();
   const int ntri_ids = static_cast<int>(tri_index_.size());
   double delta[3], bary[3];
+  double u0[3] = {0.0, 0.0, 0.0};  // the first touched facet's unit vector (corner check)
   int barysign = 0;
   const int nn = hist->nneighs(i);
   for (int k = 0, found = 0; k < nn && found < npart; k++) {
@@ -1830,8 +1858,14 @@ void FixTribocharge::wall_touch_from_history(int i, int m, double &overlap, doub
                                                          delta, bary, barysign, true);
     if (dn < 0.0 && -dn > overlap) overlap = -dn;
     if (NORMALS && dn < 0.0) {
-      const double w = -dn / std::sqrt(delta[0] * delta[0] + delta[1] * delta[1] +
-                                       delta[2] * delta[2]);
+      const double dlen = std::sqrt(delta[0] * delta[0] + delta[1] * delta[1] +
+                                    delta[2] * delta[2]);
+      const double w = -dn / dlen;
+      if (wsum == 0.0) {
+        for (int d = 0; d < 3; d++) u0[d] = delta[d] / dlen;
+      } else if (apart(delta, dlen, u0)) {
+        corner = true;
+      }
       for (int d = 0; d < 3; d++) nsum[d] += w * delta[d];
       wsum += -dn;
     }
@@ -2215,6 +2249,37 @@ void FixTribocharge::post_run()
     error->warning(FLERR, msg);
   }
   n_lost_part_ = 0.0;
+  warn_corners();
+}
+
+/* ----------------------------------------------------------------------
+   end of a run (RENEW or FRESH): one warning per mesh whose spheres touched facets
+   more than 30 degrees apart, the count summed over ranks, then the counts restart.
+   A sphere touching several facets of one mesh is one contact whose normal is the
+   overlap-weighted mean of the facets': in a corner it swings as the overlaps change
+   and the travel counts it (docs/model.md#corners-of-a-mesh). Results are unchanged.
+------------------------------------------------------------------------- */
+
+void FixTribocharge::warn_corners()
+{
+  if (corner_steps_.size() != static_cast<size_t>(nmesh_)) return;  // never counted
+  std::vector<double> total(nmesh_, 0.0);
+  if (nmesh_ > 0)
+    MPI_Allreduce(corner_steps_.data(), total.data(), nmesh_, MPI_DOUBLE, MPI_SUM, world);
+  for (int m = 0; m < nmesh_; m++) {
+    if (total[m] > 0.0 && comm->me == 0) {
+      char msg[768];
+      std::snprintf(msg, sizeof(msg),
+                    "fix tribocharge: mesh '%s': %.0f sphere-steps touched facets of this one "
+                    "mesh more than 30 degrees apart (a corner within the mesh: one contact per "
+                    "sphere and mesh, whose mean normal swings there and counts as travel); "
+                    "split the mesh at its sharp edges into separate meshes "
+                    "(docs/model.md#corners-of-a-mesh)",
+                    mesh_ids_[m].c_str(), total[m]);
+      error->warning(FLERR, msg);
+    }
+  }
+  corner_steps_.assign(nmesh_, 0.0);
 }
 
 /* ---------------------------------------------------------------------- */

@@ -187,6 +187,13 @@ class FixTribocharge : public Fix {
   // no-history path, renewal: per local atom the overlap-weighted normal sum (3) and the sum
   // of the overlaps [m] (1)
   std::vector<double> wall_normal_;
+  // a corner within a mesh (docs/model.md#corners-of-a-mesh), a diagnostic only (RENEW or
+  // FRESH: the normals are summed anyway): per mesh the sphere-steps this run in which a
+  // touched facet's unit vector is more than 30 degrees from the first touched facet's;
+  // no-history path: per local atom that first unit vector (3) and whether it saw a corner
+  std::vector<double> corner_steps_;
+  std::vector<double> wall_first_;
+  std::vector<char> wall_corner_;
   // rolling renewal: Omega_wall of each mesh (3 per mesh) [rad/s], the surface angular velocity
   // of a static mesh with `surface_ang_vel` (else 0), refreshed every step (it may be a variable)
   std::vector<double> wall_spin_;
@@ -261,7 +268,9 @@ class FixTribocharge : public Fix {
   template <bool NORMALS> void scan_wall_triangles(int m);
   void index_wall_triangles(int m);
   template <bool NORMALS> void wall_touch_from_history(int i, int m, double &overlap,
-                                                       double *nsum, double &wsum);
+                                                       double *nsum, double &wsum,
+                                                       bool &corner);
+  void warn_corners();
   template <bool RENEW> void collision_wall(int i, int m, double overlap, const double *nsum,
                                             double wsum);
   void wall_transfer_now(int i, int m, double area);
