@@ -35,8 +35,8 @@ uses it. ``--set charge.contact_radius=particle`` writes the keyword's per-type 
 (each kind's D_v/2 from ``run.json``; ``sphere`` drops it). ``--set
 charge.wall_travel=either`` writes ``wall_travel either`` and, when the deck turns the drum
 by ``fix move/mesh``, ``mesh_rotation ID ω AXIS`` per turned mesh (``drum``, ``caps``) with
-``run.json``'s ω and the move/mesh's axis, as the deck renderer does (``sphere`` drops both). ``--name SUFFIX`` names the
-view ``RUN-SUFFIX`` instead of the default. One second fix per run.
+``run.json``'s ω and the move/mesh's axis, as the deck renderer does (``sphere`` drops both).
+``--name SUFFIX`` names the view ``RUN-SUFFIX`` instead of the default. One second fix per run.
 
     python benchmarks/two_laws.py prepare RUN --set charge.gap_wall=1e-15 \
         --set charge.gap_particle=1e-15 --name nosat    # charging without saturation

@@ -29,7 +29,11 @@ FILES = ["particles/a.spheres"]
 FRESH = ["charge.law=fresh_area"]
 BEFORE = {
     "before_end_caps_fresh_rotate.in": [*FRESH, "charge.wall_travel=either"],
-    "before_end_caps_fresh_surface.in": [*FRESH, "charge.wall_travel=either", "drum.motion=surface"],
+    "before_end_caps_fresh_surface.in": [
+        *FRESH,
+        "charge.wall_travel=either",
+        "drum.motion=surface",
+    ],
     "before_end_caps_collision_renewal.in": ["charge.rolling_renewal=2"],
 }
 """Stored deck -> the overrides of cases/quick.toml it was rendered with."""
@@ -87,10 +91,14 @@ def test_separate_rotate(make_resolved, law):
     assert _lines(deck, "fix walls ") == [static[2]] * 3
     assert "unfix walls\nunfix drum\nunfix caps\n" in deck
     period = 60.0 / 30.0
-    assert _lines(deck, "fix turn") == [
-        f"fix turn all move/mesh mesh drum rotate origin 0 0 0 axis 1 0 0 period {period!r}",
-        f"fix turn_caps all move/mesh mesh caps rotate origin 0 0 0 axis 1 0 0 period {period!r}",
-    ] * 2
+    assert (
+        _lines(deck, "fix turn")
+        == [
+            f"fix turn all move/mesh mesh drum rotate origin 0 0 0 axis 1 0 0 period {period!r}",
+            f"fix turn_caps all move/mesh mesh caps rotate origin 0 0 0 axis 1 0 0 period {period!r}",
+        ]
+        * 2
+    )
     assert "    n_meshes 2 meshes drum caps wall_work_function 4.7 4.7 &\n" in deck
     assert "mesh_spin" not in deck
     rot = re.findall(r"^    mesh_rotation (\S+) (\S+) 1 0 0 &$", deck, re.M)
@@ -105,12 +113,12 @@ def test_separate_surface(make_resolved):
     deck = _deck(make_resolved, *FRESH, "drum.motion=surface")
     omega = repr(2.0 * math.pi * 30.0 / 60.0)
     spin = f" surface_ang_vel origin 0 0 0 axis 1 0 0 omega {omega}"
-    assert _lines(deck, "fix drum ") == [MESHES[0].format(spin="")] + [
-        MESHES[0].format(spin=spin)
-    ] * 2
-    assert _lines(deck, "fix caps ") == [MESHES[1].format(spin="")] + [
-        MESHES[1].format(spin=spin)
-    ] * 2
+    assert (
+        _lines(deck, "fix drum ") == [MESHES[0].format(spin="")] + [MESHES[0].format(spin=spin)] * 2
+    )
+    assert (
+        _lines(deck, "fix caps ") == [MESHES[1].format(spin="")] + [MESHES[1].format(spin=spin)] * 2
+    )
     assert "move/mesh" not in deck and "mesh_rotation" not in deck
     assert re.findall(r"^    mesh_spin .*&$", deck, re.M) == [
         f"    mesh_spin drum {omega} 1 0 0 &",
