@@ -199,7 +199,8 @@ def simulate_reference(
         (run_dir / CHARGE_START_FILE).write_text(f"{start}\n")
         update_run_json(run_dir, charge_start_step=start)
         log.line(f"tribodem: settled; charge starts at step {start}")
-        sim.set_wall_rotation(c.drum.omega)
+        for mesh in range(sim.walls.n):  # every wall mesh: the drum, and its caps if separate
+            sim.set_wall_rotation(c.drum.omega, mesh)
         sim.start_charging()
         end = start + res.rotate_steps
         log.line(f"tribodem: rotating from step {start} to {end} ({c.run.duration!r} s)")

@@ -169,17 +169,23 @@ def scene_from_case(
         shapes, quat_to_matrix(quat), res.insert_radius, 0.5 * drum.length * 0.99, rng
     )
 
-    mesh = res.drum_mesh.mesh
-    wall = WallMesh(
-        vertices=np.asarray(mesh.vertices, dtype=float),
-        faces=np.asarray(mesh.faces, dtype=np.int64),
-        atom_type=tdrum,
-        work_function=drum.work_function,
-        angular_velocity=drum.omega if rotating else 0.0,
-        # drum.motion: "rotate" turns the triangles (fix move/mesh rotate), "surface" keeps
-        # them static with the surface velocity of surface_ang_vel
-        move_mesh=drum.motion == "rotate",
-    )
+    # the deck's wall meshes: the whole drum, or (Case.separate_caps) the cylinder and the
+    # end caps, each its own contact with a sphere (docs/model.md#corners-of-a-mesh)
+    dm = res.drum_mesh
+    parts = [dm.wall(), dm.caps()] if c.separate_caps else [dm.mesh]
+    walls = [
+        WallMesh(
+            vertices=np.asarray(mesh.vertices, dtype=float),
+            faces=np.asarray(mesh.faces, dtype=np.int64),
+            atom_type=tdrum,
+            work_function=drum.work_function,
+            angular_velocity=drum.omega if rotating else 0.0,
+            # drum.motion: "rotate" turns the triangles (fix move/mesh rotate), "surface"
+            # keeps them static with the surface velocity of surface_ang_vel
+            move_mesh=drum.motion == "rotate",
+        )
+        for mesh in parts
+    ]
     model = None
     if charge:
         ch = c.charge
@@ -215,7 +221,7 @@ def scene_from_case(
         restitution=restitution,
         friction=friction,
         timestep=res.timestep,
-        walls=[wall],
+        walls=walls,
         gravity=(0.0, 0.0, -GRAVITY),
         charge=model,
     )
