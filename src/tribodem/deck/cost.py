@@ -11,6 +11,11 @@ model. They are of the static drum mesh (``[drum] motion = "surface"``); a turni
 (docs/fix_tribocharge.md, Drum motion: 1.58-1.72× for 320 spheres, 1.30-1.67× for 2,400,
 one bed each). Settling is not known in advance: its simulated time is taken as
 :data:`SETTLE_GUESS` (at least the free-fall time, at most ``run.settle_max_time``).
+The drum's triangles enter only through :data:`STEP_OVERHEAD` (504 triangles). Split into
+two wall meshes (``[drum] end_caps = "separate"``, the fresh-area law's default,
+docs/model.md#corners-of-a-mesh) the drum keeps its triangle count; the second mesh adds
+its own neighbour list, contact history and ``fix move/mesh``, not measured separately and
+taken as free here (a drum of many more triangles would need STEP_OVERHEAD measured again).
 
 Check on a lighter load (0.8-2.5 on the 2 cores), rotating mesh, 2,003 steps from one
 settled bed of cases/pei2015-dmax-III.toml (2,400 spheres): 0.97-1.66 ms/step on one rank
