@@ -91,14 +91,9 @@ def test_separate_rotate(make_resolved, law):
     assert _lines(deck, "fix walls ") == [static[2]] * 3
     assert "unfix walls\nunfix drum\nunfix caps\n" in deck
     period = 60.0 / 30.0
-    assert (
-        _lines(deck, "fix turn")
-        == [
-            f"fix turn all move/mesh mesh drum rotate origin 0 0 0 axis 1 0 0 period {period!r}",
-            f"fix turn_caps all move/mesh mesh caps rotate origin 0 0 0 axis 1 0 0 period {period!r}",
-        ]
-        * 2
-    )
+    turn = "all move/mesh mesh {} rotate origin 0 0 0 axis 1 0 0 period " + repr(period)
+    want = [f"fix turn {turn.format('drum')}", f"fix turn_caps {turn.format('caps')}"]
+    assert _lines(deck, "fix turn") == want * 2  # start of rotation, resume
     assert "    n_meshes 2 meshes drum caps wall_work_function 4.7 4.7 &\n" in deck
     assert "mesh_spin" not in deck
     rot = re.findall(r"^    mesh_rotation (\S+) (\S+) 1 0 0 &$", deck, re.M)
