@@ -67,7 +67,10 @@ def measure(run: Path, view: str, zone: float) -> dict:
     """One row of the table for RUN and its view RUN-VIEW."""
     man = load_run_json(run)
     vman = load_run_json(run.parent / f"{run.name}-{view}")
-    fix = json.loads((run / "analysis" / "fit.json").read_text())
+    fit = run / "analysis" / "fit.json"
+    if not fit.is_file():
+        raise SystemExit(f"{fit}: missing; run `tribodem analyse {run}` first")
+    fix = json.loads(fit.read_text())
     tc, vtc = man["thermo_columns"], vman["thermo_columns"]
     q_sat = _thermo_last(run, tc["particle_charge"])
     q_nosat = _thermo_last(run, vtc["particle_charge"])
